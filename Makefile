@@ -1,0 +1,43 @@
+# The two commands of the README's Quick start: `make demo` and `make test`.
+# Each creates .venv, installs what it needs and builds the extension in release mode.
+
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.deps-installed
+PY_SOURCES := python tests tools benches
+
+.PHONY: demo test build rust-checks python-checks bench peers clean
+
+$(PY):
+	python3 -m venv $(VENV)
+
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "pytest>=7" "pin>=3" "ruff>=0.5" "mypy>=1.10"
+	touch $@
+
+build: $(STAMP)
+	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH maturin develop --release --quiet
+
+demo: build
+	$(PY) -m basepose.cli demo
+
+rust-checks:
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	cargo test --workspace
+
+python-checks: build
+	$(VENV)/bin/ruff check $(PY_SOURCES)
+	$(VENV)/bin/ruff format --check $(PY_SOURCES)
+	$(PY) -m mypy.stubtest basepose._basepose
+	$(PY) -m pytest
+
+test: rust-checks python-checks
+
+bench:
+	cargo bench -p basepose
+
+clean:
+	rm -rf $(VENV) target

@@ -1,0 +1,69 @@
+//! numpy in, numpy out: turning Python arguments into Rust values, with errors that name the
+//! argument and its shape.
+
+use nalgebra::Matrix4;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::raise;
+
+/// A float64 array read from any array-like, with its shape.
+pub struct FloatArray {
+    pub shape: Vec<usize>,
+    pub data: Vec<f64>,
+}
+
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// Reads `value` as a float64 array (C order). Anything numpy cannot turn into floats is an
+/// `InputError` naming the argument.
+pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray> {
+    let py = value.py();
+    let numpy = py.import("numpy")?;
+    let converted = numpy
+        .call_method1("ascontiguousarray", (value, "float64"))
+        .map_err(|e| raise("InputError", format!("{what} must be an array of numbers: {e}")))?;
+    let array = converted.cast_into::<PyArrayDyn<f64>>()?;
+    let shape = array.shape().to_vec();
+    let data = array.readonly().as_slice()?.to_vec();
+    Ok(FloatArray { shape, data })
+}
+
+/// Reads a 1-D float array of length `len`.
+pub fn vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
+    let array = float_array(value, what)?;
+    if array.shape != [len] {
+        return Err(raise(
+            "InputError",
+            format!(
+                "{what} has the wrong shape: expected ({len},), got {}",
+                shape_text(&array.shape)
+            ),
+        ));
+    }
+    Ok(array.data)
+}
+
+pub fn vector_to_py<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, values)
+}
+
+pub fn matrix4_to_py<'py>(py: Python<'py>, m: &Matrix4<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((4, 4), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+pub fn dmatrix_to_py<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}

@@ -1,0 +1,170 @@
+//! The one error type of basepose.
+//!
+//! Every fallible function returns [`Result`]. Each variant carries the value that was wrong (the
+//! file, link, joint, shape or number), so that a message can be acted on without a debugger, and
+//! so that the Python bindings can map each variant onto its own exception class.
+
+use std::path::PathBuf;
+
+/// Alias for `std::result::Result<T, basepose::Error>`.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in basepose.
+///
+/// The enum is `#[non_exhaustive]`: new variants are added as the library grows, so a `match` on
+/// it needs a wildcard arm.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file that was asked for.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// The URDF text is not well-formed XML or not a valid URDF document.
+    #[error("malformed URDF ({origin}): {message}")]
+    UrdfParse {
+        /// Where the text came from: a file path, or `<string>`.
+        origin: String,
+        /// The parser's message.
+        message: String,
+    },
+
+    /// The URDF's joints do not form one tree (several roots, a cycle, a link with two parents,
+    /// or a joint naming a link that does not exist).
+    #[error("URDF is not a tree: {message}")]
+    UrdfTree {
+        /// What is wrong with the tree, naming the links and joints involved.
+        message: String,
+    },
+
+    /// The URDF has no link of the requested name.
+    #[error("no link named {link:?} in the URDF; nearest link names: {}", nearest.join(", "))]
+    LinkNotFound {
+        /// The name that was asked for.
+        link: String,
+        /// The link names closest to it (by edit distance), best first.
+        nearest: Vec<String>,
+    },
+
+    /// A joint on the chain has a type that basepose cannot put in a serial chain.
+    #[error("joint {joint:?} on the chain to the tip is {kind}, which basepose does not support on a chain (use the planar base instead)")]
+    UnsupportedJoint {
+        /// The joint's name.
+        joint: String,
+        /// Its URDF type (`floating`, `planar`, `spherical`).
+        kind: String,
+    },
+
+    /// A joint's lower limit is above its upper limit, or a limit is NaN.
+    #[error("joint {joint:?} has invalid {which} limits: lower {lower} > upper {upper}")]
+    InvalidLimits {
+        /// The joint's name.
+        joint: String,
+        /// `"hard"` for `<limit>`, `"soft"` for `<safety_controller>`.
+        which: &'static str,
+        /// The lower limit as given.
+        lower: f64,
+        /// The upper limit as given.
+        upper: f64,
+    },
+
+    /// A movable joint's axis is zero or not finite.
+    #[error("joint {joint:?} has axis {axis:?}, which cannot be normalised")]
+    InvalidAxis {
+        /// The joint's name.
+        joint: String,
+        /// The axis as written in the URDF.
+        axis: [f64; 3],
+    },
+
+    /// A number in the URDF (an origin, a mimic multiplier) is NaN or infinite.
+    #[error("joint {joint:?} has a non-finite {field}: {value}")]
+    NonFiniteUrdfValue {
+        /// The joint's name.
+        joint: String,
+        /// Which field (`origin xyz`, `origin rpy`, `mimic multiplier`, ...).
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+
+    /// A mimic joint on the chain follows a joint that is not a movable, non-mimic joint of the
+    /// same chain, so its position cannot be derived from the chain's DoFs.
+    #[error("mimic joint {joint:?} on the chain follows {master:?}, which is not a movable joint of the chain root -> tip")]
+    UnsupportedMimic {
+        /// The mimic joint.
+        joint: String,
+        /// The joint it follows.
+        master: String,
+    },
+
+    /// The chain from the root to the tip has no degree of freedom.
+    #[error("the chain from {root:?} to {tip:?} has no movable joint and the base is fixed")]
+    EmptyChain {
+        /// The URDF root link.
+        root: String,
+        /// The requested tip link.
+        tip: String,
+    },
+
+    /// An input vector or matrix has the wrong length or shape.
+    #[error("{what} has the wrong shape: expected {expected}, got {actual}")]
+    Shape {
+        /// What the input is (`q`, `target`, ...).
+        what: &'static str,
+        /// The expected shape, e.g. `(11,)`.
+        expected: String,
+        /// The shape that was given.
+        actual: String,
+    },
+
+    /// An input contains NaN or an infinity.
+    #[error("{what}[{index}] is {value}, but must be finite")]
+    NonFinite {
+        /// What the input is (`q`, `target`, ...).
+        what: &'static str,
+        /// The flat index of the first bad element.
+        index: usize,
+        /// The bad element.
+        value: f64,
+    },
+
+    /// An input number is outside the range it must lie in.
+    #[error("{what} is {value}, but {requirement}")]
+    InvalidValue {
+        /// What the number is (`base box x`, ...).
+        what: String,
+        /// The offending value.
+        value: f64,
+        /// What it must satisfy, e.g. `must be positive`.
+        requirement: String,
+    },
+}
+
+impl Error {
+    pub(crate) fn shape(what: &'static str, expected: impl ToString, actual: impl ToString) -> Self {
+        Error::Shape {
+            what,
+            expected: expected.to_string(),
+            actual: actual.to_string(),
+        }
+    }
+}
+
+/// Checks that every value is finite, naming the first one that is not.
+pub(crate) fn ensure_finite(what: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(Error::NonFinite {
+            what,
+            index,
+            value: values[index],
+        }),
+        None => Ok(()),
+    }
+}

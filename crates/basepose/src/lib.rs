@@ -1,0 +1,34 @@
+//! # basepose
+//!
+//! Where should a mobile manipulator park its base so that its arm can grasp an object?
+//! basepose puts the base's planar degrees of freedom x, y, theta in front of the arm's kinematic
+//! chain and solves one numerical inverse-kinematics problem for the whole chain; the base part of
+//! the solution is the base pose (de Groot et al., "Minimizing the number of iterations when
+//! computing a base pose for manipulation by mobile base inclusion in the inverse kinematics").
+//!
+//! This crate is the pure Rust core; the Python package `basepose` wraps it.
+//!
+//! ```
+//! use basepose::{Base, Robot};
+//!
+//! let urdf = r#"<robot name="slider">
+//!   <link name="root"/><link name="tip"/>
+//!   <joint name="lift" type="prismatic">
+//!     <parent link="root"/><child link="tip"/><axis xyz="0 0 1"/>
+//!     <limit lower="0" upper="0.5" effort="1" velocity="1"/>
+//!   </joint>
+//! </robot>"#;
+//! let robot = Robot::from_urdf_str(urdf, "tip", Base::Planar)?;
+//! assert_eq!(robot.dof(), 4);
+//! let jacobian = robot.jacobian(&[0.0, 0.0, 0.0, 0.25])?;
+//! assert_eq!(jacobian[(2, 3)], 1.0); // the lift moves the tip straight up
+//! # Ok::<(), basepose::Error>(())
+//! ```
+
+pub mod error;
+pub mod robot;
+pub mod urdf;
+
+pub use error::{Error, Result};
+pub use robot::{Base, BaseBox, Dof, DofKind, Frame, Robot, BASE_JOINT_NAMES};
+pub use urdf::{ChainJoint, JointKind, LimitSource, Mimic, UrdfChain};

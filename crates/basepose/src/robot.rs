@@ -1,0 +1,638 @@
+//! The whole-body kinematic chain: a planar base in front of a URDF chain.
+//!
+//! # Conventions
+//! - The world (map) frame follows ROS REP 103: x forward, y left, z up.
+//! - With [`Base::Planar`] the first three DoFs are `base_x`, `base_y` and `base_theta`: the URDF
+//!   root link sits at `Translation(x, y, 0) * RotZ(theta)` on the ground plane.
+//! - The Jacobian is the 6 x n geometric Jacobian of the tip point in the world frame, rows
+//!   `[vx vy vz wx wy wz]`.
+//!
+//! # How the chain is evaluated
+//! Each movable joint is compiled into a constant transform followed by a motion about (or along)
+//! the local z axis: the joint's origin is multiplied by a constant rotation that turns z onto the
+//! joint's axis, and that rotation's inverse is folded into the next constant transform. A
+//! rotation about z mixes only two columns of the rotation matrix, so one pass over the chain gives
+//! the tip pose and, at almost no extra cost, the Jacobian.
+
+use std::path::Path;
+
+use nalgebra::{
+    DVector, Isometry3, Matrix3, Matrix4, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
+use rand::Rng;
+
+use crate::error::{ensure_finite, Error, Result};
+use crate::urdf::{ChainJoint, JointKind, LimitSource, UrdfChain};
+
+/// What the URDF root link is attached to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Base {
+    /// A holonomic base: three virtual DoFs `base_x`, `base_y`, `base_theta` in front of the chain.
+    #[default]
+    Planar,
+    /// The URDF root is the world frame: the arm chain alone.
+    Fixed,
+}
+
+/// The names of the three virtual base DoFs, in order.
+pub const BASE_JOINT_NAMES: [&str; 3] = ["base_x", "base_y", "base_theta"];
+
+/// How a degree of freedom of a [`Robot`] moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DofKind {
+    /// The base's translation along the world x axis.
+    BaseX,
+    /// The base's translation along the world y axis.
+    BaseY,
+    /// The base's rotation about the world z axis.
+    BaseTheta,
+    /// A URDF revolute joint (bounded).
+    Revolute,
+    /// A URDF continuous joint (unbounded).
+    Continuous,
+    /// A URDF prismatic joint (bounded).
+    Prismatic,
+}
+
+impl DofKind {
+    /// Whether this DoF is one of the three virtual base DoFs.
+    pub fn is_base(self) -> bool {
+        matches!(self, DofKind::BaseX | DofKind::BaseY | DofKind::BaseTheta)
+    }
+}
+
+/// One degree of freedom of a [`Robot`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dof {
+    /// The joint's name (`base_x`, `base_y`, `base_theta` for the base).
+    pub name: String,
+    /// How it moves.
+    pub kind: DofKind,
+    /// Lower limit; `-inf` where unbounded.
+    pub lower: f64,
+    /// Upper limit; `+inf` where unbounded.
+    pub upper: f64,
+}
+
+impl Dof {
+    /// Whether both limits are finite.
+    pub fn is_bounded(&self) -> bool {
+        self.lower.is_finite() && self.upper.is_finite()
+    }
+}
+
+/// The box in which [`Robot::random_configuration`] draws the base position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BaseBox {
+    /// `[min, max]` of the base x, in metres.
+    pub x: [f64; 2],
+    /// `[min, max]` of the base y, in metres.
+    pub y: [f64; 2],
+}
+
+impl Default for BaseBox {
+    /// The square of 1 m around the origin.
+    fn default() -> Self {
+        BaseBox {
+            x: [-1.0, 1.0],
+            y: [-1.0, 1.0],
+        }
+    }
+}
+
+/// A rigid transform kept as a rotation matrix and a translation: composing it and rotating by
+/// it are plain matrix products, which is what the chain evaluation does most.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// The rotation (orthonormal, determinant 1).
+    pub rotation: Matrix3<f64>,
+    /// The translation.
+    pub translation: Vector3<f64>,
+}
+
+impl Frame {
+    /// The identity transform.
+    pub fn identity() -> Self {
+        Frame {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
+    }
+
+    /// The same transform as an isometry.
+    pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
+        Frame {
+            rotation: iso.rotation.to_rotation_matrix().into_inner(),
+            translation: iso.translation.vector,
+        }
+    }
+
+    /// `self * other`.
+    #[inline]
+    pub fn compose(&self, other: &Frame) -> Frame {
+        Frame {
+            rotation: self.rotation * other.rotation,
+            translation: self.translation + self.rotation * other.translation,
+        }
+    }
+
+    /// The 4 x 4 homogeneous matrix.
+    pub fn to_homogeneous(&self) -> Matrix4<f64> {
+        let mut m = Matrix4::identity();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotation);
+        m.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.translation);
+        m
+    }
+
+    /// The same transform as an isometry.
+    pub fn to_isometry(&self) -> Isometry3<f64> {
+        let rotation = Rotation3::from_matrix_unchecked(self.rotation);
+        Isometry3::from_parts(
+            Translation3::from(self.translation),
+            UnitQuaternion::from_rotation_matrix(&rotation),
+        )
+    }
+
+    /// Rotates about the local z axis by `angle`.
+    #[inline]
+    fn rotate_z(&mut self, angle: f64) {
+        let (s, c) = angle.sin_cos();
+        let x = self.rotation.column(0).into_owned();
+        let y = self.rotation.column(1).into_owned();
+        self.rotation.set_column(0, &(x * c + y * s));
+        self.rotation.set_column(1, &(y * c - x * s));
+    }
+
+    /// Translates along the local z axis by `distance`.
+    #[inline]
+    fn translate_z(&mut self, distance: f64) {
+        self.translation += self.rotation.column(2) * distance;
+    }
+}
+
+/// A rotation whose z column is `axis` (unit). Coordinate axes map to exact permutation
+/// matrices, so that axis-aligned joints lose no precision.
+fn rotation_with_z_along(axis: &Vector3<f64>) -> Matrix3<f64> {
+    let least_aligned = (0..3)
+        .min_by(|&i, &j| axis[i].abs().total_cmp(&axis[j].abs()))
+        .unwrap_or(0);
+    let helper = Vector3::ith(least_aligned, 1.0);
+    let x = (helper - axis * axis.dot(&helper)).normalize();
+    let y = axis.cross(&x);
+    Matrix3::from_columns(&[x, y, *axis])
+}
+
+/// One movable joint of the compiled chain: a constant transform, then a motion along local z.
+#[derive(Clone, Debug)]
+struct Segment {
+    before: Frame,
+    rotational: bool,
+    /// The DoF that drives this joint.
+    dof: usize,
+    /// `q_joint = scale * q[dof] + offset` (1 and 0 but for mimic joints).
+    scale: f64,
+    offset: f64,
+}
+
+/// A kinematic chain with (optionally) a planar base in front: FK and the Jacobian.
+///
+/// A `Robot` is immutable once built; share it freely between threads.
+///
+/// # Example
+/// ```
+/// use basepose::{Base, Robot};
+///
+/// let urdf = r#"<robot name="arm">
+///   <link name="base"/><link name="upper"/><link name="tool"/>
+///   <joint name="shoulder" type="revolute">
+///     <parent link="base"/><child link="upper"/>
+///     <origin xyz="0 0 1"/><axis xyz="0 1 0"/>
+///     <limit lower="-1.5" upper="1.5" effort="1" velocity="1"/>
+///   </joint>
+///   <joint name="tool_joint" type="fixed">
+///     <parent link="upper"/><child link="tool"/><origin xyz="0.5 0 0"/>
+///   </joint>
+/// </robot>"#;
+/// let robot = Robot::from_urdf_str(urdf, "tool", Base::Planar)?;
+/// assert_eq!(robot.joint_names(), ["base_x", "base_y", "base_theta", "shoulder"]);
+/// let tip = robot.fk(&[1.0, 0.0, 0.0, 0.0])?;
+/// assert!((tip.translation.vector - nalgebra::Vector3::new(1.5, 0.0, 1.0)).norm() < 1e-12);
+/// # Ok::<(), basepose::Error>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Robot {
+    name: String,
+    root_link: String,
+    tip_link: String,
+    base: Base,
+    dofs: Vec<Dof>,
+    chain: Vec<ChainJoint>,
+    segments: Vec<Segment>,
+    tip: Frame,
+}
+
+impl Robot {
+    /// Loads the chain from the URDF root to `tip` from a URDF document, with hard limits.
+    ///
+    /// # Errors
+    /// [`Error::UrdfParse`] for malformed XML, [`Error::LinkNotFound`] for an unknown tip,
+    /// [`Error::UrdfTree`], [`Error::UnsupportedJoint`], [`Error::InvalidLimits`],
+    /// [`Error::InvalidAxis`], [`Error::UnsupportedMimic`] or [`Error::EmptyChain`] for a chain
+    /// basepose cannot use.
+    pub fn from_urdf_str(xml: &str, tip: &str, base: Base) -> Result<Self> {
+        Self::from_chain(UrdfChain::from_str(xml, tip, LimitSource::Hard)?, base)
+    }
+
+    /// Loads the chain from the URDF root to `tip` from a URDF file, with hard limits.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be read, and the errors of [`Robot::from_urdf_str`].
+    pub fn from_urdf_file(path: impl AsRef<Path>, tip: &str, base: Base) -> Result<Self> {
+        Self::from_chain(UrdfChain::from_file(path, tip, LimitSource::Hard)?, base)
+    }
+
+    /// Builds the robot from a chain read with [`UrdfChain`] (for instance with soft limits).
+    ///
+    /// Fixed joints fold into constant transforms; revolute, continuous and prismatic joints
+    /// become DoFs in chain order; a mimic joint follows its master, which must be a movable,
+    /// non-mimic joint of the same chain.
+    ///
+    /// # Errors
+    /// [`Error::UnsupportedMimic`] and [`Error::EmptyChain`].
+    pub fn from_chain(chain: UrdfChain, base: Base) -> Result<Self> {
+        let mut dofs = match base {
+            Base::Planar => base_dofs(),
+            Base::Fixed => Vec::new(),
+        };
+        let mut segments = Vec::new();
+        // The constant transform accumulated since the last movable joint.
+        let mut pending = Frame::identity();
+        if base == Base::Planar {
+            for (dof, axis, rotational) in [
+                (0, Vector3::x(), false),
+                (1, Vector3::y(), false),
+                (2, Vector3::z(), true),
+            ] {
+                pending = push_segment(&mut segments, pending, &axis, rotational, dof, 1.0, 0.0);
+            }
+        }
+        for joint in &chain.joints {
+            pending = pending.compose(&Frame::from_isometry(&joint.origin));
+            if joint.kind == JointKind::Fixed {
+                continue;
+            }
+            let (dof, scale, offset) = match &joint.mimic {
+                None => {
+                    dofs.push(dof_of(joint));
+                    (dofs.len() - 1, 1.0, 0.0)
+                }
+                Some(mimic) => {
+                    let master = dofs
+                        .iter()
+                        .position(|d| !d.kind.is_base() && d.name == mimic.master)
+                        .ok_or_else(|| Error::UnsupportedMimic {
+                            joint: joint.name.clone(),
+                            master: mimic.master.clone(),
+                        })?;
+                    (master, mimic.multiplier, mimic.offset)
+                }
+            };
+            pending = push_segment(
+                &mut segments,
+                pending,
+                &joint.axis,
+                joint.kind.is_rotational(),
+                dof,
+                scale,
+                offset,
+            );
+        }
+        if dofs.is_empty() {
+            return Err(Error::EmptyChain {
+                root: chain.root,
+                tip: chain.tip,
+            });
+        }
+        Ok(Robot {
+            name: chain.robot_name,
+            root_link: chain.root,
+            tip_link: chain.tip,
+            base,
+            dofs,
+            chain: chain.joints,
+            segments,
+            tip: pending,
+        })
+    }
+
+    /// The robot's name from the URDF.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The URDF root link (the link the base carries).
+    pub fn root_link(&self) -> &str {
+        &self.root_link
+    }
+
+    /// The tip link whose pose [`Robot::fk`] returns.
+    pub fn tip_link(&self) -> &str {
+        &self.tip_link
+    }
+
+    /// Whether the chain starts with the planar base.
+    pub fn base(&self) -> Base {
+        self.base
+    }
+
+    /// The number of degrees of freedom (the length of `q`).
+    pub fn dof(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// The degrees of freedom, base first, then the URDF joints from root to tip.
+    pub fn dofs(&self) -> &[Dof] {
+        &self.dofs
+    }
+
+    /// The URDF joints from the root to the tip (fixed and mimic joints included), as read.
+    pub fn chain_joints(&self) -> &[ChainJoint] {
+        &self.chain
+    }
+
+    /// The DoF names in order.
+    pub fn joint_names(&self) -> Vec<&str> {
+        self.dofs.iter().map(|d| d.name.as_str()).collect()
+    }
+
+    /// Lower limits, `-inf` where unbounded.
+    pub fn lower(&self) -> DVector<f64> {
+        DVector::from_iterator(self.dof(), self.dofs.iter().map(|d| d.lower))
+    }
+
+    /// Upper limits, `+inf` where unbounded.
+    pub fn upper(&self) -> DVector<f64> {
+        DVector::from_iterator(self.dof(), self.dofs.iter().map(|d| d.upper))
+    }
+
+    /// The middle of each bounded joint's range; 0 for unbounded joints and the base.
+    pub fn mid_configuration(&self) -> DVector<f64> {
+        DVector::from_iterator(
+            self.dof(),
+            self.dofs.iter().map(|d| {
+                if d.is_bounded() {
+                    0.5 * (d.lower + d.upper)
+                } else {
+                    0.0
+                }
+            }),
+        )
+    }
+
+    /// The box that [`Robot::random_configuration`] samples from: the limits of bounded joints,
+    /// `[-pi, pi]` for unbounded rotations, and `base_box` for the base position.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] when `base_box` is not finite and ordered.
+    pub fn sampling_bounds(&self, base_box: &BaseBox) -> Result<(DVector<f64>, DVector<f64>)> {
+        for (what, [lo, hi]) in [("base box x", base_box.x), ("base box y", base_box.y)] {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(Error::InvalidValue {
+                    what: what.to_string(),
+                    value: if lo.is_finite() { hi } else { lo },
+                    requirement: format!("[{lo}, {hi}] must be a finite range with min <= max"),
+                });
+            }
+        }
+        let bounds = |d: &Dof| match d.kind {
+            DofKind::BaseX => (base_box.x[0], base_box.x[1]),
+            DofKind::BaseY => (base_box.y[0], base_box.y[1]),
+            _ if d.is_bounded() => (d.lower, d.upper),
+            _ => (-std::f64::consts::PI, std::f64::consts::PI),
+        };
+        let lo = DVector::from_iterator(self.dof(), self.dofs.iter().map(|d| bounds(d).0));
+        let hi = DVector::from_iterator(self.dof(), self.dofs.iter().map(|d| bounds(d).1));
+        Ok((lo, hi))
+    }
+
+    /// A configuration drawn uniformly from [`Robot::sampling_bounds`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] when `base_box` is not finite and ordered.
+    pub fn random_configuration<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        base_box: &BaseBox,
+    ) -> Result<DVector<f64>> {
+        let (lo, hi) = self.sampling_bounds(base_box)?;
+        Ok(lo.zip_map(&hi, |l, h| if l < h { rng.random_range(l..=h) } else { l }))
+    }
+
+    /// Whether every bounded joint of `q` is within its limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.iter()
+            .zip(&self.dofs)
+            .all(|(v, d)| *v >= d.lower && *v <= d.upper)
+    }
+
+    /// Clamps every bounded joint of `q` to its limits (eq. 6 of the paper).
+    pub fn clamp(&self, q: &mut [f64]) {
+        for (v, d) in q.iter_mut().zip(&self.dofs) {
+            *v = v.clamp(d.lower, d.upper);
+        }
+    }
+
+    /// Checks that `q` has one finite value per DoF.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] for a wrong length, [`Error::NonFinite`] for NaN or infinity.
+    pub fn check_configuration(&self, q: &[f64]) -> Result<()> {
+        if q.len() != self.dof() {
+            return Err(Error::shape(
+                "q",
+                format!("({},)", self.dof()),
+                format!("({},)", q.len()),
+            ));
+        }
+        ensure_finite("q", q)
+    }
+
+    /// The tip pose in the world frame.
+    ///
+    /// # Errors
+    /// The errors of [`Robot::check_configuration`].
+    pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>> {
+        Ok(self.fk_frame(q)?.to_isometry())
+    }
+
+    /// The tip pose in the world frame as a [`Frame`] (rotation matrix and translation).
+    ///
+    /// # Errors
+    /// The errors of [`Robot::check_configuration`].
+    pub fn fk_frame(&self, q: &[f64]) -> Result<Frame> {
+        self.check_configuration(q)?;
+        Ok(self.fk_unchecked(q))
+    }
+
+    /// The geometric Jacobian of the tip point in the world frame (6 x dof).
+    ///
+    /// # Errors
+    /// The errors of [`Robot::check_configuration`].
+    pub fn jacobian(&self, q: &[f64]) -> Result<Matrix6xX<f64>> {
+        Ok(self.fk_jacobian(q)?.1)
+    }
+
+    /// The tip pose and the Jacobian, from one pass over the chain.
+    ///
+    /// # Errors
+    /// The errors of [`Robot::check_configuration`].
+    pub fn fk_jacobian(&self, q: &[f64]) -> Result<(Frame, Matrix6xX<f64>)> {
+        self.check_configuration(q)?;
+        let mut jacobian = Matrix6xX::zeros(self.dof());
+        let tip = self.fk_jacobian_into(q, &mut jacobian);
+        Ok((tip, jacobian))
+    }
+
+    /// FK without checking `q`. `q` must have [`Robot::dof`] elements.
+    pub fn fk_unchecked(&self, q: &[f64]) -> Frame {
+        let mut frame = Frame::identity();
+        for segment in &self.segments {
+            frame = frame.compose(&segment.before);
+            let value = segment.scale * q[segment.dof] + segment.offset;
+            if segment.rotational {
+                frame.rotate_z(value);
+            } else {
+                frame.translate_z(value);
+            }
+        }
+        frame.compose(&self.tip)
+    }
+
+    /// FK and the Jacobian without checking `q`, writing the Jacobian into `jacobian` (6 x dof)
+    /// and allocating nothing.
+    ///
+    /// A revolute column is `[a x (p_tip - p_joint); a]`. The tip position is known only at the
+    /// end of the pass, so the pass stores `-a x p_joint` and `a`, and a last sweep adds
+    /// `a x p_tip`; sums over mimic joints sharing a column stay exact since the cross product is
+    /// linear.
+    pub fn fk_jacobian_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Frame {
+        jacobian.fill(0.0);
+        let mut frame = Frame::identity();
+        for segment in &self.segments {
+            frame = frame.compose(&segment.before);
+            let value = segment.scale * q[segment.dof] + segment.offset;
+            let axis = frame.rotation.column(2).into_owned() * segment.scale;
+            let mut column = jacobian.column_mut(segment.dof);
+            if segment.rotational {
+                let moment = frame.translation.cross(&axis);
+                for k in 0..3 {
+                    column[k] += moment[k];
+                    column[k + 3] += axis[k];
+                }
+                frame.rotate_z(value);
+            } else {
+                for k in 0..3 {
+                    column[k] += axis[k];
+                }
+                frame.translate_z(value);
+            }
+        }
+        let tip = frame.compose(&self.tip);
+        for mut column in jacobian.column_iter_mut() {
+            let angular = Vector3::new(column[3], column[4], column[5]);
+            let linear = angular.cross(&tip.translation);
+            for k in 0..3 {
+                column[k] += linear[k];
+            }
+        }
+        tip
+    }
+}
+
+fn base_dofs() -> Vec<Dof> {
+    let kinds = [DofKind::BaseX, DofKind::BaseY, DofKind::BaseTheta];
+    BASE_JOINT_NAMES
+        .iter()
+        .zip(kinds)
+        .map(|(name, kind)| Dof {
+            name: name.to_string(),
+            kind,
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+        })
+        .collect()
+}
+
+fn dof_of(joint: &ChainJoint) -> Dof {
+    let kind = match joint.kind {
+        JointKind::Revolute => DofKind::Revolute,
+        JointKind::Continuous => DofKind::Continuous,
+        _ => DofKind::Prismatic,
+    };
+    Dof {
+        name: joint.name.clone(),
+        kind,
+        lower: joint.lower,
+        upper: joint.upper,
+    }
+}
+
+/// Appends a segment moving along `axis` after the transform `pending`, and returns the constant
+/// transform that undoes the axis alignment (the start of the next `pending`).
+fn push_segment(
+    segments: &mut Vec<Segment>,
+    pending: Frame,
+    axis: &Vector3<f64>,
+    rotational: bool,
+    dof: usize,
+    scale: f64,
+    offset: f64,
+) -> Frame {
+    let align = rotation_with_z_along(axis);
+    let align_frame = Frame {
+        rotation: align,
+        translation: Vector3::zeros(),
+    };
+    segments.push(Segment {
+        before: pending.compose(&align_frame),
+        rotational,
+        dof,
+        scale,
+        offset,
+    });
+    Frame {
+        rotation: align.transpose(),
+        translation: Vector3::zeros(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_with_z_along_is_a_proper_rotation_for_any_axis() {
+        let axes = [
+            Vector3::x(),
+            -Vector3::x(),
+            Vector3::y(),
+            Vector3::z(),
+            -Vector3::z(),
+            Vector3::new(1.0, 2.0, -3.0).normalize(),
+        ];
+        for axis in axes {
+            let r = rotation_with_z_along(&axis);
+            assert!((r.column(2) - axis).norm() < 1e-15);
+            assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-15);
+            assert!((r.determinant() - 1.0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn rotate_z_matches_a_rotation_matrix() {
+        let mut frame = Frame::identity();
+        frame.rotate_z(0.3);
+        let expected = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3).into_inner();
+        assert!((frame.rotation - expected).norm() < 1e-15);
+    }
+}

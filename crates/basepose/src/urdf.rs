@@ -1,0 +1,375 @@
+//! Reading the chain from a URDF's root link to a tip link.
+//!
+//! Only the unique path root -> tip matters to basepose: joints off it (the other arm, the head,
+//! casters, grippers, mimic joints of the fingers) are ignored, so real robot descriptions load
+//! as published. What is on the path is checked strictly: every number finite, axes
+//! normalisable, limits ordered, no floating or planar joint.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use crate::error::{Error, Result};
+
+/// How a joint on the chain moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// A rotation about the axis, with limits.
+    Revolute,
+    /// A rotation about the axis without limits.
+    Continuous,
+    /// A translation along the axis, with limits.
+    Prismatic,
+    /// A rigid connection.
+    Fixed,
+}
+
+impl JointKind {
+    /// Whether the joint rotates (revolute or continuous).
+    pub fn is_rotational(self) -> bool {
+        matches!(self, JointKind::Revolute | JointKind::Continuous)
+    }
+}
+
+/// A mimic joint follows another: `q = multiplier * q_master + offset`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mimic {
+    /// The joint that is followed.
+    pub master: String,
+    /// Gain on the master's position.
+    pub multiplier: f64,
+    /// Offset added to it.
+    pub offset: f64,
+}
+
+/// One joint on the path from the URDF root to the tip, as the URDF states it.
+#[derive(Clone, Debug)]
+pub struct ChainJoint {
+    /// The joint's name.
+    pub name: String,
+    /// Its parent link.
+    pub parent: String,
+    /// Its child link.
+    pub child: String,
+    /// How it moves.
+    pub kind: JointKind,
+    /// The child frame relative to the parent frame at q = 0.
+    pub origin: Isometry3<f64>,
+    /// The unit axis in the joint frame (normalised from the URDF; `z` for fixed joints).
+    pub axis: Vector3<f64>,
+    /// Lower limit (`-inf` for continuous and fixed joints).
+    pub lower: f64,
+    /// Upper limit (`+inf` for continuous and fixed joints).
+    pub upper: f64,
+    /// Set when the joint follows another joint.
+    pub mimic: Option<Mimic>,
+}
+
+/// The path of a URDF from its root link to a tip link.
+#[derive(Clone, Debug)]
+pub struct UrdfChain {
+    /// The robot's name in the URDF.
+    pub robot_name: String,
+    /// The URDF's root link.
+    pub root: String,
+    /// The requested tip link.
+    pub tip: String,
+    /// The joints from the root to the tip, in order.
+    pub joints: Vec<ChainJoint>,
+}
+
+/// Which limits of the URDF bound the joints.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LimitSource {
+    /// The `<limit lower upper>` of each joint.
+    #[default]
+    Hard,
+    /// The `<safety_controller soft_lower_limit soft_upper_limit>` where a joint has one (within
+    /// the hard limits), the hard limits elsewhere.
+    Soft,
+}
+
+impl UrdfChain {
+    /// Reads the chain from a URDF document held in a string.
+    pub fn from_str(xml: &str, tip: &str, limits: LimitSource) -> Result<Self> {
+        Self::parse(xml, "<string>", tip, limits)
+    }
+
+    /// Reads the chain from a URDF file.
+    pub fn from_file(path: impl AsRef<Path>, tip: &str, limits: LimitSource) -> Result<Self> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&xml, &path.display().to_string(), tip, limits)
+    }
+
+    fn parse(xml: &str, origin: &str, tip: &str, limits: LimitSource) -> Result<Self> {
+        let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::UrdfParse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        let tree = Tree::new(&robot)?;
+        if !tree.has_link(tip) {
+            return Err(Error::LinkNotFound {
+                link: tip.to_string(),
+                nearest: nearest_names(tip, robot.links.iter().map(|l| l.name.as_str()), 5),
+            });
+        }
+        let joints = tree
+            .path_to(tip)
+            .into_iter()
+            .map(|joint| chain_joint(joint, limits))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(UrdfChain {
+            robot_name: robot.name.clone(),
+            root: tree.root.to_string(),
+            tip: tip.to_string(),
+            joints,
+        })
+    }
+}
+
+/// The kinematic tree of a URDF: each link's parent joint, and the one root.
+struct Tree<'a> {
+    root: &'a str,
+    parent_joint: HashMap<&'a str, &'a urdf_rs::Joint>,
+}
+
+impl<'a> Tree<'a> {
+    fn new(robot: &'a urdf_rs::Robot) -> Result<Self> {
+        let links: HashMap<&str, ()> = robot.links.iter().map(|l| (l.name.as_str(), ())).collect();
+        if links.is_empty() {
+            return Err(Error::UrdfTree {
+                message: "the URDF has no link".to_string(),
+            });
+        }
+        let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+        for joint in &robot.joints {
+            for link in [&joint.parent.link, &joint.child.link] {
+                if !links.contains_key(link.as_str()) {
+                    return Err(Error::UrdfTree {
+                        message: format!(
+                            "joint {:?} names link {:?}, which is not defined",
+                            joint.name, link
+                        ),
+                    });
+                }
+            }
+            if let Some(other) = parent_joint.insert(joint.child.link.as_str(), joint) {
+                return Err(Error::UrdfTree {
+                    message: format!(
+                        "link {:?} is the child of two joints, {:?} and {:?}",
+                        joint.child.link, other.name, joint.name
+                    ),
+                });
+            }
+        }
+        let roots: Vec<&str> = robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|name| !parent_joint.contains_key(name))
+            .collect();
+        match roots.as_slice() {
+            [root] => Ok(Tree { root, parent_joint }),
+            [] => Err(Error::UrdfTree {
+                message: "every link has a parent, so the joints form a cycle".to_string(),
+            }),
+            several => Err(Error::UrdfTree {
+                message: format!("it has {} root links: {}", several.len(), several.join(", ")),
+            }),
+        }
+    }
+
+    fn has_link(&self, link: &str) -> bool {
+        link == self.root || self.parent_joint.contains_key(link)
+    }
+
+    /// The joints from the root to `tip`, root first. Every link but the root has exactly one
+    /// parent and there is one root, so walking up from the tip ends at the root.
+    fn path_to(&self, tip: &str) -> Vec<&'a urdf_rs::Joint> {
+        let mut path = Vec::new();
+        let mut link = tip;
+        while let Some(joint) = self.parent_joint.get(link) {
+            path.push(*joint);
+            link = joint.parent.link.as_str();
+        }
+        path.reverse();
+        path
+    }
+}
+
+fn chain_joint(joint: &urdf_rs::Joint, limits: LimitSource) -> Result<ChainJoint> {
+    let kind = match joint.joint_type {
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        urdf_rs::JointType::Floating | urdf_rs::JointType::Planar | urdf_rs::JointType::Spherical => {
+            return Err(Error::UnsupportedJoint {
+                joint: joint.name.clone(),
+                kind: format!("{:?}", joint.joint_type).to_lowercase(),
+            })
+        }
+    };
+    let origin = joint_origin(joint)?;
+    let axis = if kind == JointKind::Fixed {
+        Vector3::z()
+    } else {
+        unit_axis(joint)?
+    };
+    let (lower, upper) = joint_limits(joint, kind, limits)?;
+    let mimic = match &joint.mimic {
+        Some(m) if kind != JointKind::Fixed => Some(mimic_of(joint, m)?),
+        _ => None,
+    };
+    Ok(ChainJoint {
+        name: joint.name.clone(),
+        parent: joint.parent.link.clone(),
+        child: joint.child.link.clone(),
+        kind,
+        origin,
+        axis,
+        lower,
+        upper,
+        mimic,
+    })
+}
+
+fn joint_origin(joint: &urdf_rs::Joint) -> Result<Isometry3<f64>> {
+    let xyz = *joint.origin.xyz;
+    let rpy = *joint.origin.rpy;
+    ensure_finite_field(&joint.name, "origin xyz", &xyz)?;
+    ensure_finite_field(&joint.name, "origin rpy", &rpy)?;
+    Ok(Isometry3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    ))
+}
+
+fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>> {
+    let xyz = *joint.axis.xyz;
+    let axis = Vector3::from(xyz);
+    let norm = axis.norm();
+    if !norm.is_finite() || norm < 1e-12 {
+        return Err(Error::InvalidAxis {
+            joint: joint.name.clone(),
+            axis: xyz,
+        });
+    }
+    Ok(axis / norm)
+}
+
+fn joint_limits(joint: &urdf_rs::Joint, kind: JointKind, source: LimitSource) -> Result<(f64, f64)> {
+    if !matches!(kind, JointKind::Revolute | JointKind::Prismatic) {
+        return Ok((f64::NEG_INFINITY, f64::INFINITY));
+    }
+    let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+    check_ordered(&joint.name, "hard", lower, upper)?;
+    match (&joint.safety_controller, source) {
+        (Some(sc), LimitSource::Soft) if has_soft_limits(sc) => {
+            check_ordered(&joint.name, "soft", sc.soft_lower_limit, sc.soft_upper_limit)?;
+            let (soft_lower, soft_upper) = (lower.max(sc.soft_lower_limit), upper.min(sc.soft_upper_limit));
+            check_ordered(&joint.name, "soft", soft_lower, soft_upper)?;
+            Ok((soft_lower, soft_upper))
+        }
+        _ => Ok((lower, upper)),
+    }
+}
+
+/// A `<safety_controller>` that gives only `k_velocity` (as most of PR2's do) has both soft limits
+/// at their default of 0; a joint locked at exactly 0 by soft limits is not meant, so that case
+/// reads as "no soft limits".
+fn has_soft_limits(sc: &urdf_rs::SafetyController) -> bool {
+    sc.soft_lower_limit != 0.0 || sc.soft_upper_limit != 0.0
+}
+
+fn check_ordered(joint: &str, which: &'static str, lower: f64, upper: f64) -> Result<()> {
+    let disordered = lower.is_nan() || upper.is_nan() || lower > upper;
+    if disordered {
+        return Err(Error::InvalidLimits {
+            joint: joint.to_string(),
+            which,
+            lower,
+            upper,
+        });
+    }
+    Ok(())
+}
+
+fn mimic_of(joint: &urdf_rs::Joint, mimic: &urdf_rs::Mimic) -> Result<Mimic> {
+    let multiplier = mimic.multiplier.unwrap_or(1.0);
+    let offset = mimic.offset.unwrap_or(0.0);
+    ensure_finite_field(&joint.name, "mimic multiplier", &[multiplier])?;
+    ensure_finite_field(&joint.name, "mimic offset", &[offset])?;
+    Ok(Mimic {
+        master: mimic.joint.clone(),
+        multiplier,
+        offset,
+    })
+}
+
+fn ensure_finite_field(joint: &str, field: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(Error::NonFiniteUrdfValue {
+            joint: joint.to_string(),
+            field,
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The `count` names closest to `wanted` by edit distance (ties keep URDF order), so that a typo
+/// in a tip name comes back with the name that was meant.
+pub(crate) fn nearest_names<'a>(
+    wanted: &str,
+    names: impl Iterator<Item = &'a str>,
+    count: usize,
+) -> Vec<String> {
+    let mut scored: Vec<(usize, &str)> = names.map(|n| (edit_distance(wanted, n), n)).collect();
+    scored.sort_by_key(|(d, _)| *d);
+    scored
+        .into_iter()
+        .take(count)
+        .map(|(_, n)| n.to_string())
+        .collect()
+}
+
+/// Levenshtein distance over chars.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != *cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_counts_insertions_deletions_and_substitutions() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("abc", "abc"), 0);
+    }
+
+    #[test]
+    fn nearest_names_puts_the_closest_first() {
+        let names = ["amigo/grippoint_left", "amigo/base_link", "amigo/grippoint_right"];
+        let nearest = nearest_names("amigo/gripoint_left", names.into_iter(), 2);
+        assert_eq!(nearest, vec!["amigo/grippoint_left", "amigo/grippoint_right"]);
+    }
+}

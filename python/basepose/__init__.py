@@ -1,0 +1,50 @@
+"""basepose: where to park a mobile manipulator's base so that its arm can grasp an object.
+
+basepose puts the base's planar degrees of freedom x, y, theta in front of the arm's kinematic
+chain and solves one inverse-kinematics problem for the whole chain; the base part of the
+solution is the base pose.
+
+>>> import basepose
+>>> robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+>>> robot.dof
+11
+"""
+
+from pathlib import Path
+
+from basepose._basepose import (
+    BaseposeError,
+    FileReadError,
+    InputError,
+    LinkNotFoundError,
+    Robot,
+    UrdfError,
+    __version__,
+)
+
+__all__ = [
+    "BaseposeError",
+    "FileReadError",
+    "InputError",
+    "LinkNotFoundError",
+    "Robot",
+    "UrdfError",
+    "__version__",
+    "shipped_urdf",
+    "SHIPPED_ROBOTS",
+]
+
+_DATA = Path(__file__).parent / "data"
+
+#: The robot models that ship with basepose, and their arm tips.
+SHIPPED_ROBOTS: dict[str, tuple[str, ...]] = {
+    "amigo": ("amigo/grippoint_left", "amigo/grippoint_right"),
+    "pr2": ("l_gripper_tool_frame", "r_gripper_tool_frame"),
+}
+
+
+def shipped_urdf(name: str) -> Path:
+    """The path of a robot model that ships with basepose (see ``SHIPPED_ROBOTS``)."""
+    if name not in SHIPPED_ROBOTS:
+        raise InputError(f"no shipped robot named {name!r}; shipped robots: {', '.join(SHIPPED_ROBOTS)}")
+    return _DATA / f"{name}.urdf"
