@@ -7,6 +7,15 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "BaseposeError",
+    "FileReadError",
+    "InputError",
+    "LinkNotFoundError",
+    "Robot",
+    "UrdfError",
+    "__version__",
+]
 
 class BaseposeError(Exception): ...
 class InputError(BaseposeError, ValueError): ...

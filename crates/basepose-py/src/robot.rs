@@ -189,7 +189,10 @@ impl PyRobot {
     /// base position in ``base_x`` x ``base_y``, its heading in [-pi, pi].
     ///
     /// ``rng`` is a ``numpy.random.Generator``, a seed, or None.
-    #[pyo3(signature = (rng = None, *, base_x = (-1.0, 1.0), base_y = (-1.0, 1.0)))]
+    #[pyo3(
+        signature = (rng = None, *, base_x = (-1.0, 1.0), base_y = (-1.0, 1.0)),
+        text_signature = "(self, /, rng=None, *, base_x=(-1.0, 1.0), base_y=(-1.0, 1.0))"
+    )]
     fn random_configuration<'py>(
         &self,
         py: Python<'py>,

@@ -1,0 +1,39 @@
+//! FK and FK+Jacobian on AMIGO's whole-body chain (3 base + 1 torso + 7 arm = 11 DoF).
+//!
+//! Run with `cargo bench -p basepose --bench kinematics`; BENCHMARKS.md records the figures.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use basepose::{Base, BaseBox, Robot};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Matrix6xX;
+use rand::rngs::SmallRng;
+use rand::SeedableRng;
+
+fn amigo() -> Robot {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../urdf/amigo.urdf");
+    Robot::from_urdf_file(path, "amigo/grippoint_left", Base::Planar).expect("shipped AMIGO model loads")
+}
+
+fn kinematics(c: &mut Criterion) {
+    let robot = amigo();
+    let q = robot
+        .random_configuration(&mut SmallRng::seed_from_u64(1), &BaseBox::default())
+        .unwrap();
+    let q = q.as_slice();
+    let mut jacobian = Matrix6xX::zeros(robot.dof());
+
+    let mut group = c.benchmark_group("amigo_11dof");
+    group.bench_function("fk", |b| b.iter(|| robot.fk_unchecked(black_box(q))));
+    group.bench_function("fk_jacobian", |b| {
+        b.iter(|| robot.fk_jacobian_into(black_box(q), black_box(&mut jacobian)))
+    });
+    group.bench_function("fk_checked_isometry", |b| {
+        b.iter(|| robot.fk(black_box(q)).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, kinematics);
+criterion_main!(benches);

@@ -1,0 +1,41 @@
+//! Paths and helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use basepose::{Base, Robot};
+use nalgebra::{Matrix3, Vector3};
+
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The project's shipped models and their arm tips.
+pub const SHIPPED: &[(&str, &[&str])] = &[
+    ("amigo.urdf", &["amigo/grippoint_left", "amigo/grippoint_right"]),
+    ("pr2.urdf", &["l_gripper_tool_frame", "r_gripper_tool_frame"]),
+];
+
+pub fn shipped(file: &str, tip: &str, base: Base) -> Robot {
+    Robot::from_urdf_file(repo_root().join("urdf").join(file), tip, base).expect("shipped model loads")
+}
+
+pub fn reference_file(file: &str) -> PathBuf {
+    repo_root().join("tests/data/robots").join(file)
+}
+
+/// The rotation vector (axis * angle) of a rotation matrix, precise for small angles too: the
+/// angle comes from `atan2(sin, cos)`, not from `acos` of the trace.
+pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
+    let sin_axis = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
+    let sin = sin_axis.norm();
+    let cos = 0.5 * (r.trace() - 1.0);
+    if sin < 1e-300 {
+        return Vector3::zeros();
+    }
+    sin_axis * (sin.atan2(cos) / sin)
+}

@@ -1,0 +1,160 @@
+"""Bad input is refused with a typed basepose error naming the culprit, never a panic."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import basepose
+
+TWO_LINKS = """<robot name="t">
+  <link name="root"/><link name="tip"/>
+  <joint name="j" type="revolute">
+    <parent link="root"/><child link="tip"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>"""
+
+
+def test_every_error_class_is_a_baseposeerror() -> None:
+    for cls in (basepose.InputError, basepose.UrdfError, basepose.LinkNotFoundError, basepose.FileReadError):
+        assert issubclass(cls, basepose.BaseposeError)
+    assert issubclass(basepose.InputError, ValueError)
+    assert issubclass(basepose.UrdfError, ValueError)
+    assert issubclass(basepose.FileReadError, OSError)
+
+
+def test_malformed_xml() -> None:
+    with pytest.raises(basepose.UrdfError, match="malformed URDF"):
+        basepose.Robot.from_urdf("<robot name='x'><link name=", "tip")
+
+
+def test_missing_file_names_the_path(tmp_path) -> None:
+    missing = tmp_path / "nothing.urdf"
+    with pytest.raises(basepose.FileReadError, match="nothing.urdf"):
+        basepose.Robot.from_urdf(missing, "tip")
+
+
+def test_unknown_tip_lists_the_nearest_link_names() -> None:
+    with pytest.raises(
+        basepose.LinkNotFoundError, match=r"'amigo/gripoint_left'|\"amigo/gripoint_left\""
+    ) as info:
+        basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/gripoint_left")
+    assert "nearest link names: amigo/grippoint_left" in str(info.value)
+
+
+def test_several_roots_are_named() -> None:
+    xml = TWO_LINKS.replace('<link name="tip"/>', '<link name="tip"/><link name="stray"/>')
+    with pytest.raises(basepose.UrdfError, match="stray"):
+        basepose.Robot.from_urdf(xml, "tip")
+
+
+@pytest.mark.parametrize("kind", ["floating", "planar"])
+def test_floating_or_planar_joint_on_the_chain(kind: str) -> None:
+    with pytest.raises(basepose.UrdfError, match=f'"j".*{kind}'):
+        basepose.Robot.from_urdf(TWO_LINKS.replace('type="revolute"', f'type="{kind}"'), "tip")
+
+
+def test_lower_above_upper_names_the_joint_and_values() -> None:
+    xml = TWO_LINKS.replace('lower="-1" upper="1"', 'lower="1" upper="-1"')
+    with pytest.raises(basepose.UrdfError, match=r'"j".*lower 1 > upper -1'):
+        basepose.Robot.from_urdf(xml, "tip")
+
+
+def test_unknown_base_kind_lists_the_valid_ones() -> None:
+    with pytest.raises(basepose.InputError, match="'planar', 'fixed'"):
+        basepose.Robot.from_urdf(TWO_LINKS, "tip", base="holonomic")
+
+
+def test_not_a_path_or_string() -> None:
+    with pytest.raises(basepose.InputError, match="path_or_xml"):
+        basepose.Robot.from_urdf(42, "tip")  # type: ignore[arg-type]
+
+
+@pytest.fixture(scope="module")
+def robot() -> basepose.Robot:
+    return basepose.Robot.from_urdf(TWO_LINKS, "tip")
+
+
+@pytest.mark.parametrize("q", [[0.0, 0.0], np.zeros((4, 1)), np.zeros(5), 0.5])
+def test_q_of_the_wrong_shape_names_the_shape(robot: basepose.Robot, q) -> None:
+    with pytest.raises(basepose.InputError, match=r"q has the wrong shape: expected \(4,\)"):
+        robot.fk(q)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_q_with_nan_or_inf_names_the_index(robot: basepose.Robot, bad: float) -> None:
+    q = np.zeros(4)
+    q[2] = bad
+    for method in (robot.fk, robot.jacobian, robot.within_limits):
+        with pytest.raises(basepose.InputError, match=r"q\[2\]"):
+            method(q)
+
+
+def test_q_of_strings(robot: basepose.Robot) -> None:
+    with pytest.raises(basepose.InputError, match="q must be an array of numbers"):
+        robot.fk(["a", "b", "c", "d"])
+
+
+def test_bad_base_box(robot: basepose.Robot) -> None:
+    with pytest.raises(basepose.InputError, match="base_x"):
+        robot.random_configuration(0, base_x=(1.0, -1.0))
+    with pytest.raises(basepose.InputError, match="rng"):
+        robot.random_configuration("seed")  # type: ignore[arg-type]
+
+
+GARBAGE = [
+    "",
+    "<",
+    "<robot/>",
+    "<robot name='r'></robot>",
+    "<robot name='r'><link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='b'/></joint></robot>",
+    "<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='weird'><parent link='a'/>"
+    "<child link='b'/></joint></robot>",
+    "<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
+    "<child link='b'/><axis xyz='nan 0 1'/><limit lower='0' upper='1' effort='1' velocity='1'/></joint></robot>",
+    "<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='prismatic'><parent link='a'/>"
+    "<child link='b'/><origin xyz='inf 0 0'/><limit lower='0' upper='1' effort='1' velocity='1'/></joint></robot>",
+    "<robot name='r'><link name='a'/><link name='b'/><joint name='j1' type='fixed'><parent link='a'/>"
+    "<child link='b'/></joint><joint name='j2' type='fixed'><parent link='b'/><child link='a'/></joint></robot>",
+    "\x00\x01\x02 binary",
+    TWO_LINKS.replace("</robot>", ""),
+]
+
+
+@pytest.mark.parametrize("xml", GARBAGE)
+def test_garbage_urdf_raises_a_baseposeerror(xml: str) -> None:
+    # A path that does not exist is a FileReadError; XML that cannot be used is a UrdfError:
+    # either way a BaseposeError, never a panic or another exception type.
+    with pytest.raises(basepose.BaseposeError):
+        basepose.Robot.from_urdf(xml, "b")
+
+
+def test_random_garbage_never_escapes_as_a_foreign_exception() -> None:
+    rng = np.random.default_rng(1234)
+    pieces = [
+        "<robot name='r'>",
+        "</robot>",
+        "<link name='a'/>",
+        "<link name='b'/>",
+        "<joint name='j' type='revolute'>",
+        "</joint>",
+        "<parent link='a'/>",
+        "<child link='b'/>",
+        "<axis xyz='0 0 1'/>",
+        "<limit lower='1' upper='0' effort='1' velocity='1'/>",
+        "<origin xyz='0 0 1' rpy='0 0 0'/>",
+        "<mimic joint='j'/>",
+        "<",
+        ">",
+        "'",
+        '"',
+    ]
+    for _ in range(500):
+        xml = "".join(rng.choice(pieces, size=rng.integers(1, 12)))
+        try:
+            robot = basepose.Robot.from_urdf("<" + xml if not xml.startswith("<") else xml, "b")
+        except basepose.BaseposeError:
+            continue
+        assert robot.dof >= 1
+        assert np.all(np.isfinite(robot.fk(robot.mid_configuration())))
