@@ -18,8 +18,11 @@ from basepose._basepose import (
     InputError,
     LinkNotFoundError,
     Robot,
+    Solution,
+    StartPoseError,
     UrdfError,
     __version__,
+    solve,
 )
 
 __all__ = [
@@ -28,7 +31,10 @@ __all__ = [
     "InputError",
     "LinkNotFoundError",
     "Robot",
+    "Solution",
+    "StartPoseError",
     "UrdfError",
+    "solve",
     "__version__",
     "shipped_urdf",
     "SHIPPED_ROBOTS",

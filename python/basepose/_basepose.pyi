@@ -1,7 +1,8 @@
 """Type stubs of the native module ``basepose._basepose`` (checked with ``mypy.stubtest``)."""
 
+from collections.abc import Sequence
 from os import PathLike
-from typing import final
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -13,8 +14,11 @@ __all__ = [
     "InputError",
     "LinkNotFoundError",
     "Robot",
+    "Solution",
+    "StartPoseError",
     "UrdfError",
     "__version__",
+    "solve",
 ]
 
 class BaseposeError(Exception): ...
@@ -22,6 +26,7 @@ class InputError(BaseposeError, ValueError): ...
 class UrdfError(BaseposeError, ValueError): ...
 class LinkNotFoundError(UrdfError): ...
 class FileReadError(BaseposeError, OSError): ...
+class StartPoseError(BaseposeError, ValueError): ...
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
@@ -59,3 +64,48 @@ class Robot:
         base_y: tuple[float, float] = (-1.0, 1.0),
     ) -> _Array: ...
     def within_limits(self, q: _ArrayLike) -> bool: ...
+
+@final
+class Solution:
+    @property
+    def q(self) -> _Array: ...
+    @property
+    def base_pose(self) -> _Array: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def restarts(self) -> int: ...
+    @property
+    def damped_iterations(self) -> int: ...
+    @property
+    def truncated_iterations(self) -> int: ...
+    @property
+    def position_error(self) -> float: ...
+    @property
+    def rotation_error(self) -> float: ...
+    @property
+    def cost(self) -> float: ...
+    @property
+    def trace(self) -> dict[str, npt.NDArray[Any]] | None: ...
+
+def solve(
+    robot: Robot,
+    target: _ArrayLike,
+    q0: _ArrayLike | None = None,
+    *,
+    free: Sequence[str] = (),
+    free_frame: str = "world",
+    weights: _ArrayLike | None = None,
+    gain: float | _ArrayLike | None = None,
+    dt: float = 1.0,
+    joint_limit_gain: float | _ArrayLike | None = None,
+    tol: float = 1e-05,
+    max_iterations: int = 500,
+    max_restarts: int = 8,
+    record: bool = False,
+    move_out_of_obstacle: bool = False,
+) -> Solution: ...

@@ -53,6 +53,18 @@ pub fn vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<
     Ok(array.data)
 }
 
+/// Reads a 1-D float array of length `len` whose elements are all finite.
+pub fn finite_vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
+    let values = vector(value, what, len)?;
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(raise(
+            "InputError",
+            format!("{what}[{i}] is {}, but must be finite", values[i]),
+        )),
+        None => Ok(values),
+    }
+}
+
 pub fn vector_to_py<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, values)
 }

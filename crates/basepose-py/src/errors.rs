@@ -40,6 +40,11 @@ const CLASSES: &[(&str, &[&str], &str)] = &[
         &["BaseposeError", "OSError"],
         "A file could not be read.",
     ),
+    (
+        "StartPoseError",
+        &["BaseposeError", "ValueError"],
+        "The base starts in an obstacle and cannot (or may not) be moved out of it.",
+    ),
 ];
 
 static TYPES: PyOnceLock<Vec<Py<PyType>>> = PyOnceLock::new();
@@ -112,7 +117,13 @@ pub fn to_py_err(err: Error) -> PyErr {
         | Error::NonFiniteUrdfValue { .. }
         | Error::UnsupportedMimic { .. }
         | Error::EmptyChain { .. } => "UrdfError",
-        Error::Shape { .. } | Error::NonFinite { .. } | Error::InvalidValue { .. } => "InputError",
+        Error::Shape { .. }
+        | Error::NonFinite { .. }
+        | Error::InvalidValue { .. }
+        | Error::InvalidName { .. }
+        | Error::InvalidTarget { .. }
+        | Error::InvalidOption { .. } => "InputError",
+        Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } => "StartPoseError",
         _ => "BaseposeError",
     };
     raise(class, err.to_string())

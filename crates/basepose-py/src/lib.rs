@@ -6,6 +6,7 @@
 mod convert;
 mod errors;
 mod robot;
+mod solve;
 
 use pyo3::prelude::*;
 
@@ -13,6 +14,8 @@ use pyo3::prelude::*;
 fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(module)?;
     module.add_class::<robot::PyRobot>()?;
+    module.add_class::<solve::PySolution>()?;
+    module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -145,6 +145,53 @@ pub enum Error {
         /// What it must satisfy, e.g. `must be positive`.
         requirement: String,
     },
+
+    /// A name is not one of the accepted ones.
+    #[error("{what} {name:?} is not one of: {}", valid.join(", "))]
+    InvalidName {
+        /// What the name is for (`free axis`, ...).
+        what: &'static str,
+        /// The name that was given.
+        name: String,
+        /// The accepted names.
+        valid: Vec<String>,
+    },
+
+    /// A target pose cannot be used.
+    #[error("invalid target: {message}")]
+    InvalidTarget {
+        /// What is wrong with it.
+        message: String,
+    },
+
+    /// A solver option is out of its range.
+    #[error("solver option {option} is invalid: {message}")]
+    InvalidOption {
+        /// The option's name (`weights`, `gain`, ...).
+        option: &'static str,
+        /// What is wrong, naming the value.
+        message: String,
+    },
+
+    /// The base starts where the base region (costmap) does not allow it.
+    #[error("the base starts at ({x}, {y}), which is not free on the costmap; pass a free start or ask the solver to move it out first")]
+    StartInObstacle {
+        /// The start's x.
+        x: f64,
+        /// The start's y.
+        y: f64,
+    },
+
+    /// No free base position was found near the start to move the base out of an obstacle.
+    #[error("no free base position within {radius} m of ({x}, {y})")]
+    NoFreeSpace {
+        /// The start's x.
+        x: f64,
+        /// The start's y.
+        y: f64,
+        /// How far the search went.
+        radius: f64,
+    },
 }
 
 impl Error {

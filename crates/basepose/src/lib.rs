@@ -27,8 +27,15 @@
 
 pub mod error;
 pub mod robot;
+pub mod solver;
+pub mod task;
 pub mod urdf;
 
 pub use error::{Error, Result};
 pub use robot::{Base, BaseBox, Dof, DofKind, Frame, Robot, BASE_JOINT_NAMES};
+pub use solver::{
+    bisect_free_fraction, FreeSpace, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow,
+    DEFAULT_JOINT_LIMIT_GAIN,
+};
+pub use task::{rotation_log, AxesFrame, Task, TaskAxis};
 pub use urdf::{ChainJoint, JointKind, LimitSource, Mimic, UrdfChain};

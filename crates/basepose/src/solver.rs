@@ -1,0 +1,792 @@
+//! The base-pose solver: one whole-body IK solve (the paper's section II).
+//!
+//! Each iteration evaluates the tip pose and Jacobian, and takes the step of eq. (4):
+//!
+//! `qdot = J# K e - N W^-1 (dH/dq)^T`, with `J# = W^-1 J^T (J W^-1 J^T)^-1`, `N = I - J# J`,
+//!
+//! then `q += qdot dt` (eq. 5), clamps bounded joints to their limits (eq. 6) and, when a
+//! [`FreeSpace`] (a costmap) is given, truncates the base's x/y step by bisection so that the base
+//! centre stays free (section II-E). Only the constrained task rows take part (section III-C).
+//!
+//! Beyond the paper, so that a solve almost never fails on a reachable target:
+//! - the task error fed to the step is clipped (`max_linear_error`, `max_angular_error`) and the
+//!   whole step is scaled down when a joint would move more than `max_joint_step`: far from the
+//!   target a full Newton step overshoots, near it the clipping is inactive and convergence is
+//!   quadratic;
+//! - when `J W^-1 J^T` is ill-conditioned (a singular arm) the step falls back to damped least
+//!   squares, and the solution counts the iterations that did;
+//! - an attempt that stalls is restarted from another base pose around the target (and the arm at
+//!   mid-range); every iteration of every attempt counts against `max_iterations`.
+
+use nalgebra::{DVector, Matrix6, Matrix6xX, Vector2, Vector3, Vector6};
+
+use crate::error::{Error, Result};
+use crate::robot::{Frame, Robot};
+use crate::task::Task;
+
+/// Where the base centre may be: the solver keeps the base inside it. A costmap
+/// inflated by the robot's radius is one.
+pub trait FreeSpace: Sync {
+    /// Whether the base centre may be at `(x, y)`.
+    fn is_free(&self, x: f64, y: f64) -> bool;
+
+    /// The largest fraction `s` in `[0, 1]` such that `from + s (to - from)` is free, found by
+    /// bisection down to `tolerance` metres along the step; `from` must be free. It finds a
+    /// boundary crossing, not necessarily the first one when the step jumps over an obstacle.
+    fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
+        bisect_free_fraction(self, from, to, tolerance)
+    }
+}
+
+/// The bisection of [`FreeSpace::free_fraction`], for implementations that override it.
+pub fn bisect_free_fraction<F: FreeSpace + ?Sized>(
+    space: &F,
+    from: [f64; 2],
+    to: [f64; 2],
+    tolerance: f64,
+) -> f64 {
+    let point = |s: f64| [from[0] + s * (to[0] - from[0]), from[1] + s * (to[1] - from[1])];
+    let end = point(1.0);
+    if space.is_free(end[0], end[1]) {
+        return 1.0;
+    }
+    let length = (to[0] - from[0]).hypot(to[1] - from[1]);
+    let (mut free, mut blocked) = (0.0, 1.0);
+    while (blocked - free) * length > tolerance {
+        let mid = 0.5 * (free + blocked);
+        let p = point(mid);
+        if space.is_free(p[0], p[1]) {
+            free = mid;
+        } else {
+            blocked = mid;
+        }
+    }
+    free
+}
+
+/// How the solver is tuned. [`SolverOptions::default`] gives the tuned defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// The diagonal of W, one positive weight per DoF: the cost of moving that DoF. `None` uses
+    /// 1 for every DoF.
+    pub weights: Option<Vec<f64>>,
+    /// K, one positive gain per task row `[x y z roll pitch yaw]`.
+    pub gain: [f64; 6],
+    /// The integration step `dt` of eq. (5).
+    pub dt: f64,
+    /// The strength alpha_i of the joint-limit term, one value for every bounded joint or one per
+    /// DoF (ignored for unbounded joints and the base). The gains of eq. (7) are
+    /// `k_i = alpha_i (q_max - q_min)^2 / 2`, so that `dH/dq_i = alpha_i (q_i - q_i0)`: each step
+    /// pulls a joint back by the fraction `alpha_i dt` of its offset from mid-range (before the
+    /// nullspace projection), whatever its range. With k_i taken as-is, a short-ranged joint such
+    /// as AMIGO's 0.31 m torso would be pulled back by more than twice its offset and oscillate.
+    pub joint_limit_gain: JointLimitGain,
+    /// Stop when the norm of the constrained error is below this (m and rad, as in the paper).
+    pub tolerance: f64,
+    /// The most iterations in all, restarts included.
+    pub max_iterations: usize,
+    /// The most restarts from other start poses after the first attempt stalls.
+    pub max_restarts: usize,
+    /// The position error fed to a step is clipped to this norm (m).
+    pub max_linear_error: f64,
+    /// The rotation error fed to a step is clipped to this norm (rad).
+    pub max_angular_error: f64,
+    /// A step is scaled down so that no DoF moves more than this (rad or m).
+    pub max_joint_step: f64,
+    /// The joint-limit term fades out as the error falls below this (m / rad): its motion is
+    /// scaled by `min(1, |e| / null_space_fade)`, so that it shapes the approach but does not
+    /// keep disturbing the last Newton steps (its second-order effect on the task would otherwise
+    /// hold |e| above a tight tolerance for many iterations). 0 disables the fading.
+    pub null_space_fade: f64,
+    /// Lock a joint that sits at a limit and would be pushed beyond it, and recompute the step
+    /// without it. `false` is the paper's plain clamping (eq. 6), which can stall at a limit.
+    pub lock_joints_at_limits: bool,
+    /// Keep |e|, H and q of every iteration in [`Solution::trace`].
+    pub record: bool,
+    /// When the base starts in an obstacle, move it to the nearest free position first instead
+    /// of failing with [`Error::StartInObstacle`].
+    pub move_out_of_obstacle: bool,
+}
+
+/// The joint-limit gains of eq. (7).
+#[derive(Clone, Debug, PartialEq)]
+pub enum JointLimitGain {
+    /// The same gain for every bounded joint.
+    Uniform(f64),
+    /// One gain per DoF.
+    PerDof(Vec<f64>),
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            weights: None,
+            gain: [1.0; 6],
+            dt: 1.0,
+            joint_limit_gain: JointLimitGain::Uniform(DEFAULT_JOINT_LIMIT_GAIN),
+            tolerance: 1e-5,
+            max_iterations: 500,
+            max_restarts: 8,
+            max_linear_error: 0.3,
+            max_angular_error: 0.6,
+            max_joint_step: 0.5,
+            null_space_fade: 1e-3,
+            lock_joints_at_limits: true,
+            record: false,
+            move_out_of_obstacle: false,
+        }
+    }
+}
+
+/// The default joint-limit strength alpha_i for every bounded joint (see
+/// [`SolverOptions::joint_limit_gain`]).
+pub const DEFAULT_JOINT_LIMIT_GAIN: f64 = 0.5;
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// The final check passed: the error is below tolerance, the joints are within their limits
+    /// and the base is free.
+    Converged,
+    /// The iteration budget ran out before the error fell below tolerance.
+    MaxIterations,
+    /// The best configuration has a joint outside its limits (cannot happen with clamping; the
+    /// check is there so that `converged` is never claimed unchecked).
+    JointLimits,
+    /// The best configuration puts the base centre where the costmap does not allow it.
+    BaseNotFree,
+}
+
+/// One iteration of a recorded solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceRow {
+    /// The attempt this iteration belongs to (0 for the first start).
+    pub attempt: usize,
+    /// The norm of the constrained error before the step.
+    pub error: f64,
+    /// The joint-limit cost H (k_i = 1) before the step.
+    pub cost: f64,
+    /// The configuration before the step.
+    pub q: DVector<f64>,
+}
+
+/// The result of a solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// The best configuration seen: the converged one, or the one with the smallest error.
+    pub q: DVector<f64>,
+    /// True only when the final check passed ([`Status::Converged`]).
+    pub converged: bool,
+    /// Why the solve ended.
+    pub status: Status,
+    /// The number of updates, over all attempts.
+    pub iterations: usize,
+    /// The number of restarts from other start poses.
+    pub restarts: usize,
+    /// The iterations whose step fell back to damped least squares.
+    pub damped_iterations: usize,
+    /// The iterations whose base step was truncated by the costmap.
+    pub truncated_iterations: usize,
+    /// The norm of the constrained position error at `q` (m).
+    pub position_error: f64,
+    /// The norm of the constrained rotation error at `q` (rad).
+    pub rotation_error: f64,
+    /// The joint-limit cost H of eq. (7) with k_i = 1 at `q`.
+    pub cost: f64,
+    /// Every iteration, when [`SolverOptions::record`] is set.
+    pub trace: Vec<TraceRow>,
+}
+
+impl Solution {
+    /// The base pose `(x, y, theta)`, for a robot with a planar base.
+    pub fn base_pose(&self) -> [f64; 3] {
+        [self.q[0], self.q[1], self.q[2]]
+    }
+}
+
+/// A solver configured once for a robot (and optionally a costmap), reused for many solves.
+///
+/// # Example
+/// ```
+/// use basepose::{Base, Robot, Solver, SolverOptions, Task};
+///
+/// let urdf = r#"<robot name="arm">
+///   <link name="root"/><link name="upper"/><link name="tool"/>
+///   <joint name="lift" type="prismatic">
+///     <parent link="root"/><child link="upper"/><axis xyz="0 0 1"/>
+///     <limit lower="0.2" upper="1.2" effort="1" velocity="1"/>
+///   </joint>
+///   <joint name="tool_joint" type="fixed">
+///     <parent link="upper"/><child link="tool"/><origin xyz="0.4 0 0"/>
+///   </joint>
+/// </robot>"#;
+/// let robot = Robot::from_urdf_str(urdf, "tool", Base::Planar)?;
+/// // Reach a point 2 m ahead at 0.9 m height, facing left (base and lift must move).
+/// let goal = robot.fk_frame(&[2.0, 1.0, 1.57, 0.9])?;
+/// let solver = Solver::new(&robot, SolverOptions::default())?;
+/// let solution = solver.solve(&Task::new(goal)?, robot.mid_configuration().as_slice())?;
+/// assert!(solution.converged);
+/// let [x, y, _theta] = solution.base_pose();
+/// assert!((x - 2.0).abs() < 1e-4 && (y - 1.0).abs() < 1e-4);
+/// # Ok::<(), basepose::Error>(())
+/// ```
+pub struct Solver<'a> {
+    robot: &'a Robot,
+    free_space: Option<&'a dyn FreeSpace>,
+    options: SolverOptions,
+    inverse_weights: DVector<f64>,
+    /// alpha_i, 0 where unbounded: dH/dq_i is this times `q_i - q_i0`.
+    limit_gradient_scale: DVector<f64>,
+    /// `1 / (q_max - q_min)^2`, 0 where unbounded: H with k_i = 1.
+    limit_cost_scale: DVector<f64>,
+    centres: DVector<f64>,
+}
+
+/// Tolerance of the base step bisection (m), as in the paper's section II-E.
+const BISECTION_TOLERANCE: f64 = 1e-3;
+/// Below this ratio of the smallest to the largest Cholesky pivot (squared: the condition number's
+/// inverse), the step falls back to damped least squares.
+const ILL_CONDITIONED: f64 = 1e-10;
+/// An attempt whose best error has not halved over this many iterations has stalled.
+const STALL_WINDOW: usize = 25;
+
+impl<'a> Solver<'a> {
+    /// A solver for `robot` without a costmap.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming the option and value that is out of range.
+    pub fn new(robot: &'a Robot, options: SolverOptions) -> Result<Self> {
+        validate_options(robot, &options)?;
+        let n = robot.dof();
+        let inverse_weights = match &options.weights {
+            Some(w) => DVector::from_iterator(n, w.iter().map(|w| 1.0 / w)),
+            None => DVector::from_element(n, 1.0),
+        };
+        let gains: Vec<f64> = match &options.joint_limit_gain {
+            JointLimitGain::Uniform(k) => vec![*k; n],
+            JointLimitGain::PerDof(k) => k.clone(),
+        };
+        let cost_scale = |i: usize| {
+            let d = &robot.dofs()[i];
+            let range = d.upper - d.lower;
+            if d.is_bounded() && range > 0.0 {
+                1.0 / (range * range)
+            } else {
+                0.0
+            }
+        };
+        let limit_cost_scale = DVector::from_fn(n, |i, _| cost_scale(i));
+        // k_i = alpha_i (q_max - q_min)^2 / 2, so that dH/dq_i = alpha_i (q_i - q_i0).
+        let limit_gradient_scale =
+            DVector::from_fn(n, |i, _| if cost_scale(i) > 0.0 { gains[i] } else { 0.0 });
+        Ok(Solver {
+            robot,
+            free_space: None,
+            centres: robot.mid_configuration(),
+            options,
+            inverse_weights,
+            limit_gradient_scale,
+            limit_cost_scale,
+        })
+    }
+
+    /// Keeps the base centre inside `free_space` (a costmap inflated by the robot's radius).
+    pub fn with_free_space(mut self, free_space: &'a dyn FreeSpace) -> Self {
+        self.free_space = Some(free_space);
+        self
+    }
+
+    /// The options this solver was built with.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// The joint-limit cost H of eq. (7) with k_i = 1.
+    pub fn joint_limit_cost(&self, q: &[f64]) -> f64 {
+        q.iter()
+            .zip(self.centres.iter())
+            .zip(self.limit_cost_scale.iter())
+            .map(|((q, c), s)| s * (q - c) * (q - c))
+            .sum()
+    }
+
+    /// Solves `task` from the start configuration `q0`. Pure: changes nothing but its result.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q0`; [`Error::StartInObstacle`] when
+    /// the base starts in an obstacle (unless [`SolverOptions::move_out_of_obstacle`]);
+    /// [`Error::NoFreeSpace`] when it cannot be moved out.
+    pub fn solve(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        self.robot.check_configuration(q0)?;
+        let mut start = DVector::from_column_slice(q0);
+        self.robot.clamp(start.as_mut_slice());
+        self.ensure_free_start(&mut start)?;
+
+        let mut search = Search::new(self, task);
+        let starts = self.start_poses(task, &start);
+        for (attempt, start) in starts.enumerate() {
+            if search.iterations >= self.options.max_iterations || attempt > self.options.max_restarts {
+                break;
+            }
+            search.restarts = attempt;
+            if search.run(attempt, start) {
+                break;
+            }
+        }
+        Ok(search.finish())
+    }
+
+    fn ensure_free_start(&self, start: &mut DVector<f64>) -> Result<()> {
+        let Some(space) = self.free_space else {
+            return Ok(());
+        };
+        if !self.robot.base().eq(&crate::robot::Base::Planar) || space.is_free(start[0], start[1]) {
+            return Ok(());
+        }
+        if !self.options.move_out_of_obstacle {
+            return Err(Error::StartInObstacle {
+                x: start[0],
+                y: start[1],
+            });
+        }
+        let [x, y] = nearest_free(space, [start[0], start[1]]).ok_or(Error::NoFreeSpace {
+            x: start[0],
+            y: start[1],
+            radius: ESCAPE_RADIUS,
+        })?;
+        start[0] = x;
+        start[1] = y;
+        Ok(())
+    }
+
+    /// The first start, then restarts: base poses on a circle around the target, each with the
+    /// target where the arm reaches best (the tip's planar offset at mid-range), arm at mid-range.
+    fn start_poses<'s>(
+        &'s self,
+        task: &'s Task,
+        first: &DVector<f64>,
+    ) -> impl Iterator<Item = DVector<f64>> + 's {
+        let first = first.clone();
+        let planar = self.robot.base() == crate::robot::Base::Planar;
+        let reach = self.reach_offset();
+        let target = task.target().translation;
+        let toward = (target.y - first[1]).atan2(target.x - first[0]) - reach.y.atan2(reach.x);
+        let mid = self.robot.mid_configuration();
+        let restarts = (1..=self.options.max_restarts).filter_map(move |k| {
+            if !planar {
+                return None;
+            }
+            // Alternate around the heading that faces the target from the first start.
+            let turn =
+                k.div_ceil(2) as f64 * std::f64::consts::PI / 4.0 * if k % 2 == 1 { 1.0 } else { -1.0 };
+            let heading = toward + turn;
+            let (s, c) = heading.sin_cos();
+            let mut q = mid.clone();
+            q[0] = target.x - (c * reach.x - s * reach.y);
+            q[1] = target.y - (s * reach.x + c * reach.y);
+            q[2] = heading;
+            match self.free_space {
+                Some(space) if !space.is_free(q[0], q[1]) => None,
+                _ => Some(q),
+            }
+        });
+        std::iter::once(first).chain(restarts)
+    }
+
+    /// Where the tip is, in the base frame's ground plane, at mid-range: a base pose that puts
+    /// the target there is a good guess.
+    fn reach_offset(&self) -> Vector2<f64> {
+        let mid = self.robot.mid_configuration();
+        let tip = self.robot.fk_unchecked(mid.as_slice()).translation;
+        let offset = Vector2::new(tip.x, tip.y);
+        if offset.norm() > 0.05 {
+            offset
+        } else {
+            Vector2::new(0.5, 0.0)
+        }
+    }
+
+    /// The update of eq. (4) for configuration `q`: writes `scratch.qdot` and returns whether
+    /// the step was damped. Free rows of `error` and `jacobian` are zero.
+    ///
+    /// A joint that sits at a limit and would be pushed beyond it is locked (its W^-1 set to 0)
+    /// and the step recomputed, until no locked joint is left out: eq. (6) alone would clamp that
+    /// joint's share of the step away and leave the other joints' share short of the target, so
+    /// the plain loop can stall at a limit forever.
+    fn step(
+        &self,
+        q: &DVector<f64>,
+        error: &Vector6<f64>,
+        jacobian: &Matrix6xX<f64>,
+        constrained: [bool; 6],
+        scratch: &mut Scratch,
+    ) -> bool {
+        scratch.active.copy_from(&self.inverse_weights);
+        let task = self.clipped_gain_error(error);
+        let fade = self.null_space_scale(error.norm());
+        loop {
+            let damped = self.weighted_step(q, &task, fade, jacobian, constrained, scratch);
+            if !self.options.lock_joints_at_limits {
+                return damped;
+            }
+            let mut locked_any = false;
+            for (i, dof) in self.robot.dofs().iter().enumerate() {
+                let pushed_out = (q[i] <= dof.lower && scratch.qdot[i] < 0.0)
+                    || (q[i] >= dof.upper && scratch.qdot[i] > 0.0);
+                if pushed_out && scratch.active[i] != 0.0 {
+                    scratch.active[i] = 0.0;
+                    locked_any = true;
+                }
+            }
+            if !locked_any {
+                return damped;
+            }
+        }
+    }
+
+    /// `qdot = J# (K e + J g) - g` (= `J# K e - N g` with `N = I - J# J`, `g = W^-1 dH/dq`) with
+    /// the inverse weights in `scratch.active`.
+    fn weighted_step(
+        &self,
+        q: &DVector<f64>,
+        task: &Vector6<f64>,
+        null_space_scale: f64,
+        jacobian: &Matrix6xX<f64>,
+        constrained: [bool; 6],
+        scratch: &mut Scratch,
+    ) -> bool {
+        let inverse_weights = &scratch.active;
+        for i in 0..q.len() {
+            scratch.gradient[i] = null_space_scale
+                * inverse_weights[i]
+                * self.limit_gradient_scale[i]
+                * (q[i] - self.centres[i]);
+        }
+        // A = J W^-1 J^T; a free row has 1 on the diagonal so that A stays invertible and its
+        // multiplier comes out 0.
+        let mut a = Matrix6::zeros();
+        for (i, column) in jacobian.column_iter().enumerate() {
+            a.ger(inverse_weights[i], &column, &column, 1.0);
+        }
+        let mut rhs = task + jacobian * &scratch.gradient;
+        for (row, constrained) in constrained.iter().enumerate() {
+            if !constrained {
+                a[(row, row)] = 1.0;
+                rhs[row] = 0.0;
+            }
+        }
+        let (multipliers, damped) = solve_spd(a, rhs);
+        for (i, column) in jacobian.column_iter().enumerate() {
+            scratch.qdot[i] = inverse_weights[i] * column.dot(&multipliers) - scratch.gradient[i];
+        }
+        damped
+    }
+
+    /// The factor on the joint-limit term at error norm `error` (see
+    /// [`SolverOptions::null_space_fade`]).
+    fn null_space_scale(&self, error: f64) -> f64 {
+        let fade = self.options.null_space_fade;
+        if fade > 0.0 {
+            (error / fade).min(1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// `K e` with the position and rotation parts clipped to their maximum norms.
+    fn clipped_gain_error(&self, error: &Vector6<f64>) -> Vector6<f64> {
+        let clip = |v: Vector3<f64>, limit: f64| {
+            let norm = v.norm();
+            if norm > limit {
+                v * (limit / norm)
+            } else {
+                v
+            }
+        };
+        let linear = clip(
+            error.fixed_rows::<3>(0).into_owned(),
+            self.options.max_linear_error,
+        );
+        let angular = clip(
+            error.fixed_rows::<3>(3).into_owned(),
+            self.options.max_angular_error,
+        );
+        let mut out = Vector6::zeros();
+        for k in 0..3 {
+            out[k] = self.options.gain[k] * linear[k];
+            out[k + 3] = self.options.gain[k + 3] * angular[k];
+        }
+        out
+    }
+}
+
+/// Solves the symmetric positive (semi-)definite system `a z = b` by Cholesky, falling back to
+/// damped least squares `(a + lambda^2 I) z = b` when `a` is ill-conditioned.
+fn solve_spd(a: Matrix6<f64>, b: Vector6<f64>) -> (Vector6<f64>, bool) {
+    if let Some(cholesky) = a.cholesky() {
+        let pivots = cholesky.l_dirty().diagonal();
+        let (min, max) = (pivots.min(), pivots.max());
+        if min > 0.0 && (min / max).powi(2) > ILL_CONDITIONED {
+            return (cholesky.solve(&b), false);
+        }
+    }
+    let scale = a.trace().max(1e-12) / 6.0;
+    let damping = 1e-2 * scale;
+    let damped = a + Matrix6::identity() * damping;
+    match damped.cholesky() {
+        Some(cholesky) => (cholesky.solve(&b), true),
+        None => (Vector6::zeros(), true),
+    }
+}
+
+/// Per-solve buffers, allocated once so that iterations allocate nothing.
+struct Scratch {
+    /// W^-1 with locked joints set to 0.
+    active: DVector<f64>,
+    gradient: DVector<f64>,
+    qdot: DVector<f64>,
+    next: DVector<f64>,
+}
+
+/// The state of one solve over its attempts.
+struct Search<'s, 'a> {
+    solver: &'s Solver<'a>,
+    task: &'s Task,
+    jacobian: Matrix6xX<f64>,
+    scratch: Scratch,
+    iterations: usize,
+    restarts: usize,
+    damped: usize,
+    truncated: usize,
+    best: DVector<f64>,
+    best_error: f64,
+    trace: Vec<TraceRow>,
+}
+
+impl<'s, 'a> Search<'s, 'a> {
+    fn new(solver: &'s Solver<'a>, task: &'s Task) -> Self {
+        let n = solver.robot.dof();
+        Search {
+            solver,
+            task,
+            jacobian: Matrix6xX::zeros(n),
+            scratch: Scratch {
+                active: DVector::zeros(n),
+                gradient: DVector::zeros(n),
+                qdot: DVector::zeros(n),
+                next: DVector::zeros(n),
+            },
+            iterations: 0,
+            restarts: 0,
+            damped: 0,
+            truncated: 0,
+            best: DVector::zeros(n),
+            best_error: f64::INFINITY,
+            trace: if solver.options.record {
+                Vec::with_capacity(solver.options.max_iterations + solver.options.max_restarts + 1)
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// Iterates from `q` until the error is below tolerance (returns true), the attempt stalls
+    /// or the budget runs out (false).
+    fn run(&mut self, attempt: usize, mut q: DVector<f64>) -> bool {
+        let solver = self.solver;
+        let options = &solver.options;
+        let mut attempt_best = f64::INFINITY;
+        let mut window_start = f64::INFINITY;
+        let mut since_window = 0;
+        loop {
+            let tip = solver.robot.fk_jacobian_into(q.as_slice(), &mut self.jacobian);
+            let error = self.task.error(&tip);
+            let norm = error.norm();
+            if options.record {
+                self.trace.push(TraceRow {
+                    attempt,
+                    error: norm,
+                    cost: solver.joint_limit_cost(q.as_slice()),
+                    q: q.clone(),
+                });
+            }
+            if norm < self.best_error {
+                self.best_error = norm;
+                self.best.copy_from(&q);
+            }
+            if norm < options.tolerance {
+                return true;
+            }
+            if self.iterations >= options.max_iterations {
+                return false;
+            }
+            attempt_best = attempt_best.min(norm);
+            since_window += 1;
+            if since_window == STALL_WINDOW {
+                // A stalled attempt gives way to the next start, if any is left.
+                if attempt_best > 0.5 * window_start && attempt < options.max_restarts {
+                    return false;
+                }
+                window_start = attempt_best;
+                since_window = 0;
+            }
+            self.task.project_jacobian(&mut self.jacobian);
+            if solver.step(
+                &q,
+                &error,
+                &self.jacobian,
+                self.task.constrained(),
+                &mut self.scratch,
+            ) {
+                self.damped += 1;
+            }
+            self.advance(&mut q);
+            self.iterations += 1;
+        }
+    }
+
+    /// `q += qdot dt` with the step scaled to `max_joint_step`, clamped (eq. 6), and its base
+    /// x/y part truncated to stay free (section II-E).
+    fn advance(&mut self, q: &mut DVector<f64>) {
+        let solver = self.solver;
+        let options = &solver.options;
+        let largest = self.scratch.qdot.amax() * options.dt;
+        let scale = if largest > options.max_joint_step {
+            options.max_joint_step / largest
+        } else {
+            1.0
+        };
+        let next = &mut self.scratch.next;
+        next.copy_from(q);
+        next.axpy(options.dt * scale, &self.scratch.qdot, 1.0);
+        solver.robot.clamp(next.as_mut_slice());
+        if let (Some(space), crate::robot::Base::Planar) = (solver.free_space, solver.robot.base()) {
+            if !space.is_free(next[0], next[1]) {
+                let s = space.free_fraction([q[0], q[1]], [next[0], next[1]], BISECTION_TOLERANCE);
+                next[0] = q[0] + s * (next[0] - q[0]);
+                next[1] = q[1] + s * (next[1] - q[1]);
+                self.truncated += 1;
+            }
+        }
+        q.copy_from(next);
+    }
+
+    /// The final check: `converged` only when FK of the best q meets the tolerance, every joint
+    /// is within its limits and the base is free.
+    fn finish(self) -> Solution {
+        let solver = self.solver;
+        let q = self.best;
+        let tip: Frame = solver.robot.fk_unchecked(q.as_slice());
+        let error = self.task.error(&tip).norm();
+        let (position_error, rotation_error) = self.task.error_norms(&tip);
+        let base_free = match (solver.free_space, solver.robot.base()) {
+            (Some(space), crate::robot::Base::Planar) => space.is_free(q[0], q[1]),
+            _ => true,
+        };
+        let met_tolerance = error < solver.options.tolerance; // false for NaN too
+        let status = if !met_tolerance {
+            Status::MaxIterations
+        } else if !solver.robot.within_limits(q.as_slice()) {
+            Status::JointLimits
+        } else if !base_free {
+            Status::BaseNotFree
+        } else {
+            Status::Converged
+        };
+        Solution {
+            cost: solver.joint_limit_cost(q.as_slice()),
+            q,
+            converged: status == Status::Converged,
+            status,
+            iterations: self.iterations,
+            restarts: self.restarts,
+            damped_iterations: self.damped,
+            truncated_iterations: self.truncated,
+            position_error,
+            rotation_error,
+            trace: self.trace,
+        }
+    }
+}
+
+/// How far [`SolverOptions::move_out_of_obstacle`] searches for a free base position (m).
+const ESCAPE_RADIUS: f64 = 5.0;
+
+/// The nearest free point on rings of growing radius around `from` (2 cm apart, 5 cm arcs).
+fn nearest_free<F: FreeSpace + ?Sized>(space: &F, from: [f64; 2]) -> Option<[f64; 2]> {
+    let ring_step = 0.02;
+    let rings = (ESCAPE_RADIUS / ring_step) as usize;
+    (1..=rings).find_map(|ring| {
+        let radius = ring as f64 * ring_step;
+        let samples = ((2.0 * std::f64::consts::PI * radius / 0.05).ceil() as usize).max(8);
+        (0..samples).find_map(|i| {
+            let angle = 2.0 * std::f64::consts::PI * i as f64 / samples as f64;
+            let p = [from[0] + radius * angle.cos(), from[1] + radius * angle.sin()];
+            space.is_free(p[0], p[1]).then_some(p)
+        })
+    })
+}
+
+fn option_error(option: &'static str, message: String) -> Error {
+    Error::InvalidOption { option, message }
+}
+
+fn ensure_positive(option: &'static str, values: &[f64]) -> Result<()> {
+    match values
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(v.is_finite() && **v > 0.0))
+    {
+        Some((i, v)) => Err(option_error(
+            option,
+            format!("element {i} is {v}, but must be positive and finite"),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn validate_options(robot: &Robot, options: &SolverOptions) -> Result<()> {
+    let n = robot.dof();
+    if let Some(weights) = &options.weights {
+        if weights.len() != n {
+            return Err(option_error(
+                "weights",
+                format!("has {} values, the robot has {n} DoFs", weights.len()),
+            ));
+        }
+        ensure_positive("weights", weights)?;
+    }
+    ensure_positive("gain", &options.gain)?;
+    ensure_positive("dt", &[options.dt])?;
+    ensure_positive("tolerance", &[options.tolerance])?;
+    ensure_positive("max_linear_error", &[options.max_linear_error])?;
+    ensure_positive("max_angular_error", &[options.max_angular_error])?;
+    ensure_positive("max_joint_step", &[options.max_joint_step])?;
+    if !(options.null_space_fade.is_finite() && options.null_space_fade >= 0.0) {
+        return Err(option_error(
+            "null_space_fade",
+            format!("is {}, but must be finite and >= 0", options.null_space_fade),
+        ));
+    }
+    let gains = match &options.joint_limit_gain {
+        JointLimitGain::Uniform(k) => vec![*k],
+        JointLimitGain::PerDof(k) if k.len() == n => k.clone(),
+        JointLimitGain::PerDof(k) => {
+            return Err(option_error(
+                "joint_limit_gain",
+                format!("has {} values, the robot has {n} DoFs", k.len()),
+            ))
+        }
+    };
+    if let Some((i, k)) = gains
+        .iter()
+        .enumerate()
+        .find(|(_, k)| !(k.is_finite() && **k >= 0.0))
+    {
+        return Err(option_error(
+            "joint_limit_gain",
+            format!("element {i} is {k}, but must be finite and >= 0"),
+        ));
+    }
+    Ok(())
+}

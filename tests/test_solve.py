@@ -1,0 +1,253 @@
+"""basepose.solve: convergence on random reachable targets, free axes, joint-limit avoidance,
+and bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import basepose
+
+ROBOTS = [("amigo", "amigo/grippoint_left"), ("pr2", "l_gripper_tool_frame")]
+
+
+def load(name: str, tip: str) -> basepose.Robot:
+    return basepose.Robot.from_urdf(basepose.shipped_urdf(name), tip)
+
+
+def rotation_log(r: np.ndarray) -> np.ndarray:
+    """The rotation vector of a rotation matrix (small and moderate angles)."""
+    skew = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    sin = np.linalg.norm(skew)
+    cos = np.clip(0.5 * (np.trace(r) - 1.0), -1.0, 1.0)
+    return np.zeros(3) if sin < 1e-300 else skew * (np.arctan2(sin, cos) / sin)
+
+
+def pose_error(robot: basepose.Robot, q: np.ndarray, target: np.ndarray) -> float:
+    """|e| of the paper, computed here from FK, independently of the solver's own check."""
+    tip = robot.fk(q)
+    position = target[:3, 3] - tip[:3, 3]
+    rotation = rotation_log(target[:3, :3] @ tip[:3, :3].T)
+    return float(np.linalg.norm(np.concatenate([position, rotation])))
+
+
+def random_reachable_targets(robot: basepose.Robot, count: int, seed: int) -> list[np.ndarray]:
+    """FK of random configurations within limits, base within 1 m of the origin."""
+    rng = np.random.default_rng(seed)
+    targets = []
+    while len(targets) < count:
+        q = robot.random_configuration(rng)
+        if np.hypot(q[0], q[1]) <= 1.0:
+            targets.append(robot.fk(q))
+    return targets
+
+
+@pytest.mark.parametrize(("name", "tip"), ROBOTS)
+def test_at_least_99_percent_of_random_reachable_targets_converge(name: str, tip: str, capsys) -> None:
+    robot = load(name, tip)
+    start = robot.mid_configuration()  # base at the origin, arm at mid-range
+    targets = random_reachable_targets(robot, 500, seed=11)
+    converged, iterations, restarts = 0, [], 0
+    for target in targets:
+        solution = basepose.solve(robot, target, start)
+        restarts += solution.restarts
+        if solution.converged:
+            # Verified here, not taken from the solver's flag.
+            assert pose_error(robot, solution.q, target) < 1e-5
+            assert robot.within_limits(solution.q)
+            converged += 1
+        iterations.append(solution.iterations)
+    rate = converged / len(targets)
+    with capsys.disabled():
+        print(
+            f"\n{name}: {100 * rate:.1f}% of {len(targets)} converged; iterations (all restarts counted) "
+            f"median {int(np.median(iterations))}, max {max(iterations)}; {restarts} restarts in all"
+        )
+    assert rate >= 0.99
+
+
+def test_solve_is_pure_and_deterministic() -> None:
+    robot = load("amigo", "amigo/grippoint_left")
+    target = random_reachable_targets(robot, 1, seed=3)[0]
+    q0 = robot.mid_configuration()
+    q0_copy = q0.copy()
+    first = basepose.solve(robot, target, q0)
+    second = basepose.solve(robot, target, q0)
+    np.testing.assert_array_equal(q0, q0_copy)
+    np.testing.assert_array_equal(first.q, second.q)
+    assert first.iterations == second.iterations
+
+
+def test_solution_fields_agree_with_fk() -> None:
+    robot = load("pr2", "l_gripper_tool_frame")
+    target = random_reachable_targets(robot, 1, seed=5)[0]
+    solution = basepose.solve(robot, target, record=True)
+    assert solution.converged and solution.status == "converged"
+    np.testing.assert_array_equal(solution.base_pose, solution.q[:3])
+    tip = robot.fk(solution.q)
+    assert solution.position_error == pytest.approx(np.linalg.norm(target[:3, 3] - tip[:3, 3]), abs=1e-12)
+    trace = solution.trace
+    assert trace is not None
+    assert trace["q"].shape == (solution.iterations + 1, robot.dof)
+    assert trace["error"][-1] < 1e-5 <= trace["error"][0]
+    lower, upper = robot.lower, robot.upper
+    bounded = np.isfinite(lower)
+    centre = np.zeros_like(lower)
+    centre[bounded] = 0.5 * (lower[bounded] + upper[bounded])
+    span = np.full_like(lower, np.inf)
+    span[bounded] = upper[bounded] - lower[bounded]
+    assert solution.cost == pytest.approx(np.sum(((solution.q - centre) / span) ** 2))
+
+
+def test_an_unreachable_target_returns_the_best_pose_not_converged() -> None:
+    robot = load("amigo", "amigo/grippoint_left")
+    target = np.eye(4)
+    target[:3, 3] = [3.0, 0.0, 4.0]  # 4 m up: out of reach wherever the base goes
+    solution = basepose.solve(robot, target, max_iterations=200)
+    assert not solution.converged and solution.status == "max_iterations"
+    assert solution.iterations <= 200
+    assert np.all(np.isfinite(solution.q)) and robot.within_limits(solution.q)
+    # The best pose is as close as the arm gets: right under the target, reaching up.
+    assert np.hypot(solution.q[0] - 3.0, solution.q[1]) < 1.0
+    assert solution.position_error < 4.0
+
+
+def yaw_rotation(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_free_yaw_converges_where_a_bad_grasp_yaw_fails_or_takes_much_longer() -> None:
+    robot = load("amigo", "amigo/grippoint_left")
+    targets = random_reachable_targets(robot, 40, seed=21)
+    start = robot.mid_configuration()
+    fixed_iterations, free_iterations, fixed_failures = 0, 0, 0
+    for target in targets:
+        bad = target.copy()
+        bad[:3, :3] = yaw_rotation(np.pi) @ target[:3, :3]  # grasp from the wrong side
+        fixed = basepose.solve(robot, bad, start, max_iterations=150)
+        free = basepose.solve(robot, bad, start, free=["yaw"], max_iterations=150)
+        assert free.converged
+        tip = robot.fk(free.q)
+        # Position, roll and pitch are met; the yaw is the solver's choice.
+        np.testing.assert_allclose(tip[:3, 3], bad[:3, 3], atol=1e-5)
+        yaw_change = rotation_log(bad[:3, :3] @ tip[:3, :3].T)
+        np.testing.assert_allclose(yaw_change[:2], 0.0, atol=1e-5)
+        assert abs(yaw_change[2]) > 1e-3, "the free yaw should differ from the target's"
+        free_iterations += free.iterations
+        fixed_iterations += fixed.iterations
+        fixed_failures += not fixed.converged
+    print(f"fixed yaw: {fixed_iterations} iterations, {fixed_failures} failures; free yaw: {free_iterations}")
+    assert fixed_failures > 0 or fixed_iterations > 2 * free_iterations
+
+
+def test_free_axes_in_the_target_frame_leave_the_tool_axis_rotation_free() -> None:
+    robot = load("pr2", "l_gripper_tool_frame")
+    target = random_reachable_targets(robot, 1, seed=8)[0]
+    spun = target.copy()
+    spun[:3, :3] = target[:3, :3] @ np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+    solution = basepose.solve(robot, spun, free=["roll"], free_frame="target")
+    assert solution.converged
+    tip = robot.fk(solution.q)
+    np.testing.assert_allclose(tip[:3, 3], spun[:3, 3], atol=1e-5)
+    np.testing.assert_allclose(tip[:3, 0], spun[:3, 0], atol=1e-5)  # the tool x axis is held
+
+
+def joints_near_limits(robot: basepose.Robot, q: np.ndarray, fraction: float = 0.02) -> int:
+    bounded = np.isfinite(robot.lower)
+    span = robot.upper[bounded] - robot.lower[bounded]
+    value = q[bounded]
+    return int(
+        np.sum(
+            (value - robot.lower[bounded] < fraction * span)
+            | (robot.upper[bounded] - value < fraction * span)
+        )
+    )
+
+
+def test_joint_limit_avoidance_keeps_the_solution_away_from_the_limits() -> None:
+    robot = load("amigo", "amigo/grippoint_left")
+    targets = random_reachable_targets(robot, 100, seed=31)
+    start = robot.mid_configuration()
+    results = {}
+    for gain in (0.0, None):
+        solutions = [basepose.solve(robot, t, start, joint_limit_gain=gain) for t in targets]
+        both = [s for s in solutions if s.converged]
+        results[gain] = (
+            np.mean([s.cost for s in both]),
+            np.mean([joints_near_limits(robot, s.q) for s in both]),
+            np.median([s.iterations for s in solutions]),
+            len(both),
+        )
+    print(f"gain 0: {results[0.0]}, default: {results[None]}")
+    (cost_off, near_off, _, ok_off), (cost_on, near_on, _, ok_on) = results[0.0], results[None]
+    assert ok_on >= 99 and ok_off >= 99
+    assert cost_on < 0.85 * cost_off
+    assert near_on < 0.85 * near_off
+
+
+@pytest.mark.parametrize("gain", [0.0, 0.5, 2.0, 10.0])
+def test_bounded_joints_never_leave_their_limits(gain: float) -> None:
+    robot = load("pr2", "r_gripper_tool_frame")
+    for target in random_reachable_targets(robot, 20, seed=41):
+        solution = basepose.solve(robot, target, joint_limit_gain=gain, record=True, max_iterations=100)
+        trace = solution.trace
+        assert trace is not None
+        assert np.all(trace["q"] >= robot.lower) and np.all(trace["q"] <= robot.upper)
+        assert np.all(np.isfinite(trace["q"]))
+
+
+@pytest.fixture(scope="module")
+def amigo() -> basepose.Robot:
+    return load("amigo", "amigo/grippoint_left")
+
+
+@pytest.mark.parametrize(
+    ("target", "match"),
+    [
+        (np.full((4, 4), np.nan), r"target\[0, 0\] is NaN"),
+        (np.eye(3), r"target must be a \(4, 4\) pose, got shape \[3, 3\]"),
+        (np.diag([1.0, 2.0, 1.0, 1.0]), "not a rotation matrix"),
+        (np.diag([1.0, 1.0, -1.0, 1.0]), "not a rotation matrix"),
+        (np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1.0]]), "last row"),
+    ],
+)
+def test_bad_targets_are_named(amigo: basepose.Robot, target: np.ndarray, match: str) -> None:
+    with pytest.raises(basepose.InputError, match=match):
+        basepose.solve(amigo, target)
+
+
+def test_q0_of_the_wrong_length_or_not_finite(amigo: basepose.Robot) -> None:
+    with pytest.raises(basepose.InputError, match=r"q0 has the wrong shape: expected \(11,\), got \(8,\)"):
+        basepose.solve(amigo, np.eye(4), np.zeros(8))
+    q0 = amigo.mid_configuration()
+    q0[4] = np.inf
+    with pytest.raises(basepose.InputError, match=r"q0\[4\] is inf"):
+        basepose.solve(amigo, np.eye(4), q0)
+
+
+def test_bad_options_are_named(amigo: basepose.Robot) -> None:
+    weights = np.ones(11)
+    weights[5] = 0.0
+    with pytest.raises(basepose.InputError, match="weights is invalid: element 5 is 0"):
+        basepose.solve(amigo, np.eye(4), weights=weights)
+    with pytest.raises(basepose.InputError, match="weights has the wrong shape"):
+        basepose.solve(amigo, np.eye(4), weights=np.ones(3))
+    with pytest.raises(basepose.InputError, match="gain is invalid"):
+        basepose.solve(amigo, np.eye(4), gain=-1.0)
+    with pytest.raises(basepose.InputError, match="joint_limit_gain is invalid"):
+        basepose.solve(amigo, np.eye(4), joint_limit_gain=-0.1)
+    with pytest.raises(basepose.InputError, match="tolerance is invalid"):
+        basepose.solve(amigo, np.eye(4), tol=0.0)
+
+
+def test_every_axis_free_is_refused(amigo: basepose.Robot) -> None:
+    with pytest.raises(basepose.InputError, match="every axis"):
+        basepose.solve(amigo, np.eye(4), free=["x", "y", "z", "roll", "pitch", "yaw"])
+
+
+def test_unknown_axis_and_frame_names_list_the_valid_ones(amigo: basepose.Robot) -> None:
+    with pytest.raises(basepose.InputError, match="x, y, z, roll, pitch, yaw"):
+        basepose.solve(amigo, np.eye(4), free=["heading"])
+    with pytest.raises(basepose.InputError, match="'world', 'target'"):
+        basepose.solve(amigo, np.eye(4), free=["yaw"], free_frame="tool")
