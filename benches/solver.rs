@@ -1,0 +1,65 @@
+//! One whole-body solve of a typical AMIGO grasp, and the time of one iteration.
+//!
+//! Run with `cargo bench -p basepose --bench solver`; BENCHMARKS.md records the figures.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use basepose::{Base, Frame, Robot, Solver, SolverOptions, Task, TaskAxis};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{Matrix3, Vector3};
+
+fn amigo() -> Robot {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../urdf/amigo.urdf");
+    Robot::from_urdf_file(path, "amigo/grippoint_left", Base::Planar).expect("shipped AMIGO model loads")
+}
+
+/// A can 1.5 m in front of the robot at table height, gripper level and pointing forward: out of
+/// reach from the start (base at the origin, arm at mid-range).
+fn typical_grasp() -> Task {
+    Task::new(Frame {
+        rotation: Matrix3::identity(),
+        translation: Vector3::new(1.5, 0.0, 0.8),
+    })
+    .expect("a valid target")
+}
+
+/// A target 4 m up: unreachable, so a solve runs exactly `max_iterations` iterations.
+fn unreachable() -> Task {
+    Task::new(Frame {
+        rotation: Matrix3::identity(),
+        translation: Vector3::new(2.0, 0.0, 4.0),
+    })
+    .expect("a valid target")
+}
+
+fn solver(c: &mut Criterion) {
+    let robot = amigo();
+    let q0 = robot.mid_configuration();
+    let q0 = q0.as_slice();
+    let default = Solver::new(&robot, SolverOptions::default()).unwrap();
+    let grasp = typical_grasp();
+    let grasp_free_yaw = typical_grasp().with_free(&[TaskAxis::Yaw], basepose::AxesFrame::World).unwrap();
+    assert!(default.solve(&grasp, q0).unwrap().converged);
+
+    let mut group = c.benchmark_group("amigo_11dof");
+    group.bench_function("solve_typical_grasp", |b| b.iter(|| default.solve(black_box(&grasp), black_box(q0))));
+    group.bench_function("solve_typical_grasp_free_yaw", |b| {
+        b.iter(|| default.solve(black_box(&grasp_free_yaw), black_box(q0)))
+    });
+    let fixed_budget = Solver::new(
+        &robot,
+        SolverOptions {
+            max_iterations: 100,
+            max_restarts: 0,
+            ..SolverOptions::default()
+        },
+    )
+    .unwrap();
+    let far = unreachable();
+    group.bench_function("100_iterations", |b| b.iter(|| fixed_budget.solve(black_box(&far), black_box(q0))));
+    group.finish();
+}
+
+criterion_group!(benches, solver);
+criterion_main!(benches);

@@ -1,0 +1,148 @@
+//! The solver on its own: options, the base region, moving out of obstacles, bisection.
+
+mod common;
+
+use basepose::{bisect_free_fraction, Base, BaseBox, Error, FreeSpace, Robot, Solver, SolverOptions, Status, Task};
+use rand::rngs::SmallRng;
+use rand::SeedableRng;
+
+/// Free everywhere but inside a few discs.
+struct Discs(Vec<([f64; 2], f64)>);
+
+impl FreeSpace for Discs {
+    fn is_free(&self, x: f64, y: f64) -> bool {
+        self.0.iter().all(|(c, r)| (x - c[0]).hypot(y - c[1]) > *r)
+    }
+}
+
+fn amigo() -> Robot {
+    common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar)
+}
+
+#[test]
+fn bisection_stops_within_the_tolerance_just_outside_the_obstacle() {
+    let wall = Discs(vec![([1.0, 0.0], 0.5)]);
+    let s = bisect_free_fraction(&wall, [0.0, 0.0], [1.0, 0.0], 1e-3);
+    let x = s * 1.0;
+    assert!(wall.is_free(x, 0.0));
+    assert!((0.5 - x) <= 1e-3 && x < 0.5, "stopped at {x}");
+    assert_eq!(bisect_free_fraction(&wall, [0.0, 0.0], [0.2, 0.3], 1e-3), 1.0);
+}
+
+#[test]
+fn no_iterate_ever_puts_the_base_in_an_obstacle() {
+    let robot = amigo();
+    let mut rng = SmallRng::seed_from_u64(99);
+    let options = SolverOptions {
+        record: true,
+        ..SolverOptions::default()
+    };
+    let mut converged = 0;
+    let total = 60;
+    for seed in 0..total {
+        // Obstacles between the start (the origin) and the goal's base.
+        let goal = robot.random_configuration(&mut rng, &BaseBox { x: [1.0, 2.0], y: [-1.0, 1.0] }).unwrap();
+        let discs = Discs(vec![
+            ([0.5 * goal[0], 0.5 * goal[1]], 0.3),
+            ([goal[0] + 0.6, goal[1]], 0.2 + 0.01 * (seed % 5) as f64),
+        ]);
+        if !discs.is_free(goal[0], goal[1]) {
+            continue;
+        }
+        let solver = Solver::new(&robot, options.clone()).unwrap().with_free_space(&discs);
+        let task = Task::new(robot.fk_frame(goal.as_slice()).unwrap()).unwrap();
+        let solution = solver.solve(&task, robot.mid_configuration().as_slice()).unwrap();
+        for row in &solution.trace {
+            assert!(discs.is_free(row.q[0], row.q[1]), "seed {seed}: base at ({}, {})", row.q[0], row.q[1]);
+        }
+        assert!(discs.is_free(solution.q[0], solution.q[1]));
+        converged += usize::from(solution.converged);
+    }
+    assert!(converged as f64 >= 0.9 * total as f64, "{converged} of {total}");
+}
+
+#[test]
+fn a_start_in_an_obstacle_is_refused_or_moved_out() {
+    let robot = amigo();
+    let disc = Discs(vec![([0.0, 0.0], 0.4)]);
+    let goal = robot.fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0]).unwrap();
+    let task = Task::new(goal).unwrap();
+    let q0 = robot.mid_configuration();
+    let strict = Solver::new(&robot, SolverOptions::default()).unwrap().with_free_space(&disc);
+    assert!(matches!(strict.solve(&task, q0.as_slice()), Err(Error::StartInObstacle { .. })));
+    let options = SolverOptions {
+        move_out_of_obstacle: true,
+        ..SolverOptions::default()
+    };
+    let lenient = Solver::new(&robot, options).unwrap().with_free_space(&disc);
+    let solution = lenient.solve(&task, q0.as_slice()).unwrap();
+    assert!(solution.converged);
+    let nowhere = Discs(vec![([0.0, 0.0], 100.0)]);
+    let options = SolverOptions {
+        move_out_of_obstacle: true,
+        ..SolverOptions::default()
+    };
+    let trapped = Solver::new(&robot, options).unwrap().with_free_space(&nowhere);
+    assert!(matches!(trapped.solve(&task, q0.as_slice()), Err(Error::NoFreeSpace { .. })));
+}
+
+#[test]
+fn a_goal_whose_base_pose_is_blocked_is_not_claimed_converged() {
+    let robot = amigo();
+    // The goal needs the base at (1.5, 0.3); a large disc there makes every nearby base blocked.
+    let goal = robot.fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0]).unwrap();
+    let blocked = Discs(vec![([1.7, 0.3], 1.3)]);
+    let options = SolverOptions {
+        max_iterations: 150,
+        ..SolverOptions::default()
+    };
+    let solver = Solver::new(&robot, options).unwrap().with_free_space(&blocked);
+    let q0 = [-0.2, 0.0, 0.0, 0.25, -0.8, 0.0, 0.0, 1.1, 0.0, 0.0, 0.0];
+    let solution = solver.solve(&Task::new(goal).unwrap(), &q0).unwrap();
+    assert!(!solution.converged);
+    assert_eq!(solution.status, Status::MaxIterations);
+    assert!(blocked.is_free(solution.q[0], solution.q[1]));
+}
+
+#[test]
+fn options_out_of_range_are_named() {
+    let robot = amigo();
+    let cases: Vec<(SolverOptions, &str)> = vec![
+        (
+            SolverOptions {
+                weights: Some(vec![1.0; 3]),
+                ..SolverOptions::default()
+            },
+            "weights",
+        ),
+        (
+            SolverOptions {
+                dt: f64::NAN,
+                ..SolverOptions::default()
+            },
+            "dt",
+        ),
+        (
+            SolverOptions {
+                joint_limit_gain: basepose::JointLimitGain::Uniform(-1.0),
+                ..SolverOptions::default()
+            },
+            "joint_limit_gain",
+        ),
+    ];
+    for (options, name) in cases {
+        match Solver::new(&robot, options) {
+            Err(Error::InvalidOption { option, .. }) => assert_eq!(option, name),
+            other => panic!("{name}: {:?}", other.err()),
+        }
+    }
+}
+
+#[test]
+fn a_fixed_base_robot_solves_with_the_arm_alone() {
+    let robot = common::shipped("pr2.urdf", "r_gripper_tool_frame", Base::Fixed);
+    let goal = robot.fk_frame(&[0.2, -0.5, 0.3, -0.8, -1.0, 0.5, -0.6, 0.7]).unwrap();
+    let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+    let solution = solver.solve(&Task::new(goal).unwrap(), robot.mid_configuration().as_slice()).unwrap();
+    assert!(solution.converged, "{solution:?}");
+}

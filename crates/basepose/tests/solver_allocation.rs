@@ -1,0 +1,56 @@
+//! The solver loop allocates nothing on the heap: a solve's allocation count does not grow with
+//! its number of iterations.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use basepose::{Base, Frame, Solver, SolverOptions, Task};
+use nalgebra::{Matrix3, Vector3};
+
+struct CountingAllocator;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations_of_a_solve(iterations: usize) -> (usize, usize) {
+    let robot = common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar);
+    // 4 m up: unreachable, so the solve runs its whole budget.
+    let target = Frame {
+        rotation: Matrix3::identity(),
+        translation: Vector3::new(2.0, 0.0, 4.0),
+    };
+    let task = Task::new(target).unwrap();
+    let options = SolverOptions {
+        max_iterations: iterations,
+        max_restarts: 0,
+        ..SolverOptions::default()
+    };
+    let solver = Solver::new(&robot, options).unwrap();
+    let q0 = robot.mid_configuration();
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let solution = solver.solve(&task, q0.as_slice()).unwrap();
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    (after - before, solution.iterations)
+}
+
+#[test]
+fn the_iteration_loop_allocates_nothing() {
+    let (short, short_iterations) = allocations_of_a_solve(10);
+    let (long, long_iterations) = allocations_of_a_solve(400);
+    assert_eq!((short_iterations, long_iterations), (10, 400));
+    assert_eq!(short, long, "a solve of 400 iterations allocated more than one of 10");
+}
