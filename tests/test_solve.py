@@ -42,14 +42,11 @@ def random_reachable_targets(robot: basepose.Robot, count: int, seed: int) -> li
     return targets
 
 
-@pytest.mark.parametrize(("name", "tip"), ROBOTS)
-def test_at_least_99_percent_of_random_reachable_targets_converge(name: str, tip: str, capsys) -> None:
-    robot = load(name, tip)
+def success_rate(robot: basepose.Robot, targets: list[np.ndarray], **options) -> tuple[float, list[int], int]:
     start = robot.mid_configuration()  # base at the origin, arm at mid-range
-    targets = random_reachable_targets(robot, 500, seed=11)
     converged, iterations, restarts = 0, [], 0
     for target in targets:
-        solution = basepose.solve(robot, target, start)
+        solution = basepose.solve(robot, target, start, **options)
         restarts += solution.restarts
         if solution.converged:
             # Verified here, not taken from the solver's flag.
@@ -57,13 +54,23 @@ def test_at_least_99_percent_of_random_reachable_targets_converge(name: str, tip
             assert robot.within_limits(solution.q)
             converged += 1
         iterations.append(solution.iterations)
-    rate = converged / len(targets)
+    return converged / len(targets), iterations, restarts
+
+
+@pytest.mark.parametrize(("name", "tip"), ROBOTS)
+def test_at_least_99_percent_of_random_reachable_targets_converge(name: str, tip: str, capsys) -> None:
+    robot = load(name, tip)
+    targets = random_reachable_targets(robot, 500, seed=11)
+    rate, iterations, restarts = success_rate(robot, targets)
+    paper_rate, paper_iterations, _ = success_rate(robot, targets, preset="paper")
     with capsys.disabled():
         print(
             f"\n{name}: {100 * rate:.1f}% of {len(targets)} converged; iterations (all restarts counted) "
-            f"median {int(np.median(iterations))}, max {max(iterations)}; {restarts} restarts in all"
+            f"median {int(np.median(iterations))}, max {max(iterations)}; {restarts} restarts in all. "
+            f"The paper's plain loop: {100 * paper_rate:.1f}%, median {int(np.median(paper_iterations))}"
         )
     assert rate >= 0.99
+    assert rate > paper_rate
 
 
 def test_solve_is_pure_and_deterministic() -> None:

@@ -105,7 +105,8 @@ def solve(
     joint_limit_gain: float | _ArrayLike | None = None,
     tol: float = 1e-05,
     max_iterations: int = 500,
-    max_restarts: int = 8,
+    max_restarts: int | None = None,
     record: bool = False,
     move_out_of_obstacle: bool = False,
+    preset: str = "basepose",
 ) -> Solution: ...

@@ -209,9 +209,10 @@ pub fn solve_arguments(
     joint_limit_gain: &Bound<'_, PyAny>,
     tol: f64,
     max_iterations: usize,
-    max_restarts: usize,
+    max_restarts: Option<usize>,
     record: bool,
     move_out_of_obstacle: bool,
+    preset: &str,
 ) -> PyResult<SolveArguments> {
     let (axes, frame) = parse_free(free, free_frame)?;
     let target = target_frame(target)?;
@@ -220,6 +221,16 @@ pub fn solve_arguments(
     let joint_limit_gain = match joint_limit_gain.extract::<f64>() {
         Ok(k) => JointLimitGain::Uniform(k),
         Err(_) => JointLimitGain::PerDof(vector(joint_limit_gain, "joint_limit_gain", robot.dof())?),
+    };
+    let base = match preset {
+        "basepose" => SolverOptions::default(),
+        "paper" => SolverOptions::paper(),
+        other => {
+            return Err(raise(
+                "InputError",
+                format!("preset must be one of 'basepose', 'paper'; got {other:?}"),
+            ))
+        }
     };
     let options = SolverOptions {
         weights: weights
@@ -230,10 +241,10 @@ pub fn solve_arguments(
         joint_limit_gain,
         tolerance: tol,
         max_iterations,
-        max_restarts,
+        max_restarts: max_restarts.unwrap_or(base.max_restarts),
         record,
         move_out_of_obstacle,
-        ..SolverOptions::default()
+        ..base
     };
     Ok(SolveArguments { task, options })
 }
@@ -243,8 +254,8 @@ pub fn solve_arguments(
 #[pyo3(signature = (
     robot, target, q0 = None, *, free = Vec::new(), free_frame = "world", weights = None,
     gain = None, dt = 1.0, joint_limit_gain = None, tol = 1e-5, max_iterations = 500,
-    max_restarts = 8, record = false, move_out_of_obstacle = false
-), text_signature = "(robot, target, q0=None, *, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=8, record=False, move_out_of_obstacle=False)")]
+    max_restarts = None, record = false, move_out_of_obstacle = false, preset = "basepose"
+), text_signature = "(robot, target, q0=None, *, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=None, record=False, move_out_of_obstacle=False, preset='basepose')")]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -259,9 +270,10 @@ pub fn solve(
     joint_limit_gain: Option<&Bound<'_, PyAny>>,
     tol: f64,
     max_iterations: usize,
-    max_restarts: usize,
+    max_restarts: Option<usize>,
     record: bool,
     move_out_of_obstacle: bool,
+    preset: &str,
 ) -> PyResult<PySolution> {
     let robot_ref = robot.inner.as_ref();
     let one = 1.0f64.into_pyobject(py)?.into_any();
@@ -280,6 +292,7 @@ pub fn solve(
         max_restarts,
         record,
         move_out_of_obstacle,
+        preset,
     )?;
     let q0 = match q0 {
         Some(q0) => DVector::from_vec(finite_vector(q0, "q0", robot_ref.dof())?),

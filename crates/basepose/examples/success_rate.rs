@@ -1,6 +1,8 @@
 //! Success rate on random reachable targets (the solver issue's benchmark task).
 //!
-//! `cargo run --release -p basepose --example success_rate -- [count]`
+//! `cargo run --release -p basepose --example success_rate -- [count] [paper|norestart]`, with
+//! the environment variables `JLG` (joint-limit gain), `FADE` (null_space_fade), `NOLOCK`
+//! (plain clamping) and `GAIN` to vary the options.
 
 use std::path::PathBuf;
 
@@ -20,17 +22,14 @@ fn main() {
         ("pr2.urdf", "l_gripper_tool_frame"),
     ] {
         let robot = Robot::from_urdf_file(root.join(file), tip, Base::Planar).unwrap();
-        let mut options = SolverOptions::default();
-        match variant.as_str() {
-            "plain" => {
-                options.max_restarts = 0;
-                options.max_linear_error = 1e9;
-                options.max_angular_error = 1e9;
-                options.max_joint_step = 1e9;
-            }
-            "norestart" => options.max_restarts = 0,
-            _ => {}
-        }
+        let mut options = match variant.as_str() {
+            "paper" => SolverOptions::paper(),
+            "norestart" => SolverOptions {
+                max_restarts: 0,
+                ..SolverOptions::default()
+            },
+            _ => SolverOptions::default(),
+        };
         if let Ok(k) = std::env::var("JLG") {
             options.joint_limit_gain = basepose::JointLimitGain::Uniform(k.parse().unwrap());
         }

@@ -108,6 +108,23 @@ pub struct SolverOptions {
     pub move_out_of_obstacle: bool,
 }
 
+impl SolverOptions {
+    /// The loop exactly as the paper publishes it: plain clamping (eq. 6), the full task error in
+    /// every step, no step scaling, no fading of the joint-limit term, no restarts. For
+    /// reproducing the paper and for comparisons; the defaults converge far more often.
+    pub fn paper() -> Self {
+        SolverOptions {
+            max_restarts: 0,
+            max_linear_error: f64::INFINITY,
+            max_angular_error: f64::INFINITY,
+            max_joint_step: f64::INFINITY,
+            null_space_fade: 0.0,
+            lock_joints_at_limits: false,
+            ..SolverOptions::default()
+        }
+    }
+}
+
 /// The joint-limit gains of eq. (7).
 #[derive(Clone, Debug, PartialEq)]
 pub enum JointLimitGain {
@@ -759,9 +776,19 @@ fn validate_options(robot: &Robot, options: &SolverOptions) -> Result<()> {
     ensure_positive("gain", &options.gain)?;
     ensure_positive("dt", &[options.dt])?;
     ensure_positive("tolerance", &[options.tolerance])?;
-    ensure_positive("max_linear_error", &[options.max_linear_error])?;
-    ensure_positive("max_angular_error", &[options.max_angular_error])?;
-    ensure_positive("max_joint_step", &[options.max_joint_step])?;
+    for (name, value) in [
+        ("max_linear_error", options.max_linear_error),
+        ("max_angular_error", options.max_angular_error),
+        ("max_joint_step", options.max_joint_step),
+    ] {
+        // +inf disables the limit (as in `SolverOptions::paper`).
+        if value.is_nan() || value <= 0.0 {
+            return Err(option_error(
+                name,
+                format!("is {value}, but must be positive (inf disables it)"),
+            ));
+        }
+    }
     if !(options.null_space_fade.is_finite() && options.null_space_fade >= 0.0) {
         return Err(option_error(
             "null_space_fade",
