@@ -14,6 +14,7 @@ from pathlib import Path
 
 from basepose._basepose import (
     BaseposeError,
+    BatchSolution,
     FileReadError,
     InputError,
     LinkNotFoundError,
@@ -23,10 +24,12 @@ from basepose._basepose import (
     UrdfError,
     __version__,
     solve,
+    solve_many,
 )
 
 __all__ = [
     "BaseposeError",
+    "BatchSolution",
     "FileReadError",
     "InputError",
     "LinkNotFoundError",
@@ -35,6 +38,7 @@ __all__ = [
     "StartPoseError",
     "UrdfError",
     "solve",
+    "solve_many",
     "__version__",
     "shipped_urdf",
     "SHIPPED_ROBOTS",

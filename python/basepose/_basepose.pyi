@@ -1,6 +1,6 @@
 """Type stubs of the native module ``basepose._basepose`` (checked with ``mypy.stubtest``)."""
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from os import PathLike
 from typing import Any, final
 
@@ -10,6 +10,7 @@ import numpy.typing as npt
 __version__: str
 __all__ = [
     "BaseposeError",
+    "BatchSolution",
     "FileReadError",
     "InputError",
     "LinkNotFoundError",
@@ -19,6 +20,7 @@ __all__ = [
     "UrdfError",
     "__version__",
     "solve",
+    "solve_many",
 ]
 
 class BaseposeError(Exception): ...
@@ -110,3 +112,47 @@ def solve(
     move_out_of_obstacle: bool = False,
     preset: str = "basepose",
 ) -> Solution: ...
+
+@final
+class BatchSolution:
+    @property
+    def q(self) -> _Array: ...
+    @property
+    def base_pose(self) -> _Array: ...
+    @property
+    def converged(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def iterations(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def restarts(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def position_error(self) -> _Array: ...
+    @property
+    def rotation_error(self) -> _Array: ...
+    @property
+    def cost(self) -> _Array: ...
+    @property
+    def status(self) -> list[str]: ...
+    def __len__(self, /) -> int: ...
+    def __getitem__(self, key: int, /) -> Solution: ...
+
+def solve_many(
+    robot: Robot,
+    targets: _ArrayLike,
+    q0: _ArrayLike | None = None,
+    *,
+    free: Sequence[str] = (),
+    free_frame: str = "world",
+    weights: _ArrayLike | None = None,
+    gain: float | _ArrayLike | None = None,
+    dt: float = 1.0,
+    joint_limit_gain: float | _ArrayLike | None = None,
+    tol: float = 1e-05,
+    max_iterations: int = 500,
+    max_restarts: int | None = None,
+    record: bool = False,
+    move_out_of_obstacle: bool = False,
+    preset: str = "basepose",
+    threads: int | None = None,
+    progress: bool | Callable[[int, int], object] | None = None,
+) -> BatchSolution: ...

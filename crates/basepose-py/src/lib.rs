@@ -15,7 +15,9 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(module)?;
     module.add_class::<robot::PyRobot>()?;
     module.add_class::<solve::PySolution>()?;
+    module.add_class::<solve::PyBatchSolution>()?;
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
+    module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 use basepose::{AxesFrame, Frame, JointLimitGain, SolverOptions, Status, Task, TaskAxis};
 use nalgebra::{DVector, Matrix3, Vector3};
 use numpy::ndarray::Array2;
+use numpy::PyArrayMethods;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
@@ -165,7 +166,7 @@ pub fn target_frame(target: &Bound<'_, PyAny>) -> PyResult<Frame> {
     })
 }
 
-fn parse_free(free: Vec<String>, frame: &str) -> PyResult<(Vec<TaskAxis>, AxesFrame)> {
+fn parse_free(free: &[String], frame: &str) -> PyResult<(Vec<TaskAxis>, AxesFrame)> {
     let axes = free
         .iter()
         .map(|name| guarded(|| TaskAxis::from_name(name)))
@@ -191,62 +192,75 @@ fn scalar_or_vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResul
     vector(value, what, len)
 }
 
-/// The options shared by `solve` and `solve_many`, converted before any Rust work starts.
-pub struct SolveArguments {
-    pub task: Task,
-    pub options: SolverOptions,
+/// The keyword arguments that `solve` and `solve_many` share, as Python gave them.
+pub struct SolveKeywords<'a, 'py> {
+    pub free: Vec<String>,
+    pub free_frame: &'a str,
+    pub weights: Option<&'a Bound<'py, PyAny>>,
+    pub gain: Option<&'a Bound<'py, PyAny>>,
+    pub dt: f64,
+    pub joint_limit_gain: Option<&'a Bound<'py, PyAny>>,
+    pub tol: f64,
+    pub max_iterations: usize,
+    pub max_restarts: Option<usize>,
+    pub record: bool,
+    pub move_out_of_obstacle: bool,
+    pub preset: &'a str,
 }
 
-#[allow(clippy::too_many_arguments)]
-pub fn solve_arguments(
-    robot: &basepose::Robot,
-    target: &Bound<'_, PyAny>,
-    free: Vec<String>,
-    free_frame: &str,
-    weights: Option<&Bound<'_, PyAny>>,
-    gain: &Bound<'_, PyAny>,
-    dt: f64,
-    joint_limit_gain: &Bound<'_, PyAny>,
-    tol: f64,
-    max_iterations: usize,
-    max_restarts: Option<usize>,
-    record: bool,
-    move_out_of_obstacle: bool,
-    preset: &str,
-) -> PyResult<SolveArguments> {
-    let (axes, frame) = parse_free(free, free_frame)?;
-    let target = target_frame(target)?;
-    let task = guarded(|| basepose::Task::new(target)?.with_free(&axes, frame))?;
-    let gain = scalar_or_vector(gain, "gain", 6)?;
-    let joint_limit_gain = match joint_limit_gain.extract::<f64>() {
-        Ok(k) => JointLimitGain::Uniform(k),
-        Err(_) => JointLimitGain::PerDof(vector(joint_limit_gain, "joint_limit_gain", robot.dof())?),
-    };
-    let base = match preset {
-        "basepose" => SolverOptions::default(),
-        "paper" => SolverOptions::paper(),
-        other => {
-            return Err(raise(
-                "InputError",
-                format!("preset must be one of 'basepose', 'paper'; got {other:?}"),
-            ))
-        }
-    };
-    let options = SolverOptions {
-        weights: weights
-            .map(|w| finite_vector(w, "weights", robot.dof()))
-            .transpose()?,
-        gain: [gain[0], gain[1], gain[2], gain[3], gain[4], gain[5]],
-        dt,
-        joint_limit_gain,
-        tolerance: tol,
-        max_iterations,
-        max_restarts: max_restarts.unwrap_or(base.max_restarts),
-        record,
-        move_out_of_obstacle,
-        ..base
-    };
-    Ok(SolveArguments { task, options })
+impl SolveKeywords<'_, '_> {
+    /// The solver options, checked for shape here and for range by `Solver::new`.
+    fn options(&self, robot: &basepose::Robot) -> PyResult<SolverOptions> {
+        let base = match self.preset {
+            "basepose" => SolverOptions::default(),
+            "paper" => SolverOptions::paper(),
+            other => {
+                return Err(raise(
+                    "InputError",
+                    format!("preset must be one of 'basepose', 'paper'; got {other:?}"),
+                ))
+            }
+        };
+        let gain = match self.gain {
+            Some(gain) => scalar_or_vector(gain, "gain", 6)?,
+            None => vec![1.0; 6],
+        };
+        let joint_limit_gain = match self.joint_limit_gain {
+            None => JointLimitGain::Uniform(basepose::DEFAULT_JOINT_LIMIT_GAIN),
+            Some(k) => match k.extract::<f64>() {
+                Ok(k) => JointLimitGain::Uniform(k),
+                Err(_) => JointLimitGain::PerDof(vector(k, "joint_limit_gain", robot.dof())?),
+            },
+        };
+        Ok(SolverOptions {
+            weights: self
+                .weights
+                .map(|w| finite_vector(w, "weights", robot.dof()))
+                .transpose()?,
+            gain: [gain[0], gain[1], gain[2], gain[3], gain[4], gain[5]],
+            dt: self.dt,
+            joint_limit_gain,
+            tolerance: self.tol,
+            max_iterations: self.max_iterations,
+            max_restarts: self.max_restarts.unwrap_or(base.max_restarts),
+            record: self.record,
+            move_out_of_obstacle: self.move_out_of_obstacle,
+            ..base
+        })
+    }
+
+    /// The task for one target frame.
+    fn task(&self, target: Frame) -> PyResult<Task> {
+        let (axes, frame) = parse_free(&self.free, self.free_frame)?;
+        guarded(|| Task::new(target)?.with_free(&axes, frame))
+    }
+}
+
+fn start_configuration(robot: &basepose::Robot, q0: Option<&Bound<'_, PyAny>>) -> PyResult<DVector<f64>> {
+    match q0 {
+        Some(q0) => Ok(DVector::from_vec(finite_vector(q0, "q0", robot.dof())?)),
+        None => Ok(robot.mid_configuration()),
+    }
 }
 
 /// Solves the whole-body IK for ``target`` and returns a :class:`Solution`.
@@ -275,37 +289,358 @@ pub fn solve(
     move_out_of_obstacle: bool,
     preset: &str,
 ) -> PyResult<PySolution> {
-    let robot_ref = robot.inner.as_ref();
-    let one = 1.0f64.into_pyobject(py)?.into_any();
-    let default_limit_gain = basepose::DEFAULT_JOINT_LIMIT_GAIN.into_pyobject(py)?.into_any();
-    let arguments = solve_arguments(
-        robot_ref,
-        target,
+    let keywords = SolveKeywords {
         free,
         free_frame,
         weights,
-        gain.unwrap_or(&one),
+        gain,
         dt,
-        joint_limit_gain.unwrap_or(&default_limit_gain),
+        joint_limit_gain,
         tol,
         max_iterations,
         max_restarts,
         record,
         move_out_of_obstacle,
         preset,
-    )?;
-    let q0 = match q0 {
-        Some(q0) => DVector::from_vec(finite_vector(q0, "q0", robot_ref.dof())?),
-        None => robot_ref.mid_configuration(),
     };
+    let robot = robot.inner.as_ref();
+    let options = keywords.options(robot)?;
+    let task = keywords.task(target_frame(target)?)?;
+    let q0 = start_configuration(robot, q0)?;
     let solution = py.detach(|| {
         guarded(|| {
-            let solver = basepose::Solver::new(robot_ref, arguments.options)?;
-            solver.solve(&arguments.task, q0.as_slice())
+            let solver = basepose::Solver::new(robot, options)?;
+            solver.solve(&task, q0.as_slice())
         })
     })?;
     Ok(PySolution {
         inner: solution,
         recorded: record,
     })
+}
+
+/// The results of :func:`basepose.solve_many`, as arrays (one row per target); ``batch[i]`` is
+/// the :class:`Solution` of target i.
+#[pyclass(frozen, module = "basepose", name = "BatchSolution")]
+pub struct PyBatchSolution {
+    solutions: Vec<basepose::Solution>,
+    dof: usize,
+    recorded: bool,
+}
+
+impl PyBatchSolution {
+    fn column<'py, T: numpy::Element>(
+        &self,
+        py: Python<'py>,
+        value: impl Fn(&basepose::Solution) -> T,
+    ) -> Bound<'py, PyArray1<T>> {
+        PyArray1::from_vec(py, self.solutions.iter().map(value).collect())
+    }
+}
+
+#[pymethods]
+impl PyBatchSolution {
+    /// Configurations, (N, dof).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        Array2::from_shape_fn((self.solutions.len(), self.dof), |(i, j)| self.solutions[i].q[j])
+            .into_pyarray(py)
+    }
+
+    /// Base poses ``[x, y, theta]``, (N, 3).
+    #[getter]
+    fn base_pose<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let width = 3.min(self.dof);
+        Array2::from_shape_fn((self.solutions.len(), width), |(i, j)| self.solutions[i].q[j]).into_pyarray(py)
+    }
+
+    /// Whether each solve passed the final check, (N,) bool.
+    #[getter]
+    fn converged<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.column(py, |s| s.converged)
+    }
+
+    /// Iterations of each solve, restarts included, (N,) int64.
+    #[getter]
+    fn iterations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.column(py, |s| s.iterations as i64)
+    }
+
+    /// Restarts of each solve, (N,) int64.
+    #[getter]
+    fn restarts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.column(py, |s| s.restarts as i64)
+    }
+
+    /// Constrained position error norms (m), (N,).
+    #[getter]
+    fn position_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.position_error)
+    }
+
+    /// Constrained rotation error norms (rad), (N,).
+    #[getter]
+    fn rotation_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.rotation_error)
+    }
+
+    /// Joint-limit costs H, (N,).
+    #[getter]
+    fn cost<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.cost)
+    }
+
+    /// How each solve ended, one name per target.
+    #[getter]
+    fn status(&self) -> Vec<&'static str> {
+        self.solutions.iter().map(|s| status_name(s.status)).collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.solutions.len()
+    }
+
+    fn __getitem__(&self, index: isize) -> PyResult<PySolution> {
+        let n = self.solutions.len() as isize;
+        let i = if index < 0 { index + n } else { index };
+        if !(0..n).contains(&i) {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "index {index} is out of range for {n} solutions"
+            )));
+        }
+        Ok(PySolution {
+            inner: self.solutions[i as usize].clone(),
+            recorded: self.recorded,
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let converged = self.solutions.iter().filter(|s| s.converged).count();
+        format!(
+            "BatchSolution({} targets, {converged} converged)",
+            self.solutions.len()
+        )
+    }
+}
+
+/// Reads an (N, 4, 4) stack of target poses.
+fn target_frames(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Frame>> {
+    let array = float_array(targets, "targets")?;
+    if array.shape.len() != 3 || array.shape[1..] != [4, 4] {
+        return Err(raise(
+            "InputError",
+            format!(
+                "targets must be an (N, 4, 4) array of poses, got shape {:?}",
+                array.shape
+            ),
+        ));
+    }
+    let py = targets.py();
+    array
+        .data
+        .chunks_exact(16)
+        .enumerate()
+        .map(|(i, pose)| {
+            let pose = numpy::PyArray1::from_slice(py, pose).reshape([4, 4])?;
+            target_frame(pose.as_any())
+                .map_err(|e| raise("InputError", format!("targets[{i}]: {}", e.value(py))))
+        })
+        .collect()
+}
+
+/// Start configurations for a batch: None (mid-range), one (dof,) start for all, or (N, dof).
+fn batch_starts(
+    robot: &basepose::Robot,
+    q0: Option<&Bound<'_, PyAny>>,
+    count: usize,
+) -> PyResult<Vec<DVector<f64>>> {
+    let Some(q0) = q0 else {
+        return Ok(vec![robot.mid_configuration()]);
+    };
+    let array = float_array(q0, "q0")?;
+    let dof = robot.dof();
+    let rows = match array.shape.as_slice() {
+        [n] if *n == dof => 1,
+        [n, d] if *n == count && *d == dof => count,
+        shape => {
+            return Err(raise(
+                "InputError",
+                format!("q0 must have shape ({dof},) or ({count}, {dof}), got {shape:?}"),
+            ))
+        }
+    };
+    if let Some(i) = array.data.iter().position(|v| !v.is_finite()) {
+        return Err(raise(
+            "InputError",
+            format!(
+                "q0 element {i} (row {}) is {}, but must be finite",
+                i / dof,
+                array.data[i]
+            ),
+        ));
+    }
+    Ok((0..rows)
+        .map(|r| DVector::from_column_slice(&array.data[r * dof..(r + 1) * dof]))
+        .collect())
+}
+
+/// Solves many targets in parallel in Rust with the GIL released; the results equal those of
+/// ``solve`` called on each target.
+#[pyfunction]
+#[pyo3(signature = (
+    robot, targets, q0 = None, *, free = Vec::new(), free_frame = "world", weights = None,
+    gain = None, dt = 1.0, joint_limit_gain = None, tol = 1e-5, max_iterations = 500,
+    max_restarts = None, record = false, move_out_of_obstacle = false, preset = "basepose",
+    threads = None, progress = None
+), text_signature = "(robot, targets, q0=None, *, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=None, record=False, move_out_of_obstacle=False, preset='basepose', threads=None, progress=None)")]
+#[allow(clippy::too_many_arguments)]
+pub fn solve_many(
+    py: Python<'_>,
+    robot: &PyRobot,
+    targets: &Bound<'_, PyAny>,
+    q0: Option<&Bound<'_, PyAny>>,
+    free: Vec<String>,
+    free_frame: &str,
+    weights: Option<&Bound<'_, PyAny>>,
+    gain: Option<&Bound<'_, PyAny>>,
+    dt: f64,
+    joint_limit_gain: Option<&Bound<'_, PyAny>>,
+    tol: f64,
+    max_iterations: usize,
+    max_restarts: Option<usize>,
+    record: bool,
+    move_out_of_obstacle: bool,
+    preset: &str,
+    threads: Option<usize>,
+    progress: Option<Bound<'_, PyAny>>,
+) -> PyResult<PyBatchSolution> {
+    let progress = progress_reporter(progress)?;
+    let keywords = SolveKeywords {
+        free,
+        free_frame,
+        weights,
+        gain,
+        dt,
+        joint_limit_gain,
+        tol,
+        max_iterations,
+        max_restarts,
+        record,
+        move_out_of_obstacle,
+        preset,
+    };
+    let robot = robot.inner.as_ref();
+    let options = keywords.options(robot)?;
+    let tasks = target_frames(targets)?
+        .into_iter()
+        .map(|frame| keywords.task(frame))
+        .collect::<PyResult<Vec<_>>>()?;
+    let starts = batch_starts(robot, q0, tasks.len())?;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let total = tasks.len();
+    let results = py.detach(|| {
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| {
+                guarded(|| {
+                    let solver = basepose::Solver::new(robot, options)?;
+                    solver.solve_many(&tasks, &starts, threads, Some(&done))
+                })
+            });
+            if let Some(progress) = &progress {
+                report_progress(progress, &done, total, &worker);
+            }
+            worker.join().unwrap_or_else(|_| {
+                Err(raise(
+                    "BaseposeError",
+                    "internal error: a solver thread panicked".to_string(),
+                ))
+            })
+        })
+    })?;
+    let mut solutions = Vec::with_capacity(results.len());
+    for (i, result) in results.into_iter().enumerate() {
+        match result {
+            Ok(solution) => solutions.push(solution),
+            Err(err) => {
+                let err = crate::errors::to_py_err(err);
+                return Err(Python::attach(|py| {
+                    let class = err.get_type(py);
+                    PyErr::from_type(class, format!("targets[{i}]: {}", err.value(py)))
+                }));
+            }
+        }
+    }
+    Ok(PyBatchSolution {
+        solutions,
+        dof: robot.dof(),
+        recorded: record,
+    })
+}
+
+/// How a batch reports progress: a line on stderr, or a callable `f(done, total)`.
+enum Progress {
+    Print,
+    Callback(Py<PyAny>),
+}
+
+fn progress_reporter(progress: Option<Bound<'_, PyAny>>) -> PyResult<Option<Progress>> {
+    let Some(progress) = progress else {
+        return Ok(None);
+    };
+    if let Ok(flag) = progress.extract::<bool>() {
+        return Ok(flag.then_some(Progress::Print));
+    }
+    if progress.is_callable() {
+        return Ok(Some(Progress::Callback(progress.unbind())));
+    }
+    Err(raise(
+        "InputError",
+        format!(
+            "progress must be True, False, None or a callable f(done, total), got {}",
+            progress.get_type().name()?
+        ),
+    ))
+}
+
+impl Progress {
+    fn report(&self, py: Python<'_>, done: usize, total: usize) -> PyResult<()> {
+        match self {
+            Progress::Print => {
+                let end = if done == total { "\n" } else { "" };
+                let line = format!("\rsolve_many: {done}/{total} solved{end}");
+                py.import("sys")?
+                    .getattr("stderr")?
+                    .call_method1("write", (line,))?;
+                Ok(())
+            }
+            Progress::Callback(callback) => callback.call1(py, (done, total)).map(|_| ()),
+        }
+    }
+}
+
+/// Reports `(done, total)` about every 0.2 s while the batch runs, and once at the end.
+fn report_progress<T>(
+    progress: &Progress,
+    done: &std::sync::atomic::AtomicUsize,
+    total: usize,
+    worker: &std::thread::ScopedJoinHandle<'_, T>,
+) {
+    let mut reported = usize::MAX;
+    loop {
+        let finished = worker.is_finished();
+        let now = done.load(std::sync::atomic::Ordering::Relaxed);
+        if now != reported {
+            reported = now;
+            // A callback that raises is reported by Python as unraisable; it must not stop the batch.
+            Python::attach(|py| {
+                if let Err(e) = progress.report(py, now, total) {
+                    e.write_unraisable(py, None);
+                }
+            });
+        }
+        if finished {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
 }

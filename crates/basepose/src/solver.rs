@@ -18,6 +18,8 @@
 //! - an attempt that stalls is restarted from another base pose around the target (and the arm at
 //!   mid-range); every iteration of every attempt counts against `max_iterations`.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use nalgebra::{DVector, Matrix6, Matrix6xX, Vector2, Vector3, Vector6};
 
 use crate::error::{Error, Result};
@@ -351,6 +353,56 @@ impl<'a> Solver<'a> {
             }
         }
         Ok(search.finish())
+    }
+
+    /// Solves many tasks in parallel (rayon), one start configuration each (`starts` of length 1
+    /// is shared by all). Each solve is exactly [`Solver::solve`], so the results do not depend on
+    /// the thread count. `threads`: `None` for rayon's global pool (one thread per core),
+    /// `Some(n)` for a pool of n threads. `progress` counts finished solves as they finish.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] when `starts` is neither 1 nor `tasks.len()` long, [`Error::InvalidOption`]
+    /// for `threads == Some(0)`; per task, the errors of [`Solver::solve`].
+    pub fn solve_many(
+        &self,
+        tasks: &[Task],
+        starts: &[DVector<f64>],
+        threads: Option<usize>,
+        progress: Option<&AtomicUsize>,
+    ) -> Result<Vec<Result<Solution>>> {
+        use rayon::prelude::*;
+        if starts.len() != 1 && starts.len() != tasks.len() {
+            return Err(Error::shape(
+                "starts",
+                format!("1 or {} start configurations", tasks.len()),
+                starts.len(),
+            ));
+        }
+        let solve_one = |(i, task): (usize, &Task)| {
+            let start = &starts[if starts.len() == 1 { 0 } else { i }];
+            let solution = self.solve(task, start.as_slice());
+            if let Some(counter) = progress {
+                counter.fetch_add(1, Ordering::Relaxed);
+            }
+            solution
+        };
+        let run = || tasks.par_iter().enumerate().map(solve_one).collect::<Vec<_>>();
+        match threads {
+            None => Ok(run()),
+            Some(0) => Err(option_error(
+                "threads",
+                "is 0, but must be at least 1".to_string(),
+            )),
+            Some(n) => {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| {
+                        option_error("threads", format!("a pool of {n} threads cannot be built: {e}"))
+                    })?;
+                Ok(pool.install(run))
+            }
+        }
     }
 
     fn ensure_free_start(&self, start: &mut DVector<f64>) -> Result<()> {

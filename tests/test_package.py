@@ -1,0 +1,23 @@
+"""The package's public surface: __all__ is complete and every name in it exists."""
+
+from __future__ import annotations
+
+import basepose
+import basepose._basepose as native
+
+
+def test_all_names_exist() -> None:
+    for name in basepose.__all__:
+        assert hasattr(basepose, name), name
+
+
+def test_every_native_public_name_is_exported() -> None:
+    public = {name for name in dir(native) if not name.startswith("_")}
+    assert public <= set(basepose.__all__), public - set(basepose.__all__)
+
+
+def test_py_typed_ships() -> None:
+    from importlib.resources import files
+
+    assert files("basepose").joinpath("py.typed").is_file()
+    assert files("basepose").joinpath("_basepose.pyi").is_file()
