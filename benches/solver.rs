@@ -75,7 +75,9 @@ fn solve_many_scaling(c: &mut Criterion) {
     let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
     let tasks: Vec<Task> = (0..200)
         .map(|_| {
-            let q = robot.random_configuration(&mut rng, &basepose::BaseBox::default()).unwrap();
+            let q = robot
+                .random_configuration(&mut rng, &basepose::BaseBox::default())
+                .unwrap();
             Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
         })
         .collect();
@@ -84,7 +86,11 @@ fn solve_many_scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("solve_many_200_random_targets");
     for threads in [1, 2] {
         group.bench_function(format!("{threads}_threads"), |b| {
-            b.iter(|| solver.solve_many(black_box(&tasks), &starts, Some(threads), None).unwrap())
+            b.iter(|| {
+                solver
+                    .solve_many(black_box(&tasks), &starts, Some(threads), None)
+                    .unwrap()
+            })
         });
     }
     group.finish();

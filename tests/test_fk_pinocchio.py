@@ -168,3 +168,24 @@ def test_jacobian_matches_pinocchio(model_tip, urdf_dir: Path):
         J = np.asarray(robot.jacobian(q))
         err = np.max(np.abs(J - twin.jacobian(q)))
         assert err <= JAC_TOL, f"q = {q.tolist()}: max |J - pinocchio| = {err:.3e}"
+
+
+def test_to_urdf_whole_body_chain_matches_in_pinocchio(model_tip, urdf_dir) -> None:
+    """Robot.to_urdf() hands the same whole-body chain to another tool: pinocchio, fixed base."""
+    file, tip = model_tip
+    robot = basepose.Robot.from_urdf(urdf_dir / file, tip)
+    model = pinocchio.buildModelFromXML(robot.to_urdf())
+    data = model.createData()
+    frame = model.getFrameId(tip)
+    rng = np.random.default_rng(_seed(file, tip) + 1)
+    for _ in range(20):
+        q = robot.random_configuration(rng)
+        config = pinocchio.neutral(model)
+        for name, value in zip(robot.joint_names, q, strict=True):
+            joint = model.joints[model.getJointId(name)]
+            if joint.nq == 2:  # continuous: (cos, sin)
+                config[joint.idx_q : joint.idx_q + 2] = [np.cos(value), np.sin(value)]
+            else:
+                config[joint.idx_q] = value
+        pinocchio.framesForwardKinematics(model, data, config)
+        np.testing.assert_allclose(data.oMf[frame].homogeneous, robot.fk(q), atol=1e-9)

@@ -226,6 +226,13 @@ impl PyRobot {
         Ok(self.inner.within_limits(&q))
     }
 
+    /// The chain as a URDF string, with the three virtual base joints ``base_x``, ``base_y``
+    /// (prismatic) and ``base_theta`` (continuous) in front for a planar base, so that other
+    /// tools (MoveIt, TRAC-IK, pinocchio) can solve the same whole-body chain.
+    fn to_urdf(&self) -> String {
+        self.inner.to_urdf()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Robot(name={:?}, tip={:?}, dof={}, base={:?})",

@@ -64,6 +64,14 @@ pub struct ChainJoint {
     pub upper: f64,
     /// Set when the joint follows another joint.
     pub mimic: Option<Mimic>,
+    /// The `<origin xyz>` and `<origin rpy>` exactly as written, so that a URDF written back
+    /// (`Robot::to_urdf`) reads the same numbers (a round trip through the rotation would lose
+    /// digits near pitch = +-pi/2).
+    pub origin_xyz_rpy: [[f64; 3]; 2],
+    /// The `<limit effort>` as given (0 where absent).
+    pub effort: f64,
+    /// The `<limit velocity>` as given (0 where absent).
+    pub velocity: f64,
 }
 
 /// The path of a URDF from its root link to a tip link.
@@ -236,6 +244,9 @@ fn chain_joint(joint: &urdf_rs::Joint, limits: LimitSource) -> Result<ChainJoint
         lower,
         upper,
         mimic,
+        origin_xyz_rpy: [*joint.origin.xyz, *joint.origin.rpy],
+        effort: joint.limit.effort,
+        velocity: joint.limit.velocity,
     })
 }
 

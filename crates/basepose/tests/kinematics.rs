@@ -150,3 +150,28 @@ fn mid_configuration_is_the_centre_of_bounded_ranges() {
     assert!((mid[3] - 0.245).abs() < 1e-12);
     assert!(robot.within_limits(mid.as_slice()));
 }
+
+#[test]
+fn to_urdf_gives_the_same_whole_body_chain_as_a_fixed_base_urdf() {
+    for (file, tips) in SHIPPED {
+        for tip in *tips {
+            let robot = shipped(file, tip, Base::Planar);
+            let whole_body = Robot::from_urdf_str(&robot.to_urdf(), tip, Base::Fixed).unwrap();
+            assert_eq!(whole_body.joint_names(), robot.joint_names());
+            assert_eq!(whole_body.lower().as_slice()[3..], robot.lower().as_slice()[3..]);
+            assert_eq!(whole_body.upper().as_slice()[3..], robot.upper().as_slice()[3..]);
+            let mut rng = SmallRng::seed_from_u64(12);
+            for _ in 0..50 {
+                let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
+                let (a, b) = (
+                    robot.fk(q.as_slice()).unwrap(),
+                    whole_body.fk(q.as_slice()).unwrap(),
+                );
+                assert!(
+                    (a.to_homogeneous() - b.to_homogeneous()).abs().max() < 1e-12,
+                    "{file} {tip}"
+                );
+            }
+        }
+    }
+}
