@@ -145,6 +145,142 @@ pub enum Error {
         /// What it must satisfy, e.g. `must be positive`.
         requirement: String,
     },
+
+    // --- Costmaps, ROS map files, footprints and the initial base pose. ---
+    /// A costmap grid with no cells.
+    #[error("the costmap is empty: {width} x {height} cells")]
+    EmptyCostmap {
+        /// Cells per row.
+        width: usize,
+        /// Rows.
+        height: usize,
+    },
+
+    /// A costmap resolution that is zero, negative or not finite.
+    #[error("costmap resolution is {resolution} m/cell, but must be positive and finite")]
+    InvalidResolution {
+        /// The resolution as given.
+        resolution: f64,
+    },
+
+    /// A costmap origin with NaN or an infinity.
+    #[error("costmap origin is {origin:?}, but must be finite")]
+    NonFiniteOrigin {
+        /// The origin (x, y) as given.
+        origin: [f64; 2],
+    },
+
+    /// Occupancy data whose length is not width * height.
+    #[error("costmap data has {actual} values, but a {width} x {height} grid needs {expected}")]
+    CostmapDataLength {
+        /// width * height.
+        expected: usize,
+        /// The number of values given.
+        actual: usize,
+        /// Cells per row.
+        width: usize,
+        /// Rows.
+        height: usize,
+    },
+
+    /// An occupancy value outside -1..=100.
+    #[error("costmap data[{index}] is {value}, but occupancy must be -1 (unknown) or 0..=100")]
+    OccupancyOutOfRange {
+        /// The flat (OccupancyGrid) index of the first bad value.
+        index: usize,
+        /// The bad value.
+        value: i64,
+    },
+
+    /// A ROS map YAML file that is not valid YAML, or not a mapping.
+    #[error("malformed map YAML {path}: {message}")]
+    MapYaml {
+        /// The YAML file.
+        path: PathBuf,
+        /// What the parser said.
+        message: String,
+    },
+
+    /// A ROS map YAML file without a required key.
+    #[error("map YAML {path} has no {key:?} key")]
+    MapKeyMissing {
+        /// The YAML file.
+        path: PathBuf,
+        /// The missing key.
+        key: &'static str,
+    },
+
+    /// A ROS map YAML key whose value has the wrong type or an invalid value.
+    #[error("map YAML {path}: {key:?} {message}")]
+    MapKeyInvalid {
+        /// The YAML file.
+        path: PathBuf,
+        /// The key.
+        key: &'static str,
+        /// What is wrong with its value, quoting it.
+        message: String,
+    },
+
+    /// A ROS map `mode` that map_server does not know.
+    #[error("map YAML {path}: unsupported mode {mode:?}; valid modes: trinary, scale, raw")]
+    UnsupportedMapMode {
+        /// The YAML file.
+        path: PathBuf,
+        /// The mode as written.
+        mode: String,
+    },
+
+    /// A ROS map whose origin is rotated; basepose's costmap is axis-aligned with the map frame.
+    #[error("map YAML {path}: origin yaw is {yaw} rad; basepose only supports maps with origin yaw 0")]
+    RotatedMapOrigin {
+        /// The YAML file.
+        path: PathBuf,
+        /// The yaw as written.
+        yaw: f64,
+    },
+
+    /// A map image that is not a PGM (P2/P5) or PNG basepose can decode, or is truncated.
+    #[error("malformed map image {path}: {message}")]
+    MapImage {
+        /// The image file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+
+    /// A footprint polygon with fewer than 3 vertices.
+    #[error("a footprint polygon needs at least 3 points, got {count}")]
+    FootprintTooFewPoints {
+        /// The number of points given.
+        count: usize,
+    },
+
+    /// A footprint polygon vertex with NaN or an infinity.
+    #[error("footprint point {index} is {point:?}, but must be finite")]
+    NonFiniteFootprintPoint {
+        /// The vertex index.
+        index: usize,
+        /// The vertex.
+        point: [f64; 2],
+    },
+
+    /// A footprint polygon whose points are (nearly) collinear, so it encloses no area.
+    #[error("the footprint polygon {points:?} is degenerate: its points are collinear")]
+    DegenerateFootprint {
+        /// The points given.
+        points: Vec<[f64; 2]>,
+    },
+
+    /// No sample on the circle around the object is free on the costmap.
+    #[error("no free initial base pose: all {samples} samples on the circle of radius {radius} m around the object at {object:?} are in (inflated) obstacles or outside the map")]
+    NoFreeInitialPose {
+        /// The object position (x, y).
+        object: [f64; 2],
+        /// The circle radius sqrt(x_offset^2 + y_offset^2).
+        radius: f64,
+        /// How many samples were tried.
+        samples: usize,
+    },
 }
 
 impl Error {

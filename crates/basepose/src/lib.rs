@@ -25,10 +25,16 @@
 //! # Ok::<(), basepose::Error>(())
 //! ```
 
+pub mod costmap;
 pub mod error;
+pub mod footprint;
+pub mod initial;
 pub mod robot;
 pub mod urdf;
 
+pub use costmap::{CellState, Costmap, MapMode, COST_DECAY, OCCUPIED_THRESHOLD};
 pub use error::{Error, Result};
+pub use footprint::Footprint;
+pub use initial::{initial_pose, Arm, InitialPose, InitialPoseOptions, PoseSample, MAX_INITIAL_POSE_SAMPLES};
 pub use robot::{Base, BaseBox, Dof, DofKind, Frame, Robot, BASE_JOINT_NAMES};
 pub use urdf::{ChainJoint, JointKind, LimitSource, Mimic, UrdfChain};

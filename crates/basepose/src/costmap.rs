@@ -1,0 +1,506 @@
+//! The 2-D costmap that keeps the base centre out of (inflated) obstacles (paper section II-E).
+//!
+//! Conventions are those of ROS (nav_msgs/OccupancyGrid, REP 103): `width` cells per row along x,
+//! `height` rows along y, `resolution` metres per cell, `origin` the (x, y) of the lower-left corner
+//! of cell (0, 0). Cell (row r, column c) covers x in [ox + c res, ox + (c + 1) res) and y in
+//! [oy + r res, oy + (r + 1) res); row 0 is the lowest y and the data index is `r * width + c`.
+//!
+//! Unknown cells and everything outside the map are obstacles: a base pose the robot has never seen
+//! is not a safe place to park. The outside enters the distance field as a ring of obstacle cells
+//! just outside the grid, so a cell on the map border is one cell (`resolution` metres) from an
+//! obstacle, exactly as if the map were surrounded by a wall.
+
+mod edt;
+mod image;
+mod ros_map;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::footprint::Footprint;
+
+pub use ros_map::MapMode;
+
+/// Occupancy values at or above this (0-100 scale) make a cell an obstacle.
+///
+/// 65 is map_server's default `occupied_thresh` (0.65) on the OccupancyGrid scale, so a map saved
+/// in `scale` mode and loaded back is split where its author's thresholds put it. Maps loaded in
+/// `trinary` mode only hold 0, 100 and -1, for which any threshold in 1..=100 gives the same result
+/// (costmap_2d's static layer uses `lethal_cost_threshold` 100 by default; the two differ only for
+/// `scale` values 65..=99, which basepose treats as obstacles, erring on the safe side).
+pub const OCCUPIED_THRESHOLD: i8 = 65;
+
+/// Decay of [`Costmap::cost`] with clearance beyond the inflation radius, in 1/m.
+///
+/// With 3 /m, the cost falls to 5% at 1 m beyond the inflated obstacles: a clearance of a few
+/// decimetres already counts, while far-away obstacles barely matter.
+pub const COST_DECAY: f64 = 3.0;
+
+/// The occupancy of one cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellState {
+    /// Occupancy 0..[`OCCUPIED_THRESHOLD`].
+    Free,
+    /// Occupancy [`OCCUPIED_THRESHOLD`]..=100.
+    Occupied,
+    /// Occupancy -1.
+    Unknown,
+}
+
+impl CellState {
+    fn from_occupancy(value: i8) -> Self {
+        match value {
+            v if v < 0 => CellState::Unknown,
+            v if v >= OCCUPIED_THRESHOLD => CellState::Occupied,
+            _ => CellState::Free,
+        }
+    }
+
+    /// Whether the cell blocks the base (occupied or unknown).
+    pub fn is_obstacle(self) -> bool {
+        self != CellState::Free
+    }
+}
+
+/// The grid and its distance field, shared by every inflation of one map.
+#[derive(Debug)]
+struct Grid {
+    width: usize,
+    height: usize,
+    resolution: f64,
+    origin: [f64; 2],
+    occupancy: Vec<i8>,
+    /// Metres from each cell centre to the nearest obstacle cell centre (0 in obstacles).
+    distance: Vec<f64>,
+}
+
+/// An occupancy grid with an exact Euclidean distance field and an inflation radius.
+///
+/// Built once (the distance transform runs at construction); [`Costmap::inflate`] then makes
+/// inflated views that share the grid, so trying several footprints or safety margins is cheap.
+///
+/// ```
+/// use basepose::Costmap;
+///
+/// // 20 x 20 cells of 0.1 m; one obstacle in row 10, column 10: x in [1.0, 1.1), y in [1.0, 1.1).
+/// let mut data = vec![0i8; 20 * 20];
+/// data[10 * 20 + 10] = 100;
+/// let map = Costmap::from_occupancy(20, 20, 0.1, [0.0, 0.0], &data)?;
+/// assert!(!map.is_free(1.05, 1.05));
+/// assert!(map.is_free(0.85, 1.05));
+/// assert!(!map.is_free(-0.5, 1.05)); // outside the map
+///
+/// let inflated = map.inflate(0.25, 0.1)?; // free only beyond 0.35 m from obstacles
+/// assert!(!inflated.is_free(0.75, 1.05)); // cell centre 0.3 m from the obstacle's
+/// assert!(inflated.is_free(0.65, 1.05)); // 0.4 m
+/// assert!(inflated.cost(0.65, 1.05) < inflated.cost(0.75, 1.05));
+/// # Ok::<(), basepose::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Costmap {
+    grid: Arc<Grid>,
+    inflation_radius: f64,
+}
+
+impl Costmap {
+    /// A costmap from OccupancyGrid data: 0..=100 occupancy, -1 unknown, row 0 the lowest y.
+    ///
+    /// Cells with occupancy >= [`OCCUPIED_THRESHOLD`] and unknown cells are obstacles.
+    pub fn from_occupancy(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: [f64; 2],
+        data: &[i8],
+    ) -> Result<Self> {
+        check_geometry(width, height, resolution, origin, data.len())?;
+        if let Some(index) = data.iter().position(|v| !(-1..=100).contains(v)) {
+            return Err(Error::OccupancyOutOfRange {
+                index,
+                value: i64::from(data[index]),
+            });
+        }
+        Ok(Self::build(width, height, resolution, origin, data.to_vec()))
+    }
+
+    /// A costmap from obstacle flags (true = obstacle), row 0 the lowest y.
+    ///
+    /// The occupancy reads back as 100 for obstacles and 0 elsewhere.
+    pub fn from_bools(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: [f64; 2],
+        obstacles: &[bool],
+    ) -> Result<Self> {
+        check_geometry(width, height, resolution, origin, obstacles.len())?;
+        let data = obstacles.iter().map(|&o| if o { 100 } else { 0 }).collect();
+        Ok(Self::build(width, height, resolution, origin, data))
+    }
+
+    /// Loads a ROS map_server map: its YAML file and the PGM or PNG image it names, read as
+    /// map_server (nav2's `map_io`) reads them.
+    ///
+    /// A map whose origin yaw is not zero is refused ([`Error::RotatedMapOrigin`]): the costmap is
+    /// axis-aligned with the map frame, and silently ignoring the yaw (as parts of ROS do) would put
+    /// obstacles in the wrong place.
+    pub fn from_ros_map(yaml_path: impl AsRef<Path>) -> Result<Self> {
+        let map = ros_map::load(yaml_path.as_ref())?;
+        Ok(Self::build(
+            map.width,
+            map.height,
+            map.resolution,
+            map.origin,
+            map.occupancy,
+        ))
+    }
+
+    fn build(width: usize, height: usize, resolution: f64, origin: [f64; 2], occupancy: Vec<i8>) -> Self {
+        let distance = distance_field(&occupancy, width, height, resolution);
+        Costmap {
+            grid: Arc::new(Grid {
+                width,
+                height,
+                resolution,
+                origin,
+                occupancy,
+                distance,
+            }),
+            inflation_radius: 0.0,
+        }
+    }
+
+    /// The same map inflated by `radius + safety_margin`: a point is free only if its cell is more
+    /// than that far from every obstacle. Both must be finite and >= 0.
+    ///
+    /// The radius replaces (does not add to) this costmap's inflation; the grid and the distance
+    /// field are shared, not copied.
+    pub fn inflate(&self, radius: f64, safety_margin: f64) -> Result<Costmap> {
+        check_non_negative("inflation radius", radius)?;
+        check_non_negative("safety margin", safety_margin)?;
+        Ok(Costmap {
+            grid: Arc::clone(&self.grid),
+            inflation_radius: radius + safety_margin,
+        })
+    }
+
+    /// The map inflated by the radius of the circle about the base centre that circumscribes
+    /// `footprint`, plus `safety_margin` (the paper's inflation, section II-E).
+    pub fn inflate_footprint(&self, footprint: &Footprint, safety_margin: f64) -> Result<Costmap> {
+        self.inflate(footprint.circumscribed_radius(), safety_margin)
+    }
+
+    /// Cells per row (along x).
+    pub fn width(&self) -> usize {
+        self.grid.width
+    }
+
+    /// Rows (along y).
+    pub fn height(&self) -> usize {
+        self.grid.height
+    }
+
+    /// Metres per cell.
+    pub fn resolution(&self) -> f64 {
+        self.grid.resolution
+    }
+
+    /// The (x, y) of the lower-left corner of cell (0, 0).
+    pub fn origin(&self) -> [f64; 2] {
+        self.grid.origin
+    }
+
+    /// The inflation radius (footprint radius plus safety margin), 0 if not inflated.
+    pub fn inflation_radius(&self) -> f64 {
+        self.inflation_radius
+    }
+
+    /// The occupancy in OccupancyGrid layout (index `row * width + col`, row 0 the lowest y).
+    pub fn occupancy(&self) -> &[i8] {
+        &self.grid.occupancy
+    }
+
+    /// Metres from each cell centre to the nearest obstacle cell centre, OccupancyGrid layout.
+    pub fn distance_field(&self) -> &[f64] {
+        &self.grid.distance
+    }
+
+    /// The map's bounds `[xmin, xmax, ymin, ymax]` in metres.
+    pub fn extent(&self) -> [f64; 4] {
+        let g = &self.grid;
+        [
+            g.origin[0],
+            g.origin[0] + g.width as f64 * g.resolution,
+            g.origin[1],
+            g.origin[1] + g.height as f64 * g.resolution,
+        ]
+    }
+
+    /// The occupancy of cell (row, col), `None` outside the grid.
+    pub fn cell_state(&self, row: usize, col: usize) -> Option<CellState> {
+        let g = &self.grid;
+        (row < g.height && col < g.width).then(|| CellState::from_occupancy(g.occupancy[row * g.width + col]))
+    }
+
+    /// The (row, col) of the cell holding point (x, y), `None` outside the map (or for NaN).
+    pub fn cell_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        let g = &self.grid;
+        let col = ((x - g.origin[0]) / g.resolution).floor();
+        let row = ((y - g.origin[1]) / g.resolution).floor();
+        // The comparisons are false for NaN, so NaN falls outside.
+        let inside = col >= 0.0 && row >= 0.0 && col < g.width as f64 && row < g.height as f64;
+        inside.then_some((row as usize, col as usize))
+    }
+
+    /// The centre of cell (row, col) in metres.
+    pub fn cell_center(&self, row: usize, col: usize) -> [f64; 2] {
+        let g = &self.grid;
+        [
+            g.origin[0] + (col as f64 + 0.5) * g.resolution,
+            g.origin[1] + (row as f64 + 0.5) * g.resolution,
+        ]
+    }
+
+    /// Metres from the centre of the point's cell to the nearest obstacle cell centre; 0 in
+    /// obstacles and outside the map.
+    pub fn distance(&self, x: f64, y: f64) -> f64 {
+        self.cell_at(x, y)
+            .map_or(0.0, |(r, c)| self.grid.distance[r * self.grid.width + c])
+    }
+
+    /// Whether the base centre may be at (x, y): inside the map, its cell not an obstacle, and more
+    /// than the inflation radius from every obstacle.
+    pub fn is_free(&self, x: f64, y: f64) -> bool {
+        match self.cell_at(x, y) {
+            Some((r, c)) => {
+                let i = r * self.grid.width + c;
+                !CellState::from_occupancy(self.grid.occupancy[i]).is_obstacle()
+                    && self.grid.distance[i] > self.inflation_radius
+            }
+            None => false,
+        }
+    }
+
+    /// 1 where not free; elsewhere `exp(-COST_DECAY * (distance - inflation_radius))`, in (0, 1):
+    /// the more clearance, the lower the cost.
+    pub fn cost(&self, x: f64, y: f64) -> f64 {
+        if self.is_free(x, y) {
+            (-COST_DECAY * (self.distance(x, y) - self.inflation_radius)).exp()
+        } else {
+            1.0
+        }
+    }
+
+    /// The bisection of section II-E: assuming `from` is free, the largest fraction s in [0, 1] for
+    /// which `from + s (to - from)` is free, found to within `tolerance` metres along the step.
+    ///
+    /// Returns 1 when `to` is free (the whole step is allowed) and 0 when the step has no length
+    /// or no free point was found. The bisection finds *a* free/not-free boundary on the segment,
+    /// not necessarily the first one: a step longer than an obstacle that lands in free space
+    /// beyond it is not truncated at all, and one that lands inside an obstacle may stop at its far
+    /// side. Steps of an IK iteration are short compared with obstacles, where this is what the
+    /// paper does. A non-positive or NaN tolerance bisects to the limit of f64 (at most 64 halvings).
+    /// If `from` is not free, the result is some fraction whose point need not be free.
+    ///
+    /// ```
+    /// use basepose::Costmap;
+    ///
+    /// let mut obstacles = vec![false; 100 * 40]; // 10 m x 4 m, cells of 0.1 m
+    /// obstacles[20 * 100 + 50] = true; // x in [5.0, 5.1), y in [2.0, 2.1)
+    /// let map = Costmap::from_bools(100, 40, 0.1, [0.0, 0.0], &obstacles)?.inflate(1.0, 0.0)?;
+    /// let s = map.free_fraction([2.0, 2.05], [5.0, 2.05], 1e-3);
+    /// assert!((2.0 + 3.0 * s - 4.0).abs() <= 1e-3); // stops where the inflated obstacle starts
+    /// # Ok::<(), basepose::Error>(())
+    /// ```
+    pub fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
+        if self.is_free(to[0], to[1]) {
+            return 1.0;
+        }
+        let length = (to[0] - from[0]).hypot(to[1] - from[1]);
+        if !(length.is_finite() && length > 0.0) {
+            return 0.0;
+        }
+        let tolerance = if tolerance > 0.0 { tolerance } else { 0.0 };
+        let (mut free, mut blocked) = (0.0_f64, 1.0_f64);
+        for _ in 0..64 {
+            if (blocked - free) * length <= tolerance {
+                break;
+            }
+            let mid = 0.5 * (free + blocked);
+            if self.is_free(
+                from[0] + mid * (to[0] - from[0]),
+                from[1] + mid * (to[1] - from[1]),
+            ) {
+                free = mid;
+            } else {
+                blocked = mid;
+            }
+        }
+        free
+    }
+}
+
+/// Checks everything but the values: shared by the two constructors.
+fn check_geometry(width: usize, height: usize, resolution: f64, origin: [f64; 2], len: usize) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::EmptyCostmap { width, height });
+    }
+    if !(resolution.is_finite() && resolution > 0.0) {
+        return Err(Error::InvalidResolution { resolution });
+    }
+    if !(origin[0].is_finite() && origin[1].is_finite()) {
+        return Err(Error::NonFiniteOrigin { origin });
+    }
+    let expected = width.saturating_mul(height);
+    if len != expected {
+        return Err(Error::CostmapDataLength {
+            expected,
+            actual: len,
+            width,
+            height,
+        });
+    }
+    Ok(())
+}
+
+pub(crate) fn check_non_negative(what: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidValue {
+            what: what.to_string(),
+            value,
+            requirement: "must be finite and >= 0".to_string(),
+        })
+    }
+}
+
+/// Metres from each cell centre to the nearest obstacle cell centre, with the ring just outside
+/// the grid counted as obstacles (see the module docs).
+fn distance_field(occupancy: &[i8], width: usize, height: usize, resolution: f64) -> Vec<f64> {
+    let (pw, ph) = (width + 2, height + 2);
+    let mut padded = vec![true; pw * ph];
+    for r in 0..height {
+        for c in 0..width {
+            padded[(r + 1) * pw + c + 1] = CellState::from_occupancy(occupancy[r * width + c]).is_obstacle();
+        }
+    }
+    let squared = edt::squared_distance(&padded, pw, ph);
+    let mut distance = Vec::with_capacity(width * height);
+    for r in 0..height {
+        let row = &squared[(r + 1) * pw + 1..(r + 1) * pw + 1 + width];
+        distance.extend(row.iter().map(|d2| d2.sqrt() * resolution));
+    }
+    distance
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lone_obstacle(width: usize, height: usize, row: usize, col: usize) -> Costmap {
+        let mut data = vec![0i8; width * height];
+        data[row * width + col] = 100;
+        Costmap::from_occupancy(width, height, 0.5, [-1.0, 2.0], &data).unwrap()
+    }
+
+    #[test]
+    fn cells_follow_the_occupancy_grid_layout() {
+        let map = lone_obstacle(4, 3, 2, 1);
+        // Row 2 is the highest y: y in [3.0, 3.5); column 1: x in [-0.5, 0.0).
+        assert_eq!(map.cell_at(-0.25, 3.25), Some((2, 1)));
+        assert!(!map.is_free(-0.25, 3.25));
+        assert_eq!(map.cell_state(2, 1), Some(CellState::Occupied));
+        assert_eq!(map.cell_state(0, 1), Some(CellState::Free));
+        assert_eq!(map.cell_center(2, 1), [-0.25, 3.25]);
+        assert_eq!(map.cell_at(-1.0, 2.0), Some((0, 0)));
+        assert_eq!(map.cell_at(1.0, 2.0), None); // x = ox + width res is outside
+        assert_eq!(map.cell_at(f64::NAN, 2.0), None);
+        assert_eq!(map.extent(), [-1.0, 1.0, 2.0, 3.5]);
+    }
+
+    #[test]
+    fn the_outside_is_an_obstacle_ring() {
+        let map = Costmap::from_occupancy(5, 5, 0.1, [0.0, 0.0], &[0; 25]).unwrap();
+        let field = map.distance_field();
+        assert!((field[0] - 0.1).abs() < 1e-12);
+        assert!((field[2 * 5 + 2] - 0.3).abs() < 1e-12);
+        assert_eq!(map.distance(-0.05, 0.25), 0.0);
+        assert!(!map.is_free(0.6, 0.2));
+    }
+
+    #[test]
+    fn unknown_and_thresholded_cells_are_obstacles() {
+        let map = Costmap::from_occupancy(4, 1, 1.0, [0.0, 0.0], &[-1, 64, 65, 0]).unwrap();
+        assert!(!map.is_free(0.5, 0.5));
+        assert!(map.is_free(1.5, 0.5));
+        assert!(!map.is_free(2.5, 0.5));
+        assert!(map.is_free(3.5, 0.5));
+        assert_eq!(map.cell_state(0, 0), Some(CellState::Unknown));
+    }
+
+    #[test]
+    fn inflation_frees_only_beyond_the_radius() {
+        let map = lone_obstacle(21, 21, 10, 10);
+        let centre = map.cell_center(10, 10);
+        let inflated = map.inflate(1.5, 0.5).unwrap();
+        assert_eq!(inflated.inflation_radius(), 2.0);
+        // Cell centres 2.0 m and 2.5 m to the right of the obstacle.
+        assert!(!inflated.is_free(centre[0] + 2.0, centre[1]));
+        assert!(inflated.is_free(centre[0] + 2.5, centre[1]));
+        assert_eq!(inflated.cost(centre[0] + 2.0, centre[1]), 1.0);
+        let cost = inflated.cost(centre[0] + 2.5, centre[1]);
+        assert!((cost - (-COST_DECAY * 0.5).exp()).abs() < 1e-12);
+        // Inflating again replaces the radius and shares the grid.
+        let again = inflated.inflate(0.1, 0.0).unwrap();
+        assert_eq!(again.inflation_radius(), 0.1);
+        assert!(Arc::ptr_eq(&again.grid, &map.grid));
+    }
+
+    #[test]
+    fn bad_geometry_is_refused_with_the_value() {
+        let err = Costmap::from_occupancy(0, 3, 0.1, [0.0, 0.0], &[]).unwrap_err();
+        assert!(matches!(err, Error::EmptyCostmap { width: 0, height: 3 }));
+        let err = Costmap::from_bools(1, 1, -0.1, [0.0, 0.0], &[false]).unwrap_err();
+        assert!(matches!(err, Error::InvalidResolution { resolution } if resolution == -0.1));
+        let err = Costmap::from_bools(1, 1, f64::NAN, [0.0, 0.0], &[false]).unwrap_err();
+        assert!(matches!(err, Error::InvalidResolution { .. }));
+        let err = Costmap::from_bools(1, 1, 0.1, [f64::INFINITY, 0.0], &[false]).unwrap_err();
+        assert!(matches!(err, Error::NonFiniteOrigin { .. }));
+        let err = Costmap::from_occupancy(2, 2, 0.1, [0.0, 0.0], &[0; 3]).unwrap_err();
+        assert!(matches!(
+            err,
+            Error::CostmapDataLength {
+                expected: 4,
+                actual: 3,
+                ..
+            }
+        ));
+        let err = Costmap::from_occupancy(2, 1, 0.1, [0.0, 0.0], &[0, 101]).unwrap_err();
+        assert!(matches!(err, Error::OccupancyOutOfRange { index: 1, value: 101 }));
+        let map = lone_obstacle(3, 3, 1, 1);
+        assert!(matches!(map.inflate(-1.0, 0.0), Err(Error::InvalidValue { .. })));
+        assert!(matches!(
+            map.inflate(0.1, f64::NAN),
+            Err(Error::InvalidValue { .. })
+        ));
+    }
+
+    #[test]
+    fn bisection_stops_at_the_inflated_boundary() {
+        let map = lone_obstacle(41, 41, 20, 20).inflate(2.0, 0.0).unwrap();
+        let c = map.cell_center(20, 20);
+        let from = [c[0] - 8.0, c[1]];
+        let to = [c[0], c[1]];
+        let s = map.free_fraction(from, to, 1e-3);
+        let x = from[0] + s * 8.0;
+        assert!(map.is_free(x, c[1]));
+        assert!(!map.is_free(x + 1e-3, c[1]));
+        assert_eq!(map.free_fraction(from, [c[0] - 5.0, c[1]], 1e-3), 1.0);
+        assert_eq!(map.free_fraction(to, to, 1e-3), 0.0);
+        let s = map.free_fraction(from, to, 0.0);
+        assert!(map.is_free(from[0] + s * 8.0, c[1]));
+        assert_eq!(map.free_fraction([f64::NAN, 0.0], to, 1e-3), 0.0);
+    }
+}
