@@ -14,22 +14,36 @@ from pathlib import Path
 
 from basepose._basepose import (
     BaseposeError,
+    Costmap,
+    CostmapError,
     FileReadError,
+    InitialPose,
     InputError,
     LinkNotFoundError,
+    MapFileError,
+    NoFreePoseError,
+    PoseSamples,
     Robot,
     UrdfError,
     __version__,
+    initial_pose,
 )
 
 __all__ = [
     "BaseposeError",
+    "Costmap",
+    "CostmapError",
     "FileReadError",
+    "InitialPose",
     "InputError",
     "LinkNotFoundError",
+    "MapFileError",
+    "NoFreePoseError",
+    "PoseSamples",
     "Robot",
     "UrdfError",
     "__version__",
+    "initial_pose",
     "shipped_urdf",
     "SHIPPED_ROBOTS",
 ]

@@ -8,7 +8,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use basepose::Error;
-use pyo3::exceptions::{PyException, PyOSError, PyValueError};
+use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -40,6 +40,23 @@ const CLASSES: &[(&str, &[&str], &str)] = &[
         &["BaseposeError", "OSError"],
         "A file could not be read.",
     ),
+    (
+        "CostmapError",
+        &["BaseposeError", "ValueError"],
+        "Costmap data is invalid: an empty grid, a bad resolution or origin, data of the wrong size, \
+         occupancy outside -1..100.",
+    ),
+    (
+        "MapFileError",
+        &["CostmapError"],
+        "A ROS map YAML file or its image is malformed or unsupported (a missing file is a \
+         FileReadError).",
+    ),
+    (
+        "NoFreePoseError",
+        &["BaseposeError", "RuntimeError"],
+        "No sampled base pose is free on the costmap.",
+    ),
 ];
 
 static TYPES: PyOnceLock<Vec<Py<PyType>>> = PyOnceLock::new();
@@ -49,6 +66,7 @@ fn builtin_base<'py>(py: Python<'py>, name: &str) -> Option<Bound<'py, PyType>> 
         "Exception" => Some(py.get_type::<PyException>()),
         "ValueError" => Some(py.get_type::<PyValueError>()),
         "OSError" => Some(py.get_type::<PyOSError>()),
+        "RuntimeError" => Some(py.get_type::<PyRuntimeError>()),
         _ => None,
     }
 }
@@ -112,7 +130,24 @@ pub fn to_py_err(err: Error) -> PyErr {
         | Error::NonFiniteUrdfValue { .. }
         | Error::UnsupportedMimic { .. }
         | Error::EmptyChain { .. } => "UrdfError",
-        Error::Shape { .. } | Error::NonFinite { .. } | Error::InvalidValue { .. } => "InputError",
+        Error::Shape { .. }
+        | Error::NonFinite { .. }
+        | Error::InvalidValue { .. }
+        | Error::FootprintTooFewPoints { .. }
+        | Error::NonFiniteFootprintPoint { .. }
+        | Error::DegenerateFootprint { .. } => "InputError",
+        Error::EmptyCostmap { .. }
+        | Error::InvalidResolution { .. }
+        | Error::NonFiniteOrigin { .. }
+        | Error::CostmapDataLength { .. }
+        | Error::OccupancyOutOfRange { .. } => "CostmapError",
+        Error::MapYaml { .. }
+        | Error::MapKeyMissing { .. }
+        | Error::MapKeyInvalid { .. }
+        | Error::UnsupportedMapMode { .. }
+        | Error::RotatedMapOrigin { .. }
+        | Error::MapImage { .. } => "MapFileError",
+        Error::NoFreeInitialPose { .. } => "NoFreePoseError",
         _ => "BaseposeError",
     };
     raise(class, err.to_string())

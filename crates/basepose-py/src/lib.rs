@@ -4,6 +4,7 @@
 //! the Rust work, and maps `basepose::Error` onto the exception classes of [`errors`].
 
 mod convert;
+mod costmap;
 mod errors;
 mod robot;
 
@@ -13,6 +14,10 @@ use pyo3::prelude::*;
 fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(module)?;
     module.add_class::<robot::PyRobot>()?;
+    module.add_class::<costmap::PyCostmap>()?;
+    module.add_class::<costmap::PyInitialPose>()?;
+    module.add_class::<costmap::PyPoseSamples>()?;
+    module.add_function(wrap_pyfunction!(costmap::initial_pose, module)?)?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

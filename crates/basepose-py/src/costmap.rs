@@ -1,0 +1,460 @@
+//! `basepose.Costmap` and `basepose.initial_pose`: thin wrappers over `basepose::Costmap` and
+//! `basepose::initial_pose`.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use basepose::{Arm, Costmap, Error, Footprint, InitialPoseOptions};
+use numpy::ndarray::{Array2, ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::IntoPyObjectExt;
+
+use crate::convert::{float_array, vector, vector_to_py};
+use crate::errors::{guarded, raise, to_py_err};
+
+/// An occupancy grid in ROS conventions with an exact distance field, optionally inflated by a
+/// footprint radius and safety margin; answers whether the base centre may stand at a point.
+///
+/// Row 0 is the lowest y (nav_msgs/OccupancyGrid layout); unknown cells and everything outside the
+/// map are obstacles. Immutable; build one with :meth:`Costmap.from_array` or
+/// :meth:`Costmap.from_ros_map`, then :meth:`Costmap.inflate` it.
+#[pyclass(frozen, module = "basepose", name = "Costmap")]
+pub struct PyCostmap {
+    pub inner: Arc<Costmap>,
+}
+
+/// `numpy.asarray(value)` with its dtype kind (`b`, `i`, `u`, `f`, ...) and shape.
+fn numpy_array<'py>(
+    value: &Bound<'py, PyAny>,
+    what: &str,
+) -> PyResult<(Bound<'py, PyAny>, String, Vec<usize>)> {
+    let array = value
+        .py()
+        .import("numpy")?
+        .call_method1("asarray", (value,))
+        .map_err(|e| raise("InputError", format!("{what} must be an array: {e}")))?;
+    let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+    let shape: Vec<usize> = array.getattr("shape")?.extract()?;
+    Ok((array, kind, shape))
+}
+
+fn contiguous<'py, T: numpy::Element + Clone>(array: &Bound<'py, PyAny>, dtype: &str) -> PyResult<Vec<T>> {
+    let converted = array
+        .py()
+        .import("numpy")?
+        .call_method1("ascontiguousarray", (array, dtype))?;
+    let typed = converted.cast_into::<PyArrayDyn<T>>()?;
+    let data = typed.readonly().as_slice()?.to_vec();
+    Ok(data)
+}
+
+/// Occupancy values from an integer array, refusing anything outside -1..=100 before narrowing.
+fn occupancy_values(array: &Bound<'_, PyAny>, kind: &str) -> PyResult<Vec<i8>> {
+    let bad = |index: usize, value: i64| to_py_err(Error::OccupancyOutOfRange { index, value });
+    if kind == "u" {
+        let values: Vec<u64> = contiguous(array, "uint64")?;
+        if let Some(index) = values.iter().position(|&v| v > 100) {
+            return Err(bad(index, i64::try_from(values[index]).unwrap_or(i64::MAX)));
+        }
+        Ok(values.into_iter().map(|v| v as i8).collect())
+    } else {
+        let values: Vec<i64> = contiguous(array, "int64")?;
+        if let Some(index) = values.iter().position(|v| !(-1..=100).contains(v)) {
+            return Err(bad(index, values[index]));
+        }
+        Ok(values.into_iter().map(|v| v as i8).collect())
+    }
+}
+
+/// A float radius, or an (N, 2) polygon of points in the base frame.
+fn footprint(value: &Bound<'_, PyAny>) -> PyResult<Footprint> {
+    // Python and numpy numbers (and 0-d arrays) are radii; sequences and arrays are polygons.
+    if let Ok(radius) = value.extract::<f64>() {
+        return guarded(|| Footprint::circle(radius));
+    }
+    let array = float_array(value, "footprint")?;
+    match array.shape.as_slice() {
+        [_, 2] => {
+            let points: Vec<[f64; 2]> = array.data.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
+            guarded(|| Footprint::polygon(&points))
+        }
+        shape => Err(raise(
+            "InputError",
+            format!(
+                "footprint must be a radius or an (N, 2) array of points, got an array of shape {shape:?}"
+            ),
+        )),
+    }
+}
+
+/// Applies `f` to scalar x, y (returning a scalar) or to broadcast arrays (returning an array).
+fn query<'py, T>(
+    x: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    f: impl Fn(f64, f64) -> T + Send + Sync,
+) -> PyResult<Bound<'py, PyAny>>
+where
+    T: numpy::Element + Send + IntoPyObject<'py>,
+{
+    let py = x.py();
+    if let (Ok(xs), Ok(ys)) = (x.extract::<f64>(), y.extract::<f64>()) {
+        return f(xs, ys).into_bound_py_any(py);
+    }
+    let numpy = py.import("numpy")?;
+    let pair = numpy.call_method1("broadcast_arrays", (x, y)).map_err(|e| {
+        raise(
+            "InputError",
+            format!("x and y must be numbers or arrays of the same shape: {e}"),
+        )
+    })?;
+    let xs = float_array(&pair.get_item(0)?, "x")?;
+    let ys = float_array(&pair.get_item(1)?, "y")?;
+    let values: Vec<T> = py.detach(|| xs.data.iter().zip(&ys.data).map(|(&a, &b)| f(a, b)).collect());
+    let array = ArrayD::from_shape_vec(IxDyn(&xs.shape), values)
+        .map_err(|e| raise("BaseposeError", format!("internal error (please report it): {e}")))?;
+    Ok(array.into_pyarray(py).into_any())
+}
+
+fn grid_to_py<'py, T: numpy::Element + Clone>(
+    py: Python<'py>,
+    map: &Costmap,
+    values: &[T],
+) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let array = Array2::from_shape_vec((map.height(), map.width()), values.to_vec())
+        .map_err(|e| raise("BaseposeError", format!("internal error (please report it): {e}")))?;
+    Ok(array.into_pyarray(py))
+}
+
+#[pymethods]
+impl PyCostmap {
+    /// A costmap from a 2-D array in OccupancyGrid layout (row 0 the lowest y, x along columns):
+    /// integer occupancy 0..100 and -1 for unknown (cells >= 65 and unknown cells are obstacles),
+    /// or booleans (True = obstacle). ``resolution`` is in m/cell, ``origin`` the (x, y) of the
+    /// lower-left corner of cell (0, 0).
+    #[staticmethod]
+    #[pyo3(
+        signature = (data, resolution, origin = None),
+        text_signature = "(data, resolution, origin=(0.0, 0.0))"
+    )]
+    fn from_array(
+        py: Python<'_>,
+        data: &Bound<'_, PyAny>,
+        resolution: f64,
+        origin: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (array, kind, shape) = numpy_array(data, "data")?;
+        let [height, width] = shape[..] else {
+            return Err(raise(
+                "InputError",
+                format!("data must be a 2-D array (height, width), got shape {shape:?}"),
+            ));
+        };
+        let origin = match origin {
+            Some(origin) => {
+                let origin = vector(origin, "origin", 2)?;
+                [origin[0], origin[1]]
+            }
+            None => [0.0, 0.0],
+        };
+        let map = match kind.as_str() {
+            "b" => {
+                let cells: Vec<bool> = contiguous(&array, "bool")?;
+                py.detach(|| guarded(|| Costmap::from_bools(width, height, resolution, origin, &cells)))?
+            }
+            "i" | "u" => {
+                let cells = occupancy_values(&array, &kind)?;
+                py.detach(|| guarded(|| Costmap::from_occupancy(width, height, resolution, origin, &cells)))?
+            }
+            _ => {
+                let dtype = array.getattr("dtype")?.str()?.to_string();
+                return Err(raise(
+                    "InputError",
+                    format!("data must have an integer (occupancy -1..100) or bool dtype, got {dtype}"),
+                ));
+            }
+        };
+        Ok(PyCostmap { inner: Arc::new(map) })
+    }
+
+    /// Loads a ROS map_server map (the YAML file and the PGM or PNG image it names), reading it
+    /// as map_server does. A map with a non-zero origin yaw is refused.
+    #[staticmethod]
+    fn from_ros_map(py: Python<'_>, yaml_path: PathBuf) -> PyResult<Self> {
+        let map = py.detach(|| guarded(|| Costmap::from_ros_map(&yaml_path)))?;
+        Ok(PyCostmap { inner: Arc::new(map) })
+    }
+
+    /// The map inflated by the footprint's circumscribed radius plus ``safety_margin`` (metres,
+    /// >= 0). ``footprint_or_radius`` is a radius (> 0) or an (N, 2) polygon (N >= 3) in the base
+    /// frame, whose farthest vertex from the base centre gives the radius. The inflation replaces
+    /// any earlier one; the grid is shared, not copied.
+    #[pyo3(signature = (footprint_or_radius, safety_margin = 0.0))]
+    fn inflate(&self, footprint_or_radius: &Bound<'_, PyAny>, safety_margin: f64) -> PyResult<Self> {
+        let footprint = footprint(footprint_or_radius)?;
+        let map = guarded(|| self.inner.inflate_footprint(&footprint, safety_margin))?;
+        Ok(PyCostmap { inner: Arc::new(map) })
+    }
+
+    /// Whether the base centre may stand at (x, y): inside the map, not in an obstacle, and more
+    /// than ``inflation_radius`` from every obstacle. Scalars or arrays (broadcast).
+    fn is_free<'py>(&self, x: &Bound<'py, PyAny>, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let map = &self.inner;
+        query(x, y, |a, b| map.is_free(a, b))
+    }
+
+    /// Metres from the centre of the point's cell to the nearest obstacle cell centre (0 in
+    /// obstacles and outside the map). Scalars or arrays (broadcast).
+    fn distance<'py>(&self, x: &Bound<'py, PyAny>, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let map = &self.inner;
+        query(x, y, |a, b| map.distance(a, b))
+    }
+
+    /// 1 where not free, else ``exp(-3 * (distance - inflation_radius))``: lower with more
+    /// clearance. Scalars or arrays (broadcast).
+    fn cost<'py>(&self, x: &Bound<'py, PyAny>, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let map = &self.inner;
+        query(x, y, |a, b| map.cost(a, b))
+    }
+
+    /// The largest fraction s in [0, 1] of the step from ``start`` to ``end`` (both (x, y)) that
+    /// keeps the base free, by bisection to ``tolerance`` metres (section II-E). Assumes ``start``
+    /// is free; 1.0 if ``end`` is free. Finds a boundary crossing, not necessarily the first.
+    #[pyo3(signature = (start, end, tolerance = 1e-3))]
+    fn free_fraction(
+        &self,
+        start: &Bound<'_, PyAny>,
+        end: &Bound<'_, PyAny>,
+        tolerance: f64,
+    ) -> PyResult<f64> {
+        let start = vector(start, "start", 2)?;
+        let end = vector(end, "end", 2)?;
+        Ok(self
+            .inner
+            .free_fraction([start[0], start[1]], [end[0], end[1]], tolerance))
+    }
+
+    /// Cells per row (along x).
+    #[getter]
+    fn width(&self) -> usize {
+        self.inner.width()
+    }
+
+    /// Rows (along y).
+    #[getter]
+    fn height(&self) -> usize {
+        self.inner.height()
+    }
+
+    /// Metres per cell.
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.resolution()
+    }
+
+    /// The (x, y) of the lower-left corner of cell (0, 0).
+    #[getter]
+    fn origin(&self) -> (f64, f64) {
+        let [x, y] = self.inner.origin();
+        (x, y)
+    }
+
+    /// Footprint radius plus safety margin; 0 if not inflated.
+    #[getter]
+    fn inflation_radius(&self) -> f64 {
+        self.inner.inflation_radius()
+    }
+
+    /// The occupancy, int8 of shape (height, width), row 0 the lowest y: 0..100, -1 unknown.
+    #[getter]
+    fn occupancy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i8>>> {
+        grid_to_py(py, &self.inner, self.inner.occupancy())
+    }
+
+    /// Metres from each cell centre to the nearest obstacle cell centre, float64 (height, width).
+    #[getter]
+    fn distance_field<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        grid_to_py(py, &self.inner, self.inner.distance_field())
+    }
+
+    /// ``(xmin, xmax, ymin, ymax)`` in metres, e.g. for matplotlib's ``imshow(..., origin="lower")``.
+    #[getter]
+    fn extent(&self) -> (f64, f64, f64, f64) {
+        let [a, b, c, d] = self.inner.extent();
+        (a, b, c, d)
+    }
+
+    fn __repr__(&self) -> String {
+        let m = &self.inner;
+        let [ox, oy] = m.origin();
+        format!(
+            "Costmap(width={}, height={}, resolution={:?}, origin=({ox:?}, {oy:?}), inflation_radius={:?})",
+            m.width(),
+            m.height(),
+            m.resolution(),
+            m.inflation_radius()
+        )
+    }
+}
+
+/// The samples of :func:`initial_pose`, one array entry per heading (for plotting Fig. 16).
+#[pyclass(frozen, module = "basepose", name = "PoseSamples")]
+pub struct PyPoseSamples {
+    samples: Vec<basepose::PoseSample>,
+}
+
+impl PyPoseSamples {
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&basepose::PoseSample) -> f64,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let values: Vec<f64> = self.samples.iter().map(f).collect();
+        vector_to_py(py, &values)
+    }
+}
+
+#[pymethods]
+impl PyPoseSamples {
+    /// Base x of each sample.
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.x)
+    }
+
+    /// Base y of each sample.
+    #[getter]
+    fn y<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.y)
+    }
+
+    /// Base heading of each sample, in (-pi, pi].
+    #[getter]
+    fn theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.theta)
+    }
+
+    /// Whether each sample's base centre is free.
+    #[getter]
+    fn free<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let values: Vec<bool> = self.samples.iter().map(|s| s.free).collect();
+        PyArray1::from_vec(py, values)
+    }
+
+    /// Clearance (costmap distance) of each sample.
+    #[getter]
+    fn distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.distance)
+    }
+
+    /// Costmap cost of each sample.
+    #[getter]
+    fn cost<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.cost)
+    }
+
+    fn __len__(&self) -> usize {
+        self.samples.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let free = self.samples.iter().filter(|s| s.free).count();
+        format!("PoseSamples({} samples, {free} free)", self.samples.len())
+    }
+}
+
+/// The result of :func:`initial_pose`.
+#[pyclass(frozen, module = "basepose", name = "InitialPose")]
+pub struct PyInitialPose {
+    inner: basepose::InitialPose,
+    samples: Py<PyPoseSamples>,
+}
+
+#[pymethods]
+impl PyInitialPose {
+    /// The chosen base pose ``[x, y, theta]``.
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector_to_py(py, &self.inner.pose)
+    }
+
+    /// The index of the chosen sample.
+    #[getter]
+    fn chosen(&self) -> usize {
+        self.inner.chosen
+    }
+
+    /// The radius of the sample circle, ``hypot(x_offset, y_offset)``.
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.inner.radius
+    }
+
+    /// Every sample: arrays ``x``, ``y``, ``theta``, ``free``, ``distance``, ``cost``.
+    #[getter]
+    fn samples(&self, py: Python<'_>) -> Py<PyPoseSamples> {
+        self.samples.clone_ref(py)
+    }
+
+    fn __repr__(&self) -> String {
+        let [x, y, theta] = self.inner.pose;
+        format!(
+            "InitialPose(pose=[{x:.4}, {y:.4}, {theta:.4}], chosen={}, samples={})",
+            self.inner.chosen,
+            self.inner.samples.len()
+        )
+    }
+}
+
+fn parse_arm(arm: &str) -> PyResult<Arm> {
+    match arm {
+        "left" => Ok(Arm::Left),
+        "right" => Ok(Arm::Right),
+        other => Err(raise(
+            "InputError",
+            format!("arm must be one of 'left', 'right'; got {other:?}"),
+        )),
+    }
+}
+
+/// The initial base pose of the paper's section IV: ``samples`` headings on the circle of radius
+/// ``hypot(x_offset, y_offset)`` around ``object_xy``, each placing the object at
+/// ``(x_offset, y_offset)`` in the base frame (``y`` mirrored for ``arm="right"``); the free
+/// sample with the largest clearance wins. Raises ``NoFreePoseError`` if none is free.
+#[pyfunction]
+#[pyo3(signature = (costmap, object_xy, *, x_offset = 0.5, y_offset = 0.2, arm = "left", samples = 36))]
+pub fn initial_pose(
+    py: Python<'_>,
+    costmap: &PyCostmap,
+    object_xy: &Bound<'_, PyAny>,
+    x_offset: f64,
+    y_offset: f64,
+    arm: &str,
+    samples: i64,
+) -> PyResult<PyInitialPose> {
+    let object = vector(object_xy, "object_xy", 2)?;
+    let samples = usize::try_from(samples).ok().filter(|&n| n > 0).ok_or_else(|| {
+        raise(
+            "InputError",
+            format!("samples is {samples}, but must be positive"),
+        )
+    })?;
+    let options = InitialPoseOptions {
+        x_offset,
+        y_offset,
+        arm: parse_arm(arm)?,
+        samples,
+    };
+    let map = Arc::clone(&costmap.inner);
+    let result = py.detach(|| guarded(|| basepose::initial_pose(&map, [object[0], object[1]], &options)))?;
+    let samples = Py::new(
+        py,
+        PyPoseSamples {
+            samples: result.samples.clone(),
+        },
+    )?;
+    Ok(PyInitialPose {
+        inner: result,
+        samples,
+    })
+}
