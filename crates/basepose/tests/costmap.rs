@@ -282,6 +282,19 @@ fn every_png_colour_type_reads_like_the_pgm() {
         assert_eq!(map.occupancy(), EXPECTED, "{name}");
         assert_eq!(map.origin(), [1.0, 2.0]);
     }
+    // A palette image: indices 0, 1, 2 into black, mid grey, white.
+    let file = std::fs::File::create(dir.join("palette.png")).unwrap();
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), 2, 3);
+    encoder.set_color(png::ColorType::Indexed);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_palette(GREYS.iter().flat_map(|&g| [g, g, g]).collect::<Vec<u8>>());
+    encoder
+        .write_header()
+        .unwrap()
+        .write_image_data(&[0, 0, 1, 1, 2, 2])
+        .unwrap();
+    let map = Costmap::from_ros_map(write_yaml(&dir, "palette.png", "")).unwrap();
+    assert_eq!(map.occupancy(), EXPECTED, "palette.png");
     let mut pgm = b"P5\n# comment\n2 3\n255\n".to_vec();
     pgm.extend(&grey);
     std::fs::write(dir.join("map.pgm"), pgm).unwrap();

@@ -160,13 +160,20 @@ fn pgm(bytes: &[u8], binary: bool) -> std::result::Result<Image, String> {
     })
 }
 
+/// The largest image accepted, in pixels (16384 x 16384): far beyond real maps (nav2's warehouse
+/// is 1.7 M), and a guard against a corrupt header making us allocate gigabytes.
+const MAX_PIXELS: usize = 1 << 28;
+
 fn checked_pixels(width: usize, height: usize) -> std::result::Result<usize, String> {
     if width == 0 || height == 0 {
         return Err(format!("the image is {width} x {height} pixels"));
     }
-    width
-        .checked_mul(height)
-        .ok_or_else(|| format!("the image size {width} x {height} is too large"))
+    match width.checked_mul(height) {
+        Some(count) if count <= MAX_PIXELS => Ok(count),
+        _ => Err(format!(
+            "the image is {width} x {height} pixels, more than basepose accepts ({MAX_PIXELS})"
+        )),
+    }
 }
 
 fn binary_samples(raster: &[u8], count: usize, max: u16) -> std::result::Result<Vec<u16>, String> {
@@ -211,13 +218,14 @@ fn png_image(bytes: &[u8]) -> std::result::Result<Image, String> {
     // Palette -> RGB, tRNS -> alpha, 1/2/4-bit grey -> 8 bit; 16-bit samples stay 16-bit.
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(|e| format!("PNG: {e}"))?;
+    let header = reader.info();
+    checked_pixels(header.width as usize, header.height as usize)?;
     let size = reader
         .output_buffer_size()
         .ok_or_else(|| "PNG: the image is too large".to_string())?;
     let mut buffer = vec![0; size];
     let frame = reader.next_frame(&mut buffer).map_err(|e| format!("PNG: {e}"))?;
     let (width, height) = (frame.width as usize, frame.height as usize);
-    checked_pixels(width, height)?;
     let (colour, alpha) = match frame.color_type {
         png::ColorType::Grayscale => (1, false),
         png::ColorType::GrayscaleAlpha => (1, true),
@@ -281,6 +289,7 @@ mod tests {
             (b"P5\n3 2\n", "before the maxval"),
             (b"P5\n3 x 255\n", "expected the height"),
             (b"P5\n0 2 255\n", "0 x 2"),
+            (b"P5\n100000 100000 255\n", "more than basepose accepts"),
             (b"P5\n1 1 0\n\x00", "maxval is 0"),
             (b"P2\n2 1 10\n3 11\n", "above maxval 10"),
             (b"P2\n2 1 10\n3\n", "truncated"),
