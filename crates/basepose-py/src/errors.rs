@@ -8,7 +8,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use basepose::Error;
-use pyo3::exceptions::{PyException, PyOSError, PyValueError};
+use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -45,6 +45,23 @@ const CLASSES: &[(&str, &[&str], &str)] = &[
         &["BaseposeError", "ValueError"],
         "The base starts in an obstacle and cannot (or may not) be moved out of it.",
     ),
+    (
+        "CostmapError",
+        &["BaseposeError", "ValueError"],
+        "Costmap data is invalid: an empty grid, a bad resolution or origin, data of the wrong size, \
+         occupancy outside -1..100.",
+    ),
+    (
+        "MapFileError",
+        &["CostmapError"],
+        "A ROS map YAML file or its image is malformed or unsupported (a missing file is a \
+         FileReadError).",
+    ),
+    (
+        "NoFreePoseError",
+        &["BaseposeError", "RuntimeError"],
+        "No sampled base pose is free on the costmap.",
+    ),
 ];
 
 static TYPES: PyOnceLock<Vec<Py<PyType>>> = PyOnceLock::new();
@@ -54,6 +71,7 @@ fn builtin_base<'py>(py: Python<'py>, name: &str) -> Option<Bound<'py, PyType>> 
         "Exception" => Some(py.get_type::<PyException>()),
         "ValueError" => Some(py.get_type::<PyValueError>()),
         "OSError" => Some(py.get_type::<PyOSError>()),
+        "RuntimeError" => Some(py.get_type::<PyRuntimeError>()),
         _ => None,
     }
 }
@@ -122,8 +140,23 @@ pub fn to_py_err(err: Error) -> PyErr {
         | Error::InvalidValue { .. }
         | Error::InvalidName { .. }
         | Error::InvalidTarget { .. }
-        | Error::InvalidOption { .. } => "InputError",
+        | Error::InvalidOption { .. }
+        | Error::FootprintTooFewPoints { .. }
+        | Error::NonFiniteFootprintPoint { .. }
+        | Error::DegenerateFootprint { .. } => "InputError",
         Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } => "StartPoseError",
+        Error::EmptyCostmap { .. }
+        | Error::InvalidResolution { .. }
+        | Error::NonFiniteOrigin { .. }
+        | Error::CostmapDataLength { .. }
+        | Error::OccupancyOutOfRange { .. } => "CostmapError",
+        Error::MapYaml { .. }
+        | Error::MapKeyMissing { .. }
+        | Error::MapKeyInvalid { .. }
+        | Error::UnsupportedMapMode { .. }
+        | Error::RotatedMapOrigin { .. }
+        | Error::MapImage { .. } => "MapFileError",
+        Error::NoFreeInitialPose { .. } => "NoFreePoseError",
         _ => "BaseposeError",
     };
     raise(class, err.to_string())

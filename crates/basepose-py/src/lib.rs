@@ -4,6 +4,7 @@
 //! the Rust work, and maps `basepose::Error` onto the exception classes of [`errors`].
 
 mod convert;
+mod costmap;
 mod errors;
 mod robot;
 mod solve;
@@ -18,6 +19,10 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<solve::PyBatchSolution>()?;
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
+    module.add_class::<costmap::PyCostmap>()?;
+    module.add_class::<costmap::PyInitialPose>()?;
+    module.add_class::<costmap::PyPoseSamples>()?;
+    module.add_function(wrap_pyfunction!(costmap::initial_pose, module)?)?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
