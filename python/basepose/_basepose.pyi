@@ -76,6 +76,7 @@ class Robot:
         base_y: tuple[float, float] = (-1.0, 1.0),
     ) -> _Array: ...
     def within_limits(self, q: _ArrayLike) -> bool: ...
+    def base_footprint(self) -> _Array: ...
     def to_urdf(self) -> str: ...
 
 @final
@@ -110,6 +111,7 @@ def solve(
     target: _ArrayLike,
     q0: _ArrayLike | None = None,
     *,
+    costmap: Costmap | None = None,
     free: Sequence[str] = (),
     free_frame: str = "world",
     weights: _ArrayLike | None = None,
@@ -152,6 +154,7 @@ def solve_many(
     targets: _ArrayLike,
     q0: _ArrayLike | None = None,
     *,
+    costmap: Costmap | None = None,
     free: Sequence[str] = (),
     free_frame: str = "world",
     weights: _ArrayLike | None = None,
@@ -174,7 +177,9 @@ class Costmap:
     def from_array(data: _ArrayLike, resolution: float, origin: _ArrayLike = (0.0, 0.0)) -> Costmap: ...
     @staticmethod
     def from_ros_map(yaml_path: str | PathLike[str]) -> Costmap: ...
-    def inflate(self, footprint_or_radius: float | _ArrayLike, safety_margin: float = 0.0) -> Costmap: ...
+    def inflate(
+        self, footprint_or_radius: float | _ArrayLike | Robot, safety_margin: float = 0.0
+    ) -> Costmap: ...
     @overload
     def is_free(self, x: float, y: float) -> bool: ...
     @overload

@@ -69,6 +69,10 @@ fn occupancy_values(array: &Bound<'_, PyAny>, kind: &str) -> PyResult<Vec<i8>> {
 
 /// A float radius, or an (N, 2) polygon of points in the base frame.
 fn footprint(value: &Bound<'_, PyAny>) -> PyResult<Footprint> {
+    // A Robot gives its base's footprint (from the collision geometry of its root link).
+    if let Ok(robot) = value.cast::<crate::robot::PyRobot>() {
+        return guarded(|| robot.get().inner.base_footprint());
+    }
     // Python and numpy numbers (and 0-d arrays) are radii; sequences and arrays are polygons.
     if let Ok(radius) = value.extract::<f64>() {
         return guarded(|| Footprint::circle(radius));

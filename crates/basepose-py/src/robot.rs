@@ -226,6 +226,19 @@ impl PyRobot {
         Ok(self.inner.within_limits(&q))
     }
 
+    /// The base's footprint on the ground, an (N, 2) polygon (counter-clockwise convex hull) in
+    /// the base frame: the collision primitives of the root link and of the links fixed to it,
+    /// projected onto the ground. ``Costmap.inflate(robot)`` inflates by its circumscribed radius.
+    fn base_footprint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let footprint = guarded(|| self.inner.base_footprint())?;
+        let hull = match &footprint {
+            basepose::Footprint::Polygon { hull, .. } => hull.clone(),
+            basepose::Footprint::Circle { radius } => vec![[*radius, 0.0]],
+        };
+        let array = numpy::ndarray::Array2::from_shape_fn((hull.len(), 2), |(i, j)| hull[i][j]);
+        Ok(numpy::IntoPyArray::into_pyarray(array, py))
+    }
+
     /// The chain as a URDF string, with the three virtual base joints ``base_x``, ``base_y``
     /// (prismatic) and ``base_theta`` (continuous) in front for a planar base, so that other
     /// tools (MoveIt, TRAC-IK, pinocchio) can solve the same whole-body chain.

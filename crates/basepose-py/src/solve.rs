@@ -8,8 +8,10 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
 use crate::convert::{finite_vector, float_array, vector, vector_to_py};
+use crate::costmap::PyCostmap;
 use crate::errors::{guarded, raise};
 use crate::robot::PyRobot;
+use std::sync::Arc;
 
 /// The result of :func:`basepose.solve`.
 #[pyclass(frozen, module = "basepose", name = "Solution")]
@@ -256,26 +258,51 @@ impl SolveKeywords<'_, '_> {
     }
 }
 
-fn start_configuration(robot: &basepose::Robot, q0: Option<&Bound<'_, PyAny>>) -> PyResult<DVector<f64>> {
-    match q0 {
-        Some(q0) => Ok(DVector::from_vec(finite_vector(q0, "q0", robot.dof())?)),
-        None => Ok(robot.mid_configuration()),
+/// A solver for `robot`, keeping the base free on `costmap` when there is one.
+fn solver_for<'a>(
+    robot: &'a basepose::Robot,
+    options: SolverOptions,
+    costmap: Option<&'a basepose::Costmap>,
+) -> basepose::Result<basepose::Solver<'a>> {
+    let solver = basepose::Solver::new(robot, options)?;
+    Ok(match costmap {
+        Some(map) => solver.with_free_space(map),
+        None => solver,
+    })
+}
+
+/// The start: `q0` when given; otherwise the arm at mid-range and the base at the origin, or at
+/// the initial pose around the target on a costmap (paper section IV).
+fn start_for(
+    robot: &basepose::Robot,
+    costmap: Option<&basepose::Costmap>,
+    task: &Task,
+    q0: Option<&[f64]>,
+) -> basepose::Result<DVector<f64>> {
+    match (q0, costmap) {
+        (Some(q0), _) => Ok(DVector::from_column_slice(q0)),
+        (None, Some(map)) => {
+            let object = task.target().translation;
+            basepose::start_configuration(robot, map, [object.x, object.y])
+        }
+        (None, None) => Ok(robot.mid_configuration()),
     }
 }
 
 /// Solves the whole-body IK for ``target`` and returns a :class:`Solution`.
 #[pyfunction]
 #[pyo3(signature = (
-    robot, target, q0 = None, *, free = Vec::new(), free_frame = "world", weights = None,
+    robot, target, q0 = None, *, costmap = None, free = Vec::new(), free_frame = "world", weights = None,
     gain = None, dt = 1.0, joint_limit_gain = None, tol = 1e-5, max_iterations = 500,
     max_restarts = None, record = false, move_out_of_obstacle = false, preset = "basepose"
-), text_signature = "(robot, target, q0=None, *, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=None, record=False, move_out_of_obstacle=False, preset='basepose')")]
+), text_signature = "(robot, target, q0=None, *, costmap=None, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=None, record=False, move_out_of_obstacle=False, preset='basepose')")]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
     robot: &PyRobot,
     target: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
+    costmap: Option<PyRef<'_, PyCostmap>>,
     free: Vec<String>,
     free_frame: &str,
     weights: Option<&Bound<'_, PyAny>>,
@@ -306,11 +333,13 @@ pub fn solve(
     let robot = robot.inner.as_ref();
     let options = keywords.options(robot)?;
     let task = keywords.task(target_frame(target)?)?;
-    let q0 = start_configuration(robot, q0)?;
+    let q0 = q0.map(|q0| finite_vector(q0, "q0", robot.dof())).transpose()?;
+    let costmap = costmap.map(|c| Arc::clone(&c.inner));
     let solution = py.detach(|| {
         guarded(|| {
-            let solver = basepose::Solver::new(robot, options)?;
-            solver.solve(&task, q0.as_slice())
+            let solver = solver_for(robot, options, costmap.as_deref())?;
+            let start = start_for(robot, costmap.as_deref(), &task, q0.as_deref())?;
+            solver.solve(&task, start.as_slice())
         })
     })?;
     Ok(PySolution {
@@ -448,14 +477,14 @@ fn target_frames(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Frame>> {
         .collect()
 }
 
-/// Start configurations for a batch: None (mid-range), one (dof,) start for all, or (N, dof).
+/// Start configurations for a batch: one (dof,) start for all, or (N, dof); None when not given.
 fn batch_starts(
     robot: &basepose::Robot,
     q0: Option<&Bound<'_, PyAny>>,
     count: usize,
-) -> PyResult<Vec<DVector<f64>>> {
+) -> PyResult<Option<Vec<DVector<f64>>>> {
     let Some(q0) = q0 else {
-        return Ok(vec![robot.mid_configuration()]);
+        return Ok(None);
     };
     let array = float_array(q0, "q0")?;
     let dof = robot.dof();
@@ -479,26 +508,29 @@ fn batch_starts(
             ),
         ));
     }
-    Ok((0..rows)
-        .map(|r| DVector::from_column_slice(&array.data[r * dof..(r + 1) * dof]))
-        .collect())
+    Ok(Some(
+        (0..rows)
+            .map(|r| DVector::from_column_slice(&array.data[r * dof..(r + 1) * dof]))
+            .collect(),
+    ))
 }
 
 /// Solves many targets in parallel in Rust with the GIL released; the results equal those of
 /// ``solve`` called on each target.
 #[pyfunction]
 #[pyo3(signature = (
-    robot, targets, q0 = None, *, free = Vec::new(), free_frame = "world", weights = None,
+    robot, targets, q0 = None, *, costmap = None, free = Vec::new(), free_frame = "world", weights = None,
     gain = None, dt = 1.0, joint_limit_gain = None, tol = 1e-5, max_iterations = 500,
     max_restarts = None, record = false, move_out_of_obstacle = false, preset = "basepose",
     threads = None, progress = None
-), text_signature = "(robot, targets, q0=None, *, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=None, record=False, move_out_of_obstacle=False, preset='basepose', threads=None, progress=None)")]
+), text_signature = "(robot, targets, q0=None, *, costmap=None, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=None, record=False, move_out_of_obstacle=False, preset='basepose', threads=None, progress=None)")]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_many(
     py: Python<'_>,
     robot: &PyRobot,
     targets: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
+    costmap: Option<PyRef<'_, PyCostmap>>,
     free: Vec<String>,
     free_frame: &str,
     weights: Option<&Bound<'_, PyAny>>,
@@ -535,14 +567,22 @@ pub fn solve_many(
         .into_iter()
         .map(|frame| keywords.task(frame))
         .collect::<PyResult<Vec<_>>>()?;
-    let starts = batch_starts(robot, q0, tasks.len())?;
+    let given_starts = batch_starts(robot, q0, tasks.len())?;
+    let costmap = costmap.map(|c| Arc::clone(&c.inner));
     let done = std::sync::atomic::AtomicUsize::new(0);
     let total = tasks.len();
     let results = py.detach(|| {
         std::thread::scope(|scope| {
             let worker = scope.spawn(|| {
                 guarded(|| {
-                    let solver = basepose::Solver::new(robot, options)?;
+                    let solver = solver_for(robot, options, costmap.as_deref())?;
+                    let starts = match (given_starts, costmap.as_deref()) {
+                        (Some(starts), _) => starts,
+                        (None, map) => tasks
+                            .iter()
+                            .map(|task| start_for(robot, map, task, None))
+                            .collect::<basepose::Result<Vec<_>>>()?,
+                    };
                     solver.solve_many(&tasks, &starts, threads, Some(&done))
                 })
             });

@@ -395,6 +395,26 @@ fn distance_field(occupancy: &[i8], width: usize, height: usize, resolution: f64
     distance
 }
 
+/// The solver keeps the base centre where the (inflated) costmap is free.
+impl crate::solver::FreeSpace for Costmap {
+    fn is_free(&self, x: f64, y: f64) -> bool {
+        Costmap::is_free(self, x, y)
+    }
+
+    fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
+        Costmap::free_fraction(self, from, to, tolerance)
+    }
+
+    /// The gradient of the distance field by central differences one cell apart.
+    fn outward_normal(&self, x: f64, y: f64) -> Option<[f64; 2]> {
+        let h = self.resolution();
+        let gx = self.distance(x + h, y) - self.distance(x - h, y);
+        let gy = self.distance(x, y + h) - self.distance(x, y - h);
+        let norm = gx.hypot(gy);
+        (norm > 0.0).then(|| [gx / norm, gy / norm])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -193,6 +193,13 @@ pub enum Error {
         radius: f64,
     },
 
+    /// The base has no primitive collision shape to take a footprint from.
+    #[error("link {link:?} and the links fixed to it have no box, cylinder, sphere or capsule collision shape to take a footprint from; give the footprint as a polygon or radius")]
+    NoBaseGeometry {
+        /// The URDF root link.
+        link: String,
+    },
+
     // --- Costmaps, ROS map files, footprints and the initial base pose. ---
     /// A costmap grid with no cells.
     #[error("the costmap is empty: {width} x {height} cells")]

@@ -192,6 +192,59 @@ fn best(samples: &[PoseSample]) -> Option<usize> {
     best
 }
 
+/// The arm a robot grasps with, as far as the initial pose cares: the side of the base the tip is
+/// on at mid-range (a left arm reaches to +y of the base).
+pub fn arm_side(robot: &crate::Robot) -> Arm {
+    let tip = robot
+        .fk_unchecked(robot.mid_configuration().as_slice())
+        .translation;
+    if tip.y >= 0.0 {
+        Arm::Left
+    } else {
+        Arm::Right
+    }
+}
+
+/// The start a solve on a costmap uses when none is given: the arm at mid-range and, for a
+/// planar base, the base at [`initial_pose`] around the object's ground position with the
+/// default offsets, mirrored for a right arm ([`arm_side`]). When no pose on that circle is free
+/// (an object in a tight corner), circles 1.5, 2 and 3 times as large are tried.
+///
+/// # Errors
+/// [`Error::NoFreeInitialPose`] when no sample on any of the circles is free.
+pub fn start_configuration(
+    robot: &crate::Robot,
+    costmap: &Costmap,
+    object: [f64; 2],
+) -> Result<nalgebra::DVector<f64>> {
+    let mut q = robot.mid_configuration();
+    if robot.base() != crate::Base::Planar {
+        return Ok(q);
+    }
+    let mut result = Err(Error::NoFreeInitialPose {
+        object,
+        radius: 0.0,
+        samples: 0,
+    });
+    for scale in [1.0, 1.5, 2.0, 3.0] {
+        let defaults = InitialPoseOptions::default();
+        let options = InitialPoseOptions {
+            arm: arm_side(robot),
+            x_offset: defaults.x_offset * scale,
+            y_offset: defaults.y_offset * scale,
+            ..defaults
+        };
+        result = initial_pose(costmap, object, &options);
+        if let Ok(start) = &result {
+            q[0] = start.pose[0];
+            q[1] = start.pose[1];
+            q[2] = start.pose[2];
+            return Ok(q);
+        }
+    }
+    result.map(|_| q)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

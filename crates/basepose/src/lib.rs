@@ -37,11 +37,14 @@ pub mod urdf;
 pub use costmap::{CellState, Costmap, MapMode, COST_DECAY, OCCUPIED_THRESHOLD};
 pub use error::{Error, Result};
 pub use footprint::Footprint;
-pub use initial::{initial_pose, Arm, InitialPose, InitialPoseOptions, PoseSample, MAX_INITIAL_POSE_SAMPLES};
+pub use initial::{
+    arm_side, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions, PoseSample,
+    MAX_INITIAL_POSE_SAMPLES,
+};
 pub use robot::{Base, BaseBox, Dof, DofKind, Frame, Robot, BASE_JOINT_NAMES};
 pub use solver::{
     bisect_free_fraction, FreeSpace, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow,
     DEFAULT_JOINT_LIMIT_GAIN,
 };
 pub use task::{rotation_log, AxesFrame, Task, TaskAxis};
-pub use urdf::{ChainJoint, JointKind, LimitSource, Mimic, UrdfChain};
+pub use urdf::{BaseGeometry, BaseShape, ChainJoint, JointKind, LimitSource, Mimic, UrdfChain};

@@ -22,7 +22,8 @@ use nalgebra::{
 use rand::Rng;
 
 use crate::error::{ensure_finite, Error, Result};
-use crate::urdf::{ChainJoint, JointKind, LimitSource, UrdfChain};
+use crate::footprint::Footprint;
+use crate::urdf::{BaseGeometry, BaseShape, ChainJoint, JointKind, LimitSource, UrdfChain};
 
 /// What the URDF root link is attached to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -227,6 +228,7 @@ pub struct Robot {
     base: Base,
     dofs: Vec<Dof>,
     chain: Vec<ChainJoint>,
+    base_shapes: Vec<BaseShape>,
     segments: Vec<Segment>,
     tip: Frame,
 }
@@ -320,6 +322,7 @@ impl Robot {
             base,
             dofs,
             chain: chain.joints,
+            base_shapes: chain.base_shapes,
             segments,
             tip: pending,
         })
@@ -547,6 +550,75 @@ impl Robot {
         }
         tip
     }
+}
+
+/// Sides of the polygons that stand in for round shapes in [`Robot::base_footprint`].
+const ROUND_SIDES: usize = 24;
+
+impl Robot {
+    /// The collision primitives of the base: the root link and the links fixed to it.
+    pub fn base_shapes(&self) -> &[BaseShape] {
+        &self.base_shapes
+    }
+
+    /// The base's footprint on the ground: the convex hull of its collision primitives projected
+    /// onto the ground plane (round shapes by circumscribed 24-gons, so the footprint never
+    /// undercuts them). Inflating a costmap by its circumscribed radius makes a free base centre
+    /// mean a collision-free base at any heading.
+    ///
+    /// # Errors
+    /// [`Error::NoBaseGeometry`] when the base has no primitive collision shape (meshes are not
+    /// read): give the footprint as a polygon or radius instead.
+    pub fn base_footprint(&self) -> Result<Footprint> {
+        let points: Vec<[f64; 2]> = self.base_shapes.iter().flat_map(ground_outline).collect();
+        if points.is_empty() {
+            return Err(Error::NoBaseGeometry {
+                link: self.root_link.clone(),
+            });
+        }
+        Footprint::polygon(&points)
+    }
+}
+
+/// Points whose ground projection's convex hull covers the shape's.
+fn ground_outline(shape: &BaseShape) -> Vec<[f64; 2]> {
+    let circle = |centre: Vector3<f64>, radius: f64, normal: Vector3<f64>| -> Vec<Vector3<f64>> {
+        let radius = radius / (std::f64::consts::PI / ROUND_SIDES as f64).cos();
+        let u = rotation_with_z_along(&normal);
+        (0..ROUND_SIDES)
+            .map(|k| {
+                let a = 2.0 * std::f64::consts::PI * k as f64 / ROUND_SIDES as f64;
+                centre + radius * (u.column(0) * a.cos() + u.column(1) * a.sin())
+            })
+            .collect()
+    };
+    let pose = &shape.pose;
+    let z = pose.rotation * Vector3::z();
+    let centre = pose.translation.vector;
+    let points: Vec<Vector3<f64>> = match shape.geometry {
+        BaseGeometry::Box([a, b, c]) => (0..8)
+            .map(|k| {
+                let corner = Vector3::new(
+                    if k & 1 == 0 { -a } else { a },
+                    if k & 2 == 0 { -b } else { b },
+                    if k & 4 == 0 { -c } else { c },
+                ) * 0.5;
+                pose * nalgebra::Point3::from(corner)
+            })
+            .map(|p| p.coords)
+            .collect(),
+        BaseGeometry::Cylinder { radius, length } => [-0.5, 0.5]
+            .iter()
+            .flat_map(|end| circle(centre + z * (end * length), radius, z))
+            .collect(),
+        // A sphere projects to a disc; a capsule to the discs at its ends and what lies between.
+        BaseGeometry::Sphere { radius } => circle(centre, radius, Vector3::z()),
+        BaseGeometry::Capsule { radius, length } => [-0.5, 0.5]
+            .iter()
+            .flat_map(|end| circle(centre + z * (end * length), radius, Vector3::z()))
+            .collect(),
+    };
+    points.into_iter().map(|p| [p.x, p.y]).collect()
 }
 
 /// The travel given to the virtual base joints in [`Robot::to_urdf`] (m): URDF needs finite

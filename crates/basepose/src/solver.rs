@@ -38,6 +38,24 @@ pub trait FreeSpace: Sync {
     fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
         bisect_free_fraction(self, from, to, tolerance)
     }
+
+    /// The unit direction away from the nearest obstacle at `(x, y)`, when the space knows it.
+    /// A blocked base then slides along the obstacle instead of stopping dead; without it the
+    /// base's x/y are locked for that step.
+    fn outward_normal(&self, _x: f64, _y: f64) -> Option<[f64; 2]> {
+        None
+    }
+}
+
+/// How the base may translate in a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum BaseMotion {
+    /// Along x and y, as weighted.
+    Free,
+    /// Along this unit direction only (sliding along an obstacle).
+    Along(Vector2<f64>),
+    /// Not at all (blocked, no direction known).
+    Locked,
 }
 
 /// The bisection of [`FreeSpace::free_fraction`], for implementations that override it.
@@ -103,6 +121,10 @@ pub struct SolverOptions {
     /// Lock a joint that sits at a limit and would be pushed beyond it, and recompute the step
     /// without it. `false` is the paper's plain clamping (eq. 6), which can stall at a limit.
     pub lock_joints_at_limits: bool,
+    /// When the costmap truncates the base's step, recompute the step with the base sliding along
+    /// the obstacle (or locked), so that the other joints take over. `false` is the paper's plain
+    /// truncation, which can stall against an obstacle.
+    pub slide_along_obstacles: bool,
     /// Keep |e|, H and q of every iteration in [`Solution::trace`].
     pub record: bool,
     /// When the base starts in an obstacle, move it to the nearest free position first instead
@@ -111,8 +133,9 @@ pub struct SolverOptions {
 }
 
 impl SolverOptions {
-    /// The loop exactly as the paper publishes it: plain clamping (eq. 6), the full task error in
-    /// every step, no step scaling, no fading of the joint-limit term, no restarts. For
+    /// The loop exactly as the paper publishes it: plain clamping (eq. 6), plain truncation of
+    /// blocked base steps, the full task error in every step, no step scaling, no fading of the
+    /// joint-limit term, no restarts. For
     /// reproducing the paper and for comparisons; the defaults converge far more often.
     pub fn paper() -> Self {
         SolverOptions {
@@ -122,6 +145,7 @@ impl SolverOptions {
             max_joint_step: f64::INFINITY,
             null_space_fade: 0.0,
             lock_joints_at_limits: false,
+            slide_along_obstacles: false,
             ..SolverOptions::default()
         }
     }
@@ -151,6 +175,7 @@ impl Default for SolverOptions {
             max_joint_step: 0.5,
             null_space_fade: 1e-3,
             lock_joints_at_limits: true,
+            slide_along_obstacles: true,
             record: false,
             move_out_of_obstacle: false,
         }
@@ -482,19 +507,51 @@ impl<'a> Solver<'a> {
     /// and the step recomputed, until no locked joint is left out: eq. (6) alone would clamp that
     /// joint's share of the step away and leave the other joints' share short of the target, so
     /// the plain loop can stall at a limit forever.
+    ///
+    /// `base` restricts the base's translation: along one direction (the caller passes the
+    /// Jacobian with its x column replaced by the derivative along that direction; the y column
+    /// drops out), or not at all.
     fn step(
         &self,
         q: &DVector<f64>,
         error: &Vector6<f64>,
         jacobian: &Matrix6xX<f64>,
         constrained: [bool; 6],
+        base: BaseMotion,
         scratch: &mut Scratch,
     ) -> bool {
         scratch.active.copy_from(&self.inverse_weights);
+        match base {
+            BaseMotion::Free => {}
+            BaseMotion::Along(_) => scratch.active[1] = 0.0,
+            BaseMotion::Locked => {
+                scratch.active[0] = 0.0;
+                scratch.active[1] = 0.0;
+            }
+        }
         let task = self.clipped_gain_error(error);
         let fade = self.null_space_scale(error.norm());
+        let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
+        if let BaseMotion::Along(direction) = base {
+            let rate = scratch.qdot[0];
+            scratch.qdot[0] = direction.x * rate;
+            scratch.qdot[1] = direction.y * rate;
+        }
+        damped
+    }
+
+    /// [`Solver::weighted_step`], locking joints pushed out of their limits (see `step`).
+    fn step_with_locking(
+        &self,
+        q: &DVector<f64>,
+        task: &Vector6<f64>,
+        fade: f64,
+        jacobian: &Matrix6xX<f64>,
+        constrained: [bool; 6],
+        scratch: &mut Scratch,
+    ) -> bool {
         loop {
-            let damped = self.weighted_step(q, &task, fade, jacobian, constrained, scratch);
+            let damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
             if !self.options.lock_joints_at_limits {
                 return damped;
             }
@@ -622,6 +679,8 @@ struct Search<'s, 'a> {
     solver: &'s Solver<'a>,
     task: &'s Task,
     jacobian: Matrix6xX<f64>,
+    /// The Jacobian with the base's translation restricted to one direction (sliding).
+    restricted: Matrix6xX<f64>,
     scratch: Scratch,
     iterations: usize,
     restarts: usize,
@@ -639,6 +698,7 @@ impl<'s, 'a> Search<'s, 'a> {
             solver,
             task,
             jacobian: Matrix6xX::zeros(n),
+            restricted: Matrix6xX::zeros(n),
             scratch: Scratch {
                 active: DVector::zeros(n),
                 gradient: DVector::zeros(n),
@@ -700,23 +760,65 @@ impl<'s, 'a> Search<'s, 'a> {
                 since_window = 0;
             }
             self.task.project_jacobian(&mut self.jacobian);
-            if solver.step(
-                &q,
-                &error,
-                &self.jacobian,
-                self.task.constrained(),
-                &mut self.scratch,
-            ) {
-                self.damped += 1;
-            }
-            self.advance(&mut q);
+            self.iterate(&mut q, &error);
             self.iterations += 1;
         }
     }
 
-    /// `q += qdot dt` with the step scaled to `max_joint_step`, clamped (eq. 6), and its base
-    /// x/y part truncated to stay free (section II-E).
-    fn advance(&mut self, q: &mut DVector<f64>) {
+    /// One update: the step of eq. (4), then [`Search::propose`]. When the costmap blocks the
+    /// base's step (section II-E), the step is recomputed with the base sliding along the
+    /// obstacle (or, where no direction is known, with its x/y locked), so that the arm and the
+    /// heading take over the part of the task the base cannot do; with truncation alone the
+    /// other joints would keep moving as if the base had, and the solve would stall at the
+    /// obstacle. The slid step is truncated again if it still runs into the obstacle.
+    fn iterate(&mut self, q: &mut DVector<f64>, error: &Vector6<f64>) {
+        let solver = self.solver;
+        let constrained = self.task.constrained();
+        if solver.step(
+            q,
+            error,
+            &self.jacobian,
+            constrained,
+            BaseMotion::Free,
+            &mut self.scratch,
+        ) {
+            self.damped += 1;
+        }
+        let Some(blocked_at) = self.propose(q) else {
+            q.copy_from(&self.scratch.next);
+            return;
+        };
+        self.truncated += 1;
+        if !solver.options.slide_along_obstacles {
+            q.copy_from(&self.scratch.next);
+            return;
+        }
+        let space = solver.free_space.expect("only a free space blocks the base");
+        let motion = match space.outward_normal(blocked_at[0], blocked_at[1]) {
+            Some([nx, ny]) => BaseMotion::Along(Vector2::new(-ny, nx)),
+            None => BaseMotion::Locked,
+        };
+        let jacobian = match motion {
+            BaseMotion::Along(direction) => {
+                self.restricted.copy_from(&self.jacobian);
+                let along = self.jacobian.column(0) * direction.x + self.jacobian.column(1) * direction.y;
+                self.restricted.set_column(0, &along);
+                self.restricted.column_mut(1).fill(0.0);
+                &self.restricted
+            }
+            _ => &self.jacobian,
+        };
+        if solver.step(q, error, jacobian, constrained, motion, &mut self.scratch) {
+            self.damped += 1;
+        }
+        self.propose(q);
+        q.copy_from(&self.scratch.next);
+    }
+
+    /// Writes `q + qdot dt` into `scratch.next`, with the step scaled to `max_joint_step`,
+    /// clamped (eq. 6), and its base x/y part truncated by bisection to stay free (section II-E).
+    /// Returns where the base was stopped when the step was truncated.
+    fn propose(&mut self, q: &DVector<f64>) -> Option<[f64; 2]> {
         let solver = self.solver;
         let options = &solver.options;
         let largest = self.scratch.qdot.amax() * options.dt;
@@ -729,15 +831,16 @@ impl<'s, 'a> Search<'s, 'a> {
         next.copy_from(q);
         next.axpy(options.dt * scale, &self.scratch.qdot, 1.0);
         solver.robot.clamp(next.as_mut_slice());
+        let mut blocked = None;
         if let (Some(space), crate::robot::Base::Planar) = (solver.free_space, solver.robot.base()) {
             if !space.is_free(next[0], next[1]) {
                 let s = space.free_fraction([q[0], q[1]], [next[0], next[1]], BISECTION_TOLERANCE);
                 next[0] = q[0] + s * (next[0] - q[0]);
                 next[1] = q[1] + s * (next[1] - q[1]);
-                self.truncated += 1;
+                blocked = Some([next[0], next[1]]);
             }
         }
-        q.copy_from(next);
+        blocked
     }
 
     /// The final check: `converged` only when FK of the best q meets the tolerance, every joint

@@ -74,6 +74,43 @@ pub struct ChainJoint {
     pub velocity: f64,
 }
 
+/// A collision primitive of the base (a link rigidly attached to the URDF root), in the root frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BaseShape {
+    /// The link it belongs to.
+    pub link: String,
+    /// Its pose in the root link's frame.
+    pub pose: Isometry3<f64>,
+    /// What it is.
+    pub geometry: BaseGeometry,
+}
+
+/// The primitive collision shapes of URDF (meshes are not read).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BaseGeometry {
+    /// A box with these full side lengths.
+    Box([f64; 3]),
+    /// A cylinder along its local z.
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Length along z.
+        length: f64,
+    },
+    /// A capsule along its local z.
+    Capsule {
+        /// Radius.
+        radius: f64,
+        /// Length of the cylindrical part along z.
+        length: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius.
+        radius: f64,
+    },
+}
+
 /// The path of a URDF from its root link to a tip link.
 #[derive(Clone, Debug)]
 pub struct UrdfChain {
@@ -85,6 +122,9 @@ pub struct UrdfChain {
     pub tip: String,
     /// The joints from the root to the tip, in order.
     pub joints: Vec<ChainJoint>,
+    /// The collision primitives of the root link and of every link fixed to it: the base, from
+    /// which [`crate::Robot::base_footprint`] is derived.
+    pub base_shapes: Vec<BaseShape>,
 }
 
 /// Which limits of the URDF bound the joints.
@@ -136,8 +176,61 @@ impl UrdfChain {
             root: tree.root.to_string(),
             tip: tip.to_string(),
             joints,
+            base_shapes: base_shapes(&robot, tree.root)?,
         })
     }
+}
+
+/// The collision primitives of the root and of the links fixed to it (through fixed joints
+/// only), posed in the root frame.
+fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<Vec<BaseShape>> {
+    let mut rigid: Vec<(&str, Isometry3<f64>)> = vec![(root, Isometry3::identity())];
+    let mut next = 0;
+    while next < rigid.len() {
+        let (parent, pose) = rigid[next];
+        for joint in robot.joints.iter().filter(|j| j.parent.link == parent) {
+            if matches!(joint.joint_type, urdf_rs::JointType::Fixed) {
+                rigid.push((joint.child.link.as_str(), pose * joint_origin(joint)?));
+            }
+        }
+        next += 1;
+    }
+    let mut shapes = Vec::new();
+    for (name, pose) in rigid {
+        let Some(link) = robot.links.iter().find(|l| l.name == name) else {
+            continue;
+        };
+        for collision in &link.collision {
+            let geometry = match &collision.geometry {
+                urdf_rs::Geometry::Box { size } => BaseGeometry::Box(**size),
+                urdf_rs::Geometry::Cylinder { radius, length } => BaseGeometry::Cylinder {
+                    radius: *radius,
+                    length: *length,
+                },
+                urdf_rs::Geometry::Capsule { radius, length } => BaseGeometry::Capsule {
+                    radius: *radius,
+                    length: *length,
+                },
+                urdf_rs::Geometry::Sphere { radius } => BaseGeometry::Sphere { radius: *radius },
+                urdf_rs::Geometry::Mesh { .. } => continue,
+            };
+            let origin = pose_of(&collision.origin);
+            shapes.push(BaseShape {
+                link: name.to_string(),
+                pose: pose * origin,
+                geometry,
+            });
+        }
+    }
+    Ok(shapes)
+}
+
+fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {
+    let (xyz, rpy) = (*origin.xyz, *origin.rpy);
+    Isometry3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
 }
 
 /// The kinematic tree of a URDF: each link's parent joint, and the one root.
@@ -251,14 +344,9 @@ fn chain_joint(joint: &urdf_rs::Joint, limits: LimitSource) -> Result<ChainJoint
 }
 
 fn joint_origin(joint: &urdf_rs::Joint) -> Result<Isometry3<f64>> {
-    let xyz = *joint.origin.xyz;
-    let rpy = *joint.origin.rpy;
-    ensure_finite_field(&joint.name, "origin xyz", &xyz)?;
-    ensure_finite_field(&joint.name, "origin rpy", &rpy)?;
-    Ok(Isometry3::from_parts(
-        Translation3::new(xyz[0], xyz[1], xyz[2]),
-        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
-    ))
+    ensure_finite_field(&joint.name, "origin xyz", &*joint.origin.xyz)?;
+    ensure_finite_field(&joint.name, "origin rpy", &*joint.origin.rpy)?;
+    Ok(pose_of(&joint.origin))
 }
 
 fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>> {

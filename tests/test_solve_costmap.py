@@ -1,0 +1,119 @@
+"""basepose.solve on a costmap: the base never enters an inflated obstacle, and targets whose
+generating base pose is free converge."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import basepose
+
+RESOLUTION = 0.05
+ROOM = 8.0  # metres, square
+
+
+def room_with_boxes(seed: int, boxes: int = 6) -> basepose.Costmap:
+    """A walled room with random box obstacles (tables, cupboards), OccupancyGrid layout."""
+    rng = np.random.default_rng(seed)
+    n = int(ROOM / RESOLUTION)
+    grid = np.zeros((n, n), dtype=bool)
+    grid[:2, :] = grid[-2:, :] = grid[:, :2] = grid[:, -2:] = True
+    for _ in range(boxes):
+        w, h = rng.uniform(0.3, 1.2, size=2)
+        x, y = rng.uniform(0.5, ROOM - 1.5, size=2)
+        grid[
+            int(y / RESOLUTION) : int((y + h) / RESOLUTION), int(x / RESOLUTION) : int((x + w) / RESOLUTION)
+        ] = True
+    return basepose.Costmap.from_array(grid, RESOLUTION, origin=(-ROOM / 2, -ROOM / 2))
+
+
+def free_targets(robot, costmap, rng, count):
+    """FK of random configurations whose base centre is free on the costmap."""
+    targets = []
+    while len(targets) < count:
+        q = robot.random_configuration(rng, base_x=(-3.5, 3.5), base_y=(-3.5, 3.5))
+        if costmap.is_free(q[0], q[1]):
+            targets.append(robot.fk(q))
+    return targets
+
+
+@pytest.mark.parametrize(
+    ("name", "tip"), [("amigo", "amigo/grippoint_left"), ("pr2", "l_gripper_tool_frame")]
+)
+def test_no_iterate_enters_an_inflated_obstacle_and_97_percent_converge(name, tip, capsys) -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf(name), tip)
+    solved, total, iterations, truncated = 0, 0, [], 0
+    for seed in range(20):
+        costmap = room_with_boxes(seed).inflate(robot, safety_margin=0.05)
+        rng = np.random.default_rng(1000 + seed)
+        for target in free_targets(robot, costmap, rng, 25):
+            # No q0: the base starts at the circle-sampled initial pose around the target.
+            solution = basepose.solve(robot, target, costmap=costmap, record=True)
+            base = solution.trace["q"][:, :2]
+            assert np.all(costmap.is_free(base[:, 0], base[:, 1])), (
+                f"room {seed}: an iterate left the free space"
+            )
+            assert costmap.is_free(*solution.base_pose[:2])
+            total += 1
+            solved += solution.converged
+            truncated += solution.truncated_iterations
+            iterations.append(solution.iterations)
+    rate = solved / total
+    with capsys.disabled():
+        print(
+            f"\n{name} in 20 rooms with boxes: {100 * rate:.1f}% of {total} converged, median "
+            f"{int(np.median(iterations))} iterations, {truncated} base steps truncated by the costmap"
+        )
+    assert rate >= 0.97
+
+
+def test_without_q0_the_base_starts_at_the_initial_pose() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    costmap = room_with_boxes(3).inflate(robot, 0.05)
+    target = free_targets(robot, costmap, np.random.default_rng(4), 1)[0]
+    solution = basepose.solve(robot, target, costmap=costmap, record=True)
+    start = basepose.initial_pose(costmap, target[:2, 3])
+    np.testing.assert_allclose(solution.trace["q"][0, :3], start.pose)
+    np.testing.assert_allclose(solution.trace["q"][0, 3:], robot.mid_configuration()[3:])
+
+
+def test_a_start_in_an_obstacle_is_refused_unless_moved_out() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    grid = np.zeros((80, 80), dtype=bool)
+    grid[35:45, 35:45] = True  # a box around the origin
+    costmap = basepose.Costmap.from_array(grid, RESOLUTION, origin=(-2.0, -2.0)).inflate(robot, 0.05)
+    target = np.eye(4)
+    target[:3, 3] = [1.2, 0.0, 0.8]
+    q0 = robot.mid_configuration()  # base at the origin: inside the box
+    with pytest.raises(basepose.StartPoseError, match=r"\(0, 0\)"):
+        basepose.solve(robot, target, q0, costmap=costmap)
+    solution = basepose.solve(robot, target, q0, costmap=costmap, move_out_of_obstacle=True)
+    assert costmap.is_free(*solution.base_pose[:2])
+
+
+def test_solve_many_on_a_costmap_matches_solve() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+    costmap = room_with_boxes(7).inflate(robot, 0.05)
+    targets = np.stack(free_targets(robot, costmap, np.random.default_rng(8), 16))
+    batch = basepose.solve_many(robot, targets, costmap=costmap, threads=2)
+    for i, target in enumerate(targets):
+        np.testing.assert_array_equal(batch.q[i], basepose.solve(robot, target, costmap=costmap).q)
+
+
+def test_robot_footprint_radius() -> None:
+    amigo = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    pr2 = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+    # AMIGO's base is a 0.333 m disc (a circumscribed 24-gon); PR2's a 0.668 m square.
+    assert np.linalg.norm(amigo.base_footprint(), axis=1).max() == pytest.approx(0.333 / np.cos(np.pi / 24))
+    assert np.linalg.norm(pr2.base_footprint(), axis=1).max() == pytest.approx(0.334 * np.sqrt(2))
+    grid = np.zeros((40, 40), dtype=bool)
+    costmap = basepose.Costmap.from_array(grid, RESOLUTION).inflate(pr2, 0.05)
+    assert costmap.inflation_radius == pytest.approx(0.334 * np.sqrt(2) + 0.05)
+
+
+def test_a_robot_without_base_geometry_needs_a_given_footprint() -> None:
+    xml = """<robot name="r"><link name="a"/><link name="b"/>
+      <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"""
+    robot = basepose.Robot.from_urdf(xml, "b")
+    with pytest.raises(basepose.BaseposeError, match="footprint"):
+        robot.base_footprint()
