@@ -39,11 +39,15 @@ fn solver(c: &mut Criterion) {
     let q0 = q0.as_slice();
     let default = Solver::new(&robot, SolverOptions::default()).unwrap();
     let grasp = typical_grasp();
-    let grasp_free_yaw = typical_grasp().with_free(&[TaskAxis::Yaw], basepose::AxesFrame::World).unwrap();
+    let grasp_free_yaw = typical_grasp()
+        .with_free(&[TaskAxis::Yaw], basepose::AxesFrame::World)
+        .unwrap();
     assert!(default.solve(&grasp, q0).unwrap().converged);
 
     let mut group = c.benchmark_group("amigo_11dof");
-    group.bench_function("solve_typical_grasp", |b| b.iter(|| default.solve(black_box(&grasp), black_box(q0))));
+    group.bench_function("solve_typical_grasp", |b| {
+        b.iter(|| default.solve(black_box(&grasp), black_box(q0)))
+    });
     group.bench_function("solve_typical_grasp_free_yaw", |b| {
         b.iter(|| default.solve(black_box(&grasp_free_yaw), black_box(q0)))
     });
@@ -57,7 +61,9 @@ fn solver(c: &mut Criterion) {
     )
     .unwrap();
     let far = unreachable();
-    group.bench_function("100_iterations", |b| b.iter(|| fixed_budget.solve(black_box(&far), black_box(q0))));
+    group.bench_function("100_iterations", |b| {
+        b.iter(|| fixed_budget.solve(black_box(&far), black_box(q0)))
+    });
     group.finish();
 }
 

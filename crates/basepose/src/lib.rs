@@ -25,12 +25,17 @@
 //! # Ok::<(), basepose::Error>(())
 //! ```
 
+pub mod baselines;
 pub mod error;
 pub mod robot;
 pub mod solver;
 pub mod task;
 pub mod urdf;
 
+pub use baselines::{
+    baseline_ik_options, BaselineResult, CountingFreeSpace, GridSearch, GridSearchOptions, PopulationSearch,
+    PopulationSearchOptions, Score, BASELINE_IK_MAX_ITERATIONS,
+};
 pub use error::{Error, Result};
 pub use robot::{Base, BaseBox, Dof, DofKind, Frame, Robot, BASE_JOINT_NAMES};
 pub use solver::{

@@ -2,7 +2,9 @@
 
 mod common;
 
-use basepose::{bisect_free_fraction, Base, BaseBox, Error, FreeSpace, Robot, Solver, SolverOptions, Status, Task};
+use basepose::{
+    bisect_free_fraction, Base, BaseBox, Error, FreeSpace, Robot, Solver, SolverOptions, Status, Task,
+};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
 
@@ -41,7 +43,15 @@ fn no_iterate_ever_puts_the_base_in_an_obstacle() {
     let total = 60;
     for seed in 0..total {
         // Obstacles between the start (the origin) and the goal's base.
-        let goal = robot.random_configuration(&mut rng, &BaseBox { x: [1.0, 2.0], y: [-1.0, 1.0] }).unwrap();
+        let goal = robot
+            .random_configuration(
+                &mut rng,
+                &BaseBox {
+                    x: [1.0, 2.0],
+                    y: [-1.0, 1.0],
+                },
+            )
+            .unwrap();
         let discs = Discs(vec![
             ([0.5 * goal[0], 0.5 * goal[1]], 0.3),
             ([goal[0] + 0.6, goal[1]], 0.2 + 0.01 * (seed % 5) as f64),
@@ -49,11 +59,18 @@ fn no_iterate_ever_puts_the_base_in_an_obstacle() {
         if !discs.is_free(goal[0], goal[1]) {
             continue;
         }
-        let solver = Solver::new(&robot, options.clone()).unwrap().with_free_space(&discs);
+        let solver = Solver::new(&robot, options.clone())
+            .unwrap()
+            .with_free_space(&discs);
         let task = Task::new(robot.fk_frame(goal.as_slice()).unwrap()).unwrap();
         let solution = solver.solve(&task, robot.mid_configuration().as_slice()).unwrap();
         for row in &solution.trace {
-            assert!(discs.is_free(row.q[0], row.q[1]), "seed {seed}: base at ({}, {})", row.q[0], row.q[1]);
+            assert!(
+                discs.is_free(row.q[0], row.q[1]),
+                "seed {seed}: base at ({}, {})",
+                row.q[0],
+                row.q[1]
+            );
         }
         assert!(discs.is_free(solution.q[0], solution.q[1]));
         converged += usize::from(solution.converged);
@@ -65,11 +82,18 @@ fn no_iterate_ever_puts_the_base_in_an_obstacle() {
 fn a_start_in_an_obstacle_is_refused_or_moved_out() {
     let robot = amigo();
     let disc = Discs(vec![([0.0, 0.0], 0.4)]);
-    let goal = robot.fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0]).unwrap();
+    let goal = robot
+        .fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
+        .unwrap();
     let task = Task::new(goal).unwrap();
     let q0 = robot.mid_configuration();
-    let strict = Solver::new(&robot, SolverOptions::default()).unwrap().with_free_space(&disc);
-    assert!(matches!(strict.solve(&task, q0.as_slice()), Err(Error::StartInObstacle { .. })));
+    let strict = Solver::new(&robot, SolverOptions::default())
+        .unwrap()
+        .with_free_space(&disc);
+    assert!(matches!(
+        strict.solve(&task, q0.as_slice()),
+        Err(Error::StartInObstacle { .. })
+    ));
     let options = SolverOptions {
         move_out_of_obstacle: true,
         ..SolverOptions::default()
@@ -83,14 +107,19 @@ fn a_start_in_an_obstacle_is_refused_or_moved_out() {
         ..SolverOptions::default()
     };
     let trapped = Solver::new(&robot, options).unwrap().with_free_space(&nowhere);
-    assert!(matches!(trapped.solve(&task, q0.as_slice()), Err(Error::NoFreeSpace { .. })));
+    assert!(matches!(
+        trapped.solve(&task, q0.as_slice()),
+        Err(Error::NoFreeSpace { .. })
+    ));
 }
 
 #[test]
 fn a_goal_whose_base_pose_is_blocked_is_not_claimed_converged() {
     let robot = amigo();
     // The goal needs the base at (1.5, 0.3); a large disc there makes every nearby base blocked.
-    let goal = robot.fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0]).unwrap();
+    let goal = robot
+        .fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
+        .unwrap();
     let blocked = Discs(vec![([1.7, 0.3], 1.3)]);
     let options = SolverOptions {
         max_iterations: 150,
@@ -141,8 +170,12 @@ fn options_out_of_range_are_named() {
 #[test]
 fn a_fixed_base_robot_solves_with_the_arm_alone() {
     let robot = common::shipped("pr2.urdf", "r_gripper_tool_frame", Base::Fixed);
-    let goal = robot.fk_frame(&[0.2, -0.5, 0.3, -0.8, -1.0, 0.5, -0.6, 0.7]).unwrap();
+    let goal = robot
+        .fk_frame(&[0.2, -0.5, 0.3, -0.8, -1.0, 0.5, -0.6, 0.7])
+        .unwrap();
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
-    let solution = solver.solve(&Task::new(goal).unwrap(), robot.mid_configuration().as_slice()).unwrap();
+    let solution = solver
+        .solve(&Task::new(goal).unwrap(), robot.mid_configuration().as_slice())
+        .unwrap();
     assert!(solution.converged, "{solution:?}");
 }

@@ -52,5 +52,8 @@ fn the_iteration_loop_allocates_nothing() {
     let (short, short_iterations) = allocations_of_a_solve(10);
     let (long, long_iterations) = allocations_of_a_solve(400);
     assert_eq!((short_iterations, long_iterations), (10, 400));
-    assert_eq!(short, long, "a solve of 400 iterations allocated more than one of 10");
+    assert_eq!(
+        short, long,
+        "a solve of 400 iterations allocated more than one of 10"
+    );
 }
