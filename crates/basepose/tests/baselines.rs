@@ -204,11 +204,27 @@ fn compare(name: &str, robot: &Robot, task: &Task, room: Option<&Room>) -> Total
         Some(room) => (grid.with_free_space(room), population.with_free_space(room)),
         None => (grid, population),
     };
+    // No base farther from the object than the arm reaches can be valid (the reach radius comes
+    // from FK of random arm configurations, an estimate from below, so allow a few cm).
+    let reach = grid.reach_radius();
+    assert!((0.6..1.5).contains(&reach), "AMIGO's reach radius {reach}");
+    let object = task.target().translation;
+    let distance = |pose: &[f64; 3]| (pose[0] - object.x).hypot(pose[1] - object.y);
     room.inspect(|r| r.reset());
     let g = grid.search(task).unwrap();
+    assert!(
+        distance(&g.base_pose) <= reach + 0.05,
+        "{name}: {:?}",
+        g.base_pose
+    );
     check_result(&format!("{name} grid"), robot, task, room, &g);
     room.inspect(|r| r.reset());
     let p = population.search(task).unwrap();
+    assert!(
+        distance(&p.base_pose) <= reach + 0.05,
+        "{name}: {:?}",
+        p.base_pose
+    );
     check_result(&format!("{name} population"), robot, task, room, &p);
 
     room.inspect(|r| r.reset());
@@ -609,4 +625,42 @@ fn the_result_does_not_depend_on_how_far_the_target_is_from_the_origin() {
     assert!((b.base_pose[1] - a.base_pose[1] - shift[1]).abs() < 1e-9);
     assert_eq!(a.ik_calls, b.ik_calls);
     assert!((&a.arm_q - &b.arm_q).norm() < 1e-6);
+}
+
+#[test]
+fn several_headings_per_cell_each_cost_an_ik_and_the_cell_keeps_the_best() {
+    let robot = amigo();
+    let task = can_task();
+    let offsets = vec![-0.4, 0.0, 0.4];
+    let options = GridSearchOptions {
+        heading_offsets: offsets.clone(),
+        restarts: 5,
+        ..GridSearchOptions::default()
+    };
+    let grid = GridSearch::new(&robot, options).unwrap();
+    let result = grid.search(&task).unwrap();
+    check_result("three headings", &robot, &task, None, &result);
+    assert_eq!(result.evaluated_poses % offsets.len(), 0);
+    // The best pose's heading is one of the three around the one facing the object.
+    let object = task.target().translation;
+    let single = GridSearch::new(
+        &robot,
+        GridSearchOptions {
+            restarts: 5,
+            ..GridSearchOptions::default()
+        },
+    )
+    .unwrap()
+    .search(&task)
+    .unwrap();
+    // The same cell faces the object with the same heading in both searches: find it from
+    // the single-heading search's offset between bearing and heading.
+    let bearing = |pose: &[f64; 3]| (object.y - pose[1]).atan2(object.x - pose[0]);
+    let facing_offset = bearing(&single.base_pose) - single.base_pose[2];
+    let offset = bearing(&result.base_pose) - facing_offset - result.base_pose[2];
+    let offset = (offset + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    assert!(
+        offsets.iter().any(|o| (o + offset).abs() < 1e-9),
+        "offset {offset}"
+    );
 }
