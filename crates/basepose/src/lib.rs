@@ -25,6 +25,7 @@
 //! # Ok::<(), basepose::Error>(())
 //! ```
 
+pub mod baselines;
 pub mod costmap;
 pub mod error;
 pub mod footprint;
@@ -34,6 +35,10 @@ pub mod solver;
 pub mod task;
 pub mod urdf;
 
+pub use baselines::{
+    baseline_ik_options, BaselineResult, CountingFreeSpace, GridSearch, GridSearchOptions, PopulationSearch,
+    PopulationSearchOptions, Score, BASELINE_IK_MAX_ITERATIONS,
+};
 pub use costmap::{CellState, Costmap, MapMode, COST_DECAY, OCCUPIED_THRESHOLD};
 pub use error::{Error, Result};
 pub use footprint::Footprint;

@@ -328,6 +328,22 @@ impl Robot {
         })
     }
 
+    /// The same chain (same joints and limits) on another base: `Base::Fixed` gives the arm
+    /// alone, as the baselines' per-cell IK needs.
+    ///
+    /// # Errors
+    /// [`Error::EmptyChain`] for a fixed base on a chain without movable joints.
+    pub fn with_base(&self, base: Base) -> Result<Robot> {
+        let chain = UrdfChain {
+            robot_name: self.name.clone(),
+            root: self.root_link.clone(),
+            tip: self.tip_link.clone(),
+            joints: self.chain.clone(),
+            base_shapes: self.base_shapes.clone(),
+        };
+        Robot::from_chain(chain, base)
+    }
+
     /// The robot's name from the URDF.
     pub fn name(&self) -> &str {
         &self.name
