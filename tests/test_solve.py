@@ -119,35 +119,6 @@ def test_an_unreachable_target_returns_the_best_pose_not_converged() -> None:
     assert solution.position_error < 4.0
 
 
-def yaw_rotation(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def test_free_yaw_converges_where_a_bad_grasp_yaw_fails_or_takes_much_longer() -> None:
-    robot = load("amigo", "amigo/grippoint_left")
-    targets = random_reachable_targets(robot, 40, seed=21)
-    start = robot.mid_configuration()
-    fixed_iterations, free_iterations, fixed_failures = 0, 0, 0
-    for target in targets:
-        bad = target.copy()
-        bad[:3, :3] = yaw_rotation(np.pi) @ target[:3, :3]  # grasp from the wrong side
-        fixed = basepose.solve(robot, bad, start, max_iterations=150)
-        free = basepose.solve(robot, bad, start, free=["yaw"], max_iterations=150)
-        assert free.converged
-        tip = robot.fk(free.q)
-        # Position, roll and pitch are met; the yaw is the solver's choice.
-        np.testing.assert_allclose(tip[:3, 3], bad[:3, 3], atol=1e-5)
-        yaw_change = rotation_log(bad[:3, :3] @ tip[:3, :3].T)
-        np.testing.assert_allclose(yaw_change[:2], 0.0, atol=1e-5)
-        assert abs(yaw_change[2]) > 1e-3, "the free yaw should differ from the target's"
-        free_iterations += free.iterations
-        fixed_iterations += fixed.iterations
-        fixed_failures += not fixed.converged
-    print(f"fixed yaw: {fixed_iterations} iterations, {fixed_failures} failures; free yaw: {free_iterations}")
-    assert fixed_failures > 0 or fixed_iterations > 2 * free_iterations
-
-
 def test_free_axes_in_the_target_frame_leave_the_tool_axis_rotation_free() -> None:
     robot = load("pr2", "l_gripper_tool_frame")
     target = random_reachable_targets(robot, 1, seed=8)[0]

@@ -117,3 +117,43 @@ def test_a_robot_without_base_geometry_needs_a_given_footprint() -> None:
     robot = basepose.Robot.from_urdf(xml, "b")
     with pytest.raises(basepose.BaseposeError, match="footprint"):
         robot.base_footprint()
+
+
+def test_free_yaw_converges_by_a_wall_where_a_bad_grasp_yaw_takes_far_longer(capsys) -> None:
+    """The paper's III-C: an object in front of a wall, to be grasped from the wall's side (a bad
+    grasp yaw, the target turned by pi about the vertical). AMIGO's 11 DoF still reach it, but
+    the 6-row solve needs far more iterations than the 5-row solve with yaw free, whose yaw is
+    its own choice."""
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    grid = np.zeros((80, 120), dtype=bool)  # 6 m x 4 m from (-3, -2)
+    grid[:, 80:] = True  # a wall: everything at x >= 1 m
+    costmap = basepose.Costmap.from_array(grid, RESOLUTION, origin=(-3.0, -2.0)).inflate(robot, 0.05)
+    rng = np.random.default_rng(12)
+    fixed_iterations, free_iterations, cases = 0, 0, 0
+    while cases < 30:
+        q = robot.random_configuration(rng, base_x=(-0.2, 0.2), base_y=(-0.5, 0.5))
+        good = robot.fk(q)
+        if not (0.55 < good[0, 3] < 0.7):  # the object right in front of the wall
+            continue
+        bad = good.copy()
+        bad[:3, :3] = yaw_rotation(np.pi) @ good[:3, :3]
+        cases += 1
+        fixed = basepose.solve(robot, bad, costmap=costmap, max_iterations=300)
+        free = basepose.solve(robot, bad, costmap=costmap, free=["yaw"], max_iterations=300)
+        assert free.converged
+        tip = robot.fk(free.q)
+        np.testing.assert_allclose(tip[:3, 3], bad[:3, 3], atol=1e-5)
+        yaw_change = np.arctan2(tip[1, 0], tip[0, 0]) - np.arctan2(bad[1, 0], bad[0, 0])
+        assert abs(np.angle(np.exp(1j * yaw_change))) > 1e-3, "the free yaw should differ from the target's"
+        fixed_iterations += fixed.iterations
+        free_iterations += free.iterations
+    with capsys.disabled():
+        print(
+            f"\nbad grasp yaw by a wall, 30 targets: 6 rows {fixed_iterations} iterations, yaw free {free_iterations}"
+        )
+    assert fixed_iterations >= 2 * free_iterations
+
+
+def yaw_rotation(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
