@@ -67,13 +67,13 @@ fn solver(c: &mut Criterion) {
     group.finish();
 }
 
-/// `solve_many` over 1 and 2 threads: 200 seeded random reachable targets (FK of random
+/// `solve_many` over 1 and 2 threads: 1000 seeded random reachable targets (FK of random
 /// configurations, base within the 1 m box), each from the base at the origin.
 fn solve_many_scaling(c: &mut Criterion) {
     use rand::SeedableRng;
     let robot = amigo();
     let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
-    let tasks: Vec<Task> = (0..200)
+    let tasks: Vec<Task> = (0..1000)
         .map(|_| {
             let q = robot
                 .random_configuration(&mut rng, &basepose::BaseBox::default())
@@ -83,7 +83,7 @@ fn solve_many_scaling(c: &mut Criterion) {
         .collect();
     let starts = vec![robot.mid_configuration()];
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
-    let mut group = c.benchmark_group("solve_many_200_random_targets");
+    let mut group = c.benchmark_group("solve_many_1000_random_targets");
     for threads in [1, 2] {
         group.bench_function(format!("{threads}_threads"), |b| {
             b.iter(|| {
