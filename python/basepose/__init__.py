@@ -13,6 +13,7 @@ solution is the base pose.
 from pathlib import Path
 
 from basepose._basepose import (
+    BaselineResult,
     BaseposeError,
     BatchSolution,
     Costmap,
@@ -30,11 +31,14 @@ from basepose._basepose import (
     UrdfError,
     __version__,
     initial_pose,
+    grid_search,
+    population_search,
     solve,
     solve_many,
 )
 
 __all__ = [
+    "BaselineResult",
     "BaseposeError",
     "BatchSolution",
     "Costmap",
@@ -52,6 +56,8 @@ __all__ = [
     "UrdfError",
     "solve",
     "solve_many",
+    "grid_search",
+    "population_search",
     "__version__",
     "initial_pose",
     "shipped_urdf",

@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 __version__: str
 __all__ = [
+    "BaselineResult",
     "BaseposeError",
     "BatchSolution",
     "Costmap",
@@ -25,9 +26,11 @@ __all__ = [
     "StartPoseError",
     "UrdfError",
     "__version__",
+    "grid_search",
+    "initial_pose",
+    "population_search",
     "solve",
     "solve_many",
-    "initial_pose",
 ]
 
 class BaseposeError(Exception): ...
@@ -98,6 +101,8 @@ class Solution:
     @property
     def truncated_iterations(self) -> int: ...
     @property
+    def costmap_queries(self) -> int: ...
+    @property
     def position_error(self) -> float: ...
     @property
     def rotation_error(self) -> float: ...
@@ -138,6 +143,8 @@ class BatchSolution:
     def iterations(self) -> npt.NDArray[np.int64]: ...
     @property
     def restarts(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def costmap_queries(self) -> npt.NDArray[np.int64]: ...
     @property
     def position_error(self) -> _Array: ...
     @property
@@ -246,3 +253,52 @@ def initial_pose(
     arm: str = "left",
     samples: int = 36,
 ) -> InitialPose: ...
+
+@final
+class BaselineResult:
+    @property
+    def base_pose(self) -> _Array: ...
+    @property
+    def q(self) -> _Array: ...
+    @property
+    def valid(self) -> bool: ...
+    @property
+    def score(self) -> float: ...
+    @property
+    def ik_calls(self) -> int: ...
+    @property
+    def ik_iterations(self) -> int: ...
+    @property
+    def converged_ik_calls(self) -> int: ...
+    @property
+    def converged_ik_iterations(self) -> int: ...
+    @property
+    def costmap_queries(self) -> int: ...
+    @property
+    def evaluated_poses(self) -> int: ...
+
+def grid_search(
+    robot: Robot,
+    target: _ArrayLike,
+    *,
+    costmap: Costmap | None = None,
+    free: Sequence[str] = (),
+    free_frame: str = "world",
+    cell_size: float = 0.1,
+    half_width: float = 1.2,
+    restarts: int = 15,
+    seed: int = 0,
+    score: str = "manipulability",
+) -> BaselineResult: ...
+def population_search(
+    robot: Robot,
+    target: _ArrayLike,
+    *,
+    costmap: Costmap | None = None,
+    free: Sequence[str] = (),
+    free_frame: str = "world",
+    population: int = 84,
+    max_generations: int = 30,
+    seed: int = 0,
+    score: str = "manipulability",
+) -> BaselineResult: ...

@@ -3,6 +3,7 @@
 //! Thin wrappers only: every function converts its Python arguments first, releases the GIL for
 //! the Rust work, and maps `basepose::Error` onto the exception classes of [`errors`].
 
+mod baselines;
 mod convert;
 mod costmap;
 mod errors;
@@ -19,6 +20,9 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<solve::PyBatchSolution>()?;
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
+    module.add_class::<baselines::PyBaselineResult>()?;
+    module.add_function(wrap_pyfunction!(baselines::grid_search, module)?)?;
+    module.add_function(wrap_pyfunction!(baselines::population_search, module)?)?;
     module.add_class::<costmap::PyCostmap>()?;
     module.add_class::<costmap::PyInitialPose>()?;
     module.add_class::<costmap::PyPoseSamples>()?;

@@ -80,6 +80,12 @@ impl PySolution {
         self.inner.truncated_iterations
     }
 
+    /// Costmap queries the solve made (0 without a costmap).
+    #[getter]
+    fn costmap_queries(&self) -> usize {
+        self.inner.costmap_queries
+    }
+
     /// Norm of the constrained position error (m).
     #[getter]
     fn position_error(&self) -> f64 {
@@ -186,6 +192,12 @@ fn parse_free(free: &[String], frame: &str) -> PyResult<(Vec<TaskAxis>, AxesFram
     Ok((axes, frame))
 }
 
+/// A task for `target` with the named axes free.
+pub fn free_task(target: Frame, free: &[String], free_frame: &str) -> PyResult<Task> {
+    let (axes, frame) = parse_free(free, free_frame)?;
+    guarded(|| Task::new(target)?.with_free(&axes, frame))
+}
+
 /// A scalar for every element, or one value per element.
 fn scalar_or_vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
     if let Ok(scalar) = value.extract::<f64>() {
@@ -253,8 +265,7 @@ impl SolveKeywords<'_, '_> {
 
     /// The task for one target frame.
     fn task(&self, target: Frame) -> PyResult<Task> {
-        let (axes, frame) = parse_free(&self.free, self.free_frame)?;
-        guarded(|| Task::new(target)?.with_free(&axes, frame))
+        free_task(target, &self.free, self.free_frame)
     }
 }
 
@@ -393,6 +404,12 @@ impl PyBatchSolution {
     #[getter]
     fn iterations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
         self.column(py, |s| s.iterations as i64)
+    }
+
+    /// Costmap queries of each solve, (N,) int64.
+    #[getter]
+    fn costmap_queries<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.column(py, |s| s.costmap_queries as i64)
     }
 
     /// Restarts of each solve, (N,) int64.

@@ -231,6 +231,9 @@ pub struct Solution {
     pub damped_iterations: usize,
     /// The iterations whose base step was truncated by the costmap.
     pub truncated_iterations: usize,
+    /// The costmap queries the solve made (free-space checks, bisection steps, the obstacle
+    /// direction counted as four look-ups), restarts included; 0 without a costmap.
+    pub costmap_queries: usize,
     /// The norm of the constrained position error at `q` (m).
     pub position_error: f64,
     /// The norm of the constrained rotation error at `q` (rad).
@@ -274,6 +277,7 @@ impl Solution {
 /// assert!((x - 2.0).abs() < 1e-4 && (y - 1.0).abs() < 1e-4);
 /// # Ok::<(), basepose::Error>(())
 /// ```
+#[derive(Clone)]
 pub struct Solver<'a> {
     robot: &'a Robot,
     free_space: Option<&'a dyn FreeSpace>,
@@ -361,6 +365,20 @@ impl<'a> Solver<'a> {
     /// the base starts in an obstacle (unless [`SolverOptions::move_out_of_obstacle`]);
     /// [`Error::NoFreeSpace`] when it cannot be moved out.
     pub fn solve(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        let Some(space) = self.free_space else {
+            return self.solve_uncounted(task, q0);
+        };
+        let counted = crate::baselines::CountingFreeSpace::new(space);
+        let solver = Solver {
+            free_space: Some(&counted),
+            ..self.clone()
+        };
+        let mut solution = solver.solve_uncounted(task, q0)?;
+        solution.costmap_queries = counted.queries();
+        Ok(solution)
+    }
+
+    fn solve_uncounted(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
         self.robot.check_configuration(q0)?;
         let mut start = DVector::from_column_slice(q0);
         self.robot.clamp(start.as_mut_slice());
@@ -874,6 +892,7 @@ impl<'s, 'a> Search<'s, 'a> {
             restarts: self.restarts,
             damped_iterations: self.damped,
             truncated_iterations: self.truncated,
+            costmap_queries: 0,
             position_error,
             rotation_error,
             trace: self.trace,

@@ -147,6 +147,12 @@ impl FreeSpace for CountingFreeSpace<'_> {
         self.queries.fetch_add(1, Ordering::Relaxed);
         self.inner.is_free(x, y)
     }
+
+    /// Forwarded, counting as the four distance look-ups a costmap makes for it.
+    fn outward_normal(&self, x: f64, y: f64) -> Option<[f64; 2]> {
+        self.queries.fetch_add(4, Ordering::Relaxed);
+        self.inner.outward_normal(x, y)
+    }
 }
 
 /// What both baselines derive from the planar robot once: the fixed-base arm and its reach.
