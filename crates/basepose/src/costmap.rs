@@ -346,10 +346,11 @@ fn check_geometry(width: usize, height: usize, resolution: f64, origin: [f64; 2]
     if width == 0 || height == 0 {
         return Err(Error::EmptyCostmap { width, height });
     }
-    if !(resolution.is_finite() && resolution > 0.0) {
+    // Bounded so that distances and extents (cells x resolution) can never overflow.
+    if !(resolution.is_finite() && resolution > 0.0 && resolution <= MAX_RESOLUTION) {
         return Err(Error::InvalidResolution { resolution });
     }
-    if !(origin[0].is_finite() && origin[1].is_finite()) {
+    if !(origin[0].abs() <= MAX_ORIGIN && origin[1].abs() <= MAX_ORIGIN) {
         return Err(Error::NonFiniteOrigin { origin });
     }
     let expected = width.saturating_mul(height);
@@ -394,6 +395,11 @@ fn distance_field(occupancy: &[i8], width: usize, height: usize, resolution: f64
     }
     distance
 }
+
+/// The largest resolution a costmap may have (m per cell).
+pub const MAX_RESOLUTION: f64 = 1000.0;
+/// How far a costmap's origin may be from the world origin (m).
+pub const MAX_ORIGIN: f64 = 1e6;
 
 /// The solver keeps the base centre where the (inflated) costmap is free.
 impl crate::solver::FreeSpace for Costmap {

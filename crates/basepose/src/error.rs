@@ -210,15 +210,15 @@ pub enum Error {
         height: usize,
     },
 
-    /// A costmap resolution that is zero, negative or not finite.
-    #[error("costmap resolution is {resolution} m/cell, but must be positive and finite")]
+    /// A costmap resolution that is zero, negative, not finite or absurdly large.
+    #[error("costmap resolution is {resolution} m/cell, but must be positive and at most 1000")]
     InvalidResolution {
         /// The resolution as given.
         resolution: f64,
     },
 
-    /// A costmap origin with NaN or an infinity.
-    #[error("costmap origin is {origin:?}, but must be finite")]
+    /// A costmap origin with NaN or an infinity, or farther than 1e6 m from the world origin.
+    #[error("costmap origin is {origin:?}, but must be finite and within 1e6 m of the world origin")]
     NonFiniteOrigin {
         /// The origin (x, y) as given.
         origin: [f64; 2],

@@ -380,6 +380,13 @@ impl<'a> Solver<'a> {
 
     fn solve_uncounted(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
         self.robot.check_configuration(q0)?;
+        if let Some(index) = q0.iter().position(|v| v.abs() > crate::task::MAX_TARGET_DISTANCE) {
+            return Err(Error::InvalidValue {
+                what: format!("q0[{index}] ({})", self.robot.dofs()[index].name),
+                value: q0[index],
+                requirement: format!("must be within +-{:.0e}", crate::task::MAX_TARGET_DISTANCE),
+            });
+        }
         let mut start = DVector::from_column_slice(q0);
         self.robot.clamp(start.as_mut_slice());
         self.ensure_free_start(&mut start)?;

@@ -95,6 +95,10 @@ pub struct Task {
 /// How far a target rotation may be from orthonormal before it is refused.
 const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
 
+/// The farthest a target may be from the world origin (m): beyond it, squared errors overflow
+/// and single-precision map frames have long lost centimetres. Use a local frame.
+pub const MAX_TARGET_DISTANCE: f64 = 1e6;
+
 impl Task {
     /// A task constraining all six DoFs of the tip to `target`.
     ///
@@ -104,6 +108,14 @@ impl Task {
     pub fn new(target: Frame) -> Result<Self> {
         ensure_finite("target", target.rotation.as_slice())?;
         ensure_finite("target", target.translation.as_slice())?;
+        let distance = target.translation.norm();
+        if distance > MAX_TARGET_DISTANCE {
+            return Err(Error::InvalidTarget {
+                message: format!(
+                    "it is {distance:.3e} m from the origin, farther than {MAX_TARGET_DISTANCE:.0e} m; express it in a local frame"
+                ),
+            });
+        }
         let deviation = (target.rotation.transpose() * target.rotation - Matrix3::identity())
             .abs()
             .max();
