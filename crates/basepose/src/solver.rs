@@ -575,24 +575,50 @@ impl<'a> Solver<'a> {
         constrained: [bool; 6],
         scratch: &mut Scratch,
     ) -> bool {
-        loop {
-            let damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
-            if !self.options.lock_joints_at_limits {
-                return damped;
-            }
-            let mut locked_any = false;
-            for (i, dof) in self.robot.dofs().iter().enumerate() {
-                let pushed_out = (q[i] <= dof.lower && scratch.qdot[i] < 0.0)
-                    || (q[i] >= dof.upper && scratch.qdot[i] > 0.0);
-                if pushed_out && scratch.active[i] != 0.0 {
-                    scratch.active[i] = 0.0;
-                    locked_any = true;
-                }
-            }
-            if !locked_any {
-                return damped;
+        if !self.options.lock_joints_at_limits {
+            return self.weighted_step(q, task, fade, jacobian, constrained, scratch);
+        }
+        // Start from the joints locked in the previous iteration that are still at their limit:
+        // the set rarely changes from one iteration to the next, so one pass usually suffices.
+        let dofs = self.robot.dofs();
+        for (i, dof) in dofs.iter().enumerate() {
+            let at_limit = q[i] <= dof.lower || q[i] >= dof.upper;
+            scratch.locked[i] &= at_limit;
+            if scratch.locked[i] {
+                scratch.active[i] = 0.0;
             }
         }
+        let mut damped = false;
+        // Each pass locks or releases at least one joint; the bound only guards against cycling.
+        for _ in 0..=2 * q.len() {
+            damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
+            let mut changed = false;
+            for (i, dof) in dofs.iter().enumerate() {
+                let (at_lower, at_upper) = (q[i] <= dof.lower, q[i] >= dof.upper);
+                if !(at_lower || at_upper) {
+                    continue;
+                }
+                // The joint's velocity if it were free: exact for a free joint, the first-order
+                // estimate from the multipliers for a locked one.
+                let velocity = if scratch.locked[i] {
+                    let w = self.inverse_weights[i];
+                    w * jacobian.column(i).dot(&scratch.multipliers)
+                        - fade * w * self.limit_gradient_scale[i] * (q[i] - self.centres[i])
+                } else {
+                    scratch.qdot[i]
+                };
+                let pushed_out = (at_lower && velocity < 0.0) || (at_upper && velocity > 0.0);
+                if pushed_out != scratch.locked[i] {
+                    scratch.locked[i] = pushed_out;
+                    scratch.active[i] = if pushed_out { 0.0 } else { self.inverse_weights[i] };
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        damped
     }
 
     /// `qdot = J# (K e + J g) - g` (= `J# K e - N g` with `N = I - J# J`, `g = W^-1 dH/dq`) with
@@ -630,6 +656,7 @@ impl<'a> Solver<'a> {
         for (i, column) in jacobian.column_iter().enumerate() {
             scratch.qdot[i] = inverse_weights[i] * column.dot(&multipliers) - scratch.gradient[i];
         }
+        scratch.multipliers = multipliers;
         damped
     }
 
@@ -694,6 +721,10 @@ fn solve_spd(a: Matrix6<f64>, b: Vector6<f64>) -> (Vector6<f64>, bool) {
 struct Scratch {
     /// W^-1 with locked joints set to 0.
     active: DVector<f64>,
+    /// The joints locked at a limit (kept from one iteration to the next).
+    locked: Vec<bool>,
+    /// The multipliers z of the last step: qdot = W^-1 J^T z - g.
+    multipliers: Vector6<f64>,
     gradient: DVector<f64>,
     qdot: DVector<f64>,
     next: DVector<f64>,
@@ -726,6 +757,8 @@ impl<'s, 'a> Search<'s, 'a> {
             restricted: Matrix6xX::zeros(n),
             scratch: Scratch {
                 active: DVector::zeros(n),
+                locked: vec![false; n],
+                multipliers: Vector6::zeros(),
                 gradient: DVector::zeros(n),
                 qdot: DVector::zeros(n),
                 next: DVector::zeros(n),
