@@ -39,5 +39,12 @@ test: rust-checks python-checks
 bench:
 	cargo bench -p basepose
 
+# The peer benchmark of issue 5 (BENCHMARKS.md, "Peers"): installs pyproject's `bench` extra into
+# .venv, then runs benches/peers.py (COUNT tasks per robot, default 1000).
+COUNT ?= 1000
+peers: build
+	$(PY) -m pip install --quiet $$($(PY) -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench']))")
+	$(PY) benches/peers.py --count $(COUNT)
+
 clean:
 	rm -rf $(VENV) target
