@@ -304,7 +304,7 @@ def report(
     results: dict[str, list[Run]], many: dict[str, dict[str, float]], count: int, seed: int, load_start: float
 ) -> str:
     lines = [
-        f"{count} tasks per robot (seed {seed}), 6-D pose, tolerance 1e-5, start: base at the origin, "
+        f"{count} tasks per robot (seed {seed} for AMIGO, {seed + 1} for PR2), 6-D pose, tolerance 1e-5, start: base at the origin, "
         "arm at mid-range. Success verified by basepose's FK and joint limits for every solver. "
         f"Machine: {machine()}. {datetime.datetime.now().astimezone():%Y-%m-%d %H:%M %Z}; "
         f"1-minute load average {load_start:.2f} at the start, {os.getloadavg()[0]:.2f} at the end. {versions()}.",
