@@ -212,17 +212,27 @@ class PinocchioIK:
         task *= GAIN
         fade = min(1.0, norm / NULL_SPACE_FADE)
         at_lower, at_upper = q <= self.lower, q >= self.upper
+        at_limit = at_lower | at_upper
         pull = fade * self.limit_gradient_scale * (q - self.mid)
-        while True:
+        # Warm start: joints locked in the previous iteration and still at their limit.
+        self._locked &= at_limit
+        active[self._locked] = 0.0
+        for _ in range(2 * self.dof + 1):
             gradient = active * pull
             a = (jacobian * active) @ jacobian.T
             rhs = task + jacobian @ gradient
             multipliers, damped = _solve_spd(a, rhs)
             qdot = active * (jacobian.T @ multipliers) - gradient
-            pushed_out = ((at_lower & (qdot < 0.0)) | (at_upper & (qdot > 0.0))) & (active != 0.0)
-            if not pushed_out.any():
-                return qdot, damped
-            active[pushed_out] = 0.0
+            # Free joints: their velocity; locked ones: the estimate if they were released.
+            estimate = self.inverse_weights * (jacobian.T @ multipliers) - self.inverse_weights * pull
+            velocity = np.where(self._locked, estimate, qdot)
+            pushed_out = ((at_lower & (velocity < 0.0)) | (at_upper & (velocity > 0.0))) & at_limit
+            changed = pushed_out != self._locked
+            if not changed.any():
+                break
+            self._locked = pushed_out
+            active = np.where(pushed_out, 0.0, self.inverse_weights)
+        return qdot, damped
 
     def solve(self, target: np.ndarray, q0: np.ndarray | None = None) -> Result:
         target_se3 = pinocchio.SE3(np.asarray(target, dtype=float))
@@ -230,6 +240,7 @@ class PinocchioIK:
             self.mid.copy() if q0 is None else np.clip(np.asarray(q0, dtype=float), self.lower, self.upper)
         )
         iterations, restarts, damped_count = 0, 0, 0
+        self._locked = np.zeros(self.dof, dtype=bool)
         best, best_error = np.zeros(self.dof), math.inf
         for attempt, q in enumerate(self._start_poses(target_se3, start)):
             if iterations >= MAX_ITERATIONS or attempt > MAX_RESTARTS:
