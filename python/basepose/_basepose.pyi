@@ -31,6 +31,7 @@ __all__ = [
     "population_search",
     "solve",
     "solve_many",
+    "_time_solve",
 ]
 
 class BaseposeError(Exception): ...
@@ -302,3 +303,5 @@ def population_search(
     seed: int = 0,
     score: str = "manipulability",
 ) -> BaselineResult: ...
+
+def _time_solve(robot: Robot, target: _ArrayLike, q0: _ArrayLike, repeats: int) -> float: ...

@@ -27,15 +27,35 @@ fn shape_text(shape: &[usize]) -> String {
 /// Reads `value` as a float64 array (C order). Anything numpy cannot turn into floats is an
 /// `InputError` naming the argument.
 pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray> {
+    // The common case, a C-contiguous float64 numpy array, is read without calling into Python.
+    if let Ok(array) = value.cast::<PyArrayDyn<f64>>() {
+        if let Ok(view) = array.try_readonly() {
+            if let Ok(slice) = view.as_slice() {
+                return Ok(FloatArray {
+                    shape: array.shape().to_vec(),
+                    data: slice.to_vec(),
+                });
+            }
+        }
+    }
     let py = value.py();
-    let numpy = py.import("numpy")?;
-    let converted = numpy
-        .call_method1("ascontiguousarray", (value, "float64"))
+    let converted = ascontiguousarray(py)?
+        .call1((value, "float64"))
         .map_err(|e| raise("InputError", format!("{what} must be an array of numbers: {e}")))?;
     let array = converted.cast_into::<PyArrayDyn<f64>>()?;
     let shape = array.shape().to_vec();
     let data = array.readonly().as_slice()?.to_vec();
     Ok(FloatArray { shape, data })
+}
+
+/// `numpy.ascontiguousarray`, looked up once.
+fn ascontiguousarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static FUNCTION: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
+    FUNCTION
+        .get_or_try_init(py, || {
+            Ok::<_, PyErr>(py.import("numpy")?.getattr("ascontiguousarray")?.unbind())
+        })
+        .map(|f| f.bind(py))
 }
 
 /// Reads a 1-D float array of length `len`.

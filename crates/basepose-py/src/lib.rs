@@ -20,6 +20,7 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<solve::PyBatchSolution>()?;
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
+    module.add_function(wrap_pyfunction!(solve::time_solve, module)?)?;
     module.add_class::<baselines::PyBaselineResult>()?;
     module.add_function(wrap_pyfunction!(baselines::grid_search, module)?)?;
     module.add_function(wrap_pyfunction!(baselines::population_search, module)?)?;

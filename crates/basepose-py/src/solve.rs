@@ -701,3 +701,37 @@ fn report_progress<T>(
         std::thread::sleep(std::time::Duration::from_millis(200));
     }
 }
+
+/// For benches/python_overhead.py: the median time (s) of one Rust solve of ``target`` from
+/// ``q0`` with default options, timed in Rust over ``repeats`` solves in batches, so that the
+/// Python call's own cost can be told apart from the solve's.
+#[pyfunction]
+#[pyo3(name = "_time_solve")]
+pub fn time_solve(
+    py: Python<'_>,
+    robot: &PyRobot,
+    target: &Bound<'_, PyAny>,
+    q0: &Bound<'_, PyAny>,
+    repeats: usize,
+) -> PyResult<f64> {
+    let robot = robot.inner.as_ref();
+    let task = free_task(target_frame(target)?, &[], "world")?;
+    let q0 = finite_vector(q0, "q0", robot.dof())?;
+    py.detach(|| {
+        guarded(|| {
+            let solver = basepose::Solver::new(robot, SolverOptions::default())?;
+            let batch = 100;
+            let mut samples: Vec<f64> = (0..repeats.div_ceil(batch).max(1))
+                .map(|_| {
+                    let start = std::time::Instant::now();
+                    for _ in 0..batch {
+                        std::hint::black_box(solver.solve(&task, &q0).map(|s| s.iterations).unwrap_or(0));
+                    }
+                    start.elapsed().as_secs_f64() / batch as f64
+                })
+                .collect();
+            samples.sort_by(f64::total_cmp);
+            Ok(samples[samples.len() / 2])
+        })
+    })
+}
