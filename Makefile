@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-installed
 PY_SOURCES := python tests tools benches
 
-.PHONY: demo test build rust-checks python-checks bench peers clean
+.PHONY: demo test build rust-checks python-checks bench peers fuzz clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -45,6 +45,12 @@ COUNT ?= 1000
 peers: build
 	$(PY) -m pip install --quiet $$($(PY) -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench']))")
 	$(PY) benches/peers.py --count $(COUNT)
+
+# The long fuzz run of issue 5 (the short run is part of `make test`): CASES cases per property.
+CASES ?= 20000
+fuzz: build
+	BASEPOSE_FUZZ_CASES=$(CASES) cargo test --release -p basepose --test fuzz
+	BASEPOSE_FUZZ_CASES=$(CASES) $(PY) -m pytest -q tests/test_robustness.py tests/test_errors.py
 
 clean:
 	rm -rf $(VENV) target
