@@ -48,6 +48,7 @@ JOINT_LIMIT_GAIN = 0.5
 MAX_LINEAR_ERROR = 0.3
 MAX_ANGULAR_ERROR = 0.6
 MAX_JOINT_STEP = 0.5
+RESTART_SPRING_DECAY = 0.5
 NULL_SPACE_FADE = 1e-3
 DT = 1.0
 GAIN = 1.0
@@ -210,7 +211,7 @@ class PinocchioIK:
         _clip(task[:3], MAX_LINEAR_ERROR)
         _clip(task[3:], MAX_ANGULAR_ERROR)
         task *= GAIN
-        fade = min(1.0, norm / NULL_SPACE_FADE)
+        fade = min(1.0, norm / NULL_SPACE_FADE) * self._spring
         at_lower, at_upper = q <= self.lower, q >= self.upper
         at_limit = at_lower | at_upper
         pull = fade * self.limit_gradient_scale * (q - self.mid)
@@ -246,6 +247,7 @@ class PinocchioIK:
             if iterations >= MAX_ITERATIONS or attempt > MAX_RESTARTS:
                 break
             restarts = attempt
+            self._spring = RESTART_SPRING_DECAY**attempt  # each restart halves the joint-limit term
             # Search::run
             attempt_best, window_start, since_window = math.inf, math.inf, 0
             done = False

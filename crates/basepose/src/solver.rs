@@ -16,7 +16,8 @@
 //! - when `J W^-1 J^T` is ill-conditioned (a singular arm) the step falls back to damped least
 //!   squares, and the solution counts the iterations that did;
 //! - an attempt that stalls is restarted from another base pose around the target (and the arm at
-//!   mid-range); every iteration of every attempt counts against `max_iterations`.
+//!   mid-range), with the joint-limit term halved at each restart; every iteration of every
+//!   attempt counts against `max_iterations`.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -295,6 +296,10 @@ const BISECTION_TOLERANCE: f64 = 1e-3;
 /// Below this ratio of the smallest to the largest Cholesky pivot (squared: the condition number's
 /// inverse), the step falls back to damped least squares.
 const ILL_CONDITIONED: f64 = 1e-10;
+/// Each restart multiplies the joint-limit term by this: a target that needs joints close to
+/// their limits is one that the pull towards mid-range keeps an attempt from reaching (it stalls
+/// a millimetre short), so later attempts pull less.
+const RESTART_SPRING_DECAY: f64 = 0.5;
 /// An attempt whose best error has not halved over this many iterations has stalled.
 const STALL_WINDOW: usize = 25;
 
@@ -555,7 +560,7 @@ impl<'a> Solver<'a> {
             }
         }
         let task = self.clipped_gain_error(error);
-        let fade = self.null_space_scale(error.norm());
+        let fade = self.null_space_scale(error.norm()) * scratch.spring;
         let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
         if let BaseMotion::Along(direction) = base {
             let rate = scratch.qdot[0];
@@ -719,6 +724,8 @@ fn solve_spd(a: Matrix6<f64>, b: Vector6<f64>) -> (Vector6<f64>, bool) {
 
 /// Per-solve buffers, allocated once so that iterations allocate nothing.
 struct Scratch {
+    /// The factor on the joint-limit term in this attempt (see [`RESTART_SPRING_DECAY`]).
+    spring: f64,
     /// W^-1 with locked joints set to 0.
     active: DVector<f64>,
     /// The joints locked at a limit (kept from one iteration to the next).
@@ -756,6 +763,7 @@ impl<'s, 'a> Search<'s, 'a> {
             jacobian: Matrix6xX::zeros(n),
             restricted: Matrix6xX::zeros(n),
             scratch: Scratch {
+                spring: 1.0,
                 active: DVector::zeros(n),
                 locked: vec![false; n],
                 multipliers: Vector6::zeros(),
@@ -782,6 +790,7 @@ impl<'s, 'a> Search<'s, 'a> {
     fn run(&mut self, attempt: usize, mut q: DVector<f64>) -> bool {
         let solver = self.solver;
         let options = &solver.options;
+        self.scratch.spring = RESTART_SPRING_DECAY.powi(attempt as i32);
         let mut attempt_best = f64::INFINITY;
         let mut window_start = f64::INFINITY;
         let mut since_window = 0;
