@@ -7,21 +7,25 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-installed
 PY_SOURCES := python tests tools benches
 
-.PHONY: demo test build rust-checks python-checks bench peers clean
+.PHONY: demo reproduce test build rust-checks python-checks bench peers clean
 
 $(PY):
 	python3 -m venv $(VENV)
 
 $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "pytest>=7" "pin>=3" "ruff>=0.5" "mypy>=1.10"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "pytest>=7" "pin>=3" "ruff>=0.5" "mypy>=1.10" "matplotlib>=3.7"
 	touch $@
 
 build: $(STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH maturin develop --release --quiet
 
 demo: build
-	$(PY) -m basepose.cli demo
+	@mkdir -p out
+	$(VENV)/bin/basepose demo table --plot out/table.png
+
+reproduce: build
+	$(VENV)/bin/basepose reproduce --out docs/figures
 
 rust-checks:
 	cargo fmt --all --check

@@ -1,39 +1,262 @@
-"""The ``basepose`` command line."""
+"""The ``basepose`` command line.
+
+  basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
+  basepose solve --urdf FILE --tip LINK --target X Y Z QX QY QZ QW [--map YAML] [--free AXIS ...] [--json]
+  basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
+
+Errors print ``basepose: <message>`` and exit with status 2; a solve that does not converge exits 1.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 
 import basepose
 
+AXES = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+class UsageError(Exception):
+    """A bad command line: printed as ``basepose: <message>``, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(message)
+
+
+def _pose_text(pose: np.ndarray) -> str:
+    return f"x {pose[0]:.3f} m, y {pose[1]:.3f} m, theta {np.degrees(pose[2]):.1f} deg"
+
+
+def _solution_line(label: str, solution: basepose.Solution, seconds: float | None = None) -> str:
+    state = "converged" if solution.converged else f"NOT converged ({solution.status})"
+    line = (
+        f"  {label:16s} {state}, {solution.iterations:3d} iterations, base {_pose_text(solution.base_pose)}, "
+        f"|e_pos| {solution.position_error:.1e} m, |e_rot| {solution.rotation_error:.1e} rad, H {solution.cost:.3f}"
+    )
+    if seconds is not None:
+        line += f", {1e3 * seconds:.2f} ms"
+    return line
+
+
+def _timed(function, *args, **kwargs):  # type: ignore[no-untyped-def]
+    start = time.perf_counter()
+    value = function(*args, **kwargs)
+    return value, time.perf_counter() - start
+
 
 def _demo(args: argparse.Namespace) -> int:
-    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), args.tip)
-    print(f"{robot!r}")
-    print(f"chain from {robot.root_link} to {robot.tip_link}, base DoFs first:")
-    for name, lo, hi in zip(robot.joint_names, robot.lower, robot.upper, strict=True):
-        print(f"  {name:28s} [{lo:8.3f}, {hi:8.3f}]")
-    q = robot.mid_configuration()
-    pose = robot.fk(q)
-    np.set_printoptions(precision=4, suppress=True)
-    print("tip pose at the mid-range configuration (base at the origin):")
-    print(pose)
+    from basepose import reproduce, scenarios
+
+    scene = scenarios.SCENES[args.scene]()
+    print(f"{scene.name} scene (paper section {scene.section}): {scene.description}")
+    figure = None
+    if args.scene == "table":
+        runs, seconds = _timed(reproduce.run_table)
+        for i, run in enumerate(runs):
+            print(_solution_line(f"start {i}", run.solution))
+        its = [run.solution.iterations for run in runs]
+        done = sum(run.solution.converged for run in runs)
+        print(
+            f"{done}/{len(runs)} starts converged, iterations median {int(np.median(its))}, max {max(its)} "
+            f"(paper: within 80); {1e3 * seconds:.1f} ms for all {len(runs)} solves"
+        )
+        if args.plot:
+            figure = _table_figure(scene, runs)
+    elif args.scene == "corner":
+        runs, seconds = _timed(reproduce.run_corner)
+        for run in runs:
+            print(_solution_line(run.label, run.solution))
+        fixed = sum(run.solution.iterations for run in runs if run.label != "yaw free")
+        free = next(run for run in runs if run.label == "yaw free").solution.iterations
+        print(
+            f"4 fixed grasp vectors: 4 solves, {fixed} iterations; yaw free: 1 solve, {free} iterations "
+            f"(paper: 89); {1e3 * seconds:.1f} ms for all {len(runs)} solves"
+        )
+        if args.plot:
+            from basepose import plot
+
+            figure = plot.convergence(
+                runs, title="corner scene (III-C)", solid=lambda run: run.label == "yaw free"
+            )
+    elif args.scene == "sweep":
+        runs, seconds = _timed(reproduce.run_sweep)
+        gains = scene.parameters["joint_limit_gains"]
+        for gain, run in zip(gains, runs, strict=True):
+            print(_solution_line(f"gain {gain:g}", run.solution))
+        print(f"{1e3 * seconds:.1f} ms for all {len(runs)} solves")
+        if args.plot:
+            from basepose import plot
+
+            figure = plot.convergence(
+                runs, labels=[f"gain {g:g}" for g in gains], title="joint-limit gain sweep (III-D)"
+            )
+    else:  # initial
+        comparison, seconds = _timed(reproduce.run_initial)
+        samples = comparison.initial.samples
+        print(
+            f"{len(samples)} circle samples at r = {comparison.initial.radius:.3f} m, {int(np.sum(samples.free))} "
+            f"free; chosen: {_pose_text(comparison.initial.pose)}"
+        )
+        print(_solution_line("circle start", comparison.circle.solution))
+        its = [run.solution.iterations for run in comparison.random]
+        print(
+            f"  random starts    median {np.median(its):g}, max {max(its)} iterations over {len(its)} starts "
+            f"({sum(run.solution.converged for run in comparison.random)} converged); {1e3 * seconds:.1f} ms"
+        )
+        if args.plot:
+            from basepose import plot
+
+            figure = plot.initial_samples(scene, comparison.initial)
+    if figure is not None:
+        from basepose import plot
+
+        path = plot.save(figure, args.plot)
+        print(f"figure written to {path.resolve()}")
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="basepose", description=__doc__)
-    commands = parser.add_subparsers(dest="command", required=True)
-    demo = commands.add_parser("demo", help="load AMIGO and show its whole-body chain")
-    demo.add_argument("--tip", default="amigo/grippoint_left", help="the arm tip link")
+def _table_figure(scene, runs):  # type: ignore[no-untyped-def]
+    """The table demo's figure: Fig. 4 (costmap and base poses) beside the top view of AMIGO."""
+    from basepose import plot
+
+    plt = plot._plt()
+    figure, (left, right) = plt.subplots(1, 2, figsize=(12.0, 5.0))
+    plot.costmap_poses(scene, runs, ax=left)
+    left.set_title("initial (red) and optimised (green) base poses", fontsize=9)
+    plot.top_view(scene, runs[0], ax=right)
+    return figure
+
+
+def _target(values: list[float]) -> np.ndarray:
+    x, y, z, qx, qy, qz, qw = values
+    if not np.all(np.isfinite(values)):
+        raise UsageError(f"--target must be finite, got {' '.join(f'{v:g}' for v in values)}")
+    norm = float(np.sqrt(qx * qx + qy * qy + qz * qz + qw * qw))
+    if abs(norm - 1.0) > 1e-3:
+        raise UsageError(
+            f"--target quaternion (qx qy qz qw) = ({qx:g}, {qy:g}, {qz:g}, {qw:g}) has norm {norm:g}, must be 1"
+        )
+    qx, qy, qz, qw = qx / norm, qy / norm, qz / norm, qw / norm
+    target = np.eye(4)
+    target[:3, :3] = [
+        [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+        [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
+        [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)],
+    ]
+    target[:3, 3] = [x, y, z]
+    return target
+
+
+def _solve(args: argparse.Namespace) -> int:
+    urdf = Path(args.urdf)
+    if not urdf.is_file():
+        raise UsageError(f"--urdf {args.urdf}: no such file")
+    target = _target(args.target)
+    robot = basepose.Robot.from_urdf(urdf, args.tip)
+    costmap = None
+    if args.map is not None:
+        if not Path(args.map).is_file():
+            raise UsageError(f"--map {args.map}: no such file")
+        costmap = basepose.Costmap.from_ros_map(args.map).inflate(robot, 0.05)
+    free = sorted(set(args.free), key=AXES.index)
+    solution, seconds = _timed(basepose.solve, robot, target, costmap=costmap, free=free)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "converged": solution.converged,
+                    "status": solution.status,
+                    "iterations": solution.iterations,
+                    "restarts": solution.restarts,
+                    "base_pose": solution.base_pose.tolist(),
+                    "q": solution.q.tolist(),
+                    "joint_names": robot.joint_names,
+                    "position_error": solution.position_error,
+                    "rotation_error": solution.rotation_error,
+                    "cost": solution.cost,
+                    "costmap_queries": solution.costmap_queries,
+                    "seconds": seconds,
+                },
+                indent=2,
+            )
+        )
+    else:
+        print(_solution_line(robot.tip_link, solution, seconds))
+        for name, value in zip(robot.joint_names, solution.q, strict=True):
+            print(f"    {name:28s} {value: .4f}")
+    return 0 if solution.converged else 1
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from basepose import reproduce
+
+    return reproduce.reproduce(Path(args.out), figures=not args.no_figures)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="basepose",
+        description="Where to park a mobile manipulator's base: one whole-body IK solve.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=__doc__,
+    )
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    demo = commands.add_parser("demo", help="run one of the paper's scenes on AMIGO")
+    demo.add_argument("scene", choices=("table", "corner", "sweep", "initial"))
+    demo.add_argument("--plot", metavar="FILE", help="write the scene's figure (PNG) to FILE")
     demo.set_defaults(run=_demo)
-    args = parser.parse_args(argv)
+
+    solve = commands.add_parser("solve", help="solve one base-pose problem")
+    solve.add_argument("--urdf", required=True, metavar="FILE", help="the robot's URDF")
+    solve.add_argument(
+        "--tip", required=True, metavar="LINK", help="the tip link (e.g. amigo/grippoint_left)"
+    )
+    solve.add_argument(
+        "--target",
+        required=True,
+        nargs=7,
+        type=float,
+        metavar=("X", "Y", "Z", "QX", "QY", "QZ", "QW"),
+        help="the tip's goal in the map frame: position (m) and unit quaternion",
+    )
+    solve.add_argument(
+        "--map",
+        metavar="YAML",
+        help="a map_server map; inflated by the robot's base footprint + 0.05 m, start at the initial pose",
+    )
+    solve.add_argument(
+        "--free",
+        nargs="+",
+        default=[],
+        choices=AXES,
+        metavar="AXIS",
+        help=f"task axes left free: {', '.join(AXES)}",
+    )
+    solve.add_argument("--json", action="store_true", help="print the solution as JSON")
+    solve.set_defaults(run=_solve)
+
+    repro = commands.add_parser("reproduce", help="print REPRODUCTION.md's table and write every figure")
+    repro.add_argument(
+        "--out", default="docs/figures", metavar="DIR", help="figure folder (default docs/figures)"
+    )
+    repro.add_argument("--no-figures", action="store_true", help="print the table only")
+    repro.set_defaults(run=_reproduce)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
     try:
-        return args.run(args)
-    except basepose.BaseposeError as error:
+        args = _parser().parse_args(argv)
+        return int(args.run(args))
+    except (UsageError, basepose.BaseposeError) as error:
         print(f"basepose: {error}", file=sys.stderr)
         return 2
 

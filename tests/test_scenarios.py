@@ -1,0 +1,181 @@
+"""The paper's scenes (basepose.scenarios), its claims (basepose.reproduce) and the CLI that runs them."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import basepose
+from basepose import cli, reproduce, scenarios
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def results() -> dict[str, object]:
+    return reproduce.collect()
+
+
+@pytest.mark.parametrize("name", sorted(scenarios.SCENES))
+def test_every_scene_is_plain_data_with_free_out_of_reach_starts(name) -> None:
+    scene = scenarios.SCENES[name]()
+    assert scene.robot.dof == 11 and scene.robot.tip_link == scenarios.TIP
+    poses = scene.initial_poses
+    assert poses.shape[1] == 3 and len(poses) >= 9
+    assert np.all(scene.costmap.is_free(poses[:, 0], poses[:, 1]))
+    to_object = scene.object_xyz[:2] - poses[:, :2]
+    # The object is in front of the robot (within 45 deg of its heading) and out of reach (> 1.2 m).
+    bearing = np.arctan2(to_object[:, 1], to_object[:, 0]) - poses[:, 2]
+    assert np.all(np.abs(np.angle(np.exp(1j * bearing))) < np.radians(45))
+    assert np.all(np.linalg.norm(to_object, axis=1) > 1.2)
+    for target in scene.targets.values():
+        np.testing.assert_allclose(target[:3, 3], scene.object_xyz)
+
+
+def test_the_grippoint_x_axis_is_the_approach_direction() -> None:
+    robot = scenarios.amigo()
+    hand = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/hand_left")
+    q = robot.mid_configuration()
+    tip, wrist = robot.fk(q), hand.fk(q[: hand.dof])
+    np.testing.assert_allclose(tip[:3, 3] - wrist[:3, 3], 0.14 * tip[:3, 0], atol=1e-9)
+
+
+def test_only_the_desk_legs_and_walls_are_obstacles_in_the_table_scene() -> None:
+    scene = scenarios.table()
+    desk = scene.furniture[0]
+    centre = ((desk.x0 + desk.x1) / 2, (desk.y0 + desk.y1) / 2)
+    assert scene.obstacles.is_free(*centre), "the desk top is not in the costmap"
+    leg = scene.furniture[1]
+    assert not scene.obstacles.is_free((leg.x0 + leg.x1) / 2, (leg.y0 + leg.y1) / 2)
+    corner = scenarios.corner()
+    table = corner.furniture[0]
+    assert not corner.obstacles.is_free((table.x0 + table.x1) / 2, (table.y0 + table.y1) / 2)
+
+
+def test_table_scene_converges_from_every_start_within_80_iterations(results) -> None:
+    runs = results["table/basepose"]
+    assert len(runs) >= 10
+    for run in runs:
+        solution = run.solution
+        assert solution.converged and solution.iterations <= 80, run.start
+        base = solution.trace["q"][:, :2]
+        assert np.all(scenarios.table().costmap.is_free(base[:, 0], base[:, 1]))
+
+
+def test_free_yaw_corner_solve_converges_to_the_can(results) -> None:
+    scene = scenarios.corner()
+    free = next(run for run in results["corner/basepose"] if run.label == "yaw free")
+    assert free.solution.converged
+    np.testing.assert_allclose(scene.robot.fk(free.solution.q)[:3, 3], scene.object_xyz, atol=1e-5)
+    fixed = [run for run in results["corner/basepose"] if run.label != "yaw free"]
+    assert len(fixed) == 4
+
+
+def test_baselines_find_valid_poses_at_ten_times_our_iterations(results) -> None:
+    ours = {
+        "table": max(run.solution.iterations for run in results["table/basepose"]),
+        "corner": next(r.solution.iterations for r in results["corner/basepose"] if r.label == "yaw free"),
+    }
+    runs = results["baselines"]
+    assert {(b.scene, b.search) for b in runs} == {
+        (s, f) for s in ("table", "corner") for f in ("grid_search", "population_search")
+    }
+    for b in runs:
+        scene = scenarios.SCENES[b.scene]()
+        assert b.result.valid, (b.scene, b.search)
+        assert scene.costmap.is_free(*b.result.base_pose[:2])
+        np.testing.assert_allclose(scene.robot.fk(b.result.q)[:3, 3], scene.object_xyz, atol=1e-5)
+        assert b.result.ik_iterations >= 10 * ours[b.scene], (b.scene, b.search)
+
+
+def test_the_claims_table_is_the_committed_one(results) -> None:
+    table = reproduce.table_markdown(reproduce.claims(results))
+    committed = (ROOT / "REPRODUCTION.md").read_text()
+    assert table in committed, "REPRODUCTION.md is stale: run `basepose reproduce` and paste its table"
+
+
+@pytest.mark.parametrize("scene", ["table", "corner", "sweep", "initial"])
+def test_demo_writes_its_figure(scene, tmp_path, capsys) -> None:
+    pytest.importorskip("matplotlib")
+    figure = tmp_path / f"{scene}.png"
+    assert cli.main(["demo", scene, "--plot", str(figure)]) == 0
+    out = capsys.readouterr().out
+    assert "iterations" in out and str(figure.resolve()) in out
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_reproduce_writes_every_figure(tmp_path, capsys) -> None:
+    pytest.importorskip("matplotlib")
+    assert cli.main(["reproduce", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("| section | claim |")
+    for name in reproduce.FIGURES:
+        assert (tmp_path / name).stat().st_size > 1000, name
+    assert sorted(p.name for p in (ROOT / "docs" / "figures").glob("*.png")) == sorted(reproduce.FIGURES)
+
+
+def test_solve_command_prints_json(capsys) -> None:
+    urdf = str(basepose.shipped_urdf("amigo"))
+    code = cli.main(
+        [
+            "solve",
+            "--urdf",
+            urdf,
+            "--tip",
+            scenarios.TIP,
+            "--target",
+            "1.5",
+            "0",
+            "0.8",
+            "0",
+            "0",
+            "0",
+            "1",
+            "--json",
+        ]
+    )
+    result = json.loads(capsys.readouterr().out)
+    assert code == 0 and result["converged"] and len(result["base_pose"]) == 3
+    robot = scenarios.amigo()
+    np.testing.assert_allclose(robot.fk(result["q"])[:3, 3], [1.5, 0, 0.8], atol=1e-5)
+
+
+def test_solve_command_on_a_map_starts_at_the_initial_pose_and_stays_free(capsys) -> None:
+    yaml = ROOT / "tests" / "data" / "maps" / "tb3_sandbox.yaml"
+    urdf = str(basepose.shipped_urdf("amigo"))
+    target = ["1.0", "0.5", "0.8", "0", "0", "0", "1"]
+    code = cli.main(
+        ["solve", "--urdf", urdf, "--tip", scenarios.TIP, "--target", *target, "--map", str(yaml)]
+    )
+    out = capsys.readouterr().out
+    assert code == 0 and "converged" in out
+    robot = scenarios.amigo()
+    costmap = basepose.Costmap.from_ros_map(yaml).inflate(robot, 0.05)
+    x = float(re.search(r"base_x\s+(-?[\d.]+)", out).group(1))
+    y = float(re.search(r"base_y\s+(-?[\d.]+)", out).group(1))
+    assert costmap.distance(x, y) > costmap.inflation_radius - 0.01
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["demo", "kitchen"], "invalid choice: 'kitchen'"),
+        (["solve", "--urdf", "missing.urdf", "--tip", "t", "--target", *["0"] * 6, "1"], "missing.urdf"),
+        (["solve", "--urdf", "URDF", "--tip", "t", "--target", *["0"] * 6, "2"], "has norm 2"),
+        (["solve", "--urdf", "URDF", "--tip", "nope", "--target", *["0"] * 6, "1"], '"nope"'),
+        (["solve", "--urdf", "URDF", "--tip", "t", "--target", "1", "2"], "--target"),
+        (
+            ["solve", "--urdf", "URDF", "--tip", "nope", "--target", *["0"] * 6, "1", "--free", "spin"],
+            "'spin'",
+        ),
+    ],
+)
+def test_cli_errors_name_the_bad_value_and_exit_2(argv, message, capsys) -> None:
+    argv = [str(basepose.shipped_urdf("amigo")) if a == "URDF" else a for a in argv]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("basepose: ") and message in err
