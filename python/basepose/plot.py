@@ -103,16 +103,17 @@ def _extent(scene: Scene) -> tuple[float, float, float, float]:
     return x0, x0 + costmap.width * res, y0, y0 + costmap.height * res
 
 
-def _arrow(ax: Axes, pose: Sequence[float], color: str, **kwargs: Any) -> None:
+def _arrow(ax: Axes, pose: Sequence[float], color: str, length: float = ARROW, **kwargs: Any) -> None:
     x, y, theta = pose
+    scale = length / ARROW
     ax.arrow(
         x,
         y,
-        ARROW * np.cos(theta),
-        ARROW * np.sin(theta),
-        width=0.02,
-        head_width=0.09,
-        head_length=0.08,
+        length * np.cos(theta),
+        length * np.sin(theta),
+        width=0.02 * scale,
+        head_width=0.09 * scale,
+        head_length=0.08 * scale,
         length_includes_head=True,
         color=color,
         **kwargs,
@@ -219,12 +220,13 @@ def initial_samples(scene: Scene, initial: basepose.InitialPose, ax: Axes | None
         pose = (samples.x[i], samples.y[i], samples.theta[i])
         if i == initial.chosen:
             continue
-        _arrow(ax, pose, "gold" if samples.free[i] else "red", ec="0.2", lw=0.3)
-    _arrow(ax, initial.pose, "limegreen", ec="darkgreen", lw=0.5)
+        _arrow(ax, pose, "gold" if samples.free[i] else "red", length=0.15, ec="0.2", lw=0.3)
+    _arrow(ax, initial.pose, "limegreen", length=0.15, ec="darkgreen", lw=0.5)
     x, y = scene.object_xyz[:2]
     r = initial.radius
-    ax.set_xlim(x - 3 * r, x + 3 * r)
-    ax.set_ylim(y - 3 * r, y + 3 * r)
+    x_lo, x_hi, y_lo, y_hi = _extent(scene)
+    ax.set_xlim(max(x_lo, x - 3 * r), min(x_hi, x + 3 * r))
+    ax.set_ylim(max(y_lo, y - 3 * r), min(y_hi, y + 3 * r))
     free = int(np.sum(samples.free))
     ax.set_title(f"{scene.name}: {len(samples)} circle samples, {free} free; green: chosen")
     return figure
