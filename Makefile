@@ -14,7 +14,7 @@ $(PY):
 
 $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "pytest>=7" "pin>=3" "ruff>=0.5" "mypy>=1.10" "matplotlib>=3.7"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "pytest>=7" "pin>=3" "ruff==0.17.7" "mypy==2.4.1" "matplotlib>=3.7"
 	touch $@
 
 build: $(STAMP)
