@@ -144,6 +144,8 @@ class PinocchioIK:
         positive = self.bounded & (ranges > 0.0)
         # dH/dq_i = alpha (q_i - q_mid_i) for bounded joints, 0 for the rest.
         self.limit_gradient_scale = np.where(positive, JOINT_LIMIT_GAIN, 0.0)
+        # P of the nullspace metric W P^-1: range^2 / 2 for bounded joints, 1 for the rest.
+        self.null_space_metric = np.where(positive, 0.5 * ranges**2, 1.0)
         self.inverse_weights = np.ones(self.dof)
         self._qp = pinocchio.neutral(self.model)
         mid_tip = self.fk(self.mid)
@@ -218,14 +220,22 @@ class PinocchioIK:
         # Warm start: joints locked in the previous iteration and still at their limit.
         self._locked &= at_limit
         active[self._locked] = 0.0
+        p = self.null_space_metric
         for _ in range(2 * self.dof + 1):
             gradient = active * pull
+            # qdot = J# K e - g + P W^-1 J^T A'^-1 J g, A' = J P W^-1 J^T (Solver::weighted_step).
             a = (jacobian * active) @ jacobian.T
-            rhs = task + jacobian @ gradient
-            multipliers, damped = _solve_spd(a, rhs)
-            qdot = active * (jacobian.T @ multipliers) - gradient
+            multipliers, damped = _solve_spd(a, task)
+            null_multipliers = np.zeros(6)
+            if gradient.any():
+                a_metric = (jacobian * (active * p)) @ jacobian.T
+                null_multipliers, null_damped = _solve_spd(a_metric, jacobian @ gradient)
+                damped = damped or null_damped
+            task_part, null_part = jacobian.T @ multipliers, p * (jacobian.T @ null_multipliers)
+            qdot = active * task_part - gradient + active * null_part
             # Free joints: their velocity; locked ones: the estimate if they were released.
-            estimate = self.inverse_weights * (jacobian.T @ multipliers) - self.inverse_weights * pull
+            w = self.inverse_weights
+            estimate = w * task_part - w * pull + (w * null_part if gradient.any() else 0.0)
             velocity = np.where(self._locked, estimate, qdot)
             pushed_out = ((at_lower & (velocity < 0.0)) | (at_upper & (velocity > 0.0))) & at_limit
             changed = pushed_out != self._locked

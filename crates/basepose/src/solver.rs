@@ -96,11 +96,11 @@ pub struct SolverOptions {
     /// The integration step `dt` of eq. (5).
     pub dt: f64,
     /// The strength alpha_i of the joint-limit term, one value for every bounded joint or one per
-    /// DoF (ignored for unbounded joints and the base). The gains of eq. (7) are
-    /// `k_i = alpha_i (q_max - q_min)^2 / 2`, so that `dH/dq_i = alpha_i (q_i - q_i0)`: each step
-    /// pulls a joint back by the fraction `alpha_i dt` of its offset from mid-range (before the
-    /// nullspace projection), whatever its range. With k_i taken as-is, a short-ranged joint such
-    /// as AMIGO's 0.31 m torso would be pulled back by more than twice its offset and oscillate.
+    /// DoF (ignored for unbounded joints and the base). By default the term descends the H of
+    /// eq. (7) (all k_i equal) with its gradient preconditioned by `(q_max - q_min)^2 / 2`: each
+    /// step pulls a joint back by the fraction `alpha_i dt` of its offset from mid-range (before
+    /// the nullspace projection), whatever its range. With
+    /// [`SolverOptions::literal_joint_limit_term`], alpha_i is the k_i of eq. (8) as printed.
     pub joint_limit_gain: JointLimitGain,
     /// Stop when the norm of the constrained error is below this (m and rad, as in the paper).
     pub tolerance: f64,
@@ -119,6 +119,13 @@ pub struct SolverOptions {
     /// keep disturbing the last Newton steps (its second-order effect on the task would otherwise
     /// hold |e| above a tight tolerance for many iterations). 0 disables the fading.
     pub null_space_fade: f64,
+    /// Use eqs. (4) and (8) as printed: `dH/dq_i = 2 k_i (q_i - q_i0) / (q_max - q_min)^2` with
+    /// `k_i = joint_limit_gain`, projected with `N = I - J# J`. Each step then pulls a joint back
+    /// by `2 k_i / range^2` of its offset, which overshoots (and oscillates) on short-ranged
+    /// joints for any k_i above `range^2 / 2`: 0.05 for AMIGO's 0.31 m torso. `false` (the
+    /// default) preconditions the gradient by `range^2 / 2` and projects it with the matching
+    /// metric, a stable descent of the same H (see [`Solver::weighted_step`]).
+    pub literal_joint_limit_term: bool,
     /// Lock a joint that sits at a limit and would be pushed beyond it, and recompute the step
     /// without it. `false` is the paper's plain clamping (eq. 6), which can stall at a limit.
     pub lock_joints_at_limits: bool,
@@ -145,6 +152,7 @@ impl SolverOptions {
             max_angular_error: f64::INFINITY,
             max_joint_step: f64::INFINITY,
             null_space_fade: 0.0,
+            literal_joint_limit_term: true,
             lock_joints_at_limits: false,
             slide_along_obstacles: false,
             ..SolverOptions::default()
@@ -175,6 +183,7 @@ impl Default for SolverOptions {
             max_angular_error: 0.6,
             max_joint_step: 0.5,
             null_space_fade: 1e-3,
+            literal_joint_limit_term: false,
             lock_joints_at_limits: true,
             slide_along_obstacles: true,
             record: false,
@@ -284,8 +293,12 @@ pub struct Solver<'a> {
     free_space: Option<&'a dyn FreeSpace>,
     options: SolverOptions,
     inverse_weights: DVector<f64>,
-    /// alpha_i, 0 where unbounded: dH/dq_i is this times `q_i - q_i0`.
+    /// The pull of the joint-limit term on joint i is this times `q_i - q_i0` (0 where
+    /// unbounded): alpha_i, or `2 alpha_i / (q_max - q_min)^2` for the literal eq. (8).
     limit_gradient_scale: DVector<f64>,
+    /// P_i of the nullspace metric (see [`Solver::weighted_step`]): `(q_max - q_min)^2 / 2` for
+    /// bounded joints, 1 elsewhere; `None` for the literal eq. (4), which projects with W alone.
+    null_space_metric: Option<DVector<f64>>,
     /// `1 / (q_max - q_min)^2`, 0 where unbounded: H with k_i = 1.
     limit_cost_scale: DVector<f64>,
     centres: DVector<f64>,
@@ -329,10 +342,20 @@ impl<'a> Solver<'a> {
             }
         };
         let limit_cost_scale = DVector::from_fn(n, |i, _| cost_scale(i));
-        // k_i = alpha_i (q_max - q_min)^2 / 2, so that dH/dq_i = alpha_i (q_i - q_i0).
-        let limit_gradient_scale =
-            DVector::from_fn(n, |i, _| if cost_scale(i) > 0.0 { gains[i] } else { 0.0 });
+        let literal = options.literal_joint_limit_term;
+        let limit_gradient_scale = DVector::from_fn(n, |i, _| match cost_scale(i) {
+            0.0 => 0.0,
+            c if literal => 2.0 * gains[i] * c,
+            _ => gains[i],
+        });
+        let null_space_metric = (!literal).then(|| {
+            DVector::from_fn(n, |i, _| match cost_scale(i) {
+                c if c > 0.0 => 0.5 / c,
+                _ => 1.0,
+            })
+        });
         Ok(Solver {
+            null_space_metric,
             robot,
             free_space: None,
             centres: robot.mid_configuration(),
@@ -606,9 +629,7 @@ impl<'a> Solver<'a> {
                 // The joint's velocity if it were free: exact for a free joint, the first-order
                 // estimate from the multipliers for a locked one.
                 let velocity = if scratch.locked[i] {
-                    let w = self.inverse_weights[i];
-                    w * jacobian.column(i).dot(&scratch.multipliers)
-                        - fade * w * self.limit_gradient_scale[i] * (q[i] - self.centres[i])
+                    self.joint_velocity(i, self.inverse_weights[i], q, jacobian, scratch)
                 } else {
                     scratch.qdot[i]
                 };
@@ -626,8 +647,15 @@ impl<'a> Solver<'a> {
         damped
     }
 
-    /// `qdot = J# (K e + J g) - g` (= `J# K e - N g` with `N = I - J# J`, `g = W^-1 dH/dq`) with
-    /// the inverse weights in `scratch.active`.
+    /// One step with the inverse weights in `scratch.active`:
+    ///
+    /// `qdot = J# K e - N' g`, with `J# = W^-1 J^T A^-1`, `A = J W^-1 J^T`, and the joint-limit
+    /// pull `g` (`g_i = w_i alpha_i (q_i - q_i0)`, the gradient of H preconditioned by
+    /// `P_i = range_i^2 / 2`) projected by `N' = I - J#' J`, the pseudo-inverse `J#'` taken in the
+    /// metric `W P^-1`. `N' P W^-1` is symmetric positive semi-definite, so the nullspace motion
+    /// always descends H (a preconditioned gradient projected in the plain W metric need not,
+    /// and can raise H while claiming to lower it). The literal eq. (4) projects with `N`
+    /// (`P = I`), one linear solve instead of two.
     fn weighted_step(
         &self,
         q: &DVector<f64>,
@@ -638,31 +666,71 @@ impl<'a> Solver<'a> {
         scratch: &mut Scratch,
     ) -> bool {
         let inverse_weights = &scratch.active;
+        let mut pulling = false;
         for i in 0..q.len() {
             scratch.gradient[i] = null_space_scale
                 * inverse_weights[i]
                 * self.limit_gradient_scale[i]
                 * (q[i] - self.centres[i]);
+            pulling |= scratch.gradient[i] != 0.0;
         }
-        // A = J W^-1 J^T; a free row has 1 on the diagonal so that A stays invertible and its
-        // multiplier comes out 0.
+        let metric = self.null_space_metric.as_ref().filter(|_| pulling);
+        // A = J W^-1 J^T (and A' = J P W^-1 J^T); a free row has 1 on the diagonal so that A
+        // stays invertible and its multiplier comes out 0.
         let mut a = Matrix6::zeros();
+        let mut a_metric = Matrix6::zeros();
         for (i, column) in jacobian.column_iter().enumerate() {
             a.ger(inverse_weights[i], &column, &column, 1.0);
+            if let Some(p) = metric {
+                a_metric.ger(inverse_weights[i] * p[i], &column, &column, 1.0);
+            }
         }
-        let mut rhs = task + jacobian * &scratch.gradient;
+        let pull = jacobian * &scratch.gradient;
+        // Literal: one solve, J# (K e + J g) - g. Metric: J# K e - g + P W^-1 J^T A'^-1 J g.
+        let mut rhs = if metric.is_some() { *task } else { task + pull };
+        let mut rhs_metric = pull;
         for (row, constrained) in constrained.iter().enumerate() {
             if !constrained {
                 a[(row, row)] = 1.0;
+                a_metric[(row, row)] = 1.0;
                 rhs[row] = 0.0;
+                rhs_metric[row] = 0.0;
             }
         }
-        let (multipliers, damped) = solve_spd(a, rhs);
-        for (i, column) in jacobian.column_iter().enumerate() {
-            scratch.qdot[i] = inverse_weights[i] * column.dot(&multipliers) - scratch.gradient[i];
-        }
+        let (multipliers, mut damped) = solve_spd(a, rhs);
         scratch.multipliers = multipliers;
+        scratch.null_multipliers = Vector6::zeros();
+        if metric.is_some() {
+            let (null_multipliers, null_damped) = solve_spd(a_metric, rhs_metric);
+            scratch.null_multipliers = null_multipliers;
+            damped |= null_damped;
+        }
+        scratch.metric_used = metric.is_some();
+        scratch.null_space_scale = null_space_scale;
+        for i in 0..q.len() {
+            scratch.qdot[i] = self.joint_velocity(i, scratch.active[i], q, jacobian, scratch);
+        }
         damped
+    }
+
+    /// Joint i's velocity in the last step, for inverse weight `w`: with the weight the step
+    /// used, the velocity it computed; with a locked joint's own weight, the first-order velocity
+    /// it would have if released (the multipliers held fixed).
+    fn joint_velocity(
+        &self,
+        i: usize,
+        w: f64,
+        q: &DVector<f64>,
+        jacobian: &Matrix6xX<f64>,
+        scratch: &Scratch,
+    ) -> f64 {
+        let column = jacobian.column(i);
+        let pull = scratch.null_space_scale * w * self.limit_gradient_scale[i] * (q[i] - self.centres[i]);
+        let projected = match (&self.null_space_metric, scratch.metric_used) {
+            (Some(p), true) => w * p[i] * column.dot(&scratch.null_multipliers),
+            _ => 0.0,
+        };
+        w * column.dot(&scratch.multipliers) - pull + projected
     }
 
     /// The factor on the joint-limit term at error norm `error` (see
@@ -730,8 +798,14 @@ struct Scratch {
     active: DVector<f64>,
     /// The joints locked at a limit (kept from one iteration to the next).
     locked: Vec<bool>,
-    /// The multipliers z of the last step: qdot = W^-1 J^T z - g.
+    /// The multipliers z of the last step's task part: `J# K e = W^-1 J^T z`.
     multipliers: Vector6<f64>,
+    /// The multipliers z' of its nullspace part: `J#' J g = P W^-1 J^T z'`.
+    null_multipliers: Vector6<f64>,
+    /// Whether the last step projected in the metric `W P^-1` (false: literal, or no pull).
+    metric_used: bool,
+    /// The factor the last step put on the joint-limit term.
+    null_space_scale: f64,
     gradient: DVector<f64>,
     qdot: DVector<f64>,
     next: DVector<f64>,
@@ -767,6 +841,9 @@ impl<'s, 'a> Search<'s, 'a> {
                 active: DVector::zeros(n),
                 locked: vec![false; n],
                 multipliers: Vector6::zeros(),
+                null_multipliers: Vector6::zeros(),
+                metric_used: false,
+                null_space_scale: 0.0,
                 gradient: DVector::zeros(n),
                 qdot: DVector::zeros(n),
                 next: DVector::zeros(n),
