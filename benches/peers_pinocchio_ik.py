@@ -221,6 +221,7 @@ class PinocchioIK:
         self._locked &= at_limit
         active[self._locked] = 0.0
         p = self.null_space_metric
+        released = np.zeros(self.dof, dtype=bool)
         for _ in range(2 * self.dof + 1):
             gradient = active * pull
             # qdot = J# K e - g + P W^-1 J^T A'^-1 J g, A' = J P W^-1 J^T (Solver::weighted_step).
@@ -238,11 +239,13 @@ class PinocchioIK:
             estimate = w * task_part - w * pull + (w * null_part if gradient.any() else 0.0)
             velocity = np.where(self._locked, estimate, qdot)
             pushed_out = ((at_lower & (velocity < 0.0)) | (at_upper & (velocity > 0.0))) & at_limit
-            changed = pushed_out != self._locked
-            if not changed.any():
+            lock = pushed_out & ~self._locked
+            release = ~pushed_out & self._locked & ~released  # released at most once per step
+            if not (lock.any() or release.any()):
                 break
-            self._locked = pushed_out
-            active = np.where(pushed_out, 0.0, self.inverse_weights)
+            released |= release
+            self._locked = (self._locked | lock) & ~release
+            active = np.where(self._locked, 0.0, self.inverse_weights)
         return qdot, damped
 
     def solve(self, target: np.ndarray, q0: np.ndarray | None = None) -> Result:

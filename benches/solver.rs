@@ -96,5 +96,78 @@ fn solve_many_scaling(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, solver, solve_many_scaling);
+/// The reproduction's table scene (REPRODUCTION.md, III-A), from `benches/data` (written by
+/// `tools/export_table_scene.py`): one solve from each of its 12 initial base poses.
+fn table_scene(c: &mut Criterion) {
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../benches/data");
+    let scene: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data.join("table_scene.json")).unwrap()).unwrap();
+    let robot = amigo();
+    let margin = scene["safety_margin"].as_f64().unwrap();
+    let costmap = basepose::Costmap::from_ros_map(data.join("table_scene.yaml"))
+        .unwrap()
+        .inflate_footprint(&robot.base_footprint().unwrap(), margin)
+        .unwrap();
+    let rows: Vec<Vec<f64>> = serde_json::from_value(scene["target"].clone()).unwrap();
+    let target = Frame {
+        rotation: Matrix3::from_fn(|i, j| rows[i][j]),
+        translation: Vector3::new(rows[0][3], rows[1][3], rows[2][3]),
+    };
+    let task = Task::new(target).unwrap();
+    let poses: Vec<[f64; 3]> = serde_json::from_value(scene["initial_poses"].clone()).unwrap();
+    let starts: Vec<_> = poses
+        .iter()
+        .map(|p| {
+            let mut q = robot.mid_configuration();
+            q.as_mut_slice()[..3].copy_from_slice(p);
+            q
+        })
+        .collect();
+    let solver = Solver::new(&robot, SolverOptions::default())
+        .unwrap()
+        .with_free_space(&costmap);
+    for q0 in &starts {
+        assert!(solver.solve(&task, q0.as_slice()).unwrap().converged);
+    }
+    let mut group = c.benchmark_group("amigo_table_scene");
+    for (i, q0) in starts.iter().enumerate().step_by(4) {
+        group.bench_function(format!("solve_from_start_{i}"), |b| {
+            b.iter(|| solver.solve(black_box(&task), black_box(q0.as_slice())))
+        });
+    }
+    group.bench_function("solve_all_12_starts", |b| {
+        b.iter(|| {
+            for q0 in &starts {
+                black_box(solver.solve(&task, q0.as_slice()).unwrap());
+            }
+        })
+    });
+    group.finish();
+}
+
+/// One iteration: the middle iteration of the typical grasp, i.e. a full solve's time per
+/// iteration measured on a solve cut to `k` iterations minus one cut to `k - 1`.
+fn one_iteration(c: &mut Criterion) {
+    let robot = amigo();
+    let q0 = robot.mid_configuration();
+    let task = typical_grasp();
+    let mut group = c.benchmark_group("amigo_11dof_iteration");
+    for budget in [3usize, 4] {
+        let solver = Solver::new(
+            &robot,
+            SolverOptions {
+                max_iterations: budget,
+                max_restarts: 0,
+                ..SolverOptions::default()
+            },
+        )
+        .unwrap();
+        group.bench_function(format!("typical_grasp_cut_to_{budget}_iterations"), |b| {
+            b.iter(|| solver.solve(black_box(&task), black_box(q0.as_slice())))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, solver, solve_many_scaling, table_scene, one_iteration);
 criterion_main!(benches);

@@ -616,8 +616,10 @@ impl<'a> Solver<'a> {
                 scratch.active[i] = 0.0;
             }
         }
+        scratch.released.fill(false);
         let mut damped = false;
-        // Each pass locks or releases at least one joint; the bound only guards against cycling.
+        // Each pass locks or releases at least one joint, and each joint is released at most
+        // once, so the passes end; the bound is a second guard.
         for _ in 0..=2 * q.len() {
             damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
             let mut changed = false;
@@ -634,9 +636,17 @@ impl<'a> Solver<'a> {
                     scratch.qdot[i]
                 };
                 let pushed_out = (at_lower && velocity < 0.0) || (at_upper && velocity > 0.0);
-                if pushed_out != scratch.locked[i] {
-                    scratch.locked[i] = pushed_out;
-                    scratch.active[i] = if pushed_out { 0.0 } else { self.inverse_weights[i] };
+                // A joint released in this step that is pushed out again stays locked: without
+                // this the estimate and the recomputed step can disagree back and forth.
+                let may_release = !scratch.released[i];
+                if pushed_out && !scratch.locked[i] {
+                    scratch.locked[i] = true;
+                    scratch.active[i] = 0.0;
+                    changed = true;
+                } else if !pushed_out && scratch.locked[i] && may_release {
+                    scratch.locked[i] = false;
+                    scratch.released[i] = true;
+                    scratch.active[i] = self.inverse_weights[i];
                     changed = true;
                 }
             }
@@ -798,6 +808,8 @@ struct Scratch {
     active: DVector<f64>,
     /// The joints locked at a limit (kept from one iteration to the next).
     locked: Vec<bool>,
+    /// The joints released in the current step (each is released at most once per step).
+    released: Vec<bool>,
     /// The multipliers z of the last step's task part: `J# K e = W^-1 J^T z`.
     multipliers: Vector6<f64>,
     /// The multipliers z' of its nullspace part: `J#' J g = P W^-1 J^T z'`.
@@ -840,6 +852,7 @@ impl<'s, 'a> Search<'s, 'a> {
                 spring: 1.0,
                 active: DVector::zeros(n),
                 locked: vec![false; n],
+                released: vec![false; n],
                 multipliers: Vector6::zeros(),
                 null_multipliers: Vector6::zeros(),
                 metric_used: false,
