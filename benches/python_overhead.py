@@ -22,14 +22,19 @@ def typical_grasp() -> np.ndarray:
     return target
 
 
-def median_python_call(robot: basepose.Robot, target: np.ndarray, q0: np.ndarray, repeats: int) -> float:
-    samples = []
-    for _ in range(repeats // 100):
+def interleaved_medians(
+    robot: basepose.Robot, target: np.ndarray, q0: np.ndarray, batches: int
+) -> tuple[float, float]:
+    """Median per-solve times over alternating batches of 100 Python calls and 100 Rust-timed
+    solves, so that drifts of the machine (frequency, the other core's load) hit both alike."""
+    python, rust = [], []
+    for _ in range(batches):
         start = time.perf_counter()
         for _ in range(100):
             basepose.solve(robot, target, q0)
-        samples.append((time.perf_counter() - start) / 100)
-    return statistics.median(samples)
+        python.append((time.perf_counter() - start) / 100)
+        rust.append(_basepose._time_solve(robot, target, q0, 100))
+    return statistics.median(python), statistics.median(rust)
 
 
 def main() -> None:
@@ -37,10 +42,10 @@ def main() -> None:
     target, q0 = typical_grasp(), robot.mid_configuration()
     solution = basepose.solve(robot, target, q0)
     assert solution.converged
-    repeats = 20_000
-    python = median_python_call(robot, target, q0, repeats)
-    rust = _basepose._time_solve(robot, target, q0, repeats)
-    print(f"typical AMIGO grasp ({solution.iterations} iterations), median of batches of 100 solves:")
+    python, rust = interleaved_medians(robot, target, q0, batches=300)
+    print(
+        f"typical AMIGO grasp ({solution.iterations} iterations), median of 300 alternating batches of 100:"
+    )
     print(f"  basepose.solve from Python: {python * 1e6:.2f} us")
     print(f"  the same solve timed in Rust: {rust * 1e6:.2f} us")
     print(f"  the Python call adds {(python - rust) * 1e6:.2f} us ({python / rust:.2f}x)")
