@@ -302,6 +302,23 @@ pub struct Solver<'a> {
     /// `1 / (q_max - q_min)^2`, 0 where unbounded: H with k_i = 1.
     limit_cost_scale: DVector<f64>,
     centres: DVector<f64>,
+    /// Where the tip is, in the base frame's ground plane, at mid-range: a base pose that puts
+    /// the target there is a good restart.
+    reach: Vector2<f64>,
+}
+
+/// Where the tip is in the ground plane of the base frame with the arm at mid-range (or 0.5 m
+/// ahead for a robot whose tip sits above the base centre).
+fn reach_offset(robot: &Robot) -> Vector2<f64> {
+    let tip = robot
+        .fk_unchecked(robot.mid_configuration().as_slice())
+        .translation;
+    let offset = Vector2::new(tip.x, tip.y);
+    if offset.norm() > 0.05 {
+        offset
+    } else {
+        Vector2::new(0.5, 0.0)
+    }
 }
 
 /// Tolerance of the base step bisection (m), as in the paper's section II-E.
@@ -355,6 +372,7 @@ impl<'a> Solver<'a> {
             })
         });
         Ok(Solver {
+            reach: reach_offset(robot),
             null_space_metric,
             robot,
             free_space: None,
@@ -515,10 +533,10 @@ impl<'a> Solver<'a> {
     ) -> impl Iterator<Item = DVector<f64>> + 's {
         let first = first.clone();
         let planar = self.robot.base() == crate::robot::Base::Planar;
-        let reach = self.reach_offset();
+        let reach = self.reach;
         let target = task.target().translation;
         let toward = (target.y - first[1]).atan2(target.x - first[0]) - reach.y.atan2(reach.x);
-        let mid = self.robot.mid_configuration();
+        let mid = &self.centres;
         let restarts = (1..=self.options.max_restarts).filter_map(move |k| {
             if !planar {
                 return None;
@@ -538,19 +556,6 @@ impl<'a> Solver<'a> {
             }
         });
         std::iter::once(first).chain(restarts)
-    }
-
-    /// Where the tip is, in the base frame's ground plane, at mid-range: a base pose that puts
-    /// the target there is a good guess.
-    fn reach_offset(&self) -> Vector2<f64> {
-        let mid = self.robot.mid_configuration();
-        let tip = self.robot.fk_unchecked(mid.as_slice()).translation;
-        let offset = Vector2::new(tip.x, tip.y);
-        if offset.norm() > 0.05 {
-            offset
-        } else {
-            Vector2::new(0.5, 0.0)
-        }
     }
 
     /// The update of eq. (4) for configuration `q`: writes `scratch.qdot` and returns whether
@@ -687,14 +692,11 @@ impl<'a> Solver<'a> {
         let metric = self.null_space_metric.as_ref().filter(|_| pulling);
         // A = J W^-1 J^T (and A' = J P W^-1 J^T); a free row has 1 on the diagonal so that A
         // stays invertible and its multiplier comes out 0.
-        let mut a = Matrix6::zeros();
-        let mut a_metric = Matrix6::zeros();
-        for (i, column) in jacobian.column_iter().enumerate() {
-            a.ger(inverse_weights[i], &column, &column, 1.0);
-            if let Some(p) = metric {
-                a_metric.ger(inverse_weights[i] * p[i], &column, &column, 1.0);
-            }
-        }
+        let mut a = weighted_gram(jacobian, |i| inverse_weights[i]);
+        let mut a_metric = match metric {
+            Some(p) => weighted_gram(jacobian, |i| inverse_weights[i] * p[i]),
+            None => Matrix6::zeros(),
+        };
         let pull = jacobian * &scratch.gradient;
         // Literal: one solve, J# (K e + J g) - g. Metric: J# K e - g + P W^-1 J^T A'^-1 J g.
         let mut rhs = if metric.is_some() { *task } else { task + pull };
@@ -779,6 +781,31 @@ impl<'a> Solver<'a> {
         }
         out
     }
+}
+
+/// `J diag(w) J^T`, filling the 21 entries of the upper triangle and mirroring them (half the
+/// work of one rank-one update of the full matrix per column).
+fn weighted_gram(jacobian: &Matrix6xX<f64>, weight: impl Fn(usize) -> f64) -> Matrix6<f64> {
+    let mut gram = Matrix6::zeros();
+    for (i, column) in jacobian.column_iter().enumerate() {
+        let w = weight(i);
+        if w == 0.0 {
+            continue;
+        }
+        let c: [f64; 6] = std::array::from_fn(|r| column[r]);
+        for r in 0..6 {
+            let wr = w * c[r];
+            for k in r..6 {
+                gram[(r, k)] += wr * c[k];
+            }
+        }
+    }
+    for r in 0..6 {
+        for k in 0..r {
+            gram[(r, k)] = gram[(k, r)];
+        }
+    }
+    gram
 }
 
 /// Solves the symmetric positive (semi-)definite system `a z = b` by Cholesky, falling back to
