@@ -145,14 +145,14 @@ fn table_scene(c: &mut Criterion) {
     group.finish();
 }
 
-/// One iteration: the middle iteration of the typical grasp, i.e. a full solve's time per
-/// iteration measured on a solve cut to `k` iterations minus one cut to `k - 1`.
+/// One iteration of the typical grasp: the time of a solve cut to 7 iterations minus that of one
+/// cut to 2, divided by 5 (iterations 3 to 7, the set-up cancelling out).
 fn one_iteration(c: &mut Criterion) {
     let robot = amigo();
     let q0 = robot.mid_configuration();
     let task = typical_grasp();
     let mut group = c.benchmark_group("amigo_11dof_iteration");
-    for budget in [3usize, 4] {
+    for budget in [2usize, 7] {
         let solver = Solver::new(
             &robot,
             SolverOptions {

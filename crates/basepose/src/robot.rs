@@ -269,15 +269,6 @@ impl Robot {
         let mut segments = Vec::new();
         // The constant transform accumulated since the last movable joint.
         let mut pending = Frame::identity();
-        if base == Base::Planar {
-            for (dof, axis, rotational) in [
-                (0, Vector3::x(), false),
-                (1, Vector3::y(), false),
-                (2, Vector3::z(), true),
-            ] {
-                pending = push_segment(&mut segments, pending, &axis, rotational, dof, 1.0, 0.0);
-            }
-        }
         for joint in &chain.joints {
             pending = pending.compose(&Frame::from_isometry(&joint.origin));
             if joint.kind == JointKind::Fixed {
@@ -514,7 +505,7 @@ impl Robot {
 
     /// FK without checking `q`. `q` must have [`Robot::dof`] elements.
     pub fn fk_unchecked(&self, q: &[f64]) -> Frame {
-        let mut frame = Frame::identity();
+        let mut frame = self.base_frame(q);
         for segment in &self.segments {
             frame = frame.compose(&segment.before);
             let value = segment.scale * q[segment.dof] + segment.offset;
@@ -527,6 +518,22 @@ impl Robot {
         frame.compose(&self.tip)
     }
 
+    /// Where the URDF root is: `Translation(x, y, 0) * RotZ(theta)` for a planar base (computed
+    /// directly rather than as three generic joints), the identity for a fixed one.
+    #[inline]
+    fn base_frame(&self, q: &[f64]) -> Frame {
+        match self.base {
+            Base::Fixed => Frame::identity(),
+            Base::Planar => {
+                let (s, c) = q[2].sin_cos();
+                Frame {
+                    rotation: Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+                    translation: Vector3::new(q[0], q[1], 0.0),
+                }
+            }
+        }
+    }
+
     /// FK and the Jacobian without checking `q`, writing the Jacobian into `jacobian` (6 x dof)
     /// and allocating nothing.
     ///
@@ -536,7 +543,16 @@ impl Robot {
     /// linear.
     pub fn fk_jacobian_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Frame {
         jacobian.fill(0.0);
-        let mut frame = Frame::identity();
+        let mut frame = self.base_frame(q);
+        if self.base == Base::Planar {
+            // base_x and base_y move the tip along x and y; base_theta turns it about the
+            // vertical through the base centre: moment p_base x z, completed by the sweep below.
+            jacobian[(0, 0)] = 1.0;
+            jacobian[(1, 1)] = 1.0;
+            jacobian[(0, 2)] = q[1];
+            jacobian[(1, 2)] = -q[0];
+            jacobian[(5, 2)] = 1.0;
+        }
         for segment in &self.segments {
             frame = frame.compose(&segment.before);
             let value = segment.scale * q[segment.dof] + segment.offset;
