@@ -489,15 +489,7 @@ impl<'a> Solver<'a> {
                 "threads",
                 "is 0, but must be at least 1".to_string(),
             )),
-            Some(n) => {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| {
-                        option_error("threads", format!("a pool of {n} threads cannot be built: {e}"))
-                    })?;
-                Ok(pool.install(run))
-            }
+            Some(n) => Ok(thread_pool(n)?.install(run)),
         }
     }
 
@@ -1082,6 +1074,29 @@ fn nearest_free<F: FreeSpace + ?Sized>(space: &F, from: [f64; 2]) -> Option<[f64
             space.is_free(p[0], p[1]).then_some(p)
         })
     })
+}
+
+/// A rayon pool of `n` threads, built once per `n` and kept: building one costs about 90 µs, a
+/// noticeable share of a small batch.
+fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
+    use std::sync::{Arc, Mutex, OnceLock};
+    /// The pools built so far, by thread count.
+    type Pools = Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>;
+    static POOLS: OnceLock<Pools> = OnceLock::new();
+    let mut pools = POOLS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some((_, pool)) = pools.iter().find(|(threads, _)| *threads == n) {
+        return Ok(Arc::clone(pool));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| option_error("threads", format!("a pool of {n} threads cannot be built: {e}")))?;
+    let pool = Arc::new(pool);
+    pools.push((n, Arc::clone(&pool)));
+    Ok(pool)
 }
 
 fn option_error(option: &'static str, message: String) -> Error {
