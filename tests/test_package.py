@@ -21,3 +21,14 @@ def test_py_typed_ships() -> None:
 
     assert files("basepose").joinpath("py.typed").is_file()
     assert files("basepose").joinpath("_basepose.pyi").is_file()
+
+
+def test_the_shipped_models_are_real_files_in_the_package() -> None:
+    """A symlinked folder is not copied into a wheel: the models must live in the package."""
+    from importlib.resources import files
+
+    data = files("basepose").joinpath("data")
+    for name in basepose.SHIPPED_ROBOTS:
+        path = basepose.shipped_urdf(name)
+        assert path.is_file() and not path.is_symlink(), path
+        assert data.joinpath(f"{name}.urdf").is_file()
