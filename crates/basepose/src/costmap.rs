@@ -314,30 +314,7 @@ impl Costmap {
     /// # Ok::<(), basepose::Error>(())
     /// ```
     pub fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
-        if self.is_free(to[0], to[1]) {
-            return 1.0;
-        }
-        let length = (to[0] - from[0]).hypot(to[1] - from[1]);
-        if !(length.is_finite() && length > 0.0) {
-            return 0.0;
-        }
-        let tolerance = if tolerance > 0.0 { tolerance } else { 0.0 };
-        let (mut free, mut blocked) = (0.0_f64, 1.0_f64);
-        for _ in 0..64 {
-            if (blocked - free) * length <= tolerance {
-                break;
-            }
-            let mid = 0.5 * (free + blocked);
-            if self.is_free(
-                from[0] + mid * (to[0] - from[0]),
-                from[1] + mid * (to[1] - from[1]),
-            ) {
-                free = mid;
-            } else {
-                blocked = mid;
-            }
-        }
-        free
+        crate::solver::bisect_free_fraction(self, from, to, tolerance)
     }
 }
 
@@ -405,10 +382,6 @@ pub const MAX_ORIGIN: f64 = 1e6;
 impl crate::solver::FreeSpace for Costmap {
     fn is_free(&self, x: f64, y: f64) -> bool {
         Costmap::is_free(self, x, y)
-    }
-
-    fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
-        Costmap::free_fraction(self, from, to, tolerance)
     }
 
     /// The gradient of the distance field by central differences one cell apart.

@@ -72,8 +72,16 @@ pub fn bisect_free_fraction<F: FreeSpace + ?Sized>(
         return 1.0;
     }
     let length = (to[0] - from[0]).hypot(to[1] - from[1]);
-    let (mut free, mut blocked) = (0.0, 1.0);
-    while (blocked - free) * length > tolerance {
+    if !(length.is_finite() && length > 0.0) {
+        return 0.0;
+    }
+    // A non-positive or NaN tolerance bisects to the limit of f64: at most 64 halvings.
+    let tolerance = if tolerance > 0.0 { tolerance } else { 0.0 };
+    let (mut free, mut blocked) = (0.0_f64, 1.0_f64);
+    for _ in 0..64 {
+        if (blocked - free) * length <= tolerance {
+            break;
+        }
         let mid = 0.5 * (free + blocked);
         let p = point(mid);
         if space.is_free(p[0], p[1]) {
