@@ -31,6 +31,7 @@ rust-checks:
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
 	cargo test --workspace
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
 python-checks: build
 	$(VENV)/bin/ruff check $(PY_SOURCES)

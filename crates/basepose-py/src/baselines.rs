@@ -97,6 +97,21 @@ impl PyBaselineResult {
     }
 }
 
+/// Runs a search with the GIL released, on the robot and (when given) the costmap as its free
+/// space.
+fn run(
+    py: Python<'_>,
+    robot: &PyRobot,
+    costmap: Option<PyRef<'_, PyCostmap>>,
+    search: impl FnOnce(&basepose::Robot, Option<&dyn FreeSpace>) -> basepose::Result<BaselineResult> + Send,
+) -> PyResult<PyBaselineResult> {
+    let robot = Arc::clone(&robot.inner);
+    let costmap = costmap.map(|c| Arc::clone(&c.inner));
+    let inner =
+        py.detach(|| guarded(|| search(&robot, costmap.as_deref().map(|map| map as &dyn FreeSpace))))?;
+    Ok(PyBaselineResult { inner })
+}
+
 fn parse_score(score: &str) -> PyResult<Score> {
     match score {
         "manipulability" => Ok(Score::Manipulability),
@@ -138,18 +153,13 @@ pub fn grid_search(
         score: parse_score(score)?,
         ..GridSearchOptions::default()
     };
-    let robot = Arc::clone(&robot.inner);
-    let costmap = costmap.map(|c| Arc::clone(&c.inner));
-    let inner = py.detach(|| {
-        guarded(|| {
-            let search = GridSearch::new(&robot, options)?;
-            match costmap.as_deref() {
-                Some(map) => search.with_free_space(map as &dyn FreeSpace).search(&task),
-                None => search.search(&task),
-            }
-        })
-    })?;
-    Ok(PyBaselineResult { inner })
+    run(py, robot, costmap, |robot, free_space| {
+        let search = GridSearch::new(robot, options)?;
+        match free_space {
+            Some(space) => search.with_free_space(space).search(&task),
+            None => search.search(&task),
+        }
+    })
 }
 
 /// Population search after Berenson et al. (2008): a population of base poses around the object,
@@ -180,16 +190,11 @@ pub fn population_search(
         score: parse_score(score)?,
         ..PopulationSearchOptions::default()
     };
-    let robot = Arc::clone(&robot.inner);
-    let costmap = costmap.map(|c| Arc::clone(&c.inner));
-    let inner = py.detach(|| {
-        guarded(|| {
-            let search = PopulationSearch::new(&robot, options)?;
-            match costmap.as_deref() {
-                Some(map) => search.with_free_space(map as &dyn FreeSpace).search(&task),
-                None => search.search(&task),
-            }
-        })
-    })?;
-    Ok(PyBaselineResult { inner })
+    run(py, robot, costmap, |robot, free_space| {
+        let search = PopulationSearch::new(robot, options)?;
+        match free_space {
+            Some(space) => search.with_free_space(space).search(&task),
+            None => search.search(&task),
+        }
+    })
 }

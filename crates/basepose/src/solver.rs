@@ -8,7 +8,15 @@
 //! [`FreeSpace`] (a costmap) is given, truncates the base's x/y step by bisection so that the base
 //! centre stays free (section II-E). Only the constrained task rows take part (section III-C).
 //!
-//! Beyond the paper, so that a solve almost never fails on a reachable target:
+//! Beyond the paper, so that a solve almost never fails on a reachable target
+//! ([`SolverOptions::paper`] turns all of it off):
+//! - a joint at a limit that the step would push further is locked and the step recomputed
+//!   (plain clamping cuts that joint's share and leaves the others short, so the loop stalls);
+//! - the joint-limit gradient is preconditioned by `range^2 / 2` and projected in the matching
+//!   metric, so that it pulls every joint by the same fraction of its offset and always lowers H
+//!   (see `Solver::weighted_step`); it fades out below |e| = `null_space_fade`;
+//! - a base step blocked by the costmap is recomputed with the base sliding along the obstacle,
+//!   so that the arm takes over what the base cannot do;
 //! - the task error fed to the step is clipped (`max_linear_error`, `max_angular_error`) and the
 //!   whole step is scaled down when a joint would move more than `max_joint_step`: far from the
 //!   target a full Newton step overshoots, near it the clipping is inactive and convergence is
@@ -132,7 +140,7 @@ pub struct SolverOptions {
     /// by `2 k_i / range^2` of its offset, which overshoots (and oscillates) on short-ranged
     /// joints for any k_i above `range^2 / 2`: 0.05 for AMIGO's 0.31 m torso. `false` (the
     /// default) preconditions the gradient by `range^2 / 2` and projects it with the matching
-    /// metric, a stable descent of the same H (see [`Solver::weighted_step`]).
+    /// metric, a stable descent of the same H (see `Solver::weighted_step`).
     pub literal_joint_limit_term: bool,
     /// Lock a joint that sits at a limit and would be pushed beyond it, and recompute the step
     /// without it. `false` is the paper's plain clamping (eq. 6), which can stall at a limit.
@@ -304,7 +312,7 @@ pub struct Solver<'a> {
     /// The pull of the joint-limit term on joint i is this times `q_i - q_i0` (0 where
     /// unbounded): alpha_i, or `2 alpha_i / (q_max - q_min)^2` for the literal eq. (8).
     limit_gradient_scale: DVector<f64>,
-    /// P_i of the nullspace metric (see [`Solver::weighted_step`]): `(q_max - q_min)^2 / 2` for
+    /// P_i of the nullspace metric (see `Solver::weighted_step`): `(q_max - q_min)^2 / 2` for
     /// bounded joints, 1 elsewhere; `None` for the literal eq. (4), which projects with W alone.
     null_space_metric: Option<DVector<f64>>,
     /// `1 / (q_max - q_min)^2`, 0 where unbounded: H with k_i = 1.

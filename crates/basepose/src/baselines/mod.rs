@@ -9,10 +9,10 @@
 //! chain. Using the same solver, tolerance and joint-limit term as the whole-body solve keeps the
 //! comparison about the *search*, not about two different IK codes.
 //!
-//! - [`GridSearch`], after Yamazaki et al. 2008 (the paper's [2], [3]): hill climbing over a grid
+//! - [`GridSearch`], after Yamazaki et al. 2008 (the paper's \[2\], \[3\]): hill climbing over a grid
 //!   of base positions, each cell scored by the arm's manipulability at its IK solution, from
 //!   several random start cells.
-//! - [`PopulationSearch`], after Berenson et al. 2008 (the paper's [4]): a population of 84 base
+//! - [`PopulationSearch`], after Berenson et al. 2008 (the paper's \[4\]): a population of 84 base
 //!   poses evolved over generations.
 //!
 //! A candidate is valid when its base centre is free ([`FreeSpace::is_free`]) and its arm IK
