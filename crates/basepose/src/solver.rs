@@ -482,7 +482,6 @@ impl<'a> Solver<'a> {
         threads: Option<usize>,
         progress: Option<&AtomicUsize>,
     ) -> Result<Vec<Result<Solution>>> {
-        use rayon::prelude::*;
         if starts.len() != 1 && starts.len() != tasks.len() {
             return Err(Error::shape(
                 "starts",
@@ -490,23 +489,25 @@ impl<'a> Solver<'a> {
                 starts.len(),
             ));
         }
-        let solve_one = |(i, task): (usize, &Task)| {
+        let solve_one = |i: usize| {
             let start = &starts[if starts.len() == 1 { 0 } else { i }];
-            let solution = self.solve(task, start.as_slice());
+            let solution = self.solve(&tasks[i], start.as_slice());
             if let Some(counter) = progress {
                 counter.fetch_add(1, Ordering::Relaxed);
             }
             solution
         };
-        let run = || tasks.par_iter().enumerate().map(solve_one).collect::<Vec<_>>();
-        match threads {
-            None => Ok(run()),
-            Some(0) => Err(option_error(
-                "threads",
-                "is 0, but must be at least 1".to_string(),
-            )),
-            Some(n) => Ok(thread_pool(n)?.install(run)),
-        }
+        let pool = match threads {
+            None => None,
+            Some(0) => {
+                return Err(option_error(
+                    "threads",
+                    "is 0, but must be at least 1".to_string(),
+                ))
+            }
+            Some(n) => Some(thread_pool(n)?),
+        };
+        Ok(in_turns(tasks.len(), solve_one, pool.as_deref()))
     }
 
     fn ensure_free_start(&self, start: &mut DVector<f64>) -> Result<()> {
@@ -1092,6 +1093,36 @@ fn nearest_free<F: FreeSpace + ?Sized>(space: &F, from: [f64; 2]) -> Option<[f64
     })
 }
 
+/// `solve_one(i)` for every `i < count`, in order of `i`, on every thread of `pool` (rayon's
+/// global pool for `None`): each thread takes the next unsolved index until none is left. Solve
+/// times differ by 10x and more between tasks (restarts), so rayon's halving split of a parallel
+/// iterator can leave one thread idle while another works through a chunk of slow tasks; taking
+/// one task at a time, the threads finish within one solve of each other.
+fn in_turns<T: Send>(
+    count: usize,
+    solve_one: impl Fn(usize) -> T + Sync,
+    pool: Option<&rayon::ThreadPool>,
+) -> Vec<T> {
+    let next = AtomicUsize::new(0);
+    let take_turns = |_: rayon::BroadcastContext<'_>| {
+        let mut solved = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= count {
+                return solved;
+            }
+            solved.push((i, solve_one(i)));
+        }
+    };
+    let per_thread = match pool {
+        Some(pool) => pool.broadcast(take_turns),
+        None => rayon::broadcast(take_turns),
+    };
+    let mut solved: Vec<(usize, T)> = per_thread.into_iter().flatten().collect();
+    solved.sort_unstable_by_key(|(i, _)| *i);
+    solved.into_iter().map(|(_, solution)| solution).collect()
+}
+
 /// A rayon pool of `n` threads, built once per `n` and kept: building one costs about 90 µs, a
 /// noticeable share of a small batch.
 fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
@@ -1187,4 +1218,62 @@ fn validate_options(robot: &Robot, options: &SolverOptions) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every index is solved exactly once and the results come back in index order, for batches
+    /// smaller than, equal to and much larger than the pool.
+    #[test]
+    fn in_turns_solves_each_index_once_and_keeps_the_order() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            for count in [0, 1, 2, 3, 500] {
+                let calls: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
+                let squares = in_turns(
+                    count,
+                    |i| {
+                        calls[i].fetch_add(1, Ordering::Relaxed);
+                        i * i
+                    },
+                    Some(&pool),
+                );
+                assert_eq!(squares, (0..count).map(|i| i * i).collect::<Vec<_>>());
+                assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == 1));
+            }
+        }
+        assert_eq!(in_turns(4, |i| i + 1, None), vec![1, 2, 3, 4]);
+    }
+
+    /// No task waits behind a slow one while a thread is free: task 0 does not finish until
+    /// every other task has (or 10 s have passed), so the other tasks must all be taken by the
+    /// pool's other thread. A scheduler that hands each thread a chunk of tasks up front would
+    /// leave task 0's chunk-mates waiting behind it.
+    #[test]
+    fn in_turns_never_queues_a_task_behind_a_slow_one() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let count = 64;
+        let finished = AtomicUsize::new(0);
+        let others_finished_first = in_turns(
+            count,
+            |i| {
+                if i > 0 {
+                    finished.fetch_add(1, Ordering::SeqCst);
+                    return true;
+                }
+                let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+                while finished.load(Ordering::SeqCst) < count - 1 && std::time::Instant::now() < deadline {
+                    std::thread::yield_now();
+                }
+                finished.load(Ordering::SeqCst) == count - 1
+            },
+            Some(&pool),
+        );
+        assert!(others_finished_first[0], "tasks waited behind task 0");
+    }
 }

@@ -179,3 +179,50 @@ fn a_fixed_base_robot_solves_with_the_arm_alone() {
         .unwrap();
     assert!(solution.converged, "{solution:?}");
 }
+
+/// `solve_many` gives exactly the solutions of one `solve` per task, whatever the thread count,
+/// with one shared start or one start per task, and reports each task's error in its place.
+#[test]
+fn solve_many_equals_one_solve_per_task_for_any_thread_count() {
+    let robot = amigo();
+    let mut rng = SmallRng::seed_from_u64(21);
+    let tasks: Vec<Task> = (0..40)
+        .map(|_| {
+            let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
+            Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
+        })
+        .collect();
+    let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+    let shared = vec![robot.mid_configuration()];
+    let serial: Vec<_> = tasks
+        .iter()
+        .map(|t| solver.solve(t, shared[0].as_slice()).unwrap())
+        .collect();
+    for threads in [None, Some(1), Some(2), Some(3)] {
+        let batch = solver.solve_many(&tasks, &shared, threads, None).unwrap();
+        assert_eq!(batch.len(), tasks.len());
+        for (one, many) in serial.iter().zip(&batch) {
+            let many = many.as_ref().unwrap();
+            assert_eq!(one.q, many.q, "threads {threads:?}");
+            assert_eq!(one.iterations, many.iterations);
+            assert_eq!(one.converged, many.converged);
+        }
+    }
+    let mut starts = vec![robot.mid_configuration(); tasks.len()];
+    starts[7] = nalgebra::DVector::from_element(robot.dof(), f64::NAN);
+    let progress = std::sync::atomic::AtomicUsize::new(0);
+    let batch = solver
+        .solve_many(&tasks, &starts, Some(2), Some(&progress))
+        .unwrap();
+    assert_eq!(progress.into_inner(), tasks.len());
+    assert!(batch[7].is_err(), "a NaN start is refused in its own slot");
+    assert!(batch.iter().enumerate().all(|(i, r)| i == 7 || r.is_ok()));
+    assert!(matches!(
+        solver.solve_many(&tasks, &starts[..2], None, None),
+        Err(Error::Shape { .. })
+    ));
+    assert!(matches!(
+        solver.solve_many(&tasks, &shared, Some(0), None),
+        Err(Error::InvalidOption { .. })
+    ));
+}
