@@ -83,6 +83,14 @@ fn solve_many_scaling(c: &mut Criterion) {
         .collect();
     let starts = vec![robot.mid_configuration()];
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+    // The batch's iteration count (every restart's iterations included), to divide the batch
+    // time by: the mean cost of an iteration over a realistic workload, per-solve set-up included.
+    let solutions = solver.solve_many(&tasks, &starts, Some(1), None).unwrap();
+    let iterations: usize = solutions.iter().map(|s| s.as_ref().unwrap().iterations).sum();
+    let converged = solutions.iter().filter(|s| s.as_ref().unwrap().converged).count();
+    eprintln!(
+        "solve_many_1000_random_targets: {converged} of 1000 converged in {iterations} iterations in all"
+    );
     let mut group = c.benchmark_group("solve_many_1000_random_targets");
     for threads in [1, 2] {
         group.bench_function(format!("{threads}_threads"), |b| {
