@@ -3,7 +3,6 @@
 use basepose::{AxesFrame, Frame, JointLimitGain, SolverOptions, Status, Task, TaskAxis};
 use nalgebra::{DVector, Matrix3, Vector3};
 use numpy::ndarray::Array2;
-use numpy::PyArrayMethods;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
@@ -149,23 +148,25 @@ pub fn target_frame(target: &Bound<'_, PyAny>) -> PyResult<Frame> {
             format!("target must be a (4, 4) pose, got shape {:?}", array.shape),
         ));
     }
-    let m = |i: usize, j: usize| array.data[4 * i + j];
-    if let Some(index) = array.data.iter().position(|v| !v.is_finite()) {
-        return Err(raise(
-            "InputError",
-            format!(
-                "target[{}, {}] is {}, but must be finite",
-                index / 4,
-                index % 4,
-                array.data[index]
-            ),
+    pose_frame(&array.data).map_err(|message| raise("InputError", message))
+}
+
+/// The frame of a 4 x 4 homogeneous pose given row by row (16 numbers), or what is wrong with it.
+/// Pure Rust, so that a batch reads its poses without a Python object per pose.
+fn pose_frame(pose: &[f64]) -> Result<Frame, String> {
+    let m = |i: usize, j: usize| pose[4 * i + j];
+    if let Some(index) = pose.iter().position(|v| !v.is_finite()) {
+        return Err(format!(
+            "target[{}, {}] is {}, but must be finite",
+            index / 4,
+            index % 4,
+            pose[index]
         ));
     }
     let last_row = [m(3, 0), m(3, 1), m(3, 2), m(3, 3)];
     if (0..4).any(|j| (last_row[j] - if j == 3 { 1.0 } else { 0.0 }).abs() > 1e-9) {
-        return Err(raise(
-            "InputError",
-            format!("target's last row must be [0, 0, 0, 1], got {last_row:?}"),
+        return Err(format!(
+            "target's last row must be [0, 0, 0, 1], got {last_row:?}"
         ));
     }
     Ok(Frame {
@@ -481,15 +482,12 @@ fn target_frames(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Frame>> {
             ),
         ));
     }
-    let py = targets.py();
     array
         .data
         .chunks_exact(16)
         .enumerate()
         .map(|(i, pose)| {
-            let pose = numpy::PyArray1::from_slice(py, pose).reshape([4, 4])?;
-            target_frame(pose.as_any())
-                .map_err(|e| raise("InputError", format!("targets[{i}]: {}", e.value(py))))
+            pose_frame(pose).map_err(|message| raise("InputError", format!("targets[{i}]: {message}")))
         })
         .collect()
 }
