@@ -258,16 +258,23 @@ def rtb_solver(robot: basepose.Robot, tip: str, q0: np.ndarray):
 
 
 def solve_many_throughput(robot: basepose.Robot, targets: np.ndarray, q0: np.ndarray) -> dict[str, float]:
-    """Solves per second of one ``solve_many`` call over all targets (best of 3), 1 thread and all cores."""
-    out = {}
-    for label, threads in (("1 thread", 1), (f"{os.cpu_count()} threads", None)):
-        best = math.inf
-        for _ in range(3):
+    """Solves per second of one ``solve_many`` call over all targets, 1 thread and all cores.
+
+    The two thread counts alternate, 15 calls each, and the best call of each counts: on a shared
+    virtual machine a core can be slow or gone for a spell of 0.1 s to a few seconds, and
+    alternating over about half a second spreads such a spell over both counts.
+    """
+    counts = (("1 thread", 1), (f"{os.cpu_count()} threads", None))
+    best = dict.fromkeys((label for label, _ in counts), math.inf)
+    out: dict[str, float] = {}
+    for _ in range(15):
+        for label, threads in counts:
             start = time.perf_counter()
             batch = basepose.solve_many(robot, targets, q0, threads=threads)
-            best = min(best, time.perf_counter() - start)
-        out[label] = len(targets) / best
-        out[f"{label} converged"] = float(np.mean(batch.converged))
+            best[label] = min(best[label], time.perf_counter() - start)
+            out[f"{label} converged"] = float(np.mean(batch.converged))
+    for label, _ in counts:
+        out[label] = len(targets) / best[label]
     return out
 
 
@@ -333,7 +340,9 @@ def report(
                 f"| {ratio} | {p95_ratio} | {success_ratio} |"
             )
     lines.append("")
-    lines.append("`solve_many` throughput over the same tasks (one call, best of 3):")
+    lines.append(
+        "`solve_many` throughput over the same tasks (one call over all of them; the best of 15 calls per thread count, the counts alternating):"
+    )
     lines.append("")
     for robot_name, m in many.items():
         cells = [f"{k}: {v:,.0f} solves/s" for k, v in m.items() if not k.endswith("converged")]
@@ -393,6 +402,7 @@ def main(argv: list[str] | None = None) -> int:
     load_start = os.getloadavg()[0]
     results: dict[str, list[Run]] = {}
     many: dict[str, dict[str, float]] = {}
+    batches: list[tuple[str, basepose.Robot, np.ndarray, np.ndarray]] = []
     for k, (robot_name, file, tip) in enumerate(ROBOTS):
         robot = basepose.Robot.from_urdf(REPO / "urdf" / file, tip)
         targets = make_tasks(robot, args.count, args.seed + k)
@@ -419,10 +429,14 @@ def main(argv: list[str] | None = None) -> int:
         if "rtb" not in args.skip:
             runs.append(measure("roboticstoolbox `ik_LM`", robot, targets, rtb_solver(robot, tip, q0)))
         results[robot_name] = runs
-        many[robot_name] = solve_many_throughput(robot, targets, q0)
+        batches.append((robot_name, robot, targets, q0))
         for run in runs:
             state = f"{100 * run.success():.1f}% in {fmt_time(run.median())}" if run.ran else run.error
             print(f"  {run.solver}: {state}", file=sys.stderr)
+    # The batch throughput last, for every robot: tens of seconds away from the build that
+    # `make peers` runs just before (its disk writes can keep the second core busy for a while).
+    for robot_name, robot, targets, q0 in batches:
+        many[robot_name] = solve_many_throughput(robot, targets, q0)
 
     text = report(results, many, args.count, args.seed, load_start)
     print(text)
