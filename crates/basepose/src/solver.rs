@@ -469,7 +469,8 @@ impl<'a> Solver<'a> {
 
     /// Solves many tasks in parallel (rayon), one start configuration each (`starts` of length 1
     /// is shared by all). Each solve is exactly [`Solver::solve`], so the results do not depend on
-    /// the thread count. `threads`: `None` for rayon's global pool (one thread per core),
+    /// the thread count. Each thread takes the next unsolved task until none is left, so a batch
+    /// whose solve times differ widely still keeps every thread busy to the end. `threads`: `None` for rayon's global pool (one thread per core),
     /// `Some(n)` for a pool of n threads. `progress` counts finished solves as they finish.
     ///
     /// # Errors
