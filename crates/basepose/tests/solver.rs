@@ -226,3 +226,41 @@ fn solve_many_equals_one_solve_per_task_for_any_thread_count() {
         Err(Error::InvalidOption { .. })
     ));
 }
+
+/// `solve_many` called from inside a rayon job (a caller scoring several objects in parallel, each
+/// with a batch of grasps) finishes with the same results, on the global pool and on its own.
+#[test]
+fn solve_many_nested_in_rayon_jobs_finishes_with_the_same_results() {
+    use rayon::prelude::*;
+    let robot = amigo();
+    let mut rng = SmallRng::seed_from_u64(22);
+    let tasks: Vec<Task> = (0..12)
+        .map(|_| {
+            let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
+            Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
+        })
+        .collect();
+    let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+    let starts = vec![robot.mid_configuration()];
+    let serial: Vec<_> = tasks
+        .iter()
+        .map(|t| solver.solve(t, starts[0].as_slice()).unwrap().q)
+        .collect();
+    for threads in [None, Some(2)] {
+        let batches: Vec<Vec<_>> = (0..4)
+            .into_par_iter()
+            .map(|_| {
+                solver
+                    .solve_many(&tasks, &starts, threads, None)
+                    .unwrap()
+                    .into_iter()
+                    .map(|s| s.unwrap().q)
+                    .collect()
+            })
+            .collect();
+        assert!(
+            batches.iter().all(|batch| *batch == serial),
+            "threads {threads:?}"
+        );
+    }
+}
