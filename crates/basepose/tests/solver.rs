@@ -185,13 +185,7 @@ fn a_fixed_base_robot_solves_with_the_arm_alone() {
 #[test]
 fn solve_many_equals_one_solve_per_task_for_any_thread_count() {
     let robot = amigo();
-    let mut rng = SmallRng::seed_from_u64(21);
-    let tasks: Vec<Task> = (0..40)
-        .map(|_| {
-            let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
-            Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
-        })
-        .collect();
+    let tasks = common::reachable_tasks(&robot, 40, 21);
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
     let shared = vec![robot.mid_configuration()];
     let serial: Vec<_> = tasks
@@ -233,13 +227,7 @@ fn solve_many_equals_one_solve_per_task_for_any_thread_count() {
 fn solve_many_nested_in_rayon_jobs_finishes_with_the_same_results() {
     use rayon::prelude::*;
     let robot = amigo();
-    let mut rng = SmallRng::seed_from_u64(22);
-    let tasks: Vec<Task> = (0..12)
-        .map(|_| {
-            let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
-            Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
-        })
-        .collect();
+    let tasks = common::reachable_tasks(&robot, 12, 22);
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
     let starts = vec![robot.mid_configuration()];
     let serial: Vec<_> = tasks

@@ -3,8 +3,9 @@
 
 use std::path::PathBuf;
 
-use basepose::{Base, Robot};
+use basepose::{Base, BaseBox, Robot, Task};
 use nalgebra::{Matrix3, Vector3};
+use rand::SeedableRng;
 
 pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -38,4 +39,16 @@ pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
         return Vector3::zeros();
     }
     sin_axis * (sin.atan2(cos) / sin)
+}
+
+/// `count` seeded reachable tasks: the tip pose of random configurations within the limits, the
+/// base within the default 1 m box.
+pub fn reachable_tasks(robot: &Robot, count: usize, seed: u64) -> Vec<Task> {
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
+            Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
+        })
+        .collect()
 }
