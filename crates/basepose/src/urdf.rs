@@ -5,7 +5,7 @@
 //! as published. What is on the path is checked strictly: every number finite, axes
 //! normalisable, limits ordered, no floating or planar joint.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -275,12 +275,43 @@ impl<'a> Tree<'a> {
             .filter(|name| !parent_joint.contains_key(name))
             .collect();
         match roots.as_slice() {
-            [root] => Ok(Tree { root, parent_joint }),
+            [root] => {
+                let tree = Tree { root, parent_joint };
+                tree.ensure_every_link_hangs_from_the_root(robot)?;
+                Ok(tree)
+            }
             [] => Err(Error::UrdfTree {
                 message: "every link has a parent, so the joints form a cycle".to_string(),
             }),
             several => Err(Error::UrdfTree {
                 message: format!("it has {} root links: {}", several.len(), several.join(", ")),
+            }),
+        }
+    }
+
+    /// One root and one parent per link still allows a cycle apart from the root (`a -> b`,
+    /// `b -> a`), from which walking up never ends: every link must be reached from the root.
+    fn ensure_every_link_hangs_from_the_root(&self, robot: &urdf_rs::Robot) -> Result<()> {
+        let mut children: HashMap<&str, Vec<&str>> = HashMap::new();
+        for (child, joint) in &self.parent_joint {
+            children.entry(joint.parent.link.as_str()).or_default().push(child);
+        }
+        let mut reached: HashSet<&str> = HashSet::from([self.root]);
+        let mut frontier = vec![self.root];
+        while let Some(link) = frontier.pop() {
+            for child in children.get(link).into_iter().flatten() {
+                if reached.insert(child) {
+                    frontier.push(child);
+                }
+            }
+        }
+        match robot.links.iter().find(|l| !reached.contains(l.name.as_str())) {
+            None => Ok(()),
+            Some(link) => Err(Error::UrdfTree {
+                message: format!(
+                    "link {:?} is not below the root link {:?}: its joints form a cycle",
+                    link.name, self.root
+                ),
             }),
         }
     }

@@ -166,6 +166,27 @@ fn several_roots_are_refused_naming_them() {
     assert!(err.to_string().contains("stray"), "{err}");
 }
 
+/// A cycle apart from the root (each link still has one parent, the root none) is refused naming
+/// a link of it, for any tip: walking up from a link of the cycle would never end.
+#[test]
+fn a_cycle_apart_from_the_root_is_refused_naming_a_link_of_it() {
+    let cycle = r#"
+  <link name="a"/><link name="b"/>
+  <joint name="a_to_b" type="revolute"><parent link="a"/><child link="b"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="b_to_a" type="revolute"><parent link="b"/><child link="a"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let xml = TWO_LINKS.replace("</robot>", cycle);
+    for tip in ["a", "tip"] {
+        let err = load(&xml, tip);
+        assert!(matches!(err, Error::UrdfTree { .. }), "{err}");
+        let message = err.to_string();
+        assert!(message.contains("\"a\"") || message.contains("\"b\""), "{message}");
+        assert!(message.contains("cycle"), "{message}");
+    }
+}
+
 #[test]
 fn floating_and_planar_joints_on_the_chain_are_refused() {
     for kind in ["floating", "planar"] {
