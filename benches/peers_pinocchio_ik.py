@@ -7,8 +7,9 @@ what the same algorithm costs in Python, not a different algorithm:
 - the step of eq. (4): ``qdot = J# (K e + J g) - g`` with ``J# = W^-1 J^T (J W^-1 J^T)^-1`` and
   ``g = fade * W^-1 * alpha * (q - q_mid)`` for bounded joints (k_i = alpha range^2 / 2, alpha 0.5),
   ``fade = min(1, |e| / 1e-3)``;
-- ``J W^-1 J^T`` solved by Cholesky, falling back to damped least squares (lambda^2 = 1e-2
-  trace / 6) when the squared ratio of the smallest to the largest Cholesky pivot is below 1e-10;
+- ``J W^-1 J^T`` solved directly, falling back to damped least squares (lambda^2 = 1e-2
+  trace / 6) when the squared ratio of the smallest to the largest Cholesky pivot (equal to the
+  ratio of D's entries in solver.rs's ``L D L^T``) is below 1e-10;
 - a joint at a limit that the step pushes outwards is locked (W^-1_i = 0) and the step recomputed
   until no further joint locks;
 - the error fed to the step clipped to 0.3 m / 0.6 rad; the step scaled so that no DoF moves more
@@ -81,7 +82,8 @@ def _clip(v: np.ndarray, limit: float) -> None:
 def _solve_spd(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, bool]:
     """``a z = b`` by Cholesky, or damped least squares when ``a`` is ill-conditioned.
 
-    The Cholesky factor decides, as in solver.rs; the solve itself is one LAPACK call on ``a``
+    The Cholesky factor decides (its squared pivots are the D of solver.rs's ``L D L^T``, so the
+    ratio is the same); the solve itself is one LAPACK call on ``a``
     (numpy has no triangular solve, and two general solves on the factor cost twice as much).
     """
     try:
@@ -256,9 +258,11 @@ class PinocchioIK:
         iterations, restarts, damped_count = 0, 0, 0
         self._locked = np.zeros(self.dof, dtype=bool)
         best, best_error = np.zeros(self.dof), math.inf
-        for attempt, q in enumerate(self._start_poses(target_se3, start)):
-            if iterations >= MAX_ITERATIONS or attempt > MAX_RESTARTS:
+        starts = list(self._start_poses(target_se3, start))
+        for attempt, q in enumerate(starts):
+            if iterations >= MAX_ITERATIONS:
                 break
+            another_start = attempt + 1 < len(starts)  # only then may a stalled attempt give way
             restarts = attempt
             self._spring = RESTART_SPRING_DECAY**attempt  # each restart halves the joint-limit term
             # Search::run
@@ -278,7 +282,7 @@ class PinocchioIK:
                 attempt_best = min(attempt_best, norm)
                 since_window += 1
                 if since_window == STALL_WINDOW:
-                    if attempt_best > 0.5 * window_start and attempt < MAX_RESTARTS:
+                    if attempt_best > 0.5 * window_start and another_start:
                         break
                     window_start, since_window = attempt_best, 0
                 qdot, damped = self._step(q, error, norm, jacobian)

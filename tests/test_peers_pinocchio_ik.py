@@ -3,8 +3,8 @@
 On a handful of seeded random reachable targets per robot (the task of tests/test_solve.py and
 benches/peers.py) it must converge, verified by basepose's FK, and take the same number of
 iterations as ``basepose.solve`` on most of them. The two can differ only through floating-point
-rounding (pinocchio's FK and ``log3`` against basepose's, numpy's LAPACK solve against nalgebra's
-Cholesky), which can tip a stall-window or locking decision one way or the other on a rare task;
+rounding (pinocchio's FK and ``log3`` against basepose's, numpy's LAPACK solve against basepose's
+``L D L^T``), which can tip a stall-window or locking decision one way or the other on a rare task;
 on these targets the counts are all equal when this was written.
 """
 

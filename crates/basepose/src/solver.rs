@@ -339,9 +339,12 @@ fn reach_offset(robot: &Robot) -> Vector2<f64> {
 
 /// Tolerance of the base step bisection (m), as in the paper's section II-E.
 const BISECTION_TOLERANCE: f64 = 1e-3;
-/// Below this ratio of the smallest to the largest Cholesky pivot (squared: the condition number's
-/// inverse), the step falls back to damped least squares.
+/// Below this ratio of the smallest to the largest entry of D in `A = L D L^T` (the inverse of the
+/// condition number of `A`, cheaply estimated), the step falls back to damped least squares.
 const ILL_CONDITIONED: f64 = 1e-10;
+
+/// The trace rows reserved before a recorded solve (beyond this, the trace grows as it must).
+const MAX_RESERVED_TRACE_ROWS: usize = 4096;
 /// Each restart multiplies the joint-limit term by this: a target that needs joints close to
 /// their limits is one that the pull towards mid-range keeps an attempt from reaching (it stalls
 /// a millimetre short), so later attempts pull less.
@@ -454,13 +457,16 @@ impl<'a> Solver<'a> {
         self.ensure_free_start(&mut start)?;
 
         let mut search = Search::new(self, task);
-        let starts = self.start_poses(task, &start);
-        for (attempt, start) in starts.enumerate() {
-            if search.iterations >= self.options.max_iterations || attempt > self.options.max_restarts {
+        let mut starts = self.start_poses(task, &start).enumerate().peekable();
+        while let Some((attempt, start)) = starts.next() {
+            if search.iterations >= self.options.max_iterations {
                 break;
             }
             search.restarts = attempt;
-            if search.run(attempt, start) {
+            // A fixed base has no restarts, and a restart pose in an obstacle is skipped: only
+            // when another start follows may a stalled attempt give way to it.
+            let another_start = starts.peek().is_some();
+            if search.run(attempt, start, another_start) {
                 break;
             }
         }
@@ -818,12 +824,11 @@ fn weighted_gram(jacobian: &Matrix6xX<f64>, weight: impl Fn(usize) -> f64) -> Ma
     gram
 }
 
-/// Solves the symmetric positive (semi-)definite system `a z = b` by Cholesky, falling back to
+/// Solves the symmetric positive (semi-)definite system `a z = b` by [`Ldlt6`], falling back to
 /// damped least squares `(a + lambda^2 I) z = b` when `a` is ill-conditioned.
 fn solve_spd(a: Matrix6<f64>, b: Vector6<f64>) -> (Vector6<f64>, bool) {
     if let Some(factors) = Ldlt6::new(&a) {
         let (min, max) = factors.pivot_range();
-        // The pivots of L L^T are the square roots of D's: their squared ratio is D's ratio.
         if min / max > ILL_CONDITIONED {
             return (factors.solve(&b), false);
         }
@@ -977,7 +982,13 @@ impl<'s, 'a> Search<'s, 'a> {
             best: DVector::zeros(n),
             best_error: f64::INFINITY,
             trace: if solver.options.record {
-                Vec::with_capacity(solver.options.max_iterations + solver.options.max_restarts + 1)
+                // One row per iteration and attempt; reserved up to a bound, as max_iterations
+                // may be huge for a solve that converges in a few.
+                let rows = solver
+                    .options
+                    .max_iterations
+                    .saturating_add(solver.options.max_restarts + 1);
+                Vec::with_capacity(rows.min(MAX_RESERVED_TRACE_ROWS))
             } else {
                 Vec::new()
             },
@@ -985,8 +996,8 @@ impl<'s, 'a> Search<'s, 'a> {
     }
 
     /// Iterates from `q` until the error is below tolerance (returns true), the attempt stalls
-    /// or the budget runs out (false).
-    fn run(&mut self, attempt: usize, mut q: DVector<f64>) -> bool {
+    /// while `another_start` is left to try, or the budget runs out (false).
+    fn run(&mut self, attempt: usize, mut q: DVector<f64>, another_start: bool) -> bool {
         let solver = self.solver;
         let options = &solver.options;
         self.scratch.spring = RESTART_SPRING_DECAY.powi(attempt as i32);
@@ -1019,7 +1030,7 @@ impl<'s, 'a> Search<'s, 'a> {
             since_window += 1;
             if since_window == STALL_WINDOW {
                 // A stalled attempt gives way to the next start, if any is left.
-                if attempt_best > 0.5 * window_start && attempt < options.max_restarts {
+                if attempt_best > 0.5 * window_start && another_start {
                     return false;
                 }
                 window_start = attempt_best;

@@ -222,9 +222,10 @@ impl Task {
 
     /// The one free rotation axis (0, 1, 2 for roll, pitch, yaw), when exactly one is free.
     fn single_free_rotation(&self) -> Option<usize> {
-        let free: Vec<usize> = (0..3).filter(|k| !self.constrained[3 + k]).collect();
-        match free.as_slice() {
-            [axis] => Some(*axis),
+        // Called every iteration: counted without collecting, so that it allocates nothing.
+        let mut free = (0..3).filter(|k| !self.constrained[3 + k]);
+        match (free.next(), free.next()) {
+            (Some(axis), None) => Some(axis),
             _ => None,
         }
     }

@@ -294,7 +294,10 @@ impl<'a> Tree<'a> {
     fn ensure_every_link_hangs_from_the_root(&self, robot: &urdf_rs::Robot) -> Result<()> {
         let mut children: HashMap<&str, Vec<&str>> = HashMap::new();
         for (child, joint) in &self.parent_joint {
-            children.entry(joint.parent.link.as_str()).or_default().push(child);
+            children
+                .entry(joint.parent.link.as_str())
+                .or_default()
+                .push(child);
         }
         let mut reached: HashSet<&str> = HashSet::from([self.root]);
         let mut frontier = vec![self.root];

@@ -376,6 +376,14 @@ fn broken_map_files_are_named_in_the_error() {
             "origin yaw is 0.5",
         ),
         (
+            "image: ok.pgm\nresolution: 1e300\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.6\nfree_thresh: 0.2\n",
+            "must be positive and at most 1000 m",
+        ),
+        (
+            "image: ok.pgm\nresolution: 0.1\norigin: [1e300, 0, 0]\nnegate: 0\noccupied_thresh: 0.6\nfree_thresh: 0.2\n",
+            "within +-1e6 m",
+        ),
+        (
             "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: maybe\noccupied_thresh: 0.6\nfree_thresh: 0.2\n",
             "\"maybe\"",
         ),

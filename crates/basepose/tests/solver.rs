@@ -252,3 +252,26 @@ fn solve_many_nested_in_rayon_jobs_finishes_with_the_same_results() {
         );
     }
 }
+
+/// A stalled attempt gives way only to a start that exists: a fixed base has no restarts, so a
+/// solve towards an unreachable target uses its whole budget instead of stopping at the first
+/// stall with `MaxIterations`.
+#[test]
+fn a_stall_without_another_start_keeps_iterating() {
+    let arm = common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Fixed);
+    let far = Task::new(basepose::Frame {
+        rotation: nalgebra::Matrix3::identity(),
+        translation: nalgebra::Vector3::new(3.0, 0.0, 0.8),
+    })
+    .unwrap();
+    let options = SolverOptions {
+        max_iterations: 300,
+        ..SolverOptions::default()
+    };
+    let solution = Solver::new(&arm, options)
+        .unwrap()
+        .solve(&far, arm.mid_configuration().as_slice())
+        .unwrap();
+    assert!(!solution.converged);
+    assert_eq!((solution.iterations, solution.restarts), (300, 0));
+}

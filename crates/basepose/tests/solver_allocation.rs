@@ -6,7 +6,7 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use basepose::{Base, Frame, Solver, SolverOptions, Task};
+use basepose::{AxesFrame, Base, Frame, Solver, SolverOptions, Task, TaskAxis};
 use nalgebra::{Matrix3, Vector3};
 
 struct CountingAllocator;
@@ -26,14 +26,14 @@ unsafe impl GlobalAlloc for CountingAllocator {
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-fn allocations_of_a_solve(iterations: usize) -> (usize, usize) {
+fn allocations_of_a_solve(iterations: usize, free: &[TaskAxis], frame: AxesFrame) -> (usize, usize) {
     let robot = common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar);
     // 4 m up: unreachable, so the solve runs its whole budget.
     let target = Frame {
         rotation: Matrix3::identity(),
         translation: Vector3::new(2.0, 0.0, 4.0),
     };
-    let task = Task::new(target).unwrap();
+    let task = Task::new(target).unwrap().with_free(free, frame).unwrap();
     let options = SolverOptions {
         max_iterations: iterations,
         max_restarts: 0,
@@ -47,13 +47,27 @@ fn allocations_of_a_solve(iterations: usize) -> (usize, usize) {
     (after - before, solution.iterations)
 }
 
+/// With no free axis, and with free ones (one free rotation takes the twist-swing error,
+/// target-frame axes rotate the rows each iteration). One test, as the counter is global and the
+/// test harness runs tests in parallel.
 #[test]
 fn the_iteration_loop_allocates_nothing() {
-    let (short, short_iterations) = allocations_of_a_solve(10);
-    let (long, long_iterations) = allocations_of_a_solve(400);
-    assert_eq!((short_iterations, long_iterations), (10, 400));
-    assert_eq!(
-        short, long,
-        "a solve of 400 iterations allocated more than one of 10"
-    );
+    for (free, frame) in [
+        (&[][..], AxesFrame::World),
+        (&[TaskAxis::Yaw][..], AxesFrame::World),
+        (&[TaskAxis::Yaw][..], AxesFrame::Target),
+        (&[TaskAxis::Roll, TaskAxis::Pitch][..], AxesFrame::Target),
+    ] {
+        let (short, short_iterations) = allocations_of_a_solve(10, free, frame);
+        let (long, long_iterations) = allocations_of_a_solve(400, free, frame);
+        assert_eq!(
+            (short_iterations, long_iterations),
+            (10, 400),
+            "{free:?} {frame:?}"
+        );
+        assert_eq!(
+            short, long,
+            "{free:?} in {frame:?}: a solve of 400 iterations allocated more than one of 10"
+        );
+    }
 }

@@ -182,7 +182,10 @@ fn a_cycle_apart_from_the_root_is_refused_naming_a_link_of_it() {
         let err = load(&xml, tip);
         assert!(matches!(err, Error::UrdfTree { .. }), "{err}");
         let message = err.to_string();
-        assert!(message.contains("\"a\"") || message.contains("\"b\""), "{message}");
+        assert!(
+            message.contains("\"a\"") || message.contains("\"b\""),
+            "{message}"
+        );
         assert!(message.contains("cycle"), "{message}");
     }
 }

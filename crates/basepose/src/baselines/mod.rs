@@ -106,9 +106,9 @@ pub struct BaselineResult {
 }
 
 /// A [`FreeSpace`] that counts the queries made to another one, per instance (no global
-/// counter). Only [`FreeSpace::is_free`] is forwarded: `free_fraction` is the default bisection
-/// over the counted `is_free`, so that every point looked at is counted even when the wrapped
-/// space overrides it.
+/// counter). [`FreeSpace::is_free`] and [`FreeSpace::outward_normal`] are forwarded;
+/// `free_fraction` is not: it is the default bisection over the counted `is_free`, so that every
+/// point looked at is counted even when the wrapped space overrides it.
 ///
 /// # Example
 /// ```

@@ -97,8 +97,15 @@ fn read_yaml(path: &Path) -> Result<Params> {
     // Relative to the YAML's folder; `join` keeps an absolute image path as it is.
     let folder = path.parent().unwrap_or(Path::new(""));
     let resolution = keys.number("resolution")?;
-    if resolution <= 0.0 {
-        return Err(keys.invalid("resolution", format!("is {resolution}, but must be positive")));
+    // The bounds of every costmap (`check_geometry`), said here with the file and key.
+    if !(resolution > 0.0 && resolution <= super::MAX_RESOLUTION) {
+        return Err(keys.invalid(
+            "resolution",
+            format!(
+                "is {resolution}, but must be positive and at most {} m",
+                super::MAX_RESOLUTION
+            ),
+        ));
     }
     let origin = keys.origin()?;
     Ok(Params {
@@ -156,6 +163,14 @@ impl Keys<'_> {
             .as_vec()
             .and_then(|items| items.iter().map(as_number).collect());
         match numbers.as_deref() {
+            Some(&[x, y, _]) if !(x.abs() <= super::MAX_ORIGIN && y.abs() <= super::MAX_ORIGIN) => Err(self
+                .invalid(
+                    "origin",
+                    format!(
+                        "is [{x}, {y}, ..], but x and y must be within +-{:.0e} m",
+                        super::MAX_ORIGIN
+                    ),
+                )),
             Some(&[x, y, yaw]) if yaw.abs() <= YAW_TOLERANCE => Ok([x, y]),
             Some(&[_, _, yaw]) => Err(Error::RotatedMapOrigin {
                 path: self.path.to_path_buf(),
