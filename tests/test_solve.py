@@ -85,6 +85,16 @@ def test_solve_is_pure_and_deterministic() -> None:
     assert first.iterations == second.iterations
 
 
+def test_a_fixed_base_has_no_base_pose() -> None:
+    """With base="fixed" the first entries of q are arm joints, not a base pose."""
+    arm = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", base="fixed")
+    target = arm.fk(arm.mid_configuration())
+    solution = basepose.solve(arm, target)
+    assert solution.converged and solution.base_pose is None
+    batch = basepose.solve_many(arm, np.stack([target, target]))
+    assert batch.converged.all() and batch.base_pose is None
+
+
 def test_solution_fields_agree_with_fk() -> None:
     robot = load("pr2", "l_gripper_tool_frame")
     target = random_reachable_targets(robot, 1, seed=5)[0]

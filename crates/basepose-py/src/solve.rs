@@ -36,10 +36,11 @@ impl PySolution {
         vector_to_py(py, self.inner.q.as_slice())
     }
 
-    /// The base pose ``[x, y, theta]`` (the first three entries of ``q``).
+    /// The base pose ``[x, y, theta]`` (the first three entries of ``q``); None for a robot
+    /// loaded with ``base="fixed"``, whose ``q`` holds no base pose.
     #[getter]
-    fn base_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector_to_py(py, &self.inner.q.as_slice()[..3.min(self.inner.q.len())])
+    fn base_pose<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner.base_pose().map(|pose| vector_to_py(py, &pose))
     }
 
     /// True only after the final check: the error meets the tolerance, every joint is within
@@ -366,6 +367,7 @@ pub fn solve(
 pub struct PyBatchSolution {
     solutions: Vec<basepose::Solution>,
     dof: usize,
+    base: basepose::Base,
     recorded: bool,
 }
 
@@ -388,11 +390,12 @@ impl PyBatchSolution {
             .into_pyarray(py)
     }
 
-    /// Base poses ``[x, y, theta]``, (N, 3).
+    /// Base poses ``[x, y, theta]``, (N, 3); None for a robot loaded with ``base="fixed"``.
     #[getter]
-    fn base_pose<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        let width = 3.min(self.dof);
-        Array2::from_shape_fn((self.solutions.len(), width), |(i, j)| self.solutions[i].q[j]).into_pyarray(py)
+    fn base_pose<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray2<f64>>> {
+        (self.base == basepose::Base::Planar).then(|| {
+            Array2::from_shape_fn((self.solutions.len(), 3), |(i, j)| self.solutions[i].q[j]).into_pyarray(py)
+        })
     }
 
     /// Whether each solve passed the final check, (N,) bool.
@@ -628,6 +631,7 @@ pub fn solve_many(
     Ok(PyBatchSolution {
         solutions,
         dof: robot.dof(),
+        base: robot.base(),
         recorded: record,
     })
 }

@@ -245,6 +245,9 @@ pub struct TraceRow {
 pub struct Solution {
     /// The best configuration seen: the converged one, or the one with the smallest error.
     pub q: DVector<f64>,
+    /// The solved robot's base: with [`Base::Planar`](crate::Base::Planar), `q` starts with
+    /// the base pose.
+    pub base: crate::robot::Base,
     /// True only when the final check passed ([`Status::Converged`]).
     pub converged: bool,
     /// Why the solve ended.
@@ -271,9 +274,10 @@ pub struct Solution {
 }
 
 impl Solution {
-    /// The base pose `(x, y, theta)`, for a robot with a planar base.
-    pub fn base_pose(&self) -> [f64; 3] {
-        [self.q[0], self.q[1], self.q[2]]
+    /// The base pose `(x, y, theta)`; `None` for a fixed base, whose `q` holds no base pose
+    /// (its first entries are arm joints).
+    pub fn base_pose(&self) -> Option<[f64; 3]> {
+        (self.base == crate::robot::Base::Planar).then(|| [self.q[0], self.q[1], self.q[2]])
     }
 }
 
@@ -299,7 +303,7 @@ impl Solution {
 /// let solver = Solver::new(&robot, SolverOptions::default())?;
 /// let solution = solver.solve(&Task::new(goal)?, robot.mid_configuration().as_slice())?;
 /// assert!(solution.converged);
-/// let [x, y, _theta] = solution.base_pose();
+/// let [x, y, _theta] = solution.base_pose().expect("a planar base");
 /// assert!((x - 2.0).abs() < 1e-4 && (y - 1.0).abs() < 1e-4);
 /// # Ok::<(), basepose::Error>(())
 /// ```
@@ -1145,6 +1149,7 @@ impl<'s, 'a> Search<'s, 'a> {
         Solution {
             cost: solver.joint_limit_cost(q.as_slice()),
             q,
+            base: solver.robot.base(),
             converged: status == Status::Converged,
             status,
             iterations: self.iterations,

@@ -240,7 +240,7 @@ fn compare(name: &str, robot: &Robot, task: &Task, room: Option<&Room>) -> Total
     println!(
         "{name:<22} whole-body {:>3} it ({whole_queries:>3} costmap) at {:?} | grid at {:?} | population at {:?}",
         whole.iterations,
-        rounded(&whole.base_pose()),
+        rounded(&whole.base_pose().unwrap()),
         rounded(&g.base_pose),
         rounded(&p.base_pose),
     );

@@ -274,4 +274,5 @@ fn a_stall_without_another_start_keeps_iterating() {
         .unwrap();
     assert!(!solution.converged);
     assert_eq!((solution.iterations, solution.restarts), (300, 0));
+    assert_eq!(solution.base_pose(), None, "a fixed base has no base pose");
 }
