@@ -399,3 +399,15 @@ def test_bad_images_are_map_file_errors(tmp_path: Path, image: bytes, match: str
     with pytest.raises(basepose.MapFileError, match=match) as info:
         basepose.Costmap.from_ros_map(write_map(tmp_path, image=image))
     assert "map.pgm" in str(info.value)
+
+
+def test_bisection_refuses_non_finite_points_and_bad_tolerances() -> None:
+    costmap, (cx, cy) = lone_obstacle(n=41, resolution=0.05)
+    inflated = costmap.inflate(0.2)
+    with pytest.raises(basepose.InputError, match="start"):
+        inflated.free_fraction((math.nan, cy), (cx, cy))
+    with pytest.raises(basepose.InputError, match="end"):
+        inflated.free_fraction((cx - 0.8, cy), (math.inf, cy))
+    for tolerance in (0.0, -1.0, math.nan):
+        with pytest.raises(basepose.InputError, match="tolerance"):
+            inflated.free_fraction((cx - 0.8, cy), (cx, cy), tolerance)

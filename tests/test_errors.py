@@ -158,3 +158,13 @@ def test_random_garbage_never_escapes_as_a_foreign_exception() -> None:
             continue
         assert robot.dof >= 1
         assert np.all(np.isfinite(robot.fk(robot.mid_configuration())))
+
+
+def test_a_base_without_collision_geometry_is_a_urdf_error() -> None:
+    """TWO_LINKS' root link has no collision shape, so it has no footprint to inflate by."""
+    robot = basepose.Robot.from_urdf(TWO_LINKS, "tip")
+    with pytest.raises(basepose.UrdfError, match="root"):
+        robot.base_footprint()
+    costmap = basepose.Costmap.from_array(np.zeros((10, 10), dtype=bool), 0.1)
+    with pytest.raises(basepose.UrdfError):
+        costmap.inflate(robot)

@@ -47,9 +47,9 @@ def test_fk_and_jacobian_shapes_and_types(amigo: basepose.Robot) -> None:
 def test_fk_accepts_lists_and_integer_arrays(amigo: basepose.Robot) -> None:
     q = amigo.mid_configuration()
     np.testing.assert_array_equal(amigo.fk(list(q)), amigo.fk(q))
+    # All zeros puts the torso below its range: fine for FK (limits bound the solver, not FK).
     zeros = np.zeros(11, dtype=np.int64)
-    zeros[3] = 0  # torso outside its range is fine for FK: limits bound the solver, not FK
-    assert amigo.fk(zeros).shape == (4, 4)
+    np.testing.assert_array_equal(amigo.fk(zeros), amigo.fk(np.zeros(11)))
 
 
 def test_moving_the_base_moves_the_tip_rigidly(amigo: basepose.Robot) -> None:
@@ -117,6 +117,7 @@ def test_a_robot_is_shared_between_threads(amigo: basepose.Robot) -> None:
         thread.start()
     for thread in threads:
         thread.join()
+    assert sorted(results) == [0, 1, 2, 3], "a thread failed before storing its poses"
     for poses in results.values():
         for pose, reference in zip(poses, expected, strict=True):
             np.testing.assert_array_equal(pose, reference)

@@ -70,7 +70,7 @@ def test_many_threads_calling_solve_and_solve_many_agree_with_serial_calls(amigo
             np.testing.assert_array_equal(q, reference)
 
 
-def test_a_target_far_out_of_reach_returns_quickly_not_converged_with_the_best_pose(amigo) -> None:
+def test_a_target_out_of_reach_ends_within_its_budget_not_converged_with_the_best_pose(amigo) -> None:
     target = np.eye(4)
     target[:3, 3] = [50.0, -20.0, 0.8]  # 54 m away: the base drives, the arm cannot help
     solution = basepose.solve(amigo, target, max_iterations=300)

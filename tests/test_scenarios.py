@@ -179,3 +179,13 @@ def test_cli_errors_name_the_bad_value_and_exit_2(argv, message, capsys) -> None
     assert cli.main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("basepose: ") and message in err
+
+
+def test_solve_scene_takes_numpy_indices_and_refuses_other_shapes() -> None:
+    scene = scenarios.table()
+    by_int = reproduce.solve_scene(scene, "perpendicular", 1)
+    by_numpy = reproduce.solve_scene(scene, "perpendicular", np.int64(1))
+    np.testing.assert_array_equal(by_numpy.start, scene.initial_poses[1])
+    np.testing.assert_array_equal(by_numpy.solution.q, by_int.solution.q)
+    with pytest.raises(ValueError, match="shape"):
+        reproduce.solve_scene(scene, "perpendicular", np.zeros(2))

@@ -40,9 +40,15 @@ def solve_scene(
 ) -> Run:
     """Solve target ``label`` of ``scene`` from initial pose ``start`` (an index into
     ``scene.initial_poses`` or a base pose), the arm at mid-range, recording the trace."""
-    q0 = scene.robot.mid_configuration()
-    base = scene.initial_poses[start] if isinstance(start, int) else np.asarray(start, dtype=float)
-    q0[:3] = base
+    if isinstance(start, (int, np.integer)):
+        q0 = scene.q0(int(start))
+    else:
+        pose = np.asarray(start, dtype=float)
+        if pose.shape != (3,):
+            raise ValueError(f"start must be an index or a base pose [x, y, theta], got shape {pose.shape}")
+        q0 = scene.robot.mid_configuration()
+        q0[:3] = pose
+    base = q0[:3].copy()
     solution = basepose.solve(
         scene.robot,
         scene.targets[label],
@@ -53,7 +59,7 @@ def solve_scene(
         joint_limit_gain=joint_limit_gain,
         record=True,
     )
-    return Run(label, base.copy(), solution)
+    return Run(label, base, solution)
 
 
 def run_table(preset: str = "basepose") -> list[Run]:

@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
-use crate::convert::{float_array, vector, vector_to_py};
+use crate::convert::{finite_vector, float_array, vector, vector_to_py};
 use crate::errors::{guarded, raise, to_py_err};
 
 /// An occupancy grid in ROS conventions with an exact distance field, optionally inflated by a
@@ -231,8 +231,14 @@ impl PyCostmap {
         end: &Bound<'_, PyAny>,
         tolerance: f64,
     ) -> PyResult<f64> {
-        let start = vector(start, "start", 2)?;
-        let end = vector(end, "end", 2)?;
+        let start = finite_vector(start, "start", 2)?;
+        let end = finite_vector(end, "end", 2)?;
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(raise(
+                "InputError",
+                format!("tolerance is {tolerance}, but must be a positive number of metres"),
+            ));
+        }
         Ok(self
             .inner
             .free_fraction([start[0], start[1]], [end[0], end[1]], tolerance))

@@ -134,7 +134,8 @@ pub fn to_py_err(err: Error) -> PyErr {
         | Error::InvalidAxis { .. }
         | Error::NonFiniteUrdfValue { .. }
         | Error::UnsupportedMimic { .. }
-        | Error::EmptyChain { .. } => "UrdfError",
+        | Error::EmptyChain { .. }
+        | Error::NoBaseGeometry { .. } => "UrdfError",
         Error::Shape { .. }
         | Error::NonFinite { .. }
         | Error::InvalidValue { .. }
