@@ -168,3 +168,32 @@ def test_a_base_without_collision_geometry_is_a_urdf_error() -> None:
     costmap = basepose.Costmap.from_array(np.zeros((10, 10), dtype=bool), 0.1)
     with pytest.raises(basepose.UrdfError):
         costmap.inflate(robot)
+
+
+def test_negative_counts_and_seeds_are_input_errors_naming_the_argument() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    target = robot.fk(robot.mid_configuration())
+    calls = [
+        ("max_iterations", lambda: basepose.solve(robot, target, max_iterations=-1)),
+        ("max_restarts", lambda: basepose.solve(robot, target, max_restarts=-1)),
+        ("threads", lambda: basepose.solve_many(robot, target[None], threads=-1)),
+        ("restarts", lambda: basepose.grid_search(robot, target, restarts=-1)),
+        ("seed", lambda: basepose.grid_search(robot, target, seed=-1)),
+        ("population", lambda: basepose.population_search(robot, target, population=-1)),
+        ("max_generations", lambda: basepose.population_search(robot, target, max_generations=-1)),
+    ]
+    for name, call in calls:
+        with pytest.raises(basepose.InputError, match=f"{name} is -1"):
+            call()
+
+
+def test_free_takes_one_axis_name_or_a_sequence_and_refuses_anything_else() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    target = robot.fk(robot.mid_configuration())
+    one = basepose.solve(robot, target, free="yaw")
+    np.testing.assert_array_equal(one.q, basepose.solve(robot, target, free=["yaw"]).q)
+    for bad in (5, ["yaw", 3]):
+        with pytest.raises(basepose.InputError, match="free must be task axis names"):
+            basepose.solve(robot, target, free=bad)
+    with pytest.raises(basepose.InputError, match="yw"):
+        basepose.grid_search(robot, target, free="yw")

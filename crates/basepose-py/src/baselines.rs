@@ -10,7 +10,7 @@ use basepose::{
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::convert::vector_to_py;
+use crate::convert::{axis_names, non_negative, vector_to_py};
 use crate::costmap::PyCostmap;
 use crate::errors::{guarded, raise};
 use crate::robot::PyRobot;
@@ -127,7 +127,7 @@ fn parse_score(score: &str) -> PyResult<Score> {
 /// IK per cell, hill climbing over the 8 neighbours from ``restarts`` random cells.
 #[pyfunction]
 #[pyo3(signature = (
-    robot, target, *, costmap = None, free = Vec::new(), free_frame = "world", cell_size = 0.1,
+    robot, target, *, costmap = None, free = None, free_frame = "world", cell_size = 0.1,
     half_width = 1.2, restarts = 15, seed = 0, score = "manipulability"
 ), text_signature = "(robot, target, *, costmap=None, free=(), free_frame='world', cell_size=0.1, half_width=1.2, restarts=15, seed=0, score='manipulability')")]
 #[allow(clippy::too_many_arguments)]
@@ -136,20 +136,20 @@ pub fn grid_search(
     robot: &PyRobot,
     target: &Bound<'_, PyAny>,
     costmap: Option<PyRef<'_, PyCostmap>>,
-    free: Vec<String>,
+    free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     cell_size: f64,
     half_width: f64,
-    restarts: usize,
-    seed: u64,
+    restarts: i64,
+    seed: i64,
     score: &str,
 ) -> PyResult<PyBaselineResult> {
-    let task = free_task(target_frame(target)?, &free, free_frame)?;
+    let task = free_task(target_frame(target)?, &axis_names(free)?, free_frame)?;
     let options = GridSearchOptions {
         cell_size,
         half_width,
-        restarts,
-        seed,
+        restarts: non_negative(restarts, "restarts")?,
+        seed: non_negative(seed, "seed")?,
         score: parse_score(score)?,
         ..GridSearchOptions::default()
     };
@@ -166,7 +166,7 @@ pub fn grid_search(
 /// arm-only IK per individual, evolved by selection, crossover and mutation.
 #[pyfunction]
 #[pyo3(signature = (
-    robot, target, *, costmap = None, free = Vec::new(), free_frame = "world", population = 84,
+    robot, target, *, costmap = None, free = None, free_frame = "world", population = 84,
     max_generations = 30, seed = 0, score = "manipulability"
 ), text_signature = "(robot, target, *, costmap=None, free=(), free_frame='world', population=84, max_generations=30, seed=0, score='manipulability')")]
 #[allow(clippy::too_many_arguments)]
@@ -175,18 +175,18 @@ pub fn population_search(
     robot: &PyRobot,
     target: &Bound<'_, PyAny>,
     costmap: Option<PyRef<'_, PyCostmap>>,
-    free: Vec<String>,
+    free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
-    population: usize,
-    max_generations: usize,
-    seed: u64,
+    population: i64,
+    max_generations: i64,
+    seed: i64,
     score: &str,
 ) -> PyResult<PyBaselineResult> {
-    let task = free_task(target_frame(target)?, &free, free_frame)?;
+    let task = free_task(target_frame(target)?, &axis_names(free)?, free_frame)?;
     let options = PopulationSearchOptions {
-        population,
-        max_generations,
-        seed,
+        population: non_negative(population, "population")?,
+        max_generations: non_negative(max_generations, "max_generations")?,
+        seed: non_negative(seed, "seed")?,
         score: parse_score(score)?,
         ..PopulationSearchOptions::default()
     };

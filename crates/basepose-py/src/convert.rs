@@ -99,3 +99,36 @@ pub fn dmatrix_to_py<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawSt
 ) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
 }
+
+/// A count or seed from Python: a negative number is an `InputError` naming the argument (as
+/// `usize` or `u64` parameters, pyo3 would raise a bare `OverflowError`).
+pub fn non_negative<T: TryFrom<i64>>(value: i64, what: &str) -> PyResult<T> {
+    T::try_from(value).map_err(|_| {
+        crate::errors::raise(
+            "InputError",
+            format!("{what} is {value}, but must be a non-negative integer"),
+        )
+    })
+}
+
+/// The task axes left free, as Python gave them: a sequence of names, one name alone
+/// (`free="yaw"`), or None for none.
+pub fn axis_names(free: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    let Some(free) = free.filter(|f| !f.is_none()) else {
+        return Ok(Vec::new());
+    };
+    if let Ok(name) = free.extract::<String>() {
+        return Ok(vec![name]);
+    }
+    free.extract::<Vec<String>>().map_err(|_| {
+        crate::errors::raise(
+            "InputError",
+            format!(
+                "free must be task axis names (a str or a sequence of str, such as ['yaw']), got {}",
+                free.repr()
+                    .map(|r| r.to_string())
+                    .unwrap_or_else(|_| "an unprintable object".into())
+            ),
+        )
+    })
+}

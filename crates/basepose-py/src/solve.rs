@@ -6,7 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use crate::convert::{finite_vector, float_array, vector, vector_to_py};
+use crate::convert::{axis_names, finite_vector, float_array, non_negative, vector, vector_to_py};
 use crate::costmap::PyCostmap;
 use crate::errors::{guarded, raise};
 use crate::robot::PyRobot;
@@ -217,8 +217,8 @@ pub struct SolveKeywords<'a, 'py> {
     pub dt: f64,
     pub joint_limit_gain: Option<&'a Bound<'py, PyAny>>,
     pub tol: f64,
-    pub max_iterations: usize,
-    pub max_restarts: Option<usize>,
+    pub max_iterations: i64,
+    pub max_restarts: Option<i64>,
     pub record: bool,
     pub move_out_of_obstacle: bool,
     pub preset: &'a str,
@@ -257,8 +257,11 @@ impl SolveKeywords<'_, '_> {
             dt: self.dt,
             joint_limit_gain,
             tolerance: self.tol,
-            max_iterations: self.max_iterations,
-            max_restarts: self.max_restarts.unwrap_or(base.max_restarts),
+            max_iterations: non_negative(self.max_iterations, "max_iterations")?,
+            max_restarts: match self.max_restarts {
+                Some(restarts) => non_negative(restarts, "max_restarts")?,
+                None => base.max_restarts,
+            },
             record: self.record,
             move_out_of_obstacle: self.move_out_of_obstacle,
             ..base
@@ -305,7 +308,7 @@ fn start_for(
 /// Solves the whole-body IK for ``target`` and returns a :class:`Solution`.
 #[pyfunction]
 #[pyo3(signature = (
-    robot, target, q0 = None, *, costmap = None, free = Vec::new(), free_frame = "world", weights = None,
+    robot, target, q0 = None, *, costmap = None, free = None, free_frame = "world", weights = None,
     gain = None, dt = 1.0, joint_limit_gain = None, tol = 1e-5, max_iterations = 500,
     max_restarts = None, record = false, move_out_of_obstacle = false, preset = "basepose"
 ), text_signature = "(robot, target, q0=None, *, costmap=None, free=(), free_frame='world', weights=None, gain=None, dt=1.0, joint_limit_gain=None, tol=1e-05, max_iterations=500, max_restarts=None, record=False, move_out_of_obstacle=False, preset='basepose')")]
@@ -316,21 +319,21 @@ pub fn solve(
     target: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<PyRef<'_, PyCostmap>>,
-    free: Vec<String>,
+    free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     weights: Option<&Bound<'_, PyAny>>,
     gain: Option<&Bound<'_, PyAny>>,
     dt: f64,
     joint_limit_gain: Option<&Bound<'_, PyAny>>,
     tol: f64,
-    max_iterations: usize,
-    max_restarts: Option<usize>,
+    max_iterations: i64,
+    max_restarts: Option<i64>,
     record: bool,
     move_out_of_obstacle: bool,
     preset: &str,
 ) -> PyResult<PySolution> {
     let keywords = SolveKeywords {
-        free,
+        free: axis_names(free)?,
         free_frame,
         weights,
         gain,
@@ -537,7 +540,7 @@ fn batch_starts(
 /// ``solve`` called on each target.
 #[pyfunction]
 #[pyo3(signature = (
-    robot, targets, q0 = None, *, costmap = None, free = Vec::new(), free_frame = "world", weights = None,
+    robot, targets, q0 = None, *, costmap = None, free = None, free_frame = "world", weights = None,
     gain = None, dt = 1.0, joint_limit_gain = None, tol = 1e-5, max_iterations = 500,
     max_restarts = None, record = false, move_out_of_obstacle = false, preset = "basepose",
     threads = None, progress = None
@@ -549,24 +552,25 @@ pub fn solve_many(
     targets: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<PyRef<'_, PyCostmap>>,
-    free: Vec<String>,
+    free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     weights: Option<&Bound<'_, PyAny>>,
     gain: Option<&Bound<'_, PyAny>>,
     dt: f64,
     joint_limit_gain: Option<&Bound<'_, PyAny>>,
     tol: f64,
-    max_iterations: usize,
-    max_restarts: Option<usize>,
+    max_iterations: i64,
+    max_restarts: Option<i64>,
     record: bool,
     move_out_of_obstacle: bool,
     preset: &str,
-    threads: Option<usize>,
+    threads: Option<i64>,
     progress: Option<Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchSolution> {
     let progress = progress_reporter(progress)?;
+    let threads = threads.map(|n| non_negative::<usize>(n, "threads")).transpose()?;
     let keywords = SolveKeywords {
-        free,
+        free: axis_names(free)?,
         free_frame,
         weights,
         gain,
