@@ -438,14 +438,17 @@ impl Robot {
         Ok(lo.zip_map(&hi, |l, h| if l < h { rng.random_range(l..=h) } else { l }))
     }
 
-    /// Whether every bounded joint of `q` is within its limits.
+    /// Whether `q` has one value per DoF and every bounded joint of it is within its limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
-        q.iter()
-            .zip(&self.dofs)
-            .all(|(v, d)| *v >= d.lower && *v <= d.upper)
+        q.len() == self.dofs.len()
+            && q.iter()
+                .zip(&self.dofs)
+                .all(|(v, d)| *v >= d.lower && *v <= d.upper)
     }
 
-    /// Clamps every bounded joint of `q` to its limits (eq. 6 of the paper).
+    /// Clamps every bounded joint of `q` to its limits (eq. 6 of the paper). `q` is expected to
+    /// hold one value per DoF ([`Robot::check_configuration`]); entries beyond the DoFs are left
+    /// as they are.
     pub fn clamp(&self, q: &mut [f64]) {
         for (v, d) in q.iter_mut().zip(&self.dofs) {
             *v = v.clamp(d.lower, d.upper);

@@ -435,19 +435,17 @@ impl<'a> Solver<'a> {
     /// [`Error::NoFreeSpace`] when it cannot be moved out.
     pub fn solve(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
         let Some(space) = self.free_space else {
-            return self.solve_uncounted(task, q0);
+            return self.solve_in(task, q0, None);
         };
+        // The queries are counted per solve, so the solve sees the space through a counter.
         let counted = crate::baselines::CountingFreeSpace::new(space);
-        let solver = Solver {
-            free_space: Some(&counted),
-            ..self.clone()
-        };
-        let mut solution = solver.solve_uncounted(task, q0)?;
+        let mut solution = self.solve_in(task, q0, Some(&counted))?;
         solution.costmap_queries = counted.queries();
         Ok(solution)
     }
 
-    fn solve_uncounted(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+    /// [`Solver::solve`] with the base kept in `free_space` (the solver's own, counted).
+    fn solve_in(&self, task: &Task, q0: &[f64], free_space: Option<&dyn FreeSpace>) -> Result<Solution> {
         self.robot.check_configuration(q0)?;
         if let Some(index) = q0.iter().position(|v| v.abs() > crate::task::MAX_TARGET_DISTANCE) {
             return Err(Error::InvalidValue {
@@ -458,10 +456,10 @@ impl<'a> Solver<'a> {
         }
         let mut start = DVector::from_column_slice(q0);
         self.robot.clamp(start.as_mut_slice());
-        self.ensure_free_start(&mut start)?;
+        self.ensure_free_start(&mut start, free_space)?;
 
-        let mut search = Search::new(self, task);
-        let mut starts = self.start_poses(task, &start).enumerate().peekable();
+        let mut search = Search::new(self, task, free_space);
+        let mut starts = self.start_poses(task, &start, free_space).enumerate().peekable();
         while let Some((attempt, start)) = starts.next() {
             if search.iterations >= self.options.max_iterations {
                 break;
@@ -521,8 +519,8 @@ impl<'a> Solver<'a> {
         Ok(in_turns(tasks.len(), solve_one, pool.as_deref()))
     }
 
-    fn ensure_free_start(&self, start: &mut DVector<f64>) -> Result<()> {
-        let Some(space) = self.free_space else {
+    fn ensure_free_start(&self, start: &mut DVector<f64>, free_space: Option<&dyn FreeSpace>) -> Result<()> {
+        let Some(space) = free_space else {
             return Ok(());
         };
         if !self.robot.base().eq(&crate::robot::Base::Planar) || space.is_free(start[0], start[1]) {
@@ -550,6 +548,7 @@ impl<'a> Solver<'a> {
         &'s self,
         task: &'s Task,
         first: &DVector<f64>,
+        free_space: Option<&'s dyn FreeSpace>,
     ) -> impl Iterator<Item = DVector<f64>> + 's {
         let first = first.clone();
         let planar = self.robot.base() == crate::robot::Base::Planar;
@@ -570,7 +569,7 @@ impl<'a> Solver<'a> {
             q[0] = target.x - (c * reach.x - s * reach.y);
             q[1] = target.y - (s * reach.x + c * reach.y);
             q[2] = heading;
-            match self.free_space {
+            match free_space {
                 Some(space) if !space.is_free(q[0], q[1]) => None,
                 _ => Some(q),
             }
@@ -945,6 +944,8 @@ struct Scratch {
 struct Search<'s, 'a> {
     solver: &'s Solver<'a>,
     task: &'s Task,
+    /// Where the base must stay: the solver's free space, seen through the solve's counter.
+    free_space: Option<&'s dyn FreeSpace>,
     jacobian: Matrix6xX<f64>,
     /// The Jacobian with the base's translation restricted to one direction (sliding).
     restricted: Matrix6xX<f64>,
@@ -959,11 +960,12 @@ struct Search<'s, 'a> {
 }
 
 impl<'s, 'a> Search<'s, 'a> {
-    fn new(solver: &'s Solver<'a>, task: &'s Task) -> Self {
+    fn new(solver: &'s Solver<'a>, task: &'s Task, free_space: Option<&'s dyn FreeSpace>) -> Self {
         let n = solver.robot.dof();
         Search {
             solver,
             task,
+            free_space,
             jacobian: Matrix6xX::zeros(n),
             restricted: Matrix6xX::zeros(n),
             scratch: Scratch {
@@ -1074,7 +1076,7 @@ impl<'s, 'a> Search<'s, 'a> {
             q.copy_from(&self.scratch.next);
             return;
         }
-        let space = solver.free_space.expect("only a free space blocks the base");
+        let space = self.free_space.expect("only a free space blocks the base");
         let motion = match space.outward_normal(blocked_at[0], blocked_at[1]) {
             Some([nx, ny]) => BaseMotion::Along(Vector2::new(-ny, nx)),
             None => BaseMotion::Locked,
@@ -1113,7 +1115,7 @@ impl<'s, 'a> Search<'s, 'a> {
         next.axpy(options.dt * scale, &self.scratch.qdot, 1.0);
         solver.robot.clamp(next.as_mut_slice());
         let mut blocked = None;
-        if let (Some(space), crate::robot::Base::Planar) = (solver.free_space, solver.robot.base()) {
+        if let (Some(space), crate::robot::Base::Planar) = (self.free_space, solver.robot.base()) {
             if !space.is_free(next[0], next[1]) {
                 let s = space.free_fraction([q[0], q[1]], [next[0], next[1]], BISECTION_TOLERANCE);
                 next[0] = q[0] + s * (next[0] - q[0]);
@@ -1132,7 +1134,7 @@ impl<'s, 'a> Search<'s, 'a> {
         let tip: Frame = solver.robot.fk_unchecked(q.as_slice());
         let error = self.task.error(&tip).norm();
         let (position_error, rotation_error) = self.task.error_norms(&tip);
-        let base_free = match (solver.free_space, solver.robot.base()) {
+        let base_free = match (self.free_space, solver.robot.base()) {
             (Some(space), crate::robot::Base::Planar) => space.is_free(q[0], q[1]),
             _ => true,
         };

@@ -149,6 +149,8 @@ fn mid_configuration_is_the_centre_of_bounded_ranges() {
     // AMIGO's torso range is [0.09, 0.4]: q = 0 is outside it.
     assert!((mid[3] - 0.245).abs() < 1e-12);
     assert!(robot.within_limits(mid.as_slice()));
+    // A configuration of the wrong length is not within the limits, whatever its values.
+    assert!(!robot.within_limits(&mid.as_slice()[..5]));
 }
 
 #[test]
