@@ -7,6 +7,9 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-installed
 PY_SOURCES := python tests tools benches
 
+# The package's dependencies and one of its extras, read from pyproject.toml (one list to keep).
+pyproject_requirements = $$($(PY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(' '.join(p['dependencies'] + p['optional-dependencies']['$(1)']))")
+
 .PHONY: demo reproduce test build rust-checks python-checks bench peers fuzz clean
 
 $(PY):
@@ -14,7 +17,7 @@ $(PY):
 
 $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "pytest>=7" "pin>=3" "ruff==0.17.7" "mypy==2.4.1" "matplotlib>=3.7"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" $(call pyproject_requirements,test)
 	touch $@
 
 build: $(STAMP)
@@ -48,7 +51,7 @@ bench:
 # .venv, then runs benches/peers.py (COUNT tasks per robot, default 1000).
 COUNT ?= 1000
 peers: build
-	$(PY) -m pip install --quiet $$($(PY) -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench']))")
+	$(PY) -m pip install --quiet $(call pyproject_requirements,bench)
 	$(PY) benches/peers.py --count $(COUNT)
 
 # The long fuzz run of issue 5 (the short run is part of `make test`): CASES cases per property.

@@ -1,4 +1,6 @@
-//! One whole-body solve of a typical AMIGO grasp, and the time of one iteration.
+//! The solver on AMIGO's 11-DoF whole-body chain: a typical grasp (6 rows and yaw free), the time
+//! of one iteration, 100 iterations on an unreachable target, `solve_many` over 1 and 2 threads,
+//! and the reproduction's table scene.
 //!
 //! Run with `cargo bench -p basepose --bench solver`; BENCHMARKS.md records the figures.
 
