@@ -63,6 +63,10 @@ def test_bad_batches_are_named(robot, targets) -> None:
     broken[3, 0, 0] = np.nan
     with pytest.raises(basepose.InputError, match=r"targets\[3\]: target\[0, 0\] is NaN"):
         basepose.solve_many(robot, broken)
+    scaled = targets.copy()
+    scaled[2, :3, :3] *= 2.0
+    with pytest.raises(basepose.InputError, match=r"targets\[2\]: .*not a rotation matrix"):
+        basepose.solve_many(robot, scaled)
     with pytest.raises(basepose.InputError, match="q0 must have shape"):
         basepose.solve_many(robot, targets, np.zeros((3, robot.dof)))
     with pytest.raises(basepose.InputError, match="threads is invalid"):

@@ -124,7 +124,12 @@ pub fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// The Python exception for a basepose error.
 pub fn to_py_err(err: Error) -> PyErr {
-    let class = match &err {
+    raise(class_name(&err), err.to_string())
+}
+
+/// The name of the Python exception class for a basepose error.
+pub fn class_name(err: &Error) -> &'static str {
+    match err {
         Error::Io { .. } => "FileReadError",
         Error::LinkNotFound { .. } => "LinkNotFoundError",
         Error::UrdfParse { .. }
@@ -159,8 +164,7 @@ pub fn to_py_err(err: Error) -> PyErr {
         | Error::MapImage { .. } => "MapFileError",
         Error::NoFreeInitialPose { .. } => "NoFreePoseError",
         _ => "BaseposeError",
-    };
-    raise(class, err.to_string())
+    }
 }
 
 /// A Python exception of one of the classes above.

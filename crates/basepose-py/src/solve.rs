@@ -585,9 +585,15 @@ pub fn solve_many(
     };
     let robot = robot.inner.as_ref();
     let options = keywords.options(robot)?;
+    let (axes, axes_frame) = parse_free(&keywords.free, keywords.free_frame)?;
     let tasks = target_frames(targets)?
         .into_iter()
-        .map(|frame| keywords.task(frame))
+        .enumerate()
+        .map(|(i, frame)| {
+            Task::new(frame)
+                .and_then(|task| task.with_free(&axes, axes_frame))
+                .map_err(|err| in_batch(i, err))
+        })
         .collect::<PyResult<Vec<_>>>()?;
     let given_starts = batch_starts(robot, q0, tasks.len())?;
     let costmap = costmap.map(|c| Arc::clone(&c.inner));
@@ -623,13 +629,7 @@ pub fn solve_many(
     for (i, result) in results.into_iter().enumerate() {
         match result {
             Ok(solution) => solutions.push(solution),
-            Err(err) => {
-                let err = crate::errors::to_py_err(err);
-                return Err(Python::attach(|py| {
-                    let class = err.get_type(py);
-                    PyErr::from_type(class, format!("targets[{i}]: {}", err.value(py)))
-                }));
-            }
+            Err(err) => return Err(in_batch(i, err)),
         }
     }
     Ok(PyBatchSolution {
@@ -638,6 +638,11 @@ pub fn solve_many(
         base: robot.base(),
         recorded: record,
     })
+}
+
+/// Task `i`'s error in a batch, named by its index.
+fn in_batch(i: usize, err: basepose::Error) -> PyErr {
+    raise(crate::errors::class_name(&err), format!("targets[{i}]: {err}"))
 }
 
 /// How a batch reports progress: a line on stderr, or a callable `f(done, total)`.
