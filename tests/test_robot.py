@@ -95,6 +95,13 @@ def test_random_configuration_is_seeded_and_within_limits(amigo: basepose.Robot)
         q = amigo.random_configuration(np.random.default_rng(seed), base_x=(2.0, 3.0), base_y=(0.0, 0.5))
         assert amigo.within_limits(q)
         assert 2.0 <= q[0] <= 3.0 and 0.0 <= q[1] <= 0.5 and -np.pi <= q[2] <= np.pi
+    # The ranges may be any array-like of two numbers, and are checked.
+    from_arrays = amigo.random_configuration(7, base_x=np.array([2.0, 3.0]), base_y=[0.0, 0.5])
+    np.testing.assert_array_equal(
+        from_arrays, amigo.random_configuration(7, base_x=(2.0, 3.0), base_y=(0.0, 0.5))
+    )
+    with pytest.raises(basepose.InputError, match="base_x"):
+        amigo.random_configuration(7, base_x=(3.0, 2.0))
 
 
 def test_mid_configuration_is_within_limits(amigo: basepose.Robot) -> None:

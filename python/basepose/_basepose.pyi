@@ -76,8 +76,8 @@ class Robot:
         self,
         rng: np.random.Generator | int | None = None,
         *,
-        base_x: tuple[float, float] = (-1.0, 1.0),
-        base_y: tuple[float, float] = (-1.0, 1.0),
+        base_x: _ArrayLike = (-1.0, 1.0),
+        base_y: _ArrayLike = (-1.0, 1.0),
     ) -> _Array: ...
     def within_limits(self, q: _ArrayLike) -> bool: ...
     def base_footprint(self) -> _Array: ...

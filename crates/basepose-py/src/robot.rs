@@ -57,8 +57,13 @@ fn parse_base(base: &str) -> PyResult<Base> {
     }
 }
 
-fn range_pair(value: (f64, f64), what: &str) -> PyResult<[f64; 2]> {
-    let (lo, hi) = value;
+/// A (min, max) pair: a tuple, list or array of two numbers, `default` for None.
+fn range_pair(value: Option<&Bound<'_, PyAny>>, what: &str, default: [f64; 2]) -> PyResult<[f64; 2]> {
+    let Some(value) = value else {
+        return Ok(default);
+    };
+    let pair = vector(value, what, 2)?;
+    let (lo, hi) = (pair[0], pair[1]);
     if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
         return Err(raise(
             "InputError",
@@ -190,19 +195,20 @@ impl PyRobot {
     ///
     /// ``rng`` is a ``numpy.random.Generator``, a seed, or None.
     #[pyo3(
-        signature = (rng = None, *, base_x = (-1.0, 1.0), base_y = (-1.0, 1.0)),
+        signature = (rng = None, *, base_x = None, base_y = None),
         text_signature = "(self, /, rng=None, *, base_x=(-1.0, 1.0), base_y=(-1.0, 1.0))"
     )]
     fn random_configuration<'py>(
         &self,
         py: Python<'py>,
         rng: Option<&Bound<'py, PyAny>>,
-        base_x: (f64, f64),
-        base_y: (f64, f64),
+        base_x: Option<&Bound<'py, PyAny>>,
+        base_y: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let default = BaseBox::default();
         let base_box = BaseBox {
-            x: range_pair(base_x, "base_x")?,
-            y: range_pair(base_y, "base_y")?,
+            x: range_pair(base_x, "base_x", default.x)?,
+            y: range_pair(base_y, "base_y", default.y)?,
         };
         let (lo, hi) = guarded(|| self.inner.sampling_bounds(&base_box))?;
         let generator = py
@@ -231,9 +237,12 @@ impl PyRobot {
     /// projected onto the ground. ``Costmap.inflate(robot)`` inflates by its circumscribed radius.
     fn base_footprint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let footprint = guarded(|| self.inner.base_footprint())?;
-        let hull = match &footprint {
-            basepose::Footprint::Polygon { hull, .. } => hull.clone(),
-            basepose::Footprint::Circle { radius } => vec![[*radius, 0.0]],
+        // A robot's footprint is the hull of its collision shapes, never a bare circle.
+        let basepose::Footprint::Polygon { hull, .. } = footprint else {
+            return Err(raise(
+                "BaseposeError",
+                "internal error: the base footprint is not a polygon".to_string(),
+            ));
         };
         let array = numpy::ndarray::Array2::from_shape_fn((hull.len(), 2), |(i, j)| hull[i][j]);
         Ok(numpy::IntoPyArray::into_pyarray(array, py))
