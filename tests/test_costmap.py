@@ -411,3 +411,11 @@ def test_bisection_refuses_non_finite_points_and_bad_tolerances() -> None:
     for tolerance in (0.0, -1.0, math.nan):
         with pytest.raises(basepose.InputError, match="tolerance"):
             inflated.free_fraction((cx - 0.8, cy), (cx, cy), tolerance)
+
+
+def test_a_bool_is_not_a_radius_and_an_initial_pose_counts_its_samples() -> None:
+    costmap = basepose.Costmap.from_array(np.zeros((60, 60), dtype=bool), 0.1)
+    with pytest.raises(basepose.InputError, match="got True"):
+        costmap.inflate(True)
+    pose = basepose.initial_pose(costmap.inflate(0.3), (3.0, 3.0), samples=24)
+    assert len(pose.samples) == 24 and "samples=24" in repr(pose)

@@ -74,6 +74,13 @@ fn footprint(value: &Bound<'_, PyAny>) -> PyResult<Footprint> {
         return guarded(|| robot.get().inner.base_footprint());
     }
     // Python and numpy numbers (and 0-d arrays) are radii; sequences and arrays are polygons.
+    // A bool is an int to Python, but `inflate(True)` is a mistake, not a radius of 1 m.
+    if value.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(raise(
+            "InputError",
+            format!("footprint must be a radius, an (N, 2) polygon or a Robot, got {value}"),
+        ));
+    }
     if let Ok(radius) = value.extract::<f64>() {
         return guarded(|| Footprint::circle(radius));
     }
@@ -190,8 +197,9 @@ impl PyCostmap {
     }
 
     /// The map inflated by the footprint's circumscribed radius plus ``safety_margin`` (metres,
-    /// >= 0). ``footprint_or_radius`` is a radius (> 0) or an (N, 2) polygon (N >= 3) in the base
-    /// frame, whose farthest vertex from the base centre gives the radius. The inflation replaces
+    /// >= 0). ``footprint_or_radius`` is a radius (> 0), an (N, 2) polygon (N >= 3) in the base
+    /// frame, whose farthest vertex from the base centre gives the radius, or a Robot (its
+    /// ``base_footprint()``). The inflation replaces
     /// any earlier one; the grid is shared, not copied.
     #[pyo3(signature = (footprint_or_radius, safety_margin = 0.0))]
     fn inflate(&self, footprint_or_radius: &Bound<'_, PyAny>, safety_margin: f64) -> PyResult<Self> {
@@ -406,12 +414,12 @@ impl PyInitialPose {
         self.samples.clone_ref(py)
     }
 
-    fn __repr__(&self) -> String {
+    fn __repr__(&self, py: Python<'_>) -> String {
         let [x, y, theta] = self.inner.pose;
         format!(
             "InitialPose(pose=[{x:.4}, {y:.4}, {theta:.4}], chosen={}, samples={})",
             self.inner.chosen,
-            self.inner.samples.len()
+            self.samples.borrow(py).samples.len()
         )
     }
 }
@@ -456,11 +464,13 @@ pub fn initial_pose(
         samples,
     };
     let map = Arc::clone(&costmap.inner);
-    let result = py.detach(|| guarded(|| basepose::initial_pose(&map, [object[0], object[1]], &options)))?;
+    let mut result =
+        py.detach(|| guarded(|| basepose::initial_pose(&map, [object[0], object[1]], &options)))?;
+    // The samples move to the Python object; `inner` keeps the chosen pose.
     let samples = Py::new(
         py,
         PyPoseSamples {
-            samples: result.samples.clone(),
+            samples: std::mem::take(&mut result.samples),
         },
     )?;
     Ok(PyInitialPose {

@@ -1,7 +1,9 @@
 //! Python bindings of basepose: the native module `basepose._basepose`.
 //!
 //! Thin wrappers only: every function converts its Python arguments first, releases the GIL for
-//! the Rust work, and maps `basepose::Error` onto the exception classes of `errors`.
+//! the Rust work that can take long (solves, batches, searches, map loading and inflation of the
+//! grid; the few-microsecond queries keep it), and maps `basepose::Error` onto the exception
+//! classes of `errors`.
 
 mod baselines;
 mod convert;

@@ -714,8 +714,9 @@ fn report_progress<T>(
 }
 
 /// For benches/python_overhead.py: the median time (s) of one Rust solve of ``target`` from
-/// ``q0`` with default options, timed in Rust over ``repeats`` solves in batches, so that the
-/// Python call's own cost can be told apart from the solve's.
+/// ``q0`` with default options, timed in Rust over batches of 100 solves (``repeats`` rounded up
+/// to whole batches, at least one), so that the Python call's own cost can be told apart from
+/// the solve's.
 #[pyfunction]
 #[pyo3(name = "_time_solve")]
 pub fn time_solve(
