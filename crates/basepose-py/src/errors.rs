@@ -140,7 +140,8 @@ pub fn class_name(err: &Error) -> &'static str {
         | Error::NonFiniteUrdfValue { .. }
         | Error::UnsupportedMimic { .. }
         | Error::EmptyChain { .. }
-        | Error::NoBaseGeometry { .. } => "UrdfError",
+        | Error::NoBaseGeometry { .. }
+        | Error::InvalidCollisionShape { .. } => "UrdfError",
         Error::Shape { .. }
         | Error::NonFinite { .. }
         | Error::InvalidValue { .. }

@@ -193,6 +193,18 @@ pub enum Error {
         radius: f64,
     },
 
+    /// A collision shape of the base (or of a link fixed to it) has a size that is negative or
+    /// not finite, or a non-finite origin.
+    #[error("link {link:?} has a collision {field} of {value}, but it must be finite{}", if *.field == "origin" { "" } else { " and >= 0" })]
+    InvalidCollisionShape {
+        /// The link the shape belongs to.
+        link: String,
+        /// Which number (`box size`, `cylinder radius`, `origin`, ...).
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+
     /// The base has no primitive collision shape to take a footprint from.
     #[error("link {link:?} and the links fixed to it have no box, cylinder, sphere or capsule collision shape to take a footprint from; give the footprint as a polygon or radius")]
     NoBaseGeometry {

@@ -226,10 +226,11 @@ pub fn start_configuration(
         radius: 0.0,
         samples: 0,
     });
+    let arm = arm_side(robot);
     for scale in [1.0, 1.5, 2.0, 3.0] {
         let defaults = InitialPoseOptions::default();
         let options = InitialPoseOptions {
-            arm: arm_side(robot),
+            arm,
             x_offset: defaults.x_offset * scale,
             y_offset: defaults.y_offset * scale,
             ..defaults

@@ -120,6 +120,31 @@ impl Frame {
         }
     }
 
+    /// A planar base pose as a frame: `Translation(x, y, 0) * RotZ(theta)`.
+    ///
+    /// # Example
+    /// ```
+    /// let base = basepose::Frame::planar(1.0, 2.0, std::f64::consts::FRAC_PI_2);
+    /// let ahead = base.rotation * nalgebra::Vector3::x() + base.translation;
+    /// assert!((ahead - nalgebra::Vector3::new(1.0, 3.0, 0.0)).norm() < 1e-12);
+    /// ```
+    pub fn planar(x: f64, y: f64, theta: f64) -> Self {
+        let (s, c) = theta.sin_cos();
+        Frame {
+            rotation: Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+            translation: Vector3::new(x, y, 0.0),
+        }
+    }
+
+    /// The inverse transform (the rotation is orthonormal, so its transpose inverts it).
+    pub fn inverse(&self) -> Self {
+        let rotation = self.rotation.transpose();
+        Frame {
+            rotation,
+            translation: -(rotation * self.translation),
+        }
+    }
+
     /// The same transform as an isometry.
     pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
         Frame {
@@ -385,6 +410,31 @@ impl Robot {
         DVector::from_iterator(self.dof(), self.dofs.iter().map(|d| d.upper))
     }
 
+    /// Where the tip is in the ground plane of the base frame with the arm at mid-range (the
+    /// base at the origin), or 0.5 m ahead for a robot whose tip sits within 5 cm of above the
+    /// base centre: a base pose that puts a target there leaves the arm the most room. The
+    /// solver's restarts and the baselines' search regions start from it.
+    ///
+    /// # Example
+    /// ```
+    /// use basepose::{Base, Robot};
+    /// let urdf = r#"<robot name="r"><link name="base"/><link name="tool"/>
+    ///   <joint name="lift" type="prismatic"><parent link="base"/><child link="tool"/>
+    ///     <origin xyz="0.4 0.1 0"/><axis xyz="0 0 1"/>
+    ///     <limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+    /// let robot = Robot::from_urdf_str(urdf, "tool", Base::Planar)?;
+    /// assert_eq!(robot.mid_reach(), [0.4, 0.1]);
+    /// # Ok::<(), basepose::Error>(())
+    /// ```
+    pub fn mid_reach(&self) -> [f64; 2] {
+        let tip = self.fk_unchecked(self.mid_configuration().as_slice()).translation;
+        if tip.x.hypot(tip.y) > 0.05 {
+            [tip.x, tip.y]
+        } else {
+            [0.5, 0.0]
+        }
+    }
+
     /// The middle of each bounded joint's range; 0 for unbounded joints and the base.
     pub fn mid_configuration(&self) -> DVector<f64> {
         DVector::from_iterator(
@@ -527,13 +577,7 @@ impl Robot {
     fn base_frame(&self, q: &[f64]) -> Frame {
         match self.base {
             Base::Fixed => Frame::identity(),
-            Base::Planar => {
-                let (s, c) = q[2].sin_cos();
-                Frame {
-                    rotation: Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-                    translation: Vector3::new(q[0], q[1], 0.0),
-                }
-            }
+            Base::Planar => Frame::planar(q[0], q[1], q[2]),
         }
     }
 

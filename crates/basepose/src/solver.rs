@@ -327,20 +327,6 @@ pub struct Solver<'a> {
     reach: Vector2<f64>,
 }
 
-/// Where the tip is in the ground plane of the base frame with the arm at mid-range (or 0.5 m
-/// ahead for a robot whose tip sits above the base centre).
-fn reach_offset(robot: &Robot) -> Vector2<f64> {
-    let tip = robot
-        .fk_unchecked(robot.mid_configuration().as_slice())
-        .translation;
-    let offset = Vector2::new(tip.x, tip.y);
-    if offset.norm() > 0.05 {
-        offset
-    } else {
-        Vector2::new(0.5, 0.0)
-    }
-}
-
 /// Tolerance of the base step bisection (m), as in the paper's section II-E.
 const BISECTION_TOLERANCE: f64 = 1e-3;
 /// Below this ratio of the smallest to the largest entry of D in `A = L D L^T` (the inverse of the
@@ -395,7 +381,7 @@ impl<'a> Solver<'a> {
             })
         });
         Ok(Solver {
-            reach: reach_offset(robot),
+            reach: Vector2::from(robot.mid_reach()),
             null_space_metric,
             robot,
             free_space: None,

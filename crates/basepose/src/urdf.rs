@@ -214,6 +214,7 @@ fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<Vec<BaseShape>> {
                 urdf_rs::Geometry::Sphere { radius } => BaseGeometry::Sphere { radius: *radius },
                 urdf_rs::Geometry::Mesh { .. } => continue,
             };
+            check_collision_shape(name, &geometry, &collision.origin)?;
             let origin = pose_of(&collision.origin);
             shapes.push(BaseShape {
                 link: name.to_string(),
@@ -223,6 +224,38 @@ fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<Vec<BaseShape>> {
         }
     }
     Ok(shapes)
+}
+
+/// Sizes finite and >= 0, the origin finite: a NaN here would otherwise surface only as a
+/// footprint point that names neither the link nor the field.
+fn check_collision_shape(link: &str, geometry: &BaseGeometry, origin: &urdf_rs::Pose) -> Result<()> {
+    let sizes: Vec<(&'static str, f64)> = match geometry {
+        BaseGeometry::Box(size) => size.iter().map(|&v| ("box size", v)).collect(),
+        BaseGeometry::Cylinder { radius, length } => {
+            vec![("cylinder radius", *radius), ("cylinder length", *length)]
+        }
+        BaseGeometry::Capsule { radius, length } => {
+            vec![("capsule radius", *radius), ("capsule length", *length)]
+        }
+        BaseGeometry::Sphere { radius } => vec![("sphere radius", *radius)],
+    };
+    let invalid = |field: &'static str, value: f64| Error::InvalidCollisionShape {
+        link: link.to_string(),
+        field,
+        value,
+    };
+    if let Some(&(field, value)) = sizes.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+        return Err(invalid(field, value));
+    }
+    match origin
+        .xyz
+        .iter()
+        .chain(origin.rpy.iter())
+        .find(|v| !v.is_finite())
+    {
+        Some(&value) => Err(invalid("origin", value)),
+        None => Ok(()),
+    }
 }
 
 fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {

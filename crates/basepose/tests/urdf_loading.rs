@@ -251,3 +251,35 @@ fn configurations_of_the_wrong_length_or_with_nan_are_refused() {
         Err(Error::NonFinite { index: 2, .. })
     ));
 }
+
+/// A base collision shape with a negative or non-finite size, or a non-finite origin, is refused
+/// naming the link and the number (it would otherwise surface as a nameless footprint point).
+#[test]
+fn a_bad_base_collision_shape_names_the_link_and_the_field() {
+    let cases = [
+        (r#"<box size="0.5 nan 0.3"/>"#, "", "box size"),
+        (r#"<cylinder radius="-0.2" length="0.5"/>"#, "", "cylinder radius"),
+        (r#"<sphere radius="inf"/>"#, "", "sphere radius"),
+        (
+            r#"<box size="0.5 0.5 0.3"/>"#,
+            r#"<origin xyz="0 nan 0"/>"#,
+            "origin",
+        ),
+    ];
+    for (geometry, origin, field) in cases {
+        let collision = format!(
+            "<link name=\"root\"><collision>{origin}<geometry>{geometry}</geometry></collision></link>"
+        );
+        let xml = TWO_LINKS.replace("<link name=\"root\"/>", &collision);
+        let err = load(&xml, "tip");
+        assert!(
+            matches!(err, Error::InvalidCollisionShape { .. }),
+            "{geometry}: {err}"
+        );
+        let message = err.to_string();
+        assert!(
+            message.contains("\"root\"") && message.contains(field),
+            "{message}"
+        );
+    }
+}

@@ -38,7 +38,7 @@ pub use population::{PopulationSearch, PopulationSearchOptions};
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use nalgebra::{DVector, Matrix3, Vector2, Vector3};
+use nalgebra::{DVector, Vector2, Vector3};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
@@ -185,13 +185,7 @@ impl ArmModel {
             });
         }
         let arm = fixed_base_arm(robot)?;
-        let mid = arm.mid_configuration();
-        let tip = arm.fk_unchecked(mid.as_slice()).translation;
-        let reach_offset = if tip.x.hypot(tip.y) > 0.05 {
-            Vector2::new(tip.x, tip.y)
-        } else {
-            Vector2::new(0.5, 0.0)
-        };
+        let reach_offset = Vector2::from(arm.mid_reach());
         let reach_radius = reach_radius(&arm)?.max(reach_offset.norm());
         Ok(ArmModel {
             arm,
@@ -240,23 +234,6 @@ fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-/// The base frame `Translation(x, y, 0) * RotZ(theta)`.
-fn base_frame(pose: [f64; 3]) -> Frame {
-    let (s, c) = pose[2].sin_cos();
-    Frame {
-        rotation: Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-        translation: Vector3::new(pose[0], pose[1], 0.0),
-    }
-}
-
-fn inverse(frame: &Frame) -> Frame {
-    let rotation = frame.rotation.transpose();
-    Frame {
-        rotation,
-        translation: -(rotation * frame.translation),
-    }
-}
-
 /// Checks that the task's free axes mean the same in every base frame.
 ///
 /// Free axes named in the target frame move with the target. Named in the world frame, they are
@@ -278,7 +255,9 @@ fn check_task(task: &Task) -> Result<()> {
 
 /// `task` as seen from a base at `pose`: the target in the base frame, the same free axes.
 fn task_in_base_frame(task: &Task, pose: [f64; 3]) -> Result<Task> {
-    let target = inverse(&base_frame(pose)).compose(task.target());
+    let target = Frame::planar(pose[0], pose[1], pose[2])
+        .inverse()
+        .compose(task.target());
     let free: Vec<TaskAxis> = TaskAxis::ALL
         .into_iter()
         .zip(task.constrained())
@@ -501,7 +480,7 @@ mod tests {
         let task = Task::new(target).unwrap();
         let pose = [0.9, -0.4, 0.6];
         let local = task_in_base_frame(&task, pose).unwrap();
-        let back = base_frame(pose).compose(local.target());
+        let back = Frame::planar(pose[0], pose[1], pose[2]).compose(local.target());
         assert!((back.translation - target.translation).norm() < 1e-12);
         assert!((back.rotation - target.rotation).norm() < 1e-12);
     }
