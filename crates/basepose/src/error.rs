@@ -350,6 +350,11 @@ pub enum Error {
 }
 
 impl Error {
+    /// An [`Error::InvalidOption`]: `option` and what is wrong with its value.
+    pub(crate) fn option(option: &'static str, message: String) -> Self {
+        Error::InvalidOption { option, message }
+    }
+
     pub(crate) fn shape(what: &'static str, expected: impl ToString, actual: impl ToString) -> Self {
         Error::Shape {
             what,

@@ -495,7 +495,7 @@ impl<'a> Solver<'a> {
         let pool = match threads {
             None => None,
             Some(0) => {
-                return Err(option_error(
+                return Err(Error::option(
                     "threads",
                     "is 0, but must be at least 1".to_string(),
                 ))
@@ -1217,14 +1217,10 @@ fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(n)
         .build()
-        .map_err(|e| option_error("threads", format!("a pool of {n} threads cannot be built: {e}")))?;
+        .map_err(|e| Error::option("threads", format!("a pool of {n} threads cannot be built: {e}")))?;
     let pool = Arc::new(pool);
     pools.push((n, Arc::clone(&pool)));
     Ok(pool)
-}
-
-fn option_error(option: &'static str, message: String) -> Error {
-    Error::InvalidOption { option, message }
 }
 
 fn ensure_positive(option: &'static str, values: &[f64]) -> Result<()> {
@@ -1233,7 +1229,7 @@ fn ensure_positive(option: &'static str, values: &[f64]) -> Result<()> {
         .enumerate()
         .find(|(_, v)| !(v.is_finite() && **v > 0.0))
     {
-        Some((i, v)) => Err(option_error(
+        Some((i, v)) => Err(Error::option(
             option,
             format!("element {i} is {v}, but must be positive and finite"),
         )),
@@ -1245,7 +1241,7 @@ fn validate_options(robot: &Robot, options: &SolverOptions) -> Result<()> {
     let n = robot.dof();
     if let Some(weights) = &options.weights {
         if weights.len() != n {
-            return Err(option_error(
+            return Err(Error::option(
                 "weights",
                 format!("has {} values, the robot has {n} DoFs", weights.len()),
             ));
@@ -1262,14 +1258,14 @@ fn validate_options(robot: &Robot, options: &SolverOptions) -> Result<()> {
     ] {
         // +inf disables the limit (as in `SolverOptions::paper`).
         if value.is_nan() || value <= 0.0 {
-            return Err(option_error(
+            return Err(Error::option(
                 name,
                 format!("is {value}, but must be positive (inf disables it)"),
             ));
         }
     }
     if !(options.null_space_fade.is_finite() && options.null_space_fade >= 0.0) {
-        return Err(option_error(
+        return Err(Error::option(
             "null_space_fade",
             format!("is {}, but must be finite and >= 0", options.null_space_fade),
         ));
@@ -1278,7 +1274,7 @@ fn validate_options(robot: &Robot, options: &SolverOptions) -> Result<()> {
         JointLimitGain::Uniform(k) => vec![*k],
         JointLimitGain::PerDof(k) if k.len() == n => k.clone(),
         JointLimitGain::PerDof(k) => {
-            return Err(option_error(
+            return Err(Error::option(
                 "joint_limit_gain",
                 format!("has {} values, the robot has {n} DoFs", k.len()),
             ))
@@ -1289,7 +1285,7 @@ fn validate_options(robot: &Robot, options: &SolverOptions) -> Result<()> {
         .enumerate()
         .find(|(_, k)| !(k.is_finite() && **k >= 0.0))
     {
-        return Err(option_error(
+        return Err(Error::option(
             "joint_limit_gain",
             format!("element {i} is {k}, but must be finite and >= 0"),
         ));

@@ -5,8 +5,8 @@ use std::collections::HashMap;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
-use super::{ensure_positive, improves, option_error, ArmModel, BaselineResult, Candidate, Evaluator, Score};
-use crate::error::Result;
+use super::{ensure_positive, improves, ArmModel, BaselineResult, Candidate, Evaluator, Score};
+use crate::error::{Error, Result};
 use crate::robot::Robot;
 use crate::solver::{FreeSpace, SolverOptions};
 use crate::task::Task;
@@ -290,7 +290,7 @@ fn validate(options: &GridSearchOptions) -> Result<()> {
     ensure_positive("cell_size", options.cell_size)?;
     ensure_positive("half_width", options.half_width)?;
     if options.half_width / options.cell_size > MAX_CELLS_PER_SIDE {
-        return Err(option_error(
+        return Err(Error::option(
             "half_width",
             format!(
                 "is {} with cell_size {}: more than {MAX_CELLS_PER_SIDE} cells per side",
@@ -299,7 +299,7 @@ fn validate(options: &GridSearchOptions) -> Result<()> {
         ));
     }
     if options.heading_offsets.is_empty() {
-        return Err(option_error(
+        return Err(Error::option(
             "heading_offsets",
             "is empty, but a cell needs at least one heading".to_string(),
         ));
@@ -310,13 +310,13 @@ fn validate(options: &GridSearchOptions) -> Result<()> {
         .enumerate()
         .find(|(_, v)| !v.is_finite())
     {
-        return Err(option_error(
+        return Err(Error::option(
             "heading_offsets",
             format!("element {i} is {v}, but must be finite"),
         ));
     }
     if options.restarts == 0 {
-        return Err(option_error(
+        return Err(Error::option(
             "restarts",
             "is 0, but the search needs at least one start cell".to_string(),
         ));

@@ -441,15 +441,11 @@ fn improves(candidate: &Candidate, best: &Option<Candidate>) -> bool {
     }
 }
 
-fn option_error(option: &'static str, message: String) -> Error {
-    Error::InvalidOption { option, message }
-}
-
 fn ensure_positive(option: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(option_error(
+        Err(Error::option(
             option,
             format!("is {value}, but must be positive and finite"),
         ))
@@ -460,7 +456,7 @@ fn ensure_non_negative(option: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(option_error(
+        Err(Error::option(
             option,
             format!("is {value}, but must be finite and >= 0"),
         ))

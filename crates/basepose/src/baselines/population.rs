@@ -4,10 +4,10 @@ use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
 use super::{
-    ensure_non_negative, ensure_positive, improves, option_error, standard_normal, wrap_angle, ArmModel,
-    BaselineResult, Candidate, Evaluator, Score,
+    ensure_non_negative, ensure_positive, improves, standard_normal, wrap_angle, ArmModel, BaselineResult,
+    Candidate, Evaluator, Score,
 };
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::robot::Robot;
 use crate::solver::{FreeSpace, SolverOptions};
 use crate::task::Task;
@@ -278,7 +278,7 @@ fn improves_option(candidate: &Option<Candidate>, best: &Option<Candidate>) -> b
 
 fn validate(options: &PopulationSearchOptions) -> Result<()> {
     if options.population < 2 {
-        return Err(option_error(
+        return Err(Error::option(
             "population",
             format!(
                 "is {}, but selection needs at least 2 individuals",
@@ -287,7 +287,7 @@ fn validate(options: &PopulationSearchOptions) -> Result<()> {
         ));
     }
     if options.patience == 0 {
-        return Err(option_error(
+        return Err(Error::option(
             "patience",
             "is 0, but must be at least 1 generation".to_string(),
         ));
@@ -298,7 +298,7 @@ fn validate(options: &PopulationSearchOptions) -> Result<()> {
     ensure_positive("position_sigma", options.position_sigma)?;
     ensure_positive("heading_sigma", options.heading_sigma)?;
     if !(0.0..=1.0).contains(&options.crossover) {
-        return Err(option_error(
+        return Err(Error::option(
             "crossover",
             format!("is {}, but must be a probability in [0, 1]", options.crossover),
         ));
