@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+import basepose
+
 REPO_ROOT = Path(__file__).resolve().parents[1]
 URDF_DIR = REPO_ROOT / "urdf"  # basepose's own models (written by tools/make_models.py)
 DATA_DIR = REPO_ROOT / "tests" / "data"
@@ -52,3 +54,9 @@ def robots_dir() -> Path:
 def reference_poses() -> dict:
     """tests/data/reference_poses.json, written by tools/record_reference_poses.py."""
     return json.loads((DATA_DIR / "reference_poses.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def amigo() -> basepose.Robot:
+    """AMIGO's whole-body chain to the left gripper (3 base + 1 torso + 7 arm DoFs)."""
+    return basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")

@@ -9,11 +9,6 @@ import pytest
 import basepose
 
 
-@pytest.fixture(scope="module")
-def amigo() -> basepose.Robot:
-    return basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
-
-
 def can_on_a_table() -> np.ndarray:
     target = np.eye(4)
     target[:3, 3] = [1.5, 0.2, 0.8]

@@ -21,29 +21,11 @@ pytest.importorskip("pinocchio")
 import basepose  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benches"))
+from helpers import pose_error, random_reachable_targets  # noqa: E402
 from peers_pinocchio_ik import PinocchioIK  # noqa: E402
 
 ROBOTS = [("amigo", "amigo/grippoint_left"), ("pr2", "l_gripper_tool_frame")]
 COUNT = 12
-
-
-def targets(robot: basepose.Robot, count: int, seed: int) -> list[np.ndarray]:
-    """FK of random configurations within limits, base within 1 m of the origin."""
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q = robot.random_configuration(rng)
-        if np.hypot(q[0], q[1]) <= 1.0:
-            out.append(robot.fk(q))
-    return out
-
-
-def pose_error(robot: basepose.Robot, q: np.ndarray, target: np.ndarray) -> float:
-    tip = robot.fk(q)
-    r = target[:3, :3] @ tip[:3, :3].T
-    sin = 0.5 * np.linalg.norm([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    angle = np.arctan2(sin, np.clip(0.5 * (np.trace(r) - 1.0), -1.0, 1.0))
-    return float(np.hypot(np.linalg.norm(target[:3, 3] - tip[:3, 3]), angle))
 
 
 @pytest.mark.parametrize(("name", "tip"), ROBOTS)
@@ -56,7 +38,7 @@ def test_the_port_converges_with_basepose_iteration_counts(name: str, tip: str) 
     np.testing.assert_array_equal(ik.mid, robot.mid_configuration())
     q0 = robot.mid_configuration()
     same = 0
-    for target in targets(robot, COUNT, seed=21):
+    for target in random_reachable_targets(robot, COUNT, seed=21):
         ours = basepose.solve(robot, target, q0)
         port = ik.solve(target, q0)
         assert port.converged

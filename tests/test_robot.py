@@ -13,11 +13,6 @@ import basepose
 AMIGO_LEFT = "amigo/grippoint_left"
 
 
-@pytest.fixture(scope="module")
-def amigo() -> basepose.Robot:
-    return basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), AMIGO_LEFT)
-
-
 def test_planar_base_dofs_come_first(amigo: basepose.Robot) -> None:
     assert amigo.dof == 11
     assert amigo.joint_names[:4] == ["base_x", "base_y", "base_theta", "torso_joint"]

@@ -15,11 +15,6 @@ CASES = int(os.environ.get("BASEPOSE_FUZZ_CASES", "300"))
 
 
 @pytest.fixture(scope="module")
-def amigo() -> basepose.Robot:
-    return basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
-
-
-@pytest.fixture(scope="module")
 def room(amigo) -> basepose.Costmap:
     grid = np.zeros((120, 120), dtype=bool)
     grid[:2, :] = grid[-2:, :] = grid[:, :2] = grid[:, -2:] = True

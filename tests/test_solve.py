@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import pose_error, random_reachable_targets
 
 import basepose
 
@@ -13,33 +14,6 @@ ROBOTS = [("amigo", "amigo/grippoint_left"), ("pr2", "l_gripper_tool_frame")]
 
 def load(name: str, tip: str) -> basepose.Robot:
     return basepose.Robot.from_urdf(basepose.shipped_urdf(name), tip)
-
-
-def rotation_log(r: np.ndarray) -> np.ndarray:
-    """The rotation vector of a rotation matrix (small and moderate angles)."""
-    skew = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    sin = np.linalg.norm(skew)
-    cos = np.clip(0.5 * (np.trace(r) - 1.0), -1.0, 1.0)
-    return np.zeros(3) if sin < 1e-300 else skew * (np.arctan2(sin, cos) / sin)
-
-
-def pose_error(robot: basepose.Robot, q: np.ndarray, target: np.ndarray) -> float:
-    """|e| of the paper, computed here from FK, independently of the solver's own check."""
-    tip = robot.fk(q)
-    position = target[:3, 3] - tip[:3, 3]
-    rotation = rotation_log(target[:3, :3] @ tip[:3, :3].T)
-    return float(np.linalg.norm(np.concatenate([position, rotation])))
-
-
-def random_reachable_targets(robot: basepose.Robot, count: int, seed: int) -> list[np.ndarray]:
-    """FK of random configurations within limits, base within 1 m of the origin."""
-    rng = np.random.default_rng(seed)
-    targets = []
-    while len(targets) < count:
-        q = robot.random_configuration(rng)
-        if np.hypot(q[0], q[1]) <= 1.0:
-            targets.append(robot.fk(q))
-    return targets
 
 
 def success_rate(robot: basepose.Robot, targets: list[np.ndarray], **options) -> tuple[float, list[int], int]:
@@ -183,11 +157,6 @@ def test_bounded_joints_never_leave_their_limits(gain: float) -> None:
         assert trace is not None
         assert np.all(trace["q"] >= robot.lower) and np.all(trace["q"] <= robot.upper)
         assert np.all(np.isfinite(trace["q"]))
-
-
-@pytest.fixture(scope="module")
-def amigo() -> basepose.Robot:
-    return load("amigo", "amigo/grippoint_left")
 
 
 @pytest.mark.parametrize(
