@@ -53,10 +53,6 @@ impl FreeSpace for Room {
     }
 }
 
-fn amigo() -> Robot {
-    common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar)
-}
-
 /// A can at table height, 1.5 m ahead and 0.2 m left of the start, the gripper level and
 /// pointing forward: out of reach from the start (base at the origin, arm at mid-range).
 fn can_task() -> Task {
@@ -295,14 +291,14 @@ fn report(scene: &str, totals: &[Totals]) {
 
 #[test]
 fn the_can_on_an_open_floor() {
-    let robot = amigo();
+    let robot = common::amigo();
     let totals = [compare("can, open floor", &robot, &can_task(), None)];
     report("can, open floor", &totals);
 }
 
 #[test]
 fn the_can_on_a_table_with_only_its_legs_in_the_costmap() {
-    let robot = amigo();
+    let robot = common::amigo();
     let room = table_legs();
     let totals = [compare("can, table legs", &robot, &can_task(), Some(&room))];
     report("can, table legs", &totals);
@@ -310,7 +306,7 @@ fn the_can_on_a_table_with_only_its_legs_in_the_costmap() {
 
 #[test]
 fn the_can_on_a_table_next_to_a_wall() {
-    let robot = amigo();
+    let robot = common::amigo();
     let room = wall_and_legs();
     let totals = [compare("can, wall and legs", &robot, &can_task(), Some(&room))];
     report("can, wall and legs", &totals);
@@ -318,7 +314,7 @@ fn the_can_on_a_table_next_to_a_wall() {
 
 #[test]
 fn random_reachable_targets_on_an_open_floor() {
-    let robot = amigo();
+    let robot = common::amigo();
     let totals: Vec<Totals> = random_targets(&robot, 4)
         .iter()
         .enumerate()
@@ -329,7 +325,7 @@ fn random_reachable_targets_on_an_open_floor() {
 
 #[test]
 fn an_unreachable_target_gives_no_base_pose_and_every_call_runs_its_budget() {
-    let robot = amigo();
+    let robot = common::amigo();
     let task = Task::new(Frame {
         rotation: Matrix3::identity(),
         translation: Vector3::new(1.5, 0.0, 4.0),
@@ -374,7 +370,7 @@ fn an_unreachable_target_gives_no_base_pose_and_every_call_runs_its_budget() {
 
 #[test]
 fn a_base_pose_blocked_everywhere_costs_costmap_queries_but_no_ik() {
-    let robot = amigo();
+    let robot = common::amigo();
     let nowhere = Room::new(vec![([1.5, 0.2], 100.0)], Vec::new());
     let grid = GridSearch::new(&robot, GridSearchOptions::default())
         .unwrap()
@@ -389,7 +385,7 @@ fn a_base_pose_blocked_everywhere_costs_costmap_queries_but_no_ik() {
 
 #[test]
 fn a_search_is_deterministic_for_its_seed() {
-    let robot = amigo();
+    let robot = common::amigo();
     let task = can_task();
     let options = PopulationSearchOptions {
         max_generations: 3,
@@ -414,7 +410,7 @@ fn a_search_is_deterministic_for_its_seed() {
 
 #[test]
 fn the_joint_limit_score_also_finds_valid_base_poses() {
-    let robot = amigo();
+    let robot = common::amigo();
     let task = can_task();
     let room = table_legs();
     let grid = GridSearch::new(
@@ -438,7 +434,7 @@ fn the_joint_limit_score_also_finds_valid_base_poses() {
 
 #[test]
 fn options_out_of_range_are_named() {
-    let robot = amigo();
+    let robot = common::amigo();
     let grid_cases: Vec<(GridSearchOptions, &str)> = vec![
         (
             GridSearchOptions {
@@ -611,7 +607,7 @@ fn a_fixed_base_robot_is_refused() {
 fn the_result_does_not_depend_on_how_far_the_target_is_from_the_origin() {
     // Shifting the target and the costmap by the same offset shifts the base pose with them:
     // the grid is centred on the object, so nothing but the object's position matters.
-    let robot = amigo();
+    let robot = common::amigo();
     let shift = [3.0, -2.0];
     let task = can_task();
     let mut moved = *task.target();
@@ -629,7 +625,7 @@ fn the_result_does_not_depend_on_how_far_the_target_is_from_the_origin() {
 
 #[test]
 fn several_headings_per_cell_each_cost_an_ik_and_the_cell_keeps_the_best() {
-    let robot = amigo();
+    let robot = common::amigo();
     let task = can_task();
     let offsets = vec![-0.4, 0.0, 0.4];
     let options = GridSearchOptions {

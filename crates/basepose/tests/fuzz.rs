@@ -187,10 +187,6 @@ proptest! {
     }
 }
 
-fn amigo() -> Robot {
-    common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar)
-}
-
 fn target() -> impl Strategy<Value = Frame> {
     let position = prop_oneof![
         (-2.0f64..2.0, -2.0f64..2.0, 0.0f64..2.0),
@@ -246,7 +242,7 @@ proptest! {
         in_target_frame in any::<bool>(),
         q0 in prop::collection::vec(-1e3f64..1e3, 11),
     ) {
-        let robot = amigo();
+        let robot = common::amigo();
         let frame = if in_target_frame { AxesFrame::Target } else { AxesFrame::World };
         let task = Task::new(target).unwrap().with_free(&free, frame).unwrap();
         let budget = options.max_iterations;
@@ -266,7 +262,7 @@ proptest! {
         resolution in 0.05f64..0.5,
         radius in 0.0f64..0.5,
     ) {
-        let robot = amigo();
+        let robot = common::amigo();
         let map = Costmap::from_bools(20, 20, resolution, [-5.0 * resolution, -5.0 * resolution], &obstacles)
             .unwrap()
             .inflate(radius, 0.0)

@@ -2,9 +2,7 @@
 
 mod common;
 
-use basepose::{
-    bisect_free_fraction, Base, BaseBox, Error, FreeSpace, Robot, Solver, SolverOptions, Status, Task,
-};
+use basepose::{bisect_free_fraction, Base, BaseBox, Error, FreeSpace, Solver, SolverOptions, Status, Task};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
 
@@ -15,10 +13,6 @@ impl FreeSpace for Discs {
     fn is_free(&self, x: f64, y: f64) -> bool {
         self.0.iter().all(|(c, r)| (x - c[0]).hypot(y - c[1]) > *r)
     }
-}
-
-fn amigo() -> Robot {
-    common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar)
 }
 
 #[test]
@@ -33,7 +27,7 @@ fn bisection_stops_within_the_tolerance_just_outside_the_obstacle() {
 
 #[test]
 fn no_iterate_ever_puts_the_base_in_an_obstacle() {
-    let robot = amigo();
+    let robot = common::amigo();
     let mut rng = SmallRng::seed_from_u64(99);
     let options = SolverOptions {
         record: true,
@@ -80,7 +74,7 @@ fn no_iterate_ever_puts_the_base_in_an_obstacle() {
 
 #[test]
 fn a_start_in_an_obstacle_is_refused_or_moved_out() {
-    let robot = amigo();
+    let robot = common::amigo();
     let disc = Discs(vec![([0.0, 0.0], 0.4)]);
     let goal = robot
         .fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
@@ -115,7 +109,7 @@ fn a_start_in_an_obstacle_is_refused_or_moved_out() {
 
 #[test]
 fn a_goal_whose_base_pose_is_blocked_is_not_claimed_converged() {
-    let robot = amigo();
+    let robot = common::amigo();
     // The goal needs the base at (1.5, 0.3); a large disc there makes every nearby base blocked.
     let goal = robot
         .fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
@@ -135,7 +129,7 @@ fn a_goal_whose_base_pose_is_blocked_is_not_claimed_converged() {
 
 #[test]
 fn options_out_of_range_are_named() {
-    let robot = amigo();
+    let robot = common::amigo();
     let cases: Vec<(SolverOptions, &str)> = vec![
         (
             SolverOptions {
@@ -184,7 +178,7 @@ fn a_fixed_base_robot_solves_with_the_arm_alone() {
 /// with one shared start or one start per task, and reports each task's error in its place.
 #[test]
 fn solve_many_equals_one_solve_per_task_for_any_thread_count() {
-    let robot = amigo();
+    let robot = common::amigo();
     let tasks = common::reachable_tasks(&robot, 40, 21);
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
     let shared = vec![robot.mid_configuration()];
@@ -226,7 +220,7 @@ fn solve_many_equals_one_solve_per_task_for_any_thread_count() {
 #[test]
 fn solve_many_nested_in_rayon_jobs_finishes_with_the_same_results() {
     use rayon::prelude::*;
-    let robot = amigo();
+    let robot = common::amigo();
     let tasks = common::reachable_tasks(&robot, 12, 22);
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
     let starts = vec![robot.mid_configuration()];

@@ -21,6 +21,11 @@ pub fn shipped(file: &str, tip: &str, base: Base) -> Robot {
     Robot::from_urdf_file(repo_root().join("urdf").join(file), tip, base).expect("shipped model loads")
 }
 
+/// AMIGO's whole-body chain to the left gripper, planar base: 3 + 1 + 7 = 11 DoF.
+pub fn amigo() -> Robot {
+    shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar)
+}
+
 pub fn reference_file(file: &str) -> PathBuf {
     repo_root().join("tests/data/robots").join(file)
 }
