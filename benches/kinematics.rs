@@ -3,21 +3,19 @@
 //! Run with `cargo bench -p basepose --bench kinematics`; BENCHMARKS.md records the figures.
 
 use std::hint::black_box;
-use std::path::PathBuf;
 
-use basepose::{Base, BaseBox, Robot};
+use basepose::BaseBox;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Matrix6xX;
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
 
-fn amigo() -> Robot {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../urdf/amigo.urdf");
-    Robot::from_urdf_file(path, "amigo/grippoint_left", Base::Planar).expect("shipped AMIGO model loads")
-}
+/// The integration tests' helpers (the shipped models, the seeded reachable tasks).
+#[path = "../crates/basepose/tests/common/mod.rs"]
+mod common;
 
 fn kinematics(c: &mut Criterion) {
-    let robot = amigo();
+    let robot = common::amigo();
     let q = robot
         .random_configuration(&mut SmallRng::seed_from_u64(1), &BaseBox::default())
         .unwrap();

@@ -7,14 +7,13 @@
 use std::hint::black_box;
 use std::path::PathBuf;
 
-use basepose::{Base, Frame, Robot, Solver, SolverOptions, Task, TaskAxis};
+use basepose::{Frame, Solver, SolverOptions, Task, TaskAxis};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{Matrix3, Vector3};
 
-fn amigo() -> Robot {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../urdf/amigo.urdf");
-    Robot::from_urdf_file(path, "amigo/grippoint_left", Base::Planar).expect("shipped AMIGO model loads")
-}
+/// The integration tests' helpers (the shipped models, the seeded reachable tasks).
+#[path = "../crates/basepose/tests/common/mod.rs"]
+mod common;
 
 /// A can 1.5 m in front of the robot at table height, gripper level and pointing forward: out of
 /// reach from the start (base at the origin, arm at mid-range).
@@ -36,7 +35,7 @@ fn unreachable() -> Task {
 }
 
 fn solver(c: &mut Criterion) {
-    let robot = amigo();
+    let robot = common::amigo();
     let q0 = robot.mid_configuration();
     let q0 = q0.as_slice();
     let default = Solver::new(&robot, SolverOptions::default()).unwrap();
@@ -72,17 +71,8 @@ fn solver(c: &mut Criterion) {
 /// `solve_many` over 1 and 2 threads: 1000 seeded random reachable targets (FK of random
 /// configurations, base within the 1 m box), each from the base at the origin.
 fn solve_many_scaling(c: &mut Criterion) {
-    use rand::SeedableRng;
-    let robot = amigo();
-    let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
-    let tasks: Vec<Task> = (0..1000)
-        .map(|_| {
-            let q = robot
-                .random_configuration(&mut rng, &basepose::BaseBox::default())
-                .unwrap();
-            Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
-        })
-        .collect();
+    let robot = common::amigo();
+    let tasks = common::reachable_tasks(&robot, 1000, 5);
     let starts = vec![robot.mid_configuration()];
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
     // The batch's iteration count (every restart's iterations included), to divide the batch
@@ -112,7 +102,7 @@ fn table_scene(c: &mut Criterion) {
     let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../benches/data");
     let scene: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(data.join("table_scene.json")).unwrap()).unwrap();
-    let robot = amigo();
+    let robot = common::amigo();
     let margin = scene["safety_margin"].as_f64().unwrap();
     let costmap = basepose::Costmap::from_ros_map(data.join("table_scene.yaml"))
         .unwrap()
@@ -158,7 +148,7 @@ fn table_scene(c: &mut Criterion) {
 /// One iteration of the typical grasp: the time of a solve cut to 7 iterations minus that of one
 /// cut to 2, divided by 5 (iterations 3 to 7, the set-up cancelling out).
 fn one_iteration(c: &mut Criterion) {
-    let robot = amigo();
+    let robot = common::amigo();
     let q0 = robot.mid_configuration();
     let task = typical_grasp();
     let mut group = c.benchmark_group("amigo_11dof_iteration");
