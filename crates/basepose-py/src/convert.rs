@@ -14,7 +14,8 @@ pub struct FloatArray {
     pub data: Vec<f64>,
 }
 
-fn shape_text(shape: &[usize]) -> String {
+/// A numpy shape as Python prints it: `(3,)`, `(4, 4)`.
+pub fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
         _ => format!(

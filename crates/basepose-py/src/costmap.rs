@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
-use crate::convert::{finite_vector, float_array, vector, vector_to_py};
+use crate::convert::{finite_vector, float_array, shape_text, vector, vector_to_py};
 use crate::errors::{guarded, raise, to_py_err};
 
 /// An occupancy grid in ROS conventions with an exact distance field, optionally inflated by a
@@ -93,7 +93,8 @@ fn footprint(value: &Bound<'_, PyAny>) -> PyResult<Footprint> {
         shape => Err(raise(
             "InputError",
             format!(
-                "footprint must be a radius or an (N, 2) array of points, got an array of shape {shape:?}"
+                "footprint must be a radius or an (N, 2) array of points, got an array of shape {}",
+                shape_text(shape)
             ),
         )),
     }
@@ -158,7 +159,10 @@ impl PyCostmap {
         let [height, width] = shape[..] else {
             return Err(raise(
                 "InputError",
-                format!("data must be a 2-D array (height, width), got shape {shape:?}"),
+                format!(
+                    "data must be a 2-D array (height, width), got shape {}",
+                    shape_text(&shape)
+                ),
             ));
         };
         let origin = match origin {

@@ -6,7 +6,9 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use crate::convert::{axis_names, finite_vector, float_array, non_negative, vector, vector_to_py};
+use crate::convert::{
+    axis_names, finite_vector, float_array, non_negative, shape_text, vector, vector_to_py,
+};
 use crate::costmap::PyCostmap;
 use crate::errors::{guarded, raise};
 use crate::robot::PyRobot;
@@ -146,7 +148,10 @@ pub fn target_frame(target: &Bound<'_, PyAny>) -> PyResult<Frame> {
     if array.shape != [4, 4] {
         return Err(raise(
             "InputError",
-            format!("target must be a (4, 4) pose, got shape {:?}", array.shape),
+            format!(
+                "target must be a (4, 4) pose, got shape {}",
+                shape_text(&array.shape)
+            ),
         ));
     }
     pose_frame(&array.data).map_err(|message| raise("InputError", message))
@@ -483,8 +488,8 @@ fn target_frames(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Frame>> {
         return Err(raise(
             "InputError",
             format!(
-                "targets must be an (N, 4, 4) array of poses, got shape {:?}",
-                array.shape
+                "targets must be an (N, 4, 4) array of poses, got shape {}",
+                shape_text(&array.shape)
             ),
         ));
     }
@@ -515,7 +520,10 @@ fn batch_starts(
         shape => {
             return Err(raise(
                 "InputError",
-                format!("q0 must have shape ({dof},) or ({count}, {dof}), got {shape:?}"),
+                format!(
+                    "q0 must have shape ({dof},) or ({count}, {dof}), got {}",
+                    shape_text(shape)
+                ),
             ))
         }
     };
