@@ -50,7 +50,7 @@ pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray>
 }
 
 /// `numpy.ascontiguousarray`, looked up once.
-fn ascontiguousarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+pub fn ascontiguousarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
     static FUNCTION: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
     FUNCTION
         .get_or_try_init(py, || {

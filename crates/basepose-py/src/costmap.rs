@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
-use crate::convert::{finite_vector, float_array, shape_text, vector, vector_to_py};
+use crate::convert::{ascontiguousarray, finite_vector, float_array, shape_text, vector, vector_to_py};
 use crate::errors::{guarded, raise, to_py_err};
 
 /// An occupancy grid in ROS conventions with an exact distance field, optionally inflated by a
@@ -40,10 +40,7 @@ fn numpy_array<'py>(
 }
 
 fn contiguous<'py, T: numpy::Element + Clone>(array: &Bound<'py, PyAny>, dtype: &str) -> PyResult<Vec<T>> {
-    let converted = array
-        .py()
-        .import("numpy")?
-        .call_method1("ascontiguousarray", (array, dtype))?;
+    let converted = ascontiguousarray(array.py())?.call1((array, dtype))?;
     let typed = converted.cast_into::<PyArrayDyn<T>>()?;
     let data = typed.readonly().as_slice()?.to_vec();
     Ok(data)
