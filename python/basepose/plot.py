@@ -74,7 +74,7 @@ def _costmap(ax: Axes, scene: Scene) -> None:
     free = costmap.is_free(gx, gy)
     occupied = ~obstacles.is_free(gx, gy)
     image = np.where(occupied, 2, np.where(free, 0, 1))
-    extent = _extent(scene)
+    extent = scene.costmap.extent
     ax.imshow(
         image,
         origin="lower",
@@ -94,13 +94,6 @@ def _costmap(ax: Axes, scene: Scene) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-
-
-def _extent(scene: Scene) -> tuple[float, float, float, float]:
-    costmap = scene.costmap
-    x0, y0 = costmap.origin
-    res = costmap.resolution
-    return x0, x0 + costmap.width * res, y0, y0 + costmap.height * res
 
 
 def _arrow(ax: Axes, pose: Sequence[float], color: str, length: float = ARROW, **kwargs: Any) -> None:
@@ -224,7 +217,7 @@ def initial_samples(scene: Scene, initial: basepose.InitialPose, ax: Axes | None
     _arrow(ax, initial.pose, "limegreen", length=0.15, ec="darkgreen", lw=0.5)
     x, y = scene.object_xyz[:2]
     r = initial.radius
-    x_lo, x_hi, y_lo, y_hi = _extent(scene)
+    x_lo, x_hi, y_lo, y_hi = scene.costmap.extent
     ax.set_xlim(max(x_lo, x - 3 * r), min(x_hi, x + 3 * r))
     ax.set_ylim(max(y_lo, y - 3 * r), min(y_hi, y + 3 * r))
     free = int(np.sum(samples.free))
@@ -286,7 +279,7 @@ def top_view(
         arrowprops={"arrowstyle": "->", "color": "limegreen", "lw": 2},
     )
     pad = 1.2
-    x_lo, x_hi, y_lo, y_hi = _extent(scene)
+    x_lo, x_hi, y_lo, y_hi = scene.costmap.extent
     ax.set_xlim(max(x_lo, min(x, tip[0, 3]) - pad), min(x_hi, max(x, tip[0, 3]) + pad))
     ax.set_ylim(max(y_lo, min(y, tip[1, 3]) - pad), min(y_hi, max(y, tip[1, 3]) + pad))
     ax.legend(fontsize=7, loc="lower right")
