@@ -59,7 +59,7 @@ def _demo(args: argparse.Namespace) -> int:
     print(f"{scene.name} scene (paper section {scene.section}): {scene.description}")
     figure = None
     if args.scene == "table":
-        runs, seconds = _timed(reproduce.run_table)
+        runs, seconds = _timed(reproduce.run_table, scene=scene)
         for i, run in enumerate(runs):
             print(_solution_line(f"start {i}", run.solution))
         its = [run.solution.iterations for run in runs]
@@ -71,7 +71,7 @@ def _demo(args: argparse.Namespace) -> int:
         if args.plot:
             figure = _table_figure(scene, runs)
     elif args.scene == "corner":
-        runs, seconds = _timed(reproduce.run_corner)
+        runs, seconds = _timed(reproduce.run_corner, scene=scene)
         for run in runs:
             print(_solution_line(run.label, run.solution))
         fixed = sum(run.solution.iterations for run in runs if run.label != "yaw free")
@@ -87,7 +87,7 @@ def _demo(args: argparse.Namespace) -> int:
                 runs, title="corner scene (III-C)", solid=lambda run: run.label == "yaw free"
             )
     elif args.scene == "sweep":
-        runs, seconds = _timed(reproduce.run_sweep)
+        runs, seconds = _timed(reproduce.run_sweep, scene=scene)
         gains = scene.parameters["joint_limit_gains"]
         for gain, run in zip(gains, runs, strict=True):
             print(_solution_line(f"gain {gain:g}", run.solution))

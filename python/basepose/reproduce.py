@@ -62,21 +62,21 @@ def solve_scene(
     return Run(label, base, solution)
 
 
-def run_table(preset: str = "basepose") -> list[Run]:
-    """III-A: the table scene from every initial pose."""
-    scene = scenarios.table()
+def run_table(preset: str = "basepose", scene: scenarios.Scene | None = None) -> list[Run]:
+    """III-A: the table scene (built here unless given) from every initial pose."""
+    scene = scenarios.table() if scene is None else scene
     return [solve_scene(scene, "perpendicular", i, preset=preset) for i in range(len(scene.initial_poses))]
 
 
-def run_corner(preset: str = "basepose") -> list[Run]:
+def run_corner(preset: str = "basepose", scene: scenarios.Scene | None = None) -> list[Run]:
     """III-C: the four fixed grasp vectors and the free yaw, each one solve from initial pose 0."""
-    scene = scenarios.corner()
+    scene = scenarios.corner() if scene is None else scene
     return [solve_scene(scene, label, 0, preset=preset) for label in scene.targets]
 
 
-def run_sweep(preset: str = "basepose", start: int = 0) -> list[Run]:
+def run_sweep(preset: str = "basepose", start: int = 0, scene: scenarios.Scene | None = None) -> list[Run]:
     """III-D: the corner scene with yaw free, one solve per joint-limit gain from ``start``."""
-    scene = scenarios.sweep()
+    scene = scenarios.sweep() if scene is None else scene
     return [
         solve_scene(scene, "yaw free", start, preset=preset, joint_limit_gain=gain)
         for gain in scene.parameters["joint_limit_gains"]
