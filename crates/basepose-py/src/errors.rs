@@ -130,7 +130,7 @@ pub fn to_py_err(err: Error) -> PyErr {
 /// The name of the Python exception class for a basepose error.
 pub fn class_name(err: &Error) -> &'static str {
     match err {
-        Error::Io { .. } => "FileReadError",
+        Error::Io { .. } | Error::NotAFile { .. } | Error::FileTooLarge { .. } => "FileReadError",
         Error::LinkNotFound { .. } => "LinkNotFoundError",
         Error::UrdfParse { .. }
         | Error::UrdfTree { .. }
@@ -141,6 +141,8 @@ pub fn class_name(err: &Error) -> &'static str {
         | Error::UnsupportedMimic { .. }
         | Error::EmptyChain { .. }
         | Error::NoBaseGeometry { .. }
+        | Error::DuplicateName { .. }
+        | Error::MissingJointLimit { .. }
         | Error::InvalidCollisionShape { .. } => "UrdfError",
         Error::Shape { .. }
         | Error::NonFinite { .. }

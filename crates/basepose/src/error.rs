@@ -26,6 +26,24 @@ pub enum Error {
         source: std::io::Error,
     },
 
+    /// A path names something that is not a regular file (a directory, a FIFO, a device).
+    #[error("cannot read {path}: it is {kind}, not a regular file")]
+    NotAFile {
+        /// The path that was given.
+        path: PathBuf,
+        /// What it is instead (`a directory`, `a FIFO (named pipe)`, ...).
+        kind: &'static str,
+    },
+
+    /// A file holds more bytes than basepose reads from a file of its kind.
+    #[error("cannot read {path}: it is larger than {limit} bytes, the most basepose reads from such a file")]
+    FileTooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The cap, in bytes.
+        limit: u64,
+    },
+
     /// The URDF text is not well-formed XML or not a valid URDF document.
     #[error("malformed URDF ({origin}): {message}")]
     UrdfParse {
@@ -41,6 +59,24 @@ pub enum Error {
     UrdfTree {
         /// What is wrong with the tree, naming the links and joints involved.
         message: String,
+    },
+
+    /// Two links, or two joints, of a URDF have the same name.
+    #[error("the URDF has two {kind}s named {name:?}; names must be unique")]
+    DuplicateName {
+        /// `"link"` or `"joint"`.
+        kind: &'static str,
+        /// The repeated name.
+        name: String,
+    },
+
+    /// A revolute or prismatic joint without `<limit>`, which the URDF specification requires.
+    #[error("joint {joint:?} is {kind} but has no <limit lower=.. upper=..>; the URDF specification requires one for revolute and prismatic joints")]
+    MissingJointLimit {
+        /// The joint's name.
+        joint: String,
+        /// Its type.
+        kind: String,
     },
 
     /// The URDF has no link of the requested name.

@@ -28,12 +28,14 @@
 pub mod baselines;
 pub mod costmap;
 pub mod error;
+mod file;
 pub mod footprint;
 pub mod initial;
 pub mod robot;
 pub mod solver;
 pub mod task;
 pub mod urdf;
+mod xml;
 
 pub use baselines::{
     baseline_ik_options, BaselineResult, CountingFreeSpace, GridSearch, GridSearchOptions, PopulationSearch,

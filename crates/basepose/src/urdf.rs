@@ -147,14 +147,12 @@ impl UrdfChain {
     /// Reads the chain from a URDF file.
     pub fn from_file(path: impl AsRef<Path>, tip: &str, limits: LimitSource) -> Result<Self> {
         let path = path.as_ref();
-        let xml = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let xml = crate::file::read_text(path, crate::file::MAX_XML_BYTES)?;
         Self::parse(&xml, &path.display().to_string(), tip, limits)
     }
 
     fn parse(xml: &str, origin: &str, tip: &str, limits: LimitSource) -> Result<Self> {
+        check_document(xml, origin)?;
         let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::UrdfParse {
             origin: origin.to_string(),
             message: e.to_string(),
@@ -179,6 +177,55 @@ impl UrdfChain {
             base_shapes: base_shapes(&robot, tree.root)?,
         })
     }
+}
+
+/// What the URDF specification requires and urdf-rs does not check, checked on the XML before
+/// urdf-rs reads it: nesting no deeper than [`crate::xml::MAX_XML_DEPTH`] (urdf-rs recurses),
+/// unique link and joint names, and a `<limit>` on every revolute and prismatic joint (urdf-rs
+/// reads a missing one as lower = upper = 0, a joint silently locked at 0).
+fn check_document(xml: &str, origin: &str) -> Result<()> {
+    let malformed = |message: String| Error::UrdfParse {
+        origin: origin.to_string(),
+        message,
+    };
+    crate::xml::check_depth(xml, crate::xml::MAX_XML_DEPTH).map_err(|line| {
+        malformed(format!(
+            "elements nest more than {} levels deep (line {line})",
+            crate::xml::MAX_XML_DEPTH
+        ))
+    })?;
+    let document = roxmltree::Document::parse(xml).map_err(|e| malformed(e.to_string()))?;
+    let robot = document.root_element();
+    if !robot.has_tag_name("robot") {
+        return Err(malformed(format!(
+            "the root element is <{}>, not <robot>",
+            robot.tag_name().name()
+        )));
+    }
+    let mut links = HashSet::new();
+    let mut joints = HashSet::new();
+    for element in robot.children().filter(roxmltree::Node::is_element) {
+        let name = element.attribute("name").unwrap_or_default();
+        let (kind, seen) = match element.tag_name().name() {
+            "link" => ("link", &mut links),
+            "joint" => ("joint", &mut joints),
+            _ => continue,
+        };
+        if !seen.insert(name) {
+            return Err(Error::DuplicateName {
+                kind,
+                name: name.to_string(),
+            });
+        }
+        let bounded = matches!(element.attribute("type"), Some("revolute" | "prismatic"));
+        if kind == "joint" && bounded && !element.children().any(|c| c.has_tag_name("limit")) {
+            return Err(Error::MissingJointLimit {
+                joint: name.to_string(),
+                kind: element.attribute("type").unwrap_or_default().to_string(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The collision primitives of the root and of the links fixed to it (through fixed joints

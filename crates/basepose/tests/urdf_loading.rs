@@ -283,3 +283,49 @@ fn a_bad_base_collision_shape_names_the_link_and_the_field() {
         );
     }
 }
+
+/// A document nested far deeper than any URDF is refused before a parser recurses into it (the
+/// parser underneath would overflow the stack at about 15,000 levels).
+#[test]
+fn excessive_nesting_is_refused_before_parsing() {
+    let deep = format!(
+        "<robot name=\"t\">{}{}</robot>",
+        "<a>".repeat(15_000),
+        "</a>".repeat(15_000)
+    );
+    let err = load(&deep, "tip");
+    assert!(matches!(err, Error::UrdfParse { .. }), "{err}");
+    assert!(err.to_string().contains("nest more than 256 levels"), "{err}");
+}
+
+#[test]
+fn a_revolute_or_prismatic_joint_without_limit_is_refused_naming_it() {
+    for kind in ["revolute", "prismatic"] {
+        let xml = TWO_LINKS
+            .replace("type=\"revolute\"", &format!("type=\"{kind}\""))
+            .replace("<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>", "");
+        match load(&xml, "tip") {
+            Error::MissingJointLimit { joint, kind: found } => {
+                assert_eq!(joint, "j");
+                assert_eq!(found, kind);
+            }
+            other => panic!("{other}"),
+        }
+    }
+    // A continuous joint needs none.
+    let xml = TWO_LINKS
+        .replace("type=\"revolute\"", "type=\"continuous\"")
+        .replace("<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>", "");
+    assert!(Robot::from_urdf_str(&xml, "tip", Base::Fixed).is_ok());
+}
+
+#[test]
+fn duplicate_link_or_joint_names_are_refused_naming_them() {
+    let xml = TWO_LINKS.replace("<link name=\"tip\"/>", "<link name=\"tip\"/><link name=\"root\"/>");
+    assert!(
+        matches!(load(&xml, "tip"), Error::DuplicateName { kind: "link", name } if name == "root")
+    );
+    let second = r#"<link name="other"/><joint name="j" type="fixed"><parent link="root"/><child link="other"/></joint></robot>"#;
+    let xml = TWO_LINKS.replace("</robot>", second);
+    assert!(matches!(load(&xml, "tip"), Error::DuplicateName { kind: "joint", name } if name == "j"));
+}

@@ -33,10 +33,7 @@ impl Image {
 /// Reads and decodes the image at `path`; a missing file is [`Error::Io`], anything else that is
 /// wrong is [`Error::MapImage`] naming the file.
 pub(crate) fn read(path: &Path) -> Result<Image> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = crate::file::read_bytes(path, crate::file::MAX_BINARY_BYTES)?;
     decode(&bytes).map_err(|message| Error::MapImage {
         path: path.to_path_buf(),
         message,

@@ -72,10 +72,7 @@ pub(crate) fn load(yaml_path: &Path) -> Result<RosMap> {
 }
 
 fn read_yaml(path: &Path) -> Result<Params> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::file::read_text(path, crate::file::MAX_YAML_BYTES)?;
     let malformed = |message: String| Error::MapYaml {
         path: path.to_path_buf(),
         message,
