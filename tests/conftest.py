@@ -1,14 +1,19 @@
 """Shared paths and model lists for basepose's Python tests.
 
 Tests get the (model file, tip) cases by naming a ``model_tip`` argument (parametrised by
-``pytest_generate_tests`` below), and the paths through the fixtures ``urdf_dir``, ``data_dir``
-and ``robots_dir``, so they do not import this module.  Tests never read anything outside the
-repository: the published URDFs they need are copied into tests/data/robots/.
+``pytest_generate_tests`` below), and the paths through the fixtures ``urdf_dir``, ``data_dir``,
+``shared_dir`` and ``robots_dir``, so they do not import this module.
+
+Third-party data (the published robots, their meshes and SRDFs, nav2's maps) is not part of the
+repository: tests read it from ``$BASEPOSE_SHARED`` or ``../shared`` beside the repository. When
+that folder is absent they are skipped with a message naming it, unless ``BASEPOSE_REQUIRE_SHARED``
+is set (``.ci/run`` sets it), which turns the skip into a failure.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -18,7 +23,7 @@ import basepose
 REPO_ROOT = Path(__file__).resolve().parents[1]
 URDF_DIR = REPO_ROOT / "urdf"  # basepose's own models (written by tools/make_models.py)
 DATA_DIR = REPO_ROOT / "tests" / "data"
-ROBOTS_DIR = DATA_DIR / "robots"  # the published URDFs, unedited (see its README.md)
+SHARED_DIR = Path(os.environ.get("BASEPOSE_SHARED", REPO_ROOT.parent / "shared"))
 
 # The shipped models and their arm tips.
 models = [
@@ -46,8 +51,26 @@ def data_dir() -> Path:
 
 
 @pytest.fixture(scope="session")
-def robots_dir() -> Path:
-    return ROBOTS_DIR
+def shared_dir() -> Path:
+    """The third-party data folder; skips the test (fails it under BASEPOSE_REQUIRE_SHARED) when absent."""
+    if not SHARED_DIR.is_dir():
+        message = f"needs the third-party data folder {SHARED_DIR} (set BASEPOSE_SHARED to another folder)"
+        if os.environ.get("BASEPOSE_REQUIRE_SHARED"):
+            pytest.fail(f"{message}, and BASEPOSE_REQUIRE_SHARED is set")
+        pytest.skip(message)
+    return SHARED_DIR
+
+
+@pytest.fixture(scope="session")
+def robots_dir(shared_dir: Path) -> Path:
+    """The published URDFs (see its README.md); their meshes are in ``packages/``, SRDFs in ``srdf/``."""
+    return shared_dir / "robots"
+
+
+@pytest.fixture(scope="session")
+def maps_dir(shared_dir: Path) -> Path:
+    """nav2's published maps."""
+    return shared_dir / "maps"
 
 
 @pytest.fixture(scope="session")

@@ -19,11 +19,6 @@ MAPS = {
 }
 
 
-@pytest.fixture(scope="module")
-def maps_dir(data_dir: Path) -> Path:
-    return data_dir / "maps"
-
-
 def read_pgm(path: Path) -> np.ndarray:
     """A P5 PGM as a (rows, cols) uint8 array, top row first; `#` comments allowed in the header."""
     raw = path.read_bytes()

@@ -3,7 +3,7 @@
 tests/data/reference_poses.json holds tip poses that pinocchio computed from the published
 AMIGO and PR2 URDFs (tools/record_reference_poses.py).  basepose's own models in urdf/ must
 give the same poses, joint for joint; so must basepose when it reads the published files
-themselves (tests/data/robots/), which also checks that it normalises AMIGO's "0 0 11" axes.
+themselves (the third-party folder, see conftest.py), which also checks that it normalises AMIGO's "0 0 11" axes.
 The last tests check that all four published URDFs load as they are.
 """
 
@@ -132,7 +132,7 @@ def test_configurations_within_limits(model_tip, urdf_dir: Path):
         assert np.all(np.abs(q[unbounded]) <= np.pi)  # theta and continuous joints in [-pi, pi]
 
 
-# Each published URDF, its tips, and the actuated joints root -> tip (README of tests/data/robots).
+# Each published URDF, its tips, and the actuated joints root -> tip (the README of the third-party robots folder).
 _AMIGO_ARM = (
     "shoulder_yaw",
     "shoulder_pitch",

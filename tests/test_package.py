@@ -32,3 +32,24 @@ def test_the_shipped_models_are_real_files_in_the_package() -> None:
         path = basepose.shipped_urdf(name)
         assert path.is_file() and not path.is_symlink(), path
         assert data.joinpath(f"{name}.urdf").is_file()
+
+
+def test_the_shipped_map_is_what_tools_make_map_writes(tmp_path) -> None:
+    """The example map is the project's own: regenerating it gives the committed bytes."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    tool = Path(__file__).resolve().parents[1] / "tools" / "make_map.py"
+    subprocess.run([sys.executable, str(tool), "--out", str(tmp_path)], check=True, capture_output=True)
+    for name in basepose.SHIPPED_MAPS:
+        shipped = basepose.shipped_map(name)
+        assert shipped.read_bytes() == (tmp_path / f"{name}.yaml").read_bytes()
+        assert (shipped.parent / f"{name}.pgm").read_bytes() == (tmp_path / f"{name}.pgm").read_bytes()
+        assert basepose.Costmap.from_ros_map(shipped).width == 200
+    try:
+        basepose.shipped_map("nowhere")
+    except basepose.InputError as error:
+        assert "room" in str(error)
+    else:
+        raise AssertionError("an unknown map name must be refused")

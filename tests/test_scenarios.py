@@ -145,9 +145,9 @@ def test_solve_command_prints_json(capsys) -> None:
 
 
 def test_solve_command_on_a_map_starts_at_the_initial_pose_and_stays_free(capsys) -> None:
-    yaml = ROOT / "tests" / "data" / "maps" / "tb3_sandbox.yaml"
+    yaml = basepose.shipped_map("room")
     urdf = str(basepose.shipped_urdf("amigo"))
-    target = ["1.0", "0.5", "0.8", "0", "0", "0", "1"]
+    target = ["1.55", "0.1", "0.8", "0", "0", "0", "1"]  # a can on the table's near edge
     code = cli.main(
         ["solve", "--urdf", urdf, "--tip", scenarios.TIP, "--target", *target, "--map", str(yaml)]
     )

@@ -135,7 +135,7 @@ def record(shared: Path) -> dict:
             out[robot][tip] = {"joint_names": names, "q": qs, "poses": poses}
     out["source"] = (
         f"pinocchio {pinocchio.__version__}, fixed-base models of the published URDFs "
-        "(tests/data/robots/amigo.urdf, pr2.urdf; see tests/data/robots/README.md). "
+        "(../shared/robots/amigo.urdf, pr2.urdf; see the README there). "
         f"Per tip {N_CONFIGS} configurations of the chain joints root -> tip, drawn with "
         "numpy.random.default_rng(seed) (amigo seeds 20240101, 20240102; pr2 seeds 20240201, "
         "20240202; left tip first), revolute/prismatic uniform within the hard <limit>, "

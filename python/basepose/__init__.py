@@ -61,7 +61,9 @@ __all__ = [
     "__version__",
     "initial_pose",
     "shipped_urdf",
+    "shipped_map",
     "SHIPPED_ROBOTS",
+    "SHIPPED_MAPS",
 ]
 
 _DATA = Path(__file__).parent / "data"
@@ -78,3 +80,14 @@ def shipped_urdf(name: str) -> Path:
     if name not in SHIPPED_ROBOTS:
         raise InputError(f"no shipped robot named {name!r}; shipped robots: {', '.join(SHIPPED_ROBOTS)}")
     return _DATA / f"{name}.urdf"
+
+
+#: The example maps that ship with basepose (map_server YAML + PGM, made by tools/make_map.py).
+SHIPPED_MAPS: tuple[str, ...] = ("room",)
+
+
+def shipped_map(name: str) -> Path:
+    """The path of the YAML file of an example map that ships with basepose (see ``SHIPPED_MAPS``)."""
+    if name not in SHIPPED_MAPS:
+        raise InputError(f"no shipped map named {name!r}; shipped maps: {', '.join(SHIPPED_MAPS)}")
+    return _DATA / f"{name}.yaml"

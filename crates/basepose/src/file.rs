@@ -105,7 +105,16 @@ mod tests {
     fn directories_and_devices_are_refused_by_kind() {
         let dir = temp_dir("kind");
         let err = read_bytes(&dir, 100).unwrap_err();
-        assert!(matches!(err, Error::NotAFile { kind: "a directory", .. }), "{err}");
+        assert!(
+            matches!(
+                err,
+                Error::NotAFile {
+                    kind: "a directory",
+                    ..
+                }
+            ),
+            "{err}"
+        );
         #[cfg(unix)]
         {
             let err = read_bytes(Path::new("/dev/zero"), 100).unwrap_err();
@@ -114,7 +123,16 @@ mod tests {
             let made = std::process::Command::new("mkfifo").arg(&fifo).status();
             if made.is_ok_and(|s| s.success()) {
                 let err = read_bytes(&fifo, 100).unwrap_err();
-                assert!(matches!(err, Error::NotAFile { kind: "a FIFO (named pipe)", .. }), "{err}");
+                assert!(
+                    matches!(
+                        err,
+                        Error::NotAFile {
+                            kind: "a FIFO (named pipe)",
+                            ..
+                        }
+                    ),
+                    "{err}"
+                );
             }
         }
     }

@@ -1,14 +1,17 @@
 //! Costmaps end to end: the real nav2 maps, map files written here in every supported format,
 //! the distance field against brute force, and the errors for broken map files.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use basepose::{initial_pose, CellState, Costmap, Error, Footprint, InitialPoseOptions};
 use rand::{rngs::SmallRng, Rng, SeedableRng};
 
-fn maps_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/maps")
+/// nav2's published maps in `<shared>/maps`, `None` (the test skips) when the folder is absent.
+fn maps_dir() -> Option<PathBuf> {
+    common::shared_file("maps")
 }
 
 /// A fresh empty folder under the system temp folder, unique per test.
@@ -47,12 +50,15 @@ fn the_nav2_maps_read_as_map_server_reads_them() {
         ("warehouse", (1006, 1674), 0.03, [-15.1, -25.0], 0.1),
         ("tb3_sandbox", (384, 384), 0.05, [-10.0, -10.0], 0.196),
     ];
+    let Some(dir) = maps_dir() else {
+        return;
+    };
     for (name, (w, h), resolution, origin, free_thresh) in maps {
-        let map = Costmap::from_ros_map(maps_dir().join(format!("{name}.yaml"))).unwrap();
+        let map = Costmap::from_ros_map(dir.join(format!("{name}.yaml"))).unwrap();
         assert_eq!((map.width(), map.height()), (w, h), "{name}");
         assert_eq!(map.resolution(), resolution);
         assert_eq!(map.origin(), origin);
-        let (pw, ph, pixels) = read_pgm(&maps_dir().join(format!("{name}.pgm")));
+        let (pw, ph, pixels) = read_pgm(&dir.join(format!("{name}.pgm")));
         assert_eq!((pw, ph), (w, h));
         let mut counts = [0usize; 3];
         for (i, &pixel) in pixels.iter().enumerate() {
@@ -193,7 +199,10 @@ fn bisection_truncates_a_step_into_an_inflated_obstacle() {
 
 #[test]
 fn initial_pose_on_a_real_map() {
-    let map = Costmap::from_ros_map(maps_dir().join("tb3_sandbox.yaml"))
+    let Some(dir) = maps_dir() else {
+        return;
+    };
+    let map = Costmap::from_ros_map(dir.join("tb3_sandbox.yaml"))
         .unwrap()
         .inflate(0.22, 0.05)
         .unwrap();

@@ -26,8 +26,36 @@ pub fn amigo() -> Robot {
     shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar)
 }
 
-pub fn reference_file(file: &str) -> PathBuf {
-    repo_root().join("tests/data/robots").join(file)
+/// The folder of third-party data (published robots, meshes, maps): `$BASEPOSE_SHARED`, or
+/// `../shared` beside the repository.
+pub fn shared_dir() -> PathBuf {
+    match std::env::var_os("BASEPOSE_SHARED") {
+        Some(dir) => PathBuf::from(dir),
+        None => repo_root().join("../shared"),
+    }
+}
+
+/// `relative` inside [`shared_dir`], or `None` (the caller skips) when the folder is absent.
+/// With `BASEPOSE_REQUIRE_SHARED` set (as `.ci/run` sets it) an absent folder fails the test.
+pub fn shared_file(relative: &str) -> Option<PathBuf> {
+    let dir = shared_dir();
+    if dir.is_dir() {
+        return Some(dir.join(relative));
+    }
+    let message = format!(
+        "needs the third-party data folder {} (set BASEPOSE_SHARED to another folder)",
+        dir.display()
+    );
+    if std::env::var_os("BASEPOSE_REQUIRE_SHARED").is_some() {
+        panic!("{message}, and BASEPOSE_REQUIRE_SHARED is set");
+    }
+    eprintln!("skipped: {message}");
+    None
+}
+
+/// A published robot's URDF in `<shared>/robots`, `None` when the folder is absent.
+pub fn reference_file(file: &str) -> Option<PathBuf> {
+    shared_file(&format!("robots/{file}"))
 }
 
 /// The rotation vector (axis * angle) of a rotation matrix, precise for small angles too: the
