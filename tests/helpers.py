@@ -36,3 +36,35 @@ def random_reachable_targets(robot: basepose.Robot, count: int, seed: int) -> li
         if np.hypot(q[0], q[1]) <= 1.0:
             targets.append(robot.fk(q))
     return targets
+
+
+def layouts(array: np.ndarray, dtype: type = np.float64) -> dict[str, object]:
+    """The same values in every memory layout numpy has, and as nested lists.
+
+    C order, Fortran order, a strided view (every other element of a larger array), negative
+    strides (a reversed view of a reversed copy), non-native byte order, float32 (for float
+    arrays whose values it holds exactly) and a read-only view, all of ``dtype``. Every array
+    input of basepose must read all of them as the same values.
+    """
+    array = np.asarray(array, dtype=dtype)
+    spread = np.zeros(tuple(2 * n for n in array.shape), dtype=dtype)
+    spread[tuple(slice(None, None, 2) for _ in array.shape)] = array
+    flipped = np.flip(np.flip(array).copy())
+    readonly = array.copy()
+    readonly.flags.writeable = False
+    out: dict[str, object] = {
+        "C": np.ascontiguousarray(array),
+        "Fortran": np.asfortranarray(array),
+        "strided": spread[tuple(slice(None, None, 2) for _ in array.shape)],
+        "negative strides": flipped,
+        "byteswapped": array.astype(array.dtype.newbyteorder()),
+        "read-only": readonly,
+        "list": array.tolist(),
+    }
+    if array.dtype.kind == "f" and np.array_equal(array.astype(np.float32), array):
+        out["float32"] = array.astype(np.float32)
+    for name, value in out.items():
+        assert np.array_equal(np.asarray(value, dtype=dtype), array), name
+    if array.ndim >= 2:
+        assert not out["Fortran"].flags.c_contiguous  # type: ignore[union-attr]
+    return out

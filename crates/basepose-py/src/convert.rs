@@ -25,18 +25,23 @@ pub fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// Reads `value` as a float64 array (C order). Anything numpy cannot turn into floats is an
+/// Reads `value` as a float64 array, its elements in C (row-major) order whatever the memory
+/// layout (C, Fortran, strided, negative strides). Anything numpy cannot turn into floats is an
 /// `InputError` naming the argument.
 pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray> {
-    // The common case, a C-contiguous float64 numpy array, is read without calling into Python.
+    // A float64 numpy array of the machine's byte order is read without calling into Python: its
+    // memory as it is when C-contiguous, element by element in index order otherwise (a
+    // Fortran-ordered array is contiguous too, but its memory holds the transpose).
     if let Ok(array) = value.cast::<PyArrayDyn<f64>>() {
         if let Ok(view) = array.try_readonly() {
-            if let Ok(slice) = view.as_slice() {
-                return Ok(FloatArray {
-                    shape: array.shape().to_vec(),
-                    data: slice.to_vec(),
-                });
-            }
+            let data = match view.as_slice() {
+                Ok(slice) if array.is_c_contiguous() => slice.to_vec(),
+                _ => view.as_array().iter().copied().collect(),
+            };
+            return Ok(FloatArray {
+                shape: array.shape().to_vec(),
+                data,
+            });
         }
     }
     let py = value.py();

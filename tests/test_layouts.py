@@ -1,0 +1,130 @@
+"""Every array input reads the same values in every memory layout (C, Fortran, strided, negative
+strides, byte-swapped, float32, read-only, nested lists): a Fortran-ordered pose must not be read
+as its transpose."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import layouts
+
+import basepose
+
+
+@pytest.fixture(scope="module")
+def room() -> basepose.Costmap:
+    grid = np.zeros((80, 100), dtype=np.int8)
+    grid[30:40, 60:75] = 100
+    return basepose.Costmap.from_array(grid, 0.05, origin=(-2.0, -2.0))
+
+
+@pytest.fixture(scope="module")
+def target(amigo) -> np.ndarray:
+    # A rotation that is not symmetric and a translation: its transpose is another pose entirely.
+    q = amigo.mid_configuration()
+    q[:3] = [0.3, -0.2, 0.7]
+    q[4] += 0.4
+    return amigo.fk(q)
+
+
+def test_solve_reads_target_and_q0_in_every_layout(amigo, target) -> None:
+    q0 = amigo.mid_configuration() + 0.01
+    reference = basepose.solve(amigo, target, q0)
+    assert reference.converged
+    for name, value in layouts(target).items():
+        solution = basepose.solve(amigo, value, q0)
+        np.testing.assert_array_equal(solution.q, reference.q, err_msg=name)
+    for name, value in layouts(q0).items():
+        solution = basepose.solve(amigo, target, value)
+        np.testing.assert_array_equal(solution.q, reference.q, err_msg=name)
+
+
+def test_a_fortran_ordered_pose_is_not_its_transpose(amigo, target) -> None:
+    solution = basepose.solve(amigo, np.asfortranarray(target))
+    assert solution.converged
+    np.testing.assert_allclose(amigo.fk(solution.q), target, atol=1e-5)
+
+
+def test_solve_many_reads_targets_and_q0_in_every_layout(amigo, target) -> None:
+    targets = np.stack([target, amigo.fk(amigo.mid_configuration())])
+    q0 = np.stack([amigo.mid_configuration(), amigo.mid_configuration() + 0.02])
+    reference = basepose.solve_many(amigo, targets, q0, threads=1)
+    assert reference.converged.all()
+    for name, value in layouts(targets).items():
+        batch = basepose.solve_many(amigo, value, q0, threads=1)
+        np.testing.assert_array_equal(batch.q, reference.q, err_msg=name)
+    for name, value in layouts(q0).items():
+        batch = basepose.solve_many(amigo, targets, value, threads=1)
+        np.testing.assert_array_equal(batch.q, reference.q, err_msg=name)
+    for name, value in layouts(q0[1]).items():
+        batch = basepose.solve_many(amigo, targets[:1], value, threads=1)
+        np.testing.assert_array_equal(batch.q[0], basepose.solve(amigo, target, q0[1]).q, err_msg=name)
+
+
+def test_robot_methods_read_q_in_every_layout(amigo) -> None:
+    q = amigo.mid_configuration() + np.linspace(-0.1, 0.1, amigo.dof)
+    for name, value in layouts(q).items():
+        np.testing.assert_array_equal(amigo.fk(value), amigo.fk(q), err_msg=name)
+        np.testing.assert_array_equal(amigo.jacobian(value), amigo.jacobian(q), err_msg=name)
+        assert amigo.within_limits(value) == amigo.within_limits(q), name
+
+
+def test_baselines_read_the_target_in_every_layout(amigo, target) -> None:
+    reference = basepose.grid_search(amigo, target, restarts=2, half_width=0.6)
+    for name, value in layouts(target).items():
+        result = basepose.grid_search(amigo, value, restarts=2, half_width=0.6)
+        assert result.ik_iterations == reference.ik_iterations, name
+        np.testing.assert_array_equal(result.base_pose, reference.base_pose, err_msg=name)
+    population = basepose.population_search(amigo, target, population=8, max_generations=2)
+    for name, value in layouts(target).items():
+        result = basepose.population_search(amigo, value, population=8, max_generations=2)
+        assert result.ik_iterations == population.ik_iterations, name
+
+
+def test_inflate_reads_a_polygon_in_every_layout(room) -> None:
+    polygon = np.array([[0.4, 0.1], [-0.3, 0.25], [-0.35, -0.2], [0.2, -0.4]])
+    radius = room.inflate(polygon).inflation_radius
+    assert radius == pytest.approx(np.hypot(polygon[:, 0], polygon[:, 1]).max())
+    for name, value in layouts(polygon).items():
+        assert room.inflate(value).inflation_radius == radius, name
+
+
+def test_costmap_queries_read_points_in_every_layout(room) -> None:
+    inflated = room.inflate(0.2)
+    xs = np.array([[-1.0, 0.5, 1.2], [1.0, 1.3, -1.9]])
+    ys = np.array([[0.0, -0.3, 0.1], [-0.25, -0.1, 1.9]])
+    for query in (inflated.is_free, inflated.distance, inflated.cost):
+        reference = query(xs, ys)
+        assert reference.shape == xs.shape
+        for name, value in layouts(xs).items():
+            np.testing.assert_array_equal(query(value, ys), reference, err_msg=name)
+        for name, value in layouts(ys).items():
+            np.testing.assert_array_equal(query(xs, value), reference, err_msg=name)
+    start, end = np.array([-1.5, 0.0]), np.array([1.5, -0.2])
+    fraction = inflated.free_fraction(start, end)
+    for name, value in layouts(end).items():
+        assert inflated.free_fraction(start, value) == fraction, name
+
+
+def test_from_array_reads_grids_in_every_layout(room) -> None:
+    flags = room.occupancy == 100
+    for dtype, grid in ((np.int8, room.occupancy), (np.int64, room.occupancy), (np.bool_, flags)):
+        for name, value in layouts(grid, dtype).items():
+            costmap = basepose.Costmap.from_array(value, 0.05, origin=(-2.0, -2.0))
+            np.testing.assert_array_equal(costmap.occupancy, room.occupancy, err_msg=f"{dtype} {name}")
+            np.testing.assert_array_equal(costmap.distance_field, room.distance_field, err_msg=name)
+
+
+def test_other_small_inputs_read_in_every_layout(amigo, room, target) -> None:
+    inflated = room.inflate(0.2)
+    pose = basepose.initial_pose(inflated, np.array([0.6, -0.3])).pose
+    for name, value in layouts(np.array([0.6, -0.3])).items():
+        np.testing.assert_array_equal(basepose.initial_pose(inflated, value).pose, pose, err_msg=name)
+    weights = np.linspace(1.0, 2.0, amigo.dof)
+    reference = basepose.solve(amigo, target, weights=weights).q
+    for name, value in layouts(weights).items():
+        np.testing.assert_array_equal(basepose.solve(amigo, target, weights=value).q, reference, err_msg=name)
+    box = np.array([-0.5, 0.25])
+    draw = amigo.random_configuration(7, base_x=box)
+    for name, value in layouts(box).items():
+        np.testing.assert_array_equal(amigo.random_configuration(7, base_x=value), draw, err_msg=name)
