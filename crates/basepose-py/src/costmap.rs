@@ -47,21 +47,31 @@ fn contiguous<'py, T: numpy::Element + Clone>(array: &Bound<'py, PyAny>, dtype: 
 }
 
 /// Occupancy values from an integer array, refusing anything outside -1..=100 before narrowing.
-fn occupancy_values(array: &Bound<'_, PyAny>, kind: &str) -> PyResult<Vec<i8>> {
-    let bad = |index: usize, value: i64| to_py_err(Error::OccupancyOutOfRange { index, value });
-    if kind == "u" {
-        let values: Vec<u64> = contiguous(array, "uint64")?;
-        if let Some(index) = values.iter().position(|&v| v > 100) {
-            return Err(bad(index, i64::try_from(values[index]).unwrap_or(i64::MAX)));
-        }
-        Ok(values.into_iter().map(|v| v as i8).collect())
-    } else {
-        let values: Vec<i64> = contiguous(array, "int64")?;
-        if let Some(index) = values.iter().position(|v| !(-1..=100).contains(v)) {
-            return Err(bad(index, values[index]));
-        }
-        Ok(values.into_iter().map(|v| v as i8).collect())
+/// The range is checked by numpy on the array as it is, so the grid is copied once, as int8.
+fn occupancy_values(array: &Bound<'_, PyAny>) -> PyResult<Vec<i8>> {
+    if array.getattr("size")?.extract::<usize>()? == 0 {
+        return Ok(Vec::new()); // the grid's own check names the empty shape
     }
+    let numpy = array.py().import("numpy")?;
+    let low: i64 = numpy.call_method1("min", (array,))?.extract().unwrap_or(i64::MIN);
+    let high: i64 = numpy.call_method1("max", (array,))?.extract().unwrap_or(i64::MAX);
+    if low < -1 || high > 100 {
+        // The error path only: find the first bad value in C order, for the message.
+        let flat = array.call_method0("ravel")?;
+        let below = numpy.call_method1("less", (&flat, -1))?;
+        let above = numpy.call_method1("greater", (&flat, 100))?;
+        let bad = numpy.call_method1(
+            "flatnonzero",
+            (numpy.call_method1("logical_or", (below, above))?,),
+        )?;
+        let index: usize = bad.get_item(0)?.extract()?;
+        let value = flat.get_item(index)?;
+        let value = value
+            .extract::<i64>()
+            .unwrap_or(if low < -1 { i64::MIN } else { i64::MAX });
+        return Err(to_py_err(Error::OccupancyOutOfRange { index, value }));
+    }
+    contiguous(array, "int8")
 }
 
 /// A float radius, or an (N, 2) polygon of points in the base frame.
@@ -162,6 +172,14 @@ impl PyCostmap {
                 ),
             ));
         };
+        // Refused before the grid is copied or converted.
+        if !matches!(width.checked_mul(height), Some(cells) if cells <= basepose::MAX_CELLS) {
+            return Err(to_py_err(Error::CostmapTooLarge {
+                width,
+                height,
+                limit: basepose::MAX_CELLS,
+            }));
+        }
         let origin = match origin {
             Some(origin) => {
                 let origin = vector(origin, "origin", 2)?;
@@ -175,7 +193,7 @@ impl PyCostmap {
                 py.detach(|| guarded(|| Costmap::from_bools(width, height, resolution, origin, &cells)))?
             }
             "i" | "u" => {
-                let cells = occupancy_values(&array, &kind)?;
+                let cells = occupancy_values(&array)?;
                 py.detach(|| guarded(|| Costmap::from_occupancy(width, height, resolution, origin, &cells)))?
             }
             _ => {

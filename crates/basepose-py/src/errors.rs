@@ -58,6 +58,11 @@ const CLASSES: &[(&str, &[&str], &str)] = &[
          FileReadError).",
     ),
     (
+        "OutOfMemoryError",
+        &["BaseposeError", "MemoryError"],
+        "A buffer basepose needed (a large costmap's distance field) could not be allocated.",
+    ),
+    (
         "NoFreePoseError",
         &["BaseposeError", "RuntimeError"],
         "No sampled base pose is free on the costmap.",
@@ -72,6 +77,7 @@ fn builtin_base<'py>(py: Python<'py>, name: &str) -> Option<Bound<'py, PyType>> 
         "ValueError" => Some(py.get_type::<PyValueError>()),
         "OSError" => Some(py.get_type::<PyOSError>()),
         "RuntimeError" => Some(py.get_type::<PyRuntimeError>()),
+        "MemoryError" => Some(py.get_type::<pyo3::exceptions::PyMemoryError>()),
         _ => None,
     }
 }
@@ -155,6 +161,7 @@ pub fn class_name(err: &Error) -> &'static str {
         | Error::DegenerateFootprint { .. } => "InputError",
         Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } => "StartPoseError",
         Error::EmptyCostmap { .. }
+        | Error::CostmapTooLarge { .. }
         | Error::InvalidResolution { .. }
         | Error::NonFiniteOrigin { .. }
         | Error::CostmapDataLength { .. }
@@ -166,6 +173,7 @@ pub fn class_name(err: &Error) -> &'static str {
         | Error::RotatedMapOrigin { .. }
         | Error::MapImage { .. } => "MapFileError",
         Error::NoFreeInitialPose { .. } => "NoFreePoseError",
+        Error::OutOfMemory { .. } => "OutOfMemoryError",
         _ => "BaseposeError",
     }
 }

@@ -121,7 +121,9 @@ impl Costmap {
                 value: i64::from(data[index]),
             });
         }
-        Ok(Self::build(width, height, resolution, origin, data.to_vec()))
+        let mut cells = try_filled(data.len(), 0, "the occupancy grid")?;
+        cells.copy_from_slice(data);
+        Self::build(width, height, resolution, origin, cells)
     }
 
     /// A costmap from obstacle flags (true = obstacle), row 0 the lowest y.
@@ -135,8 +137,11 @@ impl Costmap {
         obstacles: &[bool],
     ) -> Result<Self> {
         check_geometry(width, height, resolution, origin, obstacles.len())?;
-        let data = obstacles.iter().map(|&o| if o { 100 } else { 0 }).collect();
-        Ok(Self::build(width, height, resolution, origin, data))
+        let mut data = try_filled(obstacles.len(), 0i8, "the occupancy grid")?;
+        for (cell, &obstacle) in data.iter_mut().zip(obstacles) {
+            *cell = if obstacle { 100 } else { 0 };
+        }
+        Self::build(width, height, resolution, origin, data)
     }
 
     /// Loads a ROS map_server map: its YAML file and the PGM or PNG image it names, read as
@@ -147,18 +152,18 @@ impl Costmap {
     /// obstacles in the wrong place.
     pub fn from_ros_map(yaml_path: impl AsRef<Path>) -> Result<Self> {
         let map = ros_map::load(yaml_path.as_ref())?;
-        Ok(Self::build(
-            map.width,
-            map.height,
-            map.resolution,
-            map.origin,
-            map.occupancy,
-        ))
+        Self::build(map.width, map.height, map.resolution, map.origin, map.occupancy)
     }
 
-    fn build(width: usize, height: usize, resolution: f64, origin: [f64; 2], occupancy: Vec<i8>) -> Self {
-        let distance = distance_field(&occupancy, width, height, resolution);
-        Costmap {
+    fn build(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: [f64; 2],
+        occupancy: Vec<i8>,
+    ) -> Result<Self> {
+        let distance = distance_field(&occupancy, width, height, resolution)?;
+        Ok(Costmap {
             grid: Arc::new(Grid {
                 width,
                 height,
@@ -168,7 +173,7 @@ impl Costmap {
                 distance,
             }),
             inflation_radius: 0.0,
-        }
+        })
     }
 
     /// The same map inflated by `radius + safety_margin`: a point is free only if its cell is more
@@ -323,6 +328,13 @@ fn check_geometry(width: usize, height: usize, resolution: f64, origin: [f64; 2]
     if width == 0 || height == 0 {
         return Err(Error::EmptyCostmap { width, height });
     }
+    if !matches!(width.checked_mul(height), Some(cells) if cells <= MAX_CELLS) {
+        return Err(Error::CostmapTooLarge {
+            width,
+            height,
+            limit: MAX_CELLS,
+        });
+    }
     // Bounded so that distances and extents (cells x resolution) can never overflow.
     if !(resolution.is_finite() && resolution > 0.0 && resolution <= MAX_RESOLUTION) {
         return Err(Error::InvalidResolution { resolution });
@@ -355,23 +367,43 @@ pub(crate) fn check_non_negative(what: &str, value: f64) -> Result<()> {
 }
 
 /// Metres from each cell centre to the nearest obstacle cell centre, with the ring just outside
-/// the grid counted as obstacles (see the module docs).
-fn distance_field(occupancy: &[i8], width: usize, height: usize, resolution: f64) -> Vec<f64> {
+/// the grid counted as obstacles (see the module docs). Its buffers are allocated fallibly: a grid
+/// too large for the machine's memory is an error, not an abort.
+fn distance_field(occupancy: &[i8], width: usize, height: usize, resolution: f64) -> Result<Vec<f64>> {
     let (pw, ph) = (width + 2, height + 2);
-    let mut padded = vec![true; pw * ph];
+    let mut squared = try_filled(pw * ph, 0.0, "the distance transform")?;
     for r in 0..height {
         for c in 0..width {
-            padded[(r + 1) * pw + c + 1] = CellState::from_occupancy(occupancy[r * width + c]).is_obstacle();
+            if !CellState::from_occupancy(occupancy[r * width + c]).is_obstacle() {
+                squared[(r + 1) * pw + c + 1] = edt::FAR;
+            }
         }
     }
-    let squared = edt::squared_distance(&padded, pw, ph);
-    let mut distance = Vec::with_capacity(width * height);
+    edt::squared_distance_in_place(&mut squared, pw, ph);
+    let mut distance = try_filled(width * height, 0.0, "the distance field")?;
     for r in 0..height {
         let row = &squared[(r + 1) * pw + 1..(r + 1) * pw + 1 + width];
-        distance.extend(row.iter().map(|d2| d2.sqrt() * resolution));
+        for (d, d2) in distance[r * width..(r + 1) * width].iter_mut().zip(row) {
+            *d = d2.sqrt() * resolution;
+        }
     }
-    distance
+    Ok(distance)
 }
+
+/// `len` copies of `value`, or [`Error::OutOfMemory`] naming `what` when the memory cannot be had.
+pub(crate) fn try_filled<T: Clone>(len: usize, value: T, what: &'static str) -> Result<Vec<T>> {
+    let mut values = Vec::new();
+    values.try_reserve_exact(len).map_err(|_| Error::OutOfMemory {
+        what,
+        bytes: len.saturating_mul(std::mem::size_of::<T>()),
+    })?;
+    values.resize(len, value);
+    Ok(values)
+}
+
+/// The most cells a costmap may have (2^28, e.g. 16384 x 16384: 819 m square at 5 cm). Its
+/// distance transform then needs about 4.3 GB.
+pub const MAX_CELLS: usize = 1 << 28;
 
 /// The largest resolution a costmap may have (m per cell).
 pub const MAX_RESOLUTION: f64 = 1000.0;

@@ -258,6 +258,26 @@ pub enum Error {
         height: usize,
     },
 
+    /// A costmap grid with more cells than basepose accepts.
+    #[error("the costmap is {width} x {height} cells, more than the {limit} basepose accepts")]
+    CostmapTooLarge {
+        /// Cells per row.
+        width: usize,
+        /// Rows.
+        height: usize,
+        /// The most cells accepted.
+        limit: usize,
+    },
+
+    /// Memory for a large buffer could not be had.
+    #[error("out of memory: {what} needs {bytes} bytes")]
+    OutOfMemory {
+        /// What the memory was for.
+        what: &'static str,
+        /// How much was asked for.
+        bytes: usize,
+    },
+
     /// A costmap resolution that is zero, negative, not finite or absurdly large.
     #[error("costmap resolution is {resolution} m/cell, but must be positive and at most 1000")]
     InvalidResolution {

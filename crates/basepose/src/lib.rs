@@ -36,12 +36,13 @@ pub mod solver;
 pub mod task;
 pub mod urdf;
 mod xml;
+mod yaml;
 
 pub use baselines::{
     baseline_ik_options, BaselineResult, CountingFreeSpace, GridSearch, GridSearchOptions, PopulationSearch,
     PopulationSearchOptions, Score, BASELINE_IK_MAX_ITERATIONS,
 };
-pub use costmap::{CellState, Costmap, MapMode, COST_DECAY, OCCUPIED_THRESHOLD};
+pub use costmap::{CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, OCCUPIED_THRESHOLD};
 pub use error::{Error, Result};
 pub use footprint::Footprint;
 pub use initial::{

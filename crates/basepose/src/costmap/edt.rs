@@ -9,15 +9,24 @@
 /// Stands for "no obstacle in this 1-D line". Large but finite, so that the envelope arithmetic
 /// (differences of squares) never produces `inf - inf = NaN`; real squared distances on any grid
 /// that fits in memory are far below it.
-const FAR: f64 = 1e20;
+pub(crate) const FAR: f64 = 1e20;
 
 /// Squared distance, in cells, from every cell to the nearest cell where `obstacle` is true.
 ///
 /// `obstacle` is row-major, `height` rows of `width` cells. Cells with no obstacle anywhere in the
 /// grid get a huge value (>= 1e20): the caller guarantees an obstacle exists (the border ring).
+#[cfg(test)]
 pub(crate) fn squared_distance(obstacle: &[bool], width: usize, height: usize) -> Vec<f64> {
     debug_assert_eq!(obstacle.len(), width * height);
     let mut grid: Vec<f64> = obstacle.iter().map(|&o| if o { 0.0 } else { FAR }).collect();
+    squared_distance_in_place(&mut grid, width, height);
+    grid
+}
+
+/// [`squared_distance`] computed in `grid`, which holds 0 at obstacles and [`FAR`] elsewhere on
+/// entry (so that the caller decides how the grid's memory is allocated).
+pub(crate) fn squared_distance_in_place(grid: &mut [f64], width: usize, height: usize) {
+    debug_assert_eq!(grid.len(), width * height);
     let mut scratch = Envelope::with_len(width.max(height));
     let mut line = vec![0.0; height];
     let mut out = vec![0.0; width.max(height)];
@@ -35,7 +44,6 @@ pub(crate) fn squared_distance(obstacle: &[bool], width: usize, height: usize) -
         scratch.transform(row, &mut out[..width]);
         row.copy_from_slice(&out[..width]);
     }
-    grid
 }
 
 /// Work space of the 1-D transform, allocated once per grid rather than once per line.

@@ -157,9 +157,10 @@ fn pgm(bytes: &[u8], binary: bool) -> std::result::Result<Image, String> {
     })
 }
 
-/// The largest image accepted, in pixels (16384 x 16384): far beyond real maps (nav2's warehouse
-/// is 1.7 M), and a guard against a corrupt header making us allocate gigabytes.
-const MAX_PIXELS: usize = 1 << 28;
+/// The largest image accepted, in pixels: a costmap's [`MAX_CELLS`](super::MAX_CELLS), far beyond
+/// real maps (nav2's warehouse is 1.7 M), and a guard against a corrupt header making us allocate
+/// gigabytes.
+const MAX_PIXELS: usize = super::MAX_CELLS;
 
 fn checked_pixels(width: usize, height: usize) -> std::result::Result<usize, String> {
     if width == 0 || height == 0 {

@@ -19,7 +19,7 @@
 
 use std::path::{Path, PathBuf};
 
-use yaml_rust2::{Yaml, YamlLoader};
+use yaml_rust2::Yaml;
 
 use super::image::{self, Image};
 use crate::error::{Error, Result};
@@ -77,7 +77,7 @@ fn read_yaml(path: &Path) -> Result<Params> {
         path: path.to_path_buf(),
         message,
     };
-    let docs = YamlLoader::load_from_str(&text).map_err(|e| malformed(e.to_string()))?;
+    let docs = crate::yaml::load(&text).map_err(malformed)?;
     let doc = match docs.first() {
         Some(doc @ Yaml::Hash(_)) => doc,
         _ => {
