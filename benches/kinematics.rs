@@ -1,6 +1,7 @@
 //! FK and FK+Jacobian on AMIGO's whole-body chain (3 base + 1 torso + 7 arm = 11 DoF).
 //!
 //! Run with `cargo bench -p basepose --bench kinematics`; BENCHMARKS.md records the figures.
+#![allow(missing_docs)] // criterion_group! defines an undocumented function
 
 use std::hint::black_box;
 

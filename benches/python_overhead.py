@@ -1,18 +1,23 @@
-"""What the Python call adds to a Rust solve: ``basepose.solve`` timed from Python against the same
-solve timed inside Rust, in one process and one run.
+"""What the Python call adds to a Rust solve: ``basepose.solve`` called from Python against the
+same solve timed in Rust (the ``solve_time`` example of the core crate), alternating the two in
+rounds so that drifts of the machine (frequency, the other core's load) hit both alike.
 
-Run: ``.venv/bin/python benches/python_overhead.py`` (after ``make build``).
+Run: ``.venv/bin/python benches/python_overhead.py`` (after ``make build``); it builds and runs
+``cargo run --release -p basepose --example solve_time``.
 """
 
 from __future__ import annotations
 
 import statistics
+import subprocess
 import time
+from pathlib import Path
 
 import numpy as np
 
 import basepose
-from basepose import _basepose
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def typical_grasp() -> np.ndarray:
@@ -22,19 +27,32 @@ def typical_grasp() -> np.ndarray:
     return target
 
 
-def interleaved_medians(
-    robot: basepose.Robot, target: np.ndarray, q0: np.ndarray, batches: int
-) -> tuple[float, float]:
-    """Median per-solve times over alternating batches of 100 Python calls and 100 Rust-timed
-    solves, so that drifts of the machine (frequency, the other core's load) hit both alike."""
-    python, rust = [], []
+def python_median(robot: basepose.Robot, target: np.ndarray, q0: np.ndarray, batches: int) -> float:
+    """The median per-solve time of ``batches`` batches of 100 ``basepose.solve`` calls."""
+    times = []
     for _ in range(batches):
         start = time.perf_counter()
         for _ in range(100):
             basepose.solve(robot, target, q0)
-        python.append((time.perf_counter() - start) / 100)
-        rust.append(_basepose._time_solve(robot, target, q0, 100))
-    return statistics.median(python), statistics.median(rust)
+        times.append((time.perf_counter() - start) / 100)
+    return statistics.median(times)
+
+
+def rust_median(batches: int) -> float:
+    """The median per-solve time of the same solve in Rust, batches of 100."""
+    command = [
+        "cargo",
+        "run",
+        "-q",
+        "--release",
+        "-p",
+        "basepose",
+        "--example",
+        "solve_time",
+        "--",
+        str(batches),
+    ]
+    return float(subprocess.run(command, cwd=ROOT, check=True, capture_output=True, text=True).stdout)
 
 
 def main() -> None:
@@ -42,12 +60,16 @@ def main() -> None:
     target, q0 = typical_grasp(), robot.mid_configuration()
     solution = basepose.solve(robot, target, q0)
     assert solution.converged
-    python, rust = interleaved_medians(robot, target, q0, batches=300)
+    rust_median(1)  # build the example first
+    rounds = [(python_median(robot, target, q0, 60), rust_median(60)) for _ in range(5)]
+    python = statistics.median(p for p, _ in rounds)
+    rust = statistics.median(r for _, r in rounds)
     print(
-        f"typical AMIGO grasp ({solution.iterations} iterations), median of 300 alternating batches of 100:"
+        f"typical AMIGO grasp ({solution.iterations} iterations), median of 5 alternating rounds "
+        "of 60 batches of 100 solves:"
     )
     print(f"  basepose.solve from Python: {python * 1e6:.2f} us")
-    print(f"  the same solve timed in Rust: {rust * 1e6:.2f} us")
+    print(f"  the same solve in Rust: {rust * 1e6:.2f} us")
     print(f"  the Python call adds {(python - rust) * 1e6:.2f} us ({python / rust:.2f}x)")
 
 

@@ -3,6 +3,7 @@
 //! and the reproduction's table scene.
 //!
 //! Run with `cargo bench -p basepose --bench solver`; BENCHMARKS.md records the figures.
+#![allow(missing_docs)] // criterion_group! defines an undocumented function
 
 use std::hint::black_box;
 use std::path::PathBuf;

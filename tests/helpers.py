@@ -61,10 +61,11 @@ def layouts(array: np.ndarray, dtype: type = np.float64) -> dict[str, object]:
         "read-only": readonly,
         "list": array.tolist(),
     }
-    if array.dtype.kind == "f" and np.array_equal(array.astype(np.float32), array):
-        out["float32"] = array.astype(np.float32)
+    with np.errstate(over="ignore"):
+        if array.dtype.kind == "f" and np.array_equal(array.astype(np.float32), array, equal_nan=True):
+            out["float32"] = array.astype(np.float32)
     for name, value in out.items():
-        assert np.array_equal(np.asarray(value, dtype=dtype), array), name
+        assert np.array_equal(np.asarray(value, dtype=dtype), array, equal_nan=array.dtype.kind == "f"), name
     if array.ndim >= 2:
         assert not out["Fortran"].flags.c_contiguous  # type: ignore[union-attr]
     return out

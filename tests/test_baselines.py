@@ -50,17 +50,19 @@ def test_a_baseline_takes_at_least_ten_times_the_iterations_of_one_whole_body_so
 def test_an_unreachable_target_is_reported_invalid(amigo) -> None:
     target = np.eye(4)
     target[:3, 3] = [1.0, 0.0, 4.0]
-    result = basepose.grid_search(amigo, target, restarts=2)
+    result = basepose.grid_search(amigo, target, options=basepose.GridSearchOptions(restarts=2))
     assert not result.valid and np.all(np.isnan(result.base_pose)) and result.q.size == 0
 
 
 def test_bad_baseline_options_are_named(amigo) -> None:
     with pytest.raises(basepose.InputError, match="'manipulability', 'joint_limits'"):
-        basepose.grid_search(amigo, can_on_a_table(), score="speed")
+        basepose.grid_search(amigo, can_on_a_table(), options=basepose.GridSearchOptions(score="speed"))
     with pytest.raises(basepose.InputError, match="cell_size"):
-        basepose.grid_search(amigo, can_on_a_table(), cell_size=0.0)
+        basepose.grid_search(amigo, can_on_a_table(), options=basepose.GridSearchOptions(cell_size=0.0))
     with pytest.raises(basepose.InputError, match="population"):
-        basepose.population_search(amigo, can_on_a_table(), population=0)
+        basepose.population_search(
+            amigo, can_on_a_table(), options=basepose.PopulationSearchOptions(population=0)
+        )
 
 
 def test_the_whole_body_solve_counts_its_costmap_queries(amigo) -> None:

@@ -266,7 +266,9 @@ def test_initial_pose_options() -> None:
 
 def test_no_free_initial_pose_names_the_object_and_radius() -> None:
     costmap = walled_room().inflate(3.0)
-    with pytest.raises(basepose.NoFreePoseError, match=r"radius 0\.538.*\[0\.3, 0\.1\]"):
+    with pytest.raises(
+        basepose.NoFreePoseError, match=r"around the object at \(0\.3, 0\.1\).*radius 0\.539 m"
+    ):
         basepose.initial_pose(costmap, (0.3, 0.1))
 
 
@@ -314,9 +316,7 @@ def test_bad_footprints_and_margins() -> None:
         costmap.inflate([[0.0, 0.0], [1.0, 0.0]])
     with pytest.raises(basepose.InputError, match="collinear"):
         costmap.inflate([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
-    with pytest.raises(
-        basepose.InputError, match=r"footprint point 1 is \[nan, 0\.0\]|point 1 is \[NaN, 0\.0\]"
-    ):
+    with pytest.raises(basepose.InputError, match=r"footprint point 1 is \[NaN, 0\]"):
         costmap.inflate([[0.0, 0.0], [math.nan, 0.0], [0.0, 1.0]])
     with pytest.raises(basepose.InputError, match=r"\(N, 2\)"):
         costmap.inflate([0.1, 0.2, 0.3])

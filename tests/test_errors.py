@@ -174,13 +174,13 @@ def test_negative_counts_and_seeds_are_input_errors_naming_the_argument() -> Non
     robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
     target = robot.fk(robot.mid_configuration())
     calls = [
-        ("max_iterations", lambda: basepose.solve(robot, target, max_iterations=-1)),
-        ("max_restarts", lambda: basepose.solve(robot, target, max_restarts=-1)),
+        ("max_iterations", lambda: basepose.SolverOptions(max_iterations=-1)),
+        ("max_restarts", lambda: basepose.SolverOptions(max_restarts=-1)),
         ("threads", lambda: basepose.solve_many(robot, target[None], threads=-1)),
-        ("restarts", lambda: basepose.grid_search(robot, target, restarts=-1)),
-        ("seed", lambda: basepose.grid_search(robot, target, seed=-1)),
-        ("population", lambda: basepose.population_search(robot, target, population=-1)),
-        ("max_generations", lambda: basepose.population_search(robot, target, max_generations=-1)),
+        ("restarts", lambda: basepose.GridSearchOptions(restarts=-1)),
+        ("seed", lambda: basepose.GridSearchOptions(seed=-1)),
+        ("population", lambda: basepose.PopulationSearchOptions(population=-1)),
+        ("max_generations", lambda: basepose.PopulationSearchOptions(max_generations=-1)),
     ]
     for name, call in calls:
         with pytest.raises(basepose.InputError, match=f"{name} is -1"):

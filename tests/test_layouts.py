@@ -70,14 +70,22 @@ def test_robot_methods_read_q_in_every_layout(amigo) -> None:
 
 
 def test_baselines_read_the_target_in_every_layout(amigo, target) -> None:
-    reference = basepose.grid_search(amigo, target, restarts=2, half_width=0.6)
+    reference = basepose.grid_search(
+        amigo, target, options=basepose.GridSearchOptions(restarts=2, half_width=0.6)
+    )
     for name, value in layouts(target).items():
-        result = basepose.grid_search(amigo, value, restarts=2, half_width=0.6)
+        result = basepose.grid_search(
+            amigo, value, options=basepose.GridSearchOptions(restarts=2, half_width=0.6)
+        )
         assert result.ik_iterations == reference.ik_iterations, name
         np.testing.assert_array_equal(result.base_pose, reference.base_pose, err_msg=name)
-    population = basepose.population_search(amigo, target, population=8, max_generations=2)
+    population = basepose.population_search(
+        amigo, target, options=basepose.PopulationSearchOptions(population=8, max_generations=2)
+    )
     for name, value in layouts(target).items():
-        result = basepose.population_search(amigo, value, population=8, max_generations=2)
+        result = basepose.population_search(
+            amigo, value, options=basepose.PopulationSearchOptions(population=8, max_generations=2)
+        )
         assert result.ik_iterations == population.ik_iterations, name
 
 
@@ -121,9 +129,13 @@ def test_other_small_inputs_read_in_every_layout(amigo, room, target) -> None:
     for name, value in layouts(np.array([0.6, -0.3])).items():
         np.testing.assert_array_equal(basepose.initial_pose(inflated, value).pose, pose, err_msg=name)
     weights = np.linspace(1.0, 2.0, amigo.dof)
-    reference = basepose.solve(amigo, target, weights=weights).q
+    reference = basepose.solve(amigo, target, options=basepose.SolverOptions(weights=weights)).q
     for name, value in layouts(weights).items():
-        np.testing.assert_array_equal(basepose.solve(amigo, target, weights=value).q, reference, err_msg=name)
+        np.testing.assert_array_equal(
+            basepose.solve(amigo, target, options=basepose.SolverOptions(weights=value)).q,
+            reference,
+            err_msg=name,
+        )
     box = np.array([-0.5, 0.25])
     draw = amigo.random_configuration(7, base_x=box)
     for name, value in layouts(box).items():

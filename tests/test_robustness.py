@@ -8,6 +8,7 @@ import threading
 
 import numpy as np
 import pytest
+from helpers import layouts, pose_error
 
 import basepose
 
@@ -68,11 +69,11 @@ def test_many_threads_calling_solve_and_solve_many_agree_with_serial_calls(amigo
 def test_a_target_out_of_reach_ends_within_its_budget_not_converged_with_the_best_pose(amigo) -> None:
     target = np.eye(4)
     target[:3, 3] = [50.0, -20.0, 0.8]  # 54 m away: the base drives, the arm cannot help
-    solution = basepose.solve(amigo, target, max_iterations=300)
+    solution = basepose.solve(amigo, target, options=basepose.SolverOptions(max_iterations=300))
     assert solution.converged  # reachable after all: the base is unbounded
     high = target.copy()
     high[2, 3] = 3.0  # 3 m up is beyond AMIGO's reach anywhere
-    solution = basepose.solve(amigo, high, max_iterations=300)
+    solution = basepose.solve(amigo, high, options=basepose.SolverOptions(max_iterations=300))
     assert not solution.converged and solution.iterations <= 300
     assert np.all(np.isfinite(solution.q)) and solution.position_error < 3.0
 
@@ -87,7 +88,7 @@ def test_a_target_at_a_singularity_gives_finite_results(amigo) -> None:
     assert solution.converged and solution.iterations == 0
     moved = target.copy()
     moved[:3, 3] += [0.3, 0.0, 0.0]  # straight out along the stretched arm
-    solution = basepose.solve(amigo, moved, q, record=True)
+    solution = basepose.solve(amigo, moved, q, options=basepose.SolverOptions(record=True))
     assert np.all(np.isfinite(solution.trace["q"]))
     assert solution.converged
 
@@ -148,29 +149,51 @@ def test_a_very_long_chain(amigo) -> None:
     assert jacobian.shape == (6, 203) and np.all(np.isfinite(jacobian))
 
 
+def random_layout(array: np.ndarray, rng: np.random.Generator) -> object:
+    """``array`` in one of the memory layouts of ``helpers.layouts``, drawn at random."""
+    variants = list(layouts(array).values())
+    return variants[int(rng.integers(0, len(variants)))]
+
+
 def test_random_garbage_into_solve_raises_basepose_errors_or_solves(amigo) -> None:
     rng = np.random.default_rng(99)
     bad_values = [np.nan, np.inf, -np.inf, 1e308, -1e308, 0.0]
+    solved = refused = 0
     for case in range(CASES):
         target = np.eye(4)
         target[:3, :3] = np.linalg.qr(rng.normal(size=(3, 3)))[0]
         target[:3, 3] = rng.normal(scale=10 ** rng.integers(0, 5), size=3)
         q0 = rng.normal(scale=10 ** rng.integers(0, 4), size=amigo.dof)
-        kwargs = {"max_iterations": int(rng.integers(1, 60))}
+        options = {"max_iterations": int(rng.integers(1, 60))}
+        kwargs: dict[str, object] = {}
         if case % 7 == 0:
             target[rng.integers(0, 3), rng.integers(0, 4)] = rng.choice(bad_values)
         if case % 11 == 0:
             q0[rng.integers(0, amigo.dof)] = rng.choice(bad_values)
         if case % 13 == 0:
-            kwargs["gain"] = float(rng.choice([-1.0, 0.0, 1e-9, 1e9, np.nan]))
+            options["task_gain"] = float(rng.choice([-1.0, 0.0, 1e-9, 1e9, np.nan]))
         if case % 5 == 0:
             kwargs["free"] = list(
                 rng.choice(["x", "y", "z", "roll", "pitch", "yaw"], size=rng.integers(1, 4), replace=False)
             )
         try:
-            solution = basepose.solve(amigo, target, q0, **kwargs)
+            solution = basepose.solve(
+                amigo,
+                random_layout(target, rng),
+                random_layout(q0, rng),
+                options=basepose.SolverOptions(**options),
+                **kwargs,
+            )
+        except basepose.InternalError:
+            raise
         except basepose.BaseposeError:
+            refused += 1
             continue
-        assert solution.iterations <= kwargs["max_iterations"]
+        solved += 1
+        assert solution.iterations <= options["max_iterations"]
         assert np.all(np.isfinite(solution.q))
         assert np.isfinite(solution.position_error) and np.isfinite(solution.rotation_error)
+        if solution.converged:
+            assert pose_error(amigo, solution.q, target) < 1e-5 or kwargs.get("free")
+    # The garbage is mostly well-formed: most cases reach the solver, and some are refused.
+    assert solved > CASES // 2 and refused > 0, (solved, refused)

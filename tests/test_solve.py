@@ -16,11 +16,13 @@ def load(name: str, tip: str) -> basepose.Robot:
     return basepose.Robot.from_urdf(basepose.shipped_urdf(name), tip)
 
 
-def success_rate(robot: basepose.Robot, targets: list[np.ndarray], **options) -> tuple[float, list[int], int]:
+def success_rate(
+    robot: basepose.Robot, targets: list[np.ndarray], options: basepose.SolverOptions | None = None
+) -> tuple[float, list[int], int]:
     start = robot.mid_configuration()  # base at the origin, arm at mid-range
     converged, iterations, restarts = 0, [], 0
     for target in targets:
-        solution = basepose.solve(robot, target, start, **options)
+        solution = basepose.solve(robot, target, start, options=options)
         restarts += solution.restarts
         if solution.converged:
             # Verified here, not taken from the solver's flag.
@@ -36,7 +38,7 @@ def test_at_least_99_percent_of_random_reachable_targets_converge(name: str, tip
     robot = load(name, tip)
     targets = random_reachable_targets(robot, 500, seed=11)
     rate, iterations, restarts = success_rate(robot, targets)
-    paper_rate, paper_iterations, _ = success_rate(robot, targets, preset="paper")
+    paper_rate, paper_iterations, _ = success_rate(robot, targets, basepose.SolverOptions.paper())
     with capsys.disabled():
         print(
             f"\n{name}: {100 * rate:.1f}% of {len(targets)} converged; iterations (all restarts counted) "
@@ -72,7 +74,7 @@ def test_a_fixed_base_has_no_base_pose() -> None:
 def test_solution_fields_agree_with_fk() -> None:
     robot = load("pr2", "l_gripper_tool_frame")
     target = random_reachable_targets(robot, 1, seed=5)[0]
-    solution = basepose.solve(robot, target, record=True)
+    solution = basepose.solve(robot, target, options=basepose.SolverOptions(record=True))
     assert solution.converged and solution.status == "converged"
     np.testing.assert_array_equal(solution.base_pose, solution.q[:3])
     tip = robot.fk(solution.q)
@@ -87,15 +89,16 @@ def test_solution_fields_agree_with_fk() -> None:
     centre[bounded] = 0.5 * (lower[bounded] + upper[bounded])
     span = np.full_like(lower, np.inf)
     span[bounded] = upper[bounded] - lower[bounded]
-    assert solution.cost == pytest.approx(np.sum(((solution.q - centre) / span) ** 2))
+    assert solution.joint_limit_cost == pytest.approx(np.sum(((solution.q - centre) / span) ** 2))
 
 
 def test_an_unreachable_target_returns_the_best_pose_not_converged() -> None:
     robot = load("amigo", "amigo/grippoint_left")
     target = np.eye(4)
     target[:3, 3] = [3.0, 0.0, 4.0]  # 4 m up: out of reach wherever the base goes
-    solution = basepose.solve(robot, target, max_iterations=200)
-    assert not solution.converged and solution.status == "max_iterations"
+    solution = basepose.solve(robot, target, options=basepose.SolverOptions(max_iterations=200))
+    assert not solution.converged and solution.status == "out_of_reach"
+    assert "height" in solution.message
     assert solution.iterations <= 200
     assert np.all(np.isfinite(solution.q)) and robot.within_limits(solution.q)
     # The best pose is as close as the arm gets: right under the target, reaching up.
@@ -133,10 +136,11 @@ def test_joint_limit_avoidance_keeps_the_solution_away_from_the_limits() -> None
     start = robot.mid_configuration()
     results = {}
     for gain in (0.0, None):
-        solutions = [basepose.solve(robot, t, start, joint_limit_gain=gain) for t in targets]
+        options = basepose.SolverOptions() if gain is None else basepose.SolverOptions(joint_limit_gain=gain)
+        solutions = [basepose.solve(robot, t, start, options=options) for t in targets]
         both = [s for s in solutions if s.converged]
         results[gain] = (
-            np.mean([s.cost for s in both]),
+            np.mean([s.joint_limit_cost for s in both]),
             np.mean([joints_near_limits(robot, s.q) for s in both]),
             np.median([s.iterations for s in solutions]),
             len(both),
@@ -152,7 +156,11 @@ def test_joint_limit_avoidance_keeps_the_solution_away_from_the_limits() -> None
 def test_bounded_joints_never_leave_their_limits(gain: float) -> None:
     robot = load("pr2", "r_gripper_tool_frame")
     for target in random_reachable_targets(robot, 20, seed=41):
-        solution = basepose.solve(robot, target, joint_limit_gain=gain, record=True, max_iterations=100)
+        solution = basepose.solve(
+            robot,
+            target,
+            options=basepose.SolverOptions(joint_limit_gain=gain, record=True, max_iterations=100),
+        )
         trace = solution.trace
         assert trace is not None
         assert np.all(trace["q"] >= robot.lower) and np.all(trace["q"] <= robot.upper)
@@ -162,7 +170,7 @@ def test_bounded_joints_never_leave_their_limits(gain: float) -> None:
 @pytest.mark.parametrize(
     ("target", "match"),
     [
-        (np.full((4, 4), np.nan), r"target\[0, 0\] is NaN"),
+        (np.full((4, 4), np.nan), r"target is not a valid pose: \[0, 0\] is NaN"),
         (np.eye(3), r"target must be a \(4, 4\) pose, got shape \(3, 3\)"),
         (np.diag([1.0, 2.0, 1.0, 1.0]), "not a rotation matrix"),
         (np.diag([1.0, 1.0, -1.0, 1.0]), "not a rotation matrix"),
@@ -186,16 +194,16 @@ def test_q0_of_the_wrong_length_or_not_finite(amigo: basepose.Robot) -> None:
 def test_bad_options_are_named(amigo: basepose.Robot) -> None:
     weights = np.ones(11)
     weights[5] = 0.0
-    with pytest.raises(basepose.InputError, match="weights is invalid: element 5 is 0"):
-        basepose.solve(amigo, np.eye(4), weights=weights)
+    with pytest.raises(basepose.InputError, match=r"solver option weights\[5\] is 0, but must be positive"):
+        basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(weights=weights))
     with pytest.raises(basepose.InputError, match="weights has the wrong shape"):
-        basepose.solve(amigo, np.eye(4), weights=np.ones(3))
-    with pytest.raises(basepose.InputError, match="gain is invalid"):
-        basepose.solve(amigo, np.eye(4), gain=-1.0)
-    with pytest.raises(basepose.InputError, match="joint_limit_gain is invalid"):
-        basepose.solve(amigo, np.eye(4), joint_limit_gain=-0.1)
-    with pytest.raises(basepose.InputError, match="tolerance is invalid"):
-        basepose.solve(amigo, np.eye(4), tol=0.0)
+        basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(weights=np.ones(3)))
+    with pytest.raises(basepose.InputError, match=r"solver option task_gain\[0\] is -1"):
+        basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(task_gain=-1.0))
+    with pytest.raises(basepose.InputError, match="solver option joint_limit_gain is -0.1, but must be finite and >= 0"):
+        basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(joint_limit_gain=-0.1))
+    with pytest.raises(basepose.InputError, match="solver option tolerance is 0, but must be positive"):
+        basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(tolerance=0.0))
 
 
 def test_every_axis_free_is_refused(amigo: basepose.Robot) -> None:

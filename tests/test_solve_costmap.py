@@ -48,7 +48,9 @@ def test_no_iterate_enters_an_inflated_obstacle_and_97_percent_converge(name, ti
         rng = np.random.default_rng(1000 + seed)
         for target in free_targets(robot, costmap, rng, 25):
             # No q0: the base starts at the circle-sampled initial pose around the target.
-            solution = basepose.solve(robot, target, costmap=costmap, record=True)
+            solution = basepose.solve(
+                robot, target, costmap=costmap, options=basepose.SolverOptions(record=True)
+            )
             base = solution.trace["q"][:, :2]
             assert np.all(costmap.is_free(base[:, 0], base[:, 1])), (
                 f"room {seed}: an iterate left the free space"
@@ -71,7 +73,7 @@ def test_without_q0_the_base_starts_at_the_initial_pose() -> None:
     robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
     costmap = room_with_boxes(3).inflate(robot, 0.05)
     target = free_targets(robot, costmap, np.random.default_rng(4), 1)[0]
-    solution = basepose.solve(robot, target, costmap=costmap, record=True)
+    solution = basepose.solve(robot, target, costmap=costmap, options=basepose.SolverOptions(record=True))
     start = basepose.initial_pose(costmap, target[:2, 3])
     np.testing.assert_allclose(solution.trace["q"][0, :3], start.pose)
     np.testing.assert_allclose(solution.trace["q"][0, 3:], robot.mid_configuration()[3:])
@@ -87,7 +89,9 @@ def test_a_start_in_an_obstacle_is_refused_unless_moved_out() -> None:
     q0 = robot.mid_configuration()  # base at the origin: inside the box
     with pytest.raises(basepose.StartPoseError, match=r"\(0, 0\)"):
         basepose.solve(robot, target, q0, costmap=costmap)
-    solution = basepose.solve(robot, target, q0, costmap=costmap, move_out_of_obstacle=True)
+    solution = basepose.solve(
+        robot, target, q0, costmap=costmap, options=basepose.SolverOptions(move_out_of_obstacle=True)
+    )
     assert costmap.is_free(*solution.base_pose[:2])
 
 
@@ -138,8 +142,12 @@ def test_free_yaw_converges_by_a_wall_where_a_bad_grasp_yaw_takes_far_longer(cap
         bad = good.copy()
         bad[:3, :3] = yaw_rotation(np.pi) @ good[:3, :3]
         cases += 1
-        fixed = basepose.solve(robot, bad, costmap=costmap, max_iterations=300)
-        free = basepose.solve(robot, bad, costmap=costmap, free=["yaw"], max_iterations=300)
+        fixed = basepose.solve(
+            robot, bad, costmap=costmap, options=basepose.SolverOptions(max_iterations=300)
+        )
+        free = basepose.solve(
+            robot, bad, costmap=costmap, free=["yaw"], options=basepose.SolverOptions(max_iterations=300)
+        )
         assert free.converged
         tip = robot.fk(free.q)
         np.testing.assert_allclose(tip[:3, 3], bad[:3, 3], atol=1e-5)

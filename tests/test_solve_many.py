@@ -61,15 +61,15 @@ def test_bad_batches_are_named(robot, targets) -> None:
         basepose.solve_many(robot, targets[0])
     broken = targets.copy()
     broken[3, 0, 0] = np.nan
-    with pytest.raises(basepose.InputError, match=r"targets\[3\]: target\[0, 0\] is NaN"):
+    with pytest.raises(basepose.InputError, match=r"targets\[3\] is not a valid pose: \[0, 0\] is NaN"):
         basepose.solve_many(robot, broken)
     scaled = targets.copy()
     scaled[2, :3, :3] *= 2.0
-    with pytest.raises(basepose.InputError, match=r"targets\[2\]: .*not a rotation matrix"):
+    with pytest.raises(basepose.InputError, match=r"targets\[2\] is not a valid pose: .*not a rotation matrix"):
         basepose.solve_many(robot, scaled)
     with pytest.raises(basepose.InputError, match="q0 must have shape"):
         basepose.solve_many(robot, targets, np.zeros((3, robot.dof)))
-    with pytest.raises(basepose.InputError, match="threads is invalid"):
+    with pytest.raises(basepose.InputError, match=r"threads is 0, but must be an integer in 1..=1024"):
         basepose.solve_many(robot, targets, threads=0)
     with pytest.raises(basepose.InputError, match="progress must be"):
         basepose.solve_many(robot, targets, progress="yes")

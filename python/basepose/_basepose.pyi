@@ -1,8 +1,12 @@
-"""Type stubs of the native module ``basepose._basepose`` (checked with ``mypy.stubtest``)."""
+"""Type stubs of the native module ``basepose._basepose`` (checked with ``mypy.stubtest``).
+
+The docstrings here are those of the native objects (``help()`` shows the same text); they are
+written by ``tools/stub_docs.py`` from the Rust doc comments and a test checks that they agree.
+"""
 
 from collections.abc import Callable, Sequence
 from os import PathLike
-from typing import Any, final, overload
+from typing import Any, Literal, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -15,14 +19,19 @@ __all__ = [
     "Costmap",
     "CostmapError",
     "FileReadError",
+    "GridSearchOptions",
     "InitialPose",
     "InputError",
+    "InternalError",
     "LinkNotFoundError",
     "MapFileError",
     "NoFreePoseError",
+    "OutOfMemoryError",
+    "PopulationSearchOptions",
     "PoseSamples",
     "Robot",
     "Solution",
+    "SolverOptions",
     "StartPoseError",
     "UrdfError",
     "__version__",
@@ -31,10 +40,10 @@ __all__ = [
     "population_search",
     "solve",
     "solve_many",
-    "_time_solve",
 ]
 
 class BaseposeError(Exception): ...
+class InternalError(BaseposeError, RuntimeError): ...
 class InputError(BaseposeError, ValueError): ...
 class UrdfError(BaseposeError, ValueError): ...
 class LinkNotFoundError(UrdfError): ...
@@ -42,17 +51,32 @@ class FileReadError(BaseposeError, OSError): ...
 class StartPoseError(BaseposeError, ValueError): ...
 class CostmapError(BaseposeError, ValueError): ...
 class MapFileError(CostmapError): ...
-class NoFreePoseError(BaseposeError, RuntimeError): ...
 class OutOfMemoryError(BaseposeError, MemoryError): ...
+class NoFreePoseError(BaseposeError, RuntimeError): ...
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
+_Axis = Literal["x", "y", "z", "roll", "pitch", "yaw"]
+_Status = Literal[
+    "converged",
+    "max_iterations",
+    "out_of_reach",
+    "base_blocked",
+    "joint_limits",
+    "stalled",
+    "outside_limits",
+    "base_not_free",
+]
+_Score = Literal["manipulability", "joint_limits"]
 
 @final
 class Robot:
     @staticmethod
     def from_urdf(
-        path_or_xml: str | PathLike[str], tip: str, base: str = "planar", soft_limits: bool = False
+        path_or_xml: str | PathLike[str],
+        tip: str,
+        base: Literal["planar", "fixed"] = "planar",
+        soft_limits: bool = False,
     ) -> Robot: ...
     @property
     def name(self) -> str: ...
@@ -61,7 +85,7 @@ class Robot:
     @property
     def tip_link(self) -> str: ...
     @property
-    def base(self) -> str: ...
+    def base(self) -> Literal["planar", "fixed"]: ...
     @property
     def dof(self) -> int: ...
     @property
@@ -70,6 +94,8 @@ class Robot:
     def lower(self) -> _Array: ...
     @property
     def upper(self) -> _Array: ...
+    @property
+    def tip_height_bounds(self) -> tuple[float, float] | None: ...
     def fk(self, q: _ArrayLike) -> _Array: ...
     def jacobian(self, q: _ArrayLike) -> _Array: ...
     def mid_configuration(self) -> _Array: ...
@@ -83,6 +109,92 @@ class Robot:
     def within_limits(self, q: _ArrayLike) -> bool: ...
     def base_footprint(self) -> _Array: ...
     def to_urdf(self) -> str: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class SolverOptions:
+    def __new__(
+        cls,
+        *,
+        weights: _ArrayLike | None = ...,
+        task_gain: float | _ArrayLike = ...,
+        dt: float = ...,
+        joint_limit_gain: float | _ArrayLike = ...,
+        tolerance: float = ...,
+        bisection_tolerance: float = ...,
+        max_iterations: int = ...,
+        max_restarts: int = ...,
+        max_linear_error: float = ...,
+        max_angular_error: float = ...,
+        max_joint_step: float = ...,
+        null_space_fade: float = ...,
+        literal_joint_limit_term: bool = ...,
+        lock_joints_at_limits: bool = ...,
+        slide_along_obstacles: bool = ...,
+        record: bool = ...,
+        move_out_of_obstacle: bool = ...,
+    ) -> SolverOptions: ...
+    @staticmethod
+    def paper() -> SolverOptions: ...
+    def replace(
+        self,
+        *,
+        weights: _ArrayLike | None = ...,
+        task_gain: float | _ArrayLike = ...,
+        dt: float = ...,
+        joint_limit_gain: float | _ArrayLike = ...,
+        tolerance: float = ...,
+        bisection_tolerance: float = ...,
+        max_iterations: int = ...,
+        max_restarts: int = ...,
+        max_linear_error: float = ...,
+        max_angular_error: float = ...,
+        max_joint_step: float = ...,
+        null_space_fade: float = ...,
+        literal_joint_limit_term: bool = ...,
+        lock_joints_at_limits: bool = ...,
+        slide_along_obstacles: bool = ...,
+        record: bool = ...,
+        move_out_of_obstacle: bool = ...,
+    ) -> SolverOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def weights(self) -> _Array | None: ...
+    @property
+    def task_gain(self) -> _Array: ...
+    @property
+    def joint_limit_gain(self) -> float | _Array: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def tolerance(self) -> float: ...
+    @property
+    def bisection_tolerance(self) -> float: ...
+    @property
+    def max_iterations(self) -> int: ...
+    @property
+    def max_restarts(self) -> int: ...
+    @property
+    def max_linear_error(self) -> float: ...
+    @property
+    def max_angular_error(self) -> float: ...
+    @property
+    def max_joint_step(self) -> float: ...
+    @property
+    def null_space_fade(self) -> float: ...
+    @property
+    def literal_joint_limit_term(self) -> bool: ...
+    @property
+    def lock_joints_at_limits(self) -> bool: ...
+    @property
+    def slide_along_obstacles(self) -> bool: ...
+    @property
+    def record(self) -> bool: ...
+    @property
+    def move_out_of_obstacle(self) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class Solution:
@@ -93,7 +205,9 @@ class Solution:
     @property
     def converged(self) -> bool: ...
     @property
-    def status(self) -> str: ...
+    def status(self) -> _Status: ...
+    @property
+    def message(self) -> str: ...
     @property
     def iterations(self) -> int: ...
     @property
@@ -109,7 +223,7 @@ class Solution:
     @property
     def rotation_error(self) -> float: ...
     @property
-    def cost(self) -> float: ...
+    def joint_limit_cost(self) -> float: ...
     @property
     def trace(self) -> dict[str, npt.NDArray[Any]] | None: ...
 
@@ -119,18 +233,9 @@ def solve(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
-    free: Sequence[str] = (),
-    free_frame: str = "world",
-    weights: _ArrayLike | None = None,
-    gain: float | _ArrayLike | None = None,
-    dt: float = 1.0,
-    joint_limit_gain: float | _ArrayLike | None = None,
-    tol: float = 1e-05,
-    max_iterations: int = 500,
-    max_restarts: int | None = None,
-    record: bool = False,
-    move_out_of_obstacle: bool = False,
-    preset: str = "basepose",
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: Literal["world", "target"] = "world",
+    options: SolverOptions | None = None,
 ) -> Solution: ...
 
 @final
@@ -152,9 +257,9 @@ class BatchSolution:
     @property
     def rotation_error(self) -> _Array: ...
     @property
-    def cost(self) -> _Array: ...
+    def joint_limit_cost(self) -> _Array: ...
     @property
-    def status(self) -> list[str]: ...
+    def status(self) -> list[_Status]: ...
     def __len__(self, /) -> int: ...
     def __getitem__(self, key: int, /) -> Solution: ...
 
@@ -164,18 +269,9 @@ def solve_many(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
-    free: Sequence[str] = (),
-    free_frame: str = "world",
-    weights: _ArrayLike | None = None,
-    gain: float | _ArrayLike | None = None,
-    dt: float = 1.0,
-    joint_limit_gain: float | _ArrayLike | None = None,
-    tol: float = 1e-05,
-    max_iterations: int = 500,
-    max_restarts: int | None = None,
-    record: bool = False,
-    move_out_of_obstacle: bool = False,
-    preset: str = "basepose",
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: Literal["world", "target"] = "world",
+    options: SolverOptions | None = None,
     threads: int | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
 ) -> BatchSolution: ...
@@ -250,11 +346,117 @@ def initial_pose(
     costmap: Costmap,
     object_xy: _ArrayLike,
     *,
-    x_offset: float = 0.5,
-    y_offset: float = 0.2,
-    arm: str = "left",
-    samples: int = 36,
+    x_offset: float | None = None,
+    y_offset: float | None = None,
+    arm: Literal["left", "right"] = "left",
+    samples: int | None = None,
 ) -> InitialPose: ...
+
+@final
+class GridSearchOptions:
+    def __new__(
+        cls,
+        *,
+        cell_size: float = ...,
+        half_width: float = ...,
+        heading_offsets: _ArrayLike = ...,
+        restarts: int = ...,
+        seed: int = ...,
+        score: _Score = ...,
+        ik: SolverOptions = ...,
+    ) -> GridSearchOptions: ...
+    def replace(
+        self,
+        *,
+        cell_size: float = ...,
+        half_width: float = ...,
+        heading_offsets: _ArrayLike = ...,
+        restarts: int = ...,
+        seed: int = ...,
+        score: _Score = ...,
+        ik: SolverOptions = ...,
+    ) -> GridSearchOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def cell_size(self) -> float: ...
+    @property
+    def half_width(self) -> float: ...
+    @property
+    def heading_offsets(self) -> _Array: ...
+    @property
+    def restarts(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def score(self) -> _Score: ...
+    @property
+    def ik(self) -> SolverOptions: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+
+@final
+class PopulationSearchOptions:
+    def __new__(
+        cls,
+        *,
+        population: int = ...,
+        max_generations: int = ...,
+        patience: int = ...,
+        min_improvement: float = ...,
+        margin: float = ...,
+        heading_spread: float = ...,
+        position_sigma: float = ...,
+        heading_sigma: float = ...,
+        crossover: float = ...,
+        seed: int = ...,
+        score: _Score = ...,
+        ik: SolverOptions = ...,
+    ) -> PopulationSearchOptions: ...
+    def replace(
+        self,
+        *,
+        population: int = ...,
+        max_generations: int = ...,
+        patience: int = ...,
+        min_improvement: float = ...,
+        margin: float = ...,
+        heading_spread: float = ...,
+        position_sigma: float = ...,
+        heading_sigma: float = ...,
+        crossover: float = ...,
+        seed: int = ...,
+        score: _Score = ...,
+        ik: SolverOptions = ...,
+    ) -> PopulationSearchOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def population(self) -> int: ...
+    @property
+    def max_generations(self) -> int: ...
+    @property
+    def patience(self) -> int: ...
+    @property
+    def min_improvement(self) -> float: ...
+    @property
+    def margin(self) -> float: ...
+    @property
+    def heading_spread(self) -> float: ...
+    @property
+    def position_sigma(self) -> float: ...
+    @property
+    def heading_sigma(self) -> float: ...
+    @property
+    def crossover(self) -> float: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def score(self) -> _Score: ...
+    @property
+    def ik(self) -> SolverOptions: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class BaselineResult:
@@ -284,24 +486,16 @@ def grid_search(
     target: _ArrayLike,
     *,
     costmap: Costmap | None = None,
-    free: Sequence[str] = (),
-    free_frame: str = "world",
-    cell_size: float = 0.1,
-    half_width: float = 1.2,
-    restarts: int = 15,
-    seed: int = 0,
-    score: str = "manipulability",
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: Literal["world", "target"] = "world",
+    options: GridSearchOptions | None = None,
 ) -> BaselineResult: ...
 def population_search(
     robot: Robot,
     target: _ArrayLike,
     *,
     costmap: Costmap | None = None,
-    free: Sequence[str] = (),
-    free_frame: str = "world",
-    population: int = 84,
-    max_generations: int = 30,
-    seed: int = 0,
-    score: str = "manipulability",
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: Literal["world", "target"] = "world",
+    options: PopulationSearchOptions | None = None,
 ) -> BaselineResult: ...
-def _time_solve(robot: Robot, target: _ArrayLike, q0: _ArrayLike, repeats: int) -> float: ...

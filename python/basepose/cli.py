@@ -4,13 +4,15 @@
   basepose solve --urdf FILE --tip LINK --target X Y Z QX QY QZ QW [--map YAML] [--free AXIS ...] [--json]
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
 
-Errors print ``basepose: <message>`` and exit with status 2; a solve that does not converge exits 1.
+Errors print ``basepose: <message>`` and exit with status 2 (never a traceback); a solve that does
+not converge exits 1 and says why; Ctrl-C exits 130.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -37,9 +39,13 @@ def _pose_text(pose: np.ndarray) -> str:
 
 def _solution_line(label: str, solution: basepose.Solution, seconds: float | None = None) -> str:
     state = "converged" if solution.converged else f"NOT converged ({solution.status})"
+    base = "" if solution.base_pose is None else f", base {_pose_text(solution.base_pose)}"
+    if base and not solution.converged:
+        base += " (not a solution)"
     line = (
-        f"  {label:16s} {state}, {solution.iterations:3d} iterations, base {_pose_text(solution.base_pose)}, "
-        f"|e_pos| {solution.position_error:.1e} m, |e_rot| {solution.rotation_error:.1e} rad, H {solution.cost:.3f}"
+        f"  {label:16s} {state}, {solution.iterations:3d} iterations{base}, "
+        f"|e_pos| {solution.position_error:.1e} m, |e_rot| {solution.rotation_error:.1e} rad, "
+        f"H {solution.joint_limit_cost:.3f}"
     )
     if seconds is not None:
         line += f", {1e3 * seconds:.2f} ms"
@@ -156,16 +162,11 @@ def _target(values: list[float]) -> np.ndarray:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    urdf = Path(args.urdf)
-    if not urdf.is_file():
-        raise UsageError(f"--urdf {args.urdf}: no such file")
     target = _target(args.target)
-    robot = basepose.Robot.from_urdf(urdf, args.tip)
+    robot = basepose.Robot.from_urdf(Path(args.urdf), args.tip)
     costmap = None
     if args.map is not None:
-        if not Path(args.map).is_file():
-            raise UsageError(f"--map {args.map}: no such file")
-        costmap = basepose.Costmap.from_ros_map(args.map).inflate(robot, 0.05)
+        costmap = basepose.Costmap.from_ros_map(Path(args.map)).inflate(robot, 0.05)
     free = sorted(set(args.free), key=AXES.index)
     solution, seconds = _timed(basepose.solve, robot, target, costmap=costmap, free=free)
     if args.json:
@@ -174,14 +175,15 @@ def _solve(args: argparse.Namespace) -> int:
                 {
                     "converged": solution.converged,
                     "status": solution.status,
+                    "message": solution.message,
                     "iterations": solution.iterations,
                     "restarts": solution.restarts,
-                    "base_pose": solution.base_pose.tolist(),
+                    "base_pose": None if solution.base_pose is None else solution.base_pose.tolist(),
                     "q": solution.q.tolist(),
                     "joint_names": robot.joint_names,
                     "position_error": solution.position_error,
                     "rotation_error": solution.rotation_error,
-                    "cost": solution.cost,
+                    "joint_limit_cost": solution.joint_limit_cost,
                     "costmap_queries": solution.costmap_queries,
                     "seconds": seconds,
                 },
@@ -190,6 +192,8 @@ def _solve(args: argparse.Namespace) -> int:
         )
     else:
         print(_solution_line(robot.tip_link, solution, seconds))
+        if not solution.converged:
+            print(f"  NOT a solution: {solution.message}; the closest configuration found:")
         for name, value in zip(robot.joint_names, solution.q, strict=True):
             print(f"    {name:28s} {value: .4f}")
     return 0 if solution.converged else 1
@@ -235,10 +239,11 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument(
         "--free",
         nargs="+",
+        action="extend",
         default=[],
         choices=AXES,
         metavar="AXIS",
-        help=f"task axes left free: {', '.join(AXES)}",
+        help=f"task axes left free (repeatable): {', '.join(AXES)}",
     )
     solve.add_argument("--json", action="store_true", help="print the solution as JSON")
     solve.set_defaults(run=_solve)
@@ -255,10 +260,25 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
-        return int(args.run(args))
+        code = int(args.run(args))
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        # The reader went away (`basepose solve ... | head`): say so once, and keep Python from
+        # complaining again when it flushes stdout at exit.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        print("basepose: the output pipe was closed before all output was written", file=sys.stderr)
+        return 2
     except (UsageError, basepose.BaseposeError) as error:
         print(f"basepose: {error}", file=sys.stderr)
         return 2
+    except OSError as error:
+        print(f"basepose: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("basepose: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

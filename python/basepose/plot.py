@@ -160,7 +160,7 @@ def convergence(
     for run, style in zip(runs, _styles(runs, labels, solid), strict=True):
         trace = run.solution.trace
         top.semilogy(trace["error"], **style)
-        bottom.plot(trace["cost"], **style)
+        bottom.plot(trace["joint_limit_cost"], **style)
     top.axhline(tol, color="black", lw=0.8, ls=":")
     top.set_ylabel("|e|")
     bottom.set_ylabel("H")

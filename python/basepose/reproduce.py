@@ -18,7 +18,11 @@ import numpy as np
 import basepose
 from basepose import scenarios
 
-PRESETS = ("basepose", "paper")
+#: The two solvers every experiment runs with: basepose's defaults and the loop as published.
+PRESETS: dict[str, basepose.SolverOptions] = {
+    "basepose": basepose.SolverOptions(),
+    "paper": basepose.SolverOptions.paper(),
+}
 
 
 @dataclass
@@ -39,7 +43,11 @@ def solve_scene(
     joint_limit_gain: float | None = None,
 ) -> Run:
     """Solve target ``label`` of ``scene`` from initial pose ``start`` (an index into
-    ``scene.initial_poses`` or a base pose), the arm at mid-range, recording the trace."""
+    ``scene.initial_poses`` or a base pose), the arm at mid-range, recording the trace, with the
+    options of ``PRESETS[preset]`` (and ``joint_limit_gain`` when given)."""
+    options = PRESETS[preset].replace(record=True)
+    if joint_limit_gain is not None:
+        options = options.replace(joint_limit_gain=joint_limit_gain)
     if isinstance(start, (int, np.integer)):
         q0 = scene.q0(int(start))
     else:
@@ -55,9 +63,7 @@ def solve_scene(
         q0,
         costmap=scene.costmap,
         free=scene.free.get(label, ()),
-        preset=preset,
-        joint_limit_gain=joint_limit_gain,
-        record=True,
+        options=options,
     )
     return Run(label, base, solution)
 

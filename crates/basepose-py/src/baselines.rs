@@ -1,23 +1,20 @@
 //! `basepose.grid_search` and `basepose.population_search`: the baselines the paper compares
 //! against, on the same robot, costmap and targets as `solve`.
 
-use std::sync::Arc;
-
-use basepose::{
-    BaselineResult, FreeSpace, GridSearch, GridSearchOptions, PopulationSearch, PopulationSearchOptions,
-    Score,
-};
+use basepose::{BaselineResult, FreeSpace, GridSearch, PopulationSearch};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::convert::{axis_names, non_negative, vector_to_py};
+use crate::convert::{pose, repr, vector_to_py};
 use crate::costmap::PyCostmap;
-use crate::errors::{guarded, raise};
+use crate::errors::{guarded, input_error};
+use crate::options::{PyGridSearchOptions, PyPopulationSearchOptions};
 use crate::robot::PyRobot;
-use crate::solve::{free_task, target_frame};
+use crate::solve::FreeAxes;
 
 /// What a baseline search found and everything it cost.
 #[pyclass(frozen, module = "basepose", name = "BaselineResult")]
+#[derive(Debug)]
 pub struct PyBaselineResult {
     inner: BaselineResult,
 }
@@ -101,58 +98,74 @@ impl PyBaselineResult {
 /// space.
 fn run(
     py: Python<'_>,
-    robot: &PyRobot,
-    costmap: Option<PyRef<'_, PyCostmap>>,
+    robot: &Bound<'_, PyAny>,
+    costmap: Option<&Bound<'_, PyAny>>,
     search: impl FnOnce(&basepose::Robot, Option<&dyn FreeSpace>) -> basepose::Result<BaselineResult> + Send,
 ) -> PyResult<PyBaselineResult> {
-    let robot = Arc::clone(&robot.inner);
-    let costmap = costmap.map(|c| Arc::clone(&c.inner));
+    let robot = PyRobot::argument(robot)?;
+    let costmap = PyCostmap::argument(costmap)?;
     let inner =
         py.detach(|| guarded(|| search(&robot, costmap.as_deref().map(|map| map as &dyn FreeSpace))))?;
     Ok(PyBaselineResult { inner })
 }
 
-fn parse_score(score: &str) -> PyResult<Score> {
-    match score {
-        "manipulability" => Ok(Score::Manipulability),
-        "joint_limits" => Ok(Score::JointLimits),
-        other => Err(raise(
-            "InputError",
-            format!("score must be one of 'manipulability', 'joint_limits'; got {other:?}"),
-        )),
+/// `options=` of a baseline: an object of the options class `T`, or None for its defaults.
+fn baseline_options<
+    'py,
+    T: pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True> + Sync,
+    O: Default,
+>(
+    options: Option<&Bound<'py, PyAny>>,
+    class: &str,
+    inner: impl Fn(&T) -> O,
+) -> PyResult<O> {
+    match options.filter(|o| !o.is_none()) {
+        None => Ok(O::default()),
+        Some(o) => o
+            .cast::<T>()
+            .map(|o| inner(o.get()))
+            .map_err(|_| input_error(format!("options must be a basepose.{class}, got {}", repr(o)))),
     }
 }
 
-/// Grid search after Yamazaki et al. (2008): base positions on a grid around the object, arm-only
-/// IK per cell, hill climbing over the 8 neighbours from ``restarts`` random cells.
+/// Grid search after Yamazaki et al. (2008), one of the approaches the paper compares against:
+/// base positions on a grid around the object, an arm-only IK per cell, hill climbing over the 8
+/// neighbours from random start cells. Every IK iteration and costmap query is counted.
+///
+/// Args:
+///     robot: A planar-base robot.
+///     target: The tip's goal, a (4, 4) pose.
+///     costmap: Keeps the base centre where this (inflated) costmap is free.
+///     free: Task axes left unconstrained (as in ``solve``).
+///     free_frame: ``"world"`` or ``"target"``.
+///     options: A ``GridSearchOptions``; None for its defaults.
+///
+/// Returns:
+///     BaselineResult: The best valid base pose, and everything the search cost.
+///
+/// Raises:
+///     InputError: Bad arguments, a fixed-base robot, or free axes whose meaning changes with the
+///         base's heading (a world-frame x without y).
 #[pyfunction]
-#[pyo3(signature = (
-    robot, target, *, costmap = None, free = None, free_frame = "world", cell_size = 0.1,
-    half_width = 1.2, restarts = 15, seed = 0, score = "manipulability"
-), text_signature = "(robot, target, *, costmap=None, free=(), free_frame='world', cell_size=0.1, half_width=1.2, restarts=15, seed=0, score='manipulability')")]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(
+    signature = (robot, target, *, costmap = None, free = None, free_frame = "world", options = None),
+    text_signature = "(robot, target, *, costmap=None, free=(), free_frame='world', options=None)"
+)]
 pub fn grid_search(
     py: Python<'_>,
-    robot: &PyRobot,
+    robot: &Bound<'_, PyAny>,
     target: &Bound<'_, PyAny>,
-    costmap: Option<PyRef<'_, PyCostmap>>,
+    costmap: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
-    cell_size: f64,
-    half_width: f64,
-    restarts: i64,
-    seed: i64,
-    score: &str,
+    options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBaselineResult> {
-    let task = free_task(target_frame(target)?, &axis_names(free)?, free_frame)?;
-    let options = GridSearchOptions {
-        cell_size,
-        half_width,
-        restarts: non_negative(restarts, "restarts")?,
-        seed: non_negative(seed, "seed")?,
-        score: parse_score(score)?,
-        ..GridSearchOptions::default()
-    };
+    let free = FreeAxes::parse(free, free_frame)?;
+    let target = pose(target, "target")?;
+    let task = guarded(|| free.task(target))?;
+    let options = baseline_options(options, "GridSearchOptions", |o: &PyGridSearchOptions| {
+        o.inner.clone()
+    })?;
     run(py, robot, costmap, |robot, free_space| {
         let search = GridSearch::new(robot, options)?;
         match free_space {
@@ -162,34 +175,45 @@ pub fn grid_search(
     })
 }
 
-/// Population search after Berenson et al. (2008): a population of base poses around the object,
-/// arm-only IK per individual, evolved by selection, crossover and mutation.
+/// Population search after Berenson et al. (2008), the paper's other comparison: a population
+/// of base poses around the object, an arm-only IK per individual, evolved by selection,
+/// crossover and mutation. Every IK iteration and costmap query is counted.
+///
+/// Args:
+///     robot: A planar-base robot.
+///     target: The tip's goal, a (4, 4) pose.
+///     costmap: Keeps the base centre where this (inflated) costmap is free.
+///     free: Task axes left unconstrained (as in ``solve``).
+///     free_frame: ``"world"`` or ``"target"``.
+///     options: A ``PopulationSearchOptions``; None for its defaults.
+///
+/// Returns:
+///     BaselineResult: The best valid base pose, and everything the search cost.
+///
+/// Raises:
+///     InputError: Bad arguments or a fixed-base robot.
 #[pyfunction]
-#[pyo3(signature = (
-    robot, target, *, costmap = None, free = None, free_frame = "world", population = 84,
-    max_generations = 30, seed = 0, score = "manipulability"
-), text_signature = "(robot, target, *, costmap=None, free=(), free_frame='world', population=84, max_generations=30, seed=0, score='manipulability')")]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(
+    signature = (robot, target, *, costmap = None, free = None, free_frame = "world", options = None),
+    text_signature = "(robot, target, *, costmap=None, free=(), free_frame='world', options=None)"
+)]
 pub fn population_search(
     py: Python<'_>,
-    robot: &PyRobot,
+    robot: &Bound<'_, PyAny>,
     target: &Bound<'_, PyAny>,
-    costmap: Option<PyRef<'_, PyCostmap>>,
+    costmap: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
-    population: i64,
-    max_generations: i64,
-    seed: i64,
-    score: &str,
+    options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBaselineResult> {
-    let task = free_task(target_frame(target)?, &axis_names(free)?, free_frame)?;
-    let options = PopulationSearchOptions {
-        population: non_negative(population, "population")?,
-        max_generations: non_negative(max_generations, "max_generations")?,
-        seed: non_negative(seed, "seed")?,
-        score: parse_score(score)?,
-        ..PopulationSearchOptions::default()
-    };
+    let free = FreeAxes::parse(free, free_frame)?;
+    let target = pose(target, "target")?;
+    let task = guarded(|| free.task(target))?;
+    let options = baseline_options(
+        options,
+        "PopulationSearchOptions",
+        |o: &PyPopulationSearchOptions| o.inner.clone(),
+    )?;
     run(py, robot, costmap, |robot, free_space| {
         let search = PopulationSearch::new(robot, options)?;
         match free_space {

@@ -6,7 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::errors::raise;
+use crate::errors::{guarded, input_error};
 
 /// A float64 array read from any array-like, with its shape.
 pub struct FloatArray {
@@ -29,6 +29,10 @@ pub fn shape_text(shape: &[usize]) -> String {
 /// layout (C, Fortran, strided, negative strides). Anything numpy cannot turn into floats is an
 /// `InputError` naming the argument.
 pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray> {
+    // numpy reads None as a NaN scalar: refuse it by name instead.
+    if value.is_none() {
+        return Err(input_error(format!("{what} must be an array of numbers, got None")));
+    }
     // A float64 numpy array of the machine's byte order is read without calling into Python: its
     // memory as it is when C-contiguous, element by element in index order otherwise (a
     // Fortran-ordered array is contiguous too, but its memory holds the transpose).
@@ -47,7 +51,7 @@ pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray>
     let py = value.py();
     let converted = ascontiguousarray(py)?
         .call1((value, "float64"))
-        .map_err(|e| raise("InputError", format!("{what} must be an array of numbers: {e}")))?;
+        .map_err(|e| input_error(format!("{what} must be an array of numbers: {e}")))?;
     let array = converted.cast_into::<PyArrayDyn<f64>>()?;
     let shape = array.shape().to_vec();
     let data = array.readonly().as_slice()?.to_vec();
@@ -67,26 +71,27 @@ pub fn ascontiguousarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
 /// Reads a 1-D float array of length `len`.
 pub fn vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
     let array = float_array(value, what)?;
-    if array.shape != [len] {
-        return Err(raise(
-            "InputError",
-            format!(
-                "{what} has the wrong shape: expected ({len},), got {}",
-                shape_text(&array.shape)
-            ),
-        ));
+    match array.shape.as_slice() {
+        [n] if *n == len => Ok(array.data),
+        [] => Err(input_error(format!(
+            "{what} must be an array of shape ({len},), got the single number {}",
+            array.data.first().copied().unwrap_or(f64::NAN)
+        ))),
+        shape => Err(input_error(format!(
+            "{what} has the wrong shape: expected ({len},), got {}",
+            shape_text(shape)
+        ))),
     }
-    Ok(array.data)
 }
 
 /// Reads a 1-D float array of length `len` whose elements are all finite.
 pub fn finite_vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
     let values = vector(value, what, len)?;
     match values.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(raise(
-            "InputError",
-            format!("{what}[{i}] is {}, but must be finite", values[i]),
-        )),
+        Some(i) => Err(input_error(format!(
+            "{what}[{i}] is {}, but must be finite",
+            values[i]
+        ))),
         None => Ok(values),
     }
 }
@@ -106,15 +111,40 @@ pub fn dmatrix_to_py<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawSt
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
 }
 
-/// A count or seed from Python: a negative number is an `InputError` naming the argument (as
-/// `usize` or `u64` parameters, pyo3 would raise a bare `OverflowError`).
-pub fn non_negative<T: TryFrom<i64>>(value: i64, what: &str) -> PyResult<T> {
-    T::try_from(value).map_err(|_| {
-        crate::errors::raise(
-            "InputError",
-            format!("{what} is {value}, but must be a non-negative integer"),
-        )
-    })
+/// An integer argument in `min..=max`, from a Python int or anything with `__index__` (numpy
+/// integers). A float, a bool, a string or an integer out of range is an `InputError` naming
+/// the argument and the value (pyo3's own conversion would raise a bare `TypeError` or
+/// `OverflowError`).
+pub fn integer(value: &Bound<'_, PyAny>, what: &str, min: u64, max: u64) -> PyResult<u64> {
+    let bad = |message: String| input_error(format!("{what} {message}"));
+    if value.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(bad(format!("must be an integer, got {value}")));
+    }
+    let index = value
+        .py()
+        .import("operator")?
+        .call_method1("index", (value,))
+        .map_err(|_| {
+            bad(format!(
+                "must be an integer, got {} ({})",
+                value.repr().map(|r| r.to_string()).unwrap_or_default(),
+                value.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
+        })?;
+    let range = if max == u64::MAX {
+        format!("an integer >= {min}")
+    } else {
+        format!("an integer in {min}..={max}")
+    };
+    match index.extract::<u64>() {
+        Ok(n) if (min..=max).contains(&n) => Ok(n),
+        _ => Err(bad(format!("is {index}, but must be {range}"))),
+    }
+}
+
+/// [`integer`] as a `usize`.
+pub fn count(value: &Bound<'_, PyAny>, what: &str, min: usize, max: usize) -> PyResult<usize> {
+    Ok(integer(value, what, min as u64, max as u64)? as usize)
 }
 
 /// The task axes left free, as Python gave them: a sequence of names, one name alone
@@ -127,14 +157,66 @@ pub fn axis_names(free: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
         return Ok(vec![name]);
     }
     free.extract::<Vec<String>>().map_err(|_| {
-        crate::errors::raise(
-            "InputError",
-            format!(
-                "free must be task axis names (a str or a sequence of str, such as ['yaw']), got {}",
-                free.repr()
-                    .map(|r| r.to_string())
-                    .unwrap_or_else(|_| "an unprintable object".into())
-            ),
-        )
+        input_error(format!(
+            "free must be task axis names (a str or a sequence of str, such as ['yaw']), got {}",
+            repr(free)
+        ))
     })
+}
+
+/// `repr(value)`, or a stand-in when even that fails.
+pub fn repr(value: &Bound<'_, PyAny>) -> String {
+    value
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "an unprintable object".into())
+}
+
+/// One of a fixed set of names (a `Literal[...]` in the stub), as its value.
+pub fn choice<T: Copy>(name: &str, what: &str, options: &[(&str, T)]) -> PyResult<T> {
+    options
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, value)| *value)
+        .ok_or_else(|| {
+            let valid: Vec<String> = options.iter().map(|(n, _)| format!("'{n}'")).collect();
+            input_error(format!(
+                "{what} must be one of {}; got '{name}'",
+                valid.join(", ")
+            ))
+        })
+}
+
+/// A 4 x 4 homogeneous pose, checked to be rigid.
+pub fn pose(value: &Bound<'_, PyAny>, what: &str) -> PyResult<basepose::Frame> {
+    let array = float_array(value, what)?;
+    if array.shape != [4, 4] {
+        return Err(input_error(format!(
+            "{what} must be a (4, 4) pose, got shape {}",
+            shape_text(&array.shape)
+        )));
+    }
+    let rows: [f64; 16] = array.data.try_into().unwrap_or([f64::NAN; 16]);
+    guarded(|| basepose::Frame::from_homogeneous_rows(&rows, what))
+}
+
+/// An (N, 4, 4) stack of poses, each checked to be rigid (named `what[i]`), read without a
+/// Python object per pose.
+pub fn poses(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<basepose::Frame>> {
+    let array = float_array(value, what)?;
+    if array.shape.len() != 3 || array.shape[1..] != [4, 4] {
+        return Err(input_error(format!(
+            "{what} must be an (N, 4, 4) array of poses, got shape {}",
+            shape_text(&array.shape)
+        )));
+    }
+    array
+        .data
+        .chunks_exact(16)
+        .enumerate()
+        .map(|(i, rows)| {
+            let rows: &[f64; 16] = rows.try_into().expect("chunks of 16");
+            guarded(|| basepose::Frame::from_homogeneous_rows(rows, &format!("{what}[{i}]")))
+        })
+        .collect()
 }

@@ -10,8 +10,10 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
-use crate::convert::{ascontiguousarray, finite_vector, float_array, shape_text, vector, vector_to_py};
-use crate::errors::{guarded, raise, to_py_err};
+use crate::convert::{
+    ascontiguousarray, choice, count, finite_vector, float_array, repr, shape_text, vector, vector_to_py,
+};
+use crate::errors::{guarded, input_error, to_py_err};
 
 /// An occupancy grid in ROS conventions with an exact distance field, optionally inflated by a
 /// footprint radius and safety margin; answers whether the base centre may stand at a point.
@@ -20,8 +22,27 @@ use crate::errors::{guarded, raise, to_py_err};
 /// map are obstacles. Immutable; build one with :meth:`Costmap.from_array` or
 /// :meth:`Costmap.from_ros_map`, then :meth:`Costmap.inflate` it.
 #[pyclass(frozen, module = "basepose", name = "Costmap")]
+#[derive(Debug)]
 pub struct PyCostmap {
     pub inner: Arc<Costmap>,
+}
+
+impl PyCostmap {
+    /// `costmap=` as Python gave it: a `Costmap`, None, or an `InputError` naming what it got.
+    pub fn argument(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Arc<Costmap>>> {
+        match value.filter(|v| !v.is_none()) {
+            None => Ok(None),
+            Some(v) => v
+                .cast::<PyCostmap>()
+                .map(|c| Some(Arc::clone(&c.get().inner)))
+                .map_err(|_| {
+                    input_error(format!(
+                        "costmap must be a basepose.Costmap or None, got {}",
+                        repr(v)
+                    ))
+                }),
+        }
+    }
 }
 
 /// `numpy.asarray(value)` with its dtype kind (`b`, `i`, `u`, `f`, ...) and shape.
@@ -33,7 +54,7 @@ fn numpy_array<'py>(
         .py()
         .import("numpy")?
         .call_method1("asarray", (value,))
-        .map_err(|e| raise("InputError", format!("{what} must be an array: {e}")))?;
+        .map_err(|e| input_error(format!("{what} must be an array: {e}")))?;
     let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
     let shape: Vec<usize> = array.getattr("shape")?.extract()?;
     Ok((array, kind, shape))
@@ -83,10 +104,9 @@ fn footprint(value: &Bound<'_, PyAny>) -> PyResult<Footprint> {
     // Python and numpy numbers (and 0-d arrays) are radii; sequences and arrays are polygons.
     // A bool is an int to Python, but `inflate(True)` is a mistake, not a radius of 1 m.
     if value.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(raise(
-            "InputError",
-            format!("footprint must be a radius, an (N, 2) polygon or a Robot, got {value}"),
-        ));
+        return Err(input_error(format!(
+            "footprint must be a radius, an (N, 2) polygon or a Robot, got {value}"
+        )));
     }
     if let Ok(radius) = value.extract::<f64>() {
         return guarded(|| Footprint::circle(radius));
@@ -97,13 +117,10 @@ fn footprint(value: &Bound<'_, PyAny>) -> PyResult<Footprint> {
             let points: Vec<[f64; 2]> = array.data.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
             guarded(|| Footprint::polygon(&points))
         }
-        shape => Err(raise(
-            "InputError",
-            format!(
-                "footprint must be a radius or an (N, 2) array of points, got an array of shape {}",
-                shape_text(shape)
-            ),
-        )),
+        shape => Err(input_error(format!(
+            "footprint must be a radius or an (N, 2) array of points, got an array of shape {}",
+            shape_text(shape)
+        ))),
     }
 }
 
@@ -122,16 +139,19 @@ where
     }
     let numpy = py.import("numpy")?;
     let pair = numpy.call_method1("broadcast_arrays", (x, y)).map_err(|e| {
-        raise(
-            "InputError",
-            format!("x and y must be numbers or arrays of the same shape: {e}"),
-        )
+        input_error(format!(
+            "x and y must be numbers or arrays of the same shape: {e}"
+        ))
     })?;
     let xs = float_array(&pair.get_item(0)?, "x")?;
     let ys = float_array(&pair.get_item(1)?, "y")?;
     let values: Vec<T> = py.detach(|| xs.data.iter().zip(&ys.data).map(|(&a, &b)| f(a, b)).collect());
-    let array = ArrayD::from_shape_vec(IxDyn(&xs.shape), values)
-        .map_err(|e| raise("BaseposeError", format!("internal error (please report it): {e}")))?;
+    let array = ArrayD::from_shape_vec(IxDyn(&xs.shape), values).map_err(|e| {
+        crate::errors::raise(
+            crate::errors::Class::InternalError,
+            format!("internal error (please report it): {e}"),
+        )
+    })?;
     Ok(array.into_pyarray(py).into_any())
 }
 
@@ -140,8 +160,12 @@ fn grid_to_py<'py, T: numpy::Element + Clone>(
     map: &Costmap,
     values: &[T],
 ) -> PyResult<Bound<'py, PyArray2<T>>> {
-    let array = Array2::from_shape_vec((map.height(), map.width()), values.to_vec())
-        .map_err(|e| raise("BaseposeError", format!("internal error (please report it): {e}")))?;
+    let array = Array2::from_shape_vec((map.height(), map.width()), values.to_vec()).map_err(|e| {
+        crate::errors::raise(
+            crate::errors::Class::InternalError,
+            format!("internal error (please report it): {e}"),
+        )
+    })?;
     Ok(array.into_pyarray(py))
 }
 
@@ -164,13 +188,10 @@ impl PyCostmap {
     ) -> PyResult<Self> {
         let (array, kind, shape) = numpy_array(data, "data")?;
         let [height, width] = shape[..] else {
-            return Err(raise(
-                "InputError",
-                format!(
-                    "data must be a 2-D array (height, width), got shape {}",
-                    shape_text(&shape)
-                ),
-            ));
+            return Err(input_error(format!(
+                "data must be a 2-D array (height, width), got shape {}",
+                shape_text(&shape)
+            )));
         };
         // Refused before the grid is copied or converted.
         if !matches!(width.checked_mul(height), Some(cells) if cells <= basepose::MAX_CELLS) {
@@ -198,10 +219,9 @@ impl PyCostmap {
             }
             _ => {
                 let dtype = array.getattr("dtype")?.str()?.to_string();
-                return Err(raise(
-                    "InputError",
-                    format!("data must have an integer (occupancy -1..100) or bool dtype, got {dtype}"),
-                ));
+                return Err(input_error(format!(
+                    "data must have an integer (occupancy -1..100) or bool dtype, got {dtype}"
+                )));
             }
         };
         Ok(PyCostmap { inner: Arc::new(map) })
@@ -261,10 +281,9 @@ impl PyCostmap {
         let start = finite_vector(start, "start", 2)?;
         let end = finite_vector(end, "end", 2)?;
         if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(raise(
-                "InputError",
-                format!("tolerance is {tolerance}, but must be a positive number of metres"),
-            ));
+            return Err(input_error(format!(
+                "tolerance is {tolerance}, but must be a positive number of metres"
+            )));
         }
         Ok(self
             .inner
@@ -334,6 +353,7 @@ impl PyCostmap {
     }
 }
 
+#[derive(Debug)]
 /// The samples of :func:`initial_pose`, one array entry per heading (for plotting Fig. 16).
 #[pyclass(frozen, module = "basepose", name = "PoseSamples")]
 pub struct PyPoseSamples {
@@ -401,6 +421,7 @@ impl PyPoseSamples {
 }
 
 /// The result of :func:`initial_pose`.
+#[derive(Debug)]
 #[pyclass(frozen, module = "basepose", name = "InitialPose")]
 pub struct PyInitialPose {
     inner: basepose::InitialPose,
@@ -443,46 +464,54 @@ impl PyInitialPose {
     }
 }
 
-fn parse_arm(arm: &str) -> PyResult<Arm> {
-    match arm {
-        "left" => Ok(Arm::Left),
-        "right" => Ok(Arm::Right),
-        other => Err(raise(
-            "InputError",
-            format!("arm must be one of 'left', 'right'; got {other:?}"),
-        )),
-    }
-}
+const ARMS: &[(&str, Arm)] = &[("left", Arm::Left), ("right", Arm::Right)];
 
-/// The initial base pose of the paper's section IV: ``samples`` headings on the circle of radius
-/// ``hypot(x_offset, y_offset)`` around ``object_xy``, each placing the object at
-/// ``(x_offset, y_offset)`` in the base frame (``y`` mirrored for ``arm="right"``); the free
-/// sample with the largest clearance wins. Raises ``NoFreePoseError`` if none is free.
+/// The initial base pose of the paper's section IV (Fig. 16): base poses on a circle around the
+/// object, each with the object at ``(x_offset, y_offset)`` in the base frame (``y`` mirrored for
+/// ``arm="right"``); the free one with the most clearance wins.
+///
+/// Args:
+///     costmap: The (inflated) costmap the base centre must be free on.
+///     object_xy: The object's (x, y) in the map frame (m).
+///     x_offset: Where the object should be ahead of the base (m); None for the paper's value
+///         from AMIGO's workspace analysis, 0.5 m.
+///     y_offset: Where it should be to the side, for the left arm (m); None for 0.2 m.
+///     arm: ``"left"`` or ``"right"``.
+///     samples: The number of headings sampled, evenly from 0; None for 36.
+///
+/// Returns:
+///     InitialPose: The chosen pose and every sample (for plotting).
+///
+/// Raises:
+///     NoFreePoseError: No sample is free (the message says whether the object is outside the map).
+///     InputError: Bad arguments.
 #[pyfunction]
-#[pyo3(signature = (costmap, object_xy, *, x_offset = 0.5, y_offset = 0.2, arm = "left", samples = 36))]
+#[pyo3(
+    signature = (costmap, object_xy, *, x_offset = None, y_offset = None, arm = "left", samples = None),
+    text_signature = "(costmap, object_xy, *, x_offset=None, y_offset=None, arm='left', samples=None)"
+)]
 pub fn initial_pose(
     py: Python<'_>,
-    costmap: &PyCostmap,
+    costmap: &Bound<'_, PyAny>,
     object_xy: &Bound<'_, PyAny>,
-    x_offset: f64,
-    y_offset: f64,
+    x_offset: Option<f64>,
+    y_offset: Option<f64>,
     arm: &str,
-    samples: i64,
+    samples: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyInitialPose> {
+    let map = PyCostmap::argument(Some(costmap))?
+        .ok_or_else(|| input_error("costmap must be a basepose.Costmap, got None".to_string()))?;
     let object = vector(object_xy, "object_xy", 2)?;
-    let samples = usize::try_from(samples).ok().filter(|&n| n > 0).ok_or_else(|| {
-        raise(
-            "InputError",
-            format!("samples is {samples}, but must be positive"),
-        )
-    })?;
+    let defaults = InitialPoseOptions::default();
     let options = InitialPoseOptions {
-        x_offset,
-        y_offset,
-        arm: parse_arm(arm)?,
-        samples,
+        x_offset: x_offset.unwrap_or(defaults.x_offset),
+        y_offset: y_offset.unwrap_or(defaults.y_offset),
+        arm: choice(arm, "arm", ARMS)?,
+        samples: match samples {
+            Some(n) => count(n, "samples", 1, basepose::MAX_INITIAL_POSE_SAMPLES)?,
+            None => defaults.samples,
+        },
     };
-    let map = Arc::clone(&costmap.inner);
     let mut result =
         py.detach(|| guarded(|| basepose::initial_pose(&map, [object[0], object[1]], &options)))?;
     // The samples move to the Python object; `inner` keeps the chosen pose.

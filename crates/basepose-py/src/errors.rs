@@ -2,188 +2,241 @@
 //!
 //! The classes are made at import time with Python's `type()`, because some of them derive from
 //! two bases (`InputError` is a `BaseposeError` and a `ValueError`), which `create_exception!`
-//! cannot express. `basepose::Error` is a foreign type, so the conversion is a function rather than
-//! a `From` impl (the orphan rule).
+//! cannot express. Which class an error becomes is decided by [`Class`], an enum, so that a
+//! misspelt class cannot exist. `basepose::Error` is a foreign type, so the conversion is a
+//! function rather than a `From` impl (the orphan rule).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use basepose::Error;
-use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyException, PyMemoryError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
-/// The exception classes, in the order they are created (each base before its subclasses).
-const CLASSES: &[(&str, &[&str], &str)] = &[
-    (
-        "BaseposeError",
-        &["Exception"],
-        "Base class of every error basepose raises.",
-    ),
-    (
-        "InputError",
-        &["BaseposeError", "ValueError"],
-        "An argument has the wrong shape, a NaN or infinity, or a value out of its range.",
-    ),
-    (
-        "UrdfError",
-        &["BaseposeError", "ValueError"],
-        "A URDF is malformed, or its chain to the tip cannot be used.",
-    ),
-    (
-        "LinkNotFoundError",
-        &["UrdfError"],
-        "The URDF has no link of that name; the message lists the nearest names.",
-    ),
-    (
-        "FileReadError",
-        &["BaseposeError", "OSError"],
-        "A file could not be read.",
-    ),
-    (
-        "StartPoseError",
-        &["BaseposeError", "ValueError"],
-        "The base starts in an obstacle and cannot (or may not) be moved out of it.",
-    ),
-    (
-        "CostmapError",
-        &["BaseposeError", "ValueError"],
-        "Costmap data is invalid: an empty grid, a bad resolution or origin, data of the wrong size, \
-         occupancy outside -1..100.",
-    ),
-    (
-        "MapFileError",
-        &["CostmapError"],
-        "A ROS map YAML file or its image is malformed or unsupported (a missing file is a \
-         FileReadError).",
-    ),
-    (
-        "OutOfMemoryError",
-        &["BaseposeError", "MemoryError"],
-        "A buffer basepose needed (a large costmap's distance field) could not be allocated.",
-    ),
-    (
-        "NoFreePoseError",
-        &["BaseposeError", "RuntimeError"],
-        "No sampled base pose is free on the costmap.",
-    ),
-];
+/// The exception classes of basepose, each base before its subclasses (named as in Python).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[allow(clippy::enum_variant_names)]
+pub enum Class {
+    BaseposeError,
+    InternalError,
+    InputError,
+    UrdfError,
+    LinkNotFoundError,
+    FileReadError,
+    StartPoseError,
+    CostmapError,
+    MapFileError,
+    OutOfMemoryError,
+    NoFreePoseError,
+}
+
+/// A base of an exception class: a builtin exception or another class of basepose.
+enum Base {
+    Builtin(fn(Python<'_>) -> Bound<'_, PyType>),
+    Basepose(Class),
+}
+
+impl Class {
+    const ALL: [Class; 11] = [
+        Class::BaseposeError,
+        Class::InternalError,
+        Class::InputError,
+        Class::UrdfError,
+        Class::LinkNotFoundError,
+        Class::FileReadError,
+        Class::StartPoseError,
+        Class::CostmapError,
+        Class::MapFileError,
+        Class::OutOfMemoryError,
+        Class::NoFreePoseError,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            Class::BaseposeError => "BaseposeError",
+            Class::InternalError => "InternalError",
+            Class::InputError => "InputError",
+            Class::UrdfError => "UrdfError",
+            Class::LinkNotFoundError => "LinkNotFoundError",
+            Class::FileReadError => "FileReadError",
+            Class::StartPoseError => "StartPoseError",
+            Class::CostmapError => "CostmapError",
+            Class::MapFileError => "MapFileError",
+            Class::OutOfMemoryError => "OutOfMemoryError",
+            Class::NoFreePoseError => "NoFreePoseError",
+        }
+    }
+
+    fn bases(self) -> Vec<Base> {
+        fn exception(py: Python<'_>) -> Bound<'_, PyType> {
+            py.get_type::<PyException>()
+        }
+        fn value_error(py: Python<'_>) -> Bound<'_, PyType> {
+            py.get_type::<PyValueError>()
+        }
+        fn runtime_error(py: Python<'_>) -> Bound<'_, PyType> {
+            py.get_type::<PyRuntimeError>()
+        }
+        fn os_error(py: Python<'_>) -> Bound<'_, PyType> {
+            py.get_type::<PyOSError>()
+        }
+        fn memory_error(py: Python<'_>) -> Bound<'_, PyType> {
+            py.get_type::<PyMemoryError>()
+        }
+        let own = Base::Basepose(Class::BaseposeError);
+        match self {
+            Class::BaseposeError => vec![Base::Builtin(exception)],
+            Class::InternalError | Class::NoFreePoseError => vec![own, Base::Builtin(runtime_error)],
+            Class::InputError | Class::UrdfError | Class::StartPoseError | Class::CostmapError => {
+                vec![own, Base::Builtin(value_error)]
+            }
+            Class::LinkNotFoundError => vec![Base::Basepose(Class::UrdfError)],
+            Class::FileReadError => vec![own, Base::Builtin(os_error)],
+            Class::MapFileError => vec![Base::Basepose(Class::CostmapError)],
+            Class::OutOfMemoryError => vec![own, Base::Builtin(memory_error)],
+        }
+    }
+
+    fn doc(self) -> &'static str {
+        match self {
+            Class::BaseposeError => "Base class of every error basepose raises.",
+            Class::InternalError => {
+                "A bug in basepose (a Rust panic, caught): please report it with the input that caused it."
+            }
+            Class::InputError => {
+                "An argument has the wrong type or shape, a NaN or infinity, or a value out of its range."
+            }
+            Class::UrdfError => "A URDF is malformed, or its chain to the tip cannot be used.",
+            Class::LinkNotFoundError => {
+                "The URDF has no link of that name; the message lists the nearest names."
+            }
+            Class::FileReadError => {
+                "A file could not be read: missing, not a regular file, too large, or unreadable."
+            }
+            Class::StartPoseError => {
+                "The base starts in an obstacle and cannot (or may not) be moved out of it."
+            }
+            Class::CostmapError => {
+                "Costmap data is invalid: an empty or too large grid, a bad resolution or origin, data \
+                 of the wrong size, occupancy outside -1..100."
+            }
+            Class::MapFileError => {
+                "A ROS map YAML file or its image is malformed or unsupported (a missing file is a \
+                 FileReadError)."
+            }
+            Class::OutOfMemoryError => {
+                "A buffer basepose needed (a large costmap's distance field) could not be allocated."
+            }
+            Class::NoFreePoseError => "No sampled base pose is free on the costmap.",
+        }
+    }
+
+    /// The class of a basepose error.
+    pub fn of(err: &Error) -> Class {
+        match err {
+            Error::Io { .. } | Error::NotAFile { .. } | Error::FileTooLarge { .. } => Class::FileReadError,
+            Error::LinkNotFound { .. } => Class::LinkNotFoundError,
+            Error::UrdfParse { .. }
+            | Error::UrdfTree { .. }
+            | Error::DuplicateName { .. }
+            | Error::MissingJointLimit { .. }
+            | Error::UnsupportedJoint { .. }
+            | Error::InvalidLimits { .. }
+            | Error::InvalidAxis { .. }
+            | Error::NonFiniteUrdfValue { .. }
+            | Error::UnsupportedMimic { .. }
+            | Error::EmptyChain { .. }
+            | Error::NoBaseGeometry { .. }
+            | Error::InvalidCollisionShape { .. } => Class::UrdfError,
+            Error::Shape { .. }
+            | Error::NonFinite { .. }
+            | Error::InvalidValue { .. }
+            | Error::InvalidName { .. }
+            | Error::InvalidPose { .. }
+            | Error::InvalidTarget { .. }
+            | Error::FixedBaseRobot { .. }
+            | Error::FootprintTooFewPoints { .. }
+            | Error::NonFiniteFootprintPoint { .. }
+            | Error::DegenerateFootprint { .. } => Class::InputError,
+            Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } => Class::StartPoseError,
+            Error::EmptyCostmap { .. }
+            | Error::CostmapTooLarge { .. }
+            | Error::InvalidResolution { .. }
+            | Error::NonFiniteOrigin { .. }
+            | Error::CostmapDataLength { .. }
+            | Error::OccupancyOutOfRange { .. } => Class::CostmapError,
+            Error::MapYaml { .. }
+            | Error::MapKeyMissing { .. }
+            | Error::MapKeyInvalid { .. }
+            | Error::UnsupportedMapMode { .. }
+            | Error::RotatedMapOrigin { .. }
+            | Error::MapImage { .. } => Class::MapFileError,
+            Error::OutOfMemory { .. } => Class::OutOfMemoryError,
+            Error::NoFreeInitialPose { .. } => Class::NoFreePoseError,
+            _ => Class::BaseposeError,
+        }
+    }
+
+    fn index(self) -> usize {
+        Class::ALL.iter().position(|c| *c == self).unwrap_or_default()
+    }
+}
 
 static TYPES: PyOnceLock<Vec<Py<PyType>>> = PyOnceLock::new();
 
-fn builtin_base<'py>(py: Python<'py>, name: &str) -> Option<Bound<'py, PyType>> {
-    match name {
-        "Exception" => Some(py.get_type::<PyException>()),
-        "ValueError" => Some(py.get_type::<PyValueError>()),
-        "OSError" => Some(py.get_type::<PyOSError>()),
-        "RuntimeError" => Some(py.get_type::<PyRuntimeError>()),
-        "MemoryError" => Some(py.get_type::<pyo3::exceptions::PyMemoryError>()),
-        _ => None,
-    }
-}
-
 fn create_types(py: Python<'_>) -> PyResult<Vec<Py<PyType>>> {
     let make_type = py.import("builtins")?.getattr("type")?;
-    let mut made: Vec<(&str, Py<PyType>)> = Vec::new();
-    for (name, bases, doc) in CLASSES {
-        let bases = bases
-            .iter()
-            .map(|b| match builtin_base(py, b) {
-                Some(t) => t,
-                None => made
-                    .iter()
-                    .find(|(n, _)| n == b)
-                    .map(|(_, t)| t.bind(py).clone())
-                    .expect("bases precede their subclasses in CLASSES"),
+    let mut made: Vec<Py<PyType>> = Vec::new();
+    for class in Class::ALL {
+        let bases = class
+            .bases()
+            .into_iter()
+            .map(|base| match base {
+                Base::Builtin(get) => get(py),
+                // Each base precedes its subclasses in `Class::ALL`.
+                Base::Basepose(parent) => made[parent.index()].bind(py).clone(),
             })
             .collect::<Vec<_>>();
         let namespace = PyDict::new(py);
-        namespace.set_item("__doc__", *doc)?;
+        namespace.set_item("__doc__", class.doc())?;
         namespace.set_item("__module__", "basepose")?;
-        let class = make_type.call1((*name, PyTuple::new(py, bases)?, namespace))?;
-        made.push((name, class.cast_into::<PyType>()?.unbind()));
+        let made_class = make_type.call1((class.name(), PyTuple::new(py, bases)?, namespace))?;
+        made.push(made_class.cast_into::<PyType>()?.unbind());
     }
-    Ok(made.into_iter().map(|(_, t)| t).collect())
-}
-
-fn exception_type<'py>(py: Python<'py>, name: &str) -> Bound<'py, PyType> {
-    let index = CLASSES
-        .iter()
-        .position(|(n, _, _)| *n == name)
-        .expect("a class named in CLASSES");
-    TYPES
-        .get(py)
-        .expect("exception types are made when the module is imported")[index]
-        .bind(py)
-        .clone()
+    Ok(made)
 }
 
 /// Adds the exception classes to the module.
 pub fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = module.py();
     let types = TYPES.get_or_try_init(py, || create_types(py))?;
-    for ((name, _, _), class) in CLASSES.iter().zip(types) {
-        module.add(*name, class.bind(py))?;
+    for (class, made) in Class::ALL.iter().zip(types) {
+        module.add(class.name(), made.bind(py))?;
     }
     Ok(())
 }
 
 /// The Python exception for a basepose error.
 pub fn to_py_err(err: Error) -> PyErr {
-    raise(class_name(&err), err.to_string())
-}
-
-/// The name of the Python exception class for a basepose error.
-pub fn class_name(err: &Error) -> &'static str {
-    match err {
-        Error::Io { .. } | Error::NotAFile { .. } | Error::FileTooLarge { .. } => "FileReadError",
-        Error::LinkNotFound { .. } => "LinkNotFoundError",
-        Error::UrdfParse { .. }
-        | Error::UrdfTree { .. }
-        | Error::UnsupportedJoint { .. }
-        | Error::InvalidLimits { .. }
-        | Error::InvalidAxis { .. }
-        | Error::NonFiniteUrdfValue { .. }
-        | Error::UnsupportedMimic { .. }
-        | Error::EmptyChain { .. }
-        | Error::NoBaseGeometry { .. }
-        | Error::DuplicateName { .. }
-        | Error::MissingJointLimit { .. }
-        | Error::InvalidCollisionShape { .. } => "UrdfError",
-        Error::Shape { .. }
-        | Error::NonFinite { .. }
-        | Error::InvalidValue { .. }
-        | Error::InvalidName { .. }
-        | Error::InvalidTarget { .. }
-        | Error::InvalidOption { .. }
-        | Error::FootprintTooFewPoints { .. }
-        | Error::NonFiniteFootprintPoint { .. }
-        | Error::DegenerateFootprint { .. } => "InputError",
-        Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } => "StartPoseError",
-        Error::EmptyCostmap { .. }
-        | Error::CostmapTooLarge { .. }
-        | Error::InvalidResolution { .. }
-        | Error::NonFiniteOrigin { .. }
-        | Error::CostmapDataLength { .. }
-        | Error::OccupancyOutOfRange { .. } => "CostmapError",
-        Error::MapYaml { .. }
-        | Error::MapKeyMissing { .. }
-        | Error::MapKeyInvalid { .. }
-        | Error::UnsupportedMapMode { .. }
-        | Error::RotatedMapOrigin { .. }
-        | Error::MapImage { .. } => "MapFileError",
-        Error::NoFreeInitialPose { .. } => "NoFreePoseError",
-        Error::OutOfMemory { .. } => "OutOfMemoryError",
-        _ => "BaseposeError",
-    }
+    raise(Class::of(&err), err.to_string())
 }
 
 /// A Python exception of one of the classes above.
-pub fn raise(class: &str, message: String) -> PyErr {
-    Python::attach(|py| PyErr::from_type(exception_type(py, class), message))
+pub fn raise(class: Class, message: String) -> PyErr {
+    Python::attach(|py| match TYPES.get(py) {
+        Some(types) => PyErr::from_type(types[class.index()].bind(py).clone(), message),
+        // The types are made when the module is imported, before any function can run.
+        None => PyRuntimeError::new_err(message),
+    })
 }
 
-/// Runs `f`, turning a panic (a bug in basepose) into a `BaseposeError` so that no panic ever
+/// An `InputError` (the commonest class).
+pub fn input_error(message: String) -> PyErr {
+    raise(Class::InputError, message)
+}
+
+/// Runs `f`, turning a panic (a bug in basepose) into an `InternalError` so that no panic ever
 /// reaches Python as a `PanicException`.
 pub fn guarded<T>(f: impl FnOnce() -> basepose::Result<T>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
@@ -195,7 +248,7 @@ pub fn guarded<T>(f: impl FnOnce() -> basepose::Result<T>) -> PyResult<T> {
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".to_string());
             Err(raise(
-                "BaseposeError",
+                Class::InternalError,
                 format!("internal error (please report it): {what}"),
             ))
         }

@@ -9,7 +9,10 @@ mod baselines;
 mod convert;
 mod costmap;
 mod errors;
+mod interrupt;
+mod options;
 mod robot;
+mod solution;
 mod solve;
 
 use pyo3::prelude::*;
@@ -18,11 +21,13 @@ use pyo3::prelude::*;
 fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(module)?;
     module.add_class::<robot::PyRobot>()?;
-    module.add_class::<solve::PySolution>()?;
-    module.add_class::<solve::PyBatchSolution>()?;
+    module.add_class::<options::PySolverOptions>()?;
+    module.add_class::<options::PyGridSearchOptions>()?;
+    module.add_class::<options::PyPopulationSearchOptions>()?;
+    module.add_class::<solution::PySolution>()?;
+    module.add_class::<solution::PyBatchSolution>()?;
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
-    module.add_function(wrap_pyfunction!(solve::time_solve, module)?)?;
     module.add_class::<baselines::PyBaselineResult>()?;
     module.add_function(wrap_pyfunction!(baselines::grid_search, module)?)?;
     module.add_function(wrap_pyfunction!(baselines::population_search, module)?)?;

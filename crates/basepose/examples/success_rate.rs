@@ -40,7 +40,7 @@ fn main() {
             options.lock_joints_at_limits = false;
         }
         if let Ok(g) = std::env::var("GAIN") {
-            options.gain = [g.parse().unwrap(); 6];
+            options.task_gain = [g.parse().unwrap(); 6];
         }
         let solver = Solver::new(&robot, options).unwrap();
         let mut rng = SmallRng::seed_from_u64(2024);
@@ -59,7 +59,7 @@ fn main() {
                 }
             };
             let _ = rng.random::<f64>();
-            let target = robot.fk_frame(goal.as_slice()).unwrap();
+            let target = robot.fk(goal.as_slice()).unwrap();
             let solution = solver
                 .solve(&Task::new(target).unwrap(), start.as_slice())
                 .unwrap();

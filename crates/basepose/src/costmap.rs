@@ -182,8 +182,8 @@ impl Costmap {
     /// The radius replaces (does not add to) this costmap's inflation; the grid and the distance
     /// field are shared, not copied.
     pub fn inflate(&self, radius: f64, safety_margin: f64) -> Result<Costmap> {
-        check_non_negative("inflation radius", radius)?;
-        check_non_negative("safety margin", safety_margin)?;
+        crate::check::non_negative("inflation radius", radius)?;
+        crate::check::non_negative("safety margin", safety_margin)?;
         Ok(Costmap {
             grid: Arc::clone(&self.grid),
             inflation_radius: radius + safety_margin,
@@ -319,7 +319,7 @@ impl Costmap {
     /// # Ok::<(), basepose::Error>(())
     /// ```
     pub fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
-        crate::solver::bisect_free_fraction(self, from, to, tolerance)
+        crate::free_space::bisect_free_fraction(self, from, to, tolerance)
     }
 }
 
@@ -352,18 +352,6 @@ fn check_geometry(width: usize, height: usize, resolution: f64, origin: [f64; 2]
         });
     }
     Ok(())
-}
-
-pub(crate) fn check_non_negative(what: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidValue {
-            what: what.to_string(),
-            value,
-            requirement: "must be finite and >= 0".to_string(),
-        })
-    }
 }
 
 /// Metres from each cell centre to the nearest obstacle cell centre, with the ring just outside
@@ -411,7 +399,7 @@ pub const MAX_RESOLUTION: f64 = 1000.0;
 pub const MAX_ORIGIN: f64 = 1e6;
 
 /// The solver keeps the base centre where the (inflated) costmap is free.
-impl crate::solver::FreeSpace for Costmap {
+impl crate::free_space::FreeSpace for Costmap {
     fn is_free(&self, x: f64, y: f64) -> bool {
         Costmap::is_free(self, x, y)
     }

@@ -98,7 +98,7 @@ pub enum Error {
     },
 
     /// A joint's lower limit is above its upper limit, or a limit is NaN.
-    #[error("joint {joint:?} has invalid {which} limits: lower {lower} > upper {upper}")]
+    #[error("joint {joint:?} has invalid {which} limits: lower {} > upper {}", Num(*.lower), Num(*.upper))]
     InvalidLimits {
         /// The joint's name.
         joint: String,
@@ -120,7 +120,7 @@ pub enum Error {
     },
 
     /// A number in the URDF (an origin, a mimic multiplier) is NaN or infinite.
-    #[error("joint {joint:?} has a non-finite {field}: {value}")]
+    #[error("joint {joint:?} has a non-finite {field}: {}", Num(*.value))]
     NonFiniteUrdfValue {
         /// The joint's name.
         joint: String,
@@ -161,7 +161,7 @@ pub enum Error {
     },
 
     /// An input contains NaN or an infinity.
-    #[error("{what}[{index}] is {value}, but must be finite")]
+    #[error("{what}[{index}] is {}, but must be finite", Num(*.value))]
     NonFinite {
         /// What the input is (`q`, `target`, ...).
         what: &'static str,
@@ -172,7 +172,7 @@ pub enum Error {
     },
 
     /// An input number is outside the range it must lie in.
-    #[error("{what} is {value}, but {requirement}")]
+    #[error("{what} is {}, but {requirement}", Num(*.value))]
     InvalidValue {
         /// What the number is (`base box x`, ...).
         what: String,
@@ -193,6 +193,15 @@ pub enum Error {
         valid: Vec<String>,
     },
 
+    /// A matrix or position and quaternion that is not a rigid transform.
+    #[error("{what} is not a valid pose: {message}")]
+    InvalidPose {
+        /// What the pose is (`target`, `targets[3]`, an obstacle's pose).
+        what: String,
+        /// What is wrong with it, naming the entry.
+        message: String,
+    },
+
     /// A target pose cannot be used.
     #[error("invalid target: {message}")]
     InvalidTarget {
@@ -200,17 +209,21 @@ pub enum Error {
         message: String,
     },
 
-    /// A solver option is out of its range.
-    #[error("solver option {option} is invalid: {message}")]
-    InvalidOption {
-        /// The option's name (`weights`, `gain`, ...).
-        option: &'static str,
-        /// What is wrong, naming the value.
-        message: String,
+    /// A robot with a fixed base where a planar one is needed.
+    #[error("robot {robot:?} has a fixed base; {what} searches the base pose of a planar-base robot")]
+    FixedBaseRobot {
+        /// The robot's name.
+        robot: String,
+        /// What needs the planar base.
+        what: &'static str,
     },
 
+    /// A solve or batch stopped because its [`Interrupt`](crate::Interrupt) asked it to.
+    #[error("interrupted")]
+    Interrupted,
+
     /// The base starts where the base region (costmap) does not allow it.
-    #[error("the base starts at ({x}, {y}), which is not free on the costmap; pass a free start or ask the solver to move it out first")]
+    #[error("the base starts at ({}, {}), which is not free on the costmap; pass a free start or ask the solver to move it out first", Num(*.x), Num(*.y))]
     StartInObstacle {
         /// The start's x.
         x: f64,
@@ -219,7 +232,7 @@ pub enum Error {
     },
 
     /// No free base position was found near the start to move the base out of an obstacle.
-    #[error("no free base position within {radius} m of ({x}, {y})")]
+    #[error("no free base position within {} m of ({}, {})", Num(*.radius), Num(*.x), Num(*.y))]
     NoFreeSpace {
         /// The start's x.
         x: f64,
@@ -231,7 +244,7 @@ pub enum Error {
 
     /// A collision shape of the base (or of a link fixed to it) has a size that is negative or
     /// not finite, or a non-finite origin.
-    #[error("link {link:?} has a collision {field} of {value}, but it must be finite{}", if *.field == "origin" { "" } else { " and >= 0" })]
+    #[error("link {link:?} has a collision {field} of {}, but it must be finite{}", Num(*.value), if *.field == "origin" { "" } else { " and >= 0" })]
     InvalidCollisionShape {
         /// The link the shape belongs to.
         link: String,
@@ -279,14 +292,14 @@ pub enum Error {
     },
 
     /// A costmap resolution that is zero, negative, not finite or absurdly large.
-    #[error("costmap resolution is {resolution} m/cell, but must be positive and at most 1000")]
+    #[error("costmap resolution is {} m/cell, but must be positive and at most 1000", Num(*.resolution))]
     InvalidResolution {
         /// The resolution as given.
         resolution: f64,
     },
 
     /// A costmap origin with NaN or an infinity, or farther than 1e6 m from the world origin.
-    #[error("costmap origin is {origin:?}, but must be finite and within 1e6 m of the world origin")]
+    #[error("costmap origin is [{}, {}], but must be finite and within 1e6 m of the world origin", Num(.origin[0]), Num(.origin[1]))]
     NonFiniteOrigin {
         /// The origin (x, y) as given.
         origin: [f64; 2],
@@ -353,7 +366,7 @@ pub enum Error {
     },
 
     /// A ROS map whose origin is rotated; basepose's costmap is axis-aligned with the map frame.
-    #[error("map YAML {path}: origin yaw is {yaw} rad; basepose only supports maps with origin yaw 0")]
+    #[error("map YAML {path}: origin yaw is {} rad; basepose only supports maps with origin yaw 0", Num(*.yaw))]
     RotatedMapOrigin {
         /// The YAML file.
         path: PathBuf,
@@ -378,7 +391,7 @@ pub enum Error {
     },
 
     /// A footprint polygon vertex with NaN or an infinity.
-    #[error("footprint point {index} is {point:?}, but must be finite")]
+    #[error("footprint point {index} is [{}, {}], but must be finite", Num(.point[0]), Num(.point[1]))]
     NonFiniteFootprintPoint {
         /// The vertex index.
         index: usize,
@@ -393,22 +406,28 @@ pub enum Error {
         points: Vec<[f64; 2]>,
     },
 
-    /// No sample on the circle around the object is free on the costmap.
-    #[error("no free initial base pose: all {samples} samples on the circle of radius {radius} m around the object at {object:?} are in (inflated) obstacles or outside the map")]
+    /// No sample on the circles around the object is free on the costmap.
+    #[error("no free initial base pose around the object at ({}, {}){}: all {samples} samples on each circle of radius {} m are in (inflated) obstacles or outside the map", Num(.object[0]), Num(.object[1]), if *.outside_map { ", which is outside the map" } else { "" }, .radii.iter().map(|r| format!("{:.3}", r)).collect::<Vec<_>>().join(", "))]
     NoFreeInitialPose {
         /// The object position (x, y).
         object: [f64; 2],
-        /// The circle radius sqrt(x_offset^2 + y_offset^2).
-        radius: f64,
-        /// How many samples were tried.
+        /// The radii of the circles tried, sqrt(x_offset^2 + y_offset^2) and its multiples.
+        radii: Vec<f64>,
+        /// How many samples each circle had.
         samples: usize,
+        /// Whether the object itself lies outside the map.
+        outside_map: bool,
     },
 }
 
 impl Error {
-    /// An [`Error::InvalidOption`]: `option` and what is wrong with its value.
-    pub(crate) fn option(option: &'static str, message: String) -> Self {
-        Error::InvalidOption { option, message }
+    /// An [`Error::InvalidValue`]: `what` is `value`, but `requirement`.
+    pub(crate) fn invalid(what: impl Into<String>, value: f64, requirement: impl Into<String>) -> Self {
+        Error::InvalidValue {
+            what: what.into(),
+            value,
+            requirement: requirement.into(),
+        }
     }
 
     pub(crate) fn shape(what: &'static str, expected: impl ToString, actual: impl ToString) -> Self {
@@ -420,14 +439,62 @@ impl Error {
     }
 }
 
-/// Checks that every value is finite, naming the first one that is not.
-pub(crate) fn ensure_finite(what: &'static str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(Error::NonFinite {
-            what,
-            index,
-            value: values[index],
-        }),
-        None => Ok(()),
+/// A number as an error message shows it: as Rust prints it when that is short, rounded to six
+/// significant digits otherwise, in exponent notation when very large or small (Rust prints 1e300
+/// with all its 301 digits).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if !v.is_finite() || v == 0.0 {
+            return write!(f, "{v}");
+        }
+        if !(1e-4..1e6).contains(&a) {
+            let text = format!("{v:.5e}");
+            let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            return write!(f, "{mantissa}e{exponent}");
+        }
+        let plain = v.to_string();
+        if plain.len() <= 12 {
+            return f.write_str(&plain);
+        }
+        let digits = (5 - a.log10().floor() as i32).max(0) as usize;
+        let rounded = format!("{v:.digits$}");
+        let rounded = if rounded.contains('.') {
+            rounded.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            &rounded
+        };
+        f.write_str(rounded)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_print_short() {
+        let shown = |v: f64| Num(v).to_string();
+        assert_eq!(shown(0.5), "0.5");
+        assert_eq!(shown(-1.25), "-1.25");
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-2.5e-9), "-2.5e-9");
+        assert_eq!(shown(0.5385164807134504), "0.538516");
+        assert_eq!(shown(12345.678901234), "12345.7");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::NEG_INFINITY), "-inf");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(123456789.0), "1.23457e8");
+        let err = Error::InvalidValue {
+            what: "q0[3]".into(),
+            value: 1e300,
+            requirement: "must be small".into(),
+        };
+        assert_eq!(err.to_string(), "q0[3] is 1e300, but must be small");
     }
 }

@@ -7,7 +7,12 @@
 use parry2d_f64::math::Vector;
 use parry2d_f64::shape::ConvexPolygon;
 
+use nalgebra::Vector3;
+
 use crate::error::{Error, Result};
+use crate::frame::rotation_with_z_along;
+use crate::robot::Robot;
+use crate::urdf::{BaseGeometry, BaseShape};
 
 /// The outline of the mobile base in the base frame (x forward, y left, metres).
 ///
@@ -61,17 +66,27 @@ impl Footprint {
         })
     }
 
+    /// The outline as a counter-clockwise convex polygon: the hull of a polygon, the circumscribed
+    /// 24-gon of a circle.
+    pub fn outline(&self) -> Vec<[f64; 2]> {
+        match self {
+            Footprint::Polygon { hull, .. } => hull.clone(),
+            Footprint::Circle { radius } => {
+                let r = radius / (std::f64::consts::PI / ROUND_SIDES as f64).cos();
+                (0..ROUND_SIDES)
+                    .map(|k| {
+                        let a = std::f64::consts::TAU * k as f64 / ROUND_SIDES as f64;
+                        [r * a.cos(), r * a.sin()]
+                    })
+                    .collect()
+            }
+        }
+    }
+
     /// A circular footprint about the base centre; the radius must be positive and finite.
     pub fn circle(radius: f64) -> Result<Self> {
-        if radius.is_finite() && radius > 0.0 {
-            Ok(Footprint::Circle { radius })
-        } else {
-            Err(Error::InvalidValue {
-                what: "footprint radius".to_string(),
-                value: radius,
-                requirement: "must be positive and finite".to_string(),
-            })
-        }
+        crate::check::positive("footprint radius", radius)?;
+        Ok(Footprint::Circle { radius })
     }
 
     /// The largest distance from the base centre (0, 0) to the footprint: the radius by which the
@@ -85,6 +100,70 @@ impl Footprint {
             Footprint::Circle { radius } => *radius,
         }
     }
+}
+
+/// Sides of the polygons that stand in for round shapes in [`Robot::base_footprint`].
+const ROUND_SIDES: usize = 24;
+
+impl Robot {
+    /// The base's footprint on the ground: the convex hull of its collision primitives projected
+    /// onto the ground plane (round shapes by circumscribed 24-gons, so the footprint never
+    /// undercuts them). Inflating a costmap by its circumscribed radius makes a free base centre
+    /// mean a collision-free base at any heading.
+    ///
+    /// # Errors
+    /// [`Error::NoBaseGeometry`] when the base has no primitive collision shape (meshes are not
+    /// read): give the footprint as a polygon or radius instead.
+    pub fn base_footprint(&self) -> Result<Footprint> {
+        let points: Vec<[f64; 2]> = self.base_shapes().iter().flat_map(ground_outline).collect();
+        if points.is_empty() {
+            return Err(Error::NoBaseGeometry {
+                link: self.root_link().to_string(),
+            });
+        }
+        Footprint::polygon(&points)
+    }
+}
+
+/// Points whose ground projection's convex hull covers the shape's.
+fn ground_outline(shape: &BaseShape) -> Vec<[f64; 2]> {
+    let circle = |centre: Vector3<f64>, radius: f64, normal: Vector3<f64>| -> Vec<Vector3<f64>> {
+        let radius = radius / (std::f64::consts::PI / ROUND_SIDES as f64).cos();
+        let u = rotation_with_z_along(&normal);
+        (0..ROUND_SIDES)
+            .map(|k| {
+                let a = 2.0 * std::f64::consts::PI * k as f64 / ROUND_SIDES as f64;
+                centre + radius * (u.column(0) * a.cos() + u.column(1) * a.sin())
+            })
+            .collect()
+    };
+    let pose = &shape.pose;
+    let z = pose.rotation * Vector3::z();
+    let centre = pose.translation.vector;
+    let points: Vec<Vector3<f64>> = match shape.geometry {
+        BaseGeometry::Box([a, b, c]) => (0..8)
+            .map(|k| {
+                let corner = Vector3::new(
+                    if k & 1 == 0 { -a } else { a },
+                    if k & 2 == 0 { -b } else { b },
+                    if k & 4 == 0 { -c } else { c },
+                ) * 0.5;
+                pose * nalgebra::Point3::from(corner)
+            })
+            .map(|p| p.coords)
+            .collect(),
+        BaseGeometry::Cylinder { radius, length } => [-0.5, 0.5]
+            .iter()
+            .flat_map(|end| circle(centre + z * (end * length), radius, z))
+            .collect(),
+        // A sphere projects to a disc; a capsule to the discs at its ends and what lies between.
+        BaseGeometry::Sphere { radius } => circle(centre, radius, Vector3::z()),
+        BaseGeometry::Capsule { radius, length } => [-0.5, 0.5]
+            .iter()
+            .flat_map(|end| circle(centre + z * (end * length), radius, Vector3::z()))
+            .collect(),
+    };
+    points.into_iter().map(|p| [p.x, p.y]).collect()
 }
 
 #[cfg(test)]

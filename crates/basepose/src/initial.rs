@@ -115,10 +115,11 @@ pub fn initial_pose(
     let samples: Vec<PoseSample> = (0..n)
         .map(|i| sample(costmap, object, options.x_offset, y_offset, heading(i, n)))
         .collect();
-    let chosen = best(&samples).ok_or(Error::NoFreeInitialPose {
+    let chosen = best(&samples).ok_or_else(|| Error::NoFreeInitialPose {
         object,
-        radius,
+        radii: vec![radius],
         samples: n,
+        outside_map: costmap.cell_at(object[0], object[1]).is_none(),
     })?;
     let s = samples[chosen];
     Ok(InitialPose {
@@ -130,16 +131,9 @@ pub fn initial_pose(
 }
 
 fn check(object: [f64; 2], options: &InitialPoseOptions) -> Result<()> {
-    crate::error::ensure_finite("object", &object)?;
-    for (what, value) in [("x_offset", options.x_offset), ("y_offset", options.y_offset)] {
-        if !value.is_finite() {
-            return Err(Error::InvalidValue {
-                what: what.to_string(),
-                value,
-                requirement: "must be finite".to_string(),
-            });
-        }
-    }
+    crate::check::finite("object", &object)?;
+    crate::check::finite_value("x_offset", options.x_offset)?;
+    crate::check::finite_value("y_offset", options.y_offset)?;
     if options.x_offset == 0.0 && options.y_offset == 0.0 {
         return Err(Error::InvalidValue {
             what: "x_offset and y_offset".to_string(),
@@ -221,29 +215,52 @@ pub fn start_configuration(
     if robot.base() != crate::Base::Planar {
         return Ok(q);
     }
-    let mut result = Err(Error::NoFreeInitialPose {
-        object,
-        radius: 0.0,
-        samples: 0,
-    });
     let arm = arm_side(robot);
+    let mut radii = Vec::new();
+    let defaults = InitialPoseOptions::default();
     for scale in [1.0, 1.5, 2.0, 3.0] {
-        let defaults = InitialPoseOptions::default();
         let options = InitialPoseOptions {
             arm,
             x_offset: defaults.x_offset * scale,
             y_offset: defaults.y_offset * scale,
             ..defaults
         };
-        result = initial_pose(costmap, object, &options);
-        if let Ok(start) = &result {
-            q[0] = start.pose[0];
-            q[1] = start.pose[1];
-            q[2] = start.pose[2];
-            return Ok(q);
+        match initial_pose(costmap, object, &options) {
+            Ok(start) => {
+                q[0] = start.pose[0];
+                q[1] = start.pose[1];
+                q[2] = start.pose[2];
+                return Ok(q);
+            }
+            Err(Error::NoFreeInitialPose { radii: tried, .. }) => radii.extend(tried),
+            Err(other) => return Err(other),
         }
     }
-    result.map(|_| q)
+    Err(Error::NoFreeInitialPose {
+        object,
+        radii,
+        samples: defaults.samples,
+        outside_map: costmap.cell_at(object[0], object[1]).is_none(),
+    })
+}
+
+/// The start of a solve when none is given: [`start_configuration`] around the target on a
+/// costmap, the arm at mid-range and the base at the origin without one.
+///
+/// # Errors
+/// Those of [`start_configuration`].
+pub fn default_start(
+    robot: &crate::Robot,
+    costmap: Option<&Costmap>,
+    task: &crate::Task,
+) -> Result<nalgebra::DVector<f64>> {
+    match costmap {
+        Some(map) => {
+            let object = task.target().translation;
+            start_configuration(robot, map, [object.x, object.y])
+        }
+        None => Ok(robot.mid_configuration()),
+    }
 }
 
 #[cfg(test)]
@@ -303,17 +320,23 @@ mod tests {
     fn no_free_sample_names_the_object_and_radius() {
         let map = room_with_wall().inflate(5.0, 0.0).unwrap();
         let err = initial_pose(&map, [0.1, 0.2], &InitialPoseOptions::default()).unwrap_err();
+        let message = err.to_string();
         let Error::NoFreeInitialPose {
             object,
-            radius,
+            radii,
             samples,
+            outside_map,
         } = err
         else {
             panic!("expected NoFreeInitialPose, got {err:?}")
         };
         assert_eq!(object, [0.1, 0.2]);
-        assert!((radius - 0.29f64.sqrt()).abs() < 1e-12);
+        assert!((radii[0] - 0.29f64.sqrt()).abs() < 1e-12);
         assert_eq!(samples, 36);
+        assert!(!outside_map);
+        assert!(message.contains("radius 0.539 m"), "{message}");
+        let far = initial_pose(&map, [50.0, 0.0], &InitialPoseOptions::default()).unwrap_err();
+        assert!(far.to_string().contains("which is outside the map"), "{far}");
     }
 
     #[test]

@@ -8,6 +8,8 @@
 //!
 //! This crate is the pure Rust core; the Python package `basepose` wraps it.
 //!
+//! # A chain and its kinematics
+//!
 //! ```
 //! use basepose::{Base, Robot};
 //!
@@ -24,35 +26,77 @@
 //! assert_eq!(jacobian[(2, 3)], 1.0); // the lift moves the tip straight up
 //! # Ok::<(), basepose::Error>(())
 //! ```
+//!
+//! # Where to park, on a map
+//!
+//! A ROS map_server map, inflated by the robot's base footprint and a safety margin; a grasp
+//! whose yaw is free (an upright can); a start on the circle around the object (the paper's
+//! section IV); one whole-body solve that keeps the base centre free.
+//!
+//! ```
+//! use basepose::{default_start, AxesFrame, Base, Costmap, Frame, Robot, Solver, SolverOptions, Task, TaskAxis};
+//!
+//! let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data");
+//! let robot = Robot::from_urdf_file(format!("{data}/amigo.urdf"), "amigo/grippoint_left", Base::Planar)?;
+//! let map = Costmap::from_ros_map(format!("{data}/room.yaml"))?;
+//! let free = map.inflate_footprint(&robot.base_footprint()?, 0.05)?;
+//!
+//! // A can on the table's near edge, 0.8 m up, grasped from the side.
+//! let can = Frame::from_position_quaternion([1.55, 0.1, 0.8], [0.0, 0.0, 0.0, 1.0])?;
+//! let task = Task::new(can)?.with_free(&[TaskAxis::Yaw], AxesFrame::World)?;
+//! let start = default_start(&robot, Some(&free), &task)?;
+//!
+//! let solver = Solver::new(&robot, SolverOptions::default())?.with_free_space(&free);
+//! let solution = solver.solve(&task, start.as_slice())?;
+//! assert!(solution.converged, "{}", solution.status.description());
+//! let [x, y, _theta] = solution.base_pose().expect("a planar base");
+//! assert!(free.is_free(x, y)); // the base centre clears the table by its footprint radius
+//! # Ok::<(), basepose::Error>(())
+//! ```
 
-pub mod baselines;
-pub mod costmap;
-pub mod error;
+mod baselines;
+mod check;
+mod costmap;
+mod error;
+mod export;
 mod file;
-pub mod footprint;
-pub mod initial;
-pub mod robot;
-pub mod solver;
-pub mod task;
-pub mod urdf;
+mod footprint;
+mod frame;
+mod free_space;
+mod initial;
+mod kinematics;
+mod robot;
+mod solver;
+mod task;
+mod urdf;
 mod xml;
 mod yaml;
 
+pub use nalgebra;
+
 pub use baselines::{
-    baseline_ik_options, BaselineResult, CountingFreeSpace, GridSearch, GridSearchOptions, PopulationSearch,
+    baseline_ik_options, BaselineResult, GridSearch, GridSearchOptions, PopulationSearch,
     PopulationSearchOptions, Score, BASELINE_IK_MAX_ITERATIONS,
 };
-pub use costmap::{CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, OCCUPIED_THRESHOLD};
+pub use check::wrap_angle;
+pub use costmap::{
+    CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, MAX_ORIGIN, MAX_RESOLUTION, OCCUPIED_THRESHOLD,
+};
 pub use error::{Error, Result};
+pub use export::BASE_TRAVEL_LIMIT;
 pub use footprint::Footprint;
+pub use frame::Frame;
+pub use free_space::{bisect_free_fraction, CountingFreeSpace, FreeSpace};
 pub use initial::{
-    arm_side, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions, PoseSample,
-    MAX_INITIAL_POSE_SAMPLES,
+    arm_side, default_start, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions,
+    PoseSample, MAX_INITIAL_POSE_SAMPLES,
 };
-pub use robot::{Base, BaseBox, Dof, DofKind, Frame, Robot, BASE_JOINT_NAMES};
+pub use robot::{Base, BaseBox, Dof, DofKind, Robot, BASE_JOINT_NAMES};
 pub use solver::{
-    bisect_free_fraction, FreeSpace, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow,
-    DEFAULT_JOINT_LIMIT_GAIN,
+    Interrupt, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN,
+    INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
 };
-pub use task::{rotation_log, AxesFrame, Task, TaskAxis};
-pub use urdf::{BaseGeometry, BaseShape, ChainJoint, JointKind, LimitSource, Mimic, UrdfChain};
+pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_TARGET_DISTANCE};
+pub use urdf::{
+    read_urdf_text, BaseGeometry, BaseShape, ChainJoint, JointKind, LimitSource, Mimic, UrdfChain,
+};

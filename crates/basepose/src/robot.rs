@@ -16,14 +16,14 @@
 
 use std::path::Path;
 
-use nalgebra::{
-    DVector, Isometry3, Matrix3, Matrix4, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3,
-};
+use nalgebra::DVector;
 use rand::Rng;
 
-use crate::error::{ensure_finite, Error, Result};
-use crate::footprint::Footprint;
-use crate::urdf::{BaseGeometry, BaseShape, ChainJoint, JointKind, LimitSource, UrdfChain};
+use crate::check::finite;
+use crate::error::{Error, Result};
+use crate::frame::Frame;
+use crate::kinematics::{push_segment, tip_height_bounds, Segment};
+use crate::urdf::{BaseShape, ChainJoint, JointKind, LimitSource, UrdfChain};
 
 /// What the URDF root link is attached to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -101,125 +101,6 @@ impl Default for BaseBox {
     }
 }
 
-/// A rigid transform kept as a rotation matrix and a translation: composing it and rotating by
-/// it are plain matrix products, which is what the chain evaluation does most.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Frame {
-    /// The rotation (orthonormal, determinant 1).
-    pub rotation: Matrix3<f64>,
-    /// The translation.
-    pub translation: Vector3<f64>,
-}
-
-impl Frame {
-    /// The identity transform.
-    pub fn identity() -> Self {
-        Frame {
-            rotation: Matrix3::identity(),
-            translation: Vector3::zeros(),
-        }
-    }
-
-    /// A planar base pose as a frame: `Translation(x, y, 0) * RotZ(theta)`.
-    ///
-    /// # Example
-    /// ```
-    /// let base = basepose::Frame::planar(1.0, 2.0, std::f64::consts::FRAC_PI_2);
-    /// let ahead = base.rotation * nalgebra::Vector3::x() + base.translation;
-    /// assert!((ahead - nalgebra::Vector3::new(1.0, 3.0, 0.0)).norm() < 1e-12);
-    /// ```
-    pub fn planar(x: f64, y: f64, theta: f64) -> Self {
-        let (s, c) = theta.sin_cos();
-        Frame {
-            rotation: Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-            translation: Vector3::new(x, y, 0.0),
-        }
-    }
-
-    /// The inverse transform (the rotation is orthonormal, so its transpose inverts it).
-    pub fn inverse(&self) -> Self {
-        let rotation = self.rotation.transpose();
-        Frame {
-            rotation,
-            translation: -(rotation * self.translation),
-        }
-    }
-
-    /// The same transform as an isometry.
-    pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
-        Frame {
-            rotation: iso.rotation.to_rotation_matrix().into_inner(),
-            translation: iso.translation.vector,
-        }
-    }
-
-    /// `self * other`.
-    #[inline]
-    pub fn compose(&self, other: &Frame) -> Frame {
-        Frame {
-            rotation: self.rotation * other.rotation,
-            translation: self.translation + self.rotation * other.translation,
-        }
-    }
-
-    /// The 4 x 4 homogeneous matrix.
-    pub fn to_homogeneous(&self) -> Matrix4<f64> {
-        let mut m = Matrix4::identity();
-        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotation);
-        m.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.translation);
-        m
-    }
-
-    /// The same transform as an isometry.
-    pub fn to_isometry(&self) -> Isometry3<f64> {
-        let rotation = Rotation3::from_matrix_unchecked(self.rotation);
-        Isometry3::from_parts(
-            Translation3::from(self.translation),
-            UnitQuaternion::from_rotation_matrix(&rotation),
-        )
-    }
-
-    /// Rotates about the local z axis by `angle`.
-    #[inline]
-    fn rotate_z(&mut self, angle: f64) {
-        let (s, c) = angle.sin_cos();
-        let x = self.rotation.column(0).into_owned();
-        let y = self.rotation.column(1).into_owned();
-        self.rotation.set_column(0, &(x * c + y * s));
-        self.rotation.set_column(1, &(y * c - x * s));
-    }
-
-    /// Translates along the local z axis by `distance`.
-    #[inline]
-    fn translate_z(&mut self, distance: f64) {
-        self.translation += self.rotation.column(2) * distance;
-    }
-}
-
-/// A rotation whose z column is `axis` (unit). Coordinate axes map to exact permutation
-/// matrices, so that axis-aligned joints lose no precision.
-fn rotation_with_z_along(axis: &Vector3<f64>) -> Matrix3<f64> {
-    let least_aligned = (0..3)
-        .min_by(|&i, &j| axis[i].abs().total_cmp(&axis[j].abs()))
-        .unwrap_or(0);
-    let helper = Vector3::ith(least_aligned, 1.0);
-    let x = (helper - axis * axis.dot(&helper)).normalize();
-    let y = axis.cross(&x);
-    Matrix3::from_columns(&[x, y, *axis])
-}
-
-/// One movable joint of the compiled chain: a constant transform, then a motion along local z.
-#[derive(Clone, Debug)]
-struct Segment {
-    before: Frame,
-    rotational: bool,
-    /// The DoF that drives this joint.
-    dof: usize,
-    /// `q_joint = scale * q[dof] + offset` (1 and 0 but for mimic joints).
-    scale: f64,
-    offset: f64,
-}
-
 /// A kinematic chain with (optionally) a planar base in front: FK and the Jacobian.
 ///
 /// A `Robot` is immutable once built; share it freely between threads.
@@ -242,7 +123,7 @@ struct Segment {
 /// let robot = Robot::from_urdf_str(urdf, "tool", Base::Planar)?;
 /// assert_eq!(robot.joint_names(), ["base_x", "base_y", "base_theta", "shoulder"]);
 /// let tip = robot.fk(&[1.0, 0.0, 0.0, 0.0])?;
-/// assert!((tip.translation.vector - nalgebra::Vector3::new(1.5, 0.0, 1.0)).norm() < 1e-12);
+/// assert!((tip.translation - nalgebra::Vector3::new(1.5, 0.0, 1.0)).norm() < 1e-12);
 /// # Ok::<(), basepose::Error>(())
 /// ```
 #[derive(Clone, Debug)]
@@ -250,12 +131,14 @@ pub struct Robot {
     name: String,
     root_link: String,
     tip_link: String,
-    base: Base,
+    pub(crate) base: Base,
     dofs: Vec<Dof>,
     chain: Vec<ChainJoint>,
     base_shapes: Vec<BaseShape>,
-    segments: Vec<Segment>,
-    tip: Frame,
+    pub(crate) segments: Vec<Segment>,
+    pub(crate) tip: Frame,
+    /// Bounds on the tip's height in the world frame over every configuration.
+    tip_height: [f64; 2],
 }
 
 impl Robot {
@@ -331,7 +214,9 @@ impl Robot {
                 tip: chain.tip,
             });
         }
+        let tip_height = tip_height_bounds(&segments, &pending, &dofs);
         Ok(Robot {
+            tip_height,
             name: chain.robot_name,
             root_link: chain.root,
             tip_link: chain.tip,
@@ -388,6 +273,11 @@ impl Robot {
     /// The degrees of freedom, base first, then the URDF joints from root to tip.
     pub fn dofs(&self) -> &[Dof] {
         &self.dofs
+    }
+
+    /// The collision primitives of the base: the root link and the links fixed to it.
+    pub fn base_shapes(&self) -> &[BaseShape] {
+        &self.base_shapes
     }
 
     /// The URDF joints from the root to the tip (fixed and mimic joints included), as read.
@@ -505,6 +395,22 @@ impl Robot {
         }
     }
 
+    /// Whether a bounded joint of `q` sits at (or beyond) one of its limits.
+    pub fn at_a_limit(&self, q: &[f64]) -> bool {
+        q.iter()
+            .zip(&self.dofs)
+            .any(|(v, d)| d.is_bounded() && (*v <= d.lower || *v >= d.upper))
+    }
+
+    /// Bounds `[low, high]` on the tip's height (world z) over every configuration within the
+    /// limits, whatever the base pose: the exact range of the first rotating joint's height
+    /// (set by the fixed offsets and prismatic joints before it), widened by every length after
+    /// it. A target outside them is out of reach from any base pose; one inside may still be.
+    /// `None` for a chain without a rotating joint, whose range is exact but not computed.
+    pub fn tip_height_bounds(&self) -> Option<[f64; 2]> {
+        self.tip_height[0].is_finite().then_some(self.tip_height)
+    }
+
     /// Checks that `q` has one finite value per DoF.
     ///
     /// # Errors
@@ -517,327 +423,8 @@ impl Robot {
                 format!("({},)", q.len()),
             ));
         }
-        ensure_finite("q", q)
+        finite("q", q)
     }
-
-    /// The tip pose in the world frame.
-    ///
-    /// # Errors
-    /// The errors of [`Robot::check_configuration`].
-    pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>> {
-        Ok(self.fk_frame(q)?.to_isometry())
-    }
-
-    /// The tip pose in the world frame as a [`Frame`] (rotation matrix and translation).
-    ///
-    /// # Errors
-    /// The errors of [`Robot::check_configuration`].
-    pub fn fk_frame(&self, q: &[f64]) -> Result<Frame> {
-        self.check_configuration(q)?;
-        Ok(self.fk_unchecked(q))
-    }
-
-    /// The geometric Jacobian of the tip point in the world frame (6 x dof).
-    ///
-    /// # Errors
-    /// The errors of [`Robot::check_configuration`].
-    pub fn jacobian(&self, q: &[f64]) -> Result<Matrix6xX<f64>> {
-        Ok(self.fk_jacobian(q)?.1)
-    }
-
-    /// The tip pose and the Jacobian, from one pass over the chain.
-    ///
-    /// # Errors
-    /// The errors of [`Robot::check_configuration`].
-    pub fn fk_jacobian(&self, q: &[f64]) -> Result<(Frame, Matrix6xX<f64>)> {
-        self.check_configuration(q)?;
-        let mut jacobian = Matrix6xX::zeros(self.dof());
-        let tip = self.fk_jacobian_into(q, &mut jacobian);
-        Ok((tip, jacobian))
-    }
-
-    /// FK without checking `q`. `q` must have [`Robot::dof`] elements.
-    pub fn fk_unchecked(&self, q: &[f64]) -> Frame {
-        let mut frame = self.base_frame(q);
-        for segment in &self.segments {
-            frame = frame.compose(&segment.before);
-            let value = segment.scale * q[segment.dof] + segment.offset;
-            if segment.rotational {
-                frame.rotate_z(value);
-            } else {
-                frame.translate_z(value);
-            }
-        }
-        frame.compose(&self.tip)
-    }
-
-    /// Where the URDF root is: `Translation(x, y, 0) * RotZ(theta)` for a planar base (computed
-    /// directly rather than as three generic joints), the identity for a fixed one.
-    #[inline]
-    fn base_frame(&self, q: &[f64]) -> Frame {
-        match self.base {
-            Base::Fixed => Frame::identity(),
-            Base::Planar => Frame::planar(q[0], q[1], q[2]),
-        }
-    }
-
-    /// FK and the Jacobian without checking `q`, writing the Jacobian into `jacobian` (6 x dof)
-    /// and allocating nothing.
-    ///
-    /// A revolute column is `[a x (p_tip - p_joint); a]`. The tip position is known only at the
-    /// end of the pass, so the pass stores `-a x p_joint` and `a`, and a last sweep adds
-    /// `a x p_tip`; sums over mimic joints sharing a column stay exact since the cross product is
-    /// linear.
-    pub fn fk_jacobian_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Frame {
-        jacobian.fill(0.0);
-        let mut frame = self.base_frame(q);
-        if self.base == Base::Planar {
-            // base_x and base_y move the tip along x and y; base_theta turns it about the
-            // vertical through the base centre: moment p_base x z, completed by the sweep below.
-            jacobian[(0, 0)] = 1.0;
-            jacobian[(1, 1)] = 1.0;
-            jacobian[(0, 2)] = q[1];
-            jacobian[(1, 2)] = -q[0];
-            jacobian[(5, 2)] = 1.0;
-        }
-        for segment in &self.segments {
-            frame = frame.compose(&segment.before);
-            let value = segment.scale * q[segment.dof] + segment.offset;
-            let axis = frame.rotation.column(2).into_owned() * segment.scale;
-            let mut column = jacobian.column_mut(segment.dof);
-            if segment.rotational {
-                let moment = frame.translation.cross(&axis);
-                for k in 0..3 {
-                    column[k] += moment[k];
-                    column[k + 3] += axis[k];
-                }
-                frame.rotate_z(value);
-            } else {
-                for k in 0..3 {
-                    column[k] += axis[k];
-                }
-                frame.translate_z(value);
-            }
-        }
-        let tip = frame.compose(&self.tip);
-        for mut column in jacobian.column_iter_mut() {
-            let angular = Vector3::new(column[3], column[4], column[5]);
-            let linear = angular.cross(&tip.translation);
-            for k in 0..3 {
-                column[k] += linear[k];
-            }
-        }
-        tip
-    }
-}
-
-/// Sides of the polygons that stand in for round shapes in [`Robot::base_footprint`].
-const ROUND_SIDES: usize = 24;
-
-impl Robot {
-    /// The collision primitives of the base: the root link and the links fixed to it.
-    pub fn base_shapes(&self) -> &[BaseShape] {
-        &self.base_shapes
-    }
-
-    /// The base's footprint on the ground: the convex hull of its collision primitives projected
-    /// onto the ground plane (round shapes by circumscribed 24-gons, so the footprint never
-    /// undercuts them). Inflating a costmap by its circumscribed radius makes a free base centre
-    /// mean a collision-free base at any heading.
-    ///
-    /// # Errors
-    /// [`Error::NoBaseGeometry`] when the base has no primitive collision shape (meshes are not
-    /// read): give the footprint as a polygon or radius instead.
-    pub fn base_footprint(&self) -> Result<Footprint> {
-        let points: Vec<[f64; 2]> = self.base_shapes.iter().flat_map(ground_outline).collect();
-        if points.is_empty() {
-            return Err(Error::NoBaseGeometry {
-                link: self.root_link.clone(),
-            });
-        }
-        Footprint::polygon(&points)
-    }
-}
-
-/// Points whose ground projection's convex hull covers the shape's.
-fn ground_outline(shape: &BaseShape) -> Vec<[f64; 2]> {
-    let circle = |centre: Vector3<f64>, radius: f64, normal: Vector3<f64>| -> Vec<Vector3<f64>> {
-        let radius = radius / (std::f64::consts::PI / ROUND_SIDES as f64).cos();
-        let u = rotation_with_z_along(&normal);
-        (0..ROUND_SIDES)
-            .map(|k| {
-                let a = 2.0 * std::f64::consts::PI * k as f64 / ROUND_SIDES as f64;
-                centre + radius * (u.column(0) * a.cos() + u.column(1) * a.sin())
-            })
-            .collect()
-    };
-    let pose = &shape.pose;
-    let z = pose.rotation * Vector3::z();
-    let centre = pose.translation.vector;
-    let points: Vec<Vector3<f64>> = match shape.geometry {
-        BaseGeometry::Box([a, b, c]) => (0..8)
-            .map(|k| {
-                let corner = Vector3::new(
-                    if k & 1 == 0 { -a } else { a },
-                    if k & 2 == 0 { -b } else { b },
-                    if k & 4 == 0 { -c } else { c },
-                ) * 0.5;
-                pose * nalgebra::Point3::from(corner)
-            })
-            .map(|p| p.coords)
-            .collect(),
-        BaseGeometry::Cylinder { radius, length } => [-0.5, 0.5]
-            .iter()
-            .flat_map(|end| circle(centre + z * (end * length), radius, z))
-            .collect(),
-        // A sphere projects to a disc; a capsule to the discs at its ends and what lies between.
-        BaseGeometry::Sphere { radius } => circle(centre, radius, Vector3::z()),
-        BaseGeometry::Capsule { radius, length } => [-0.5, 0.5]
-            .iter()
-            .flat_map(|end| circle(centre + z * (end * length), radius, Vector3::z()))
-            .collect(),
-    };
-    points.into_iter().map(|p| [p.x, p.y]).collect()
-}
-
-/// The travel given to the virtual base joints in [`Robot::to_urdf`] (m): URDF needs finite
-/// limits on a prismatic joint, and no room is this large.
-pub const BASE_TRAVEL_LIMIT: f64 = 1000.0;
-
-impl Robot {
-    /// The chain as a URDF document: the links and joints from the URDF root to the tip, with
-    /// the three virtual base joints in front for a planar base (`basepose_world` ->
-    /// prismatic `base_x` -> prismatic `base_y` -> continuous `base_theta` -> the root link), so
-    /// that other tools (MoveIt, TRAC-IK, pinocchio) solve the same whole-body chain. The base
-    /// joints get +-[`BASE_TRAVEL_LIMIT`] as limits. Geometry is not carried over.
-    ///
-    /// # Example
-    /// ```
-    /// use basepose::{Base, Robot};
-    ///
-    /// let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
-    ///   <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
-    /// </robot>"#;
-    /// let robot = Robot::from_urdf_str(urdf, "b", Base::Planar)?;
-    /// let whole_body = Robot::from_urdf_str(&robot.to_urdf(), "b", Base::Fixed)?;
-    /// assert_eq!(whole_body.joint_names(), ["base_x", "base_y", "base_theta", "j"]);
-    /// # Ok::<(), basepose::Error>(())
-    /// ```
-    pub fn to_urdf(&self) -> String {
-        let mut xml = String::new();
-        xml.push_str(&format!(
-            "<?xml version=\"1.0\"?>\n<robot name=\"{}\">\n",
-            escape(&self.name)
-        ));
-        xml.push_str("  <!-- written by basepose: the chain from the URDF root to the tip");
-        xml.push_str(if self.base == Base::Planar {
-            ", with the planar base in front -->\n"
-        } else {
-            " -->\n"
-        });
-        let mut links = vec![self.root_link.clone()];
-        links.extend(self.chain.iter().map(|j| j.child.clone()));
-        if self.base == Base::Planar {
-            links.splice(
-                0..0,
-                ["basepose_world", "basepose_base_x", "basepose_base_y"].map(String::from),
-            );
-        }
-        for link in &links {
-            xml.push_str(&format!("  <link name=\"{}\"/>\n", escape(link)));
-        }
-        if self.base == Base::Planar {
-            let base = [
-                (
-                    "base_x",
-                    "prismatic",
-                    "basepose_world",
-                    "basepose_base_x",
-                    "1 0 0",
-                ),
-                (
-                    "base_y",
-                    "prismatic",
-                    "basepose_base_x",
-                    "basepose_base_y",
-                    "0 1 0",
-                ),
-                (
-                    "base_theta",
-                    "continuous",
-                    "basepose_base_y",
-                    self.root_link.as_str(),
-                    "0 0 1",
-                ),
-            ];
-            for (name, kind, parent, child, axis) in base {
-                let limit = if kind == "prismatic" {
-                    format!(
-                        "\n    <limit lower=\"{}\" upper=\"{}\" effort=\"0\" velocity=\"0\"/>",
-                        -BASE_TRAVEL_LIMIT, BASE_TRAVEL_LIMIT
-                    )
-                } else {
-                    String::new()
-                };
-                xml.push_str(&format!(
-                    "  <joint name=\"{name}\" type=\"{kind}\">\n    <parent link=\"{parent}\"/>\n    <child link=\"{}\"/>\n    <axis xyz=\"{axis}\"/>{limit}\n  </joint>\n",
-                    escape(child)
-                ));
-            }
-        }
-        for joint in &self.chain {
-            xml.push_str(&joint_xml(joint));
-        }
-        xml.push_str("</robot>\n");
-        xml
-    }
-}
-
-fn joint_xml(joint: &ChainJoint) -> String {
-    let kind = match joint.kind {
-        JointKind::Revolute => "revolute",
-        JointKind::Continuous => "continuous",
-        JointKind::Prismatic => "prismatic",
-        JointKind::Fixed => "fixed",
-    };
-    let [t, [roll, pitch, yaw]] = joint.origin_xyz_rpy;
-    let a = joint.axis;
-    let mut xml = format!(
-        "  <joint name=\"{}\" type=\"{kind}\">\n    <parent link=\"{}\"/>\n    <child link=\"{}\"/>\n    <origin xyz=\"{} {} {}\" rpy=\"{roll} {pitch} {yaw}\"/>\n",
-        escape(&joint.name),
-        escape(&joint.parent),
-        escape(&joint.child),
-        t[0],
-        t[1],
-        t[2]
-    );
-    if joint.kind != JointKind::Fixed {
-        xml.push_str(&format!("    <axis xyz=\"{} {} {}\"/>\n", a.x, a.y, a.z));
-    }
-    if matches!(joint.kind, JointKind::Revolute | JointKind::Prismatic) {
-        xml.push_str(&format!(
-            "    <limit lower=\"{}\" upper=\"{}\" effort=\"{}\" velocity=\"{}\"/>\n",
-            joint.lower, joint.upper, joint.effort, joint.velocity
-        ));
-    }
-    if let Some(mimic) = &joint.mimic {
-        xml.push_str(&format!(
-            "    <mimic joint=\"{}\" multiplier=\"{}\" offset=\"{}\"/>\n",
-            escape(&mimic.master),
-            mimic.multiplier,
-            mimic.offset
-        ));
-    }
-    xml.push_str("  </joint>\n");
-    xml
-}
-
-/// Escapes the characters XML does not allow in an attribute value.
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 fn base_dofs() -> Vec<Dof> {
@@ -865,65 +452,5 @@ fn dof_of(joint: &ChainJoint) -> Dof {
         kind,
         lower: joint.lower,
         upper: joint.upper,
-    }
-}
-
-/// Appends a segment moving along `axis` after the transform `pending`, and returns the constant
-/// transform that undoes the axis alignment (the start of the next `pending`).
-fn push_segment(
-    segments: &mut Vec<Segment>,
-    pending: Frame,
-    axis: &Vector3<f64>,
-    rotational: bool,
-    dof: usize,
-    scale: f64,
-    offset: f64,
-) -> Frame {
-    let align = rotation_with_z_along(axis);
-    let align_frame = Frame {
-        rotation: align,
-        translation: Vector3::zeros(),
-    };
-    segments.push(Segment {
-        before: pending.compose(&align_frame),
-        rotational,
-        dof,
-        scale,
-        offset,
-    });
-    Frame {
-        rotation: align.transpose(),
-        translation: Vector3::zeros(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rotation_with_z_along_is_a_proper_rotation_for_any_axis() {
-        let axes = [
-            Vector3::x(),
-            -Vector3::x(),
-            Vector3::y(),
-            Vector3::z(),
-            -Vector3::z(),
-            Vector3::new(1.0, 2.0, -3.0).normalize(),
-        ];
-        for axis in axes {
-            let r = rotation_with_z_along(&axis);
-            assert!((r.column(2) - axis).norm() < 1e-15);
-            assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-15);
-            assert!((r.determinant() - 1.0).abs() < 1e-15);
-        }
-    }
-
-    #[test]
-    fn rotate_z_matches_a_rotation_matrix() {
-        let mut frame = Frame::identity();
-        frame.rotate_z(0.3);
-        let expected = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3).into_inner();
-        assert!((frame.rotation - expected).norm() < 1e-15);
     }
 }

@@ -8,8 +8,9 @@
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use crate::error::{ensure_finite, Error, Result};
-use crate::robot::Frame;
+use crate::check::finite;
+use crate::error::{Error, Result};
+use crate::frame::Frame;
 
 /// One of the six task DoFs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -92,9 +93,6 @@ pub struct Task {
     frame: AxesFrame,
 }
 
-/// How far a target rotation may be from orthonormal before it is refused.
-const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
-
 /// The farthest a target may be from the world origin (m): beyond it, squared errors overflow
 /// and single-precision map frames have long lost centimetres. Use a local frame.
 pub const MAX_TARGET_DISTANCE: f64 = 1e6;
@@ -106,9 +104,11 @@ impl Task {
     /// [`Error::NonFinite`] for NaN or infinity in the target, [`Error::InvalidTarget`] when its
     /// rotation is not orthonormal with determinant +1.
     pub fn new(target: Frame) -> Result<Self> {
-        ensure_finite("target", target.rotation.as_slice())?;
-        ensure_finite("target", target.translation.as_slice())?;
-        let distance = target.translation.norm();
+        finite("target", target.rotation.as_slice())?;
+        finite("target", target.translation.as_slice())?;
+        // hypot does not overflow where the sum of squares would (a 1e300 m target is 1e300 m away).
+        let t = &target.translation;
+        let distance = t.x.hypot(t.y).hypot(t.z);
         if distance > MAX_TARGET_DISTANCE {
             return Err(Error::InvalidTarget {
                 message: format!(
@@ -116,17 +116,10 @@ impl Task {
                 ),
             });
         }
-        let deviation = (target.rotation.transpose() * target.rotation - Matrix3::identity())
-            .abs()
-            .max();
-        let determinant = target.rotation.determinant();
-        if deviation > ORTHONORMAL_TOLERANCE || determinant < 0.0 {
-            return Err(Error::InvalidTarget {
-                message: format!(
-                    "its rotation is not a rotation matrix: |R^T R - I| = {deviation:.3e}, det R = {determinant:.6}"
-                ),
-            });
-        }
+        crate::frame::check_rotation(&target.rotation).map_err(|message| Error::InvalidPose {
+            what: "target".to_string(),
+            message,
+        })?;
         Ok(Task {
             target,
             constrained: [true; 6],
@@ -434,7 +427,7 @@ mod tests {
         ));
         let mut skewed = Frame::identity();
         skewed.rotation[(0, 1)] = 0.1;
-        assert!(matches!(Task::new(skewed), Err(Error::InvalidTarget { .. })));
+        assert!(matches!(Task::new(skewed), Err(Error::InvalidPose { .. })));
         let mut nan = Frame::identity();
         nan.translation.x = f64::NAN;
         assert!(matches!(Task::new(nan), Err(Error::NonFinite { .. })));

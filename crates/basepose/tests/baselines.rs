@@ -97,7 +97,7 @@ fn random_targets(robot: &Robot, count: usize) -> Vec<Task> {
             .unwrap();
         let distance = q[0].hypot(q[1]);
         if (1.0..=1.5).contains(&distance) {
-            tasks.push(Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap());
+            tasks.push(Task::new(robot.fk(q.as_slice()).unwrap()).unwrap());
         }
     }
     tasks
@@ -111,7 +111,7 @@ fn check_result(name: &str, robot: &Robot, task: &Task, room: Option<&Room>, res
     assert_eq!(&result.q.as_slice()[..3], &result.base_pose);
     assert_eq!(&result.q.as_slice()[3..], result.arm_q.as_slice());
     // ...and FK of the planar robot there reaches the target within the IK tolerance.
-    let tip = robot.fk_frame(result.q.as_slice()).unwrap();
+    let tip = robot.fk(result.q.as_slice()).unwrap();
     let error = task.error(&tip).norm();
     assert!(error < baseline_ik_options().tolerance, "{name}: |e| = {error:e}");
     assert!(robot.within_limits(result.q.as_slice()), "{name}: {}", result.q);
@@ -491,8 +491,13 @@ fn options_out_of_range_are_named() {
     ];
     for (options, name) in grid_cases {
         match GridSearch::new(&robot, options) {
-            Err(Error::InvalidOption { option, message }) => {
-                assert_eq!(option, name, "{message}");
+            Err(err @ (Error::InvalidValue { .. } | Error::Shape { .. } | Error::NonFinite { .. })) => {
+                let what = match &err {
+                    Error::InvalidValue { what, .. } => what.clone(),
+                    Error::Shape { what, .. } | Error::NonFinite { what, .. } => what.to_string(),
+                    _ => unreachable!(),
+                };
+                assert!(what.ends_with(name), "{name}: {err}");
             }
             Err(other) => panic!("{name}: {other}"),
             Ok(_) => panic!("{name}: accepted"),
@@ -568,8 +573,13 @@ fn options_out_of_range_are_named() {
     ];
     for (options, name) in population_cases {
         match PopulationSearch::new(&robot, options) {
-            Err(Error::InvalidOption { option, message }) => {
-                assert_eq!(option, name, "{message}");
+            Err(err @ (Error::InvalidValue { .. } | Error::Shape { .. } | Error::NonFinite { .. })) => {
+                let what = match &err {
+                    Error::InvalidValue { what, .. } => what.clone(),
+                    Error::Shape { what, .. } | Error::NonFinite { what, .. } => what.to_string(),
+                    _ => unreachable!(),
+                };
+                assert!(what.ends_with(name), "{name}: {err}");
             }
             Err(other) => panic!("{name}: {other}"),
             Ok(_) => panic!("{name}: accepted"),
@@ -596,10 +606,7 @@ fn a_fixed_base_robot_is_refused() {
         GridSearch::new(&arm, GridSearchOptions::default()).err(),
         PopulationSearch::new(&arm, PopulationSearchOptions::default()).err(),
     ] {
-        assert!(
-            matches!(result, Some(Error::InvalidOption { option: "robot", .. })),
-            "{result:?}"
-        );
+        assert!(matches!(result, Some(Error::FixedBaseRobot { .. })), "{result:?}");
     }
 }
 

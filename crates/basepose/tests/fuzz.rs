@@ -212,7 +212,7 @@ fn options() -> impl Strategy<Value = SolverOptions> {
         .prop_map(
             |(weights, gain, dt, k, tolerance, max_iterations, max_restarts, paper)| SolverOptions {
                 weights,
-                gain: [gain; 6],
+                task_gain: [gain; 6],
                 dt,
                 joint_limit_gain: JointLimitGain::Uniform(k),
                 tolerance,

@@ -17,7 +17,7 @@ fn finite_difference_jacobian(robot: &Robot, q: &[f64]) -> nalgebra::Matrix6xX<f
         let (mut plus, mut minus) = (q.to_vec(), q.to_vec());
         plus[i] += h;
         minus[i] -= h;
-        let (fp, fm) = (robot.fk_frame(&plus).unwrap(), robot.fk_frame(&minus).unwrap());
+        let (fp, fm) = (robot.fk(&plus).unwrap(), robot.fk(&minus).unwrap());
         let linear = (fp.translation - fm.translation) / (2.0 * h);
         let angular = rotation_vector(&(fp.rotation * fm.rotation.transpose())) / (2.0 * h);
         jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
@@ -55,7 +55,7 @@ fn planar_base_places_the_urdf_root_at_the_base_pose() {
         Translation3::new(x, y, 0.0),
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
     );
-    let expected = base * fixed.fk(arm.as_slice()).unwrap();
+    let expected = base * fixed.fk(arm.as_slice()).unwrap().to_isometry();
     let actual = planar.fk(&q).unwrap();
     assert!((expected.to_homogeneous() - actual.to_homogeneous()).abs().max() < 1e-12);
 }
@@ -65,7 +65,7 @@ fn base_columns_of_the_jacobian_are_planar_motions() {
     let robot = shipped("pr2.urdf", "l_gripper_tool_frame", Base::Planar);
     let q = robot.mid_configuration();
     let jacobian = robot.jacobian(q.as_slice()).unwrap();
-    let tip = robot.fk_frame(q.as_slice()).unwrap().translation;
+    let tip = robot.fk(q.as_slice()).unwrap().translation;
     let expected_x = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let expected_y = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
     let expected_theta = [-tip.y, tip.x, 0.0, 0.0, 0.0, 1.0];
@@ -106,7 +106,7 @@ fn a_mimic_joint_follows_its_master() {
         0.4 * q1.sin() + 0.25 * (q1 + q2).sin(),
         0.3,
     );
-    let tip = robot.fk(&[q1]).unwrap().translation.vector;
+    let tip = robot.fk(&[q1]).unwrap().translation;
     assert!((tip - expected).norm() < 1e-12);
     let numeric = finite_difference_jacobian(&robot, &[q1]);
     assert!((robot.jacobian(&[q1]).unwrap() - numeric).abs().max() < 1e-7);

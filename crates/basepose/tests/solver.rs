@@ -56,7 +56,7 @@ fn no_iterate_ever_puts_the_base_in_an_obstacle() {
         let solver = Solver::new(&robot, options.clone())
             .unwrap()
             .with_free_space(&discs);
-        let task = Task::new(robot.fk_frame(goal.as_slice()).unwrap()).unwrap();
+        let task = Task::new(robot.fk(goal.as_slice()).unwrap()).unwrap();
         let solution = solver.solve(&task, robot.mid_configuration().as_slice()).unwrap();
         for row in &solution.trace {
             assert!(
@@ -77,7 +77,7 @@ fn a_start_in_an_obstacle_is_refused_or_moved_out() {
     let robot = common::amigo();
     let disc = Discs(vec![([0.0, 0.0], 0.4)]);
     let goal = robot
-        .fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
+        .fk(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
         .unwrap();
     let task = Task::new(goal).unwrap();
     let q0 = robot.mid_configuration();
@@ -112,7 +112,7 @@ fn a_goal_whose_base_pose_is_blocked_is_not_claimed_converged() {
     let robot = common::amigo();
     // The goal needs the base at (1.5, 0.3); a large disc there makes every nearby base blocked.
     let goal = robot
-        .fk_frame(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
+        .fk(&[1.5, 0.3, 0.2, 0.25, -0.8, 0.1, 0.2, 1.2, 0.1, 0.0, 0.0])
         .unwrap();
     let blocked = Discs(vec![([1.7, 0.3], 1.3)]);
     let options = SolverOptions {
@@ -123,8 +123,98 @@ fn a_goal_whose_base_pose_is_blocked_is_not_claimed_converged() {
     let q0 = [-0.2, 0.0, 0.0, 0.25, -0.8, 0.0, 0.0, 1.1, 0.0, 0.0, 0.0];
     let solution = solver.solve(&Task::new(goal).unwrap(), &q0).unwrap();
     assert!(!solution.converged);
-    assert_eq!(solution.status, Status::MaxIterations);
+    assert_eq!(solution.status, Status::BaseBlocked);
     assert!(blocked.is_free(solution.q[0], solution.q[1]));
+}
+
+/// A solve that does not converge says why: out of reach (too high for any base pose), out of
+/// iterations while still improving, joints held at their limits (a fixed-base arm asked to go
+/// beyond its joint range).
+#[test]
+fn a_failed_solve_is_diagnosed() {
+    let robot = common::amigo();
+    let [low, high] = robot.tip_height_bounds().unwrap();
+    assert!(low < 0.5 && (1.5..3.0).contains(&high), "{low} {high}");
+    let at = |x: f64, y: f64, z: f64| {
+        Task::new(basepose::Frame {
+            rotation: nalgebra::Matrix3::identity(),
+            translation: nalgebra::Vector3::new(x, y, z),
+        })
+        .unwrap()
+    };
+    let q0 = robot.mid_configuration();
+    let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+    let too_high = solver.solve(&at(0.5, 0.0, high + 0.1), q0.as_slice()).unwrap();
+    assert_eq!(too_high.status, Status::OutOfReach);
+    let few = SolverOptions {
+        max_iterations: 3,
+        ..SolverOptions::default()
+    };
+    let far = Solver::new(&robot, few)
+        .unwrap()
+        .solve(&at(20.0, 5.0, 0.8), q0.as_slice())
+        .unwrap();
+    assert_eq!(far.status, Status::MaxIterations);
+    // The arm alone (fixed base), asked for a point beside its shoulder that needs the base.
+    let arm = common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Fixed);
+    let arm_solver = Solver::new(&arm, SolverOptions::default()).unwrap();
+    let beside = arm_solver
+        .solve(&at(0.0, 0.9, 0.9), arm.mid_configuration().as_slice())
+        .unwrap();
+    assert!(!beside.converged);
+    assert!(
+        matches!(beside.status, Status::JointLimits | Status::Stalled),
+        "{:?}",
+        beside.status
+    );
+    for status in Status::ALL {
+        assert!(!status.description().is_empty() && status.to_string() == status.name());
+    }
+}
+
+/// The height bounds hold every height the tip takes over random configurations, for both arms
+/// of both shipped robots.
+#[test]
+fn the_tip_height_bounds_contain_every_reached_height() {
+    for (file, tips) in common::SHIPPED {
+        for tip in *tips {
+            let robot = common::shipped(file, tip, Base::Planar);
+            let [low, high] = robot.tip_height_bounds().unwrap();
+            let mut rng = SmallRng::seed_from_u64(11);
+            let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+            for _ in 0..5000 {
+                let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
+                let z = robot.fk(q.as_slice()).unwrap().translation.z;
+                lowest = lowest.min(z);
+                highest = highest.max(z);
+            }
+            assert!(
+                low <= lowest && highest <= high,
+                "{tip}: [{low}, {high}] vs [{lowest}, {highest}]"
+            );
+            // Not uselessly loose: within 0.6 m of what sampling reaches.
+            assert!(high - highest < 0.6, "{tip}: {high} vs {highest}");
+        }
+    }
+}
+
+/// A solution's heading is wrapped into (-pi, pi], and its FK is the same as unwrapped.
+#[test]
+fn the_solved_heading_is_wrapped() {
+    let robot = common::amigo();
+    let mut q = robot.mid_configuration();
+    q[2] = 3.0;
+    let goal = robot.fk(q.as_slice()).unwrap();
+    let mut q0 = robot.mid_configuration();
+    q0[2] = 3.0 + 4.0 * std::f64::consts::PI; // two turns further
+    let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+    let solution = solver.solve(&Task::new(goal).unwrap(), q0.as_slice()).unwrap();
+    assert!(solution.converged);
+    let theta = solution.base_pose().unwrap()[2];
+    assert!(theta > -std::f64::consts::PI && theta <= std::f64::consts::PI);
+    assert!((theta - 3.0).abs() < 1e-4, "{theta}");
+    let tip = robot.fk(solution.q.as_slice()).unwrap();
+    assert!((tip.translation - goal.translation).norm() < 1e-5);
 }
 
 #[test]
@@ -155,7 +245,8 @@ fn options_out_of_range_are_named() {
     ];
     for (options, name) in cases {
         match Solver::new(&robot, options) {
-            Err(Error::InvalidOption { option, .. }) => assert_eq!(option, name),
+            Err(Error::InvalidValue { what, .. }) => assert_eq!(what, format!("solver option {name}")),
+            Err(Error::Shape { what, .. }) => assert_eq!(what, name),
             other => panic!("{name}: {:?}", other.err()),
         }
     }
@@ -164,9 +255,7 @@ fn options_out_of_range_are_named() {
 #[test]
 fn a_fixed_base_robot_solves_with_the_arm_alone() {
     let robot = common::shipped("pr2.urdf", "r_gripper_tool_frame", Base::Fixed);
-    let goal = robot
-        .fk_frame(&[0.2, -0.5, 0.3, -0.8, -1.0, 0.5, -0.6, 0.7])
-        .unwrap();
+    let goal = robot.fk(&[0.2, -0.5, 0.3, -0.8, -1.0, 0.5, -0.6, 0.7]).unwrap();
     let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
     let solution = solver
         .solve(&Task::new(goal).unwrap(), robot.mid_configuration().as_slice())
@@ -211,7 +300,7 @@ fn solve_many_equals_one_solve_per_task_for_any_thread_count() {
     ));
     assert!(matches!(
         solver.solve_many(&tasks, &shared, Some(0), None),
-        Err(Error::InvalidOption { .. })
+        Err(Error::InvalidValue { .. })
     ));
 }
 
@@ -269,4 +358,72 @@ fn a_stall_without_another_start_keeps_iterating() {
     assert!(!solution.converged);
     assert_eq!((solution.iterations, solution.restarts), (300, 0));
     assert_eq!(solution.base_pose(), None, "a fixed base has no base pose");
+}
+
+/// An unreachable target with a huge budget: the interrupt is asked every
+/// `INTERRUPT_CHECK_INTERVAL` iterations and ends the solve with `Error::Interrupted`.
+#[test]
+fn an_interrupt_stops_a_long_solve_within_one_check_interval() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let robot = common::amigo();
+    // 5 m up: out of reach from any base pose.
+    let task = Task::new(basepose::Frame {
+        rotation: nalgebra::Matrix3::identity(),
+        translation: nalgebra::Vector3::new(0.5, 0.0, 5.0),
+    })
+    .unwrap();
+    let asked = AtomicUsize::new(0);
+    let stop_on_third = || asked.fetch_add(1, Ordering::Relaxed) >= 2;
+    let options = SolverOptions {
+        max_iterations: basepose::MAX_ITERATIONS,
+        ..SolverOptions::default()
+    };
+    let solver = Solver::new(&robot, options)
+        .unwrap()
+        .with_interrupt(&stop_on_third);
+    let q0 = robot.mid_configuration();
+    let err = solver.solve(&task, q0.as_slice()).unwrap_err();
+    assert!(matches!(err, Error::Interrupted), "{err}");
+    assert_eq!(asked.load(Ordering::Relaxed), 3);
+    // Never asked, the same solve runs to its budget.
+    let bounded = SolverOptions {
+        max_iterations: 3 * basepose::INTERRUPT_CHECK_INTERVAL,
+        ..SolverOptions::default()
+    };
+    let solution = Solver::new(&robot, bounded)
+        .unwrap()
+        .solve(&task, q0.as_slice())
+        .unwrap();
+    assert!(!solution.converged && solution.iterations == 3 * basepose::INTERRUPT_CHECK_INTERVAL);
+}
+
+/// A batch stops taking tasks once interrupted: the tasks not yet started report
+/// `Error::Interrupted`, the finished ones keep their solutions.
+#[test]
+fn an_interrupted_batch_reports_the_tasks_it_did_not_start() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let robot = common::amigo();
+    let tasks = common::reachable_tasks(&robot, 200, 5);
+    let stop = AtomicBool::new(false);
+    let solver = Solver::new(&robot, SolverOptions::default())
+        .unwrap()
+        .with_interrupt(&stop);
+    let done = AtomicUsize::new(0);
+    std::thread::scope(|scope| {
+        let batch = scope.spawn(|| {
+            solver
+                .solve_many(&tasks, &[robot.mid_configuration()], Some(2), Some(&done))
+                .unwrap()
+        });
+        while done.load(Ordering::Relaxed) < 20 {
+            std::thread::yield_now();
+        }
+        stop.store(true, Ordering::Relaxed);
+        let results = batch.join().unwrap();
+        let solved = results.iter().filter(|r| r.is_ok()).count();
+        assert!((20..200).contains(&solved), "{solved} solved");
+        assert!(results
+            .iter()
+            .all(|r| matches!(r, Ok(s) if s.converged) || matches!(r, Err(Error::Interrupted))));
+    });
 }

@@ -5,10 +5,12 @@ use std::collections::HashMap;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
-use super::{ensure_positive, improves, ArmModel, BaselineResult, Candidate, Evaluator, Score};
+use super::{improves, ArmModel, BaselineResult, Candidate, Evaluator, Score};
+use crate::check::{positive, wrap_angle};
 use crate::error::{Error, Result};
+use crate::free_space::FreeSpace;
 use crate::robot::Robot;
-use crate::solver::{FreeSpace, SolverOptions};
+use crate::solver::SolverOptions;
 use crate::task::Task;
 
 /// How [`GridSearch`] is tuned. [`GridSearchOptions::default`] gives the values below.
@@ -92,7 +94,7 @@ const MAX_CELLS_PER_SIDE: f64 = 10_001.0;
 /// let result = GridSearch::new(&robot, GridSearchOptions::default())?.search(&task)?;
 /// assert!(result.valid);
 /// let tip = robot.fk(result.q.as_slice())?; // base pose, then the arm's solution
-/// assert!((tip.translation.vector - goal.translation).norm() < 1e-5);
+/// assert!((tip.translation - goal.translation).norm() < 1e-5);
 /// assert!(result.ik_iterations >= result.ik_calls && result.ik_calls <= result.evaluated_poses);
 /// # Ok::<(), basepose::Error>(())
 /// ```
@@ -103,12 +105,22 @@ pub struct GridSearch<'a> {
     options: GridSearchOptions,
 }
 
+impl std::fmt::Debug for GridSearch<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GridSearch")
+            .field("robot", &self.robot.name())
+            .field("free_space", &self.free_space.is_some())
+            .field("options", &self.options)
+            .finish_non_exhaustive()
+    }
+}
+
 impl<'a> GridSearch<'a> {
     /// A grid search for the planar `robot`; its arm IK runs on the same chain with the base
     /// fixed.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidOption`] naming the option and value out of range (`ik` options
+    /// [`crate::Error::InvalidValue`] naming the option and value out of range (`ik` options
     /// are checked against the fixed-base arm, so `weights` has one value per arm DoF), or
     /// `robot` when it does not have a planar base.
     pub fn new(robot: &'a Robot, options: GridSearchOptions) -> Result<Self> {
@@ -275,7 +287,7 @@ impl Climb<'_> {
         let facing = self.evaluator.model.facing_heading(x, y, &object);
         let mut best = Candidate::invalid([x, y, facing]);
         for offset in &self.options.heading_offsets {
-            let pose = [x, y, super::wrap_angle(facing + offset)];
+            let pose = [x, y, wrap_angle(facing + offset)];
             let candidate = self.evaluator.evaluate(pose)?;
             if candidate.is_valid() && candidate.score > best.score {
                 best = candidate;
@@ -286,39 +298,39 @@ impl Climb<'_> {
     }
 }
 
+impl GridSearchOptions {
+    /// Checks every option (the per-candidate IK's too), naming the first out of range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`], [`Error::Shape`] or [`Error::NonFinite`] naming the option.
+    pub fn validate(&self) -> Result<()> {
+        self.ik.validate()?;
+        validate(self)
+    }
+}
+
 fn validate(options: &GridSearchOptions) -> Result<()> {
-    ensure_positive("cell_size", options.cell_size)?;
-    ensure_positive("half_width", options.half_width)?;
+    positive("cell_size", options.cell_size)?;
+    positive("half_width", options.half_width)?;
     if options.half_width / options.cell_size > MAX_CELLS_PER_SIDE {
-        return Err(Error::option(
+        return Err(Error::invalid(
             "half_width",
+            options.half_width,
             format!(
-                "is {} with cell_size {}: more than {MAX_CELLS_PER_SIDE} cells per side",
-                options.half_width, options.cell_size
+                "must be at most {MAX_CELLS_PER_SIDE} cells of cell_size {}",
+                options.cell_size
             ),
         ));
     }
     if options.heading_offsets.is_empty() {
-        return Err(Error::option(
-            "heading_offsets",
-            "is empty, but a cell needs at least one heading".to_string(),
-        ));
+        return Err(Error::shape("heading_offsets", "at least one heading", "(0,)"));
     }
-    if let Some((i, v)) = options
-        .heading_offsets
-        .iter()
-        .enumerate()
-        .find(|(_, v)| !v.is_finite())
-    {
-        return Err(Error::option(
-            "heading_offsets",
-            format!("element {i} is {v}, but must be finite"),
-        ));
-    }
+    crate::check::finite("heading_offsets", &options.heading_offsets)?;
     if options.restarts == 0 {
-        return Err(Error::option(
+        return Err(Error::invalid(
             "restarts",
-            "is 0, but the search needs at least one start cell".to_string(),
+            0.0,
+            "must be at least 1 (the search needs a start cell)",
         ));
     }
     Ok(())

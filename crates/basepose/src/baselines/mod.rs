@@ -36,15 +36,16 @@ mod population;
 pub use grid::{GridSearch, GridSearchOptions};
 pub use population::{PopulationSearch, PopulationSearchOptions};
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use nalgebra::{DVector, Vector2, Vector3};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
+use crate::check::wrap_angle;
 use crate::error::{Error, Result};
-use crate::robot::{Base, Frame, Robot};
-use crate::solver::{FreeSpace, Solution, Solver, SolverOptions};
+use crate::frame::Frame;
+use crate::free_space::{CountingFreeSpace, FreeSpace};
+use crate::robot::{Base, Robot};
+use crate::solver::{Solution, Solver, SolverOptions};
 use crate::task::{AxesFrame, Task, TaskAxis};
 
 /// The iteration budget of one per-candidate arm IK (see [`baseline_ik_options`]).
@@ -105,56 +106,6 @@ pub struct BaselineResult {
     pub evaluated_poses: usize,
 }
 
-/// A [`FreeSpace`] that counts the queries made to another one, per instance (no global
-/// counter). [`FreeSpace::is_free`] and [`FreeSpace::outward_normal`] are forwarded;
-/// `free_fraction` is not: it is the default bisection over the counted `is_free`, so that every
-/// point looked at is counted even when the wrapped space overrides it.
-///
-/// # Example
-/// ```
-/// use basepose::{CountingFreeSpace, FreeSpace};
-///
-/// struct HalfPlane;
-/// impl FreeSpace for HalfPlane {
-///     fn is_free(&self, x: f64, _y: f64) -> bool { x < 1.0 }
-/// }
-/// let counted = CountingFreeSpace::new(&HalfPlane);
-/// assert!(counted.is_free(0.0, 0.0) && !counted.is_free(2.0, 0.0));
-/// assert_eq!(counted.queries(), 2);
-/// ```
-pub struct CountingFreeSpace<'a> {
-    inner: &'a dyn FreeSpace,
-    queries: AtomicUsize,
-}
-
-impl<'a> CountingFreeSpace<'a> {
-    /// Counts the queries made to `inner`, from 0.
-    pub fn new(inner: &'a dyn FreeSpace) -> Self {
-        CountingFreeSpace {
-            inner,
-            queries: AtomicUsize::new(0),
-        }
-    }
-
-    /// The number of `is_free` calls so far.
-    pub fn queries(&self) -> usize {
-        self.queries.load(Ordering::Relaxed)
-    }
-}
-
-impl FreeSpace for CountingFreeSpace<'_> {
-    fn is_free(&self, x: f64, y: f64) -> bool {
-        self.queries.fetch_add(1, Ordering::Relaxed);
-        self.inner.is_free(x, y)
-    }
-
-    /// Forwarded, counting as the four distance look-ups a costmap makes for it.
-    fn outward_normal(&self, x: f64, y: f64) -> Option<[f64; 2]> {
-        self.queries.fetch_add(4, Ordering::Relaxed);
-        self.inner.outward_normal(x, y)
-    }
-}
-
 /// What both baselines derive from the planar robot once: the fixed-base arm and its reach.
 #[derive(Clone, Debug)]
 struct ArmModel {
@@ -176,12 +127,9 @@ const REACH_SEED: u64 = 2008;
 impl ArmModel {
     fn new(robot: &Robot) -> Result<Self> {
         if robot.base() != Base::Planar {
-            return Err(Error::InvalidOption {
-                option: "robot",
-                message: format!(
-                    "robot {:?} has a fixed base; the baselines search the base pose of a Base::Planar robot",
-                    robot.name()
-                ),
+            return Err(Error::FixedBaseRobot {
+                robot: robot.name().to_string(),
+                what: "a baseline",
             });
         }
         let arm = fixed_base_arm(robot)?;
@@ -215,16 +163,6 @@ fn reach_radius(arm: &Robot) -> Result<f64> {
         radius = radius.max(tip.x.hypot(tip.y));
     }
     Ok(radius)
-}
-
-/// Angle in `(-pi, pi]`.
-fn wrap_angle(angle: f64) -> f64 {
-    let wrapped = angle.rem_euclid(std::f64::consts::TAU);
-    if wrapped > std::f64::consts::PI {
-        wrapped - std::f64::consts::TAU
-    } else {
-        wrapped
-    }
 }
 
 /// A standard normal sample (Box-Muller), to keep the dependency list as it is.
@@ -372,7 +310,7 @@ impl<'s> Evaluator<'s> {
     /// FK of the planar robot at the whole-body configuration meets the tolerance.
     fn reaches_target(&self, pose: [f64; 3], arm_q: &DVector<f64>) -> Result<bool> {
         let q = whole_body(pose, arm_q);
-        let tip = self.planar.fk_frame(q.as_slice())?;
+        let tip = self.planar.fk(q.as_slice())?;
         Ok(self.task.error(&tip).norm() < self.solver.options().tolerance)
     }
 
@@ -438,28 +376,6 @@ fn improves(candidate: &Candidate, best: &Option<Candidate>) -> bool {
         _ if !candidate.is_valid() => false,
         Some(b) => candidate.score > b.score,
         None => true,
-    }
-}
-
-fn ensure_positive(option: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::option(
-            option,
-            format!("is {value}, but must be positive and finite"),
-        ))
-    }
-}
-
-fn ensure_non_negative(option: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::option(
-            option,
-            format!("is {value}, but must be finite and >= 0"),
-        ))
     }
 }
 

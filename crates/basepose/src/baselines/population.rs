@@ -3,13 +3,12 @@
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
-use super::{
-    ensure_non_negative, ensure_positive, improves, standard_normal, wrap_angle, ArmModel, BaselineResult,
-    Candidate, Evaluator, Score,
-};
+use super::{improves, standard_normal, ArmModel, BaselineResult, Candidate, Evaluator, Score};
+use crate::check::{non_negative, positive, wrap_angle};
 use crate::error::{Error, Result};
+use crate::free_space::FreeSpace;
 use crate::robot::Robot;
-use crate::solver::{FreeSpace, SolverOptions};
+use crate::solver::SolverOptions;
 use crate::task::Task;
 
 /// How [`PopulationSearch`] is tuned. [`PopulationSearchOptions::default`] gives the values
@@ -110,7 +109,7 @@ impl Default for PopulationSearchOptions {
 /// let result = search.search(&task)?;
 /// assert!(result.valid);
 /// let tip = robot.fk(result.q.as_slice())?;
-/// assert!((tip.translation.vector - goal.translation).norm() < 1e-5);
+/// assert!((tip.translation - goal.translation).norm() < 1e-5);
 /// assert!(result.ik_calls >= 84); // the initial population alone
 /// # Ok::<(), basepose::Error>(())
 /// ```
@@ -121,12 +120,22 @@ pub struct PopulationSearch<'a> {
     options: PopulationSearchOptions,
 }
 
+impl std::fmt::Debug for PopulationSearch<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PopulationSearch")
+            .field("robot", &self.robot.name())
+            .field("free_space", &self.free_space.is_some())
+            .field("options", &self.options)
+            .finish_non_exhaustive()
+    }
+}
+
 impl<'a> PopulationSearch<'a> {
     /// A population search for the planar `robot`; its arm IK runs on the same chain with the
     /// base fixed.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidOption`] naming the option and value out of range (`ik` options
+    /// [`crate::Error::InvalidValue`] naming the option and value out of range (`ik` options
     /// are checked against the fixed-base arm), or `robot` when it does not have a planar base.
     pub fn new(robot: &'a Robot, options: PopulationSearchOptions) -> Result<Self> {
         let model = ArmModel::new(robot)?;
@@ -276,31 +285,38 @@ fn improves_option(candidate: &Option<Candidate>, best: &Option<Candidate>) -> b
     candidate.as_ref().is_some_and(|c| improves(c, best))
 }
 
+impl PopulationSearchOptions {
+    /// Checks every option (the per-candidate IK's too), naming the first out of range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`], [`Error::Shape`] or [`Error::NonFinite`] naming the option.
+    pub fn validate(&self) -> Result<()> {
+        self.ik.validate()?;
+        validate(self)
+    }
+}
+
 fn validate(options: &PopulationSearchOptions) -> Result<()> {
     if options.population < 2 {
-        return Err(Error::option(
+        return Err(Error::invalid(
             "population",
-            format!(
-                "is {}, but selection needs at least 2 individuals",
-                options.population
-            ),
+            options.population as f64,
+            "must be at least 2 (selection needs two individuals)",
         ));
     }
     if options.patience == 0 {
-        return Err(Error::option(
-            "patience",
-            "is 0, but must be at least 1 generation".to_string(),
-        ));
+        return Err(Error::invalid("patience", 0.0, "must be at least 1 generation"));
     }
-    ensure_non_negative("min_improvement", options.min_improvement)?;
-    ensure_non_negative("margin", options.margin)?;
-    ensure_non_negative("heading_spread", options.heading_spread)?;
-    ensure_positive("position_sigma", options.position_sigma)?;
-    ensure_positive("heading_sigma", options.heading_sigma)?;
+    non_negative("min_improvement", options.min_improvement)?;
+    non_negative("margin", options.margin)?;
+    non_negative("heading_spread", options.heading_spread)?;
+    positive("position_sigma", options.position_sigma)?;
+    positive("heading_sigma", options.heading_sigma)?;
     if !(0.0..=1.0).contains(&options.crossover) {
-        return Err(Error::option(
+        return Err(Error::invalid(
             "crossover",
-            format!("is {}, but must be a probability in [0, 1]", options.crossover),
+            options.crossover,
+            "must be a probability in [0, 1]",
         ));
     }
     Ok(())

@@ -81,7 +81,7 @@ pub fn reachable_tasks(robot: &Robot, count: usize, seed: u64) -> Vec<Task> {
     (0..count)
         .map(|_| {
             let q = robot.random_configuration(&mut rng, &BaseBox::default()).unwrap();
-            Task::new(robot.fk_frame(q.as_slice()).unwrap()).unwrap()
+            Task::new(robot.fk(q.as_slice()).unwrap()).unwrap()
         })
         .collect()
 }

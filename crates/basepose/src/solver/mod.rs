@@ -1,0 +1,244 @@
+//! The base-pose solver: one whole-body IK solve (the paper's section II).
+//!
+//! Each iteration evaluates the tip pose and Jacobian, and takes the step of eq. (4):
+//!
+//! `qdot = J# K e - N W^-1 (dH/dq)^T`, with `J# = W^-1 J^T (J W^-1 J^T)^-1`, `N = I - J# J`,
+//!
+//! then `q += qdot dt` (eq. 5), clamps bounded joints to their limits (eq. 6) and, when a
+//! [`FreeSpace`] (a costmap) is given, truncates the base's x/y step by bisection so that the base
+//! centre stays free (section II-E). Only the constrained task rows take part (section III-C).
+//!
+//! Beyond the paper, so that a solve almost never fails on a reachable target
+//! ([`SolverOptions::paper`] turns all of it off):
+//! - a joint at a limit that the step would push further is locked and the step recomputed
+//!   (plain clamping cuts that joint's share and leaves the others short, so the loop stalls);
+//! - the joint-limit gradient is preconditioned by `range^2 / 2` and projected in the matching
+//!   metric, so that it pulls every joint by the same fraction of its offset and always lowers H
+//!   (see `Solver::weighted_step`); it fades out below |e| = `null_space_fade`;
+//! - a base step blocked by the costmap is recomputed with the base sliding along the obstacle,
+//!   so that the arm takes over what the base cannot do;
+//! - the task error fed to the step is clipped (`max_linear_error`, `max_angular_error`) and the
+//!   whole step is scaled down when a joint would move more than `max_joint_step`: far from the
+//!   target a full Newton step overshoots, near it the clipping is inactive and convergence is
+//!   quadratic;
+//! - when `J W^-1 J^T` is ill-conditioned (a singular arm) the step falls back to damped least
+//!   squares, and the solution counts the iterations that did;
+//! - an attempt that stalls is restarted from another base pose around the target (and the arm at
+//!   mid-range), with the joint-limit term halved at each restart; every iteration of every
+//!   attempt counts against `max_iterations`.
+
+mod batch;
+mod interrupt;
+mod linalg;
+mod options;
+mod search;
+mod solution;
+mod step;
+
+pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
+pub use options::{JointLimitGain, SolverOptions, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS};
+pub use solution::{Solution, Status, TraceRow, RECENT_ITERATIONS};
+
+use nalgebra::{DVector, Vector2};
+
+use crate::error::{Error, Result};
+use crate::free_space::{nearest_free, CountingFreeSpace, FreeSpace, ESCAPE_RADIUS};
+use crate::robot::Robot;
+use crate::task::Task;
+use search::Search;
+
+/// A solver configured once for a robot (and optionally a costmap), reused for many solves.
+///
+/// # Example
+/// ```
+/// use basepose::{Base, Robot, Solver, SolverOptions, Task};
+///
+/// let urdf = r#"<robot name="arm">
+///   <link name="root"/><link name="upper"/><link name="tool"/>
+///   <joint name="lift" type="prismatic">
+///     <parent link="root"/><child link="upper"/><axis xyz="0 0 1"/>
+///     <limit lower="0.2" upper="1.2" effort="1" velocity="1"/>
+///   </joint>
+///   <joint name="tool_joint" type="fixed">
+///     <parent link="upper"/><child link="tool"/><origin xyz="0.4 0 0"/>
+///   </joint>
+/// </robot>"#;
+/// let robot = Robot::from_urdf_str(urdf, "tool", Base::Planar)?;
+/// // Reach a point 2 m ahead at 0.9 m height, facing left (base and lift must move).
+/// let goal = robot.fk(&[2.0, 1.0, 1.57, 0.9])?;
+/// let solver = Solver::new(&robot, SolverOptions::default())?;
+/// let solution = solver.solve(&Task::new(goal)?, robot.mid_configuration().as_slice())?;
+/// assert!(solution.converged);
+/// let [x, y, _theta] = solution.base_pose().expect("a planar base");
+/// assert!((x - 2.0).abs() < 1e-4 && (y - 1.0).abs() < 1e-4);
+/// # Ok::<(), basepose::Error>(())
+/// ```
+#[derive(Clone)]
+pub struct Solver<'a> {
+    robot: &'a Robot,
+    free_space: Option<&'a dyn FreeSpace>,
+    interrupt: Option<&'a dyn Interrupt>,
+    options: SolverOptions,
+    inverse_weights: DVector<f64>,
+    /// The pull of the joint-limit term on joint i is this times `q_i - q_i0` (0 where
+    /// unbounded): alpha_i, or `2 alpha_i / (q_max - q_min)^2` for the literal eq. (8).
+    limit_gradient_scale: DVector<f64>,
+    /// P_i of the nullspace metric (see `Solver::weighted_step`): `(q_max - q_min)^2 / 2` for
+    /// bounded joints, 1 elsewhere; `None` for the literal eq. (4), which projects with W alone.
+    null_space_metric: Option<DVector<f64>>,
+    /// `1 / (q_max - q_min)^2`, 0 where unbounded: H with k_i = 1.
+    limit_cost_scale: DVector<f64>,
+    centres: DVector<f64>,
+    /// Where the tip is, in the base frame's ground plane, at mid-range: a base pose that puts
+    /// the target there is a good restart.
+    reach: Vector2<f64>,
+}
+
+impl std::fmt::Debug for Solver<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solver")
+            .field("robot", &self.robot.name())
+            .field("free_space", &self.free_space.is_some())
+            .field("interrupt", &self.interrupt.is_some())
+            .field("options", &self.options)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Solver<'a> {
+    /// A solver for `robot` without a costmap.
+    ///
+    /// # Errors
+    /// Those of [`SolverOptions::validate_for`].
+    pub fn new(robot: &'a Robot, options: SolverOptions) -> Result<Self> {
+        options.validate_for(robot)?;
+        let n = robot.dof();
+        let inverse_weights = match &options.weights {
+            Some(w) => DVector::from_iterator(n, w.iter().map(|w| 1.0 / w)),
+            None => DVector::from_element(n, 1.0),
+        };
+        let gains: Vec<f64> = match &options.joint_limit_gain {
+            JointLimitGain::Uniform(k) => vec![*k; n],
+            JointLimitGain::PerDof(k) => k.clone(),
+        };
+        let cost_scale = |i: usize| {
+            let d = &robot.dofs()[i];
+            let range = d.upper - d.lower;
+            if d.is_bounded() && range > 0.0 {
+                1.0 / (range * range)
+            } else {
+                0.0
+            }
+        };
+        let limit_cost_scale = DVector::from_fn(n, |i, _| cost_scale(i));
+        let literal = options.literal_joint_limit_term;
+        let limit_gradient_scale = DVector::from_fn(n, |i, _| match cost_scale(i) {
+            0.0 => 0.0,
+            c if literal => 2.0 * gains[i] * c,
+            _ => gains[i],
+        });
+        let null_space_metric = (!literal).then(|| {
+            DVector::from_fn(n, |i, _| match cost_scale(i) {
+                c if c > 0.0 => 0.5 / c,
+                _ => 1.0,
+            })
+        });
+        Ok(Solver {
+            reach: Vector2::from(robot.mid_reach()),
+            null_space_metric,
+            robot,
+            free_space: None,
+            interrupt: None,
+            centres: robot.mid_configuration(),
+            options,
+            inverse_weights,
+            limit_gradient_scale,
+            limit_cost_scale,
+        })
+    }
+
+    /// Keeps the base centre inside `free_space` (a costmap inflated by the robot's radius).
+    pub fn with_free_space(mut self, free_space: &'a dyn FreeSpace) -> Self {
+        self.free_space = Some(free_space);
+        self
+    }
+
+    /// Asks `interrupt` every [`INTERRUPT_CHECK_INTERVAL`] iterations, and before each task of a
+    /// batch, whether to stop ([`Error::Interrupted`]).
+    pub fn with_interrupt(mut self, interrupt: &'a dyn Interrupt) -> Self {
+        self.interrupt = Some(interrupt);
+        self
+    }
+
+    /// The options this solver was built with.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// The joint-limit cost H of eq. (7) with k_i = 1.
+    pub fn joint_limit_cost(&self, q: &[f64]) -> f64 {
+        q.iter()
+            .zip(self.centres.iter())
+            .zip(self.limit_cost_scale.iter())
+            .map(|((q, c), s)| s * (q - c) * (q - c))
+            .sum()
+    }
+
+    /// Solves `task` from the start configuration `q0`. Pure: changes nothing but its result.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q0`; [`Error::StartInObstacle`] when
+    /// the base starts in an obstacle (unless [`SolverOptions::move_out_of_obstacle`]);
+    /// [`Error::NoFreeSpace`] when it cannot be moved out; [`Error::Interrupted`] when the
+    /// solver's [`Interrupt`] asked it to stop.
+    pub fn solve(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        let Some(space) = self.free_space else {
+            return self.solve_in(task, q0, None);
+        };
+        // The queries are counted per solve, so the solve sees the space through a counter.
+        let counted = CountingFreeSpace::new(space);
+        let mut solution = self.solve_in(task, q0, Some(&counted))?;
+        solution.costmap_queries = counted.queries();
+        Ok(solution)
+    }
+
+    /// [`Solver::solve`] with the base kept in `free_space` (the solver's own, counted).
+    fn solve_in(&self, task: &Task, q0: &[f64], free_space: Option<&dyn FreeSpace>) -> Result<Solution> {
+        self.robot.check_configuration(q0)?;
+        if let Some(index) = q0.iter().position(|v| v.abs() > crate::task::MAX_TARGET_DISTANCE) {
+            return Err(Error::InvalidValue {
+                what: format!("q0[{index}] ({})", self.robot.dofs()[index].name),
+                value: q0[index],
+                requirement: format!("must be within +-{:.0e}", crate::task::MAX_TARGET_DISTANCE),
+            });
+        }
+        let mut start = DVector::from_column_slice(q0);
+        self.robot.clamp(start.as_mut_slice());
+        self.ensure_free_start(&mut start, free_space)?;
+
+        Search::new(self, task, free_space).over_starts(start)
+    }
+
+    fn ensure_free_start(&self, start: &mut DVector<f64>, free_space: Option<&dyn FreeSpace>) -> Result<()> {
+        let Some(space) = free_space else {
+            return Ok(());
+        };
+        if !self.robot.base().eq(&crate::robot::Base::Planar) || space.is_free(start[0], start[1]) {
+            return Ok(());
+        }
+        if !self.options.move_out_of_obstacle {
+            return Err(Error::StartInObstacle {
+                x: start[0],
+                y: start[1],
+            });
+        }
+        let [x, y] = nearest_free(space, [start[0], start[1]]).ok_or(Error::NoFreeSpace {
+            x: start[0],
+            y: start[1],
+            radius: ESCAPE_RADIUS,
+        })?;
+        start[0] = x;
+        start[1] = y;
+        Ok(())
+    }
+}

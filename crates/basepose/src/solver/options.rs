@@ -1,0 +1,182 @@
+//! How the solver is tuned: [`SolverOptions`], its presets and their validation.
+
+use crate::check::{each_non_negative, each_positive, positive, positive_or_infinite};
+use crate::error::{Error, Result};
+
+use crate::robot::Robot;
+
+/// How the solver is tuned. [`SolverOptions::default`] gives the tuned defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// The diagonal of W, one positive weight per DoF: the cost of moving that DoF. `None` uses
+    /// 1 for every DoF.
+    pub weights: Option<Vec<f64>>,
+    /// K, one positive gain per task row `[x y z roll pitch yaw]`.
+    pub task_gain: [f64; 6],
+    /// The integration step `dt` of eq. (5).
+    pub dt: f64,
+    /// The strength alpha_i of the joint-limit term, one value for every bounded joint or one per
+    /// DoF (ignored for unbounded joints and the base). By default the term descends the H of
+    /// eq. (7) (all k_i equal) with its gradient preconditioned by `(q_max - q_min)^2 / 2`: each
+    /// step pulls a joint back by the fraction `alpha_i dt` of its offset from mid-range (before
+    /// the nullspace projection), whatever its range. With
+    /// [`SolverOptions::literal_joint_limit_term`], alpha_i is the k_i of eq. (8) as printed.
+    pub joint_limit_gain: JointLimitGain,
+    /// Stop when the norm of the constrained error is below this (m and rad, as in the paper).
+    pub tolerance: f64,
+    /// How finely a base step blocked by the costmap is bisected (m along the step): the base
+    /// stops within this of the inflated obstacle (section II-E; the paper gives no value).
+    pub bisection_tolerance: f64,
+    /// The most iterations in all, restarts included.
+    pub max_iterations: usize,
+    /// The most restarts from other start poses after the first attempt stalls.
+    pub max_restarts: usize,
+    /// The position error fed to a step is clipped to this norm (m).
+    pub max_linear_error: f64,
+    /// The rotation error fed to a step is clipped to this norm (rad).
+    pub max_angular_error: f64,
+    /// A step is scaled down so that no DoF moves more than this (rad or m).
+    pub max_joint_step: f64,
+    /// The joint-limit term fades out as the error falls below this (m / rad): its motion is
+    /// scaled by `min(1, |e| / null_space_fade)`, so that it shapes the approach but does not
+    /// keep disturbing the last Newton steps (its second-order effect on the task would otherwise
+    /// hold |e| above a tight tolerance for many iterations). 0 disables the fading.
+    pub null_space_fade: f64,
+    /// Use eqs. (4) and (8) as printed: `dH/dq_i = 2 k_i (q_i - q_i0) / (q_max - q_min)^2` with
+    /// `k_i = joint_limit_gain`, projected with `N = I - J# J`. Each step then pulls a joint back
+    /// by `2 k_i / range^2` of its offset, which overshoots (and oscillates) on short-ranged
+    /// joints for any k_i above `range^2 / 2`: 0.05 for AMIGO's 0.31 m torso. `false` (the
+    /// default) preconditions the gradient by `range^2 / 2` and projects it with the matching
+    /// metric, a stable descent of the same H (see `Solver::weighted_step`).
+    pub literal_joint_limit_term: bool,
+    /// Lock a joint that sits at a limit and would be pushed beyond it, and recompute the step
+    /// without it. `false` is the paper's plain clamping (eq. 6), which can stall at a limit.
+    pub lock_joints_at_limits: bool,
+    /// When the costmap truncates the base's step, recompute the step with the base sliding along
+    /// the obstacle (or locked), so that the other joints take over. `false` is the paper's plain
+    /// truncation, which can stall against an obstacle.
+    pub slide_along_obstacles: bool,
+    /// Keep |e|, H and q of every iteration in [`Solution::trace`].
+    pub record: bool,
+    /// When the base starts in an obstacle, move it to the nearest free position first instead
+    /// of failing with [`Error::StartInObstacle`].
+    pub move_out_of_obstacle: bool,
+}
+
+impl SolverOptions {
+    /// The loop exactly as the paper publishes it: plain clamping (eq. 6), plain truncation of
+    /// blocked base steps, the full task error in every step, no step scaling, no fading of the
+    /// joint-limit term, no restarts. For
+    /// reproducing the paper and for comparisons; the defaults converge far more often.
+    pub fn paper() -> Self {
+        SolverOptions {
+            max_restarts: 0,
+            max_linear_error: f64::INFINITY,
+            max_angular_error: f64::INFINITY,
+            max_joint_step: f64::INFINITY,
+            null_space_fade: 0.0,
+            literal_joint_limit_term: true,
+            lock_joints_at_limits: false,
+            slide_along_obstacles: false,
+            ..SolverOptions::default()
+        }
+    }
+}
+
+/// The joint-limit gains of eq. (7).
+#[derive(Clone, Debug, PartialEq)]
+pub enum JointLimitGain {
+    /// The same gain for every bounded joint.
+    Uniform(f64),
+    /// One gain per DoF.
+    PerDof(Vec<f64>),
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            weights: None,
+            task_gain: [1.0; 6],
+            dt: 1.0,
+            joint_limit_gain: JointLimitGain::Uniform(DEFAULT_JOINT_LIMIT_GAIN),
+            tolerance: 1e-5,
+            bisection_tolerance: 1e-3,
+            max_iterations: 500,
+            max_restarts: 8,
+            max_linear_error: 0.3,
+            max_angular_error: 0.6,
+            max_joint_step: 0.5,
+            null_space_fade: 1e-3,
+            literal_joint_limit_term: false,
+            lock_joints_at_limits: true,
+            slide_along_obstacles: true,
+            record: false,
+            move_out_of_obstacle: false,
+        }
+    }
+}
+
+/// The default joint-limit strength alpha_i for every bounded joint (see
+/// [`SolverOptions::joint_limit_gain`]).
+pub const DEFAULT_JOINT_LIMIT_GAIN: f64 = 0.5;
+
+/// The largest [`SolverOptions::max_iterations`] accepted: 10^8 iterations are a couple of
+/// minutes of one solve.
+pub const MAX_ITERATIONS: usize = 100_000_000;
+
+impl SolverOptions {
+    /// Checks every option that does not depend on the robot: numbers in range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] naming the option (`solver option dt`) and its value.
+    pub fn validate(&self) -> Result<()> {
+        let name = |option: &str| format!("solver option {option}");
+        if let Some(weights) = &self.weights {
+            each_positive(&name("weights"), weights)?;
+        }
+        each_positive(&name("task_gain"), &self.task_gain)?;
+        positive(&name("dt"), self.dt)?;
+        positive(&name("tolerance"), self.tolerance)?;
+        positive(&name("bisection_tolerance"), self.bisection_tolerance)?;
+        if self.max_iterations > MAX_ITERATIONS {
+            return Err(Error::invalid(
+                name("max_iterations"),
+                self.max_iterations as f64,
+                format!("must be at most {MAX_ITERATIONS} (minutes of solving; split the work instead)"),
+            ));
+        }
+        // +inf disables these limits (as in `SolverOptions::paper`).
+        positive_or_infinite(&name("max_linear_error"), self.max_linear_error)?;
+        positive_or_infinite(&name("max_angular_error"), self.max_angular_error)?;
+        positive_or_infinite(&name("max_joint_step"), self.max_joint_step)?;
+        crate::check::non_negative(&name("null_space_fade"), self.null_space_fade)?;
+        match &self.joint_limit_gain {
+            JointLimitGain::Uniform(k) => crate::check::non_negative(&name("joint_limit_gain"), *k),
+            JointLimitGain::PerDof(k) => each_non_negative(&name("joint_limit_gain"), k),
+        }
+    }
+
+    /// [`SolverOptions::validate`], and the per-DoF options' lengths against `robot`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] as [`SolverOptions::validate`]; [`Error::Shape`] for `weights` or
+    /// `joint_limit_gain` of the wrong length.
+    pub fn validate_for(&self, robot: &Robot) -> Result<()> {
+        self.validate()?;
+        let n = robot.dof();
+        let expected = format!("({n},), one per DoF of {:?}", robot.name());
+        if let Some(weights) = self.weights.as_ref().filter(|w| w.len() != n) {
+            return Err(Error::shape("weights", expected, format!("({},)", weights.len())));
+        }
+        if let JointLimitGain::PerDof(k) = &self.joint_limit_gain {
+            if k.len() != n {
+                return Err(Error::shape(
+                    "joint_limit_gain",
+                    expected,
+                    format!("({},)", k.len()),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

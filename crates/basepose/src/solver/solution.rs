@@ -1,0 +1,141 @@
+//! What a solve returns: [`Solution`], [`Status`] and the recorded [`TraceRow`]s.
+
+use nalgebra::DVector;
+
+/// How a solve ended: converged, or why not.
+///
+/// A solve that did not converge is diagnosed from the attempt that came closest: over its last
+/// [`RECENT_ITERATIONS`] iterations, was the error still falling, was the base stopped by the
+/// costmap, were joints held at their limits?
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Status {
+    /// The final check passed: the error is below tolerance, the joints are within their limits
+    /// and the base is free.
+    Converged,
+    /// The iteration budget ran out while the error was still falling: more iterations may
+    /// converge.
+    MaxIterations,
+    /// The target's height is outside the heights the tip can reach from any base pose.
+    OutOfReach,
+    /// The costmap stopped the base in most of the last iterations: the base cannot get close
+    /// enough without entering an (inflated) obstacle.
+    BaseBlocked,
+    /// Joints sat at their limits in most of the last iterations, and the error stopped falling.
+    JointLimits,
+    /// The error stopped falling with the base free to move and no joint held at a limit (a
+    /// local minimum, or a target the arm cannot reach in that orientation).
+    Stalled,
+    /// The best configuration has a joint outside its limits (cannot happen with clamping; the
+    /// check is there so that `converged` is never claimed unchecked).
+    OutsideLimits,
+    /// The best configuration puts the base centre where the costmap does not allow it.
+    BaseNotFree,
+}
+
+/// How many of an attempt's last iterations [`Status`] is diagnosed from.
+pub const RECENT_ITERATIONS: usize = 25;
+
+impl Status {
+    /// The status's name as the Python bindings and the command line show it (`"converged"`,
+    /// `"base_blocked"`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Converged => "converged",
+            Status::MaxIterations => "max_iterations",
+            Status::OutOfReach => "out_of_reach",
+            Status::BaseBlocked => "base_blocked",
+            Status::JointLimits => "joint_limits",
+            Status::Stalled => "stalled",
+            Status::OutsideLimits => "outside_limits",
+            Status::BaseNotFree => "base_not_free",
+        }
+    }
+
+    /// Every status, in declaration order.
+    pub const ALL: [Status; 8] = [
+        Status::Converged,
+        Status::MaxIterations,
+        Status::OutOfReach,
+        Status::BaseBlocked,
+        Status::JointLimits,
+        Status::Stalled,
+        Status::OutsideLimits,
+        Status::BaseNotFree,
+    ];
+
+    /// What the status means, in a sentence for a person.
+    pub fn description(self) -> &'static str {
+        match self {
+            Status::Converged => "converged: the pose is reached within tolerance, joints within limits, base free",
+            Status::MaxIterations => "the iteration budget ran out while the error was still falling (more iterations may converge)",
+            Status::OutOfReach => "the target's height is outside what the tip can reach from any base pose",
+            Status::BaseBlocked => "the costmap stopped the base: it cannot get close enough without entering an inflated obstacle",
+            Status::JointLimits => "joints held at their limits stopped the error from falling",
+            Status::Stalled => "the error stopped falling (a local minimum, or an orientation the arm cannot take there)",
+            Status::OutsideLimits => "the best configuration has a joint outside its limits",
+            Status::BaseNotFree => "the best configuration puts the base where the costmap does not allow it",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One iteration of a recorded solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceRow {
+    /// The attempt this iteration belongs to (0 for the first start).
+    pub attempt: usize,
+    /// The norm of the constrained error before the step.
+    pub error: f64,
+    /// The joint-limit cost H (k_i = 1) before the step.
+    pub cost: f64,
+    /// The configuration before the step.
+    pub q: DVector<f64>,
+}
+
+/// The result of a solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// The best configuration seen: the converged one, or the one with the smallest error. With
+    /// a planar base, its `base_theta` is wrapped into `(-pi, pi]` (FK is unchanged by that).
+    pub q: DVector<f64>,
+    /// The solved robot's base: with [`Base::Planar`](crate::Base::Planar), `q` starts with
+    /// the base pose.
+    pub base: crate::robot::Base,
+    /// True only when the final check passed ([`Status::Converged`]).
+    pub converged: bool,
+    /// Why the solve ended.
+    pub status: Status,
+    /// The number of updates, over all attempts.
+    pub iterations: usize,
+    /// The number of restarts from other start poses.
+    pub restarts: usize,
+    /// The iterations whose step fell back to damped least squares.
+    pub damped_iterations: usize,
+    /// The iterations whose base step was truncated by the costmap.
+    pub truncated_iterations: usize,
+    /// The costmap queries the solve made (free-space checks, bisection steps, the obstacle
+    /// direction counted as four look-ups), restarts included; 0 without a costmap.
+    pub costmap_queries: usize,
+    /// The norm of the constrained position error at `q` (m).
+    pub position_error: f64,
+    /// The norm of the constrained rotation error at `q` (rad).
+    pub rotation_error: f64,
+    /// The joint-limit cost H of eq. (7) with k_i = 1 at `q`.
+    pub cost: f64,
+    /// Every iteration, when [`SolverOptions::record`] is set.
+    pub trace: Vec<TraceRow>,
+}
+
+impl Solution {
+    /// The base pose `(x, y, theta)`, theta in `(-pi, pi]`; `None` for a fixed base, whose `q`
+    /// holds no base pose (its first entries are arm joints).
+    pub fn base_pose(&self) -> Option<[f64; 3]> {
+        (self.base == crate::robot::Base::Planar).then(|| [self.q[0], self.q[1], self.q[2]])
+    }
+}

@@ -1,0 +1,286 @@
+//! One iteration's step: the weighted pseudo-inverse, the nullspace term and joint locking
+//! (eq. 4 and what the default adds to it).
+
+use nalgebra::{DVector, Matrix6, Matrix6xX, Vector2, Vector3, Vector6};
+
+use super::linalg::{solve_spd, weighted_gram};
+use super::Solver;
+
+/// How the base may translate in a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum BaseMotion {
+    /// Along x and y, as weighted.
+    Free,
+    /// Along this unit direction only (sliding along an obstacle).
+    Along(Vector2<f64>),
+    /// Not at all (blocked, no direction known).
+    Locked,
+}
+
+/// Per-solve buffers, allocated once so that iterations allocate nothing.
+pub(super) struct Scratch {
+    /// The factor on the joint-limit term in this attempt (see [`RESTART_SPRING_DECAY`]).
+    pub(super) spring: f64,
+    /// W^-1 with locked joints set to 0.
+    pub(super) active: DVector<f64>,
+    /// The joints locked at a limit (kept from one iteration to the next).
+    pub(super) locked: Vec<bool>,
+    /// The joints released in the current step (each is released at most once per step).
+    pub(super) released: Vec<bool>,
+    /// The multipliers z of the last step's task part: `J# K e = W^-1 J^T z`.
+    pub(super) multipliers: Vector6<f64>,
+    /// The multipliers z' of its nullspace part: `J#' J g = P W^-1 J^T z'`.
+    pub(super) null_multipliers: Vector6<f64>,
+    /// Whether the last step projected in the metric `W P^-1` (false: literal, or no pull).
+    pub(super) metric_used: bool,
+    /// The factor the last step put on the joint-limit term.
+    pub(super) null_space_scale: f64,
+    pub(super) gradient: DVector<f64>,
+    pub(super) qdot: DVector<f64>,
+    pub(super) next: DVector<f64>,
+}
+
+impl Scratch {
+    /// Buffers for a robot of `n` DoFs.
+    pub(super) fn new(n: usize) -> Self {
+        Scratch {
+            spring: 1.0,
+            active: DVector::zeros(n),
+            locked: vec![false; n],
+            released: vec![false; n],
+            multipliers: Vector6::zeros(),
+            null_multipliers: Vector6::zeros(),
+            metric_used: false,
+            null_space_scale: 0.0,
+            gradient: DVector::zeros(n),
+            qdot: DVector::zeros(n),
+            next: DVector::zeros(n),
+        }
+    }
+}
+
+impl Solver<'_> {
+    /// The update of eq. (4) for configuration `q`: writes `scratch.qdot` and returns whether
+    /// the step was damped. Free rows of `error` and `jacobian` are zero.
+    ///
+    /// A joint that sits at a limit and would be pushed beyond it is locked (its W^-1 set to 0)
+    /// and the step recomputed, until no locked joint is left out: eq. (6) alone would clamp that
+    /// joint's share of the step away and leave the other joints' share short of the target, so
+    /// the plain loop can stall at a limit forever.
+    ///
+    /// `base` restricts the base's translation: along one direction (the caller passes the
+    /// Jacobian with its x column replaced by the derivative along that direction; the y column
+    /// drops out), or not at all.
+    pub(super) fn step(
+        &self,
+        q: &DVector<f64>,
+        error: &Vector6<f64>,
+        jacobian: &Matrix6xX<f64>,
+        constrained: [bool; 6],
+        base: BaseMotion,
+        scratch: &mut Scratch,
+    ) -> bool {
+        scratch.active.copy_from(&self.inverse_weights);
+        match base {
+            BaseMotion::Free => {}
+            BaseMotion::Along(_) => scratch.active[1] = 0.0,
+            BaseMotion::Locked => {
+                scratch.active[0] = 0.0;
+                scratch.active[1] = 0.0;
+            }
+        }
+        let task = self.clipped_gain_error(error);
+        let fade = self.null_space_scale(error.norm()) * scratch.spring;
+        let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
+        if let BaseMotion::Along(direction) = base {
+            let rate = scratch.qdot[0];
+            scratch.qdot[0] = direction.x * rate;
+            scratch.qdot[1] = direction.y * rate;
+        }
+        damped
+    }
+
+    /// [`Solver::weighted_step`], locking joints pushed out of their limits (see `step`).
+    fn step_with_locking(
+        &self,
+        q: &DVector<f64>,
+        task: &Vector6<f64>,
+        fade: f64,
+        jacobian: &Matrix6xX<f64>,
+        constrained: [bool; 6],
+        scratch: &mut Scratch,
+    ) -> bool {
+        if !self.options.lock_joints_at_limits {
+            return self.weighted_step(q, task, fade, jacobian, constrained, scratch);
+        }
+        // Start from the joints locked in the previous iteration that are still at their limit:
+        // the set rarely changes from one iteration to the next, so one pass usually suffices.
+        let dofs = self.robot.dofs();
+        for (i, dof) in dofs.iter().enumerate() {
+            let at_limit = q[i] <= dof.lower || q[i] >= dof.upper;
+            scratch.locked[i] &= at_limit;
+            if scratch.locked[i] {
+                scratch.active[i] = 0.0;
+            }
+        }
+        scratch.released.fill(false);
+        let mut damped = false;
+        // Each pass locks or releases at least one joint, and each joint is released at most
+        // once, so the passes end; the bound is a second guard.
+        for _ in 0..=2 * q.len() {
+            damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
+            let mut changed = false;
+            for (i, dof) in dofs.iter().enumerate() {
+                let (at_lower, at_upper) = (q[i] <= dof.lower, q[i] >= dof.upper);
+                if !(at_lower || at_upper) {
+                    continue;
+                }
+                // The joint's velocity if it were free: exact for a free joint, the first-order
+                // estimate from the multipliers for a locked one.
+                let velocity = if scratch.locked[i] {
+                    self.joint_velocity(i, self.inverse_weights[i], q, jacobian, scratch)
+                } else {
+                    scratch.qdot[i]
+                };
+                let pushed_out = (at_lower && velocity < 0.0) || (at_upper && velocity > 0.0);
+                // A joint released in this step that is pushed out again stays locked: without
+                // this the estimate and the recomputed step can disagree back and forth.
+                let may_release = !scratch.released[i];
+                if pushed_out && !scratch.locked[i] {
+                    scratch.locked[i] = true;
+                    scratch.active[i] = 0.0;
+                    changed = true;
+                } else if !pushed_out && scratch.locked[i] && may_release {
+                    scratch.locked[i] = false;
+                    scratch.released[i] = true;
+                    scratch.active[i] = self.inverse_weights[i];
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        damped
+    }
+
+    /// One step with the inverse weights in `scratch.active`:
+    ///
+    /// `qdot = J# K e - N' g`, with `J# = W^-1 J^T A^-1`, `A = J W^-1 J^T`, and the joint-limit
+    /// pull `g` (`g_i = w_i alpha_i (q_i - q_i0)`, the gradient of H preconditioned by
+    /// `P_i = range_i^2 / 2`) projected by `N' = I - J#' J`, the pseudo-inverse `J#'` taken in the
+    /// metric `W P^-1`. `N' P W^-1` is symmetric positive semi-definite, so the nullspace motion
+    /// always descends H (a preconditioned gradient projected in the plain W metric need not,
+    /// and can raise H while claiming to lower it). The literal eq. (4) projects with `N`
+    /// (`P = I`), one linear solve instead of two.
+    fn weighted_step(
+        &self,
+        q: &DVector<f64>,
+        task: &Vector6<f64>,
+        null_space_scale: f64,
+        jacobian: &Matrix6xX<f64>,
+        constrained: [bool; 6],
+        scratch: &mut Scratch,
+    ) -> bool {
+        let inverse_weights = &scratch.active;
+        let mut pulling = false;
+        for i in 0..q.len() {
+            scratch.gradient[i] = null_space_scale
+                * inverse_weights[i]
+                * self.limit_gradient_scale[i]
+                * (q[i] - self.centres[i]);
+            pulling |= scratch.gradient[i] != 0.0;
+        }
+        let metric = self.null_space_metric.as_ref().filter(|_| pulling);
+        // A = J W^-1 J^T (and A' = J P W^-1 J^T); a free row has 1 on the diagonal so that A
+        // stays invertible and its multiplier comes out 0.
+        let mut a = weighted_gram(jacobian, |i| inverse_weights[i]);
+        let mut a_metric = match metric {
+            Some(p) => weighted_gram(jacobian, |i| inverse_weights[i] * p[i]),
+            None => Matrix6::zeros(),
+        };
+        let pull = jacobian * &scratch.gradient;
+        // Literal: one solve, J# (K e + J g) - g. Metric: J# K e - g + P W^-1 J^T A'^-1 J g.
+        let mut rhs = if metric.is_some() { *task } else { task + pull };
+        let mut rhs_metric = pull;
+        for (row, constrained) in constrained.iter().enumerate() {
+            if !constrained {
+                a[(row, row)] = 1.0;
+                a_metric[(row, row)] = 1.0;
+                rhs[row] = 0.0;
+                rhs_metric[row] = 0.0;
+            }
+        }
+        let (multipliers, mut damped) = solve_spd(a, rhs);
+        scratch.multipliers = multipliers;
+        scratch.null_multipliers = Vector6::zeros();
+        if metric.is_some() {
+            let (null_multipliers, null_damped) = solve_spd(a_metric, rhs_metric);
+            scratch.null_multipliers = null_multipliers;
+            damped |= null_damped;
+        }
+        scratch.metric_used = metric.is_some();
+        scratch.null_space_scale = null_space_scale;
+        for i in 0..q.len() {
+            scratch.qdot[i] = self.joint_velocity(i, scratch.active[i], q, jacobian, scratch);
+        }
+        damped
+    }
+
+    /// Joint i's velocity in the last step, for inverse weight `w`: with the weight the step
+    /// used, the velocity it computed; with a locked joint's own weight, the first-order velocity
+    /// it would have if released (the multipliers held fixed).
+    fn joint_velocity(
+        &self,
+        i: usize,
+        w: f64,
+        q: &DVector<f64>,
+        jacobian: &Matrix6xX<f64>,
+        scratch: &Scratch,
+    ) -> f64 {
+        let column = jacobian.column(i);
+        let pull = scratch.null_space_scale * w * self.limit_gradient_scale[i] * (q[i] - self.centres[i]);
+        let projected = match (&self.null_space_metric, scratch.metric_used) {
+            (Some(p), true) => w * p[i] * column.dot(&scratch.null_multipliers),
+            _ => 0.0,
+        };
+        w * column.dot(&scratch.multipliers) - pull + projected
+    }
+
+    /// The factor on the joint-limit term at error norm `error` (see
+    /// [`SolverOptions::null_space_fade`]).
+    fn null_space_scale(&self, error: f64) -> f64 {
+        let fade = self.options.null_space_fade;
+        if fade > 0.0 {
+            (error / fade).min(1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// `K e` with the position and rotation parts clipped to their maximum norms.
+    fn clipped_gain_error(&self, error: &Vector6<f64>) -> Vector6<f64> {
+        let clip = |v: Vector3<f64>, limit: f64| {
+            let norm = v.norm();
+            if norm > limit {
+                v * (limit / norm)
+            } else {
+                v
+            }
+        };
+        let linear = clip(
+            error.fixed_rows::<3>(0).into_owned(),
+            self.options.max_linear_error,
+        );
+        let angular = clip(
+            error.fixed_rows::<3>(3).into_owned(),
+            self.options.max_angular_error,
+        );
+        let mut out = Vector6::zeros();
+        for k in 0..3 {
+            out[k] = self.options.task_gain[k] * linear[k];
+            out[k + 3] = self.options.task_gain[k + 3] * angular[k];
+        }
+        out
+    }
+}
