@@ -200,7 +200,9 @@ def test_bad_options_are_named(amigo: basepose.Robot) -> None:
         basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(weights=np.ones(3)))
     with pytest.raises(basepose.InputError, match=r"solver option task_gain\[0\] is -1"):
         basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(task_gain=-1.0))
-    with pytest.raises(basepose.InputError, match="solver option joint_limit_gain is -0.1, but must be finite and >= 0"):
+    with pytest.raises(
+        basepose.InputError, match="solver option joint_limit_gain is -0.1, but must be finite and >= 0"
+    ):
         basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(joint_limit_gain=-0.1))
     with pytest.raises(basepose.InputError, match="solver option tolerance is 0, but must be positive"):
         basepose.solve(amigo, np.eye(4), options=basepose.SolverOptions(tolerance=0.0))

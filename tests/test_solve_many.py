@@ -65,7 +65,9 @@ def test_bad_batches_are_named(robot, targets) -> None:
         basepose.solve_many(robot, broken)
     scaled = targets.copy()
     scaled[2, :3, :3] *= 2.0
-    with pytest.raises(basepose.InputError, match=r"targets\[2\] is not a valid pose: .*not a rotation matrix"):
+    with pytest.raises(
+        basepose.InputError, match=r"targets\[2\] is not a valid pose: .*not a rotation matrix"
+    ):
         basepose.solve_many(robot, scaled)
     with pytest.raises(basepose.InputError, match="q0 must have shape"):
         basepose.solve_many(robot, targets, np.zeros((3, robot.dof)))

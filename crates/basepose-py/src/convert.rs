@@ -31,7 +31,9 @@ pub fn shape_text(shape: &[usize]) -> String {
 pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray> {
     // numpy reads None as a NaN scalar: refuse it by name instead.
     if value.is_none() {
-        return Err(input_error(format!("{what} must be an array of numbers, got None")));
+        return Err(input_error(format!(
+            "{what} must be an array of numbers, got None"
+        )));
     }
     // A float64 numpy array of the machine's byte order is read without calling into Python: its
     // memory as it is when C-contiguous, element by element in index order otherwise (a

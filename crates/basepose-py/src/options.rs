@@ -139,10 +139,12 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
                 let array = float_array(v, "weights")?;
                 match array.shape.as_slice() {
                     [_] => Some(array.data),
-                    [] => return Err(input_error(format!(
+                    [] => {
+                        return Err(input_error(format!(
                         "weights must be one positive number per DoF (a 1-D array), got the single number {}",
                         array.data[0]
-                    ))),
+                    )))
+                    }
                     shape => {
                         return Err(input_error(format!(
                             "weights must be a 1-D array, one per DoF, got shape {}",

@@ -12,7 +12,10 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(300);
-    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data/amigo.urdf");
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../python/basepose/data/amigo.urdf"
+    );
     let robot = Robot::from_urdf_file(urdf, "amigo/grippoint_left", Base::Planar).expect("AMIGO loads");
     let mut target = Frame::identity();
     target.translation = nalgebra::Vector3::new(1.5, 0.0, 0.8);
