@@ -166,6 +166,18 @@ pub fn class_name(err: &Error) -> &'static str {
         | Error::RotatedMapOrigin { .. }
         | Error::MapImage { .. } => "MapFileError",
         Error::NoFreeInitialPose { .. } => "NoFreePoseError",
+        Error::MeshNotFound { .. } => "FileReadError",
+        Error::UnsupportedMeshFormat { .. }
+        | Error::MeshParse { .. }
+        | Error::DegenerateMesh { .. }
+        | Error::InvalidUri { .. }
+        | Error::InvalidPose { .. }
+        | Error::DuplicateObstacle { .. }
+        | Error::SceneFile { .. }
+        | Error::EmptyScene { .. } => "InputError",
+        // The obstacle's name is in the message; the class is that of the cause (a missing mesh
+        // file stays a FileReadError).
+        Error::InvalidObstacle { source, .. } => class_name(source),
         _ => "BaseposeError",
     }
 }

@@ -383,6 +383,112 @@ pub enum Error {
         /// How many samples were tried.
         samples: usize,
     },
+
+    // --- Meshes, shapes and scenes. ---
+    /// A mesh file whose name ends in an extension basepose does not read.
+    #[error("cannot read mesh {path}: unsupported format {extension:?}; basepose reads .stl, .dae (COLLADA) and .obj")]
+    UnsupportedMeshFormat {
+        /// The mesh file.
+        path: PathBuf,
+        /// Its extension as written (empty when it has none).
+        extension: String,
+    },
+
+    /// A mesh file that cannot be read as its format: truncated, a number that is not finite, an
+    /// index out of range, no triangles.
+    #[error("malformed mesh {path}: {message}")]
+    MeshParse {
+        /// The mesh file (or the label given for bytes read from elsewhere).
+        path: PathBuf,
+        /// What is wrong, naming the element, line or byte offset.
+        message: String,
+    },
+
+    /// A mesh whose vertices all coincide or lie on one line or plane, so that it encloses no
+    /// volume and has no solid convex hull.
+    #[error("mesh {path} is degenerate: {message}; a collision mesh must enclose a volume")]
+    DegenerateMesh {
+        /// The mesh file.
+        path: PathBuf,
+        /// How it is degenerate, with the sizes measured.
+        message: String,
+    },
+
+    /// A mesh URI or path that names no existing file in any of the places it may be in.
+    #[error("mesh {uri:?} not found; {}", tried_list(tried))]
+    MeshNotFound {
+        /// The URI or path as written.
+        uri: String,
+        /// Every path that was tried, in order.
+        tried: Vec<PathBuf>,
+    },
+
+    /// A mesh URI that cannot be resolved at all: an unsupported scheme, or `package://` without
+    /// a package name.
+    #[error("cannot resolve mesh URI {uri:?}: {message}")]
+    InvalidUri {
+        /// The URI as written.
+        uri: String,
+        /// What is wrong with it.
+        message: String,
+    },
+
+    /// A pose that is not a finite rigid transform (a 4x4 matrix whose rotation is not
+    /// orthonormal with determinant +1, whose last row is not 0 0 0 1, or with NaN or infinity).
+    #[error("{what} is not a rigid transform: {message}")]
+    InvalidPose {
+        /// Which pose (`pose matrix`, `pose_a`, ...).
+        what: String,
+        /// What is wrong, quoting the value.
+        message: String,
+    },
+
+    /// A scene already holds an obstacle of this name.
+    #[error("the scene already has an obstacle named {name:?}; obstacle names must be unique")]
+    DuplicateObstacle {
+        /// The repeated name.
+        name: String,
+    },
+
+    /// An obstacle of a scene cannot be made: wraps the error of its shape, pose or mesh.
+    #[error("obstacle {obstacle:?}: {source}")]
+    InvalidObstacle {
+        /// The obstacle's name.
+        obstacle: String,
+        /// What is wrong with it.
+        #[source]
+        source: Box<Error>,
+    },
+
+    /// A scene file (or string) that is not YAML basepose accepts, or does not follow the scene
+    /// format.
+    #[error("malformed scene {origin}: {message}")]
+    SceneFile {
+        /// Where the text came from: a file path, or `<string>`.
+        origin: String,
+        /// What is wrong, naming the object and key.
+        message: String,
+    },
+
+    /// A scene without obstacles, asked for something that needs at least one.
+    #[error("the scene has no obstacles, so {what} has no extent; give the extent instead")]
+    EmptyScene {
+        /// What was asked for.
+        what: &'static str,
+    },
+
+    /// A distance or contact query that parry cannot answer for this pair of shapes.
+    #[error("no {query} between a {a} and a {b}: {message}")]
+    GeometryQuery {
+        /// The query (`contact`, `intersection test`).
+        query: &'static str,
+        /// The first shape's kind.
+        a: &'static str,
+        /// The second shape's kind.
+        b: &'static str,
+        /// Why it failed.
+        message: &'static str,
+    },
 }
 
 impl Error {
@@ -398,6 +504,17 @@ impl Error {
             actual: actual.to_string(),
         }
     }
+}
+
+/// The paths a mesh was looked for in, for [`Error::MeshNotFound`].
+fn tried_list(tried: &[PathBuf]) -> String {
+    if tried.is_empty() {
+        return "there is nowhere to look: no package folders were given and ROS_PACKAGE_PATH and \
+                AMENT_PREFIX_PATH are empty"
+            .to_string();
+    }
+    let paths: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
+    format!("tried: {}", paths.join(", "))
 }
 
 /// Checks that every value is finite, naming the first one that is not.

@@ -30,6 +30,7 @@ pub mod costmap;
 pub mod error;
 mod file;
 pub mod footprint;
+pub mod geometry;
 pub mod initial;
 pub mod robot;
 pub mod solver;
@@ -44,6 +45,11 @@ pub use baselines::{
 pub use costmap::{CellState, Costmap, MapMode, COST_DECAY, OCCUPIED_THRESHOLD};
 pub use error::{Error, Result};
 pub use footprint::Footprint;
+pub use geometry::{
+    clear_hull_cache, contact_within, convex_hull, pose_from_matrix, signed_distance, Aabb, Contact,
+    ConvexHull, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver, FLATNESS_TOLERANCE,
+    MAX_COORDINATE, MAX_SHAPE_SIZE, RIGIDITY_TOLERANCE,
+};
 pub use initial::{
     arm_side, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions, PoseSample,
     MAX_INITIAL_POSE_SAMPLES,

@@ -1,0 +1,659 @@
+//! COLLADA (`.dae`) geometry, read with `roxmltree`.
+//!
+//! Each `<geometry>` that the visual scene instances (`<visual_scene>` -> `<node>`, nested ->
+//! `<instance_geometry url="#id">`, also through `<instance_node>`) contributes its `<mesh>`'s
+//! polygons, with the vertices moved by the node transforms above it: `<matrix>` (row-major),
+//! `<translate>`, `<rotate>` (axis and degrees) and `<scale>`, composed in document order, each
+//! node's after its parent's. The asset's `<up_axis>` and `<unit>` are ignored, as RViz and
+//! MoveIt ignore them. A file whose visual scene instances no geometry yields every geometry
+//! untransformed.
+//!
+//! A primitive's `<input semantic="VERTEX" offset>` names the `<vertices>` whose `POSITION`
+//! `<source>` holds the positions (a `float_array` read through its `<accessor>`'s offset and
+//! stride); `<p>` interleaves one index per input, so the vertex index of corner `k` is
+//! `p[k * stride + offset]` with `stride` the largest input offset plus one. `<triangles>`,
+//! `<polylist>` (with `<vcount>`), `<polygons>` (holes of `<ph>` are ignored: they do not change
+//! the hull), `<trifans>` and `<tristrips>` are read; lines are not surfaces and are skipped.
+//!
+//! Bounds: the text's nesting is checked before parsing ([`crate::xml::check_depth`]), the walk
+//! of the scene graph (which `<instance_node>` can make exponential) visits at most one node per
+//! byte of the file, and the instanced vertices and triangles may not outnumber the file's bytes.
+
+use std::collections::HashMap;
+
+use nalgebra::{Matrix4, Point3, Unit, Vector3};
+use roxmltree::{Document, Node};
+
+use super::mesh::parse_number;
+use crate::xml::{check_depth, MAX_XML_DEPTH};
+
+type Parsed = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
+/// The positions and triangles of one `<geometry>`, in its own frame.
+struct Geometry {
+    positions: Vec<Point3<f64>>,
+    triangles: Vec<[u32; 3]>,
+}
+
+/// The vertices and triangles of a COLLADA file's bytes, or what is wrong with them.
+pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
+    let text = std::str::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))?;
+    check_depth(text, MAX_XML_DEPTH)
+        .map_err(|line| format!("elements nest more than {MAX_XML_DEPTH} levels deep (line {line})"))?;
+    let document = Document::parse(text).map_err(|e| format!("not well-formed XML: {e}"))?;
+    let root = document.root_element();
+    if root.tag_name().name() != "COLLADA" {
+        return Err(format!(
+            "the root element is <{}>, not <COLLADA>",
+            root.tag_name().name()
+        ));
+    }
+    let ids: HashMap<&str, Node> = root
+        .descendants()
+        .filter_map(|n| n.attribute("id").map(|id| (id, n)))
+        .collect();
+    let mut reader = Reader {
+        ids,
+        geometries: HashMap::new(),
+        out: (Vec::new(), Vec::new()),
+        budget: text.len(),
+        visits: text.len(),
+    };
+    if let Some(scene) = visual_scene(root, &reader.ids) {
+        for node in scene.children().filter(|n| n.has_tag_name_local("node")) {
+            reader.node(node, &Matrix4::identity(), 0)?;
+        }
+    }
+    if reader.out.1.is_empty() {
+        let all: Vec<Node> = root
+            .descendants()
+            .filter(|n| n.has_tag_name_local("geometry"))
+            .collect();
+        for geometry in all {
+            reader.instance(geometry, &Matrix4::identity())?;
+        }
+    }
+    Ok(reader.out)
+}
+
+/// The visual scene `<scene><instance_visual_scene url>` names, else the first one.
+fn visual_scene<'a>(root: Node<'a, 'a>, ids: &HashMap<&str, Node<'a, 'a>>) -> Option<Node<'a, 'a>> {
+    let named = child(root, "scene")
+        .and_then(|s| child(s, "instance_visual_scene"))
+        .and_then(|i| i.attribute("url"))
+        .and_then(|url| ids.get(url.strip_prefix('#').unwrap_or(url)))
+        .filter(|n| n.has_tag_name_local("visual_scene"))
+        .copied();
+    named.or_else(|| root.descendants().find(|n| n.has_tag_name_local("visual_scene")))
+}
+
+trait LocalName {
+    fn has_tag_name_local(&self, name: &str) -> bool;
+}
+
+impl LocalName for Node<'_, '_> {
+    /// Element names are compared without their namespace (COLLADA 1.4 and 1.5 differ in it).
+    fn has_tag_name_local(&self, name: &str) -> bool {
+        self.is_element() && self.tag_name().name() == name
+    }
+}
+
+fn child<'a>(node: Node<'a, 'a>, name: &str) -> Option<Node<'a, 'a>> {
+    node.children().find(|n| n.has_tag_name_local(name))
+}
+
+/// What an element is called in messages: `<node id="base">`.
+fn describe(node: Node) -> String {
+    let name = node.tag_name().name();
+    match node.attribute("id").or_else(|| node.attribute("name")) {
+        Some(id) => format!("<{name} id=\"{id}\">"),
+        None => format!(
+            "<{name}> (line {})",
+            node.document().text_pos_at(node.range().start).row
+        ),
+    }
+}
+
+struct Reader<'a> {
+    ids: HashMap<&'a str, Node<'a, 'a>>,
+    geometries: HashMap<roxmltree::NodeId, Geometry>,
+    out: Parsed,
+    /// How many more vertices plus triangles may be instanced.
+    budget: usize,
+    /// How many more scene nodes may be visited.
+    visits: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn node(&mut self, node: Node<'a, 'a>, parent: &Matrix4<f64>, depth: usize) -> Result<(), String> {
+        if depth > MAX_XML_DEPTH {
+            return Err(format!(
+                "the scene graph nests more than {MAX_XML_DEPTH} nodes deep at {} (a cycle of <instance_node>?)",
+                describe(node)
+            ));
+        }
+        self.visits = self.visits.checked_sub(1).ok_or_else(|| {
+            "the scene graph instances more nodes than the file has bytes (<instance_node> repeated)"
+                .to_string()
+        })?;
+        let transform = parent * local_transform(node)?;
+        for item in node.children().filter(Node::is_element) {
+            match item.tag_name().name() {
+                "node" => self.node(item, &transform, depth + 1)?,
+                "instance_node" => {
+                    let target = self.resolve(item, "node")?;
+                    self.node(target, &transform, depth + 1)?;
+                }
+                "instance_geometry" => {
+                    let geometry = self.resolve(item, "geometry")?;
+                    self.instance(geometry, &transform)?;
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The element of kind `what` that `instance`'s `url="#id"` names.
+    fn resolve(&self, instance: Node<'a, 'a>, what: &str) -> Result<Node<'a, 'a>, String> {
+        let url = instance.attribute("url").unwrap_or_default();
+        self.ids
+            .get(url.strip_prefix('#').unwrap_or(url))
+            .filter(|n| n.has_tag_name_local(what))
+            .copied()
+            .ok_or_else(|| {
+                format!(
+                    "{} names {url:?}, which is no <{what}> of the file",
+                    describe(instance)
+                )
+            })
+    }
+
+    /// Appends the geometry's triangles, its positions moved by `transform`.
+    fn instance(&mut self, geometry: Node<'a, 'a>, transform: &Matrix4<f64>) -> Result<(), String> {
+        if !self.geometries.contains_key(&geometry.id()) {
+            let read = read_geometry(geometry, &self.ids)?;
+            self.geometries.insert(geometry.id(), read);
+        }
+        let Some(read) = self.geometries.get(&geometry.id()) else {
+            return Ok(());
+        };
+        let cost = read.positions.len() + read.triangles.len();
+        self.budget = self.budget.checked_sub(cost).ok_or_else(|| {
+            format!(
+                "{} is instanced so often that the mesh would have more vertices and triangles than the file has bytes",
+                describe(geometry)
+            )
+        })?;
+        let (vertices, triangles) = &mut self.out;
+        let first = u32::try_from(vertices.len()).map_err(|_| "too many vertices".to_string())?;
+        let rotation = transform.fixed_view::<3, 3>(0, 0);
+        let translation = transform.fixed_view::<3, 1>(0, 3);
+        vertices.extend(
+            read.positions
+                .iter()
+                .map(|p| Point3::from(rotation * p.coords + translation)),
+        );
+        triangles.extend(read.triangles.iter().map(|t| t.map(|i| i + first)));
+        Ok(())
+    }
+}
+
+/// The node's own transform: its transform elements multiplied in document order.
+fn local_transform(node: Node) -> Result<Matrix4<f64>, String> {
+    let mut m = Matrix4::identity();
+    for item in node.children().filter(Node::is_element) {
+        let name = item.tag_name().name();
+        let numbers = |count: usize| -> Result<Vec<f64>, String> {
+            let values = floats(item)?;
+            if values.len() == count {
+                Ok(values)
+            } else {
+                Err(format!(
+                    "{} needs {count} numbers, got {}",
+                    describe(item),
+                    values.len()
+                ))
+            }
+        };
+        let step = match name {
+            "matrix" => Matrix4::from_row_slice(&numbers(16)?),
+            "translate" => {
+                let v = numbers(3)?;
+                Matrix4::new_translation(&Vector3::new(v[0], v[1], v[2]))
+            }
+            "scale" => {
+                let v = numbers(3)?;
+                Matrix4::new_nonuniform_scaling(&Vector3::new(v[0], v[1], v[2]))
+            }
+            "rotate" => {
+                let v = numbers(4)?;
+                let angle = v[3].to_radians();
+                match Unit::try_new(Vector3::new(v[0], v[1], v[2]), 0.0) {
+                    Some(axis) => Matrix4::from_axis_angle(&axis, angle),
+                    None if angle == 0.0 => Matrix4::identity(),
+                    None => return Err(format!("{} rotates about a zero axis", describe(item))),
+                }
+            }
+            "lookat" | "skew" => {
+                let instances = node
+                    .descendants()
+                    .any(|n| n.has_tag_name_local("instance_geometry"));
+                if instances {
+                    return Err(format!(
+                        "{} has a <{name}> transform, which basepose does not support",
+                        describe(node)
+                    ));
+                }
+                continue;
+            }
+            _ => continue,
+        };
+        m *= step;
+    }
+    Ok(m)
+}
+
+/// The whitespace-separated finite numbers of an element's text.
+fn floats(node: Node) -> Result<Vec<f64>, String> {
+    node.text()
+        .unwrap_or_default()
+        .split_whitespace()
+        .map(|w| parse_number(w).map_err(|e| format!("{}: {e}", describe(node))))
+        .collect()
+}
+
+/// The whitespace-separated indices of an element's text.
+fn indices(node: Node) -> Result<Vec<u32>, String> {
+    node.text()
+        .unwrap_or_default()
+        .split_whitespace()
+        .map(|w| {
+            w.parse::<u32>()
+                .map_err(|_| format!("{}: {w:?} is not an index", describe(node)))
+        })
+        .collect()
+}
+
+/// The positions and triangles of a `<geometry>` (none when it holds no `<mesh>`).
+fn read_geometry<'a>(geometry: Node<'a, 'a>, ids: &HashMap<&str, Node<'a, 'a>>) -> Result<Geometry, String> {
+    let Some(mesh) = child(geometry, "mesh") else {
+        return Ok(Geometry {
+            positions: Vec::new(),
+            triangles: Vec::new(),
+        });
+    };
+    let mut positions: Option<(roxmltree::NodeId, Vec<Point3<f64>>)> = None;
+    let mut triangles = Vec::new();
+    for primitive in mesh.children().filter(Node::is_element) {
+        let kind = primitive.tag_name().name();
+        if !matches!(
+            kind,
+            "triangles" | "polylist" | "polygons" | "trifans" | "tristrips"
+        ) {
+            continue;
+        }
+        let inputs: Vec<Node> = primitive
+            .children()
+            .filter(|n| n.has_tag_name_local("input"))
+            .collect();
+        let mut stride = 1usize;
+        let mut vertex = None;
+        for input in &inputs {
+            let offset: usize = input
+                .attribute("offset")
+                .unwrap_or("0")
+                .parse()
+                .map_err(|_| format!("{}: an <input> offset is not an index", describe(primitive)))?;
+            stride = stride.max(offset.saturating_add(1));
+            if input.attribute("semantic") == Some("VERTEX") {
+                vertex = Some((offset, input.attribute("source").unwrap_or_default()));
+            }
+        }
+        let Some((offset, source)) = vertex else {
+            return Err(format!(
+                "{} in {} has no VERTEX input",
+                describe(primitive),
+                describe(geometry)
+            ));
+        };
+        let vertices = lookup(ids, source, "vertices", geometry)?;
+        if positions.as_ref().map_or(true, |(id, _)| *id != vertices.id()) {
+            if positions.is_some() {
+                return Err(format!("{} uses two <vertices> elements", describe(geometry)));
+            }
+            positions = Some((vertices.id(), read_positions(vertices, ids)?));
+        }
+        let count = positions.as_ref().map_or(0, |(_, p)| p.len());
+        let corner = |p: &[u32], k: usize| -> Result<u32, String> {
+            let index = p[k * stride + offset];
+            if (index as usize) < count {
+                Ok(index)
+            } else {
+                Err(format!(
+                    "{} in {} uses vertex {index}, but its source has {count} positions",
+                    describe(primitive),
+                    describe(geometry)
+                ))
+            }
+        };
+        let lists: Vec<Node> = if kind == "polygons" {
+            // A <ph>'s outer boundary is its <p>; its <h> holes do not change the hull.
+            primitive
+                .children()
+                .flat_map(|n| {
+                    if n.has_tag_name_local("ph") {
+                        child(n, "p")
+                    } else {
+                        Some(n)
+                    }
+                })
+                .filter(|n| n.has_tag_name_local("p"))
+                .collect()
+        } else {
+            primitive
+                .children()
+                .filter(|n| n.has_tag_name_local("p"))
+                .collect()
+        };
+        let vcount = match child(primitive, "vcount") {
+            Some(v) if kind == "polylist" => Some(indices(v)?),
+            _ => None,
+        };
+        for list in lists {
+            let p = indices(list)?;
+            if p.len() % stride != 0 {
+                return Err(format!(
+                    "{} has {} indices, not a multiple of its {stride} inputs",
+                    describe(list),
+                    p.len()
+                ));
+            }
+            let corners = p.len() / stride;
+            let polygon = |start: usize, n: usize, out: &mut Vec<[u32; 3]>| -> Result<(), String> {
+                for k in 1..n.saturating_sub(1) {
+                    out.push([
+                        corner(&p, start)?,
+                        corner(&p, start + k)?,
+                        corner(&p, start + k + 1)?,
+                    ]);
+                }
+                Ok(())
+            };
+            match kind {
+                "triangles" => {
+                    if corners % 3 != 0 {
+                        return Err(format!(
+                            "{} has {corners} corners, not a multiple of 3",
+                            describe(list)
+                        ));
+                    }
+                    for t in 0..corners / 3 {
+                        polygon(3 * t, 3, &mut triangles)?;
+                    }
+                }
+                "polylist" => {
+                    let counts = vcount.as_deref().unwrap_or_default();
+                    let total: u64 = counts.iter().map(|&c| u64::from(c)).sum();
+                    if total != corners as u64 {
+                        return Err(format!(
+                            "{}: <vcount> adds up to {total} corners, but <p> has {corners}",
+                            describe(primitive)
+                        ));
+                    }
+                    let mut start = 0;
+                    for &n in counts {
+                        polygon(start, n as usize, &mut triangles)?;
+                        start += n as usize;
+                    }
+                }
+                "polygons" | "trifans" => polygon(0, corners, &mut triangles)?,
+                _ => {
+                    // tristrips: every three consecutive corners, alternating orientation.
+                    for k in 0..corners.saturating_sub(2) {
+                        let (a, b) = if k % 2 == 0 { (k, k + 1) } else { (k + 1, k) };
+                        triangles.push([corner(&p, a)?, corner(&p, b)?, corner(&p, k + 2)?]);
+                    }
+                }
+            }
+        }
+    }
+    Ok(Geometry {
+        positions: positions.map(|(_, p)| p).unwrap_or_default(),
+        triangles,
+    })
+}
+
+/// The element of kind `what` that `url` (`#id`) names, for a message about `from`.
+fn lookup<'a>(
+    ids: &HashMap<&str, Node<'a, 'a>>,
+    url: &str,
+    what: &str,
+    from: Node,
+) -> Result<Node<'a, 'a>, String> {
+    ids.get(url.strip_prefix('#').unwrap_or(url))
+        .filter(|n| n.has_tag_name_local(what))
+        .copied()
+        .ok_or_else(|| {
+            format!(
+                "{} refers to {url:?}, which is no <{what}> of the file",
+                describe(from)
+            )
+        })
+}
+
+/// The positions of a `<vertices>` element: its POSITION `<source>`, through the accessor.
+fn read_positions<'a>(
+    vertices: Node<'a, 'a>,
+    ids: &HashMap<&str, Node<'a, 'a>>,
+) -> Result<Vec<Point3<f64>>, String> {
+    let source = vertices
+        .children()
+        .find(|n| n.has_tag_name_local("input") && n.attribute("semantic") == Some("POSITION"))
+        .and_then(|n| n.attribute("source"))
+        .ok_or_else(|| format!("{} has no POSITION input", describe(vertices)))?;
+    let source = lookup(ids, source, "source", vertices)?;
+    let accessor = child(source, "technique_common").and_then(|t| child(t, "accessor"));
+    let array = match accessor.and_then(|a| a.attribute("source")) {
+        Some(url) => ids
+            .get(url.strip_prefix('#').unwrap_or(url))
+            .filter(|n| n.has_tag_name_local("float_array"))
+            .copied(),
+        None => child(source, "float_array"),
+    }
+    .ok_or_else(|| format!("{} has no <float_array> of positions", describe(source)))?;
+    let values = floats(array)?;
+    let attribute = |name: &str, default: usize| -> Result<usize, String> {
+        match accessor.and_then(|a| a.attribute(name)) {
+            None => Ok(default),
+            Some(v) => v
+                .parse()
+                .map_err(|_| format!("{}: accessor {name} {v:?} is not a count", describe(source))),
+        }
+    };
+    let stride = attribute("stride", 3)?;
+    let offset = attribute("offset", 0)?;
+    let count = attribute("count", values.len().saturating_sub(offset) / stride.max(1))?;
+    if stride < 3 {
+        return Err(format!(
+            "{}: positions need a stride of at least 3, got {stride}",
+            describe(source)
+        ));
+    }
+    let needed = count
+        .checked_mul(stride)
+        .and_then(|n| n.checked_add(offset))
+        .filter(|&n| count == 0 || n - stride + 3 <= values.len());
+    if needed.is_none() {
+        return Err(format!(
+            "{}: the accessor reads {count} positions of stride {stride} from offset {offset}, but the array holds {} numbers",
+            describe(source),
+            values.len()
+        ));
+    }
+    Ok((0..count)
+        .map(|i| {
+            let at = offset + i * stride;
+            Point3::new(values[at], values[at + 1], values[at + 2])
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CUBE_POSITIONS: &str = "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1";
+
+    fn document(primitives: &str, scene: &str) -> String {
+        format!(
+            r##"<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit meter="0.01"/><up_axis>Y_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="cube">
+      <mesh>
+        <source id="pos"><float_array id="pos-array" count="24">{CUBE_POSITIONS}</float_array>
+          <technique_common><accessor source="#pos-array" count="8" stride="3"/></technique_common>
+        </source>
+        <source id="nrm"><float_array id="nrm-array" count="3">0 0 1</float_array></source>
+        <vertices id="verts"><input semantic="POSITION" source="#pos"/></vertices>
+        {primitives}
+      </mesh>
+    </geometry>
+  </library_geometries>
+  <library_visual_scenes><visual_scene id="s">{scene}</visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>"##
+        )
+    }
+
+    /// The 12 triangles of the unit cube, each index followed by a normal index (stride 2).
+    const TRIANGLES: &str = r##"<triangles count="12">
+          <input semantic="VERTEX" source="#verts" offset="0"/>
+          <input semantic="NORMAL" source="#nrm" offset="1"/>
+          <p>0 0 2 0 1 0  0 0 3 0 2 0  4 0 5 0 6 0  4 0 6 0 7 0  0 0 1 0 5 0  0 0 5 0 4 0
+             1 0 2 0 6 0  1 0 6 0 5 0  2 0 3 0 7 0  2 0 7 0 6 0  3 0 0 0 4 0  3 0 4 0 7 0</p>
+        </triangles>"##;
+
+    fn bounds(points: &[Point3<f64>]) -> ([f64; 3], [f64; 3]) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        (lo, hi)
+    }
+
+    #[test]
+    fn node_transforms_compose_in_document_order_and_up_axis_is_ignored() {
+        let scene = r##"<node id="outer"><translate>10 0 0</translate>
+              <node id="inner"><rotate>0 0 1 90</rotate><scale>2 1 1</scale>
+                <instance_geometry url="#cube"/></node></node>"##;
+        let (vertices, triangles) = parse(document(TRIANGLES, scene).as_bytes()).unwrap();
+        assert_eq!((vertices.len(), triangles.len()), (8, 12));
+        assert_eq!(triangles[0], [0, 2, 1]);
+        // x scaled by 2, then rotated 90 degrees about z (x -> y), then moved by 10 along x.
+        let (lo, hi) = bounds(&vertices);
+        let close = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        assert!(
+            close(lo, [9.0, 0.0, 0.0]) && close(hi, [10.0, 2.0, 1.0]),
+            "{lo:?} {hi:?}"
+        );
+    }
+
+    #[test]
+    fn matrices_are_row_major_and_instances_repeat() {
+        let scene = r##"<node><matrix>1 0 0 5  0 1 0 0  0 0 1 0  0 0 0 1</matrix><instance_geometry url="#cube"/></node>
+                        <node><instance_geometry url="#cube"/></node>"##;
+        let (vertices, triangles) = parse(document(TRIANGLES, scene).as_bytes()).unwrap();
+        assert_eq!((vertices.len(), triangles.len()), (16, 24));
+        assert_eq!(vertices[1], Point3::new(6.0, 0.0, 0.0));
+        assert_eq!(triangles[12], [8, 10, 9]);
+    }
+
+    #[test]
+    fn polylists_polygons_fans_and_strips_are_triangulated() {
+        let faces = "<input semantic=\"VERTEX\" source=\"#verts\" offset=\"0\"/>";
+        let polylist =
+            format!("<polylist count=\"2\">{faces}<vcount>4 3</vcount><p>0 1 2 3 4 5 6</p></polylist>");
+        let polygons =
+            format!("<polygons>{faces}<p>0 1 2 3</p><ph><p>4 5 6 7</p><h>5 6 7</h></ph></polygons>");
+        let fans =
+            format!("<trifans>{faces}<p>0 1 2 3</p></trifans><tristrips>{faces}<p>4 5 6 7</p></tristrips>");
+        let scene = "<node><instance_geometry url=\"#cube\"/></node>";
+        let (_, t) = parse(document(&polylist, scene).as_bytes()).unwrap();
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3], [4, 5, 6]]);
+        let (_, t) = parse(document(&polygons, scene).as_bytes()).unwrap();
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]]);
+        let (_, t) = parse(document(&fans, scene).as_bytes()).unwrap();
+        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [6, 5, 7]]);
+    }
+
+    #[test]
+    fn geometries_no_scene_instances_are_used_untransformed() {
+        let scene = "<node><translate>1 2 3</translate></node>";
+        let (vertices, triangles) = parse(document(TRIANGLES, scene).as_bytes()).unwrap();
+        assert_eq!((vertices.len(), triangles.len()), (8, 12));
+        assert_eq!(vertices[6], Point3::new(1.0, 1.0, 1.0));
+    }
+
+    #[test]
+    fn malformed_files_say_what_is_wrong() {
+        let scene = "<node><instance_geometry url=\"#cube\"/></node>";
+        let out_of_range = TRIANGLES.replacen("0 0 2 0 1 0", "0 0 2 0 8 0", 1);
+        let err = parse(document(&out_of_range, scene).as_bytes()).unwrap_err();
+        assert!(
+            err.contains("vertex 8") && err.contains("8 positions") && err.contains("cube"),
+            "{err}"
+        );
+        let odd = TRIANGLES.replacen("0 0 2 0 1 0", "0 0 2 0 1", 1);
+        assert!(parse(document(&odd, scene).as_bytes())
+            .unwrap_err()
+            .contains("multiple of its 2 inputs"));
+        let nan = document(TRIANGLES, scene).replacen("1 1 0 0 1 0", "1 1 0 nan 1 0", 1);
+        assert!(parse(nan.as_bytes()).unwrap_err().contains("must be finite"));
+        let short = document(TRIANGLES, scene).replacen("count=\"8\"", "count=\"9\"", 1);
+        assert!(parse(short.as_bytes()).unwrap_err().contains("reads 9 positions"));
+        let dangling = document(TRIANGLES, "<node><instance_geometry url=\"#nope\"/></node>");
+        assert!(parse(dangling.as_bytes()).unwrap_err().contains("\"#nope\""));
+        let deep = format!(
+            "<COLLADA>{}{}</COLLADA>",
+            "<node>".repeat(300),
+            "</node>".repeat(300)
+        );
+        assert!(parse(deep.as_bytes()).unwrap_err().contains("nest more than 256"));
+        assert!(parse(b"<COLLADA><unclosed></COLLADA>")
+            .unwrap_err()
+            .contains("well-formed"));
+        assert!(parse(b"<mesh/>").unwrap_err().contains("not <COLLADA>"));
+    }
+
+    #[test]
+    fn instance_node_cycles_and_bombs_are_bounded() {
+        let cycle = document(
+            TRIANGLES,
+            "<node id=\"a\"><instance_node url=\"#a\"/><instance_geometry url=\"#cube\"/></node>",
+        );
+        assert!(parse(cycle.as_bytes()).is_err());
+        // Each level instances the next twice: 2^40 visits unless the walk is bounded.
+        let mut nodes = String::from("<library_nodes>");
+        for level in 0..40 {
+            nodes += &format!(
+                "<node id=\"n{level}\"><instance_node url=\"#n{next}\"/><instance_node url=\"#n{next}\"/></node>",
+                next = level + 1
+            );
+        }
+        nodes += "<node id=\"n40\"/></library_nodes>";
+        let bomb = document(TRIANGLES, "<node><instance_node url=\"#n0\"/></node>").replacen(
+            "<library_visual_scenes>",
+            &format!("{nodes}<library_visual_scenes>"),
+            1,
+        );
+        let err = parse(bomb.as_bytes()).unwrap_err();
+        assert!(err.contains("more nodes than the file has bytes"), "{err}");
+    }
+}
