@@ -33,6 +33,7 @@ pub mod footprint;
 pub mod geometry;
 pub mod initial;
 pub mod robot;
+pub mod scene;
 pub mod solver;
 pub mod task;
 pub mod urdf;
@@ -55,6 +56,7 @@ pub use initial::{
     MAX_INITIAL_POSE_SAMPLES,
 };
 pub use robot::{Base, BaseBox, Dof, DofKind, Frame, Robot, BASE_JOINT_NAMES};
+pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
     bisect_free_fraction, FreeSpace, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow,
     DEFAULT_JOINT_LIMIT_GAIN,

@@ -1,0 +1,416 @@
+//! A 3-D scene of named obstacles in the map frame, its file format, and its floor footprint as a
+//! costmap.
+//!
+//! An [`Obstacle`] is a name and one or more [`Part`]s, each a [`Shape`] at a pose in the map
+//! frame (the frame of the costmap: x, y on the floor, z up). The `add_*` methods make
+//! one-part obstacles; [`Scene::add_obstacle`] takes several, as one MoveIt collision object with
+//! several primitives is.
+//!
+//! # File format
+//!
+//! YAML after `moveit_msgs/CollisionObject`, so that a ROS user can write one from a message
+//! dump, and read by [`Scene::from_file`]:
+//!
+//! ```yaml
+//! frame_id: map                # optional; the one frame every object is in
+//! objects:
+//!   - id: table                # the obstacle's name, unique
+//!     pose:                    # optional: the object's pose, which the poses below are
+//!       position: [2.0, 0.5, 0.0]  # relative to (default: identity)
+//!       orientation: [0, 0, 0, 1]  # quaternion x, y, z, w
+//!     primitives:
+//!       - type: box            # box, sphere, cylinder or capsule (or 1, 2, 3: BOX, SPHERE, CYLINDER)
+//!         dimensions: [1.2, 0.8, 0.05]
+//!       - type: cylinder
+//!         dimensions: [0.7, 0.03]    # [height, radius], MoveIt's order
+//!     primitive_poses:         # one per primitive
+//!       - position: [0.0, 0.0, 0.725]
+//!         orientation: [0, 0, 0, 1]
+//!       - position: {x: 0.55, y: 0.35, z: 0.35}          # the message's mapping form also works
+//!         orientation: {x: 0, y: 0, z: 0, w: 1}
+//!     meshes:
+//!       - resource: package://my_world/meshes/shelf.stl  # or a path, relative to this file
+//!         scale: [1, 1, 1]     # optional
+//!     mesh_poses: [{position: [0, 1, 0], orientation: [0, 0, 0, 1]}]
+//! ```
+//!
+//! The mapping onto the message, and where it differs:
+//! - `dimensions` follow `shape_msgs/SolidPrimitive`: box `[x, y, z]`, sphere `[radius]`, cylinder
+//!   `[height, radius]`. `capsule` is not in the message; it takes `[height, radius]` like the
+//!   cylinder, `height` being its cylindrical part. Cones are refused (basepose has no cone).
+//! - A mesh names a file (`resource`, as a URDF `<mesh filename>`: a path, `package://` or
+//!   `file://`, see [`UriResolver`]) and a `scale`, instead of `shape_msgs/Mesh`'s inline
+//!   triangles; the obstacle is the mesh's convex hull.
+//! - `header: {frame_id: ..}` may be given per object but must name the file's `frame_id`
+//!   (default `map`): there is no transform tree to move objects between frames. `operation`
+//!   must be `ADD` (or 0) if present; `type`, `subframe_names` and `subframe_poses` are accepted
+//!   and ignored; `planes` must be empty (a plane is unbounded). Any other key is an error.
+//! - Orientations are normalised if their norm is within 1e-3 of 1; all zeros means identity
+//!   (as MoveIt reads it); anything else is an error.
+//! - YAML anchors and aliases (`&a`, `*a`) are refused, since they allow a small file to expand
+//!   exponentially, and so is nesting deeper than 64 levels.
+//!
+//! [`Scene::to_file`] writes the same format back: one object per obstacle, primitives before
+//! meshes, `package://` resources as they were given and other mesh paths relative to the
+//! written file's folder when beneath it (absolute otherwise).
+
+mod costmap;
+mod yaml;
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Isometry3;
+
+use crate::error::{Error, Result};
+use crate::geometry::{Aabb, IntoPose, Shape, UriResolver};
+
+pub use costmap::{MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
+
+/// One shape of an obstacle, at its pose in the map frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    shape: Shape,
+    pose: Isometry3<f64>,
+    /// The `package://` URI a mesh was named by, written back as it was.
+    uri: Option<String>,
+}
+
+impl Part {
+    /// A part; the pose is checked (see [`IntoPose`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidPose`] for a pose that is not a finite rigid transform.
+    pub fn new(shape: Shape, pose: impl IntoPose) -> Result<Self> {
+        Ok(Part {
+            shape,
+            pose: pose.into_pose()?,
+            uri: None,
+        })
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// The shape's pose in the map frame.
+    pub fn pose(&self) -> &Isometry3<f64> {
+        &self.pose
+    }
+
+    /// The `package://` URI the part's mesh was named by, if it was.
+    pub fn uri(&self) -> Option<&str> {
+        self.uri.as_deref()
+    }
+
+    /// The part's bounding box in the map frame.
+    pub fn aabb(&self) -> Aabb {
+        self.shape.aabb(&self.pose)
+    }
+}
+
+/// A named obstacle: one or more parts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    name: String,
+    parts: Vec<Part>,
+}
+
+impl Obstacle {
+    /// The obstacle's name (the collision object's `id`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its parts (at least one).
+    pub fn parts(&self) -> &[Part] {
+        &self.parts
+    }
+
+    /// The box around all its parts in the map frame.
+    pub fn aabb(&self) -> Aabb {
+        let mut parts = self.parts.iter().map(Part::aabb);
+        let first = parts
+            .next()
+            .unwrap_or_else(|| Aabb::new(Default::default(), Default::default()));
+        parts.fold(first, |a, b| a.merged(&b))
+    }
+}
+
+/// Named obstacles in the map frame.
+///
+/// ```
+/// use basepose::Scene;
+/// use nalgebra::Isometry3;
+///
+/// let mut scene = Scene::new();
+/// scene.add_box("table", [1.2, 0.8, 0.05], Isometry3::translation(2.0, 0.0, 0.725))?;
+/// scene.add_cylinder("bin", 0.2, 0.5, Isometry3::translation(0.0, 1.5, 0.25))?;
+/// assert!(scene.add_sphere("table", 0.1, Isometry3::identity()).is_err()); // names are unique
+///
+/// let text = scene.to_yaml_string();
+/// let back = Scene::from_yaml_str(&text, &basepose::UriResolver::new())?;
+/// assert_eq!(back.len(), 2);
+///
+/// // The floor footprint of everything between 0 and 2 m high, 5 cm cells.
+/// let map = scene.to_costmap(0.05, (0.0, 2.0))?;
+/// assert!(!map.is_free(2.0, 0.0) && map.is_free(0.8, 0.0));
+/// # Ok::<(), basepose::Error>(())
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Scene {
+    obstacles: Vec<Obstacle>,
+}
+
+impl Scene {
+    /// An empty scene.
+    pub fn new() -> Self {
+        Scene::default()
+    }
+
+    /// Adds an obstacle made of `parts` (shapes at poses in the map frame).
+    ///
+    /// # Errors
+    /// [`Error::DuplicateObstacle`] when the name is taken; [`Error::InvalidObstacle`] (holding
+    /// the cause) when `parts` is empty.
+    pub fn add_obstacle(&mut self, name: &str, parts: Vec<Part>) -> Result<()> {
+        if self.get(name).is_some() {
+            return Err(Error::DuplicateObstacle {
+                name: name.to_string(),
+            });
+        }
+        if parts.is_empty() {
+            return Err(Error::InvalidObstacle {
+                obstacle: name.to_string(),
+                source: Box::new(Error::Shape {
+                    what: "parts",
+                    expected: "at least one part".to_string(),
+                    actual: "none".to_string(),
+                }),
+            });
+        }
+        self.obstacles.push(Obstacle {
+            name: name.to_string(),
+            parts,
+        });
+        Ok(())
+    }
+
+    /// Adds a box of full side lengths `size` centred at `pose`.
+    ///
+    /// # Errors
+    /// [`Error::DuplicateObstacle`]; [`Error::InvalidObstacle`] holding the size or pose error.
+    pub fn add_box(&mut self, name: &str, size: [f64; 3], pose: impl IntoPose) -> Result<()> {
+        self.add_shape(name, || Shape::cuboid(size), pose)
+    }
+
+    /// Adds a cylinder along the pose's z axis, of full length `length`.
+    ///
+    /// # Errors
+    /// As [`Scene::add_box`].
+    pub fn add_cylinder(&mut self, name: &str, radius: f64, length: f64, pose: impl IntoPose) -> Result<()> {
+        self.add_shape(name, || Shape::cylinder(radius, length), pose)
+    }
+
+    /// Adds a sphere.
+    ///
+    /// # Errors
+    /// As [`Scene::add_box`].
+    pub fn add_sphere(&mut self, name: &str, radius: f64, pose: impl IntoPose) -> Result<()> {
+        self.add_shape(name, || Shape::sphere(radius), pose)
+    }
+
+    /// Adds a capsule along the pose's z axis (`length` is its cylindrical part).
+    ///
+    /// # Errors
+    /// As [`Scene::add_box`].
+    pub fn add_capsule(&mut self, name: &str, radius: f64, length: f64, pose: impl IntoPose) -> Result<()> {
+        self.add_shape(name, || Shape::capsule(radius, length), pose)
+    }
+
+    /// Adds the convex hull of the mesh file at `path` (scaled by `scale`), its frame at `pose`.
+    ///
+    /// # Errors
+    /// [`Error::DuplicateObstacle`]; [`Error::InvalidObstacle`] holding the error of reading the
+    /// mesh ([`crate::convex_hull`]) or of the pose.
+    pub fn add_mesh(
+        &mut self,
+        name: &str,
+        path: impl AsRef<Path>,
+        pose: impl IntoPose,
+        scale: [f64; 3],
+    ) -> Result<()> {
+        self.add_shape(name, || Shape::mesh_file(path, scale), pose)
+    }
+
+    fn add_shape(
+        &mut self,
+        name: &str,
+        shape: impl FnOnce() -> Result<Shape>,
+        pose: impl IntoPose,
+    ) -> Result<()> {
+        if self.get(name).is_some() {
+            return Err(Error::DuplicateObstacle {
+                name: name.to_string(),
+            });
+        }
+        let part = shape()
+            .and_then(|shape| Part::new(shape, pose))
+            .map_err(|e| obstacle_error(name, e))?;
+        self.add_obstacle(name, vec![part])
+    }
+
+    /// Removes the obstacle named `name` and returns it.
+    pub fn remove(&mut self, name: &str) -> Option<Obstacle> {
+        let index = self.obstacles.iter().position(|o| o.name == name)?;
+        Some(self.obstacles.remove(index))
+    }
+
+    /// The obstacle named `name`.
+    pub fn get(&self, name: &str) -> Option<&Obstacle> {
+        self.obstacles.iter().find(|o| o.name == name)
+    }
+
+    /// The obstacles, in the order they were added.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// Every part of every obstacle as (obstacle name, shape, pose in the map frame).
+    pub fn shapes(&self) -> impl Iterator<Item = (&str, &Shape, &Isometry3<f64>)> + '_ {
+        self.obstacles
+            .iter()
+            .flat_map(|o| o.parts.iter().map(move |p| (o.name.as_str(), &p.shape, &p.pose)))
+    }
+
+    /// The number of obstacles.
+    pub fn len(&self) -> usize {
+        self.obstacles.len()
+    }
+
+    /// Whether the scene has no obstacles.
+    pub fn is_empty(&self) -> bool {
+        self.obstacles.is_empty()
+    }
+
+    /// The box around every obstacle, `None` for an empty scene.
+    pub fn aabb(&self) -> Option<Aabb> {
+        let mut boxes = self.obstacles.iter().map(Obstacle::aabb);
+        let first = boxes.next()?;
+        Some(boxes.fold(first, |a, b| a.merged(&b)))
+    }
+
+    /// Reads a scene file (see the module docs); relative mesh paths are taken from the file's
+    /// folder, `package://` URIs from `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`.
+    ///
+    /// # Errors
+    /// The errors of reading a file, [`Error::SceneFile`] for text that does not follow the
+    /// format, and the errors of [`Scene::add_obstacle`] and [`Scene::add_mesh`].
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        Self::from_file_with(path, UriResolver::new())
+    }
+
+    /// Reads a scene file, resolving mesh URIs with `resolver` (its base folder replaced by the
+    /// file's folder).
+    ///
+    /// # Errors
+    /// As [`Scene::from_file`].
+    pub fn from_file_with(path: impl AsRef<Path>, resolver: UriResolver) -> Result<Self> {
+        let path = path.as_ref();
+        let text = crate::file::read_text(path, crate::file::MAX_YAML_BYTES)?;
+        let folder = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
+        yaml::read(
+            &text,
+            &path.display().to_string(),
+            &resolver.with_base_dir(folder),
+        )
+    }
+
+    /// Reads a scene from YAML text; mesh URIs are resolved with `resolver` (relative paths
+    /// against its base folder).
+    ///
+    /// # Errors
+    /// As [`Scene::from_file`], the origin in messages being `<string>`.
+    pub fn from_yaml_str(text: &str, resolver: &UriResolver) -> Result<Self> {
+        yaml::read(text, "<string>", resolver)
+    }
+
+    /// The scene as YAML in the format of the module docs, mesh paths absolute (or as the
+    /// `package://` URIs they were read from).
+    pub fn to_yaml_string(&self) -> String {
+        yaml::write(self, None)
+    }
+
+    /// Writes the scene to `path`, mesh paths relative to its folder when beneath it.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be written.
+    pub fn to_file(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
+        let folder = match folder {
+            Some(f) => std::fs::canonicalize(f).ok(),
+            None => std::env::current_dir().ok(),
+        };
+        std::fs::write(path, yaml::write(self, folder.as_deref())).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+/// `error` about the obstacle `name`.
+pub(crate) fn obstacle_error(name: &str, error: Error) -> Error {
+    Error::InvalidObstacle {
+        obstacle: name.to_string(),
+        source: Box::new(error),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix4;
+
+    #[test]
+    fn obstacles_are_named_uniquely_and_checked() {
+        let mut scene = Scene::new();
+        scene
+            .add_box("a", [1.0, 1.0, 1.0], Isometry3::identity())
+            .unwrap();
+        let err = scene.add_sphere("a", 1.0, Isometry3::identity()).unwrap_err();
+        assert!(matches!(err, Error::DuplicateObstacle { ref name } if name == "a"));
+        let err = scene
+            .add_box("b", [1.0, -1.0, 1.0], Isometry3::identity())
+            .unwrap_err();
+        assert!(
+            err.to_string().starts_with("obstacle \"b\": box size y is -1"),
+            "{err}"
+        );
+        let err = scene.add_sphere("c", 0.5, Matrix4::new_scaling(2.0)).unwrap_err();
+        assert!(
+            err.to_string().contains("\"c\"") && err.to_string().contains("not a rigid"),
+            "{err}"
+        );
+        let err = scene
+            .add_mesh("d", "/nonexistent/d.stl", Isometry3::identity(), [1.0; 3])
+            .unwrap_err();
+        assert!(
+            matches!(&err, Error::InvalidObstacle { source, .. } if matches!(**source, Error::Io { .. }))
+        );
+        assert!(scene.add_obstacle("e", vec![]).is_err());
+        let rows = [
+            [1.0, 0.0, 0.0, 3.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
+        scene.add_capsule("f", 0.1, 0.5, rows).unwrap();
+        assert_eq!(scene.len(), 2);
+        assert_eq!(scene.get("f").unwrap().parts()[0].pose().translation.x, 3.0);
+        let names: Vec<&str> = scene.shapes().map(|(n, _, _)| n).collect();
+        assert_eq!(names, ["a", "f"]);
+        assert!(scene.remove("a").is_some() && scene.remove("a").is_none());
+        assert_eq!(scene.aabb().unwrap().max.x, 3.1);
+    }
+}
