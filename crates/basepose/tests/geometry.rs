@@ -3,6 +3,8 @@
 
 mod common;
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -14,6 +16,32 @@ use basepose::{
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
+
+/// Counts the allocations of the current thread (the harness runs tests on several threads).
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations_of<T>(f: impl FnOnce() -> T) -> (usize, T) {
+    let before = ALLOCATIONS.with(Cell::get);
+    let value = f();
+    (ALLOCATIONS.with(Cell::get) - before, value)
+}
 
 /// A fresh empty folder under the system temp folder, unique per test.
 fn scratch_dir(name: &str) -> PathBuf {
@@ -595,6 +623,35 @@ fn random_pairs_are_consistent_and_the_cheap_test_never_misses() {
         apart > 50 && overlapping > 50,
         "{apart} apart, {overlapping} overlapping"
     );
+}
+
+#[test]
+fn queries_on_separated_shapes_allocate_nothing() {
+    let dir = scratch_dir("allocation");
+    let path = dir.join("cube.obj");
+    std::fs::write(&path, CUBE_OBJ).unwrap();
+    let shapes = [
+        Shape::cuboid([0.3, 0.5, 0.2]).unwrap(),
+        Shape::cylinder(0.15, 0.6).unwrap(),
+        Shape::sphere(0.25).unwrap(),
+        Shape::capsule(0.1, 0.4).unwrap(),
+        Shape::mesh_file(&path, [0.5; 3]).unwrap(),
+    ];
+    let turned = Isometry3::new(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.3, 0.2, 0.1));
+    for a in &shapes {
+        for b in &shapes {
+            for (x, max) in [(1.5, 2.0), (1.5, 0.1), (30.0, 1.0)] {
+                let pose_b = Isometry3::new(Vector3::new(x, 0.2, -0.1), Vector3::new(-0.4, 0.1, 0.9));
+                let (count, result) = allocations_of(|| contact_within(a, &turned, b, &pose_b, max));
+                assert_eq!(
+                    result.unwrap().is_some(),
+                    x < 10.0 && max > 1.0,
+                    "{a:?} {b:?} {x} {max}"
+                );
+                assert_eq!(count, 0, "{a:?} and {b:?} {x} m apart");
+            }
+        }
+    }
 }
 
 #[test]

@@ -86,6 +86,11 @@ fn scenes_round_trip_through_strings_and_files() {
     let other = scratch_dir("round-trip-elsewhere").join("scene.yaml");
     scene.to_file(&other).unwrap();
     assert_same(&scene, &Scene::from_file(&other).unwrap());
+    let mut world = Scene::new();
+    world.set_frame_id("world");
+    world.add_sphere("s", 1.0, Isometry3::identity()).unwrap();
+    assert_eq!(from_str(&world.to_yaml_string()).unwrap().frame_id(), "world");
+    assert_eq!(from_str(&text).unwrap().frame_id(), "map");
     assert!(Scene::new().to_yaml_string().contains("objects: []"));
     assert!(from_str(&Scene::new().to_yaml_string()).unwrap().is_empty());
 }

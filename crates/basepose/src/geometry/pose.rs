@@ -74,9 +74,9 @@ pub fn pose_from_matrix(matrix: &Matrix4<f64>) -> Result<Isometry3<f64>> {
     Ok(Isometry3::from_parts(translation, quaternion))
 }
 
-/// A pose as the scene and the queries take it: an `Isometry3<f64>` (checked to be finite with a
-/// unit quaternion), a homogeneous `Matrix4<f64>`, or the rows of a 4x4 matrix (both checked by
-/// [`pose_from_matrix`]).
+/// A pose as the scene takes it: an `Isometry3<f64>` (checked to be finite with a unit
+/// quaternion), or a homogeneous `Matrix4<f64>`, the rows of a 4x4 matrix or a
+/// [`Frame`](crate::Frame) (checked by [`pose_from_matrix`]).
 pub trait IntoPose {
     /// The rigid transform, checked.
     ///
@@ -114,6 +114,22 @@ impl IntoPose for &Matrix4<f64> {
 impl IntoPose for [[f64; 4]; 4] {
     fn into_pose(self) -> Result<Isometry3<f64>> {
         pose_from_matrix(&Matrix4::from_fn(|r, c| self[r][c]))
+    }
+}
+
+/// basepose's own frames (forward kinematics, base poses), checked as a matrix is.
+impl IntoPose for &crate::robot::Frame {
+    fn into_pose(self) -> Result<Isometry3<f64>> {
+        let mut m = Matrix4::identity();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotation);
+        m.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.translation);
+        pose_from_matrix(&m)
+    }
+}
+
+impl IntoPose for crate::robot::Frame {
+    fn into_pose(self) -> Result<Isometry3<f64>> {
+        (&self).into_pose()
     }
 }
 
@@ -187,6 +203,14 @@ mod tests {
         let mut rounded = m;
         rounded[(0, 0)] += 1e-8;
         assert!(pose_from_matrix(&rounded).is_ok(), "7 significant digits pass");
+    }
+
+    #[test]
+    fn frames_become_the_same_isometry() {
+        let frame = crate::robot::Frame::planar(1.0, 2.0, 0.7);
+        let pose = frame.into_pose().unwrap();
+        let p = nalgebra::Point3::new(0.3, -0.1, 0.5);
+        assert!((pose * p - (frame.rotation * p + frame.translation)).norm() < 1e-12);
     }
 
     #[test]

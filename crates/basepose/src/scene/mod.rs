@@ -12,7 +12,7 @@
 //! dump, and read by [`Scene::from_file`]:
 //!
 //! ```yaml
-//! frame_id: map                # optional; the one frame every object is in
+//! frame_id: map                # optional (default map): the one frame every object is in
 //! objects:
 //!   - id: table                # the obstacle's name, unique
 //!     pose:                    # optional: the object's pose, which the poses below are
@@ -55,7 +55,8 @@
 //! written file's folder when beneath it (absolute otherwise).
 
 mod costmap;
-mod yaml;
+mod read;
+mod write;
 
 use std::path::{Path, PathBuf};
 
@@ -157,15 +158,37 @@ impl Obstacle {
 /// assert!(!map.is_free(2.0, 0.0) && map.is_free(0.8, 0.0));
 /// # Ok::<(), basepose::Error>(())
 /// ```
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
+    frame_id: String,
     obstacles: Vec<Obstacle>,
 }
 
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            frame_id: "map".to_string(),
+            obstacles: Vec::new(),
+        }
+    }
+}
+
 impl Scene {
-    /// An empty scene.
+    /// An empty scene in the frame `map`.
     pub fn new() -> Self {
         Scene::default()
+    }
+
+    /// The name of the frame every pose of the scene is in (`map` unless the file or
+    /// [`Scene::set_frame_id`] said otherwise): the frame of the costmap and of the base poses
+    /// the solver is given.
+    pub fn frame_id(&self) -> &str {
+        &self.frame_id
+    }
+
+    /// Renames the scene's frame (nothing moves: the poses are taken to be in it already).
+    pub fn set_frame_id(&mut self, frame_id: &str) {
+        self.frame_id = frame_id.to_string();
     }
 
     /// Adds an obstacle made of `parts` (shapes at poses in the map frame).
@@ -319,7 +342,7 @@ impl Scene {
         let path = path.as_ref();
         let text = crate::file::read_text(path, crate::file::MAX_YAML_BYTES)?;
         let folder = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
-        yaml::read(
+        read::read(
             &text,
             &path.display().to_string(),
             &resolver.with_base_dir(folder),
@@ -332,13 +355,13 @@ impl Scene {
     /// # Errors
     /// As [`Scene::from_file`], the origin in messages being `<string>`.
     pub fn from_yaml_str(text: &str, resolver: &UriResolver) -> Result<Self> {
-        yaml::read(text, "<string>", resolver)
+        read::read(text, "<string>", resolver)
     }
 
     /// The scene as YAML in the format of the module docs, mesh paths absolute (or as the
     /// `package://` URIs they were read from).
     pub fn to_yaml_string(&self) -> String {
-        yaml::write(self, None)
+        write::write(self, None)
     }
 
     /// Writes the scene to `path`, mesh paths relative to its folder when beneath it.
@@ -352,7 +375,7 @@ impl Scene {
             Some(f) => std::fs::canonicalize(f).ok(),
             None => std::env::current_dir().ok(),
         };
-        std::fs::write(path, yaml::write(self, folder.as_deref())).map_err(|source| Error::Io {
+        std::fs::write(path, write::write(self, folder.as_deref())).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })

@@ -1,7 +1,4 @@
-//! Reading and writing scene files (the format is in the module docs of `scene`).
-
-use std::fmt::Write;
-use std::path::Path;
+//! Reading scene files (the format is in the module docs of `scene`).
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use yaml_rust2::parser::{Event, Parser};
@@ -9,7 +6,7 @@ use yaml_rust2::{Yaml, YamlLoader};
 
 use super::{obstacle_error, Part, Scene};
 use crate::error::{Error, Result};
-use crate::geometry::{Shape, ShapeKind, UriResolver};
+use crate::geometry::{Shape, UriResolver};
 
 /// The deepest YAML nesting accepted (a scene file needs 6 levels).
 const MAX_DEPTH: usize = 64;
@@ -105,10 +102,10 @@ pub(super) fn read(text: &str, origin: &str, resolver: &UriResolver) -> Result<S
         _ => return Err(at.error(format!("it holds {} YAML documents, not one", docs.len()))),
     };
     let top = mapping(doc, &at, &["frame_id", "objects"])?;
-    let frame = match get(top, "frame_id") {
-        None => "map".to_string(),
-        Some(value) => string(value, &at.join("frame_id"))?.to_string(),
-    };
+    if let Some(value) = get(top, "frame_id") {
+        scene.set_frame_id(string(value, &at.join("frame_id"))?);
+    }
+    let frame = scene.frame_id().to_string();
     let objects = match get(top, "objects") {
         None => return Ok(scene),
         Some(value) => list(value, &at.join("objects"))?,
@@ -421,112 +418,4 @@ fn describe(value: &Yaml) -> String {
         Yaml::Null => "null".to_string(),
         _ => "an unsupported value".to_string(),
     }
-}
-
-/// The scene as YAML; mesh paths beneath `folder` are written relative to it.
-pub(super) fn write(scene: &Scene, folder: Option<&Path>) -> String {
-    let mut out = String::from(
-        "# basepose scene: collision objects in the map frame, after moveit_msgs/CollisionObject\n\
-         frame_id: map\n",
-    );
-    if scene.is_empty() {
-        out.push_str("objects: []\n");
-        return out;
-    }
-    out.push_str("objects:\n");
-    for obstacle in scene.obstacles() {
-        let _ = writeln!(out, "  - id: {}", quote(obstacle.name()));
-        let (meshes, primitives): (Vec<&Part>, Vec<&Part>) = obstacle
-            .parts()
-            .iter()
-            .partition(|p| matches!(p.shape.kind(), ShapeKind::ConvexMesh { .. }));
-        if !primitives.is_empty() {
-            out.push_str("    primitives:\n");
-            for part in &primitives {
-                let (kind, dimensions) = match *part.shape.kind() {
-                    ShapeKind::Box { size } => ("box", size.to_vec()),
-                    ShapeKind::Sphere { radius } => ("sphere", vec![radius]),
-                    ShapeKind::Cylinder { radius, length } => ("cylinder", vec![length, radius]),
-                    ShapeKind::Capsule { radius, length } => ("capsule", vec![length, radius]),
-                    ShapeKind::ConvexMesh { .. } => continue,
-                };
-                let _ = writeln!(
-                    out,
-                    "      - {{type: {kind}, dimensions: {}}}",
-                    numbers_text(&dimensions)
-                );
-            }
-            write_poses(&mut out, "primitive_poses", &primitives);
-        }
-        if !meshes.is_empty() {
-            out.push_str("    meshes:\n");
-            for part in &meshes {
-                let ShapeKind::ConvexMesh { hull } = part.shape.kind() else {
-                    continue;
-                };
-                let resource = match (&part.uri, folder) {
-                    (Some(uri), _) => uri.clone(),
-                    (None, Some(folder)) => {
-                        let source = std::fs::canonicalize(hull.source())
-                            .unwrap_or_else(|_| hull.source().to_path_buf());
-                        source
-                            .strip_prefix(folder)
-                            .unwrap_or(&source)
-                            .display()
-                            .to_string()
-                    }
-                    (None, None) => std::path::absolute(hull.source())
-                        .unwrap_or_else(|_| hull.source().to_path_buf())
-                        .display()
-                        .to_string(),
-                };
-                let _ = writeln!(
-                    out,
-                    "      - {{resource: {}, scale: {}}}",
-                    quote(&resource),
-                    numbers_text(&hull.scale())
-                );
-            }
-            write_poses(&mut out, "mesh_poses", &meshes);
-        }
-    }
-    out
-}
-
-fn write_poses(out: &mut String, key: &str, parts: &[&Part]) {
-    let _ = writeln!(out, "    {key}:");
-    for part in parts {
-        let t = part.pose.translation.vector;
-        let q = part.pose.rotation.quaternion().coords; // x, y, z, w
-        let _ = writeln!(
-            out,
-            "      - {{position: {}, orientation: {}}}",
-            numbers_text(&[t.x, t.y, t.z]),
-            numbers_text(&[q.x, q.y, q.z, q.w])
-        );
-    }
-}
-
-/// `[a, b, c]` with each number in the shortest form that reads back to the same `f64`.
-fn numbers_text(values: &[f64]) -> String {
-    let items: Vec<String> = values.iter().map(|v| format!("{v:?}")).collect();
-    format!("[{}]", items.join(", "))
-}
-
-/// A YAML double-quoted string.
-fn quote(text: &str) -> String {
-    let mut out = String::with_capacity(text.len() + 2);
-    out.push('"');
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if c.is_control() => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
 }
