@@ -248,6 +248,15 @@ fn malformed_scene_files_are_refused_with_what_and_where() {
 }
 
 #[test]
+fn scenes_and_shapes_can_be_shared_between_threads() {
+    fn shareable<T: Send + Sync + Clone>() {}
+    shareable::<Scene>();
+    shareable::<basepose::Shape>();
+    shareable::<basepose::ConvexHull>();
+    shareable::<basepose::UriResolver>();
+}
+
+#[test]
 fn poses_given_as_matrices_must_be_rigid() {
     let mut scene = Scene::new();
     let mut m = Matrix4::identity();

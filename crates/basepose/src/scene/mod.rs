@@ -299,7 +299,29 @@ impl Scene {
         &self.obstacles
     }
 
-    /// Every part of every obstacle as (obstacle name, shape, pose in the map frame).
+    /// Every part of every obstacle as (obstacle name, shape, pose in the scene's frame): what a
+    /// collision check iterates over.
+    ///
+    /// ```
+    /// use basepose::{contact_within, Scene, Shape};
+    /// use nalgebra::Isometry3;
+    ///
+    /// let mut scene = Scene::new();
+    /// scene.add_box("wall", [0.1, 4.0, 2.0], Isometry3::translation(1.0, 0.0, 1.0))?;
+    /// scene.add_sphere("lamp", 0.2, Isometry3::translation(-3.0, 0.0, 1.5))?;
+    /// let gripper = Shape::sphere(0.05)?;
+    /// let at = Isometry3::translation(0.8, 0.0, 1.0);
+    /// let mut near = Vec::new();
+    /// for (name, shape, pose) in scene.shapes() {
+    ///     if let Some(contact) = contact_within(&gripper, &at, shape, pose, 0.5)? {
+    ///         near.push((name, contact.distance));
+    ///     }
+    /// }
+    /// assert_eq!(near.len(), 1);
+    /// assert_eq!(near[0].0, "wall");
+    /// assert!((near[0].1 - 0.1).abs() < 1e-9); // 0.95 - 0.85
+    /// # Ok::<(), basepose::Error>(())
+    /// ```
     pub fn shapes(&self) -> impl Iterator<Item = (&str, &Shape, &Isometry3<f64>)> + '_ {
         self.obstacles
             .iter()
