@@ -174,6 +174,17 @@ impl Class {
             | Error::MapImage { .. } => Class::MapFileError,
             Error::OutOfMemory { .. } => Class::OutOfMemoryError,
             Error::NoFreeInitialPose { .. } => Class::NoFreePoseError,
+            Error::MeshNotFound { .. } => Class::FileReadError,
+            Error::UnsupportedMeshFormat { .. }
+            | Error::MeshParse { .. }
+            | Error::DegenerateMesh { .. }
+            | Error::InvalidUri { .. }
+            | Error::DuplicateObstacle { .. }
+            | Error::SceneFile { .. }
+            | Error::EmptyScene { .. } => Class::InputError,
+            // The obstacle's name is in the message; the class is that of the cause (a missing
+            // mesh file stays a FileReadError).
+            Error::InvalidObstacle { source, .. } => Class::of(source),
             _ => Class::BaseposeError,
         }
     }

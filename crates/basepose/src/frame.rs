@@ -108,7 +108,7 @@ impl Frame {
         }
         let m = |i: usize, j: usize| rows[4 * i + j];
         let last_row = [m(3, 0), m(3, 1), m(3, 2), m(3, 3)];
-        if (0..4).any(|j| (last_row[j] - if j == 3 { 1.0 } else { 0.0 }).abs() > 1e-9) {
+        if (0..4).any(|j| (last_row[j] - if j == 3 { 1.0 } else { 0.0 }).abs() > ORTHONORMAL_TOLERANCE) {
             return Err(invalid(format!(
                 "its last row must be [0, 0, 0, 1], got [{}]",
                 last_row.map(|v| crate::error::Num(v).to_string()).join(", ")
@@ -173,17 +173,21 @@ impl Frame {
     }
 }
 
-/// How far a rotation matrix may be from orthonormal before it is refused.
+/// How far a rotation matrix may be from orthonormal, and a homogeneous matrix's last row from
+/// `0 0 0 1`, before it is refused (matrices written with 6 to 7 significant digits pass).
 pub(crate) const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
 
 /// Whether `r` is a rotation: orthonormal within [`ORTHONORMAL_TOLERANCE`], determinant +1.
 pub(crate) fn check_rotation(r: &Matrix3<f64>) -> std::result::Result<(), String> {
     let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();
     let determinant = r.determinant();
-    if deviation > ORTHONORMAL_TOLERANCE || determinant < 0.0 {
+    if deviation > ORTHONORMAL_TOLERANCE {
         return Err(format!(
             "its rotation is not a rotation matrix: |R^T R - I| = {deviation:.3e}, det R = {determinant:.6}"
         ));
+    }
+    if determinant < 0.0 {
+        return Err("its rotation has determinant -1: a reflection, not a rotation".to_string());
     }
     Ok(())
 }

@@ -63,9 +63,11 @@ mod file;
 mod footprint;
 mod frame;
 mod free_space;
+mod geometry;
 mod initial;
 mod kinematics;
 mod robot;
+mod scene;
 mod solver;
 mod task;
 mod urdf;
@@ -87,11 +89,17 @@ pub use export::BASE_TRAVEL_LIMIT;
 pub use footprint::Footprint;
 pub use frame::Frame;
 pub use free_space::{bisect_free_fraction, CountingFreeSpace, FreeSpace};
+pub use geometry::{
+    clear_hull_cache, contact_within, convex_hull, pose_from_matrix, signed_distance, Aabb, Contact,
+    ConvexHull, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver, FLATNESS_TOLERANCE,
+    MAX_COORDINATE, MAX_SHAPE_SIZE, RIGIDITY_TOLERANCE,
+};
 pub use initial::{
     arm_side, default_start, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions,
     PoseSample, MAX_INITIAL_POSE_SAMPLES,
 };
 pub use robot::{Base, BaseBox, Dof, DofKind, Robot, BASE_JOINT_NAMES};
+pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
     Interrupt, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN,
     INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
