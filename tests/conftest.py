@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -65,6 +67,21 @@ def shared_dir() -> Path:
 def robots_dir(shared_dir: Path) -> Path:
     """The published URDFs (see its README.md); their meshes are in ``packages/``, SRDFs in ``srdf/``."""
     return shared_dir / "robots"
+
+
+@pytest.fixture(scope="session")
+def published(robots_dir: Path) -> Callable[..., basepose.Robot]:
+    """Loads a published robot of ``robots_dir`` with its meshes from ``packages/`` (Stretch, whose
+    meshes are not published, without its collision model): ``published(file, tip, **options)``."""
+
+    def load(file: str, tip: str, **options: Any) -> basepose.Robot:
+        if file == "stretch.urdf":
+            options.setdefault("collision", False)
+        else:
+            options.setdefault("package_dirs", [robots_dir / "packages"])
+        return basepose.Robot.from_urdf(robots_dir / file, tip, **options)
+
+    return load
 
 
 @pytest.fixture(scope="session")

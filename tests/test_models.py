@@ -41,9 +41,9 @@ def test_shipped_model_reproduces_reference_poses(model_tip, urdf_dir: Path, ref
     _check_against_reference(robot, reference_poses[Path(file).stem][tip])
 
 
-def test_published_urdf_reproduces_reference_poses(model_tip, robots_dir: Path, reference_poses: dict):
+def test_published_urdf_reproduces_reference_poses(model_tip, published, reference_poses: dict):
     file, tip = model_tip
-    robot = basepose.Robot.from_urdf(robots_dir / file, tip, base="fixed")
+    robot = published(file, tip, base="fixed")
     _check_against_reference(robot, reference_poses[Path(file).stem][tip])
 
 
@@ -171,8 +171,8 @@ PUBLISHED_CASES = [(f, t) for f, tips in PUBLISHED.items() for t in tips]
 
 
 @pytest.mark.parametrize("file,tip", PUBLISHED_CASES, ids=[f"{f}:{t}" for f, t in PUBLISHED_CASES])
-def test_published_urdfs_load(file: str, tip: str, robots_dir: Path):
-    robot = basepose.Robot.from_urdf(robots_dir / file, tip)
+def test_published_urdfs_load(file: str, tip: str, published):
+    robot = published(file, tip)
     assert robot.joint_names == BASE_NAMES + PUBLISHED[file][tip]
     assert robot.dof == 11
     lower, upper = np.asarray(robot.lower), np.asarray(robot.upper)

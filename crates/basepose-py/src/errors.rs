@@ -9,7 +9,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use basepose::Error;
-use pyo3::exceptions::{PyException, PyMemoryError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyException, PyMemoryError, PyOSError, PyRuntimeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -29,6 +29,8 @@ pub enum Class {
     MapFileError,
     OutOfMemoryError,
     NoFreePoseError,
+    /// Not an error: the category of the warnings loading a robot gives.
+    BaseposeWarning,
 }
 
 /// A base of an exception class: a builtin exception or another class of basepose.
@@ -38,7 +40,7 @@ enum Base {
 }
 
 impl Class {
-    const ALL: [Class; 11] = [
+    const ALL: [Class; 12] = [
         Class::BaseposeError,
         Class::InternalError,
         Class::InputError,
@@ -50,6 +52,7 @@ impl Class {
         Class::MapFileError,
         Class::OutOfMemoryError,
         Class::NoFreePoseError,
+        Class::BaseposeWarning,
     ];
 
     fn name(self) -> &'static str {
@@ -65,6 +68,7 @@ impl Class {
             Class::MapFileError => "MapFileError",
             Class::OutOfMemoryError => "OutOfMemoryError",
             Class::NoFreePoseError => "NoFreePoseError",
+            Class::BaseposeWarning => "BaseposeWarning",
         }
     }
 
@@ -84,6 +88,9 @@ impl Class {
         fn memory_error(py: Python<'_>) -> Bound<'_, PyType> {
             py.get_type::<PyMemoryError>()
         }
+        fn user_warning(py: Python<'_>) -> Bound<'_, PyType> {
+            py.get_type::<PyUserWarning>()
+        }
         let own = Base::Basepose(Class::BaseposeError);
         match self {
             Class::BaseposeError => vec![Base::Builtin(exception)],
@@ -95,6 +102,7 @@ impl Class {
             Class::FileReadError => vec![own, Base::Builtin(os_error)],
             Class::MapFileError => vec![Base::Basepose(Class::CostmapError)],
             Class::OutOfMemoryError => vec![own, Base::Builtin(memory_error)],
+            Class::BaseposeWarning => vec![Base::Builtin(user_warning)],
         }
     }
 
@@ -107,7 +115,10 @@ impl Class {
             Class::InputError => {
                 "An argument has the wrong type or shape, a NaN or infinity, or a value out of its range."
             }
-            Class::UrdfError => "A URDF is malformed, or its chain to the tip cannot be used.",
+            Class::UrdfError => {
+                "A URDF (or SRDF) is malformed, its chain to the tip cannot be used, or the robot has \
+                 no collision model (or base geometry) for what was asked."
+            }
             Class::LinkNotFoundError => {
                 "The URDF has no link of that name; the message lists the nearest names."
             }
@@ -129,6 +140,11 @@ impl Class {
                 "A buffer basepose needed (a large costmap's distance field) could not be allocated."
             }
             Class::NoFreePoseError => "No sampled base pose is free on the costmap.",
+            Class::BaseposeWarning => {
+                "What loading a robot found questionable but not wrong: no base footprint from the \
+                 URDF, SRDF pairs naming links the URDF lacks, links that overlap whatever the chain \
+                 does (also in Robot.warnings)."
+            }
         }
     }
 
@@ -148,7 +164,15 @@ impl Class {
             | Error::UnsupportedMimic { .. }
             | Error::EmptyChain { .. }
             | Error::NoBaseGeometry { .. }
-            | Error::InvalidCollisionShape { .. } => Class::UrdfError,
+            | Error::BaseMeshesNotRead { .. }
+            | Error::InvalidCollisionShape { .. }
+            | Error::NoCollisionModel { .. }
+            | Error::OffChainMimic { .. }
+            | Error::SrdfParse { .. } => Class::UrdfError,
+            // Every mesh of a robot that cannot be found or read, whatever the cause; the
+            // message names the link, the URI and the file (or every place tried).
+            Error::LinkMesh { .. } => Class::FileReadError,
+            Error::JointNotFound { .. } | Error::InvalidJointPosition { .. } => Class::InputError,
             Error::Shape { .. }
             | Error::NonFinite { .. }
             | Error::InvalidValue { .. }
@@ -226,6 +250,12 @@ pub fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
         module.add(class.name(), made.bind(py))?;
     }
     Ok(())
+}
+
+/// The Python type of a class (for a warning's category).
+pub fn class_type(py: Python<'_>, class: Class) -> PyResult<Bound<'_, PyType>> {
+    let types = TYPES.get_or_try_init(py, || create_types(py))?;
+    Ok(types[class.index()].bind(py).clone())
 }
 
 /// The Python exception for a basepose error.

@@ -10,8 +10,11 @@ mod convert;
 mod costmap;
 mod errors;
 mod interrupt;
+mod load;
 mod options;
 mod robot;
+mod scene;
+mod shapes;
 mod solution;
 mod solve;
 
@@ -35,6 +38,15 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<costmap::PyInitialPose>()?;
     module.add_class::<costmap::PyPoseSamples>()?;
     module.add_function(wrap_pyfunction!(costmap::initial_pose, module)?)?;
+    module.add_class::<scene::PyScene>()?;
+    module.add_class::<shapes::PyContact>()?;
+    module.add_class::<shapes::PyPosedShape>()?;
+    module.add_class::<shapes::PySampledPairs>()?;
+    // Set, not added: `add_*` would list it in `__all__`, and it is only for unpickling.
+    module.setattr(
+        "_robot_from_state",
+        wrap_pyfunction!(load::robot_from_state, module)?,
+    )?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

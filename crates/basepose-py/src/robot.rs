@@ -2,13 +2,15 @@
 
 use std::sync::Arc;
 
-use basepose::{Base, BaseBox, LimitSource, UrdfChain};
+use basepose::{Base, BaseBox, CollisionQuery};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyString;
 
-use crate::convert::{choice, dmatrix_to_py, matrix4_to_py, repr, vector, vector_to_py};
-use crate::errors::{guarded, input_error};
+use crate::convert::{choice, count, dmatrix_to_py, matrix4_to_py, repr, vector, vector_to_py};
+use crate::errors::{guarded, input_error, Class};
+use crate::load::{folders, joint_positions, link_pairs, xml_text, LoadState};
+use crate::scene::PyScene;
+use crate::shapes::{PyContact, PyPosedShape, PySampledPairs};
 
 const BASES: &[(&str, Base)] = &[("planar", Base::Planar), ("fixed", Base::Fixed)];
 
@@ -16,18 +18,57 @@ const BASES: &[(&str, Base)] = &[("planar", Base::Planar), ("fixed", Base::Fixed
 /// joints from the URDF's root link to the tip (unless ``base="fixed"``), with forward kinematics
 /// and the Jacobian of the tip.
 ///
-/// Immutable and thread-safe; picklable (through its URDF text). Build one with
-/// ``Robot.from_urdf``.
+/// With the URDF's ``<collision>`` elements it also holds the collision model of every link:
+/// ``collisions``, ``in_collision`` and ``min_distance`` against itself and a ``Scene``.
+///
+/// Immutable and thread-safe; picklable (through its URDF and SRDF text and its options). Build
+/// one with ``Robot.from_urdf``.
 #[pyclass(frozen, module = "basepose", name = "Robot")]
 #[derive(Debug)]
 pub struct PyRobot {
     pub inner: Arc<basepose::Robot>,
-    /// The URDF document it was read from, so that it pickles.
-    urdf: Arc<str>,
-    soft_limits: bool,
+    /// What it was built from, so that it pickles.
+    state: Arc<LoadState>,
 }
 
 impl PyRobot {
+    pub fn new(robot: basepose::Robot, state: LoadState) -> Self {
+        PyRobot {
+            inner: Arc::new(robot),
+            state: Arc::new(state),
+        }
+    }
+
+    fn model(&self) -> PyResult<&basepose::CollisionModel> {
+        self.inner.collision_model().ok_or_else(|| {
+            crate::errors::to_py_err(basepose::Error::NoCollisionModel {
+                robot: self.inner.name().to_string(),
+            })
+        })
+    }
+
+    /// Runs `f` on a fresh query at `q` with `scene`, without the GIL.
+    #[allow(clippy::type_complexity)]
+    fn query<T: Send>(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        scene: Option<&Bound<'_, PyAny>>,
+        f: impl FnOnce(&mut CollisionQuery<'_>, &[f64], Option<&basepose::Scene>) -> basepose::Result<T> + Send,
+    ) -> PyResult<(T, Option<Arc<basepose::Scene>>)> {
+        self.model()?;
+        let q = vector(q, "q", self.inner.dof())?;
+        let scene = PyScene::argument(scene)?;
+        let robot = &self.inner;
+        let value = py.detach(|| {
+            guarded(|| {
+                let mut query = CollisionQuery::new(robot)?;
+                f(&mut query, &q, scene.as_deref())
+            })
+        })?;
+        Ok((value, scene))
+    }
+
     /// `robot=` as Python gave it: a `Robot`, or an `InputError` naming what it got.
     pub fn argument(value: &Bound<'_, PyAny>) -> PyResult<Arc<basepose::Robot>> {
         value
@@ -41,35 +82,6 @@ impl PyRobot {
         guarded(|| self.inner.check_configuration(&q))?;
         Ok(q)
     }
-}
-
-/// A URDF given as text, or as a path whose file is read (its text kept for pickling).
-fn urdf_text(py: Python<'_>, path_or_xml: &Bound<'_, PyAny>) -> PyResult<(String, String)> {
-    if let Ok(text) = path_or_xml.cast::<PyString>() {
-        let text = text.to_str()?;
-        if text.trim_start().starts_with('<') {
-            return Ok((text.to_string(), "<string>".to_string()));
-        }
-        return read_urdf(py, text);
-    }
-    let fspath = py.import("os")?.getattr("fspath")?;
-    match fspath.call1((path_or_xml,)).and_then(|p| p.extract::<String>()) {
-        Ok(path) => read_urdf(py, &path),
-        Err(_) => Err(input_error(format!(
-            "path_or_xml must be a path (str or os.PathLike) or URDF XML text (str), got {}{}",
-            path_or_xml.get_type().name()?,
-            if path_or_xml.is_instance_of::<pyo3::types::PyBytes>() {
-                " (decode bytes first)"
-            } else {
-                ""
-            }
-        ))),
-    }
-}
-
-fn read_urdf(py: Python<'_>, path: &str) -> PyResult<(String, String)> {
-    let text = py.detach(|| guarded(|| basepose::read_urdf_text(path.as_ref())))?;
-    Ok((text, path.to_string()))
 }
 
 /// A (min, max) pair: a tuple, list or array of two numbers, `default` for None.
@@ -89,12 +101,20 @@ fn range_pair(value: Option<&Bound<'_, PyAny>>, what: &str, default: [f64; 2]) -
 
 #[pymethods]
 impl PyRobot {
-    /// Loads the chain from the URDF's root link to ``tip``.
+    /// Loads the chain from the URDF's root link to ``tip``, and the collision model of every
+    /// link.
     ///
     /// The unique path from the root to the tip becomes the chain: revolute, continuous and
     /// prismatic joints are degrees of freedom in order, fixed joints fold into constant
-    /// transforms, joints off the path are ignored. Axes are normalised; a mimic joint on the
-    /// chain follows its master (which must be an earlier joint of the chain).
+    /// transforms. Axes are normalised; a mimic joint on the chain follows its master (which must
+    /// be an earlier joint of the chain). The ``<collision>`` elements of every link make the
+    /// collision model: links on the chain move with their joints, links off it (the other arm,
+    /// the head, fingers) hang rigidly from the chain link they descend from, their own joints at
+    /// ``joint_positions`` or 0 clamped into their limits. Meshes are their convex hulls.
+    ///
+    /// What loading finds questionable (no base footprint, SRDF pairs naming links the URDF
+    /// lacks, checked pairs that overlap whatever the chain does) is a ``BaseposeWarning`` and in
+    /// ``Robot.warnings``.
     ///
     /// Args:
     ///     path_or_xml: A URDF file (str or os.PathLike), or URDF XML text (a str starting with
@@ -105,40 +125,75 @@ impl PyRobot {
     ///         ground plane; ``"fixed"`` gives the arm chain alone.
     ///     soft_limits: Use each joint's ``<safety_controller>`` soft limits where it has them
     ///         (clipped to the hard ones).
+    ///     package_dirs: Folders holding ROS packages, where ``package://pkg/...`` mesh URIs are
+    ///         looked for (``<dir>/pkg/...``) before ``ROS_PACKAGE_PATH``. ``file://`` and
+    ///         relative paths are taken from the URDF's folder.
+    ///     srdf: A MoveIt SRDF (path or XML text) whose ``<disable_collisions>`` pairs are not
+    ///         checked; pairs naming links the URDF lacks are ignored (``ignored_srdf_pairs``).
+    ///     joint_positions: Positions (rad or m) of joints off the chain, by name; the others
+    ///         stay at 0 clamped into their limits, mimic joints follow their masters.
+    ///     collision: Load the collision model; False gives the kinematic chain alone (for a
+    ///         robot whose meshes are not at hand).
     ///
     /// Returns:
     ///     Robot: The chain; continuous joints and the base are unbounded.
     ///
     /// Raises:
-    ///     FileReadError: The file is missing, not a regular file, or too large.
-    ///     UrdfError: Malformed XML, not a tree, a joint without the limits its type needs, a
-    ///         duplicate name, a floating or planar joint on the chain, bad limits or axes.
+    ///     FileReadError: The URDF or SRDF file is missing, not a regular file, or too large; or
+    ///         a collision mesh cannot be found or read (the message names the link, the URI and
+    ///         every place tried).
+    ///     UrdfError: Malformed XML (URDF or SRDF), not a tree, a joint without the limits its
+    ///         type needs, a duplicate name, a floating or planar joint on the chain, bad limits
+    ///         or axes, a bad collision shape.
     ///     LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
-    ///     InputError: Arguments of the wrong type.
+    ///     InputError: Arguments of the wrong type, or a joint position for a joint that is not
+    ///         off the chain, is not movable, or is outside its limits.
     #[staticmethod]
-    #[pyo3(signature = (path_or_xml, tip, base = "planar", soft_limits = false))]
+    #[pyo3(
+        signature = (path_or_xml, tip, base = "planar", soft_limits = false, *, package_dirs = None, srdf = None, joint_positions = None, collision = true),
+        text_signature = "(path_or_xml, tip, base='planar', soft_limits=False, *, package_dirs=(), srdf=None, joint_positions=None, collision=True)"
+    )]
+    #[allow(clippy::too_many_arguments)]
     fn from_urdf(
         py: Python<'_>,
         path_or_xml: &Bound<'_, PyAny>,
         tip: &str,
         base: &str,
         soft_limits: bool,
+        package_dirs: Option<&Bound<'_, PyAny>>,
+        srdf: Option<&Bound<'_, PyAny>>,
+        joint_positions: Option<&Bound<'_, PyAny>>,
+        collision: bool,
     ) -> PyResult<Self> {
         let base = choice(base, "base", BASES)?;
-        let (urdf, origin) = urdf_text(py, path_or_xml)?;
-        let limits = if soft_limits {
-            LimitSource::Soft
-        } else {
-            LimitSource::Hard
+        let (urdf, origin, base_dir) = xml_text(py, path_or_xml, "path_or_xml")?;
+        let srdf = match srdf.filter(|s| !s.is_none()) {
+            Some(s) => {
+                let (text, origin, _) = xml_text(py, s, "srdf")?;
+                Some((text, origin))
+            }
+            None => None,
         };
-        let robot = py.detach(|| {
-            guarded(|| basepose::Robot::from_chain(UrdfChain::from_text(&urdf, &origin, tip, limits)?, base))
-        })?;
-        Ok(PyRobot {
-            inner: Arc::new(robot),
-            urdf: urdf.into(),
+        let state = LoadState {
+            urdf,
+            origin,
+            base_dir,
+            tip: tip.to_string(),
+            base,
             soft_limits,
-        })
+            collision,
+            package_dirs: folders(package_dirs, "package_dirs")?,
+            srdf,
+            joint_positions: self::joint_positions(joint_positions)?,
+            disabled: Vec::new(),
+        };
+        let robot = state.build(py)?;
+        let warn = py.import("warnings")?.getattr("warn")?;
+        let category = crate::errors::class_type(py, Class::BaseposeWarning)?;
+        for warning in robot.warnings() {
+            warn.call1((warning, &category, 2))?;
+        }
+        Ok(PyRobot::new(robot, state))
     }
 
     /// The robot's name in the URDF.
@@ -294,19 +349,328 @@ impl PyRobot {
         Ok(self.inner.within_limits(&q))
     }
 
-    /// The base's footprint on the ground: the collision primitives of the root link and of the
-    /// links fixed to it, projected onto the ground (round shapes by circumscribed polygons).
+    /// The base's footprint on the ground: the floor projection of the collision shapes of the
+    /// links that do not move relative to the base during a solve (the root link, the links fixed
+    /// to it, and off-chain links such as casters hanging from them), meshes by their convex
+    /// hulls, round shapes by circumscribed polygons, cut at ``max_height`` if given.
+    ///
+    /// Args:
+    ///     max_height: Leave out what is above this height (m, in the root link's frame, which
+    ///         is on the floor for a mobile base); None for all of it.
     ///
     /// Returns:
     ///     numpy.ndarray: An (N, 2) polygon (counter-clockwise convex hull) in the base frame;
     ///     ``Costmap.inflate(robot)`` inflates by its circumscribed radius.
     ///
     /// Raises:
-    ///     UrdfError: The base has no primitive collision shape.
-    fn base_footprint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let hull = guarded(|| self.inner.base_footprint())?.outline();
+    ///     UrdfError: The base has no collision shape (below ``max_height``), or its meshes
+    ///         were not read (``collision=False``).
+    #[pyo3(signature = (max_height = None))]
+    fn base_footprint<'py>(
+        &self,
+        py: Python<'py>,
+        max_height: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let hull = guarded(|| self.inner.base_footprint_below(max_height))?.outline();
         let array = numpy::ndarray::Array2::from_shape_fn((hull.len(), 2), |(i, j)| hull[i][j]);
         Ok(numpy::IntoPyArray::into_pyarray(array, py))
+    }
+
+    /// Whether the robot has a collision model: its URDF has ``<collision>`` elements and it was
+    /// loaded with ``collision=True``. Without one, the collision queries raise ``UrdfError``.
+    #[getter]
+    fn has_collision_model(&self) -> bool {
+        self.inner.collision_model().is_some()
+    }
+
+    /// The links with collision geometry, in URDF order (empty without a collision model).
+    #[getter]
+    fn collision_links(&self) -> Vec<String> {
+        self.inner
+            .collision_model()
+            .map(|m| m.links().iter().map(|l| l.name().to_string()).collect())
+            .unwrap_or_default()
+    }
+
+    /// The pairs of links checked for self-collision, ``(a, b)`` in URDF order.
+    #[getter]
+    fn checked_collision_pairs(&self) -> Vec<(String, String)> {
+        let Some(model) = self.inner.collision_model() else {
+            return Vec::new();
+        };
+        let name = |i: usize| model.links()[i].name().to_string();
+        model
+            .checked_pairs()
+            .into_iter()
+            .map(|(a, b)| (name(a), name(b)))
+            .collect()
+    }
+
+    /// The pairs of links that are not checked, ``(a, b, reason)``: ``"rigid"`` (connected only
+    /// through fixed joints), ``"adjacent"`` (one joint apart, counting links connected through
+    /// fixed joints as one), ``"srdf"`` (the SRDF's ``<disable_collisions>``) or ``"user"``
+    /// (``with_disabled_collisions``).
+    #[getter]
+    fn disabled_collision_pairs(&self) -> Vec<(String, String, &'static str)> {
+        let Some(model) = self.inner.collision_model() else {
+            return Vec::new();
+        };
+        model
+            .disabled_pairs()
+            .into_iter()
+            .map(|p| (p.a, p.b, p.reason.name()))
+            .collect()
+    }
+
+    /// The checked pairs whose relative pose cannot change during a solve (both links carried by
+    /// the same joint of the chain), ``(a, b, distance)``, nearest first: their distance was
+    /// computed once, when the robot was loaded.
+    #[getter]
+    fn constant_collision_pairs(&self) -> Vec<(String, String, f64)> {
+        let Some(model) = self.inner.collision_model() else {
+            return Vec::new();
+        };
+        let name = |i: usize| model.links()[i].name().to_string();
+        model
+            .constant_pairs()
+            .map(|(a, b, c)| (name(a), name(b), c.distance))
+            .collect()
+    }
+
+    /// The SRDF's ``<disable_collisions>`` pairs that name a link the URDF does not have, which
+    /// are ignored (as MoveIt ignores them).
+    #[getter]
+    fn ignored_srdf_pairs(&self) -> Vec<(String, String)> {
+        self.inner
+            .collision_model()
+            .map(|m| {
+                m.ignored_srdf_pairs()
+                    .iter()
+                    .map(|[a, b]| (a.clone(), b.clone()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    /// What loading found questionable but not wrong: a base without a footprint, SRDF pairs
+    /// naming links the URDF lacks, checked pairs that overlap whatever the chain does.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings()
+    }
+
+    /// The same robot with more pairs of links left unchecked.
+    ///
+    /// Args:
+    ///     pairs: ``(link, link)`` pairs of names, e.g. ``SampledPairs.disabled``; a pair naming
+    ///         a link without collision geometry changes nothing.
+    ///
+    /// Returns:
+    ///     Robot: A new robot (this one is unchanged); it pickles with the pairs.
+    ///
+    /// Raises:
+    ///     LinkNotFoundError: A name that is not a link of the URDF.
+    ///     UrdfError: The robot has no collision model.
+    ///     InputError: ``pairs`` is not a sequence of pairs of names.
+    fn with_disabled_collisions(&self, py: Python<'_>, pairs: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let pairs = link_pairs(pairs)?;
+        let robot = Arc::clone(&self.inner);
+        let disabled = py.detach(|| guarded(|| robot.with_disabled_collisions(&pairs)))?;
+        let mut state = (*self.state).clone();
+        state.disabled.extend(pairs);
+        Ok(PyRobot::new(disabled, state))
+    }
+
+    /// Every checked pair closer than ``margin`` at ``q``: pairs of links (self-collision) and,
+    /// with ``scene``, pairs of a link and an obstacle; one entry per pair, the minimum over
+    /// their shapes, in the map frame.
+    ///
+    /// Args:
+    ///     q: A configuration, (dof,).
+    ///     scene: Obstacles, or None for self-collision only.
+    ///     margin: The distance (m, >= 0) within which a pair is reported; touching counts at 0.
+    ///
+    /// Returns:
+    ///     list[Contact]: Pairs of links first, then links and obstacles.
+    ///
+    /// Raises:
+    ///     UrdfError: The robot has no collision model.
+    ///     InputError: q of the wrong shape or not finite, a negative margin, or scene not a
+    ///         Scene.
+    #[pyo3(signature = (q, scene = None, *, margin = 0.0))]
+    fn collisions(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        scene: Option<&Bound<'_, PyAny>>,
+        margin: f64,
+    ) -> PyResult<Vec<PyContact>> {
+        let (found, scene) = self.query(py, q, scene, |query, q, scene| {
+            Ok(query.collisions(q, scene, margin)?.to_vec())
+        })?;
+        let model = self.model()?;
+        Ok(found
+            .into_iter()
+            .map(|c| PyContact::new(c, model, scene.as_deref()))
+            .collect())
+    }
+
+    /// Whether some checked pair is closer than ``margin`` at ``q``: the pairs of
+    /// ``collisions``, stopping at the first.
+    ///
+    /// Args:
+    ///     q: A configuration, (dof,).
+    ///     scene: Obstacles, or None for self-collision only.
+    ///     margin: The distance (m, >= 0); touching counts at 0.
+    ///
+    /// Returns:
+    ///     bool: True if ``collisions(q, scene, margin=margin)`` would not be empty.
+    ///
+    /// Raises:
+    ///     UrdfError: The robot has no collision model.
+    ///     InputError: As ``collisions``.
+    #[pyo3(signature = (q, scene = None, *, margin = 0.0))]
+    fn in_collision(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        scene: Option<&Bound<'_, PyAny>>,
+        margin: f64,
+    ) -> PyResult<bool> {
+        Ok(self
+            .query(py, q, scene, |query, q, scene| {
+                query.in_collision(q, scene, margin)
+            })?
+            .0)
+    }
+
+    /// The nearest checked pair at ``q``, however far.
+    ///
+    /// Args:
+    ///     q: A configuration, (dof,).
+    ///     scene: Obstacles, or None for self-collision only.
+    ///
+    /// Returns:
+    ///     Contact | None: None when nothing is checked (one collision link and no obstacle).
+    ///
+    /// Raises:
+    ///     UrdfError: The robot has no collision model.
+    ///     InputError: As ``collisions``.
+    #[pyo3(signature = (q, scene = None))]
+    fn min_distance(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        scene: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Option<PyContact>> {
+        let (found, scene) = self.query(py, q, scene, |query, q, scene| query.min_distance(q, scene))?;
+        let model = self.model()?;
+        Ok(found.map(|c| PyContact::new(c, model, scene.as_deref())))
+    }
+
+    /// The gradient of a contact's distance with respect to q: ``n^T (J_b(p_b) - J_a(p_a))``,
+    /// the linear Jacobians of the witness points on their links (an obstacle does not move),
+    /// ``n`` the normal from a to b. Exact where the witness points are unique.
+    ///
+    /// Args:
+    ///     q: The configuration the contact was computed at, (dof,).
+    ///     contact: A contact of this robot's ``collisions`` or ``min_distance``.
+    ///
+    /// Returns:
+    ///     numpy.ndarray: d(distance)/dq, (dof,).
+    ///
+    /// Raises:
+    ///     UrdfError: The robot has no collision model.
+    ///     InputError: q of the wrong shape or not finite, or a contact of another robot.
+    fn distance_gradient<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        contact: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let model = self.model()?;
+        let contact = contact.cast::<PyContact>().map_err(|_| {
+            input_error(format!(
+                "contact must be a basepose.Contact, got {}",
+                repr(contact)
+            ))
+        })?;
+        let contact = contact.get();
+        if contact.model != model as *const _ as usize {
+            return Err(input_error(
+                "contact comes from another robot (or another collision model of this one)".to_string(),
+            ));
+        }
+        let inner = contact.inner;
+        let dof = self.inner.dof();
+        let (gradient, _) = self.query(py, q, None, |query, q, _| {
+            query.update(q)?;
+            let mut gradient = vec![0.0; dof];
+            query.distance_gradient(&inner, &mut gradient)?;
+            Ok(gradient)
+        })?;
+        Ok(vector_to_py(py, &gradient))
+    }
+
+    /// The robot's collision shapes at ``q``, read-only, for a viewer or a plot: one per
+    /// ``<collision>`` element, links in URDF order.
+    ///
+    /// Args:
+    ///     q: A configuration, (dof,).
+    ///
+    /// Returns:
+    ///     list[PosedShape]: Each with its link's name, kind, dimensions (or hull vertices and
+    ///     triangles) and pose in the map frame.
+    ///
+    /// Raises:
+    ///     UrdfError: The robot has no collision model.
+    ///     InputError: q of the wrong shape, or not finite.
+    fn collision_shapes(&self, q: &Bound<'_, PyAny>) -> PyResult<Vec<PyPosedShape>> {
+        let model = self.model()?;
+        let q = self.configuration(q)?;
+        let poses = guarded(|| self.inner.collision_shape_poses(&q))?;
+        Ok(model
+            .shapes()
+            .iter()
+            .zip(&poses)
+            .map(|(s, pose)| PyPosedShape::new(model.links()[s.link()].name(), s.shape(), pose))
+            .collect())
+    }
+
+    /// Samples the whole tree as MoveIt's setup assistant does, for robots that come without an
+    /// SRDF: every movable joint uniformly within its limits (continuous ones in [-pi, pi]),
+    /// every pair of links neither rigidly connected nor adjacent tested for intersection.
+    ///
+    /// Args:
+    ///     samples: How many configurations (>= 1); more make a "never" pair rarer to miss.
+    ///     seed: The random seed (the result does not depend on the number of threads).
+    ///
+    /// Returns:
+    ///     SampledPairs: The pairs in collision always and never; pass ``disabled`` to
+    ///     ``with_disabled_collisions``.
+    ///
+    /// Raises:
+    ///     UrdfError: The robot has no collision model.
+    ///     InputError: A bad count or seed.
+    #[pyo3(signature = (samples = None, *, seed = None), text_signature = "(self, samples=10000, *, seed=0)")]
+    fn sample_collision_pairs(
+        &self,
+        py: Python<'_>,
+        samples: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PySampledPairs> {
+        self.model()?;
+        let samples = match samples {
+            Some(n) => count(n, "samples", 1, basepose::MAX_COLLISION_SAMPLES)?,
+            None => 10_000,
+        };
+        let seed = match seed {
+            Some(s) => crate::convert::integer(s, "seed", 0, u64::MAX)?,
+            None => 0,
+        };
+        let robot = Arc::clone(&self.inner);
+        let inner = py.detach(|| guarded(|| robot.sample_collision_pairs(samples, seed)))?;
+        Ok(PySampledPairs { inner })
     }
 
     /// The chain as URDF text, with the virtual base joints ``base_x``, ``base_y`` (prismatic,
@@ -316,19 +680,10 @@ impl PyRobot {
         self.inner.to_urdf()
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
         let py = slf.py();
-        let robot = slf.get();
-        let args = (
-            robot.urdf.as_ref(),
-            robot.inner.tip_link(),
-            robot.base(),
-            robot.soft_limits,
-        );
-        Ok((
-            slf.get_type().getattr("from_urdf")?,
-            pyo3::IntoPyObject::into_pyobject(args, py)?.into_any(),
-        ))
+        let restore = py.import("basepose._basepose")?.getattr("_robot_from_state")?;
+        Ok((restore, (slf.get().state.to_py(py)?.into_any(),)))
     }
 
     fn __repr__(&self) -> String {

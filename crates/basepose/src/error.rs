@@ -256,11 +256,85 @@ pub enum Error {
         value: f64,
     },
 
-    /// The base has no primitive collision shape to take a footprint from.
-    #[error("link {link:?} and the links fixed to it have no box, cylinder, sphere or capsule collision shape to take a footprint from; give the footprint as a polygon or radius")]
+    /// The base has no collision shape (below the height asked for) to take a footprint from.
+    #[error("link {link:?} and the links fixed to it have no collision shape{} to take a footprint from; give the footprint as a polygon or radius", match .max_height { Some(h) => format!(" below {} m", Num(*h)), None => String::new() })]
     NoBaseGeometry {
         /// The URDF root link.
         link: String,
+        /// The height the shapes were cut at, if any.
+        max_height: Option<f64>,
+    },
+
+    /// The base has collision meshes, but the robot was built without its collision model, so
+    /// a footprint from its primitives alone would be too small.
+    #[error("link {link:?} and the links fixed to it have collision meshes ({}) that were not read (the robot has no collision model), so the footprint cannot be had; load the robot with its collision model (package folders for its meshes), or give the footprint as a polygon or radius", meshes.join(", "))]
+    BaseMeshesNotRead {
+        /// The URDF root link.
+        link: String,
+        /// The mesh URIs.
+        meshes: Vec<String>,
+    },
+
+    // --- The collision model. ---
+    /// A robot without a collision model was asked a collision query.
+    #[error("robot {robot:?} has no collision model: its URDF has no <collision> element, or it was loaded without one")]
+    NoCollisionModel {
+        /// The robot's name.
+        robot: String,
+    },
+
+    /// A collision mesh of a link that cannot be found or read: wraps the mesh's error (which
+    /// names the file, or every place it was looked for).
+    #[error("link {link:?}: collision mesh {uri:?}: {source}")]
+    LinkMesh {
+        /// The link.
+        link: String,
+        /// The URI as the URDF writes it.
+        uri: String,
+        /// What went wrong.
+        #[source]
+        source: Box<Error>,
+    },
+
+    /// A joint position names no joint of the URDF.
+    #[error("no joint named {joint:?} in the URDF; nearest joint names: {}", nearest.join(", "))]
+    JointNotFound {
+        /// The name that was given.
+        joint: String,
+        /// The joint names closest to it (by edit distance), best first.
+        nearest: Vec<String>,
+    },
+
+    /// A position given for a joint that cannot take it: a joint of the chain (its position is
+    /// part of q), a fixed, mimic or multi-DoF joint, or a value outside the limits.
+    #[error("joint {joint:?} cannot be set to {}: {message}", Num(*.value))]
+    InvalidJointPosition {
+        /// The joint.
+        joint: String,
+        /// The value given.
+        value: f64,
+        /// Why not.
+        message: String,
+    },
+
+    /// A joint off the chain mimics a joint that cannot be followed (missing, or on the chain).
+    #[error("joint {joint:?} mimics {master:?}: {message}")]
+    OffChainMimic {
+        /// The mimic joint.
+        joint: String,
+        /// The joint it follows.
+        master: String,
+        /// What is wrong.
+        message: String,
+    },
+
+    /// An SRDF that is not XML basepose reads.
+    #[error("malformed SRDF ({origin}): {message}")]
+    SrdfParse {
+        /// Where the text came from: a file path, or `<string>`.
+        origin: String,
+        /// What is wrong, with the line.
+        message: String,
     },
 
     // --- Costmaps, ROS map files, footprints and the initial base pose. ---

@@ -64,6 +64,41 @@ impl Robot {
         frame.compose(&self.tip)
     }
 
+    /// The frame of every body of the chain (see [`Placement`](crate::Placement)) at `q`, without
+    /// checking `q` or allocating: `frames[0]` is the base frame, `frames[k]` the frame after the
+    /// `k`-th movable joint's motion, whose z axis is that joint's axis and, for a rotating joint,
+    /// whose origin lies on it. `q` must have [`Robot::dof`] elements and `frames`
+    /// [`Robot::body_count`].
+    ///
+    /// # Example
+    /// ```
+    /// use basepose::{Base, Frame, Robot};
+    /// let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
+    ///   <joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 1"/>
+    ///     <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+    /// let robot = Robot::from_urdf_str(urdf, "b", Base::Planar)?;
+    /// let mut frames = vec![Frame::identity(); robot.body_count()];
+    /// robot.body_frames_into(&[2.0, 0.0, 0.0, 0.5], &mut frames);
+    /// assert_eq!(frames[0].translation.x, 2.0); // the base
+    /// assert!((frames[1].rotation.column(2) - nalgebra::Vector3::y()).norm() < 1e-12); // j's axis
+    /// assert_eq!(frames[1].translation.z, 1.0);
+    /// # Ok::<(), basepose::Error>(())
+    /// ```
+    pub fn body_frames_into(&self, q: &[f64], frames: &mut [Frame]) {
+        let mut frame = self.base_frame(q);
+        frames[0] = frame;
+        for (segment, slot) in self.segments.iter().zip(&mut frames[1..]) {
+            frame = frame.compose(&segment.before);
+            let value = segment.scale * q[segment.dof] + segment.offset;
+            if segment.rotational {
+                frame.rotate_z(value);
+            } else {
+                frame.translate_z(value);
+            }
+            *slot = frame;
+        }
+    }
+
     /// Where the URDF root is: `Translation(x, y, 0) * RotZ(theta)` for a planar base (computed
     /// directly rather than as three generic joints), the identity for a fixed one.
     #[inline]

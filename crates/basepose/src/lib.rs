@@ -55,7 +55,9 @@
 //! ```
 
 mod baselines;
+mod builder;
 mod check;
+mod collision;
 mod costmap;
 mod error;
 mod export;
@@ -80,7 +82,12 @@ pub use baselines::{
     baseline_ik_options, BaselineResult, GridSearch, GridSearchOptions, PopulationSearch,
     PopulationSearchOptions, Score, BASELINE_IK_MAX_ITERATIONS,
 };
+pub use builder::RobotBuilder;
 pub use check::wrap_angle;
+pub use collision::{
+    read_srdf_file, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery, DisabledPair,
+    DisabledReason, LinkShape, PairContact, Partner, SampledPairs, SrdfPair, MAX_COLLISION_SAMPLES,
+};
 pub use costmap::{
     CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, MAX_ORIGIN, MAX_RESOLUTION, OCCUPIED_THRESHOLD,
 };
@@ -98,7 +105,7 @@ pub use initial::{
     arm_side, default_start, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions,
     PoseSample, MAX_INITIAL_POSE_SAMPLES,
 };
-pub use robot::{Base, BaseBox, Dof, DofKind, Robot, BASE_JOINT_NAMES};
+pub use robot::{Base, BaseBox, Dof, DofKind, Placement, Robot, BASE_JOINT_NAMES};
 pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
     Interrupt, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN,

@@ -15,15 +15,17 @@
 //! the tip pose and, at almost no extra cost, the Jacobian.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use nalgebra::DVector;
 use rand::Rng;
 
 use crate::check::finite;
+use crate::collision::CollisionModel;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::kinematics::{push_segment, tip_height_bounds, Segment};
-use crate::urdf::{BaseShape, ChainJoint, JointKind, LimitSource, UrdfChain};
+use crate::urdf::{BaseShape, ChainJoint, JointKind, UrdfChain};
 
 /// What the URDF root link is attached to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -101,7 +103,23 @@ impl Default for BaseBox {
     }
 }
 
-/// A kinematic chain with (optionally) a planar base in front: FK and the Jacobian.
+/// Where a link of the chain sits: on a *body* of the chain, at a constant offset from it.
+///
+/// Body 0 is the base frame (the URDF root link's frame, at the planar base pose or at the world
+/// origin for a fixed base); body `k` (k >= 1) is the frame that moves with the chain's `k`-th
+/// movable joint ([`Robot::body_frames_into`] evaluates them all). Links off the chain hang from
+/// the body of the chain link they descend from ([`CollisionModel::links`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// The body the link moves with.
+    pub body: usize,
+    /// The link's frame in the body's frame.
+    pub offset: Frame,
+}
+
+/// A kinematic chain with (optionally) a planar base in front: FK and the Jacobian, and, when
+/// built with [`RobotBuilder`](crate::RobotBuilder) (as [`Robot::from_urdf_str`] and
+/// [`Robot::from_urdf_file`] do), the collision model of every link ([`Robot::collision_model`]).
 ///
 /// A `Robot` is immutable once built; share it freely between threads.
 ///
@@ -139,26 +157,37 @@ pub struct Robot {
     pub(crate) tip: Frame,
     /// Bounds on the tip's height in the world frame over every configuration.
     tip_height: [f64; 2],
+    /// The root link and the child link of every chain joint, with their placements.
+    chain_links: Vec<(String, Placement)>,
+    /// The mesh URIs of the base's collision elements that `base_shapes` leaves out.
+    base_meshes: Vec<String>,
+    pub(crate) collision: Option<Arc<CollisionModel>>,
+    pub(crate) warnings: Vec<String>,
 }
 
 impl Robot {
-    /// Loads the chain from the URDF root to `tip` from a URDF document, with hard limits.
+    /// Loads the chain from the URDF root to `tip` from a URDF document, with hard limits, and
+    /// the collision model of every link (mesh URIs resolved from `ROS_PACKAGE_PATH`; see
+    /// [`RobotBuilder`](crate::RobotBuilder) for package folders, an SRDF and the positions of
+    /// the joints off the chain).
     ///
     /// # Errors
     /// [`Error::UrdfParse`] for malformed XML, [`Error::LinkNotFound`] for an unknown tip,
     /// [`Error::UrdfTree`], [`Error::UnsupportedJoint`], [`Error::InvalidLimits`],
     /// [`Error::InvalidAxis`], [`Error::UnsupportedMimic`] or [`Error::EmptyChain`] for a chain
-    /// basepose cannot use.
+    /// basepose cannot use, and the collision model's errors
+    /// ([`RobotBuilder::build`](crate::RobotBuilder::build)).
     pub fn from_urdf_str(xml: &str, tip: &str, base: Base) -> Result<Self> {
-        Self::from_chain(UrdfChain::from_str(xml, tip, LimitSource::Hard)?, base)
+        crate::RobotBuilder::from_str(xml, tip).base(base).build()
     }
 
-    /// Loads the chain from the URDF root to `tip` from a URDF file, with hard limits.
+    /// Loads the chain from the URDF root to `tip` from a URDF file, with hard limits, and the
+    /// collision model of every link (relative mesh paths from the file's folder).
     ///
     /// # Errors
     /// [`Error::Io`] when the file cannot be read, and the errors of [`Robot::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<Path>, tip: &str, base: Base) -> Result<Self> {
-        Self::from_chain(UrdfChain::from_file(path, tip, LimitSource::Hard)?, base)
+        crate::RobotBuilder::from_file(path, tip).base(base).build()
     }
 
     /// Builds the robot from a chain read with [`UrdfChain`] (for instance with soft limits).
@@ -177,9 +206,15 @@ impl Robot {
         let mut segments = Vec::new();
         // The constant transform accumulated since the last movable joint.
         let mut pending = Frame::identity();
+        let placement = |segments: &Vec<Segment>, offset: Frame| Placement {
+            body: segments.len(),
+            offset,
+        };
+        let mut chain_links = vec![(chain.root.clone(), placement(&segments, pending))];
         for joint in &chain.joints {
             pending = pending.compose(&Frame::from_isometry(&joint.origin));
             if joint.kind == JointKind::Fixed {
+                chain_links.push((joint.child.clone(), placement(&segments, pending)));
                 continue;
             }
             let (dof, scale, offset) = match &joint.mimic {
@@ -207,6 +242,7 @@ impl Robot {
                 scale,
                 offset,
             );
+            chain_links.push((joint.child.clone(), placement(&segments, pending)));
         }
         if dofs.is_empty() {
             return Err(Error::EmptyChain {
@@ -224,13 +260,17 @@ impl Robot {
             dofs,
             chain: chain.joints,
             base_shapes: chain.base_shapes,
+            base_meshes: chain.base_meshes,
             segments,
             tip: pending,
+            chain_links,
+            collision: None,
+            warnings: Vec::new(),
         })
     }
 
-    /// The same chain (same joints and limits) on another base: `Base::Fixed` gives the arm
-    /// alone, as the baselines' per-cell IK needs.
+    /// The same chain (same joints and limits, the same collision model) on another base:
+    /// `Base::Fixed` gives the arm alone, as the baselines' per-cell IK needs.
     ///
     /// # Errors
     /// [`Error::EmptyChain`] for a fixed base on a chain without movable joints.
@@ -241,8 +281,12 @@ impl Robot {
             tip: self.tip_link.clone(),
             joints: self.chain.clone(),
             base_shapes: self.base_shapes.clone(),
+            base_meshes: self.base_meshes.clone(),
         };
-        Robot::from_chain(chain, base)
+        let mut robot = Robot::from_chain(chain, base)?;
+        robot.collision = self.collision.clone();
+        robot.warnings = self.warnings.clone();
+        Ok(robot)
     }
 
     /// The robot's name from the URDF.
@@ -275,9 +319,43 @@ impl Robot {
         &self.dofs
     }
 
-    /// The collision primitives of the base: the root link and the links fixed to it.
+    /// The collision primitives of the base: the root link and the links fixed to it (meshes
+    /// are in [`Robot::collision_model`]).
     pub fn base_shapes(&self) -> &[BaseShape] {
         &self.base_shapes
+    }
+
+    /// The mesh URIs of the base's collision elements, which [`Robot::base_shapes`] leaves out.
+    pub fn base_meshes(&self) -> &[String] {
+        &self.base_meshes
+    }
+
+    /// The root link and the child link of every chain joint, root first, each with the body
+    /// it moves with and its offset from that body.
+    pub fn chain_links(&self) -> &[(String, Placement)] {
+        &self.chain_links
+    }
+
+    /// The number of bodies of the chain: 1 (the base frame) + the number of movable joints.
+    pub fn body_count(&self) -> usize {
+        self.segments.len() + 1
+    }
+
+    /// The collision model (every link's collision shapes and the pairs checked), `None` for a
+    /// robot whose URDF has no `<collision>` element or that was built without one
+    /// ([`Robot::from_chain`], [`RobotBuilder::collision`](crate::RobotBuilder::collision)).
+    pub fn collision_model(&self) -> Option<&CollisionModel> {
+        self.collision.as_deref()
+    }
+
+    /// What loading found questionable but not wrong: a base without a footprint, SRDF pairs
+    /// naming links the URDF lacks, checked pairs of links that overlap whatever the chain does.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut warnings = self.warnings.clone();
+        if let Some(model) = self.collision_model() {
+            warnings.extend(model.warnings());
+        }
+        warnings
     }
 
     /// The URDF joints from the root to the tip (fixed and mimic joints included), as read.

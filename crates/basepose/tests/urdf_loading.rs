@@ -77,8 +77,9 @@ fn every_reference_robot_loads_with_the_joints_its_readme_lists() {
         let Some(path) = reference_file(file) else {
             return;
         };
-        let robot =
-            Robot::from_urdf_file(path, tip, Base::Planar).unwrap_or_else(|e| panic!("{file} {tip}: {e}"));
+        let robot = common::published_builder(&path, tip)
+            .build()
+            .unwrap_or_else(|e| panic!("{file} {tip}: {e}"));
         assert_eq!(robot.joint_names(), with_base(joints), "{file} {tip}");
         let q = robot.mid_configuration();
         assert!(robot.fk(q.as_slice()).is_ok());
@@ -90,7 +91,9 @@ fn continuous_joints_and_the_base_are_unbounded() {
     let Some(path) = reference_file("pr2.urdf") else {
         return;
     };
-    let robot = Robot::from_urdf_file(path, "l_gripper_tool_frame", Base::Planar).unwrap();
+    let robot = common::published_builder(&path, "l_gripper_tool_frame")
+        .build()
+        .unwrap();
     for dof in robot.dofs() {
         let unbounded = dof.kind.is_base()
             || dof.name.ends_with("forearm_roll_joint")

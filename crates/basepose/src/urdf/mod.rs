@@ -1,9 +1,10 @@
-//! Reading the chain from a URDF's root link to a tip link.
+//! Reading the chain from a URDF's root link to a tip link, and the rest of the tree.
 //!
-//! Only the unique path root -> tip matters to basepose: joints off it (the other arm, the head,
-//! casters, grippers, mimic joints of the fingers) are ignored, so real robot descriptions load
-//! as published. What is on the path is checked strictly: every number finite, axes
-//! normalisable, limits ordered, no floating or planar joint.
+//! The unique path root -> tip is the kinematic chain, checked strictly: every number finite,
+//! axes normalisable, limits ordered, no floating or planar joint. Joints off it (the other arm,
+//! the head, casters, grippers, mimic joints of the fingers) are read for the collision model
+//! only, leniently, so that real robot descriptions load as published: there they stay at one
+//! position, and a multi-DoF joint or an unusable axis matters only if it is asked to move.
 
 use std::path::Path;
 
@@ -11,8 +12,10 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
 
+mod links;
 mod tree;
 
+pub(crate) use links::{TreeJointKind, UrdfGeometry, UrdfJoint, UrdfLinks};
 pub(crate) use tree::nearest_names;
 use tree::{check_document, Tree};
 
@@ -136,8 +139,11 @@ pub struct UrdfChain {
     /// The joints from the root to the tip, in order.
     pub joints: Vec<ChainJoint>,
     /// The collision primitives of the root link and of every link fixed to it: the base, from
-    /// which [`crate::Robot::base_footprint`] is derived.
+    /// which [`crate::Robot::base_footprint`] is derived when the robot has no collision model.
     pub base_shapes: Vec<BaseShape>,
+    /// The mesh URIs of the base's `<collision>` elements, which `base_shapes` leaves out: a
+    /// footprint from the primitives alone would be too small when there are any.
+    pub base_meshes: Vec<String>,
 }
 
 /// Which limits of the URDF bound the joints.
@@ -167,36 +173,52 @@ impl UrdfChain {
     /// Reads the chain from URDF text; `origin` names where it came from in error messages (a
     /// file path, or `<string>`).
     pub fn from_text(xml: &str, origin: &str, tip: &str, limits: LimitSource) -> Result<Self> {
-        check_document(xml, origin)?;
-        let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::UrdfParse {
-            origin: origin.to_string(),
-            message: e.to_string(),
-        })?;
-        let tree = Tree::new(&robot)?;
-        if !tree.has_link(tip) {
-            return Err(Error::LinkNotFound {
-                link: tip.to_string(),
-                nearest: nearest_names(tip, robot.links.iter().map(|l| l.name.as_str()), 5),
-            });
-        }
-        let joints = tree
-            .path_to(tip)
-            .into_iter()
-            .map(|joint| chain_joint(joint, limits))
-            .collect::<Result<Vec<_>>>()?;
-        Ok(UrdfChain {
-            robot_name: robot.name.clone(),
-            root: tree.root.to_string(),
-            tip: tip.to_string(),
-            joints,
-            base_shapes: base_shapes(&robot, tree.root)?,
-        })
+        Ok(read(xml, origin, tip, limits, false)?.0)
     }
 }
 
+/// The chain to `tip` and, with `links`, the whole tree (every link's collision elements, every
+/// joint), from one parse of the URDF text.
+pub(crate) fn read(
+    xml: &str,
+    origin: &str,
+    tip: &str,
+    limits: LimitSource,
+    links: bool,
+) -> Result<(UrdfChain, Option<UrdfLinks>)> {
+    check_document(xml, origin)?;
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::UrdfParse {
+        origin: origin.to_string(),
+        message: e.to_string(),
+    })?;
+    let tree = Tree::new(&robot)?;
+    if !tree.has_link(tip) {
+        return Err(Error::LinkNotFound {
+            link: tip.to_string(),
+            nearest: nearest_names(tip, robot.links.iter().map(|l| l.name.as_str()), 5),
+        });
+    }
+    let joints = tree
+        .path_to(tip)
+        .into_iter()
+        .map(|joint| chain_joint(joint, limits))
+        .collect::<Result<Vec<_>>>()?;
+    let (base_shapes, base_meshes) = base_shapes(&robot, tree.root)?;
+    let chain = UrdfChain {
+        robot_name: robot.name.clone(),
+        root: tree.root.to_string(),
+        tip: tip.to_string(),
+        joints,
+        base_shapes,
+        base_meshes,
+    };
+    let links = links.then(|| UrdfLinks::read(&robot)).transpose()?;
+    Ok((chain, links))
+}
+
 /// The collision primitives of the root and of the links fixed to it (through fixed joints
-/// only), posed in the root frame.
-fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<Vec<BaseShape>> {
+/// only), posed in the root frame, and the URIs of their meshes.
+fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<(Vec<BaseShape>, Vec<String>)> {
     let mut rigid: Vec<(&str, Isometry3<f64>)> = vec![(root, Isometry3::identity())];
     let mut next = 0;
     while next < rigid.len() {
@@ -209,6 +231,7 @@ fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<Vec<BaseShape>> {
         next += 1;
     }
     let mut shapes = Vec::new();
+    let mut meshes = Vec::new();
     for (name, pose) in rigid {
         let Some(link) = robot.links.iter().find(|l| l.name == name) else {
             continue;
@@ -225,7 +248,10 @@ fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<Vec<BaseShape>> {
                     length: *length,
                 },
                 urdf_rs::Geometry::Sphere { radius } => BaseGeometry::Sphere { radius: *radius },
-                urdf_rs::Geometry::Mesh { .. } => continue,
+                urdf_rs::Geometry::Mesh { filename, .. } => {
+                    meshes.push(filename.clone());
+                    continue;
+                }
             };
             check_collision_shape(name, &geometry, &collision.origin)?;
             let origin = pose_of(&collision.origin);
@@ -236,7 +262,7 @@ fn base_shapes(robot: &urdf_rs::Robot, root: &str) -> Result<Vec<BaseShape>> {
             });
         }
     }
-    Ok(shapes)
+    Ok((shapes, meshes))
 }
 
 /// Sizes finite and >= 0, the origin finite: a NaN here would otherwise surface only as a
@@ -271,7 +297,7 @@ fn check_collision_shape(link: &str, geometry: &BaseGeometry, origin: &urdf_rs::
     }
 }
 
-fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {
+pub(crate) fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {
     let (xyz, rpy) = (*origin.xyz, *origin.rpy);
     Isometry3::from_parts(
         Translation3::new(xyz[0], xyz[1], xyz[2]),
@@ -319,7 +345,7 @@ fn chain_joint(joint: &urdf_rs::Joint, limits: LimitSource) -> Result<ChainJoint
     })
 }
 
-fn joint_origin(joint: &urdf_rs::Joint) -> Result<Isometry3<f64>> {
+pub(crate) fn joint_origin(joint: &urdf_rs::Joint) -> Result<Isometry3<f64>> {
     ensure_finite_field(&joint.name, "origin xyz", &*joint.origin.xyz)?;
     ensure_finite_field(&joint.name, "origin rpy", &*joint.origin.rpy)?;
     Ok(pose_of(&joint.origin))
@@ -375,7 +401,7 @@ fn check_ordered(joint: &str, which: &'static str, lower: f64, upper: f64) -> Re
     Ok(())
 }
 
-fn mimic_of(joint: &urdf_rs::Joint, mimic: &urdf_rs::Mimic) -> Result<Mimic> {
+pub(crate) fn mimic_of(joint: &urdf_rs::Joint, mimic: &urdf_rs::Mimic) -> Result<Mimic> {
     let multiplier = mimic.multiplier.unwrap_or(1.0);
     let offset = mimic.offset.unwrap_or(0.0);
     ensure_finite_field(&joint.name, "mimic multiplier", &[multiplier])?;

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use basepose::{Base, BaseBox, Robot, Task};
+use basepose::{Base, BaseBox, Robot, RobotBuilder, Task};
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 
@@ -84,4 +84,15 @@ pub fn reachable_tasks(robot: &Robot, count: usize, seed: u64) -> Vec<Task> {
             Task::new(robot.fk(q.as_slice()).unwrap()).unwrap()
         })
         .collect()
+}
+
+/// A builder for a published robot of `<shared>/robots` with its meshes' package folder (the
+/// robot is built without a collision model where its meshes are not published: Stretch).
+pub fn published_builder(path: &std::path::Path, tip: &str) -> RobotBuilder {
+    let builder = RobotBuilder::from_file(path, tip);
+    if path.file_name().is_some_and(|name| name == "stretch.urdf") {
+        return builder.collision(false);
+    }
+    let packages = path.parent().expect("a file in robots/").join("packages");
+    builder.package_dirs([packages])
 }

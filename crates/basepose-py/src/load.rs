@@ -1,0 +1,269 @@
+//! What `Robot.from_urdf` takes, converted: the URDF and SRDF (text or a path), the package
+//! folders and the joint positions; and the state a robot pickles with.
+
+use std::path::PathBuf;
+
+use basepose::{Base, LimitSource, RobotBuilder};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString, PyTuple};
+
+use crate::convert::repr;
+use crate::errors::{guarded, input_error};
+
+/// Everything a `Robot` was built from, so that it pickles (through its text, not its files).
+#[derive(Clone, Debug)]
+pub struct LoadState {
+    pub urdf: String,
+    /// Where the URDF came from (a path, or `<string>`), for messages.
+    pub origin: String,
+    /// The folder relative mesh paths are taken from (the URDF file's).
+    pub base_dir: Option<PathBuf>,
+    pub tip: String,
+    pub base: Base,
+    pub soft_limits: bool,
+    pub collision: bool,
+    pub package_dirs: Vec<PathBuf>,
+    /// The SRDF's text and origin.
+    pub srdf: Option<(String, String)>,
+    pub joint_positions: Vec<(String, f64)>,
+    /// Pairs disabled with `with_disabled_collisions`, in order.
+    pub disabled: Vec<(String, String)>,
+}
+
+impl LoadState {
+    /// Builds the robot (releasing the GIL) and disables the extra pairs.
+    pub fn build(&self, py: Python<'_>) -> PyResult<basepose::Robot> {
+        py.detach(|| {
+            guarded(|| {
+                let limits = if self.soft_limits {
+                    LimitSource::Soft
+                } else {
+                    LimitSource::Hard
+                };
+                let mut builder = RobotBuilder::from_text(&self.urdf, &self.origin, &self.tip)
+                    .base(self.base)
+                    .limits(limits)
+                    .collision(self.collision)
+                    .package_dirs(self.package_dirs.iter())
+                    .joint_positions(self.joint_positions.iter().map(|(n, v)| (n.as_str(), *v)));
+                if let Some(dir) = &self.base_dir {
+                    builder = builder.base_dir(dir);
+                }
+                if let Some((text, _)) = &self.srdf {
+                    builder = builder.srdf_str(text);
+                }
+                let robot = builder.build()?;
+                if self.disabled.is_empty() {
+                    Ok(robot)
+                } else {
+                    robot.with_disabled_collisions(&self.disabled)
+                }
+            })
+        })
+    }
+
+    /// The state as a Python tuple (for `__reduce__`).
+    pub fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let base = match self.base {
+            Base::Planar => "planar",
+            Base::Fixed => "fixed",
+        };
+        let dirs: Vec<String> = self
+            .package_dirs
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        let items: Vec<Bound<'py, PyAny>> = vec![
+            self.urdf.clone().into_pyobject(py)?.into_any(),
+            self.origin.clone().into_pyobject(py)?.into_any(),
+            self.base_dir
+                .as_ref()
+                .map(|d| d.display().to_string())
+                .into_pyobject(py)?
+                .into_any(),
+            self.tip.clone().into_pyobject(py)?.into_any(),
+            base.into_pyobject(py)?.into_any(),
+            self.soft_limits.into_pyobject(py)?.to_owned().into_any(),
+            self.collision.into_pyobject(py)?.to_owned().into_any(),
+            dirs.into_pyobject(py)?.into_any(),
+            self.srdf.clone().into_pyobject(py)?.into_any(),
+            self.joint_positions.clone().into_pyobject(py)?.into_any(),
+            self.disabled.clone().into_pyobject(py)?.into_any(),
+        ];
+        PyTuple::new(py, items)
+    }
+
+    /// The state from [`LoadState::to_py`]'s tuple.
+    pub fn from_py(state: &Bound<'_, PyTuple>) -> PyResult<Self> {
+        let bad = |e: PyErr| input_error(format!("not a pickled basepose.Robot state: {e}"));
+        #[allow(clippy::type_complexity)]
+        let (urdf, origin, base_dir, tip, base, soft_limits, collision, dirs, srdf, joints, disabled): (
+            String,
+            String,
+            Option<String>,
+            String,
+            String,
+            bool,
+            bool,
+            Vec<String>,
+            Option<(String, String)>,
+            Vec<(String, f64)>,
+            Vec<(String, String)>,
+        ) = state.extract().map_err(bad)?;
+        Ok(LoadState {
+            urdf,
+            origin,
+            base_dir: base_dir.map(PathBuf::from),
+            tip,
+            base: if base == "fixed" {
+                Base::Fixed
+            } else {
+                Base::Planar
+            },
+            soft_limits,
+            collision,
+            package_dirs: dirs.into_iter().map(PathBuf::from).collect(),
+            srdf,
+            joint_positions: joints,
+            disabled,
+        })
+    }
+}
+
+/// An XML document given as text (a str starting with `<`) or as a path whose file is read:
+/// (text, origin, folder of the file).
+pub fn xml_text(
+    py: Python<'_>,
+    value: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<(String, String, Option<PathBuf>)> {
+    if let Ok(text) = value.cast::<PyString>() {
+        let text = text.to_str()?;
+        if text.trim_start().starts_with('<') {
+            return Ok((text.to_string(), "<string>".to_string(), None));
+        }
+        return read_xml(py, text);
+    }
+    let fspath = py.import("os")?.getattr("fspath")?;
+    match fspath.call1((value,)).and_then(|p| p.extract::<String>()) {
+        Ok(path) => read_xml(py, &path),
+        Err(_) => Err(input_error(format!(
+            "{what} must be a path (str or os.PathLike) or XML text (str), got {}{}",
+            value.get_type().name()?,
+            if value.is_instance_of::<pyo3::types::PyBytes>() {
+                " (decode bytes first)"
+            } else {
+                ""
+            }
+        ))),
+    }
+}
+
+fn read_xml(py: Python<'_>, path: &str) -> PyResult<(String, String, Option<PathBuf>)> {
+    let text = py.detach(|| guarded(|| basepose::read_urdf_text(path.as_ref())))?;
+    let folder = std::path::Path::new(path).parent().map(|p| p.to_path_buf());
+    Ok((text, path.to_string(), folder))
+}
+
+/// Folders given as a sequence of paths (a single str or path is refused: it would be read as
+/// a sequence of one-letter folders).
+pub fn folders(value: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Vec<PathBuf>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let fspath = value.py().import("os")?.getattr("fspath")?;
+    if value.is_instance_of::<PyString>() || fspath.call1((value,)).is_ok() {
+        return Err(input_error(format!(
+            "{what} must be a sequence of folders, got the single path {}; wrap it in a list",
+            repr(value)
+        )));
+    }
+    let items = value.try_iter().map_err(|_| {
+        input_error(format!(
+            "{what} must be a sequence of folders, got {}",
+            repr(value)
+        ))
+    })?;
+    items
+        .map(|item| {
+            let item = item?;
+            fspath
+                .call1((&item,))
+                .and_then(|p| p.extract::<String>())
+                .map(PathBuf::from)
+                .map_err(|_| input_error(format!("{what} must hold paths, got {}", repr(&item))))
+        })
+        .collect()
+}
+
+/// Joint positions given as a mapping from names to numbers (None for none).
+pub fn joint_positions(value: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, f64)>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let mapping = value.cast::<PyDict>().map_err(|_| {
+        input_error(format!(
+            "joint_positions must be a dict of joint names to positions, got {}",
+            repr(value)
+        ))
+    })?;
+    mapping
+        .iter()
+        .map(|(name, position)| {
+            let name: String = name.extract().map_err(|_| {
+                input_error(format!(
+                    "joint_positions keys must be joint names, got {}",
+                    repr(&name)
+                ))
+            })?;
+            if position.is_instance_of::<pyo3::types::PyBool>() {
+                return Err(input_error(format!(
+                    "joint_positions[{name:?}] must be a number, got {position}"
+                )));
+            }
+            let value: f64 = position.extract().map_err(|_| {
+                input_error(format!(
+                    "joint_positions[{name:?}] must be a number, got {}",
+                    repr(&position)
+                ))
+            })?;
+            Ok((name, value))
+        })
+        .collect()
+}
+
+/// Pairs of link names from a sequence of 2-sequences of str.
+pub fn link_pairs(value: &Bound<'_, PyAny>) -> PyResult<Vec<(String, String)>> {
+    let bad = || {
+        input_error(format!(
+            "pairs must be a sequence of (link, link) pairs of names, got {}",
+            repr(value)
+        ))
+    };
+    if value.is_instance_of::<PyString>() {
+        return Err(bad());
+    }
+    let items = value.try_iter().map_err(|_| bad())?;
+    items
+        .map(|item| {
+            let item = item?;
+            if item.is_instance_of::<PyString>() {
+                return Err(bad());
+            }
+            let pair: Vec<String> = item.extract().map_err(|_| bad())?;
+            match <[String; 2]>::try_from(pair) {
+                Ok([a, b]) => Ok((a, b)),
+                Err(_) => Err(bad()),
+            }
+        })
+        .collect()
+}
+
+/// `_robot_from_state(state)`: a robot rebuilt from its pickled state (see `Robot.__reduce__`).
+#[pyfunction]
+#[pyo3(name = "_robot_from_state")]
+pub fn robot_from_state(py: Python<'_>, state: &Bound<'_, PyTuple>) -> PyResult<crate::robot::PyRobot> {
+    let state = LoadState::from_py(state)?;
+    let robot = state.build(py)?;
+    Ok(crate::robot::PyRobot::new(robot, state))
+}

@@ -1,0 +1,160 @@
+//! The narrow phase: the signed distance of two posed convex shapes, with working memory kept
+//! between queries so that none of them allocates once it has been warmed up.
+//!
+//! It follows parry's own dispatch for convex shapes (`query::contact`): two balls analytically,
+//! a ball and another shape by projecting the centre, and any other pair by GJK, falling back to
+//! EPA when the shapes overlap. parry's `contact` makes a new EPA (three vectors and a heap) for
+//! every overlapping pair; here one EPA is reused.
+
+use nalgebra::{Point3, Unit, Vector3};
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::epa::EPA;
+use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+use parry3d_f64::query::{details, Contact as ParryContact};
+use parry3d_f64::shape::Shape as ParryShape;
+
+use crate::error::{Error, Result};
+use crate::geometry::Contact;
+
+/// GJK's and EPA's working memory.
+pub(crate) struct Narrow {
+    simplex: VoronoiSimplex,
+    epa: EPA,
+}
+
+impl std::fmt::Debug for Narrow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Narrow").finish_non_exhaustive()
+    }
+}
+
+impl Default for Narrow {
+    fn default() -> Self {
+        Narrow {
+            simplex: VoronoiSimplex::new(),
+            epa: EPA::new(),
+        }
+    }
+}
+
+/// What a failed query names: the kinds of both shapes.
+pub(crate) type Kinds = (&'static str, &'static str);
+
+impl Narrow {
+    /// The contact of `g1` at `pose1` and `g2` at `pose2` (parry poses of parry shapes) in the
+    /// world frame if their signed distance is at most `prediction` (`f64::INFINITY` for any
+    /// distance), else `None`.
+    ///
+    /// # Errors
+    /// [`Error::GeometryQuery`] when the shapes overlap and EPA finds no penetration depth (a
+    /// numerically degenerate overlap), or a shape is not convex.
+    pub(crate) fn contact(
+        &mut self,
+        g1: &dyn ParryShape,
+        pose1: &Pose,
+        g2: &dyn ParryShape,
+        pose2: &Pose,
+        prediction: f64,
+        kinds: Kinds,
+    ) -> Result<Option<Contact>> {
+        let pos12 = pose1.inv_mul(pose2);
+        let local = match (g1.as_ball(), g2.as_ball()) {
+            (Some(b1), Some(b2)) => details::contact_ball_ball(&pos12, b1, b2, prediction),
+            (Some(b1), None) => details::contact_ball_convex_polyhedron(&pos12, b1, g2, prediction),
+            (None, Some(b2)) => details::contact_convex_polyhedron_ball(&pos12, g1, b2, prediction),
+            (None, None) => {
+                let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) else {
+                    return Err(failed(kinds, "a shape is not convex"));
+                };
+                let dir = pos12.translation.try_normalize().unwrap_or(Vector::X);
+                self.simplex.reset(CsoPoint::from_shapes(&pos12, s1, s2, dir));
+                let max = if prediction.is_finite() {
+                    prediction
+                } else {
+                    f64::MAX
+                };
+                match gjk::closest_points(&pos12, s1, s2, max, true, &mut self.simplex) {
+                    GJKResult::ClosestPoints(p1, p2, n) => Some(local_contact(&pos12, p1, p2, n)),
+                    GJKResult::Intersection => {
+                        let (p1, p2, n) = self
+                            .epa
+                            .closest_points(&pos12, s1, s2, &self.simplex)
+                            .ok_or_else(|| {
+                                failed(kinds, "the shapes overlap but EPA found no penetration depth")
+                            })?;
+                        Some(local_contact(&pos12, p1, p2, n))
+                    }
+                    GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => None,
+                }
+            }
+        };
+        let Some(c) = local.filter(|c| c.dist <= prediction) else {
+            return Ok(None);
+        };
+        let normal = pose1.rotation * c.normal1;
+        let normal = Unit::try_new(Vector3::new(normal.x, normal.y, normal.z), 0.0)
+            .ok_or_else(|| failed(kinds, "parry returned a zero normal"))?;
+        let (a, b) = (
+            pose1.transform_point(c.point1),
+            pose1.transform_point(pos12.transform_point(c.point2)),
+        );
+        Ok(Some(Contact {
+            distance: c.dist,
+            point_a: Point3::new(a.x, a.y, a.z),
+            point_b: Point3::new(b.x, b.y, b.z),
+            normal,
+        }))
+    }
+
+    /// Whether the shapes are at most `margin` apart (`margin` >= 0; 0 asks whether they
+    /// intersect or touch). Cheaper than [`Narrow::contact`]: GJK stops as soon as it knows.
+    ///
+    /// # Errors
+    /// [`Error::GeometryQuery`] when a shape is not convex.
+    pub(crate) fn within(
+        &mut self,
+        g1: &dyn ParryShape,
+        pose1: &Pose,
+        g2: &dyn ParryShape,
+        pose2: &Pose,
+        margin: f64,
+        kinds: Kinds,
+    ) -> Result<bool> {
+        let pos12 = pose1.inv_mul(pose2);
+        if let (Some(b1), Some(b2)) = (g1.as_ball(), g2.as_ball()) {
+            return Ok(pos12.translation.length() <= b1.radius + b2.radius + margin);
+        }
+        let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) else {
+            return Err(failed(kinds, "a shape is not convex"));
+        };
+        let dir = pos12.translation.try_normalize().unwrap_or(Vector::X);
+        self.simplex.reset(CsoPoint::from_shapes(&pos12, s1, s2, dir));
+        // Proximity means separated but within `margin` (to GJK's relative tolerance of about
+        // 1e-7): within a positive margin, but not intersecting.
+        Ok(
+            match gjk::closest_points(&pos12, s1, s2, margin, false, &mut self.simplex) {
+                GJKResult::Intersection => true,
+                GJKResult::Proximity(_) | GJKResult::ClosestPoints(..) => margin > 0.0,
+                GJKResult::NoIntersection(_) => false,
+            },
+        )
+    }
+}
+
+/// A contact from GJK's or EPA's points (in shape 1's frame, point 2 included), with point 2
+/// moved into shape 2's frame as parry's `Contact` holds it.
+fn local_contact(pos12: &Pose, p1: Vector, p2_1: Vector, normal1: Vector) -> ParryContact {
+    let dist = (p2_1 - p1).dot(normal1);
+    let point2 = pos12.inverse_transform_point(p2_1);
+    let normal2 = pos12.rotation.inverse() * -normal1;
+    ParryContact::new(p1, point2, normal1, normal2, dist)
+}
+
+fn failed(kinds: Kinds, message: &'static str) -> Error {
+    Error::GeometryQuery {
+        query: "contact",
+        a: kinds.0,
+        b: kinds.1,
+        message,
+    }
+}

@@ -1,0 +1,579 @@
+//! Collision queries at a configuration: which checked pairs are within a margin, whether any
+//! is, and the nearest pair; reusable working memory so that a solver's loop allocates nothing.
+//!
+//! # How a query runs
+//! 1. One pass over the chain gives every body's frame ([`Robot::body_frames_into`]); each shape's
+//!    pose is its body's pose times a constant, and its box the box of its own frame's box
+//!    turned with it (never smaller than the shape).
+//! 2. Broad phase: a pair of links is looked at only when their boxes (the union of their
+//!    shapes' boxes) are within the margin, and then only the pairs of shapes whose boxes are;
+//!    an obstacle part only when it is within the margin of the box around the whole robot. Far
+//!    pairs cost a box test and nothing else.
+//! 3. Narrow phase: GJK (EPA when the shapes overlap) on the pairs left, with one pair of
+//!    working sets kept in the query.
+//!
+//! Pairs of links on the same body were computed when the model was built and are only moved
+//! into the world frame.
+
+use nalgebra::{Point3, Unit};
+use parry3d_f64::math::{Mat3, Pose, Rot3, Vector};
+
+use super::model::CollisionModel;
+use super::narrow::{Kinds, Narrow};
+use crate::error::{Error, Result};
+use crate::frame::Frame;
+use crate::geometry::Contact;
+use crate::robot::Robot;
+use crate::scene::Scene;
+
+/// The second member of a pair: another link of the robot or an obstacle of the scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Partner {
+    /// A link: its index in [`CollisionModel::links`].
+    Link(usize),
+    /// An obstacle: its index in [`Scene::obstacles`].
+    Obstacle(usize),
+}
+
+/// The signed distance of a checked pair at a configuration, in the world (map) frame: the
+/// minimum over the shapes of both members.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairContact {
+    /// The link (index in [`CollisionModel::links`]); for a pair of links, the one earlier in
+    /// the URDF.
+    pub a: usize,
+    /// The other link, or the obstacle.
+    pub b: Partner,
+    /// The shape of `a` where the minimum is attained (index in [`CollisionModel::shapes`]).
+    pub shape_a: usize,
+    /// The shape of `b` where it is attained: an index in [`CollisionModel::shapes`] for a link,
+    /// the part's index in [`crate::Obstacle::parts`] for an obstacle.
+    pub shape_b: usize,
+    /// The distance, the witness points and the normal from `a` to `b` (see [`Contact`]).
+    pub contact: Contact,
+}
+
+impl PairContact {
+    /// The names of both members: link names, or the obstacle's name from `scene`.
+    pub fn names<'a>(&self, model: &'a CollisionModel, scene: Option<&'a Scene>) -> (&'a str, &'a str) {
+        let b = match self.b {
+            Partner::Link(link) => model.links[link].name.as_str(),
+            Partner::Obstacle(o) => scene
+                .and_then(|s| s.obstacles().get(o))
+                .map_or("<obstacle>", |o| o.name()),
+        };
+        (model.links[self.a].name.as_str(), b)
+    }
+}
+
+/// An axis-aligned box in parry's vector type.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Bounds {
+    pub(crate) min: Vector,
+    pub(crate) max: Vector,
+}
+
+impl Bounds {
+    const EMPTY: Bounds = Bounds {
+        min: Vector::splat(f64::INFINITY),
+        max: Vector::splat(f64::NEG_INFINITY),
+    };
+
+    /// The gap between the boxes (0 when they overlap); infinite when either is empty.
+    #[inline]
+    pub(crate) fn distance(&self, other: &Bounds) -> f64 {
+        let gap = (other.min - self.max).max(self.min - other.max).max(Vector::ZERO);
+        gap.length()
+    }
+
+    #[inline]
+    fn merge(&mut self, other: &Bounds) {
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+    }
+
+    /// The box of a box of centre `center` and half extents `half` in a frame at `pose`.
+    #[inline]
+    pub(crate) fn of_box(pose: &Pose, center: Vector, half: Vector) -> Bounds {
+        let r = Mat3::from_quat(pose.rotation);
+        let c = pose.transform_point(center);
+        let h = r.x_axis.abs() * half.x + r.y_axis.abs() * half.y + r.z_axis.abs() * half.z;
+        Bounds {
+            min: c - h,
+            max: c + h,
+        }
+    }
+
+    fn from_aabb(aabb: &crate::geometry::Aabb) -> Bounds {
+        Bounds {
+            min: Vector::new(aabb.min.x, aabb.min.y, aabb.min.z),
+            max: Vector::new(aabb.max.x, aabb.max.y, aabb.max.z),
+        }
+    }
+}
+
+/// A frame as parry's pose.
+#[inline]
+pub(crate) fn pose_of_frame(frame: &Frame) -> Pose {
+    let r = &frame.rotation;
+    let m = Mat3::from_cols(
+        Vector::new(r[(0, 0)], r[(1, 0)], r[(2, 0)]),
+        Vector::new(r[(0, 1)], r[(1, 1)], r[(2, 1)]),
+        Vector::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]),
+    );
+    let t = &frame.translation;
+    Pose::from_parts(Vector::new(t.x, t.y, t.z), Rot3::from_mat3(&m).normalize())
+}
+
+/// One part of an obstacle, posed for the query.
+#[derive(Clone, Copy, Debug)]
+struct PartEntry {
+    obstacle: u32,
+    part: u32,
+    pose: Pose,
+    bounds: Bounds,
+}
+
+/// A collision query for one robot: the working memory of every query, reused from call to
+/// call, so that after the first call with a scene none of them allocates (an overlap's EPA
+/// included).
+///
+/// ```
+/// use basepose::{Base, CollisionQuery, RobotBuilder, Scene};
+/// use nalgebra::Isometry3;
+///
+/// let urdf = r#"<robot name="r">
+///   <link name="base"><collision><geometry><box size="0.4 0.4 0.2"/></geometry></collision></link>
+///   <link name="arm"><collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+///   <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 0.5"/>
+///     <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+/// </robot>"#;
+/// let robot = RobotBuilder::from_str(urdf, "arm").build()?;
+/// let mut scene = Scene::new();
+/// scene.add_box("wall", [0.1, 2.0, 2.0], Isometry3::translation(0.5, 0.0, 1.0))?;
+///
+/// let mut query = CollisionQuery::new(&robot)?;
+/// let q = [0.0, 0.0, 0.0, 0.0]; // base x, y, theta, j
+/// assert!(!query.in_collision(&q, Some(&scene), 0.0)?);
+/// let near = query.collisions(&q, Some(&scene), 0.2)?;
+/// assert_eq!(near.len(), 1); // the sphere is 0.1 m from the wall
+/// assert!((near[0].contact.distance - 0.1).abs() < 1e-9);
+/// let mut gradient = [0.0; 4];
+/// let contact = near[0];
+/// query.distance_gradient(&contact, &mut gradient)?;
+/// assert!((gradient[0] + 1.0).abs() < 1e-9); // moving the base forward closes the gap
+/// # Ok::<(), basepose::Error>(())
+/// ```
+#[derive(Debug)]
+pub struct CollisionQuery<'r> {
+    pub(super) robot: &'r Robot,
+    pub(super) model: &'r CollisionModel,
+    pub(super) frames: Vec<Frame>,
+    body_poses: Vec<Pose>,
+    shape_poses: Vec<Pose>,
+    shape_bounds: Vec<Bounds>,
+    link_bounds: Vec<Bounds>,
+    robot_bounds: Bounds,
+    parts: Vec<PartEntry>,
+    contacts: Vec<PairContact>,
+    candidates: Vec<(f64, u32, u32)>,
+    narrow: Narrow,
+}
+
+impl<'r> CollisionQuery<'r> {
+    /// A query for `robot`.
+    ///
+    /// # Errors
+    /// [`Error::NoCollisionModel`] when the robot has none.
+    pub fn new(robot: &'r Robot) -> Result<Self> {
+        let model = robot.collision_model().ok_or_else(|| Error::NoCollisionModel {
+            robot: robot.name().to_string(),
+        })?;
+        let shapes = model.shapes.len();
+        let links = model.links.len();
+        Ok(CollisionQuery {
+            robot,
+            model,
+            frames: vec![Frame::identity(); robot.body_count()],
+            body_poses: vec![Pose::IDENTITY; robot.body_count()],
+            shape_poses: vec![Pose::IDENTITY; shapes],
+            shape_bounds: vec![Bounds::EMPTY; shapes],
+            link_bounds: vec![Bounds::EMPTY; links],
+            robot_bounds: Bounds::EMPTY,
+            parts: Vec::new(),
+            contacts: Vec::with_capacity(model.moving.len() + model.constant.len()),
+            candidates: Vec::with_capacity(model.moving.len()),
+            narrow: Narrow::default(),
+        })
+    }
+
+    /// The robot queried.
+    pub fn robot(&self) -> &'r Robot {
+        self.robot
+    }
+
+    /// Its collision model.
+    pub fn model(&self) -> &'r CollisionModel {
+        self.model
+    }
+
+    /// The body frames of the last configuration queried (see [`Robot::body_frames_into`]).
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// The world pose of every shape at the last configuration queried, as parry poses of
+    /// parry shapes ([`crate::Shape::parry_shape`]).
+    pub fn shape_poses(&self) -> &[Pose] {
+        &self.shape_poses
+    }
+
+    /// Poses every body and shape at `q` (checked) and their boxes; the queries call it.
+    ///
+    /// # Errors
+    /// The errors of [`Robot::check_configuration`].
+    pub fn update(&mut self, q: &[f64]) -> Result<()> {
+        self.robot.check_configuration(q)?;
+        self.robot.body_frames_into(q, &mut self.frames);
+        for (pose, frame) in self.body_poses.iter_mut().zip(&self.frames) {
+            *pose = pose_of_frame(frame);
+        }
+        self.robot_bounds = Bounds::EMPTY;
+        for (l, link) in self.model.links.iter().enumerate() {
+            let body = self.body_poses[link.placement.body];
+            let mut bounds = Bounds::EMPTY;
+            for s in link.shapes.clone() {
+                let shape = &self.model.shapes[s];
+                let pose = body * shape.in_body;
+                self.shape_poses[s] = pose;
+                self.shape_bounds[s] = Bounds::of_box(&pose, shape.local_center, shape.local_half);
+                bounds.merge(&self.shape_bounds[s]);
+            }
+            self.link_bounds[l] = bounds;
+            self.robot_bounds.merge(&bounds);
+        }
+        Ok(())
+    }
+
+    /// Every checked pair (of links, and of a link and an obstacle of `scene`) whose signed
+    /// distance at `q` is at most `margin` (touching counts at 0), one entry per pair with its
+    /// minimum over their shapes: pairs of links first (pairs whose distance changes with `q`
+    /// in URDF order, then the constant ones nearest first), then links and obstacles by
+    /// obstacle.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] for a margin that is negative or not finite, the errors of
+    /// [`Robot::check_configuration`], and [`Error::GeometryQuery`] when a query fails.
+    pub fn collisions(&mut self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<&[PairContact]> {
+        check_margin(margin)?;
+        self.update(q)?;
+        self.contacts.clear();
+        let model = self.model;
+        for &[a, b] in &model.moving {
+            let (a, b) = (a as usize, b as usize);
+            if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                continue;
+            }
+            if let Some(found) = self.link_pair(a, b, margin)? {
+                self.contacts.push(found);
+            }
+        }
+        for pair in model.constant.iter().take_while(|c| c.contact.distance <= margin) {
+            let frame = &self.frames[pair.body as usize];
+            self.contacts.push(PairContact {
+                a: pair.a as usize,
+                b: Partner::Link(pair.b as usize),
+                shape_a: pair.shape_a as usize,
+                shape_b: pair.shape_b as usize,
+                contact: moved(&pair.contact, frame),
+            });
+        }
+        if let Some(scene) = scene {
+            self.prepare_scene(scene, margin);
+            let mut start = 0;
+            while start < self.parts.len() {
+                let obstacle = self.parts[start].obstacle;
+                let end = start
+                    + self.parts[start..]
+                        .iter()
+                        .take_while(|p| p.obstacle == obstacle)
+                        .count();
+                for link in 0..model.links.len() {
+                    if let Some(found) = self.obstacle_pair(scene, link, start..end, margin)? {
+                        self.contacts.push(found);
+                    }
+                }
+                start = end;
+            }
+        }
+        Ok(&self.contacts)
+    }
+
+    /// Whether some checked pair is at most `margin` apart at `q` (touching counts at 0): the
+    /// same pairs as [`CollisionQuery::collisions`], stopping at the first, with GJK asked only
+    /// whether (not how far).
+    ///
+    /// # Errors
+    /// As [`CollisionQuery::collisions`].
+    pub fn in_collision(&mut self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<bool> {
+        check_margin(margin)?;
+        self.update(q)?;
+        let model = self.model;
+        if model
+            .constant
+            .first()
+            .is_some_and(|c| c.contact.distance <= margin)
+        {
+            return Ok(true);
+        }
+        for &[a, b] in &model.moving {
+            let (a, b) = (a as usize, b as usize);
+            if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                continue;
+            }
+            for i in model.links[a].shapes.clone() {
+                for j in model.links[b].shapes.clone() {
+                    if self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
+                        && self.shapes_within(i, j, margin)?
+                    {
+                        return Ok(true);
+                    }
+                }
+            }
+        }
+        if let Some(scene) = scene {
+            self.prepare_scene(scene, margin);
+            for p in 0..self.parts.len() {
+                let part = self.parts[p];
+                let (shape, _) = part_shape(scene, &part);
+                for (l, link) in model.links.iter().enumerate() {
+                    if self.link_bounds[l].distance(&part.bounds) > margin {
+                        continue;
+                    }
+                    for i in link.shapes.clone() {
+                        if self.shape_bounds[i].distance(&part.bounds) > margin {
+                            continue;
+                        }
+                        let s = &model.shapes[i].shape;
+                        let kinds = (s.type_name(), shape.type_name());
+                        let within = self.narrow.within(
+                            s.parry_shape().as_ref(),
+                            &self.shape_poses[i],
+                            shape.parry_shape().as_ref(),
+                            &part.pose,
+                            margin,
+                            kinds,
+                        )?;
+                        if within {
+                            return Ok(true);
+                        }
+                    }
+                }
+            }
+        }
+        Ok(false)
+    }
+
+    /// The nearest checked pair at `q`, however far (`None` when nothing is checked: a single
+    /// collision link and no obstacle). Pairs are visited nearest box first and the search stops
+    /// at the first whose boxes are farther than the nearest distance found.
+    ///
+    /// # Errors
+    /// As [`CollisionQuery::collisions`].
+    pub fn min_distance(&mut self, q: &[f64], scene: Option<&Scene>) -> Result<Option<PairContact>> {
+        self.update(q)?;
+        let model = self.model;
+        let mut best: Option<PairContact> = model.constant.first().map(|pair| PairContact {
+            a: pair.a as usize,
+            b: Partner::Link(pair.b as usize),
+            shape_a: pair.shape_a as usize,
+            shape_b: pair.shape_b as usize,
+            contact: moved(&pair.contact, &self.frames[pair.body as usize]),
+        });
+        // Candidates: (box distance, link, pair index) for moving pairs (link = u32::MAX), and
+        // (box distance, link, part) for obstacle parts.
+        self.candidates.clear();
+        for (k, &[a, b]) in model.moving.iter().enumerate() {
+            let d = self.link_bounds[a as usize].distance(&self.link_bounds[b as usize]);
+            self.candidates.push((d, u32::MAX, k as u32));
+        }
+        if let Some(scene) = scene {
+            self.prepare_scene(scene, f64::INFINITY);
+            for (p, part) in self.parts.iter().enumerate() {
+                for l in 0..model.links.len() {
+                    let d = self.link_bounds[l].distance(&part.bounds);
+                    self.candidates.push((d, l as u32, p as u32));
+                }
+            }
+        }
+        self.candidates.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        for k in 0..self.candidates.len() {
+            let (bound, link, index) = self.candidates[k];
+            let limit = best.map_or(f64::INFINITY, |b| b.contact.distance);
+            // Boxes that touch may hide a deeper overlap than the deepest found so far.
+            if bound > limit.max(0.0) {
+                break;
+            }
+            let found = if link == u32::MAX {
+                let [a, b] = model.moving[index as usize];
+                self.link_pair(a as usize, b as usize, limit)?
+            } else if let Some(scene) = scene {
+                let p = index as usize;
+                self.obstacle_pair(scene, link as usize, p..p + 1, limit)?
+            } else {
+                None
+            };
+            if let Some(found) = found {
+                if best.map_or(true, |b| found.contact.distance < b.contact.distance) {
+                    best = Some(found);
+                }
+            }
+        }
+        Ok(best)
+    }
+
+    /// The nearest pair of shapes of links `a`, `b` within `limit`.
+    fn link_pair(&mut self, a: usize, b: usize, limit: f64) -> Result<Option<PairContact>> {
+        let model = self.model;
+        let mut best: Option<PairContact> = None;
+        for i in model.links[a].shapes.clone() {
+            for j in model.links[b].shapes.clone() {
+                let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
+                if self.shape_bounds[i].distance(&self.shape_bounds[j]) > bound.max(0.0) {
+                    continue;
+                }
+                let (s, t) = (&model.shapes[i].shape, &model.shapes[j].shape);
+                let kinds: Kinds = (s.type_name(), t.type_name());
+                let contact = self.narrow.contact(
+                    s.parry_shape().as_ref(),
+                    &self.shape_poses[i],
+                    t.parry_shape().as_ref(),
+                    &self.shape_poses[j],
+                    bound,
+                    kinds,
+                )?;
+                if let Some(contact) = contact {
+                    if best.map_or(true, |c| contact.distance < c.contact.distance) {
+                        best = Some(PairContact {
+                            a,
+                            b: Partner::Link(b),
+                            shape_a: i,
+                            shape_b: j,
+                            contact,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(best)
+    }
+
+    /// The nearest pair of a shape of `link` and one of the parts `parts` (of one obstacle)
+    /// within `limit`.
+    fn obstacle_pair(
+        &mut self,
+        scene: &Scene,
+        link: usize,
+        parts: std::ops::Range<usize>,
+        limit: f64,
+    ) -> Result<Option<PairContact>> {
+        let model = self.model;
+        let mut best: Option<PairContact> = None;
+        for p in parts {
+            let part = self.parts[p];
+            if self.link_bounds[link].distance(&part.bounds) > limit.max(0.0) {
+                continue;
+            }
+            let (shape, _) = part_shape(scene, &part);
+            for i in model.links[link].shapes.clone() {
+                let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
+                if self.shape_bounds[i].distance(&part.bounds) > bound.max(0.0) {
+                    continue;
+                }
+                let s = &model.shapes[i].shape;
+                let kinds: Kinds = (s.type_name(), shape.type_name());
+                let contact = self.narrow.contact(
+                    s.parry_shape().as_ref(),
+                    &self.shape_poses[i],
+                    shape.parry_shape().as_ref(),
+                    &part.pose,
+                    bound,
+                    kinds,
+                )?;
+                if let Some(contact) = contact {
+                    if best.map_or(true, |c| contact.distance < c.contact.distance) {
+                        best = Some(PairContact {
+                            a: link,
+                            b: Partner::Obstacle(part.obstacle as usize),
+                            shape_a: i,
+                            shape_b: part.part as usize,
+                            contact,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(best)
+    }
+
+    /// Whether shapes `i` and `j` are within `margin`.
+    fn shapes_within(&mut self, i: usize, j: usize, margin: f64) -> Result<bool> {
+        let (s, t) = (&self.model.shapes[i].shape, &self.model.shapes[j].shape);
+        self.narrow.within(
+            s.parry_shape().as_ref(),
+            &self.shape_poses[i],
+            t.parry_shape().as_ref(),
+            &self.shape_poses[j],
+            margin,
+            (s.type_name(), t.type_name()),
+        )
+    }
+
+    /// Poses the scene's parts that lie within `margin` of the robot's box (all of them for an
+    /// infinite margin), in obstacle order.
+    fn prepare_scene(&mut self, scene: &Scene, margin: f64) {
+        self.parts.clear();
+        for (o, obstacle) in scene.obstacles().iter().enumerate() {
+            for (p, part) in obstacle.parts().iter().enumerate() {
+                let bounds = Bounds::from_aabb(&part.aabb());
+                if margin.is_finite() && self.robot_bounds.distance(&bounds) > margin {
+                    continue;
+                }
+                self.parts.push(PartEntry {
+                    obstacle: o as u32,
+                    part: p as u32,
+                    pose: part.shape().parry_pose(part.pose()),
+                    bounds,
+                });
+            }
+        }
+    }
+}
+
+fn part_shape<'s>(scene: &'s Scene, part: &PartEntry) -> (&'s crate::geometry::Shape, usize) {
+    let obstacle = &scene.obstacles()[part.obstacle as usize];
+    (obstacle.parts()[part.part as usize].shape(), part.part as usize)
+}
+
+/// A contact in a body's frame, moved into the world by the body's frame.
+fn moved(contact: &Contact, frame: &Frame) -> Contact {
+    let point = |p: &Point3<f64>| Point3::from(frame.rotation * p.coords + frame.translation);
+    Contact {
+        distance: contact.distance,
+        point_a: point(&contact.point_a),
+        point_b: point(&contact.point_b),
+        normal: Unit::new_unchecked(frame.rotation * contact.normal.into_inner()),
+    }
+}
+
+fn check_margin(margin: f64) -> Result<()> {
+    if margin.is_finite() && margin >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "margin",
+            margin,
+            "must be finite and >= 0 (metres)",
+        ))
+    }
+}
