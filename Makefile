@@ -47,14 +47,14 @@ test: rust-checks python-checks
 bench:
 	cargo bench -p basepose
 
-# The peer benchmark of issue 5 (BENCHMARKS.md, "Peers"): installs pyproject's `bench` extra into
+# The peer benchmark (BENCHMARKS.md, "Peers"): installs pyproject's `bench` extra into
 # .venv, then runs benches/peers.py (COUNT tasks per robot, default 1000).
 COUNT ?= 1000
 peers: build
 	$(PY) -m pip install --quiet $(call pyproject_requirements,bench)
 	$(PY) benches/peers.py --count $(COUNT)
 
-# The long fuzz run of issue 5 (the short run is part of `make test`): CASES cases per property.
+# The long fuzz run (the short run is part of `make test`): CASES cases per property.
 CASES ?= 20000
 fuzz: build
 	BASEPOSE_FUZZ_CASES=$(CASES) cargo test --release -p basepose --test fuzz

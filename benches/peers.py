@@ -1,4 +1,4 @@
-"""The peer benchmark of issue 5: basepose against pinocchio+numpy, TRAC-IK and roboticstoolbox.
+"""The peer benchmark: basepose against pinocchio+numpy, TRAC-IK and roboticstoolbox.
 
     .venv/bin/python benches/peers.py [--count 1000] [--out benches/peers_results.md]
 
@@ -353,7 +353,7 @@ def report(
     if agreement:
         lines += ["", "Iteration counts of the pinocchio+numpy port against basepose's, task by task:", ""]
         lines += [f"- {a}" for a in agreement]
-    lines += ["", "The issue's targets:", ""]
+    lines += ["", "The targets:", ""]
     for robot_name, runs in results.items():
         base = runs[0]
         for run in runs[1:]:

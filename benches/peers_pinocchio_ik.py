@@ -1,6 +1,6 @@
-"""basepose's default solver, re-implemented in Python on pinocchio and numpy (issue 5, peer (a)).
+"""basepose's default solver, re-implemented in Python on pinocchio and numpy (peer (a) of benches/peers.py).
 
-This is a line-by-line port of ``crates/basepose/src/solver.rs`` with ``SolverOptions::default()``
+This is a line-by-line port of ``crates/basepose/src/solver/`` (step.rs, search.rs, linalg.rs) with ``SolverOptions::default()``
 for a full 6-D task without a costmap, so that the peer benchmark (``benches/peers.py``) measures
 what the same algorithm costs in Python, not a different algorithm:
 
@@ -9,7 +9,7 @@ what the same algorithm costs in Python, not a different algorithm:
   ``fade = min(1, |e| / 1e-3)``;
 - ``J W^-1 J^T`` solved directly, falling back to damped least squares (lambda^2 = 1e-2
   trace / 6) when the squared ratio of the smallest to the largest Cholesky pivot (equal to the
-  ratio of D's entries in solver.rs's ``L D L^T``) is below 1e-10;
+  ratio of D's entries in the solver's ``L D L^T`` (solver/linalg.rs)) is below 1e-10;
 - a joint at a limit that the step pushes outwards is locked (W^-1_i = 0) and the step recomputed
   until no further joint locks;
 - the error fed to the step clipped to 0.3 m / 0.6 rad; the step scaled so that no DoF moves more
@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio
 
-# SolverOptions::default() (crates/basepose/src/solver.rs).
+# SolverOptions::default() (crates/basepose/src/solver/options.rs).
 TOLERANCE = 1e-5
 MAX_ITERATIONS = 500
 MAX_RESTARTS = 8
@@ -53,7 +53,7 @@ RESTART_SPRING_DECAY = 0.5
 NULL_SPACE_FADE = 1e-3
 DT = 1.0
 GAIN = 1.0
-# Constants of solver.rs.
+# Constants of crates/basepose/src/solver/.
 ILL_CONDITIONED = 1e-10
 STALL_WINDOW = 25
 # The virtual base joints of Robot.to_urdf(): bounded in the URDF, unbounded in basepose.
@@ -82,7 +82,7 @@ def _clip(v: np.ndarray, limit: float) -> None:
 def _solve_spd(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, bool]:
     """``a z = b`` by Cholesky, or damped least squares when ``a`` is ill-conditioned.
 
-    The Cholesky factor decides (its squared pivots are the D of solver.rs's ``L D L^T``, so the
+    The Cholesky factor decides (its squared pivots are the D of the solver's ``L D L^T`` (solver/linalg.rs), so the
     ratio is the same); the solve itself is one LAPACK call on ``a``
     (numpy has no triangular solve, and two general solves on the factor cost twice as much).
     """
@@ -189,7 +189,7 @@ class PinocchioIK:
     def within_limits(self, q: np.ndarray) -> bool:
         return bool(np.all((q >= self.lower) & (q <= self.upper)))
 
-    # --- the solver (solver.rs, Solver::solve and Search) ---
+    # --- the solver (solver/mod.rs and search.rs: Solver::solve and Search) ---
 
     def _start_poses(self, target: pinocchio.SE3, first: np.ndarray):
         yield first

@@ -53,3 +53,24 @@ def test_the_shipped_map_is_what_tools_make_map_writes(tmp_path) -> None:
         assert "room" in str(error)
     else:
         raise AssertionError("an unknown map name must be refused")
+
+
+def test_the_stub_carries_the_native_docstrings() -> None:
+    """The stub's docstrings are the native objects' (tools/stub_docs.py writes them)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    tool = Path(__file__).resolve().parents[1] / "tools" / "stub_docs.py"
+    result = subprocess.run([sys.executable, str(tool), "--check"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_help_documents_every_argument_of_solve() -> None:
+    import inspect
+
+    doc = inspect.getdoc(basepose.solve) or ""
+    for name in inspect.signature(basepose.solve).parameters:
+        assert f"{name}:" in doc, name
+    for section in ("Args:", "Returns:", "Raises:"):
+        assert section in doc

@@ -173,7 +173,7 @@ def test_bounded_joints_never_leave_their_limits(gain: float) -> None:
         (np.full((4, 4), np.nan), r"target is not a valid pose: \[0, 0\] is NaN"),
         (np.eye(3), r"target must be a \(4, 4\) pose, got shape \(3, 3\)"),
         (np.diag([1.0, 2.0, 1.0, 1.0]), "not a rotation matrix"),
-        (np.diag([1.0, 1.0, -1.0, 1.0]), "not a rotation matrix"),
+        (np.diag([1.0, 1.0, -1.0, 1.0]), "a reflection, not a rotation"),
         (np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1.0]]), "last row"),
     ],
 )

@@ -11,6 +11,11 @@ from typing import Any, Literal, final, overload
 import numpy as np
 import numpy.typing as npt
 
+from basepose.types import Axis as _Axis
+from basepose.types import FreeFrame as _FreeFrame
+from basepose.types import Score as _Score
+from basepose.types import Status as _Status
+
 __version__: str
 __all__ = [
     "BaselineResult",
@@ -42,77 +47,230 @@ __all__ = [
     "solve_many",
 ]
 
-class BaseposeError(Exception): ...
-class InternalError(BaseposeError, RuntimeError): ...
-class InputError(BaseposeError, ValueError): ...
-class UrdfError(BaseposeError, ValueError): ...
-class LinkNotFoundError(UrdfError): ...
-class FileReadError(BaseposeError, OSError): ...
-class StartPoseError(BaseposeError, ValueError): ...
-class CostmapError(BaseposeError, ValueError): ...
-class MapFileError(CostmapError): ...
-class OutOfMemoryError(BaseposeError, MemoryError): ...
-class NoFreePoseError(BaseposeError, RuntimeError): ...
+class BaseposeError(Exception):
+    """Base class of every error basepose raises."""
+
+class InternalError(BaseposeError, RuntimeError):
+    """A bug in basepose (a Rust panic, caught): please report it with the input that caused it."""
+
+class InputError(BaseposeError, ValueError):
+    """An argument has the wrong type or shape, a NaN or infinity, or a value out of its range."""
+
+class UrdfError(BaseposeError, ValueError):
+    """A URDF is malformed, or its chain to the tip cannot be used."""
+
+class LinkNotFoundError(UrdfError):
+    """The URDF has no link of that name; the message lists the nearest names."""
+
+class FileReadError(BaseposeError, OSError):
+    """A file could not be read: missing, not a regular file, too large, or unreadable."""
+
+class StartPoseError(BaseposeError, ValueError):
+    """The base starts in an obstacle and cannot (or may not) be moved out of it."""
+
+class CostmapError(BaseposeError, ValueError):
+    """Costmap data is invalid: an empty or too large grid, a bad resolution or origin, data of the wrong size, occupancy outside -1..100."""
+
+class MapFileError(CostmapError):
+    """A ROS map YAML file or its image is malformed or unsupported (a missing file is a FileReadError)."""
+
+class OutOfMemoryError(BaseposeError, MemoryError):
+    """A buffer basepose needed (a large costmap's distance field) could not be allocated."""
+
+class NoFreePoseError(BaseposeError, RuntimeError):
+    """No sampled base pose is free on the costmap."""
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
-_Axis = Literal["x", "y", "z", "roll", "pitch", "yaw"]
-_Status = Literal[
-    "converged",
-    "max_iterations",
-    "out_of_reach",
-    "base_blocked",
-    "joint_limits",
-    "stalled",
-    "outside_limits",
-    "base_not_free",
-]
-_Score = Literal["manipulability", "joint_limits"]
 
 @final
 class Robot:
+    """A robot's whole-body kinematic chain from a URDF: the planar base x, y, theta in front of the
+    joints from the URDF's root link to the tip (unless ``base="fixed"``), with forward kinematics
+    and the Jacobian of the tip.
+
+    Immutable and thread-safe; picklable (through its URDF text). Build one with
+    ``Robot.from_urdf``.
+    """
     @staticmethod
     def from_urdf(
         path_or_xml: str | PathLike[str],
         tip: str,
         base: Literal["planar", "fixed"] = "planar",
         soft_limits: bool = False,
-    ) -> Robot: ...
+    ) -> Robot:
+        """Loads the chain from the URDF's root link to ``tip``.
+
+        The unique path from the root to the tip becomes the chain: revolute, continuous and
+        prismatic joints are degrees of freedom in order, fixed joints fold into constant
+        transforms, joints off the path are ignored. Axes are normalised; a mimic joint on the
+        chain follows its master (which must be an earlier joint of the chain).
+
+        Args:
+            path_or_xml: A URDF file (str or os.PathLike), or URDF XML text (a str starting with
+                ``<``). Run xacro first: a ``.xacro`` file is not a URDF.
+            tip: The tip link, e.g. ``"amigo/grippoint_left"``.
+            base: ``"planar"`` puts ``base_x``, ``base_y``, ``base_theta`` in front (REP 103: x
+                forward, y left, theta about z), so that the URDF root sits at the base pose on the
+                ground plane; ``"fixed"`` gives the arm chain alone.
+            soft_limits: Use each joint's ``<safety_controller>`` soft limits where it has them
+                (clipped to the hard ones).
+
+        Returns:
+            Robot: The chain; continuous joints and the base are unbounded.
+
+        Raises:
+            FileReadError: The file is missing, not a regular file, or too large.
+            UrdfError: Malformed XML, not a tree, a joint without the limits its type needs, a
+                duplicate name, a floating or planar joint on the chain, bad limits or axes.
+            LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
+            InputError: Arguments of the wrong type.
+        """
     @property
-    def name(self) -> str: ...
+    def name(self) -> str:
+        """The robot's name in the URDF."""
     @property
-    def root_link(self) -> str: ...
+    def root_link(self) -> str:
+        """The URDF root link, which the base carries."""
     @property
-    def tip_link(self) -> str: ...
+    def tip_link(self) -> str:
+        """The tip link whose pose ``fk`` gives."""
     @property
-    def base(self) -> Literal["planar", "fixed"]: ...
+    def base(self) -> Literal["planar", "fixed"]:
+        """``"planar"`` or ``"fixed"``."""
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """The number of degrees of freedom (the length of ``q``)."""
     @property
-    def joint_names(self) -> list[str]: ...
+    def joint_names(self) -> list[str]:
+        """The DoF names: ``base_x``, ``base_y``, ``base_theta`` (planar base), then the URDF joints
+        from root to tip.
+        """
     @property
-    def lower(self) -> _Array: ...
+    def lower(self) -> _Array:
+        """Lower limits, (dof,); ``-inf`` where unbounded."""
     @property
-    def upper(self) -> _Array: ...
+    def upper(self) -> _Array:
+        """Upper limits, (dof,); ``+inf`` where unbounded."""
     @property
-    def tip_height_bounds(self) -> tuple[float, float] | None: ...
-    def fk(self, q: _ArrayLike) -> _Array: ...
-    def jacobian(self, q: _ArrayLike) -> _Array: ...
-    def mid_configuration(self) -> _Array: ...
+    def tip_height_bounds(self) -> tuple[float, float] | None:
+        """Bounds ``(low, high)`` on the tip's height (m) over every configuration, whatever the
+        base pose: a target outside them is out of reach. None for a chain without a rotating
+        joint.
+        """
+    def fk(self, q: _ArrayLike) -> _Array:
+        """The tip's pose in the world (map) frame.
+
+        Args:
+            q: A configuration, (dof,).
+
+        Returns:
+            numpy.ndarray: The (4, 4) homogeneous pose.
+
+        Raises:
+            InputError: q of the wrong shape, or not finite.
+        """
+    def jacobian(self, q: _ArrayLike) -> _Array:
+        """The geometric Jacobian of the tip point in the world frame.
+
+        Args:
+            q: A configuration, (dof,).
+
+        Returns:
+            numpy.ndarray: The (6, dof) Jacobian, rows ``[vx, vy, vz, wx, wy, wz]``.
+
+        Raises:
+            InputError: q of the wrong shape, or not finite.
+        """
+    def mid_configuration(self) -> _Array:
+        """The middle of each bounded joint's range; 0 for unbounded joints and the base.
+
+        Returns:
+            numpy.ndarray: A configuration, (dof,).
+        """
     def random_configuration(
         self,
         rng: np.random.Generator | int | None = None,
         *,
         base_x: _ArrayLike = (-1.0, 1.0),
         base_y: _ArrayLike = (-1.0, 1.0),
-    ) -> _Array: ...
-    def within_limits(self, q: _ArrayLike) -> bool: ...
-    def base_footprint(self) -> _Array: ...
-    def to_urdf(self) -> str: ...
+    ) -> _Array:
+        """A configuration drawn uniformly within the limits: unbounded rotations in [-pi, pi], the
+        base position in ``base_x`` x ``base_y``, its heading in [-pi, pi].
+
+        Args:
+            rng: A ``numpy.random.Generator``, a seed, or None.
+            base_x: The (min, max) of the base's x (m).
+            base_y: The (min, max) of the base's y (m).
+
+        Returns:
+            numpy.ndarray: A configuration, (dof,).
+
+        Raises:
+            InputError: A bad range or rng.
+        """
+    def within_limits(self, q: _ArrayLike) -> bool:
+        """Whether every bounded joint of ``q`` is within its limits.
+
+        Raises:
+            InputError: q of the wrong shape, or not finite.
+        """
+    def base_footprint(self) -> _Array:
+        """The base's footprint on the ground: the collision primitives of the root link and of the
+        links fixed to it, projected onto the ground (round shapes by circumscribed polygons).
+
+        Returns:
+            numpy.ndarray: An (N, 2) polygon (counter-clockwise convex hull) in the base frame;
+            ``Costmap.inflate(robot)`` inflates by its circumscribed radius.
+
+        Raises:
+            UrdfError: The base has no primitive collision shape.
+        """
+    def to_urdf(self) -> str:
+        """The chain as URDF text, with the virtual base joints ``base_x``, ``base_y`` (prismatic,
+        +-1000 m) and ``base_theta`` (continuous) in front for a planar base, so that other tools
+        (MoveIt, TRAC-IK, pinocchio) can solve the same whole-body chain.
+        """
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class SolverOptions:
+    """How the whole-body solver is tuned: every option of the loop, keyword-only.
+
+    ``SolverOptions()`` gives basepose's tuned defaults and ``SolverOptions.paper()`` the loop
+    exactly as the paper publishes it; ``options.replace(**changes)`` returns a copy with some
+    options changed. Options not given keep the preset's value, read from the Rust core at run
+    time (``repr(options)`` shows every value). Frozen, comparable with ``==``, picklable.
+
+    Args:
+        weights: The diagonal of W, one positive number per DoF: the cost of moving that DoF
+            (None: 1 for every DoF).
+        task_gain: K, one positive number for every task row, or six for ``[x y z roll pitch yaw]``.
+        dt: The integration step of eq. (5).
+        joint_limit_gain: The strength of the joint-limit term (0 disables it), one number or one
+            per DoF: each step pulls a joint back by this fraction of its offset from mid-range
+            (with ``literal_joint_limit_term``, the k_i of eq. (8) as printed).
+        tolerance: Stop when the norm of the constrained error is below this (m and rad).
+        bisection_tolerance: How finely a base step blocked by the costmap is bisected (m).
+        max_iterations: The most iterations in all, restarts included (at most 10^8).
+        max_restarts: The most restarts from other base poses after an attempt stalls.
+        max_linear_error: The position error fed to a step is clipped to this norm (m; inf: off).
+        max_angular_error: The rotation error fed to a step is clipped to this norm (rad; inf: off).
+        max_joint_step: A step is scaled down so that no DoF moves more than this (inf: off).
+        null_space_fade: The joint-limit term fades out as |e| falls below this (0: no fading).
+        literal_joint_limit_term: Use eqs. (4) and (8) as printed instead of the preconditioned,
+            metric-projected descent of the same H.
+        lock_joints_at_limits: Lock a joint pushed beyond a limit and recompute the step (False:
+            the paper's plain clamping, eq. 6).
+        slide_along_obstacles: Recompute a step the costmap truncated with the base sliding along
+            the obstacle (False: the paper's plain truncation).
+        record: Keep |e|, H and q of every iteration in ``Solution.trace``.
+        move_out_of_obstacle: Move a base that starts in an obstacle to the nearest free position
+            instead of raising ``StartPoseError``.
+
+    Raises:
+        InputError: An option of the wrong type or out of its range, or an unknown option.
+    """
     def __new__(
         cls,
         *,
@@ -135,7 +293,14 @@ class SolverOptions:
         move_out_of_obstacle: bool = ...,
     ) -> SolverOptions: ...
     @staticmethod
-    def paper() -> SolverOptions: ...
+    def paper() -> SolverOptions:
+        """The loop exactly as the paper publishes it (eqs. 4-8): plain clamping, plain truncation
+        of blocked base steps, the full error in every step, no step scaling, no fading of the
+        joint-limit term, no restarts.
+
+        Returns:
+            SolverOptions: The paper's preset; change options with ``replace``.
+        """
     def replace(
         self,
         *,
@@ -156,76 +321,135 @@ class SolverOptions:
         slide_along_obstacles: bool = ...,
         record: bool = ...,
         move_out_of_obstacle: bool = ...,
-    ) -> SolverOptions: ...
-    def to_dict(self) -> dict[str, Any]: ...
+    ) -> SolverOptions:
+        """A copy with the given options changed (the same keywords as the constructor).
+
+        Returns:
+            SolverOptions: The new options.
+
+        Raises:
+            InputError: An option of the wrong type or out of its range, or an unknown option.
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """Every option as a dict (the keywords that rebuild these options)."""
     @property
-    def weights(self) -> _Array | None: ...
+    def weights(self) -> _Array | None:
+        """The diagonal of W, or None for 1 on every DoF."""
     @property
-    def task_gain(self) -> _Array: ...
+    def task_gain(self) -> _Array:
+        """K, one gain per task row ``[x y z roll pitch yaw]``, shape (6,)."""
     @property
-    def joint_limit_gain(self) -> float | _Array: ...
+    def joint_limit_gain(self) -> float | _Array:
+        """The joint-limit term's strength: one number, or an array with one per DoF."""
     @property
-    def dt(self) -> float: ...
+    def dt(self) -> float:
+        """The integration step of eq. (5)."""
     @property
-    def tolerance(self) -> float: ...
+    def tolerance(self) -> float:
+        """The convergence threshold on the norm of the constrained error (m and rad)."""
     @property
-    def bisection_tolerance(self) -> float: ...
+    def bisection_tolerance(self) -> float:
+        """The bisection tolerance of a blocked base step (m)."""
     @property
-    def max_iterations(self) -> int: ...
+    def max_iterations(self) -> int:
+        """The most iterations in all, restarts included."""
     @property
-    def max_restarts(self) -> int: ...
+    def max_restarts(self) -> int:
+        """The most restarts from other base poses."""
     @property
-    def max_linear_error(self) -> float: ...
+    def max_linear_error(self) -> float:
+        """The clip of the position error fed to a step (m; inf: off)."""
     @property
-    def max_angular_error(self) -> float: ...
+    def max_angular_error(self) -> float:
+        """The clip of the rotation error fed to a step (rad; inf: off)."""
     @property
-    def max_joint_step(self) -> float: ...
+    def max_joint_step(self) -> float:
+        """The largest move of one DoF in a step (inf: off)."""
     @property
-    def null_space_fade(self) -> float: ...
+    def null_space_fade(self) -> float:
+        """The error norm below which the joint-limit term fades out (0: no fading)."""
     @property
-    def literal_joint_limit_term(self) -> bool: ...
+    def literal_joint_limit_term(self) -> bool:
+        """Whether eqs. (4) and (8) are used as printed."""
     @property
-    def lock_joints_at_limits(self) -> bool: ...
+    def lock_joints_at_limits(self) -> bool:
+        """Whether joints pushed beyond a limit are locked and the step recomputed."""
     @property
-    def slide_along_obstacles(self) -> bool: ...
+    def slide_along_obstacles(self) -> bool:
+        """Whether a blocked base slides along the obstacle."""
     @property
-    def record(self) -> bool: ...
+    def record(self) -> bool:
+        """Whether every iteration is kept in ``Solution.trace``."""
     @property
-    def move_out_of_obstacle(self) -> bool: ...
+    def move_out_of_obstacle(self) -> bool:
+        """Whether a base starting in an obstacle is moved out first."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class Solution:
+    """The result of ``solve``: the configuration, whether it passed the final check, why not, and
+    what the solve cost.
+    """
     @property
-    def q(self) -> _Array: ...
+    def q(self) -> _Array:
+        """The best configuration: the converged one, or the one with the smallest error, in
+        ``Robot.joint_names`` order; with a planar base ``base_theta`` is wrapped into (-pi, pi].
+        """
     @property
-    def base_pose(self) -> _Array | None: ...
+    def base_pose(self) -> _Array | None:
+        """The base pose ``[x, y, theta]`` (m, m, rad; theta in (-pi, pi]), the first three entries
+        of ``q``; None for a robot loaded with ``base="fixed"``.
+        """
     @property
-    def converged(self) -> bool: ...
+    def converged(self) -> bool:
+        """True only after the final check: the error meets the tolerance, every joint is within
+        its limits and the base is free on the costmap.
+        """
     @property
-    def status(self) -> _Status: ...
+    def status(self) -> _Status:
+        """How the solve ended: ``"converged"``, or why not: ``"max_iterations"`` (still improving
+        when the budget ran out), ``"out_of_reach"`` (the target's height is beyond the tip from
+        any base pose), ``"base_blocked"`` (the costmap stopped the base), ``"joint_limits"``
+        (joints held at their limits), ``"stalled"`` (a local minimum), ``"outside_limits"`` or
+        ``"base_not_free"`` (the best configuration failed the final check).
+        """
     @property
-    def message(self) -> str: ...
+    def message(self) -> str:
+        """``status`` in a sentence, for people."""
     @property
-    def iterations(self) -> int: ...
+    def iterations(self) -> int:
+        """Updates over all attempts."""
     @property
-    def restarts(self) -> int: ...
+    def restarts(self) -> int:
+        """Restarts from other start poses."""
     @property
-    def damped_iterations(self) -> int: ...
+    def damped_iterations(self) -> int:
+        """Iterations whose step fell back to damped least squares."""
     @property
-    def truncated_iterations(self) -> int: ...
+    def truncated_iterations(self) -> int:
+        """Iterations whose base step the costmap truncated."""
     @property
-    def costmap_queries(self) -> int: ...
+    def costmap_queries(self) -> int:
+        """Costmap queries the solve made (0 without a costmap)."""
     @property
-    def position_error(self) -> float: ...
+    def position_error(self) -> float:
+        """Norm of the constrained position error at ``q`` (m)."""
     @property
-    def rotation_error(self) -> float: ...
+    def rotation_error(self) -> float:
+        """Norm of the constrained rotation error at ``q`` (rad)."""
     @property
-    def joint_limit_cost(self) -> float: ...
+    def joint_limit_cost(self) -> float:
+        """The joint-limit cost H of the paper's eq. (7) with k_i = 1 at ``q``: 0 with every bounded
+        joint at mid-range, 0.25 per joint at a limit.
+        """
     @property
-    def trace(self) -> dict[str, npt.NDArray[Any]] | None: ...
+    def trace(self) -> dict[str, npt.NDArray[Any]] | None:
+        """With ``SolverOptions(record=True)``: a dict of arrays ``error`` (k,), ``joint_limit_cost``
+        (k,), ``q`` (k, dof) and ``attempt`` (k,), one row per iteration (before its step);
+        otherwise None.
+        """
 
 def solve(
     robot: Robot,
@@ -234,32 +458,73 @@ def solve(
     *,
     costmap: Costmap | None = None,
     free: _Axis | Sequence[_Axis] = (),
-    free_frame: Literal["world", "target"] = "world",
+    free_frame: _FreeFrame = "world",
     options: SolverOptions | None = None,
-) -> Solution: ...
+) -> Solution:
+    """Solves the whole-body IK for one target: where to park the base and how to hold the arm.
+
+    Runs the loop of the paper's eqs. (4)-(6) with the base's x, y, theta in front of the chain
+    (``SolverOptions`` says how it is tuned) and returns the best configuration with the final
+    check's verdict. Pure: changes nothing but its result. The GIL is released while it solves;
+    Ctrl-C stops it within a few milliseconds.
+
+    Args:
+        robot: The robot (``Robot.from_urdf``).
+        target: The tip's goal, a (4, 4) homogeneous pose in the map frame.
+        q0: The start configuration, (dof,); None starts with the arm at mid-range and the base at
+            the origin, or, on a costmap, at the circle-sampled initial pose around the target
+            (the paper's section IV).
+        costmap: Keeps the base centre where this (inflated) costmap is free.
+        free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
+            ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
+        free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
+        options: How the solver is tuned; None for ``SolverOptions()``.
+
+    Returns:
+        Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
+
+    Raises:
+        InputError: A bad target, q0, free axis or option (for this robot).
+        StartPoseError: q0 puts the base in an obstacle (and ``move_out_of_obstacle`` is off).
+        NoFreePoseError: On a costmap without q0, no circle sample around the target is free.
+        KeyboardInterrupt: Ctrl-C while solving.
+    """
 
 @final
 class BatchSolution:
+    """The results of ``solve_many`` as arrays, one row per target; ``batch[i]`` is the
+    ``Solution`` of target i.
+    """
     @property
-    def q(self) -> _Array: ...
+    def q(self) -> _Array:
+        """Configurations, (N, dof)."""
     @property
-    def base_pose(self) -> _Array | None: ...
+    def base_pose(self) -> _Array | None:
+        """Base poses ``[x, y, theta]``, (N, 3); None for a robot loaded with ``base="fixed"``."""
     @property
-    def converged(self) -> npt.NDArray[np.bool_]: ...
+    def converged(self) -> npt.NDArray[np.bool_]:
+        """Whether each solve passed the final check, (N,) bool."""
     @property
-    def iterations(self) -> npt.NDArray[np.int64]: ...
+    def iterations(self) -> npt.NDArray[np.int64]:
+        """Iterations of each solve, restarts included, (N,) int64."""
     @property
-    def restarts(self) -> npt.NDArray[np.int64]: ...
+    def restarts(self) -> npt.NDArray[np.int64]:
+        """Restarts of each solve, (N,) int64."""
     @property
-    def costmap_queries(self) -> npt.NDArray[np.int64]: ...
+    def costmap_queries(self) -> npt.NDArray[np.int64]:
+        """Costmap queries of each solve, (N,) int64."""
     @property
-    def position_error(self) -> _Array: ...
+    def position_error(self) -> _Array:
+        """Constrained position error norms (m), (N,)."""
     @property
-    def rotation_error(self) -> _Array: ...
+    def rotation_error(self) -> _Array:
+        """Constrained rotation error norms (rad), (N,)."""
     @property
-    def joint_limit_cost(self) -> _Array: ...
+    def joint_limit_cost(self) -> _Array:
+        """Joint-limit costs H, (N,)."""
     @property
-    def status(self) -> list[_Status]: ...
+    def status(self) -> list[_Status]:
+        """How each solve ended (see ``Solution.status``), one name per target."""
     def __len__(self, /) -> int: ...
     def __getitem__(self, key: int, /) -> Solution: ...
 
@@ -270,77 +535,156 @@ def solve_many(
     *,
     costmap: Costmap | None = None,
     free: _Axis | Sequence[_Axis] = (),
-    free_frame: Literal["world", "target"] = "world",
+    free_frame: _FreeFrame = "world",
     options: SolverOptions | None = None,
     threads: int | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
-) -> BatchSolution: ...
+) -> BatchSolution:
+    """Solves many targets in parallel in Rust with the GIL released; each result equals that of
+    ``solve`` on the same target, whatever the number of threads.
+
+    Each thread takes the next unsolved target until none is left. A batch of a few targets is
+    solved on the calling thread. Ctrl-C stops the batch between targets (and within a long
+    solve); a ``progress`` callback that raises stops it too, and its exception is raised.
+
+    Args:
+        robot: The robot.
+        targets: The tip's goals, an (N, 4, 4) stack of poses.
+        q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``solve``).
+        costmap: Keeps the base centre where this (inflated) costmap is free.
+        free: Task axes left unconstrained, the same for every target.
+        free_frame: ``"world"`` or ``"target"``.
+        options: How the solver is tuned; None for ``SolverOptions()``.
+        threads: The number of threads, at least 1; None for one per core.
+        progress: True to print ``done/total`` to stderr, or a callable ``f(done, total)``
+            called about every 0.2 s and at the end; None or False for neither.
+
+    Returns:
+        BatchSolution: The results as arrays, one row per target.
+
+    Raises:
+        InputError: Bad targets, starts, free axes, options or threads; a target's own error
+            names its index (``targets[3]: ...``).
+        KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
+    """
 
 @final
 class Costmap:
+    """An occupancy grid in ROS conventions with an exact distance field, optionally inflated by a
+    footprint radius and safety margin; answers whether the base centre may stand at a point.
+
+    Row 0 is the lowest y (nav_msgs/OccupancyGrid layout); unknown cells and everything outside the
+    map are obstacles. Immutable; build one with :meth:`Costmap.from_array` or
+    :meth:`Costmap.from_ros_map`, then :meth:`Costmap.inflate` it.
+    """
     @staticmethod
-    def from_array(data: _ArrayLike, resolution: float, origin: _ArrayLike = (0.0, 0.0)) -> Costmap: ...
+    def from_array(data: _ArrayLike, resolution: float, origin: _ArrayLike = (0.0, 0.0)) -> Costmap:
+        """A costmap from a 2-D array in OccupancyGrid layout (row 0 the lowest y, x along columns):
+        integer occupancy 0..100 and -1 for unknown (cells >= 65 and unknown cells are obstacles),
+        or booleans (True = obstacle). ``resolution`` is in m/cell, ``origin`` the (x, y) of the
+        lower-left corner of cell (0, 0).
+        """
     @staticmethod
-    def from_ros_map(yaml_path: str | PathLike[str]) -> Costmap: ...
-    def inflate(
-        self, footprint_or_radius: float | _ArrayLike | Robot, safety_margin: float = 0.0
-    ) -> Costmap: ...
+    def from_ros_map(yaml_path: str | PathLike[str]) -> Costmap:
+        """Loads a ROS map_server map (the YAML file and the PGM or PNG image it names), reading it
+        as map_server does. A map with a non-zero origin yaw is refused.
+        """
+    def inflate(self, footprint_or_radius: float | _ArrayLike | Robot, safety_margin: float = 0.0) -> Costmap:
+        """The map inflated by the footprint's circumscribed radius plus ``safety_margin`` (metres,
+        >= 0). ``footprint_or_radius`` is a radius (> 0), an (N, 2) polygon (N >= 3) in the base
+        frame, whose farthest vertex from the base centre gives the radius, or a Robot (its
+        ``base_footprint()``). The inflation replaces
+        any earlier one; the grid is shared, not copied.
+        """
     @overload
-    def is_free(self, x: float, y: float) -> bool: ...
+    def is_free(self, x: float, y: float) -> bool:
+        """Whether the base centre may stand at (x, y): inside the map, not in an obstacle, and more
+        than ``inflation_radius`` from every obstacle. Scalars or arrays (broadcast).
+        """
     @overload
     def is_free(self, x: _ArrayLike, y: _ArrayLike) -> npt.NDArray[np.bool_]: ...
     @overload
-    def distance(self, x: float, y: float) -> float: ...
+    def distance(self, x: float, y: float) -> float:
+        """Metres from the centre of the point's cell to the nearest obstacle cell centre (0 in
+        obstacles and outside the map). Scalars or arrays (broadcast).
+        """
     @overload
     def distance(self, x: _ArrayLike, y: _ArrayLike) -> _Array: ...
     @overload
-    def cost(self, x: float, y: float) -> float: ...
+    def cost(self, x: float, y: float) -> float:
+        """1 where not free, else ``exp(-3 * (distance - inflation_radius))``: lower with more
+        clearance. Scalars or arrays (broadcast).
+        """
     @overload
     def cost(self, x: _ArrayLike, y: _ArrayLike) -> _Array: ...
-    def free_fraction(self, start: _ArrayLike, end: _ArrayLike, tolerance: float = 0.001) -> float: ...
+    def free_fraction(self, start: _ArrayLike, end: _ArrayLike, tolerance: float = 0.001) -> float:
+        """The largest fraction s in [0, 1] of the step from ``start`` to ``end`` (both (x, y)) that
+        keeps the base free, by bisection to ``tolerance`` metres (section II-E). Assumes ``start``
+        is free; 1.0 if ``end`` is free. Finds a boundary crossing, not necessarily the first.
+        """
     @property
-    def width(self) -> int: ...
+    def width(self) -> int:
+        """Cells per row (along x)."""
     @property
-    def height(self) -> int: ...
+    def height(self) -> int:
+        """Rows (along y)."""
     @property
-    def resolution(self) -> float: ...
+    def resolution(self) -> float:
+        """Metres per cell."""
     @property
-    def origin(self) -> tuple[float, float]: ...
+    def origin(self) -> tuple[float, float]:
+        """The (x, y) of the lower-left corner of cell (0, 0)."""
     @property
-    def inflation_radius(self) -> float: ...
+    def inflation_radius(self) -> float:
+        """Footprint radius plus safety margin; 0 if not inflated."""
     @property
-    def occupancy(self) -> npt.NDArray[np.int8]: ...
+    def occupancy(self) -> npt.NDArray[np.int8]:
+        """The occupancy, int8 of shape (height, width), row 0 the lowest y: 0..100, -1 unknown."""
     @property
-    def distance_field(self) -> _Array: ...
+    def distance_field(self) -> _Array:
+        """Metres from each cell centre to the nearest obstacle cell centre, float64 (height, width)."""
     @property
-    def extent(self) -> tuple[float, float, float, float]: ...
+    def extent(self) -> tuple[float, float, float, float]:
+        """``(xmin, xmax, ymin, ymax)`` in metres, e.g. for matplotlib's ``imshow(..., origin="lower")``."""
 
 @final
 class PoseSamples:
+    """The samples of :func:`initial_pose`, one array entry per heading (for plotting Fig. 16)."""
     @property
-    def x(self) -> _Array: ...
+    def x(self) -> _Array:
+        """Base x of each sample."""
     @property
-    def y(self) -> _Array: ...
+    def y(self) -> _Array:
+        """Base y of each sample."""
     @property
-    def theta(self) -> _Array: ...
+    def theta(self) -> _Array:
+        """Base heading of each sample, in (-pi, pi]."""
     @property
-    def free(self) -> npt.NDArray[np.bool_]: ...
+    def free(self) -> npt.NDArray[np.bool_]:
+        """Whether each sample's base centre is free."""
     @property
-    def distance(self) -> _Array: ...
+    def distance(self) -> _Array:
+        """Clearance (costmap distance) of each sample."""
     @property
-    def cost(self) -> _Array: ...
+    def cost(self) -> _Array:
+        """Costmap cost of each sample."""
     def __len__(self) -> int: ...
 
 @final
 class InitialPose:
+    """The result of :func:`initial_pose`."""
     @property
-    def pose(self) -> _Array: ...
+    def pose(self) -> _Array:
+        """The chosen base pose ``[x, y, theta]``."""
     @property
-    def chosen(self) -> int: ...
+    def chosen(self) -> int:
+        """The index of the chosen sample."""
     @property
-    def radius(self) -> float: ...
+    def radius(self) -> float:
+        """The radius of the sample circle, ``hypot(x_offset, y_offset)``."""
     @property
-    def samples(self) -> PoseSamples: ...
+    def samples(self) -> PoseSamples:
+        """Every sample: arrays ``x``, ``y``, ``theta``, ``free``, ``distance``, ``cost``."""
 
 def initial_pose(
     costmap: Costmap,
@@ -350,10 +694,46 @@ def initial_pose(
     y_offset: float | None = None,
     arm: Literal["left", "right"] = "left",
     samples: int | None = None,
-) -> InitialPose: ...
+) -> InitialPose:
+    """The initial base pose of the paper's section IV (Fig. 16): base poses on a circle around the
+    object, each with the object at ``(x_offset, y_offset)`` in the base frame (``y`` mirrored for
+    ``arm="right"``); the free one with the most clearance wins.
+
+    Args:
+        costmap: The (inflated) costmap the base centre must be free on.
+        object_xy: The object's (x, y) in the map frame (m).
+        x_offset: Where the object should be ahead of the base (m); None for the paper's value
+            from AMIGO's workspace analysis, 0.5 m.
+        y_offset: Where it should be to the side, for the left arm (m); None for 0.2 m.
+        arm: ``"left"`` or ``"right"``.
+        samples: The number of headings sampled, evenly from 0; None for 36.
+
+    Returns:
+        InitialPose: The chosen pose and every sample (for plotting).
+
+    Raises:
+        NoFreePoseError: No sample is free (the message says whether the object is outside the map).
+        InputError: Bad arguments.
+    """
 
 @final
 class GridSearchOptions:
+    """How ``grid_search`` is tuned (grid search after Yamazaki et al. 2008), keyword-only; the
+    defaults come from the Rust core. Frozen, comparable, picklable.
+
+    Args:
+        cell_size: The grid spacing in x and y (m).
+        half_width: The grid covers the square ``object +- half_width`` (m).
+        heading_offsets: The headings tried in a cell, as offsets (rad) from facing the object;
+            each costs its own IK.
+        restarts: The number of random start cells of the hill climbing.
+        seed: The seed of the start-cell draw.
+        score: What a cell scores: ``"manipulability"`` or ``"joint_limits"`` (minus H).
+        ik: The ``SolverOptions`` of every per-cell arm IK.
+
+    Raises:
+        InputError: An option of the wrong type or out of its range, or an unknown option.
+    """
     def __new__(
         cls,
         *,
@@ -375,28 +755,61 @@ class GridSearchOptions:
         seed: int = ...,
         score: _Score = ...,
         ik: SolverOptions = ...,
-    ) -> GridSearchOptions: ...
-    def to_dict(self) -> dict[str, Any]: ...
+    ) -> GridSearchOptions:
+        """A copy with the given options changed.
+
+        Returns:
+            GridSearchOptions: The new options.
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """Every option as a dict."""
     @property
-    def cell_size(self) -> float: ...
+    def cell_size(self) -> float:
+        """The grid spacing (m)."""
     @property
-    def half_width(self) -> float: ...
+    def half_width(self) -> float:
+        """Half the side of the searched square (m)."""
     @property
-    def heading_offsets(self) -> _Array: ...
+    def heading_offsets(self) -> _Array:
+        """The heading offsets tried in a cell (rad)."""
     @property
-    def restarts(self) -> int: ...
+    def restarts(self) -> int:
+        """The number of random start cells."""
     @property
-    def seed(self) -> int: ...
+    def seed(self) -> int:
+        """The seed of the start-cell draw."""
     @property
-    def score(self) -> _Score: ...
+    def score(self) -> _Score:
+        """``"manipulability"`` or ``"joint_limits"``."""
     @property
-    def ik(self) -> SolverOptions: ...
+    def ik(self) -> SolverOptions:
+        """The options of every per-cell arm IK."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class PopulationSearchOptions:
+    """How ``population_search`` is tuned (after Berenson et al. 2008), keyword-only; the defaults
+    come from the Rust core. Frozen, comparable, picklable.
+
+    Args:
+        population: The number of individuals (base poses).
+        max_generations: The most generations after the initial population.
+        patience: Stop after this many generations without ``min_improvement``.
+        min_improvement: The relative improvement of the best score that counts as progress.
+        margin: Initial positions are drawn within the arm's reach plus this (m).
+        heading_spread: Initial headings are drawn within this of facing the object (rad).
+        position_sigma: The standard deviation of the mutation of x and y (m).
+        heading_sigma: The standard deviation of the mutation of theta (rad).
+        crossover: The probability that a child blends two parents.
+        seed: The seed of all random draws.
+        score: What an individual scores: ``"manipulability"`` or ``"joint_limits"``.
+        ik: The ``SolverOptions`` of every per-individual arm IK.
+
+    Raises:
+        InputError: An option of the wrong type or out of its range, or an unknown option.
+    """
     def __new__(
         cls,
         *,
@@ -428,58 +841,87 @@ class PopulationSearchOptions:
         seed: int = ...,
         score: _Score = ...,
         ik: SolverOptions = ...,
-    ) -> PopulationSearchOptions: ...
-    def to_dict(self) -> dict[str, Any]: ...
+    ) -> PopulationSearchOptions:
+        """A copy with the given options changed.
+
+        Returns:
+            PopulationSearchOptions: The new options.
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """Every option as a dict."""
     @property
-    def population(self) -> int: ...
+    def population(self) -> int:
+        """The number of individuals."""
     @property
-    def max_generations(self) -> int: ...
+    def max_generations(self) -> int:
+        """The most generations."""
     @property
-    def patience(self) -> int: ...
+    def patience(self) -> int:
+        """Generations without improvement before stopping."""
     @property
-    def min_improvement(self) -> float: ...
+    def min_improvement(self) -> float:
+        """The relative improvement that counts as progress."""
     @property
-    def margin(self) -> float: ...
+    def margin(self) -> float:
+        """The margin beyond the reach of the initial positions (m)."""
     @property
-    def heading_spread(self) -> float: ...
+    def heading_spread(self) -> float:
+        """The spread of the initial headings (rad)."""
     @property
-    def position_sigma(self) -> float: ...
+    def position_sigma(self) -> float:
+        """The mutation's standard deviation in x and y (m)."""
     @property
-    def heading_sigma(self) -> float: ...
+    def heading_sigma(self) -> float:
+        """The mutation's standard deviation in theta (rad)."""
     @property
-    def crossover(self) -> float: ...
+    def crossover(self) -> float:
+        """The crossover probability."""
     @property
-    def seed(self) -> int: ...
+    def seed(self) -> int:
+        """The seed of all random draws."""
     @property
-    def score(self) -> _Score: ...
+    def score(self) -> _Score:
+        """``"manipulability"`` or ``"joint_limits"``."""
     @property
-    def ik(self) -> SolverOptions: ...
+    def ik(self) -> SolverOptions:
+        """The options of every per-individual arm IK."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class BaselineResult:
+    """What a baseline search found and everything it cost."""
     @property
-    def base_pose(self) -> _Array: ...
+    def base_pose(self) -> _Array:
+        """The best valid base pose ``[x, y, theta]`` (NaN when not ``valid``)."""
     @property
-    def q(self) -> _Array: ...
+    def q(self) -> _Array:
+        """The whole-body configuration (base, then arm) of the planar robot; empty when not valid."""
     @property
-    def valid(self) -> bool: ...
+    def valid(self) -> bool:
+        """Whether a valid (free, reached, verified) base pose was found."""
     @property
-    def score(self) -> float: ...
+    def score(self) -> float:
+        """The best candidate's score (manipulability, or -H)."""
     @property
-    def ik_calls(self) -> int: ...
+    def ik_calls(self) -> int:
+        """The number of arm IK solves."""
     @property
-    def ik_iterations(self) -> int: ...
+    def ik_iterations(self) -> int:
+        """The arm IK iterations over all solves."""
     @property
-    def converged_ik_calls(self) -> int: ...
+    def converged_ik_calls(self) -> int:
+        """The arm IK solves that converged."""
     @property
-    def converged_ik_iterations(self) -> int: ...
+    def converged_ik_iterations(self) -> int:
+        """The iterations of the converged solves only."""
     @property
-    def costmap_queries(self) -> int: ...
+    def costmap_queries(self) -> int:
+        """The costmap queries made."""
     @property
-    def evaluated_poses(self) -> int: ...
+    def evaluated_poses(self) -> int:
+        """The distinct base poses evaluated."""
 
 def grid_search(
     robot: Robot,
@@ -487,15 +929,53 @@ def grid_search(
     *,
     costmap: Costmap | None = None,
     free: _Axis | Sequence[_Axis] = (),
-    free_frame: Literal["world", "target"] = "world",
+    free_frame: _FreeFrame = "world",
     options: GridSearchOptions | None = None,
-) -> BaselineResult: ...
+) -> BaselineResult:
+    """Grid search after Yamazaki et al. (2008), one of the approaches the paper compares against:
+    base positions on a grid around the object, an arm-only IK per cell, hill climbing over the 8
+    neighbours from random start cells. Every IK iteration and costmap query is counted.
+
+    Args:
+        robot: A planar-base robot.
+        target: The tip's goal, a (4, 4) pose.
+        costmap: Keeps the base centre where this (inflated) costmap is free.
+        free: Task axes left unconstrained (as in ``solve``).
+        free_frame: ``"world"`` or ``"target"``.
+        options: A ``GridSearchOptions``; None for its defaults.
+
+    Returns:
+        BaselineResult: The best valid base pose, and everything the search cost.
+
+    Raises:
+        InputError: Bad arguments, a fixed-base robot, or free axes whose meaning changes with the
+            base's heading (a world-frame x without y).
+    """
+
 def population_search(
     robot: Robot,
     target: _ArrayLike,
     *,
     costmap: Costmap | None = None,
     free: _Axis | Sequence[_Axis] = (),
-    free_frame: Literal["world", "target"] = "world",
+    free_frame: _FreeFrame = "world",
     options: PopulationSearchOptions | None = None,
-) -> BaselineResult: ...
+) -> BaselineResult:
+    """Population search after Berenson et al. (2008), the paper's other comparison: a population
+    of base poses around the object, an arm-only IK per individual, evolved by selection,
+    crossover and mutation. Every IK iteration and costmap query is counted.
+
+    Args:
+        robot: A planar-base robot.
+        target: The tip's goal, a (4, 4) pose.
+        costmap: Keeps the base centre where this (inflated) costmap is free.
+        free: Task axes left unconstrained (as in ``solve``).
+        free_frame: ``"world"`` or ``"target"``.
+        options: A ``PopulationSearchOptions``; None for its defaults.
+
+    Returns:
+        BaselineResult: The best valid base pose, and everything the search cost.
+
+    Raises:
+        InputError: Bad arguments or a fixed-base robot.
+    """

@@ -1,4 +1,4 @@
-//! Success rate on random reachable targets (the solver issue's benchmark task).
+//! Success rate on random reachable targets: the convergence tables of BENCHMARKS.md.
 //!
 //! `cargo run --release -p basepose --example success_rate -- [count] [paper|norestart]`, with
 //! the environment variables `JLG` (joint-limit gain), `FADE` (null_space_fade), `NOLOCK`

@@ -343,3 +343,15 @@ fn duplicate_link_or_joint_names_are_refused_naming_them() {
     let xml = TWO_LINKS.replace("</robot>", second);
     assert!(matches!(load(&xml, "tip"), Error::DuplicateName { kind: "joint", name } if name == "j"));
 }
+
+#[test]
+fn a_xacro_file_is_refused_with_the_command_that_expands_it() {
+    let xacro = r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:property name="l" value="0.5"/><link name="root"/></robot>"#;
+    let err = load(xacro, "root");
+    assert!(matches!(err, Error::UrdfParse { .. }), "{err}");
+    assert!(
+        err.to_string().contains("xacro robot.urdf.xacro > robot.urdf"),
+        "{err}"
+    );
+}

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 import basepose
+from basepose.types import Axis
 
 __all__ = [
     "RESOLUTION",
@@ -94,7 +95,7 @@ class Scene:
     #: The object's position (x, y, z) in the map frame.
     object_xyz: np.ndarray
     #: Task axes left free (``free=`` of :func:`basepose.solve`) per target label; absent: none.
-    free: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    free: dict[str, tuple[Axis, ...]] = field(default_factory=dict)
     #: Furniture drawn in the figures (whether or not it is in the costmap).
     furniture: list[Rect] = field(default_factory=list)
     #: Experiment parameters (joint-limit gains, circle offsets, ...).

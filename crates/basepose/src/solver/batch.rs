@@ -16,7 +16,7 @@ impl Solver<'_> {
     /// `Some(n)` for a pool of n threads. `progress` counts finished solves as they finish.
     ///
     /// # Errors
-    /// [`Error::Shape`] when `starts` is neither 1 nor `tasks.len()` long, [`Error::InvalidOption`]
+    /// [`Error::Shape`] when `starts` is neither 1 nor `tasks.len()` long, [`Error::InvalidValue`]
     /// for `threads == Some(0)`; per task, the errors of [`Solver::solve`].
     pub fn solve_many(
         &self,

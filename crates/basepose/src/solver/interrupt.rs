@@ -4,7 +4,7 @@ use std::sync::atomic::Ordering;
 
 /// Asked now and then whether a long solve or batch should stop: every
 /// [`INTERRUPT_CHECK_INTERVAL`] iterations of a solve and before each task of a batch. An
-/// interrupted solve returns [`Error::Interrupted`]; so does every task of a batch that had not
+/// interrupted solve returns [`Error::Interrupted`](crate::Error::Interrupted); so does every task of a batch that had not
 /// started. An `AtomicBool` set from another thread is one; any `Fn() -> bool` is another (the
 /// Python bindings check for Ctrl-C in one).
 pub trait Interrupt: Sync {

@@ -56,7 +56,7 @@ pub struct SolverOptions {
     /// the obstacle (or locked), so that the other joints take over. `false` is the paper's plain
     /// truncation, which can stall against an obstacle.
     pub slide_along_obstacles: bool,
-    /// Keep |e|, H and q of every iteration in [`Solution::trace`].
+    /// Keep |e|, H and q of every iteration in [`Solution::trace`](crate::Solution::trace).
     pub record: bool,
     /// When the base starts in an obstacle, move it to the nearest free position first instead
     /// of failing with [`Error::StartInObstacle`].

@@ -128,7 +128,7 @@ pub struct Solution {
     pub rotation_error: f64,
     /// The joint-limit cost H of eq. (7) with k_i = 1 at `q`.
     pub cost: f64,
-    /// Every iteration, when [`SolverOptions::record`] is set.
+    /// Every iteration, when [`SolverOptions::record`](crate::SolverOptions::record) is set.
     pub trace: Vec<TraceRow>,
 }
 

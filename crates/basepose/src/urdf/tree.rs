@@ -20,7 +20,29 @@ pub(super) fn check_document(xml: &str, origin: &str) -> Result<()> {
             crate::xml::MAX_XML_DEPTH
         ))
     })?;
-    let document = roxmltree::Document::parse(xml).map_err(|e| malformed(e.to_string()))?;
+    let xacro = || {
+        malformed(
+            "it is a xacro file (it uses <xacro:...> macros), not a URDF: expand it first, e.g. \
+             `xacro robot.urdf.xacro > robot.urdf`"
+                .to_string(),
+        )
+    };
+    let document = roxmltree::Document::parse(xml).map_err(|e| {
+        let message = e.to_string();
+        if message.contains("xacro") {
+            xacro()
+        } else {
+            malformed(message)
+        }
+    })?;
+    let is_xacro =
+        |node: &roxmltree::Node| node.tag_name().namespace().is_some_and(|ns| ns.contains("xacro"));
+    if document
+        .descendants()
+        .any(|node| node.is_element() && is_xacro(&node))
+    {
+        return Err(xacro());
+    }
     let robot = document.root_element();
     if !robot.has_tag_name("robot") {
         return Err(malformed(format!(
