@@ -177,8 +177,12 @@ def test_inflation_frees_exactly_beyond_radius_plus_margin(radius: float, margin
     d = np.hypot(gx - cx, gy - cy)
     free = inflated.is_free(gx, gy)
     limit = radius + margin
-    clear = np.abs(d - limit) > 1e-9  # the boundary itself is decided by rounding
-    np.testing.assert_array_equal(free[clear], (d > limit)[clear])
+    # Conservative: the obstacle cell's area reaches half a cell diagonal beyond its centre.
+    reach = d - 0.1 * math.sqrt(0.5)
+    near = d < 1.9  # the lone obstacle, not the map's border 4 m away, is nearest
+    np.testing.assert_allclose(inflated.clearance(gx, gy)[near], np.maximum(reach, 0.0)[near], atol=1e-12)
+    clear = np.abs(reach - limit) > 1e-9  # the boundary itself is decided by rounding
+    np.testing.assert_array_equal(free[clear], (reach > limit)[clear])
     assert (~free).sum() > 1 and free.sum() > 1000
     assert costmap.inflation_radius == 0.0  # inflate returns a new costmap
 
@@ -209,8 +213,8 @@ def test_bisection_lands_within_a_millimetre_of_the_inflated_obstacle() -> None:
         assert inflated.is_free(*point)
         beyond = point + 1e-3 * direction
         assert not inflated.is_free(*beyond), f"{point} is more than 1 mm from the boundary"
-        # The inflated obstacle is made of whole cells: those whose centre is within 0.5 m.
-        assert inflated.distance(*point) > 0.5 >= inflated.distance(*beyond)
+        # Free means a clearance above 0.5 m: a lower bound on the distance to the obstacle's area.
+        assert inflated.clearance(*point) > 0.5 >= inflated.clearance(*beyond)
         hits += 1
     assert hits == 40
     assert inflated.free_fraction((cx - 1.5, cy), (cx - 1.0, cy)) == 1.0

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def results() -> dict[str, object]:
+def results() -> reproduce.Results:
     return reproduce.collect()
 
 
@@ -57,7 +57,7 @@ def test_only_the_desk_legs_and_walls_are_obstacles_in_the_table_scene() -> None
 
 
 def test_table_scene_converges_from_every_start_within_80_iterations(results) -> None:
-    runs = results["table/basepose"]
+    runs = results.table["basepose"]
     assert len(runs) >= 10
     for run in runs:
         solution = run.solution
@@ -68,34 +68,61 @@ def test_table_scene_converges_from_every_start_within_80_iterations(results) ->
 
 def test_free_yaw_corner_solve_converges_to_the_can(results) -> None:
     scene = scenarios.corner()
-    free = next(run for run in results["corner/basepose"] if run.label == "yaw free")
+    free = next(run for run in results.corner["basepose"] if run.label == "yaw free")
     assert free.solution.converged
     np.testing.assert_allclose(scene.robot.fk(free.solution.q)[:3, 3], scene.object_xyz, atol=1e-5)
-    fixed = [run for run in results["corner/basepose"] if run.label != "yaw free"]
+    fixed = [run for run in results.corner["basepose"] if run.label != "yaw free"]
     assert len(fixed) == 4
 
 
 def test_baselines_find_valid_poses_at_ten_times_our_iterations(results) -> None:
     ours = {
-        "table": max(run.solution.iterations for run in results["table/basepose"]),
-        "corner": next(r.solution.iterations for r in results["corner/basepose"] if r.label == "yaw free"),
+        "table": max(run.cost for run in results.table["basepose"]),
+        "corner": max(run.cost for run in results.corner_all["basepose"]["yaw free"]),
     }
-    runs = results["baselines"]
+    runs = results.baselines
     assert {(b.scene, b.search) for b in runs} == {
         (s, f) for s in ("table", "corner") for f in ("grid_search", "population_search")
     }
+    assert {b.cap for b in runs} == set(reproduce.runs.BASELINE_CAPS)
     for b in runs:
         scene = scenarios.SCENES[b.scene]()
-        assert b.result.valid, (b.scene, b.search)
+        if not b.result.valid:
+            continue
         assert scene.costmap.is_free(*b.result.base_pose[:2])
         np.testing.assert_allclose(scene.robot.fk(b.result.q)[:3, 3], scene.object_xyz, atol=1e-5)
-        assert b.result.ik_iterations >= 10 * ours[b.scene], (b.scene, b.search)
+    # At the cap of the published baselines every seed finds a valid pose, at >= 10x our worst.
+    for b in (b for b in runs if b.cap == 100):
+        assert b.result.valid and b.result.ik_iterations >= 10 * ours[b.scene], (b.scene, b.search, b.seed)
 
 
-def test_the_claims_table_is_the_committed_one(results) -> None:
-    table = reproduce.table_markdown(reproduce.claims(results))
+def test_grid_search_starts_on_free_cells(results) -> None:
+    """Every climb starts on a free cell, so a search never ends without evaluating one: each
+    seed's search of the corner scene makes IK calls (a start on a blocked cell made none)."""
+    for b in results.baselines:
+        if b.search == "grid_search":
+            assert b.result.ik_calls >= 1, (b.scene, b.seed, b.cap)
+
+
+def test_the_claims_and_ablation_tables_are_the_committed_ones(results) -> None:
     committed = (ROOT / "REPRODUCTION.md").read_text()
+    table = reproduce.table_markdown(reproduce.claims(results))
     assert table in committed, "REPRODUCTION.md is stale: run `basepose reproduce` and paste its table"
+    assert reproduce.ablation_markdown() in committed, "REPRODUCTION.md's ablation tables are stale"
+
+
+def test_the_paper_preset_removes_the_free_row(results) -> None:
+    """With yaw free, the paper preset solves with the free row removed (no twist-swing): its
+    iterates differ from those of the same options with the twist-swing error, and both reach
+    the can."""
+    scene = scenarios.corner()
+    paper = reproduce.solve_scene(scene, "yaw free", 0, preset="paper").solution
+    twist = reproduce.solve_scene(
+        scene, "yaw free", 0, options=basepose.SolverOptions.paper().replace(twist_swing_error=True)
+    ).solution
+    assert not basepose.SolverOptions.paper().twist_swing_error
+    assert paper.converged and twist.converged
+    assert not np.array_equal(paper.trace["q"][1:], twist.trace["q"][1:])
 
 
 @pytest.mark.parametrize("scene", ["table", "corner", "sweep", "initial"])

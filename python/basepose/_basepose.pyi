@@ -247,9 +247,9 @@ class SolverOptions:
             (None: 1 for every DoF).
         task_gain: K, one positive number for every task row, or six for ``[x y z roll pitch yaw]``.
         dt: The integration step of eq. (5).
-        joint_limit_gain: The strength of the joint-limit term (0 disables it), one number or one
-            per DoF: each step pulls a joint back by this fraction of its offset from mid-range
-            (with ``literal_joint_limit_term``, the k_i of eq. (8) as printed).
+        joint_limit_gain: The strength alpha of the joint-limit term (0 disables it), one number
+            or one per DoF: each step pulls a joint back by this fraction of its offset from
+            mid-range, whatever its range (stable below 2).
         tolerance: Stop when the norm of the constrained error is below this (m and rad).
         bisection_tolerance: How finely a base step blocked by the costmap is bisected (m).
         max_iterations: The most iterations in all, restarts included (at most 10^8).
@@ -258,8 +258,11 @@ class SolverOptions:
         max_angular_error: The rotation error fed to a step is clipped to this norm (rad; inf: off).
         max_joint_step: A step is scaled down so that no DoF moves more than this (inf: off).
         null_space_fade: The joint-limit term fades out as |e| falls below this (0: no fading).
-        literal_joint_limit_term: Use eqs. (4) and (8) as printed instead of the preconditioned,
-            metric-projected descent of the same H.
+        literal_joint_limit_term: Use eqs. (4) and (8) as printed, projected with N = I - J# J, with
+            k_i = alpha (q_max - q_min)^2 / 2 (the paper publishes no k_i), instead of the
+            projection in the metric in which the nullspace motion always lowers H.
+        twist_swing_error: With one rotation axis free, measure the rotation error as the smallest
+            rotation to any allowed orientation (False: the free row removed, as the paper does).
         lock_joints_at_limits: Lock a joint pushed beyond a limit and recompute the step (False:
             the paper's plain clamping, eq. 6).
         slide_along_obstacles: Recompute a step the costmap truncated with the base sliding along
@@ -287,6 +290,7 @@ class SolverOptions:
         max_joint_step: float = ...,
         null_space_fade: float = ...,
         literal_joint_limit_term: bool = ...,
+        twist_swing_error: bool = ...,
         lock_joints_at_limits: bool = ...,
         slide_along_obstacles: bool = ...,
         record: bool = ...,
@@ -317,6 +321,7 @@ class SolverOptions:
         max_joint_step: float = ...,
         null_space_fade: float = ...,
         literal_joint_limit_term: bool = ...,
+        twist_swing_error: bool = ...,
         lock_joints_at_limits: bool = ...,
         slide_along_obstacles: bool = ...,
         record: bool = ...,
@@ -371,6 +376,9 @@ class SolverOptions:
     @property
     def literal_joint_limit_term(self) -> bool:
         """Whether eqs. (4) and (8) are used as printed."""
+    @property
+    def twist_swing_error(self) -> bool:
+        """Whether a single free rotation's error is measured by twist-swing decomposition."""
     @property
     def lock_joints_at_limits(self) -> bool:
         """Whether joints pushed beyond a limit are locked and the step recomputed."""
@@ -579,48 +587,132 @@ class Costmap:
     """
     @staticmethod
     def from_array(data: _ArrayLike, resolution: float, origin: _ArrayLike = (0.0, 0.0)) -> Costmap:
-        """A costmap from a 2-D array in OccupancyGrid layout (row 0 the lowest y, x along columns):
-        integer occupancy 0..100 and -1 for unknown (cells >= 65 and unknown cells are obstacles),
-        or booleans (True = obstacle). ``resolution`` is in m/cell, ``origin`` the (x, y) of the
-        lower-left corner of cell (0, 0).
+        """A costmap from a 2-D array in OccupancyGrid layout (row 0 the lowest y, x along columns).
+
+        Cells with occupancy >= 65 (map_server's default ``occupied_thresh``) and unknown cells are
+        obstacles; so is everything outside the map. The exact Euclidean distance field is computed
+        once, here.
+
+        Args:
+            data: A (height, width) array: integer occupancy 0..100 and -1 for unknown, or booleans
+                (True = obstacle); at most 2^28 cells.
+            resolution: Metres per cell.
+            origin: The (x, y) of the lower-left corner of cell (0, 0), metres.
+
+        Returns:
+            Costmap: The map, not inflated (``inflate`` it by the robot's footprint).
+
+        Raises:
+            CostmapError: An empty or too large grid, a bad resolution or origin, occupancy outside
+                -1..100.
+            OutOfMemoryError: The distance field does not fit in memory.
+            InputError: data that is not a 2-D integer or bool array.
         """
     @staticmethod
     def from_ros_map(yaml_path: str | PathLike[str]) -> Costmap:
-        """Loads a ROS map_server map (the YAML file and the PGM or PNG image it names), reading it
-        as map_server does. A map with a non-zero origin yaw is refused.
+        """Loads a ROS map_server map: the YAML file and the PGM or PNG image it names, read as nav2's
+        map_server reads them (trinary, scale or raw mode; thresholds, negate, origin).
+
+        Args:
+            yaml_path: The map's YAML file.
+
+        Returns:
+            Costmap: The map, not inflated.
+
+        Raises:
+            FileReadError: The YAML or image is missing, not a regular file, or too large.
+            MapFileError: Malformed YAML (aliases are refused) or image, a missing or bad key, a
+                non-zero origin yaw.
         """
     def inflate(self, footprint_or_radius: float | _ArrayLike | Robot, safety_margin: float = 0.0) -> Costmap:
-        """The map inflated by the footprint's circumscribed radius plus ``safety_margin`` (metres,
-        >= 0). ``footprint_or_radius`` is a radius (> 0), an (N, 2) polygon (N >= 3) in the base
-        frame, whose farthest vertex from the base centre gives the radius, or a Robot (its
-        ``base_footprint()``). The inflation replaces
-        any earlier one; the grid is shared, not copied.
+        """The map inflated by the footprint's circumscribed radius plus a safety margin (the paper's
+        section II-E). The inflation replaces any earlier one; the grid is shared, not copied.
+
+        Args:
+            footprint_or_radius: A radius (> 0, m), an (N, 2) polygon (N >= 3) in the base frame
+                whose farthest vertex from the base centre gives the radius, or a Robot (its
+                ``base_footprint()``).
+            safety_margin: Added to the radius (m, >= 0).
+
+        Returns:
+            Costmap: The inflated map.
+
+        Raises:
+            InputError: A bad radius, polygon or margin.
+            UrdfError: A robot without a base footprint.
         """
     @overload
     def is_free(self, x: float, y: float) -> bool:
-        """Whether the base centre may stand at (x, y): inside the map, not in an obstacle, and more
-        than ``inflation_radius`` from every obstacle. Scalars or arrays (broadcast).
+        """Whether the base centre may stand at (x, y): inside the map, not in an obstacle, and its
+        ``clearance`` more than ``inflation_radius``, so that no free point is closer than that to
+        any obstacle cell's area.
+
+        Args:
+            x: Numbers or arrays (broadcast against each other), m.
+            y: Numbers or arrays, m.
+
+        Returns:
+            bool | numpy.ndarray: A bool, or a bool array of the broadcast shape.
         """
     @overload
     def is_free(self, x: _ArrayLike, y: _ArrayLike) -> npt.NDArray[np.bool_]: ...
     @overload
     def distance(self, x: float, y: float) -> float:
-        """Metres from the centre of the point's cell to the nearest obstacle cell centre (0 in
-        obstacles and outside the map). Scalars or arrays (broadcast).
+        """The distance field at the point's cell: metres from the cell's centre to the nearest
+        obstacle cell centre (0 in obstacles and outside the map).
+
+        Args:
+            x: Numbers or arrays (broadcast), m.
+            y: Numbers or arrays, m.
+
+        Returns:
+            float | numpy.ndarray: A number, or an array of the broadcast shape.
         """
     @overload
     def distance(self, x: _ArrayLike, y: _ArrayLike) -> _Array: ...
     @overload
+    def clearance(self, x: float, y: float) -> float:
+        """A lower bound on the distance from the point to every obstacle cell's area (and to the
+        map's outside): ``distance`` less the point's distance from its cell centre, less half a
+        cell diagonal; 0 in obstacles and outside the map. Never more than the true distance.
+
+        Args:
+            x: Numbers or arrays (broadcast), m.
+            y: Numbers or arrays, m.
+
+        Returns:
+            float | numpy.ndarray: A number, or an array of the broadcast shape.
+        """
+    @overload
+    def clearance(self, x: _ArrayLike, y: _ArrayLike) -> _Array: ...
+    @overload
     def cost(self, x: float, y: float) -> float:
-        """1 where not free, else ``exp(-3 * (distance - inflation_radius))``: lower with more
-        clearance. Scalars or arrays (broadcast).
+        """1 where not free, else ``exp(-3 * (clearance - inflation_radius))``: lower with more
+        clearance (the initial pose prefers low cost).
+
+        Args:
+            x: Numbers or arrays (broadcast), m.
+            y: Numbers or arrays, m.
+
+        Returns:
+            float | numpy.ndarray: A number in (0, 1], or an array of the broadcast shape.
         """
     @overload
     def cost(self, x: _ArrayLike, y: _ArrayLike) -> _Array: ...
     def free_fraction(self, start: _ArrayLike, end: _ArrayLike, tolerance: float = 0.001) -> float:
-        """The largest fraction s in [0, 1] of the step from ``start`` to ``end`` (both (x, y)) that
-        keeps the base free, by bisection to ``tolerance`` metres (section II-E). Assumes ``start``
-        is free; 1.0 if ``end`` is free. Finds a boundary crossing, not necessarily the first.
+        """The bisection of the paper's section II-E: the largest fraction of a base step that keeps
+        the base free. Finds a boundary crossing, not necessarily the first.
+
+        Args:
+            start: The step's (x, y), assumed free.
+            end: Where the step would end, (x, y).
+            tolerance: How finely to bisect, metres along the step.
+
+        Returns:
+            float: s in [0, 1] such that ``start + s (end - start)`` is free; 1.0 if ``end`` is.
+
+        Raises:
+            InputError: A point that is not finite, or a tolerance that is not positive.
         """
     @property
     def width(self) -> int:
@@ -664,7 +756,7 @@ class PoseSamples:
         """Whether each sample's base centre is free."""
     @property
     def distance(self) -> _Array:
-        """Clearance (costmap distance) of each sample."""
+        """Clearance (``Costmap.clearance``) of each sample."""
     @property
     def cost(self) -> _Array:
         """Costmap cost of each sample."""

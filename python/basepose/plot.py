@@ -120,14 +120,17 @@ def _axes(ax: Axes | None, size: tuple[float, float] = (6.0, 5.0)) -> tuple[Figu
     return figure, ax
 
 
-def costmap_poses(scene: Scene, runs: Sequence[Any], ax: Axes | None = None) -> Figure:
+def costmap_poses(
+    scene: Scene, runs: Sequence[Any], ax: Axes | None = None, title: str | None = None
+) -> Figure:
     """Fig. 4: the costmap with every run's initial (red) and optimised (green) base pose."""
     figure, ax = _axes(ax)
     _costmap(ax, scene)
     for run in runs:
         _arrow(ax, run.start, "red")
         _arrow(ax, run.solution.base_pose, "limegreen", ec="darkgreen", lw=0.5)
-    ax.set_title(f"{scene.name} scene ({scene.section}): initial (red) and optimised (green) base poses")
+    heading = title or f"{scene.name} scene ({scene.section})"
+    ax.set_title(f"{heading}: initial (red) and optimised (green) base poses", fontsize=9)
     return figure
 
 

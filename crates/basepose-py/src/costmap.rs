@@ -171,10 +171,26 @@ fn grid_to_py<'py, T: numpy::Element + Clone>(
 
 #[pymethods]
 impl PyCostmap {
-    /// A costmap from a 2-D array in OccupancyGrid layout (row 0 the lowest y, x along columns):
-    /// integer occupancy 0..100 and -1 for unknown (cells >= 65 and unknown cells are obstacles),
-    /// or booleans (True = obstacle). ``resolution`` is in m/cell, ``origin`` the (x, y) of the
-    /// lower-left corner of cell (0, 0).
+    /// A costmap from a 2-D array in OccupancyGrid layout (row 0 the lowest y, x along columns).
+    ///
+    /// Cells with occupancy >= 65 (map_server's default ``occupied_thresh``) and unknown cells are
+    /// obstacles; so is everything outside the map. The exact Euclidean distance field is computed
+    /// once, here.
+    ///
+    /// Args:
+    ///     data: A (height, width) array: integer occupancy 0..100 and -1 for unknown, or booleans
+    ///         (True = obstacle); at most 2^28 cells.
+    ///     resolution: Metres per cell.
+    ///     origin: The (x, y) of the lower-left corner of cell (0, 0), metres.
+    ///
+    /// Returns:
+    ///     Costmap: The map, not inflated (``inflate`` it by the robot's footprint).
+    ///
+    /// Raises:
+    ///     CostmapError: An empty or too large grid, a bad resolution or origin, occupancy outside
+    ///         -1..100.
+    ///     OutOfMemoryError: The distance field does not fit in memory.
+    ///     InputError: data that is not a 2-D integer or bool array.
     #[staticmethod]
     #[pyo3(
         signature = (data, resolution, origin = None),
@@ -227,19 +243,40 @@ impl PyCostmap {
         Ok(PyCostmap { inner: Arc::new(map) })
     }
 
-    /// Loads a ROS map_server map (the YAML file and the PGM or PNG image it names), reading it
-    /// as map_server does. A map with a non-zero origin yaw is refused.
+    /// Loads a ROS map_server map: the YAML file and the PGM or PNG image it names, read as nav2's
+    /// map_server reads them (trinary, scale or raw mode; thresholds, negate, origin).
+    ///
+    /// Args:
+    ///     yaml_path: The map's YAML file.
+    ///
+    /// Returns:
+    ///     Costmap: The map, not inflated.
+    ///
+    /// Raises:
+    ///     FileReadError: The YAML or image is missing, not a regular file, or too large.
+    ///     MapFileError: Malformed YAML (aliases are refused) or image, a missing or bad key, a
+    ///         non-zero origin yaw.
     #[staticmethod]
     fn from_ros_map(py: Python<'_>, yaml_path: PathBuf) -> PyResult<Self> {
         let map = py.detach(|| guarded(|| Costmap::from_ros_map(&yaml_path)))?;
         Ok(PyCostmap { inner: Arc::new(map) })
     }
 
-    /// The map inflated by the footprint's circumscribed radius plus ``safety_margin`` (metres,
-    /// >= 0). ``footprint_or_radius`` is a radius (> 0), an (N, 2) polygon (N >= 3) in the base
-    /// frame, whose farthest vertex from the base centre gives the radius, or a Robot (its
-    /// ``base_footprint()``). The inflation replaces
-    /// any earlier one; the grid is shared, not copied.
+    /// The map inflated by the footprint's circumscribed radius plus a safety margin (the paper's
+    /// section II-E). The inflation replaces any earlier one; the grid is shared, not copied.
+    ///
+    /// Args:
+    ///     footprint_or_radius: A radius (> 0, m), an (N, 2) polygon (N >= 3) in the base frame
+    ///         whose farthest vertex from the base centre gives the radius, or a Robot (its
+    ///         ``base_footprint()``).
+    ///     safety_margin: Added to the radius (m, >= 0).
+    ///
+    /// Returns:
+    ///     Costmap: The inflated map.
+    ///
+    /// Raises:
+    ///     InputError: A bad radius, polygon or margin.
+    ///     UrdfError: A robot without a base footprint.
     #[pyo3(signature = (footprint_or_radius, safety_margin = 0.0))]
     fn inflate(&self, footprint_or_radius: &Bound<'_, PyAny>, safety_margin: f64) -> PyResult<Self> {
         let footprint = footprint(footprint_or_radius)?;
@@ -247,30 +284,77 @@ impl PyCostmap {
         Ok(PyCostmap { inner: Arc::new(map) })
     }
 
-    /// Whether the base centre may stand at (x, y): inside the map, not in an obstacle, and more
-    /// than ``inflation_radius`` from every obstacle. Scalars or arrays (broadcast).
+    /// Whether the base centre may stand at (x, y): inside the map, not in an obstacle, and its
+    /// ``clearance`` more than ``inflation_radius``, so that no free point is closer than that to
+    /// any obstacle cell's area.
+    ///
+    /// Args:
+    ///     x: Numbers or arrays (broadcast against each other), m.
+    ///     y: Numbers or arrays, m.
+    ///
+    /// Returns:
+    ///     bool | numpy.ndarray: A bool, or a bool array of the broadcast shape.
     fn is_free<'py>(&self, x: &Bound<'py, PyAny>, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let map = &self.inner;
         query(x, y, |a, b| map.is_free(a, b))
     }
 
-    /// Metres from the centre of the point's cell to the nearest obstacle cell centre (0 in
-    /// obstacles and outside the map). Scalars or arrays (broadcast).
+    /// The distance field at the point's cell: metres from the cell's centre to the nearest
+    /// obstacle cell centre (0 in obstacles and outside the map).
+    ///
+    /// Args:
+    ///     x: Numbers or arrays (broadcast), m.
+    ///     y: Numbers or arrays, m.
+    ///
+    /// Returns:
+    ///     float | numpy.ndarray: A number, or an array of the broadcast shape.
     fn distance<'py>(&self, x: &Bound<'py, PyAny>, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let map = &self.inner;
         query(x, y, |a, b| map.distance(a, b))
     }
 
-    /// 1 where not free, else ``exp(-3 * (distance - inflation_radius))``: lower with more
-    /// clearance. Scalars or arrays (broadcast).
+    /// A lower bound on the distance from the point to every obstacle cell's area (and to the
+    /// map's outside): ``distance`` less the point's distance from its cell centre, less half a
+    /// cell diagonal; 0 in obstacles and outside the map. Never more than the true distance.
+    ///
+    /// Args:
+    ///     x: Numbers or arrays (broadcast), m.
+    ///     y: Numbers or arrays, m.
+    ///
+    /// Returns:
+    ///     float | numpy.ndarray: A number, or an array of the broadcast shape.
+    fn clearance<'py>(&self, x: &Bound<'py, PyAny>, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let map = &self.inner;
+        query(x, y, |a, b| map.clearance(a, b))
+    }
+
+    /// 1 where not free, else ``exp(-3 * (clearance - inflation_radius))``: lower with more
+    /// clearance (the initial pose prefers low cost).
+    ///
+    /// Args:
+    ///     x: Numbers or arrays (broadcast), m.
+    ///     y: Numbers or arrays, m.
+    ///
+    /// Returns:
+    ///     float | numpy.ndarray: A number in (0, 1], or an array of the broadcast shape.
     fn cost<'py>(&self, x: &Bound<'py, PyAny>, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let map = &self.inner;
         query(x, y, |a, b| map.cost(a, b))
     }
 
-    /// The largest fraction s in [0, 1] of the step from ``start`` to ``end`` (both (x, y)) that
-    /// keeps the base free, by bisection to ``tolerance`` metres (section II-E). Assumes ``start``
-    /// is free; 1.0 if ``end`` is free. Finds a boundary crossing, not necessarily the first.
+    /// The bisection of the paper's section II-E: the largest fraction of a base step that keeps
+    /// the base free. Finds a boundary crossing, not necessarily the first.
+    ///
+    /// Args:
+    ///     start: The step's (x, y), assumed free.
+    ///     end: Where the step would end, (x, y).
+    ///     tolerance: How finely to bisect, metres along the step.
+    ///
+    /// Returns:
+    ///     float: s in [0, 1] such that ``start + s (end - start)`` is free; 1.0 if ``end`` is.
+    ///
+    /// Raises:
+    ///     InputError: A point that is not finite, or a tolerance that is not positive.
     #[pyo3(signature = (start, end, tolerance = 1e-3))]
     fn free_fraction(
         &self,
@@ -398,7 +482,7 @@ impl PyPoseSamples {
         PyArray1::from_vec(py, values)
     }
 
-    /// Clearance (costmap distance) of each sample.
+    /// Clearance (``Costmap.clearance``) of each sample.
     #[getter]
     fn distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.column(py, |s| s.distance)

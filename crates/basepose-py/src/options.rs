@@ -123,6 +123,7 @@ const SOLVER_FIELDS: &[&str] = &[
     "max_joint_step",
     "null_space_fade",
     "literal_joint_limit_term",
+    "twist_swing_error",
     "lock_joints_at_limits",
     "slide_along_obstacles",
     "record",
@@ -179,6 +180,7 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
         "max_joint_step" => o.max_joint_step = number(v, name)?,
         "null_space_fade" => o.null_space_fade = number(v, name)?,
         "literal_joint_limit_term" => o.literal_joint_limit_term = flag(v, name)?,
+        "twist_swing_error" => o.twist_swing_error = flag(v, name)?,
         "lock_joints_at_limits" => o.lock_joints_at_limits = flag(v, name)?,
         "slide_along_obstacles" => o.slide_along_obstacles = flag(v, name)?,
         "record" => o.record = flag(v, name)?,
@@ -200,9 +202,9 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
 ///         (None: 1 for every DoF).
 ///     task_gain: K, one positive number for every task row, or six for ``[x y z roll pitch yaw]``.
 ///     dt: The integration step of eq. (5).
-///     joint_limit_gain: The strength of the joint-limit term (0 disables it), one number or one
-///         per DoF: each step pulls a joint back by this fraction of its offset from mid-range
-///         (with ``literal_joint_limit_term``, the k_i of eq. (8) as printed).
+///     joint_limit_gain: The strength alpha of the joint-limit term (0 disables it), one number
+///         or one per DoF: each step pulls a joint back by this fraction of its offset from
+///         mid-range, whatever its range (stable below 2).
 ///     tolerance: Stop when the norm of the constrained error is below this (m and rad).
 ///     bisection_tolerance: How finely a base step blocked by the costmap is bisected (m).
 ///     max_iterations: The most iterations in all, restarts included (at most 10^8).
@@ -211,8 +213,11 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
 ///     max_angular_error: The rotation error fed to a step is clipped to this norm (rad; inf: off).
 ///     max_joint_step: A step is scaled down so that no DoF moves more than this (inf: off).
 ///     null_space_fade: The joint-limit term fades out as |e| falls below this (0: no fading).
-///     literal_joint_limit_term: Use eqs. (4) and (8) as printed instead of the preconditioned,
-///         metric-projected descent of the same H.
+///     literal_joint_limit_term: Use eqs. (4) and (8) as printed, projected with N = I - J# J, with
+///         k_i = alpha (q_max - q_min)^2 / 2 (the paper publishes no k_i), instead of the
+///         projection in the metric in which the nullspace motion always lowers H.
+///     twist_swing_error: With one rotation axis free, measure the rotation error as the smallest
+///         rotation to any allowed orientation (False: the free row removed, as the paper does).
 ///     lock_joints_at_limits: Lock a joint pushed beyond a limit and recompute the step (False:
 ///         the paper's plain clamping, eq. 6).
 ///     slide_along_obstacles: Recompute a step the costmap truncated with the base sliding along
@@ -271,6 +276,7 @@ impl PySolverOptions {
             "max_joint_step" => o.max_joint_step.into_bound_py_any(py),
             "null_space_fade" => o.null_space_fade.into_bound_py_any(py),
             "literal_joint_limit_term" => o.literal_joint_limit_term.into_bound_py_any(py),
+            "twist_swing_error" => o.twist_swing_error.into_bound_py_any(py),
             "lock_joints_at_limits" => o.lock_joints_at_limits.into_bound_py_any(py),
             "slide_along_obstacles" => o.slide_along_obstacles.into_bound_py_any(py),
             "record" => o.record.into_bound_py_any(py),
@@ -283,7 +289,7 @@ impl PySolverOptions {
 #[pymethods]
 impl PySolverOptions {
     #[new]
-    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=...)")]
+    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=...)")]
     fn new(options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = SolverOptions::default();
         apply(
@@ -316,7 +322,7 @@ impl PySolverOptions {
     ///
     /// Raises:
     ///     InputError: An option of the wrong type or out of its range, or an unknown option.
-    #[pyo3(signature = (**changes))]
+    #[pyo3(signature = (**changes), text_signature = "(self, /, *, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=...)")]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = self.inner.clone();
         apply(
@@ -410,6 +416,12 @@ impl PySolverOptions {
     #[getter]
     fn literal_joint_limit_term(&self) -> bool {
         self.inner.literal_joint_limit_term
+    }
+
+    /// Whether a single free rotation's error is measured by twist-swing decomposition.
+    #[getter]
+    fn twist_swing_error(&self) -> bool {
+        self.inner.twist_swing_error
     }
 
     /// Whether joints pushed beyond a limit are locked and the step recomputed.
@@ -533,7 +545,7 @@ impl PyGridSearchOptions {
     ///
     /// Returns:
     ///     GridSearchOptions: The new options.
-    #[pyo3(signature = (**changes))]
+    #[pyo3(signature = (**changes), text_signature = "(self, /, *, cell_size=..., half_width=..., heading_offsets=..., restarts=..., seed=..., score=..., ik=...)")]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = self.inner.clone();
         apply(

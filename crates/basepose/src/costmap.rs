@@ -274,24 +274,43 @@ impl Costmap {
             .map_or(0.0, |(r, c)| self.grid.distance[r * self.grid.width + c])
     }
 
-    /// Whether the base centre may be at (x, y): inside the map, its cell not an obstacle, and more
-    /// than the inflation radius from every obstacle.
+    /// A lower bound on the distance from the point (x, y) to the area of every obstacle cell
+    /// (and to the outside of the map): the distance field at the point's cell, less the point's
+    /// distance from its cell centre, less half a cell diagonal (the farthest an obstacle cell's
+    /// area reaches from its centre). 0 in obstacles and outside the map.
+    ///
+    /// The distance field measures between cell centres, so a point counted free by it alone
+    /// could lie up to a cell diagonal closer to an obstacle than the inflation radius; this bound
+    /// never overestimates, whatever the resolution.
+    pub fn clearance(&self, x: f64, y: f64) -> f64 {
+        let Some((r, c)) = self.cell_at(x, y) else {
+            return 0.0;
+        };
+        let [cx, cy] = self.cell_center(r, c);
+        let field = self.grid.distance[r * self.grid.width + c];
+        let half_diagonal = self.grid.resolution * std::f64::consts::FRAC_1_SQRT_2;
+        (field - (x - cx).hypot(y - cy) - half_diagonal).max(0.0)
+    }
+
+    /// Whether the base centre may be at (x, y): inside the map, its cell not an obstacle, and its
+    /// [`Costmap::clearance`] more than the inflation radius: no point counted free is closer than
+    /// the inflation radius to any obstacle cell's area.
     pub fn is_free(&self, x: f64, y: f64) -> bool {
         match self.cell_at(x, y) {
             Some((r, c)) => {
                 let i = r * self.grid.width + c;
                 !CellState::from_occupancy(self.grid.occupancy[i]).is_obstacle()
-                    && self.grid.distance[i] > self.inflation_radius
+                    && self.clearance(x, y) > self.inflation_radius
             }
             None => false,
         }
     }
 
-    /// 1 where not free; elsewhere `exp(-COST_DECAY * (distance - inflation_radius))`, in (0, 1):
-    /// the more clearance, the lower the cost.
+    /// 1 where not free; elsewhere `exp(-COST_DECAY * (clearance - inflation_radius))`, in
+    /// (0, 1): the more clearance, the lower the cost.
     pub fn cost(&self, x: f64, y: f64) -> f64 {
         if self.is_free(x, y) {
-            (-COST_DECAY * (self.distance(x, y) - self.inflation_radius)).exp()
+            (-COST_DECAY * (self.clearance(x, y) - self.inflation_radius)).exp()
         } else {
             1.0
         }
@@ -465,12 +484,18 @@ mod tests {
         let centre = map.cell_center(10, 10);
         let inflated = map.inflate(1.5, 0.5).unwrap();
         assert_eq!(inflated.inflation_radius(), 2.0);
-        // Cell centres 2.0 m and 2.5 m to the right of the obstacle.
+        // Cell centres 2.0 m and 2.5 m to the right of the obstacle's centre: their clearance is
+        // that less half a cell diagonal (the obstacle cell's area reaches that far).
+        let half_diagonal = 0.5 * std::f64::consts::FRAC_1_SQRT_2;
+        assert!((inflated.clearance(centre[0] + 2.5, centre[1]) - (2.5 - half_diagonal)).abs() < 1e-12);
         assert!(!inflated.is_free(centre[0] + 2.0, centre[1]));
         assert!(inflated.is_free(centre[0] + 2.5, centre[1]));
         assert_eq!(inflated.cost(centre[0] + 2.0, centre[1]), 1.0);
         let cost = inflated.cost(centre[0] + 2.5, centre[1]);
-        assert!((cost - (-COST_DECAY * 0.5).exp()).abs() < 1e-12);
+        assert!((cost - (-COST_DECAY * (0.5 - half_diagonal)).exp()).abs() < 1e-12);
+        // Off the cell centre the point's own offset counts too.
+        let off = inflated.clearance(centre[0] + 2.5 + 0.2, centre[1]);
+        assert!((off - (2.5 - 0.2 - half_diagonal)).abs() < 1e-12);
         // Inflating again replaces the radius and shares the grid.
         let again = inflated.inflate(0.1, 0.0).unwrap();
         assert_eq!(again.inflation_radius(), 0.1);

@@ -59,7 +59,7 @@ pub struct PoseSample {
     pub theta: f64,
     /// Whether the base centre is free on the (inflated) costmap.
     pub free: bool,
-    /// [`Costmap::distance`] at the base centre.
+    /// [`Costmap::clearance`] at the base centre.
     pub distance: f64,
     /// [`Costmap::cost`] at the base centre.
     pub cost: f64,
@@ -170,12 +170,12 @@ fn sample(costmap: &Costmap, object: [f64; 2], x_offset: f64, y_offset: f64, the
         y,
         theta,
         free: costmap.is_free(x, y),
-        distance: costmap.distance(x, y),
+        distance: costmap.clearance(x, y),
         cost: costmap.cost(x, y),
     }
 }
 
-/// The free sample with the largest distance, the first among equals.
+/// The free sample with the largest clearance, the first among equals.
 fn best(samples: &[PoseSample]) -> Option<usize> {
     let mut best: Option<usize> = None;
     for (i, s) in samples.iter().enumerate() {

@@ -192,13 +192,19 @@ impl Task {
     /// would be zero at the same orientations, but far from them (a grasp yaw off by pi) its
     /// other components hardly respond to the joints and the iteration stalls.
     pub fn error(&self, tip: &Frame) -> Vector6<f64> {
+        self.error_with(tip, true)
+    }
+
+    /// [`Task::error`], with the twist-swing decomposition of a single free rotation when
+    /// `twist_swing`, or without it (the free row merely removed, as the paper does).
+    pub fn error_with(&self, tip: &Frame, twist_swing: bool) -> Vector6<f64> {
         let mut position = self.target.translation - tip.translation;
         let mut relative = self.target.rotation * tip.rotation.transpose();
         if let Some(r) = self.rows_rotation() {
             position = r * position;
             relative = r * relative * r.transpose();
         }
-        let rotation = match self.single_free_rotation() {
+        let rotation = match self.single_free_rotation().filter(|_| twist_swing) {
             Some(axis) => rotation_log_without_twist(&relative, axis),
             None => rotation_log(&relative),
         };
@@ -241,7 +247,12 @@ impl Task {
 
     /// The norms of the constrained position rows and of the constrained rotation rows.
     pub fn error_norms(&self, tip: &Frame) -> (f64, f64) {
-        let error = self.error(tip);
+        self.error_norms_with(tip, true)
+    }
+
+    /// [`Task::error_norms`] of [`Task::error_with`].
+    pub fn error_norms_with(&self, tip: &Frame, twist_swing: bool) -> (f64, f64) {
+        let error = self.error_with(tip, twist_swing);
         (error.fixed_rows::<3>(0).norm(), error.fixed_rows::<3>(3).norm())
     }
 }

@@ -151,10 +151,11 @@ fn check_counts(name: &str, room: Option<&Room>, result: &BaselineResult) {
         "{name}"
     );
     match room {
-        // One costmap query per evaluated pose, and an IK only where the base is free.
+        // One costmap query per evaluated pose (and, for the grid search, per start cell looked
+        // at), and an IK only where the base is free.
         Some(room) => {
             assert_eq!(result.costmap_queries, room.queries(), "{name}");
-            assert_eq!(result.costmap_queries, result.evaluated_poses, "{name}");
+            assert!(result.costmap_queries >= result.evaluated_poses, "{name}");
             assert!(result.ik_calls <= result.evaluated_poses, "{name}");
         }
         None => {
@@ -379,8 +380,9 @@ fn a_base_pose_blocked_everywhere_costs_costmap_queries_but_no_ik() {
     assert!(!result.valid);
     assert_eq!(result.ik_calls, 0);
     assert_eq!(result.costmap_queries, nowhere.queries());
-    assert_eq!(result.costmap_queries, result.evaluated_poses);
-    assert!(result.evaluated_poses >= 9);
+    // No cell within reach is free, so no climb starts: every query looked for a start cell.
+    assert_eq!(result.evaluated_poses, 0);
+    assert!(result.costmap_queries >= 100, "{}", result.costmap_queries);
 }
 
 #[test]

@@ -151,9 +151,69 @@ fn a_lone_obstacle_is_inflated_by_radius_plus_margin() {
         for c in 5..36 {
             let [x, y] = map.cell_center(r, c);
             let d = (x - ox).hypot(y - oy);
-            assert_eq!(inflated.is_free(x, y), d > limit, "cell ({r}, {c}) at {d} m");
+            // Conservative: the obstacle cell's area reaches half a cell diagonal from its centre.
+            let clear = d - res * std::f64::consts::FRAC_1_SQRT_2;
+            assert_eq!(inflated.is_free(x, y), clear > limit, "cell ({r}, {c}) at {d} m");
         }
     }
+}
+
+/// The distance from `(x, y)` to the square area of cell (row, col).
+fn distance_to_cell(map: &Costmap, x: f64, y: f64, row: usize, col: usize) -> f64 {
+    let [cx, cy] = map.cell_center(row, col);
+    let half = 0.5 * map.resolution();
+    let dx = ((x - cx).abs() - half).max(0.0);
+    let dy = ((y - cy).abs() - half).max(0.0);
+    dx.hypot(dy)
+}
+
+/// Never optimistic: over random obstacle layouts, resolutions, inflation radii and query points
+/// (anywhere in a cell, not only at centres), no point reported free lies within the inflation
+/// radius of an obstacle cell's area or of the map's outside.
+#[test]
+fn no_point_reported_free_is_closer_than_the_radius_to_any_obstacle_area() {
+    let mut rng = SmallRng::seed_from_u64(17);
+    let mut free_points = 0;
+    for _ in 0..60 {
+        let (w, h) = (rng.random_range(3..30), rng.random_range(3..30));
+        let res = [0.01, 0.05, 0.1, 0.5][rng.random_range(0..4)];
+        let density = rng.random_range(0.0..0.15);
+        let cells: Vec<bool> = (0..w * h).map(|_| rng.random_bool(density)).collect();
+        let origin = [rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)];
+        let radius = rng.random_range(0.0..6.0) * res;
+        let map = Costmap::from_bools(w, h, res, origin, &cells)
+            .unwrap()
+            .inflate(radius, 0.0)
+            .unwrap();
+        let [xmin, xmax, ymin, ymax] = map.extent();
+        for _ in 0..300 {
+            let (x, y) = (rng.random_range(xmin..xmax), rng.random_range(ymin..ymax));
+            if !map.is_free(x, y) {
+                continue;
+            }
+            free_points += 1;
+            let to_outside = (x - xmin).min(xmax - x).min(y - ymin).min(ymax - y);
+            assert!(
+                to_outside > radius,
+                "({x}, {y}) is {to_outside} m from the map's edge"
+            );
+            for r in 0..h {
+                for c in 0..w {
+                    if cells[r * w + c] {
+                        let d = distance_to_cell(&map, x, y, r, c);
+                        assert!(
+                            d > radius,
+                            "({x}, {y}) is {d} m from cell ({r}, {c}), radius {radius}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        free_points > 1000,
+        "the layouts leave enough free points: {free_points}"
+    );
 }
 
 #[test]

@@ -208,7 +208,7 @@ CORNER_GRASP_YAWS = (60.0, 90.0, 120.0, 150.0)
 
 
 def corner() -> Scene:
-    """III-C (Fig. 9-13): a can on a side table in the corner of a room, 0.25 m from the left
+    """III-C (Fig. 9-13): a can on a side table in the corner of a room, 0.3 m from the left
     wall; the table's whole footprint is an obstacle (the base cannot go under it). Four fixed
     grasp vectors (approach yaw 60, 90, 120, 150 deg), each its own solve, against one solve
     with the gripper's yaw about the vertical left free (the can is axisymmetric)."""
@@ -217,15 +217,16 @@ def corner() -> Scene:
     obstacles = room(4.0, 4.0, [side_table])
     costmap = obstacles.inflate(robot, SAFETY_MARGIN)
     top = 0.72
-    # 0.25 m from the left wall, 0.12 m from the table's front edge.
-    can = np.array([WALL + 0.25, side_table.y0 + 0.12, top + CAN_HEIGHT / 2])
+    # 0.3 m from the left wall, 0.12 m from the table's front edge: one pose on the circle of
+    # section IV (radius hypot(0.5, 0.2) m) keeps AMIGO's footprint and the margin clear of both.
+    can = np.array([WALL + 0.3, side_table.y0 + 0.12, top + CAN_HEIGHT / 2])
     targets = {f"yaw {yaw:.0f}": grasp(tuple(can), np.radians(yaw)) for yaw in CORNER_GRASP_YAWS}
     targets["yaw free"] = grasp(tuple(can), np.radians(90.0))
     starts = front_starts((can[0], can[1]), (1.6, 2.0, 2.4), (100.0, 115.0, 130.0), (-20.0, 15.0, 25.0))
     scene = Scene(
         name="corner",
         section="III-C",
-        description="can on a table 0.25 m from a wall, table footprint an obstacle, 4 grasp vectors vs yaw free",
+        description="can on a table 0.3 m from a wall, table footprint an obstacle, 4 grasp vectors vs yaw free",
         robot=robot,
         obstacles=obstacles,
         costmap=costmap,

@@ -58,8 +58,9 @@ const MAX_CELLS_PER_SIDE: f64 = 10_001.0;
 /// Grid search over base positions with hill climbing from random start cells.
 ///
 /// The grid is centred on the object (the target's position). A search draws
-/// [`GridSearchOptions::restarts`] start cells uniformly among the cells within the arm's reach
-/// of the object (a farther base cannot be valid, so no implementation would start there), and
+/// [`GridSearchOptions::restarts`] start cells uniformly among the free cells within the arm's
+/// reach of the object (a farther base cannot be valid and a climb from a blocked cell stops where
+/// it starts, so no implementation would start there; each cell checked costs a costmap query), and
 /// from each one evaluates the cell and its 8 neighbours, moves to the best neighbour while it
 /// scores strictly higher, and stops at a local optimum. The best valid cell over all climbs is
 /// the result. Evaluated cells are cached within one search (each cell's IK starts from the arm
@@ -172,7 +173,20 @@ impl<'a> GridSearch<'a> {
             options: &self.options,
             cache: HashMap::new(),
         };
-        let starts = climb.grid.cells_within(self.model.reach_radius);
+        // Start cells are drawn among the free cells within reach (a climb from a blocked cell
+        // would stop where it starts); each costs a counted costmap query.
+        let starts: Vec<(i64, i64)> = climb
+            .grid
+            .cells_within(self.model.reach_radius)
+            .into_iter()
+            .filter(|&cell| {
+                let [x, y] = climb.grid.position(cell);
+                climb.evaluator.base_free(x, y)
+            })
+            .collect();
+        if starts.is_empty() {
+            return Ok(climb.evaluator.finish(None));
+        }
         let mut rng = SmallRng::seed_from_u64(self.options.seed);
         let mut best: Option<Candidate> = None;
         for _ in 0..self.options.restarts {

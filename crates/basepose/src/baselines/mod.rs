@@ -279,6 +279,11 @@ impl<'s> Evaluator<'s> {
         self.task.target().translation
     }
 
+    /// Whether a base centre at `(x, y)` is free (always, without a free space); counted.
+    fn base_free(&self, x: f64, y: f64) -> bool {
+        self.free_space.as_ref().map_or(true, |space| space.is_free(x, y))
+    }
+
     /// Costmap first (cheap), then the arm IK; scores the candidate, `-inf` when invalid.
     fn evaluate(&mut self, pose: [f64; 3]) -> Result<Candidate> {
         self.evaluated += 1;

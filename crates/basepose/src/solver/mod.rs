@@ -81,7 +81,7 @@ pub struct Solver<'a> {
     options: SolverOptions,
     inverse_weights: DVector<f64>,
     /// The pull of the joint-limit term on joint i is this times `q_i - q_i0` (0 where
-    /// unbounded): alpha_i, or `2 alpha_i / (q_max - q_min)^2` for the literal eq. (8).
+    /// unbounded): alpha_i (for the literal eq. (8) too, whose k_i are `alpha_i range^2 / 2`).
     limit_gradient_scale: DVector<f64>,
     /// P_i of the nullspace metric (see `Solver::weighted_step`): `(q_max - q_min)^2 / 2` for
     /// bounded joints, 1 elsewhere; `None` for the literal eq. (4), which projects with W alone.
@@ -134,7 +134,6 @@ impl<'a> Solver<'a> {
         let literal = options.literal_joint_limit_term;
         let limit_gradient_scale = DVector::from_fn(n, |i, _| match cost_scale(i) {
             0.0 => 0.0,
-            c if literal => 2.0 * gains[i] * c,
             _ => gains[i],
         });
         let null_space_metric = (!literal).then(|| {

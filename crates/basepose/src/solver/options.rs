@@ -16,11 +16,12 @@ pub struct SolverOptions {
     /// The integration step `dt` of eq. (5).
     pub dt: f64,
     /// The strength alpha_i of the joint-limit term, one value for every bounded joint or one per
-    /// DoF (ignored for unbounded joints and the base). By default the term descends the H of
-    /// eq. (7) (all k_i equal) with its gradient preconditioned by `(q_max - q_min)^2 / 2`: each
-    /// step pulls a joint back by the fraction `alpha_i dt` of its offset from mid-range (before
-    /// the nullspace projection), whatever its range. With
-    /// [`SolverOptions::literal_joint_limit_term`], alpha_i is the k_i of eq. (8) as printed.
+    /// DoF (ignored for unbounded joints and the base): each step pulls joint i back by the
+    /// fraction `alpha_i dt` of its offset from mid-range (before the nullspace projection),
+    /// whatever its range; stable for `alpha_i dt < 2`. By default the term descends the H of
+    /// eq. (7) (all k_i equal) with its gradient preconditioned by `(q_max - q_min)^2 / 2`; with
+    /// [`SolverOptions::literal_joint_limit_term`] it is eq. (8) as printed with
+    /// `k_i = alpha_i (q_max - q_min)^2 / 2` (the paper publishes no k_i).
     pub joint_limit_gain: JointLimitGain,
     /// Stop when the norm of the constrained error is below this (m and rad, as in the paper).
     pub tolerance: f64,
@@ -42,13 +43,20 @@ pub struct SolverOptions {
     /// keep disturbing the last Newton steps (its second-order effect on the task would otherwise
     /// hold |e| above a tight tolerance for many iterations). 0 disables the fading.
     pub null_space_fade: f64,
-    /// Use eqs. (4) and (8) as printed: `dH/dq_i = 2 k_i (q_i - q_i0) / (q_max - q_min)^2` with
-    /// `k_i = joint_limit_gain`, projected with `N = I - J# J`. Each step then pulls a joint back
-    /// by `2 k_i / range^2` of its offset, which overshoots (and oscillates) on short-ranged
-    /// joints for any k_i above `range^2 / 2`: 0.05 for AMIGO's 0.31 m torso. `false` (the
-    /// default) preconditions the gradient by `range^2 / 2` and projects it with the matching
-    /// metric, a stable descent of the same H (see `Solver::weighted_step`).
+    /// Use eqs. (4) and (8) as printed: `dH/dq_i = 2 k_i (q_i - q_i0) / (q_max - q_min)^2`,
+    /// projected with `N = I - J# J` (the W metric). The paper publishes no k_i; they are
+    /// `alpha_i (q_max - q_min)^2 / 2` for the `alpha_i` of
+    /// [`SolverOptions::joint_limit_gain`], the values eq. (8) admits: each step pulls a joint
+    /// back by `2 k_i / range^2 = alpha_i` of its offset, stable for `alpha_i < 2` (one uniform
+    /// k_i would pull AMIGO's 0.31 m torso by `2 k / 0.31^2`, ten times its offset at k = 0.5).
+    /// `false` (the default) projects the same pull in the metric `W P^-1`, `P_i = range_i^2 / 2`,
+    /// in which the nullspace motion always lowers H (see `Solver::weighted_step`).
     pub literal_joint_limit_term: bool,
+    /// With exactly one rotation axis free, measure the rotation error as the smallest rotation to
+    /// any allowed orientation (a twist-swing decomposition). `false` removes the free row of `e`
+    /// and `J` as the paper does (section III-C): zero at the same orientations, but far from
+    /// them (a grasp yaw off by pi) its other rows hardly respond to the joints.
+    pub twist_swing_error: bool,
     /// Lock a joint that sits at a limit and would be pushed beyond it, and recompute the step
     /// without it. `false` is the paper's plain clamping (eq. 6), which can stall at a limit.
     pub lock_joints_at_limits: bool,
@@ -64,10 +72,16 @@ pub struct SolverOptions {
 }
 
 impl SolverOptions {
-    /// The loop exactly as the paper publishes it: plain clamping (eq. 6), plain truncation of
-    /// blocked base steps, the full task error in every step, no step scaling, no fading of the
-    /// joint-limit term, no restarts. For
-    /// reproducing the paper and for comparisons; the defaults converge far more often.
+    /// The loop exactly as the paper publishes it: eqs. (4) and (8) as printed, plain clamping
+    /// (eq. 6), plain truncation of blocked base steps, the full task error in every step, the
+    /// free row removed (section III-C), no step scaling, no fading of the joint-limit term, no
+    /// restarts. For reproducing the paper and for comparisons; the defaults converge far more
+    /// often.
+    ///
+    /// What the paper does not publish keeps the default's value: W = I, K = I, dt = 1, the
+    /// tolerance 1e-5 (published), `k_i` as [`SolverOptions::literal_joint_limit_term`] says with
+    /// alpha = 0.5, a bisection tolerance of 1 mm, and the damped least-squares fallback when
+    /// `J W^-1 J^T` is ill-conditioned (the paper says nothing of singular steps).
     pub fn paper() -> Self {
         SolverOptions {
             max_restarts: 0,
@@ -76,6 +90,7 @@ impl SolverOptions {
             max_joint_step: f64::INFINITY,
             null_space_fade: 0.0,
             literal_joint_limit_term: true,
+            twist_swing_error: false,
             lock_joints_at_limits: false,
             slide_along_obstacles: false,
             ..SolverOptions::default()
@@ -108,6 +123,7 @@ impl Default for SolverOptions {
             max_joint_step: 0.5,
             null_space_fade: 1e-3,
             literal_joint_limit_term: false,
+            twist_swing_error: true,
             lock_joints_at_limits: true,
             slide_along_obstacles: true,
             record: false,

@@ -162,7 +162,7 @@ impl<'s, 'a> Search<'s, 'a> {
         };
         loop {
             let tip = solver.robot.fk_jacobian_into(q.as_slice(), &mut self.jacobian);
-            let error = self.task.error(&tip);
+            let error = self.task.error_with(&tip, options.twist_swing_error);
             let norm = error.norm();
             if options.record {
                 self.trace.push(TraceRow {
@@ -295,8 +295,9 @@ impl<'s, 'a> Search<'s, 'a> {
             q[2] = crate::check::wrap_angle(q[2]);
         }
         let tip: Frame = solver.robot.fk_unchecked(q.as_slice());
-        let error = self.task.error(&tip).norm();
-        let (position_error, rotation_error) = self.task.error_norms(&tip);
+        let twist_swing = solver.options.twist_swing_error;
+        let error = self.task.error_with(&tip, twist_swing).norm();
+        let (position_error, rotation_error) = self.task.error_norms_with(&tip, twist_swing);
         let base_free = match (self.free_space, solver.robot.base()) {
             (Some(space), crate::robot::Base::Planar) => space.is_free(q[0], q[1]),
             _ => true,

@@ -1,0 +1,83 @@
+"""Run the paper's experiments (:mod:`basepose.scenarios`), check its claims, draw its figures.
+
+``python -m basepose.reproduce [--out DIR]`` (or ``basepose reproduce``) prints the tables of
+REPRODUCTION.md (the claims, then the ablations) and writes every figure to DIR (default
+``docs/figures``). Every number in the tables is a count (iterations, solves, converged runs), so
+they are the same on every machine; times are printed by ``basepose demo`` only.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from pathlib import Path
+
+from basepose.reproduce import ablations
+from basepose.reproduce.claims import Claim, claims, table_markdown
+from basepose.reproduce.figures import FIGURES, write_figures
+from basepose.reproduce.runs import (
+    PRESETS,
+    BaselineRun,
+    InitialComparison,
+    Results,
+    Run,
+    collect,
+    run_corner,
+    run_initial,
+    run_sweep,
+    run_table,
+    solve_scene,
+    sweep_all_starts,
+)
+
+__all__ = [
+    "FIGURES",
+    "PRESETS",
+    "BaselineRun",
+    "Claim",
+    "InitialComparison",
+    "Results",
+    "Run",
+    "ablation_markdown",
+    "claims",
+    "collect",
+    "reproduce",
+    "run_corner",
+    "run_initial",
+    "run_sweep",
+    "run_table",
+    "solve_scene",
+    "sweep_all_starts",
+    "table_markdown",
+    "write_figures",
+]
+
+
+def ablation_markdown() -> str:
+    """The ablation tables of REPRODUCTION.md."""
+    return (
+        ablations.markdown("Table scene (III-A), 12 starts", ablations.table_scene())
+        + "\n"
+        + ablations.markdown(
+            "Corner scene, yaw free, joint-limit gain 0 (III-D), 9 starts", ablations.gain_zero()
+        )
+    )
+
+
+def reproduce(out: Path, figures: bool = True) -> int:
+    """Prints the claims and ablation tables; writes the figures into ``out`` unless not ``figures``."""
+    results = collect()
+    print(table_markdown(claims(results)))
+    print(ablation_markdown(), end="")
+    if figures:
+        for path in write_figures(results, out):
+            print(f"wrote {path}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="basepose reproduce", description=__doc__)
+    parser.add_argument("--out", default="docs/figures", help="folder for the figures (default docs/figures)")
+    parser.add_argument("--no-figures", action="store_true", help="print the tables only")
+    args = parser.parse_args(argv)
+    return reproduce(Path(args.out), figures=not args.no_figures)
