@@ -39,6 +39,7 @@ rust-checks:
 python-checks: build
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
+	$(PY) -m mypy
 	$(PY) -m mypy.stubtest basepose._basepose
 	$(PY) -m pytest
 

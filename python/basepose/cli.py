@@ -15,11 +15,20 @@ import json
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn, ParamSpec, TypeVar
 
 import numpy as np
 
 import basepose
+from basepose import reproduce, scenarios
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+P = ParamSpec("P")
+T = TypeVar("T")
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -29,7 +38,7 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         raise UsageError(message)
 
 
@@ -52,14 +61,13 @@ def _solution_line(label: str, solution: basepose.Solution, seconds: float | Non
     return line
 
 
-def _timed(function, *args, **kwargs):  # type: ignore[no-untyped-def]
+def _timed(function: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> tuple[T, float]:
     start = time.perf_counter()
     value = function(*args, **kwargs)
     return value, time.perf_counter() - start
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from basepose import reproduce, scenarios
 
     scene = scenarios.SCENES[args.scene]()
     print(f"{scene.name} scene (paper section {scene.section}): {scene.description}")
@@ -129,7 +137,7 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _table_figure(scene, runs):  # type: ignore[no-untyped-def]
+def _table_figure(scene: scenarios.Scene, runs: list[reproduce.Run]) -> Figure:
     """The table demo's figure: Fig. 4 (costmap and base poses) beside the top view of AMIGO."""
     from basepose import plot
 
@@ -200,8 +208,6 @@ def _solve(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from basepose import reproduce
-
     return reproduce.reproduce(Path(args.out), figures=not args.no_figures)
 
 

@@ -96,7 +96,9 @@ def _costmap(ax: Axes, scene: Scene) -> None:
     ax.set_ylabel("y (m)")
 
 
-def _arrow(ax: Axes, pose: Sequence[float], color: str, length: float = ARROW, **kwargs: Any) -> None:
+def _arrow(
+    ax: Axes, pose: Sequence[float] | np.ndarray, color: str, length: float = ARROW, **kwargs: Any
+) -> None:
     x, y, theta = pose
     scale = length / ARROW
     ax.arrow(
@@ -268,17 +270,19 @@ def top_view(
             if other is run:
                 continue
             approach = _target_yaw(scene, other.label)
+            start = scene.object_xyz[:2] - 0.35 * np.array([np.cos(approach), np.sin(approach)])
             ax.annotate(
                 "",
-                xy=scene.object_xyz[:2],
-                xytext=scene.object_xyz[:2] - 0.35 * np.array([np.cos(approach), np.sin(approach)]),
+                xy=(scene.object_xyz[0], scene.object_xyz[1]),
+                xytext=(start[0], start[1]),
                 arrowprops={"arrowstyle": "->", "color": "gold", "lw": 2},
             )
-    direction = tip[:2, 0] / max(np.linalg.norm(tip[:2, 0]), 1e-9)
+    direction = tip[:2, 0] / max(float(np.linalg.norm(tip[:2, 0])), 1e-9)
+    tail = tip[:2, 3] - 0.35 * direction
     ax.annotate(
         "",
-        xy=tip[:2, 3],
-        xytext=tip[:2, 3] - 0.35 * direction,
+        xy=(tip[0, 3], tip[1, 3]),
+        xytext=(tail[0], tail[1]),
         arrowprops={"arrowstyle": "->", "color": "limegreen", "lw": 2},
     )
     pad = 1.2

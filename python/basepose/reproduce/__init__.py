@@ -9,7 +9,6 @@ they are the same on every machine; times are printed by ``basepose demo`` only.
 from __future__ import annotations
 
 import argparse
-
 from pathlib import Path
 
 from basepose.reproduce import ablations

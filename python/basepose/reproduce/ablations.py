@@ -7,6 +7,7 @@ the gain-0 stall of III-D).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,7 @@ _PAPER = PRESETS["paper"]
 _DEFAULT = PRESETS["basepose"]
 
 #: What each addition changes, as options: the paper preset's value, the default's.
-ADDITIONS: dict[str, tuple[dict[str, object], dict[str, object]]] = {
+ADDITIONS: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {
     "clipping and step scaling": (
         {"max_linear_error": np.inf, "max_angular_error": np.inf, "max_joint_step": np.inf},
         {

@@ -100,9 +100,9 @@ def _baseline_cell(runs: list[BaselineRun], ours_worst: int, ours_mean: float) -
     # The fair total: per seed, the cheapest cap that still finds a valid base pose.
     fair = []
     for seed in sorted({b.seed for b in runs}):
-        valid = [b.result.ik_iterations for b in runs if b.seed == seed and b.result.valid]
-        if valid:
-            fair.append(min(valid))
+        found = [b.result.ik_iterations for b in runs if b.seed == seed and b.result.valid]
+        if found:
+            fair.append(min(found))
     fair_median = float(np.median(fair)) if fair else float("nan")
     text = (
         f"{'; '.join(parts)}; converged-only (cap {max(BASELINE_CAPS)}) {int(np.median(lower))}; "
