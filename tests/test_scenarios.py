@@ -216,3 +216,41 @@ def test_solve_scene_takes_numpy_indices_and_refuses_other_shapes() -> None:
     np.testing.assert_array_equal(by_numpy.solution.q, by_int.solution.q)
     with pytest.raises(ValueError, match="shape"):
         reproduce.solve_scene(scene, "perpendicular", np.zeros(2))
+
+
+def test_plot_solution_draws_any_robot_and_refuses_another_robots_solution(tmp_path) -> None:
+    pytest.importorskip("matplotlib")
+    from basepose import plot
+
+    for name, tip in (("pr2", "r_gripper_tool_frame"), ("amigo", "amigo/grippoint_right")):
+        robot = basepose.Robot.from_urdf(basepose.shipped_urdf(name), tip)
+        costmap = basepose.Costmap.from_ros_map(basepose.shipped_map("room")).inflate(robot, 0.05)
+        target = np.eye(4)
+        target[:3, 3] = [1.45, 0.1, 0.8]
+        solution = basepose.solve(
+            robot, target, costmap=costmap, free="yaw", options=basepose.SolverOptions(record=True)
+        )
+        assert solution.converged
+        # The chain drawn ends at the tip that FK gives.
+        points = plot.chain_points(robot, solution.q)
+        np.testing.assert_allclose(points[-1], robot.fk(solution.q)[:3, 3], atol=1e-12)
+        assert len(points) >= 8
+        figure = plot.solution(robot, solution, costmap=costmap, target=target)
+        path = plot.save(figure, tmp_path / f"{name}.png")
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        plot.save(plot.costmap_poses(costmap, [solution]), tmp_path / f"{name}_poses.png")
+    pr2 = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "r_gripper_tool_frame")
+    wrong = basepose.solve(pr2, pr2.fk(pr2.mid_configuration()))
+    with pytest.raises(basepose.InputError, match="a solution of another robot"):
+        plot.solution(basepose.Robot.from_urdf(long_chain_urdf(3), "l3"), wrong)
+
+
+def long_chain_urdf(links: int) -> str:
+    parts = ['<robot name="snake">', '<link name="l0"/>']
+    for i in range(1, links + 1):
+        parts.append(f'<link name="l{i}"/>')
+        parts.append(
+            f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child link="l{i}"/>'
+            '<origin xyz="0.1 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        )
+    return "".join(parts) + "</robot>"

@@ -1,10 +1,11 @@
-"""The paper's figures, drawn with matplotlib (``pip install basepose[plot]``).
+"""Figures, drawn with matplotlib (``pip install basepose[plot]``).
 
-One function per figure; each returns a ``matplotlib.figure.Figure`` and :func:`save` writes it as a
-PNG. matplotlib is imported when a function is called, so ``import basepose`` does not need it.
-The functions take what :mod:`basepose.scenarios` and :mod:`basepose.reproduce` produce: a
-``Scene`` and runs with ``label``, ``start`` (the initial base pose) and ``solution`` (a
-:class:`basepose.Solution` solved with ``record=True``).
+:func:`solution` draws any robot's solution from above, on a costmap when there is one. The other
+functions draw the paper's figures from what :mod:`basepose.scenarios` and
+:mod:`basepose.reproduce` produce: a ``Scene`` and runs with ``label``, ``start`` (the initial base
+pose) and ``solution`` (a :class:`basepose.Solution` solved with ``SolverOptions(record=True)``).
+Each returns a ``matplotlib.figure.Figure`` and :func:`save` writes it as a PNG. matplotlib is
+imported when a function is called, so ``import basepose`` does not need it.
 """
 
 from __future__ import annotations
@@ -24,16 +25,21 @@ if TYPE_CHECKING:
 
     from basepose.scenarios import Scene
 
-__all__ = ["costmap_poses", "convergence", "joints", "initial_samples", "top_view", "save"]
+__all__ = [
+    "chain_points",
+    "convergence",
+    "costmap_poses",
+    "initial_samples",
+    "joints",
+    "save",
+    "solution",
+    "top_view",
+]
 
-#: The arm links drawn in the top view, from the shoulder to the gripper (AMIGO's left arm).
-ARM_LINKS = (
-    "amigo/shoulder_mount_left",
-    "amigo/fore_arm_left",
-    "amigo/hand_left",
-    "amigo/grippoint_left",
-)
 ARROW = 0.3  # m, the length of a base-pose arrow
+
+#: The costmap's colours: free, inflated (the base centre may not be there), obstacle.
+COSTMAP_COLOURS = ("#c6dbef", "#fb6a4a", "black")
 
 
 def _plt() -> Any:
@@ -59,31 +65,45 @@ def save(figure: Figure, path: str | Path, dpi: int = 90) -> Path:
     return path
 
 
-def _costmap(ax: Axes, scene: Scene) -> None:
-    """The costmap as in the paper's Fig. 1 and 4: free blue, inflated obstacles red, obstacles
-    of the map black, furniture outlined (dashed where it is not in the costmap)."""
+def _grid(ax: Axes, costmap: basepose.Costmap, obstacles: basepose.Costmap | None = None) -> None:
+    """A costmap as in the paper's Fig. 1 and 4: free blue, inflated obstacles red, obstacles
+    (the occupancy of ``obstacles``, or ``costmap``'s own) black, with a legend entry each."""
     from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Rectangle
 
-    costmap, obstacles = scene.costmap, scene.obstacles
     res = costmap.resolution
     x0, y0 = costmap.origin
     xs = x0 + (np.arange(costmap.width) + 0.5) * res
     ys = y0 + (np.arange(costmap.height) + 0.5) * res
     gx, gy = np.meshgrid(xs, ys)
     free = costmap.is_free(gx, gy)
-    occupied = ~obstacles.is_free(gx, gy)
+    occupied = (
+        (costmap.occupancy >= 65) | (costmap.occupancy < 0)
+        if obstacles is None
+        else ~obstacles.is_free(gx, gy)
+    )
     image = np.where(occupied, 2, np.where(free, 0, 1))
-    extent = scene.costmap.extent
     ax.imshow(
         image,
         origin="lower",
-        extent=extent,
-        cmap=ListedColormap(["#c6dbef", "#fb6a4a", "black"]),
+        extent=costmap.extent,
+        cmap=ListedColormap(COSTMAP_COLOURS),
         vmin=0,
         vmax=2,
         interpolation="nearest",
     )
+    for colour, label in zip(COSTMAP_COLOURS, ("free", "inflated", "obstacle"), strict=True):
+        ax.fill([], [], color=colour, label=label)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def _costmap(ax: Axes, scene: Scene) -> None:
+    """A scene's costmap (:func:`_grid`), its furniture outlined (dashed where it is not in the
+    costmap) and its object."""
+    from matplotlib.patches import Rectangle
+
+    _grid(ax, scene.costmap, scene.obstacles)
     for rect in scene.furniture:
         if rect.label == "leg":
             continue
@@ -91,9 +111,6 @@ def _costmap(ax: Axes, scene: Scene) -> None:
             Rectangle((rect.x0, rect.y0), rect.width, rect.height, fill=False, ls="--", lw=1.0, ec="0.3")
         )
     ax.plot(*scene.object_xyz[:2], "o", color="darkred", ms=6, mec="white", label="object")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
 
 
 def _arrow(
@@ -123,15 +140,38 @@ def _axes(ax: Axes | None, size: tuple[float, float] = (6.0, 5.0)) -> tuple[Figu
 
 
 def costmap_poses(
-    scene: Scene, runs: Sequence[Any], ax: Axes | None = None, title: str | None = None
+    scene: Scene | basepose.Costmap,
+    runs: Sequence[Any],
+    ax: Axes | None = None,
+    title: str | None = None,
 ) -> Figure:
-    """Fig. 4: the costmap with every run's initial (red) and optimised (green) base pose."""
+    """Fig. 4: the costmap with every run's initial (red) and optimised (green) base pose.
+
+    Args:
+        scene: A paper scene (its costmap, furniture and object) or any (inflated) costmap.
+        runs: Runs (with ``start`` and ``solution``) or Solutions (their start is the first row of
+            their trace when they were recorded).
+        ax: Axes to draw into; None makes a figure.
+        title: What the title names; None names the scene.
+
+    Returns:
+        matplotlib.figure.Figure: The figure.
+    """
     figure, ax = _axes(ax)
-    _costmap(ax, scene)
+    if isinstance(scene, basepose.Costmap):
+        _grid(ax, scene)
+        heading = title or "costmap"
+    else:
+        _costmap(ax, scene)
+        heading = title or f"{scene.name} scene ({scene.section})"
     for run in runs:
-        _arrow(ax, run.start, "red")
-        _arrow(ax, run.solution.base_pose, "limegreen", ec="darkgreen", lw=0.5)
-    heading = title or f"{scene.name} scene ({scene.section})"
+        result = getattr(run, "solution", run)
+        start = getattr(run, "start", None)
+        if start is None and result.trace is not None:
+            start = result.trace["q"][0][:3]
+        if start is not None:
+            _arrow(ax, start, "red")
+        _arrow(ax, result.base_pose, "limegreen", ec="darkgreen", lw=0.5)
     ax.set_title(f"{heading}: initial (red) and optimised (green) base poses", fontsize=9)
     return figure
 
@@ -141,6 +181,11 @@ def _styles(
 ) -> list[dict]:
     plt = _plt()
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    if len(runs) > len(colours):  # more runs than the cycle's 10 colours: sample a colour map
+        colours = [
+            plt.get_cmap("tab20" if len(runs) <= 20 else "viridis")(k / max(len(runs) - 1, 1))
+            for k in range(len(runs))
+        ]
     styles = []
     for i, run in enumerate(runs):
         label = labels[i] if labels is not None else run.label
@@ -167,7 +212,7 @@ def convergence(
         top.semilogy(trace["error"], **style)
         bottom.plot(trace["joint_limit_cost"], **style)
     top.axhline(tol, color="black", lw=0.8, ls=":")
-    top.set_ylabel("|e|")
+    top.set_ylabel("|e| (m and rad together)")
     bottom.set_ylabel("H")
     bottom.set_xlabel("iteration")
     top.set_title(title)
@@ -231,74 +276,178 @@ def initial_samples(scene: Scene, initial: basepose.InitialPose, ax: Axes | None
 
 
 @cache
-def _link_robot(tip: str) -> basepose.Robot:
-    return basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), tip)
+def _link_chains(urdf: str, tip: str) -> tuple[basepose.Robot, ...]:
+    """One fixed-base robot per link of the chain in ``urdf`` (a ``Robot.to_urdf()``, whose
+    DoFs are the whole-body robot's, base first), root to ``tip``."""
+    import xml.etree.ElementTree as ET
+
+    links = [link.get("name", "") for link in ET.fromstring(urdf).iter("link")]
+    chains = []
+    for link in links:
+        try:
+            chains.append(basepose.Robot.from_urdf(urdf, link, base="fixed"))
+        except basepose.UrdfError:
+            continue  # a link before the first movable joint has no chain of its own
+    return tuple(c for c in chains if c.tip_link != tip) + tuple(c for c in chains if c.tip_link == tip)
 
 
-def arm_points(q: np.ndarray) -> np.ndarray:
-    """The (x, y, z) of AMIGO's left-arm links (``ARM_LINKS``) at whole-body configuration ``q``:
-    FK of per-link chains, whose DoFs are a prefix of the gripper chain's."""
-    points = []
-    for link in ARM_LINKS:
-        robot = _link_robot(link)
-        points.append(robot.fk(q[: robot.dof])[:3, 3])
-    return np.array(points)
+def chain_points(robot: basepose.Robot, q: np.ndarray) -> np.ndarray:
+    """The (x, y, z) of every link of ``robot``'s chain (after its first movable joint) at
+    configuration ``q``, root to tip, in the map frame: any robot, from FK of the chain's
+    prefixes."""
+    q = np.asarray(q, dtype=float)
+    return np.array(
+        [chain.fk(q[: chain.dof])[:3, 3] for chain in _link_chains(robot.to_urdf(), robot.tip_link)]
+    )
+
+
+def _footprint(ax: Axes, robot: basepose.Robot, pose: Sequence[float] | np.ndarray) -> None:
+    """The robot's base footprint at ``pose`` (nothing when the URDF gives none)."""
+    from matplotlib.patches import Polygon
+
+    try:
+        outline = robot.base_footprint()
+    except basepose.UrdfError:
+        return
+    x, y, theta = pose
+    c, s = np.cos(theta), np.sin(theta)
+    ax.add_patch(
+        Polygon(
+            outline @ np.array([[c, s], [-s, c]]) + [x, y],
+            closed=True,
+            fc="0.85",
+            ec="0.1",
+            lw=1.2,
+            alpha=0.9,
+            label="base footprint",
+        )
+    )
+
+
+def _approach(ax: Axes, pose: np.ndarray, colour: str, label: str) -> None:
+    """The approach direction of a 4x4 pose (its x axis in the ground plane) as an arrow to it."""
+    direction = pose[:2, 0] / max(float(np.linalg.norm(pose[:2, 0])), 1e-9)
+    tail = pose[:2, 3] - 0.35 * direction
+    ax.annotate(
+        "",
+        xy=(pose[0, 3], pose[1, 3]),
+        xytext=(tail[0], tail[1]),
+        arrowprops={"arrowstyle": "->", "color": colour, "lw": 2},
+    )
+    if label:
+        ax.plot([], [], color=colour, lw=2, label=label)
+
+
+def solution(
+    robot: basepose.Robot,
+    result: basepose.Solution,
+    *,
+    costmap: basepose.Costmap | None = None,
+    target: np.ndarray | None = None,
+    start: np.ndarray | None = None,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """Any robot's solution from above: its base footprint and heading at the solved base pose,
+    its chain from the root to the tip, the tip's approach direction, the target's (given), the
+    start's base pose (given, or the first row of a recorded trace), on the costmap (given),
+    zoomed to the robot and the target, with a legend and axes in metres.
+
+    Args:
+        robot: The robot that was solved.
+        result: Its ``Solution``.
+        costmap: The (inflated) costmap of the solve, drawn free / inflated / obstacle.
+        target: The 4x4 target pose.
+        start: The start configuration or base pose; None uses the trace when recorded.
+        ax: Axes to draw into; None makes a figure.
+        title: The title; None names the robot, its tip and the status.
+
+    Returns:
+        matplotlib.figure.Figure: The figure.
+
+    Raises:
+        InputError: A solution of another robot (wrong number of joints) or a fixed-base robot.
+    """
+    if len(result.q) != robot.dof:
+        raise basepose.InputError(
+            f"the solution has {len(result.q)} joints, but {robot.name} has {robot.dof}: a solution of another robot"
+        )
+    if result.base_pose is None:
+        raise basepose.InputError("plot.solution draws a planar-base robot; this one has a fixed base")
+    figure, ax = _axes(ax)
+    if costmap is not None:
+        _grid(ax, costmap)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    base = result.base_pose
+    _footprint(ax, robot, base)
+    _arrow(ax, base, "limegreen", ec="darkgreen", lw=0.5)
+    ax.plot([], [], color="limegreen", lw=3, label="base heading (solution)")
+    if start is None and result.trace is not None:
+        start = result.trace["q"][0]
+    if start is not None:
+        start = np.asarray(start, dtype=float)
+        _arrow(ax, start[:3], "red", alpha=0.8)
+        ax.plot([], [], color="red", lw=3, label="base heading (start)")
+    points = chain_points(robot, result.q)
+    ax.plot(points[:, 0], points[:, 1], "-o", color="navy", lw=2.0, ms=3, label="chain, root to tip")
+    tip = robot.fk(result.q)
+    _approach(ax, tip, "limegreen", "approach (tip)")
+    shown = [points[:, :2], base[None, :2]]
+    if target is not None:
+        target = np.asarray(target, dtype=float)
+        ax.plot(target[0, 3], target[1, 3], "x", color="darkred", ms=9, mew=2, label="target")
+        _approach(ax, target, "gold", "approach (target)")
+        shown.append(target[None, :2, 3])
+    if start is not None:
+        shown.append(start[None, :2])
+    corners = np.vstack(shown)
+    pad = 0.8
+    ax.set_xlim(corners[:, 0].min() - pad, corners[:, 0].max() + pad)
+    ax.set_ylim(corners[:, 1].min() - pad, corners[:, 1].max() + pad)
+    state = "converged" if result.converged else f"not converged: {result.status}"
+    ax.set_title(title or f"{robot.name} ({robot.tip_link}): {state}", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return figure
 
 
 def top_view(
-    scene: Scene, run: Any, *, grasp_runs: Sequence[Any] | None = None, ax: Axes | None = None
+    scene: Scene,
+    run: Any,
+    *,
+    grasp_runs: Sequence[Any] | None = None,
+    ax: Axes | None = None,
+    title: str | None = None,
 ) -> Figure:
-    """A top view of AMIGO at the run's final configuration over the costmap: the base footprint
-    at the base pose, the left arm from the shoulder to the gripper, the gripper's approach
-    direction; with ``grasp_runs`` the fixed grasp vectors (yellow) and the solved one (green), as
-    the paper's Fig. 11."""
-    from matplotlib.patches import Polygon
-
+    """A top view of the scene's robot at the run's final configuration over the costmap: the base
+    footprint at the base pose, the chain from the root to the tip, the tip's approach direction;
+    with ``grasp_runs`` the other runs' grasp vectors (yellow) and the solved one (green), as the
+    paper's Fig. 11."""
     figure, ax = _axes(ax)
     _costmap(ax, scene)
     q = run.solution.q
     x, y, theta = run.solution.base_pose
-    c, s = np.cos(theta), np.sin(theta)
-    footprint = scene.robot.base_footprint() @ np.array([[c, s], [-s, c]]) + [x, y]
-    ax.add_patch(Polygon(footprint, closed=True, fc="0.85", ec="0.1", lw=1.2, alpha=0.9))
+    _footprint(ax, scene.robot, (x, y, theta))
     _arrow(ax, (x, y, theta), "limegreen", ec="darkgreen", lw=0.5)
-    arm = arm_points(q)
-    ax.plot(arm[:, 0], arm[:, 1], "-o", color="navy", lw=2.5, ms=3, label="left arm")
+    arm = chain_points(scene.robot, q)
+    ax.plot(arm[:, 0], arm[:, 1], "-o", color="navy", lw=2.5, ms=3, label="chain, root to tip")
     tip = scene.robot.fk(q)
-    if grasp_runs is not None:
-        for other in grasp_runs:
-            if other is run:
-                continue
-            approach = _target_yaw(scene, other.label)
-            start = scene.object_xyz[:2] - 0.35 * np.array([np.cos(approach), np.sin(approach)])
-            ax.annotate(
-                "",
-                xy=(scene.object_xyz[0], scene.object_xyz[1]),
-                xytext=(start[0], start[1]),
-                arrowprops={"arrowstyle": "->", "color": "gold", "lw": 2},
-            )
-    direction = tip[:2, 0] / max(float(np.linalg.norm(tip[:2, 0])), 1e-9)
-    tail = tip[:2, 3] - 0.35 * direction
-    ax.annotate(
-        "",
-        xy=(tip[0, 3], tip[1, 3]),
-        xytext=(tail[0], tail[1]),
-        arrowprops={"arrowstyle": "->", "color": "limegreen", "lw": 2},
-    )
+    for other in grasp_runs or ():
+        if other is not run:
+            _approach(ax, scene.targets[other.label], "gold", "")
+    if grasp_runs:
+        ax.plot([], [], color="gold", lw=2, label="grasp vectors")
+    _approach(ax, tip, "limegreen", "approach (tip)")
     pad = 1.2
     x_lo, x_hi, y_lo, y_hi = scene.costmap.extent
     ax.set_xlim(max(x_lo, min(x, tip[0, 3]) - pad), min(x_hi, max(x, tip[0, 3]) + pad))
     ax.set_ylim(max(y_lo, min(y, tip[1, 3]) - pad), min(y_hi, max(y, tip[1, 3]) + pad))
     ax.legend(fontsize=7, loc="lower right")
     ax.set_title(
-        f"{scene.name}: AMIGO at the solution ({run.label}), base "
+        title
+        or f"{scene.name}: {scene.robot.name} at the solution ({run.label}), base "
         f"({x:.2f}, {y:.2f}, {np.degrees(theta):.0f} deg)",
         fontsize=9,
     )
     return figure
-
-
-def _target_yaw(scene: Scene, label: str) -> float:
-    """The approach yaw (rad) of a scene's target: the direction of its x axis in the ground plane."""
-    target = scene.targets[label]
-    return float(np.arctan2(target[1, 0], target[0, 0]))
