@@ -92,9 +92,12 @@ struct Grid {
 /// assert!(!map.is_free(-0.5, 1.05)); // outside the map
 ///
 /// let inflated = map.inflate(0.25, 0.1)?; // free only beyond 0.35 m from obstacles
-/// assert!(!inflated.is_free(0.75, 1.05)); // cell centre 0.3 m from the obstacle's
-/// assert!(inflated.is_free(0.65, 1.05)); // 0.4 m
-/// assert!(inflated.cost(0.65, 1.05) < inflated.cost(0.75, 1.05));
+/// // A cell centre 0.4 m from the obstacle's is 0.4 - 0.05 sqrt(2) = 0.33 m from its area at
+/// // worst: not free. 0.5 m from it, 0.43 m: free.
+/// assert!(!inflated.is_free(0.65, 1.05));
+/// assert!(inflated.is_free(0.55, 1.05));
+/// assert!(inflated.clearance(0.55, 1.05) <= 0.5 - 0.05); // never more than the true distance
+/// assert!(inflated.cost(0.55, 1.05) < inflated.cost(0.65, 1.05)); // 1 where not free
 /// # Ok::<(), basepose::Error>(())
 /// ```
 #[derive(Debug, Clone)]
@@ -334,7 +337,9 @@ impl Costmap {
     /// obstacles[20 * 100 + 50] = true; // x in [5.0, 5.1), y in [2.0, 2.1)
     /// let map = Costmap::from_bools(100, 40, 0.1, [0.0, 0.0], &obstacles)?.inflate(1.0, 0.0)?;
     /// let s = map.free_fraction([2.0, 2.05], [5.0, 2.05], 1e-3);
-    /// assert!((2.0 + 3.0 * s - 4.0).abs() <= 1e-3); // stops where the inflated obstacle starts
+    /// let x = 2.0 + 3.0 * s; // stops within a millimetre of where the clearance falls to 1 m
+    /// assert!(map.is_free(x, 2.05) && !map.is_free(x + 1e-3, 2.05));
+    /// assert!(5.0 - x > 1.0); // more than the inflation radius from the obstacle's area
     /// # Ok::<(), basepose::Error>(())
     /// ```
     pub fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {

@@ -76,6 +76,11 @@ mod yaml;
 
 pub use nalgebra;
 
+/// The README's Rust example, compiled by `cargo test`.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;
+
 pub use baselines::{
     baseline_ik_options, BaselineResult, GridSearch, GridSearchOptions, PopulationSearch,
     PopulationSearchOptions, Score, BASELINE_IK_MAX_ITERATIONS,
