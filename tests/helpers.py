@@ -6,6 +6,8 @@ conftest.py, which only provides fixtures.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 import basepose
@@ -69,3 +71,35 @@ def layouts(array: np.ndarray, dtype: type = np.float64) -> dict[str, object]:
     if array.ndim >= 2:
         assert not out["Fortran"].flags.c_contiguous  # type: ignore[union-attr]
     return out
+
+
+def solution_fields(solution: basepose.Solution) -> dict[str, Any]:
+    """Every field of a solution, floats as bytes so that equality means bit-identical."""
+    trace = solution.trace
+    return {
+        "q": solution.q.tobytes(),
+        "base_pose": None if solution.base_pose is None else solution.base_pose.tobytes(),
+        "converged": solution.converged,
+        "status": solution.status,
+        "iterations": solution.iterations,
+        "restarts": solution.restarts,
+        "damped_iterations": solution.damped_iterations,
+        "truncated_iterations": solution.truncated_iterations,
+        "costmap_queries": solution.costmap_queries,
+        "position_error": np.float64(solution.position_error).tobytes(),
+        "rotation_error": np.float64(solution.rotation_error).tobytes(),
+        "joint_limit_cost": np.float64(solution.joint_limit_cost).tobytes(),
+        "trace": None if trace is None else {k: v.tobytes() for k, v in trace.items()},
+    }
+
+
+def assert_same_batch(a: basepose.BatchSolution, b: basepose.BatchSolution) -> None:
+    assert len(a) == len(b)
+    for name in ("q", "converged", "iterations", "restarts", "costmap_queries"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+    for name in ("position_error", "rotation_error", "joint_limit_cost"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+    assert (a.base_pose is None) == (b.base_pose is None)
+    assert a.status == b.status
+    for i in range(len(a)):
+        assert solution_fields(a[i]) == solution_fields(b[i]), i

@@ -60,6 +60,34 @@ pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray>
     Ok(FloatArray { shape, data })
 }
 
+/// Reads `value` as a numpy array of `dtype` (such as `"int64"` or `"bool"`), its elements in C
+/// order whatever the memory layout, with its shape. Refuses arrays whose dtype kind (`b`, `i`,
+/// `u`, `f`) is not among `kinds`, so that floats are never truncated to integers unseen.
+pub fn typed_array<T: numpy::Element + Clone>(
+    value: &Bound<'_, PyAny>,
+    what: &str,
+    dtype: &str,
+    kinds: &str,
+) -> PyResult<(Vec<usize>, Vec<T>)> {
+    let py = value.py();
+    let array = py
+        .import("numpy")?
+        .call_method1("asarray", (value,))
+        .map_err(|e| input_error(format!("{what} must be an array: {e}")))?;
+    let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !kinds.contains(kind.as_str()) {
+        let got = array.getattr("dtype")?.str()?.to_string();
+        return Err(input_error(format!(
+            "{what} must be an array of {dtype}, got dtype {got}"
+        )));
+    }
+    let converted = ascontiguousarray(py)?.call1((array, dtype))?;
+    let typed = converted.cast_into::<PyArrayDyn<T>>()?;
+    let shape = typed.shape().to_vec();
+    let data = typed.readonly().as_slice()?.to_vec();
+    Ok((shape, data))
+}
+
 /// `numpy.ascontiguousarray`, looked up once.
 pub fn ascontiguousarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
     static FUNCTION: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();

@@ -340,6 +340,50 @@ impl PyCostmap {
         (a, b, c, d)
     }
 
+    /// Rebuilds a costmap from the data it pickles as (see ``__reduce__``): the occupancy as
+    /// bytes (int8, OccupancyGrid layout), the grid's size, resolution and origin, and the
+    /// inflation radius. The distance field is computed anew, exactly as before.
+    #[staticmethod]
+    fn _from_grid(
+        py: Python<'_>,
+        occupancy: &[u8],
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: (f64, f64),
+        inflation_radius: f64,
+    ) -> PyResult<Self> {
+        let cells: Vec<i8> = occupancy.iter().map(|&b| i8::from_ne_bytes([b])).collect();
+        let map = py.detach(|| {
+            guarded(|| {
+                Costmap::from_occupancy(width, height, resolution, [origin.0, origin.1], &cells)?
+                    .inflate(inflation_radius, 0.0)
+            })
+        })?;
+        Ok(PyCostmap { inner: Arc::new(map) })
+    }
+
+    /// Pickles through the costmap's own data: occupancy, size, resolution, origin and inflation
+    /// radius (``Costmap._from_grid``).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let py = slf.py();
+        let m = &slf.get().inner;
+        let bytes: Vec<u8> = m.occupancy().iter().map(|v| v.to_ne_bytes()[0]).collect();
+        let [ox, oy] = m.origin();
+        let args = (
+            pyo3::types::PyBytes::new(py, &bytes),
+            m.width(),
+            m.height(),
+            m.resolution(),
+            (ox, oy),
+            m.inflation_radius(),
+        );
+        Ok((
+            slf.get_type().getattr("_from_grid")?,
+            args.into_pyobject(py)?.into_any(),
+        ))
+    }
+
     fn __repr__(&self) -> String {
         let m = &self.inner;
         let [ox, oy] = m.origin();

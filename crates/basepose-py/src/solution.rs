@@ -1,17 +1,227 @@
 //! `basepose.Solution` and `basepose.BatchSolution`: the results of a solve and of a batch.
 
+use basepose::{Base, Solution, Status, TraceRow};
+use nalgebra::DVector;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::vector_to_py;
+use crate::convert::{float_array, repr, shape_text, typed_array, vector_to_py};
+use crate::errors::input_error;
+
+/// How `Base` is named in Python (`Robot.base`).
+fn base_name(base: Base) -> &'static str {
+    match base {
+        Base::Planar => "planar",
+        Base::Fixed => "fixed",
+    }
+}
+
+fn base_from_name(name: &str) -> PyResult<Base> {
+    crate::convert::choice(name, "base", &[("planar", Base::Planar), ("fixed", Base::Fixed)])
+}
+
+/// A named per-solution column: its name and how to read it from a solution.
+type Field<T> = (&'static str, fn(&Solution) -> T);
+
+/// The columns that solutions pickle as: numpy arrays with one row per solution (``q`` (N, dof),
+/// the flags, counts and errors (N,), ``status`` as indices into ``status_names``), and the
+/// recorded traces concatenated, with ``trace_length`` rows per solution.
+fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyResult<Bound<'py, PyDict>> {
+    let columns = PyDict::new(py);
+    let n = solutions.len();
+    let q = Array2::from_shape_fn((n, dof), |(i, j)| solutions[i].q[j]);
+    columns.set_item("q", q.into_pyarray(py))?;
+    let flags: Vec<bool> = solutions.iter().map(|s| s.converged).collect();
+    columns.set_item("converged", PyArray1::from_vec(py, flags))?;
+    let names: Vec<&str> = Status::ALL.iter().map(|s| s.name()).collect();
+    columns.set_item("status_names", PyTuple::new(py, names)?)?;
+    let codes: Vec<u8> = solutions
+        .iter()
+        .map(|s| Status::ALL.iter().position(|&a| a == s.status).unwrap_or(0) as u8)
+        .collect();
+    columns.set_item("status", PyArray1::from_vec(py, codes))?;
+    let counts: [Field<usize>; 5] = [
+        ("iterations", |s| s.iterations),
+        ("restarts", |s| s.restarts),
+        ("damped_iterations", |s| s.damped_iterations),
+        ("truncated_iterations", |s| s.truncated_iterations),
+        ("costmap_queries", |s| s.costmap_queries),
+    ];
+    for (name, value) in counts {
+        let values: Vec<i64> = solutions.iter().map(|s| value(s) as i64).collect();
+        columns.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    let reals: [Field<f64>; 3] = [
+        ("position_error", |s| s.position_error),
+        ("rotation_error", |s| s.rotation_error),
+        ("joint_limit_cost", |s| s.cost),
+    ];
+    for (name, value) in reals {
+        let values: Vec<f64> = solutions.iter().map(value).collect();
+        columns.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    let lengths: Vec<i64> = solutions.iter().map(|s| s.trace.len() as i64).collect();
+    columns.set_item("trace_length", PyArray1::from_vec(py, lengths))?;
+    let rows: Vec<&TraceRow> = solutions.iter().flat_map(|s| &s.trace).collect();
+    let attempts: Vec<i64> = rows.iter().map(|r| r.attempt as i64).collect();
+    let errors: Vec<f64> = rows.iter().map(|r| r.error).collect();
+    let costs: Vec<f64> = rows.iter().map(|r| r.cost).collect();
+    let trace_q = Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i].q[j]);
+    columns.set_item("trace_attempt", PyArray1::from_vec(py, attempts))?;
+    columns.set_item("trace_error", PyArray1::from_vec(py, errors))?;
+    columns.set_item("trace_joint_limit_cost", PyArray1::from_vec(py, costs))?;
+    columns.set_item("trace_q", trace_q.into_pyarray(py))?;
+    Ok(columns)
+}
+
+/// One column of `to_columns`' dict, an `InputError` naming it when it is missing.
+fn column<'py>(columns: &Bound<'py, PyDict>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    columns
+        .get_item(name)?
+        .ok_or_else(|| input_error(format!("solution columns lack {name:?}")))
+}
+
+/// Checks that column `name` has the shape `expected`.
+fn expect_shape(name: &str, shape: &[usize], expected: &[usize]) -> PyResult<()> {
+    if shape == expected {
+        Ok(())
+    } else {
+        Err(input_error(format!(
+            "solution column {name:?} has shape {}, expected {}",
+            shape_text(shape),
+            shape_text(expected)
+        )))
+    }
+}
+
+fn float_column(columns: &Bound<'_, PyDict>, name: &str, expected: &[usize]) -> PyResult<Vec<f64>> {
+    let array = float_array(&column(columns, name)?, name)?;
+    expect_shape(name, &array.shape, expected)?;
+    Ok(array.data)
+}
+
+fn count_column(columns: &Bound<'_, PyDict>, name: &str, n: usize) -> PyResult<Vec<usize>> {
+    let (shape, values) = typed_array::<i64>(&column(columns, name)?, name, "int64", "iu")?;
+    expect_shape(name, &shape, &[n])?;
+    values
+        .iter()
+        .map(|&v| {
+            usize::try_from(v)
+                .map_err(|_| input_error(format!("solution column {name:?} holds {v}, but counts are >= 0")))
+        })
+        .collect()
+}
+
+/// The solutions of `to_columns`' dict (what unpickling reads back).
+fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<Vec<Solution>> {
+    let columns = columns
+        .cast::<PyDict>()
+        .map_err(|_| input_error(format!("solution columns must be a dict, got {}", repr(columns))))?;
+    let (shape, converged) = typed_array::<bool>(&column(columns, "converged")?, "converged", "bool", "b")?;
+    let [n] = shape[..] else {
+        return Err(input_error(format!(
+            "solution column \"converged\" must be 1-D, got shape {}",
+            shape_text(&shape)
+        )));
+    };
+    let q = float_column(columns, "q", &[n, dof])?;
+    let names: Vec<String> = column(columns, "status_names")?
+        .extract()
+        .map_err(|_| input_error("solution column \"status_names\" must be a sequence of str".to_string()))?;
+    let table = names
+        .iter()
+        .map(|name| {
+            Status::ALL
+                .into_iter()
+                .find(|s| s.name() == name)
+                .ok_or_else(|| input_error(format!("unknown solution status {name:?}")))
+        })
+        .collect::<PyResult<Vec<Status>>>()?;
+    let (shape, codes) = typed_array::<u8>(&column(columns, "status")?, "status", "uint8", "u")?;
+    expect_shape("status", &shape, &[n])?;
+    let status = codes
+        .iter()
+        .map(|&c| {
+            table
+                .get(usize::from(c))
+                .copied()
+                .ok_or_else(|| input_error(format!("solution status index {c} is not in status_names")))
+        })
+        .collect::<PyResult<Vec<Status>>>()?;
+    let iterations = count_column(columns, "iterations", n)?;
+    let restarts = count_column(columns, "restarts", n)?;
+    let damped = count_column(columns, "damped_iterations", n)?;
+    let truncated = count_column(columns, "truncated_iterations", n)?;
+    let queries = count_column(columns, "costmap_queries", n)?;
+    let position_error = float_column(columns, "position_error", &[n])?;
+    let rotation_error = float_column(columns, "rotation_error", &[n])?;
+    let cost = float_column(columns, "joint_limit_cost", &[n])?;
+    let lengths = count_column(columns, "trace_length", n)?;
+    let rows: usize = lengths.iter().sum();
+    let attempts = count_column(columns, "trace_attempt", rows)?;
+    let trace_error = float_column(columns, "trace_error", &[rows])?;
+    let trace_cost = float_column(columns, "trace_joint_limit_cost", &[rows])?;
+    let trace_q = float_column(columns, "trace_q", &[rows, dof])?;
+    let mut row = 0;
+    let solutions = (0..n)
+        .map(|i| {
+            let trace = (row..row + lengths[i])
+                .map(|r| TraceRow {
+                    attempt: attempts[r],
+                    error: trace_error[r],
+                    cost: trace_cost[r],
+                    q: DVector::from_column_slice(&trace_q[r * dof..(r + 1) * dof]),
+                })
+                .collect();
+            row += lengths[i];
+            Solution {
+                q: DVector::from_column_slice(&q[i * dof..(i + 1) * dof]),
+                base,
+                converged: converged[i],
+                status: status[i],
+                iterations: iterations[i],
+                restarts: restarts[i],
+                damped_iterations: damped[i],
+                truncated_iterations: truncated[i],
+                costmap_queries: queries[i],
+                position_error: position_error[i],
+                rotation_error: rotation_error[i],
+                cost: cost[i],
+                trace,
+            }
+        })
+        .collect();
+    Ok(solutions)
+}
+
+/// `(constructor, (dof, base, columns))`: how solutions pickle.
+fn reduce<'py>(
+    class: &Bound<'py, pyo3::types::PyType>,
+    solutions: &[Solution],
+    dof: usize,
+    base: Base,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    let py = class.py();
+    let columns = to_columns(py, solutions, dof)?;
+    let args = PyTuple::new(
+        py,
+        [
+            dof.into_pyobject(py)?.into_any(),
+            base_name(base).into_pyobject(py)?.into_any(),
+            columns.into_any(),
+        ],
+    )?;
+    Ok((class.getattr("_from_columns")?, args))
+}
 
 /// The result of ``solve``: the configuration, whether it passed the final check, why not, and
 /// what the solve cost.
 #[pyclass(frozen, module = "basepose", name = "Solution")]
 #[derive(Debug)]
 pub struct PySolution {
-    pub inner: basepose::Solution,
+    pub inner: Solution,
 }
 
 #[pymethods]
@@ -124,6 +334,29 @@ impl PySolution {
         Ok(Some(dict))
     }
 
+    /// Rebuilds a solution from the columns it pickles as (see ``__reduce__``).
+    #[staticmethod]
+    fn _from_columns(dof: usize, base: &str, columns: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let mut solutions = from_columns(columns, dof, base_from_name(base)?)?;
+        match (solutions.pop(), solutions.is_empty()) {
+            (Some(inner), true) => Ok(PySolution { inner }),
+            _ => Err(input_error(format!(
+                "a Solution is one row of columns, got {}",
+                solutions.len() + 1
+            ))),
+        }
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let inner = &slf.get().inner;
+        reduce(
+            &slf.get_type(),
+            std::slice::from_ref(inner),
+            inner.q.len(),
+            inner.base,
+        )
+    }
+
     fn __repr__(&self) -> String {
         let s = &self.inner;
         format!(
@@ -144,9 +377,9 @@ impl PySolution {
 /// ``Solution`` of target i.
 #[pyclass(frozen, module = "basepose", name = "BatchSolution")]
 pub struct PyBatchSolution {
-    pub solutions: Vec<basepose::Solution>,
+    pub solutions: Vec<Solution>,
     pub dof: usize,
-    pub base: basepose::Base,
+    pub base: Base,
 }
 
 impl PyBatchSolution {
@@ -239,6 +472,55 @@ impl PyBatchSolution {
         Ok(PySolution {
             inner: self.solutions[i as usize].clone(),
         })
+    }
+
+    /// Rebuilds a batch from the columns it pickles as (see ``__reduce__``).
+    #[staticmethod]
+    fn _from_columns(dof: usize, base: &str, columns: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let base = base_from_name(base)?;
+        Ok(PyBatchSolution {
+            solutions: from_columns(columns, dof, base)?,
+            dof,
+            base,
+        })
+    }
+
+    /// The batches one after the other, as one batch (how ``basepose.distributed`` joins its
+    /// chunks); they must come from the same robot (the same ``dof`` and base).
+    #[staticmethod]
+    fn _concat(parts: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let mut solutions = Vec::new();
+        let mut shape: Option<(usize, Base)> = None;
+        for (i, part) in parts.try_iter()?.enumerate() {
+            let part = part?;
+            let batch = part.cast::<PyBatchSolution>().map_err(|_| {
+                input_error(format!(
+                    "parts[{i}] must be a basepose.BatchSolution, got {}",
+                    repr(&part)
+                ))
+            })?;
+            let batch = batch.get();
+            match shape {
+                Some((dof, base)) if (dof, base) != (batch.dof, batch.base) => {
+                    return Err(input_error(format!(
+                        "parts[{i}] has dof {} and base {:?}, but parts[0] has dof {dof} and base {:?}",
+                        batch.dof,
+                        base_name(batch.base),
+                        base_name(base)
+                    )))
+                }
+                _ => shape = Some((batch.dof, batch.base)),
+            }
+            solutions.extend(batch.solutions.iter().cloned());
+        }
+        let (dof, base) =
+            shape.ok_or_else(|| input_error("parts must hold at least one BatchSolution".to_string()))?;
+        Ok(PyBatchSolution { solutions, dof, base })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let batch = slf.get();
+        reduce(&slf.get_type(), &batch.solutions, batch.dof, batch.base)
     }
 
     fn __repr__(&self) -> String {
