@@ -182,7 +182,7 @@ def test_concat_refuses_mixed_robots_and_empty_lists(amigo: basepose.Robot, targ
     with pytest.raises(basepose.InputError, match="at least one"):
         basepose.BatchSolution._concat([])
     with pytest.raises(basepose.InputError, match=r"parts\[0\] must be a basepose.BatchSolution"):
-        basepose.BatchSolution._concat([a[0]])
+        basepose.BatchSolution._concat([a[0]])  # type: ignore[list-item]
 
 
 def test_bad_columns_are_refused_by_name(amigo: basepose.Robot, targets: np.ndarray) -> None:
