@@ -3,6 +3,8 @@
   basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
   basepose solve --urdf FILE --tip LINK --target X Y Z QX QY QZ QW [--map YAML] [--free AXIS ...] [--json]
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
+  basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
+                 [--spacing M] [--plot FILE] [--ray [ADDRESS]]   base poses along every wall of a map
 
 Errors print ``basepose: <message>`` and exit with status 2 (never a traceback); a solve that does
 not converge exits 1 and says why; Ctrl-C exits 130.
@@ -199,6 +201,66 @@ def _solve(args: argparse.Namespace) -> int:
     return 0 if solution.converged else 1
 
 
+def _batch(args: argparse.Namespace) -> int:
+    from basepose import placement
+
+    out = Path(args.out)
+    if out.suffix.lower() not in (".npz", ".parquet"):
+        raise UsageError(f"--out must end in .npz or .parquet, got {args.out!r}")
+    for flag in ("offset", "margin"):
+        value = getattr(args, flag)
+        if not (np.isfinite(value) and value >= 0):
+            raise UsageError(f"--{flag} must be a finite number >= 0, got {value:g}")
+    if args.spacing is not None and not (np.isfinite(args.spacing) and args.spacing > 0):
+        raise UsageError(f"--spacing must be a positive number of metres, got {args.spacing:g}")
+    if args.chunk_size is not None and args.ray is None:
+        raise UsageError("--chunk-size needs --ray")
+    robot = basepose.Robot.from_urdf(Path(args.urdf), args.tip)
+    map_path = Path(args.map)
+    costmap = basepose.Costmap.from_ros_map(map_path).inflate(robot, args.margin)
+    walls = placement.wall_targets(costmap, args.heights, offset=args.offset, spacing=args.spacing)
+    print(
+        f"{map_path.name}: {len(walls) // len(walls.heights)} wall faces x {len(walls.heights)} heights "
+        f"({', '.join(f'{h:g}' for h in walls.heights)} m) = {len(walls)} targets, yaw free"
+    )
+    keywords: dict[str, object] = {"progress": sys.stderr.isatty()}
+    solver = None
+    if args.ray is not None:
+        from basepose import distributed
+
+        solver = distributed.solve_many
+        keywords["address"] = None if args.ray == "local" else args.ray
+        if args.chunk_size is not None:
+            if args.chunk_size < 1:
+                raise UsageError(f"--chunk-size must be at least 1, got {args.chunk_size}")
+            keywords["chunk_size"] = args.chunk_size
+    columns, seconds = _timed(placement.solve_targets, robot, costmap, walls, solver=solver, **keywords)
+    converged = columns["converged"]
+    unstarted = int((columns["status"] == placement.NOT_SOLVED).sum())
+    where = "on Ray" if args.ray is not None else "locally"
+    print(
+        f"{int(converged.sum())}/{len(walls)} converged ({unstarted} without a free start around them), "
+        f"solved {where} in {seconds:.2f} s"
+    )
+    metadata = {
+        "robot": robot.name,
+        "tip": robot.tip_link,
+        "map": str(map_path),
+        "heights": " ".join(f"{h:g}" for h in walls.heights),
+        "offset": f"{args.offset:g}",
+        "margin": f"{args.margin:g}",
+        "joint_names": " ".join(robot.joint_names),
+    }
+    written = placement.write_columns(out, columns, metadata)
+    print(f"wrote {written} ({len(walls)} rows, {len(columns)} columns)")
+    if args.plot:
+        from basepose import plot
+
+        figure = plot.placement_map(costmap, columns, title=f"{robot.name} on {map_path.name}")
+        print(f"wrote {plot.save(figure, args.plot)}")
+    return 0
+
+
 def _reproduce(args: argparse.Namespace) -> int:
     from basepose import reproduce
 
@@ -254,6 +316,52 @@ def _parser() -> argparse.ArgumentParser:
     )
     repro.add_argument("--no-figures", action="store_true", help="print the table only")
     repro.set_defaults(run=_reproduce)
+
+    batch = commands.add_parser(
+        "batch", help="base poses for targets along every wall of a map, written to a columnar file"
+    )
+    batch.add_argument("--urdf", required=True, metavar="FILE", help="the robot's URDF")
+    batch.add_argument("--tip", required=True, metavar="LINK", help="the tip link")
+    batch.add_argument(
+        "--map",
+        default=str(basepose.shipped_map("room")),
+        metavar="YAML",
+        help="a map_server map (default: the shipped example room)",
+    )
+    batch.add_argument(
+        "--out", required=True, metavar="FILE", help="the results, one row per target: .npz or .parquet"
+    )
+    batch.add_argument(
+        "--heights",
+        nargs="+",
+        type=float,
+        default=[0.4, 1.2],
+        metavar="H",
+        help="target heights in metres (default 0.4 1.2)",
+    )
+    batch.add_argument(
+        "--offset",
+        type=float,
+        default=0.05,
+        metavar="M",
+        help="targets this far off the wall (default 0.05 m)",
+    )
+    batch.add_argument(
+        "--spacing", type=float, metavar="M", help="one target per wall direction in each M x M square"
+    )
+    batch.add_argument(
+        "--margin", type=float, default=0.05, metavar="M", help="safety margin beyond the footprint (0.05 m)"
+    )
+    batch.add_argument("--plot", metavar="FILE", help="write the base-placement figure (PNG) to FILE")
+    batch.add_argument(
+        "--ray",
+        nargs="?",
+        const="local",
+        metavar="ADDRESS",
+        help="solve on Ray: alone for the cluster Ray finds or a local one, or a cluster address (auto, ray://host:10001)",
+    )
+    batch.add_argument("--chunk-size", type=int, metavar="N", help="targets per Ray task (with --ray)")
+    batch.set_defaults(run=_batch)
     return parser
 
 
@@ -273,7 +381,7 @@ def main(argv: list[str] | None = None) -> int:
     except (UsageError, basepose.BaseposeError) as error:
         print(f"basepose: {error}", file=sys.stderr)
         return 2
-    except OSError as error:
+    except (OSError, ImportError) as error:
         print(f"basepose: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 
     from basepose.scenarios import Scene
 
-__all__ = ["costmap_poses", "convergence", "joints", "initial_samples", "top_view", "save"]
+__all__ = ["costmap_poses", "convergence", "joints", "initial_samples", "top_view", "placement_map", "save"]
 
 #: The arm links drawn in the top view, from the shoulder to the gripper (AMIGO's left arm).
 ARM_LINKS = (
@@ -295,3 +295,76 @@ def _target_yaw(scene: Scene, label: str) -> float:
     """The approach yaw (rad) of a scene's target: the direction of its x axis in the ground plane."""
     target = scene.targets[label]
     return float(np.arctan2(target[1, 0], target[0, 0]))
+
+
+def placement_map(
+    costmap: basepose.Costmap, columns: dict[str, np.ndarray], title: str = "base placement"
+) -> Figure:
+    """The base-placement map of ``basepose batch``: one panel per target height, the map in grey
+    (obstacles black, unknown mid-grey), each wall target a dot coloured by the joint-limit cost
+    of its solution where it converged, a red cross where it did not.
+
+    Args:
+        costmap: The map the targets were made from.
+        columns: What :func:`basepose.placement.solve_targets` returns (``target_x``,
+            ``target_y``, ``target_z``, ``converged``, ``joint_limit_cost``).
+        title: The figure's title (e.g. the map's name).
+
+    Returns:
+        Figure: The figure.
+    """
+    from matplotlib.colors import ListedColormap
+
+    plt = _plt()
+    heights = np.unique(columns["target_z"])
+    extent = costmap.extent
+    aspect = (extent[3] - extent[2]) / max(extent[1] - extent[0], 1e-9)
+    width = 5.0
+    figure, axes = plt.subplots(
+        1,
+        max(len(heights), 1),
+        figsize=(width * max(len(heights), 1) + 1.5, width * aspect + 0.8),
+        squeeze=False,
+        layout="constrained",
+    )
+    occupancy = costmap.occupancy
+    image = np.where(occupancy < 0, 1, np.where(occupancy >= 65, 2, 0))
+    converged = columns["converged"]
+    cost = columns["joint_limit_cost"]
+    solved_cost = cost[converged]
+    vmax = float(solved_cost.max()) if solved_cost.size else 1.0
+    scatter = None
+    for ax, height in zip(axes[0], heights, strict=True):
+        ax.imshow(
+            image,
+            origin="lower",
+            extent=extent,
+            cmap=ListedColormap(["white", "0.75", "black"]),
+            vmin=0,
+            vmax=2,
+            interpolation="nearest",
+        )
+        level = columns["target_z"] == height
+        good, bad = level & converged, level & ~converged
+        size = max(2.0, 2000.0 / max(int(level.sum()), 1))
+        scatter = ax.scatter(
+            columns["target_x"][good],
+            columns["target_y"][good],
+            c=cost[good],
+            s=size,
+            cmap="viridis",
+            vmin=0.0,
+            vmax=vmax,
+            linewidths=0,
+        )
+        ax.scatter(
+            columns["target_x"][bad], columns["target_y"][bad], s=size * 2, c="red", marker="x", lw=0.8
+        )
+        ax.set_title(f"height {height:.2f} m: {int(good.sum())}/{int(level.sum())} reachable", fontsize=10)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    if scatter is not None:
+        figure.colorbar(scatter, ax=list(axes[0]), label="joint-limit cost H (converged)", shrink=0.8)
+    figure.suptitle(f"{title}: converged (coloured by joint-limit cost) and not (red x)", fontsize=11)
+    return figure
