@@ -92,6 +92,16 @@ def _solve_chunk(
         raise type(error)(message) from None
 
 
+_remote: dict[str, Any] = {}
+
+
+def _remote_chunk(ray: ModuleType) -> Any:
+    """``_solve_chunk`` as a Ray remote function, made once per process (Ray exports it once)."""
+    if "chunk" not in _remote:
+        _remote["chunk"] = ray.remote(_solve_chunk)
+    return _remote["chunk"]
+
+
 def _positive(value: object, what: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
         raise basepose.InputError(f"{what} must be an integer >= 1, got {value!r}")
@@ -230,7 +240,7 @@ def solve_many(
     # gains (such as a scene to check collisions against) joins these, and is sent the same way.
     keywords = {"costmap": costmap, "free": free, "free_frame": free_frame, "options": options}
     shared = ray.put((robot, keywords))
-    task = ray.remote(_solve_chunk).options(
+    task = _remote_chunk(ray).options(
         num_cpus=cpus_per_task, max_retries=int(max_retries), retry_exceptions=False
     )
     slots = max(1, int(ray.cluster_resources().get("CPU", 1)) // cpus_per_task)
