@@ -64,7 +64,7 @@ def main() -> int:
     cores = os.cpu_count() or 1
     robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
     start = time.perf_counter()
-    ray.init(num_cpus=cores, include_dashboard=False, logging_level=logging.WARNING)
+    ray.init(address="local", num_cpus=cores, include_dashboard=False, logging_level=logging.WARNING)
     startup = time.perf_counter() - start
     print(f"machine: {cores} cores (os.cpu_count), Python {sys.version.split()[0]}, ray {ray.__version__}")
     print(f"ray.init(num_cpus={cores}) took {startup:.2f} s")

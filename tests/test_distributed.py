@@ -27,7 +27,7 @@ def cluster() -> object:
     """A local Ray instance with 2 CPUs (so 2 worker processes), shut down after the module."""
     if ray.is_initialized():
         ray.shutdown()
-    context = ray.init(num_cpus=2, include_dashboard=False, logging_level=logging.WARNING)
+    context = ray.init(address="local", num_cpus=2, include_dashboard=False, logging_level=logging.WARNING)
     yield context
     ray.shutdown()
 
@@ -54,6 +54,23 @@ def test_equals_the_local_solve_many_in_order(cluster, amigo: basepose.Robot, ta
     assert len(spread) == len(targets) == 500
     assert_same_batch(spread, local)
     assert 0.9 < local.converged.mean()
+
+
+def test_tasks_of_two_cpus_solve_on_two_threads_the_same(
+    cluster, amigo: basepose.Robot, targets: np.ndarray
+) -> None:  # type: ignore[no-untyped-def]
+    spread = basepose.distributed.solve_many(amigo, targets[:200], chunk_size=50, cpus_per_task=2)
+    assert_same_batch(spread, basepose.solve_many(amigo, targets[:200]))
+
+
+def test_a_worker_unpickles_the_shared_objects_once_per_batch(cluster, amigo: basepose.Robot) -> None:  # type: ignore[no-untyped-def]
+    ref = ray.put((amigo, {"free": "yaw"}))
+    first = basepose.distributed._shared(ref)
+    assert first[0].joint_names == amigo.joint_names and first[0] is not amigo  # unpickled
+    assert basepose.distributed._shared(ref) is first  # kept: the next chunk of the batch reuses it
+    for _ in range(basepose.distributed._CACHE_BATCHES):
+        basepose.distributed._shared(ray.put((amigo, {})))
+    assert basepose.distributed._shared(ref) is not first  # older batches are let go
 
 
 def test_costmap_starts_and_options_reach_every_chunk(cluster, amigo: basepose.Robot) -> None:  # type: ignore[no-untyped-def]

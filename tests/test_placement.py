@@ -237,7 +237,7 @@ def test_cli_batch_on_a_real_nav2_map_on_ray_equals_the_local_run(
     assert cli.main([*common, "--out", str(local)]) == 0
     if ray.is_initialized():
         ray.shutdown()
-    ray.init(num_cpus=2, include_dashboard=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False)
     try:
         assert cli.main([*common, "--out", str(spread), "--ray", "--chunk-size", "300"]) == 0
     finally:
