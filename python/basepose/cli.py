@@ -215,6 +215,8 @@ def _batch(args: argparse.Namespace) -> int:
         raise UsageError(f"--spacing must be a positive number of metres, got {args.spacing:g}")
     if args.chunk_size is not None and args.ray is None:
         raise UsageError("--chunk-size needs --ray")
+    if args.chunk_size is not None and args.chunk_size < 1:
+        raise UsageError(f"--chunk-size must be at least 1, got {args.chunk_size}")
     robot = basepose.Robot.from_urdf(Path(args.urdf), args.tip)
     map_path = Path(args.map)
     costmap = basepose.Costmap.from_ros_map(map_path).inflate(robot, args.margin)
@@ -231,8 +233,6 @@ def _batch(args: argparse.Namespace) -> int:
         solver = distributed.solve_many
         keywords["address"] = None if args.ray == "local" else args.ray
         if args.chunk_size is not None:
-            if args.chunk_size < 1:
-                raise UsageError(f"--chunk-size must be at least 1, got {args.chunk_size}")
             keywords["chunk_size"] = args.chunk_size
     columns, seconds = _timed(placement.solve_targets, robot, costmap, walls, solver=solver, **keywords)
     converged = columns["converged"]
