@@ -4,7 +4,7 @@ The docstrings here are those of the native objects (``help()`` shows the same t
 written by ``tools/stub_docs.py`` from the Rust doc comments and a test checks that they agree.
 """
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from os import PathLike
 from typing import Any, Literal, final, overload
 
@@ -45,6 +45,7 @@ __all__ = [
     "population_search",
     "solve",
     "solve_many",
+    "default_start",
 ]
 
 class BaseposeError(Exception):
@@ -458,6 +459,7 @@ class Solution:
         (k,), ``q`` (k, dof) and ``attempt`` (k,), one row per iteration (before its step);
         otherwise None.
         """
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 def solve(
     robot: Robot,
@@ -535,6 +537,9 @@ class BatchSolution:
         """How each solve ended (see ``Solution.status``), one name per target."""
     def __len__(self, /) -> int: ...
     def __getitem__(self, key: int, /) -> Solution: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    @staticmethod
+    def _concat(parts: Iterable[BatchSolution]) -> BatchSolution: ...
 
 def solve_many(
     robot: Robot,
@@ -574,6 +579,25 @@ def solve_many(
         InputError: Bad targets, starts, free axes, options or threads; a target's own error
             names its index (``targets[3]: ...``).
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
+    """
+
+def default_start(robot: Robot, target: _ArrayLike, *, costmap: Costmap | None = None) -> _Array:
+    """The start configuration ``solve`` uses for ``target`` when it is given no ``q0``: the arm at
+    mid-range and the base at the origin, or, on a costmap, the base at the circle-sampled initial
+    pose around the target (the paper's section IV, mirrored for a right arm, on circles 1, 1.5, 2
+    and 3 times the paper's radius until one has a free pose).
+
+    Args:
+        robot: The robot.
+        target: The tip's goal, a (4, 4) pose.
+        costmap: The (inflated) costmap the base must start free on.
+
+    Returns:
+        numpy.ndarray: The start configuration, (dof,).
+
+    Raises:
+        NoFreePoseError: On a costmap, no circle sample around the target is free.
+        InputError: A bad robot, target or costmap.
     """
 
 @final
@@ -738,6 +762,7 @@ class Costmap:
     @property
     def extent(self) -> tuple[float, float, float, float]:
         """``(xmin, xmax, ymin, ymax)`` in metres, e.g. for matplotlib's ``imshow(..., origin="lower")``."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class PoseSamples:

@@ -31,6 +31,7 @@ __all__ = [
     "costmap_poses",
     "initial_samples",
     "joints",
+    "placement_map",
     "save",
     "solution",
     "top_view",
@@ -450,4 +451,77 @@ def top_view(
         f"({x:.2f}, {y:.2f}, {np.degrees(theta):.0f} deg)",
         fontsize=9,
     )
+    return figure
+
+
+def placement_map(
+    costmap: basepose.Costmap, columns: dict[str, np.ndarray], title: str = "base placement"
+) -> Figure:
+    """The base-placement map of ``basepose batch``: one panel per target height, the map in grey
+    (obstacles black, unknown mid-grey), each wall target a dot coloured by the joint-limit cost
+    of its solution where it converged, a red cross where it did not.
+
+    Args:
+        costmap: The map the targets were made from.
+        columns: What :func:`basepose.placement.solve_targets` returns (``target_x``,
+            ``target_y``, ``target_z``, ``converged``, ``joint_limit_cost``).
+        title: The figure's title (e.g. the map's name).
+
+    Returns:
+        Figure: The figure.
+    """
+    from matplotlib.colors import ListedColormap
+
+    plt = _plt()
+    heights = np.unique(columns["target_z"])
+    extent = costmap.extent
+    aspect = (extent[3] - extent[2]) / max(extent[1] - extent[0], 1e-9)
+    width = 5.0
+    figure, axes = plt.subplots(
+        1,
+        max(len(heights), 1),
+        figsize=(width * max(len(heights), 1) + 1.5, width * aspect + 0.8),
+        squeeze=False,
+        layout="constrained",
+    )
+    occupancy = costmap.occupancy
+    image = np.where(occupancy < 0, 1, np.where(occupancy >= 65, 2, 0))
+    converged = columns["converged"]
+    cost = columns["joint_limit_cost"]
+    solved_cost = cost[converged]
+    vmax = float(solved_cost.max()) if solved_cost.size else 1.0
+    scatter = None
+    for ax, height in zip(axes[0], heights, strict=True):
+        ax.imshow(
+            image,
+            origin="lower",
+            extent=extent,
+            cmap=ListedColormap(["white", "0.75", "black"]),
+            vmin=0,
+            vmax=2,
+            interpolation="nearest",
+        )
+        level = columns["target_z"] == height
+        good, bad = level & converged, level & ~converged
+        size = max(2.0, 2000.0 / max(int(level.sum()), 1))
+        scatter = ax.scatter(
+            columns["target_x"][good],
+            columns["target_y"][good],
+            c=cost[good],
+            s=size,
+            cmap="viridis",
+            vmin=0.0,
+            vmax=vmax,
+            linewidths=0,
+        )
+        ax.scatter(
+            columns["target_x"][bad], columns["target_y"][bad], s=size * 2, c="red", marker="x", lw=0.8
+        )
+        ax.set_title(f"height {height:.2f} m: {int(good.sum())}/{int(level.sum())} reachable", fontsize=10)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    if scatter is not None:
+        figure.colorbar(scatter, ax=list(axes[0]), label="joint-limit cost H (converged)", shrink=0.8)
+    figure.suptitle(f"{title}: converged (coloured by joint-limit cost) and not (red x)", fontsize=11)
     return figure

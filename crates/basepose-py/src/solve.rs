@@ -232,6 +232,38 @@ pub fn solve_many(
     })
 }
 
+/// The start configuration ``solve`` uses for ``target`` when it is given no ``q0``: the arm at
+/// mid-range and the base at the origin, or, on a costmap, the base at the circle-sampled initial
+/// pose around the target (the paper's section IV, mirrored for a right arm, on circles 1, 1.5, 2
+/// and 3 times the paper's radius until one has a free pose).
+///
+/// Args:
+///     robot: The robot.
+///     target: The tip's goal, a (4, 4) pose.
+///     costmap: The (inflated) costmap the base must start free on.
+///
+/// Returns:
+///     numpy.ndarray: The start configuration, (dof,).
+///
+/// Raises:
+///     NoFreePoseError: On a costmap, no circle sample around the target is free.
+///     InputError: A bad robot, target or costmap.
+#[pyfunction]
+#[pyo3(signature = (robot, target, *, costmap = None))]
+pub fn default_start<'py>(
+    py: Python<'py>,
+    robot: &Bound<'py, PyAny>,
+    target: &Bound<'py, PyAny>,
+    costmap: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    let robot = PyRobot::argument(robot)?;
+    let target = pose(target, "target")?;
+    let costmap = PyCostmap::argument(costmap)?;
+    let task = guarded(|| Task::new(target))?;
+    let start = py.detach(|| guarded(|| basepose::default_start(&robot, costmap.as_deref(), &task)))?;
+    Ok(crate::convert::vector_to_py(py, start.as_slice()))
+}
+
 /// `options=` as Python gave it: a `SolverOptions`, or None for the defaults.
 fn options_argument(options: Option<&Bound<'_, PyAny>>) -> PyResult<basepose::SolverOptions> {
     match options.filter(|o| !o.is_none()) {
