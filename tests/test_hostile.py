@@ -4,6 +4,7 @@ cap, so that a regression fails the test instead of killing the test run."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -131,3 +132,184 @@ def test_urdf_leniency_is_gone() -> None:
     twice = TWO_LINKS.replace('<link name="tip"/>', '<link name="tip"/><link name="tip"/>')
     with pytest.raises(basepose.UrdfError, match='two links named "tip"'):
         basepose.Robot.from_urdf(twice, "tip")
+
+
+def test_ctrl_c_stops_a_long_batch_and_a_long_solve_promptly() -> None:
+    """SIGINT during a batch of 200,000 unreachable targets (minutes of work) or one solve of 10^8
+    iterations raises KeyboardInterrupt within seconds; before, the batch ran to its end."""
+    result = run_isolated(
+        """
+        import os, signal, threading, time
+        robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+        high = np.eye(4)
+        high[:3, 3] = [0.5, 0.0, 5.0]  # out of reach from any base pose
+        calls = {
+            "batch": lambda: basepose.solve_many(robot, np.repeat(high[None], 200_000, axis=0), threads=2),
+            "solve": lambda: basepose.solve(
+                robot, high, options=basepose.SolverOptions(max_iterations=10**8, max_restarts=0)
+            ),
+        }
+        for name, call in calls.items():
+            threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+            start = time.perf_counter()
+            try:
+                call()
+                print(name, "finished")
+            except KeyboardInterrupt:
+                print(name, "interrupted after", round(time.perf_counter() - start, 1), "s")
+        """,
+        memory_gb=4.0,
+    )
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert len(lines) == 2 and all("interrupted after" in line for line in lines), result.stdout
+    assert all(float(line.split()[-2]) < 20.0 for line in lines), result.stdout
+
+
+def test_a_progress_callback_that_raises_stops_the_batch_and_raises(amigo) -> None:
+    targets = np.repeat(amigo.fk(amigo.mid_configuration())[None], 2000, axis=0)
+    seen: list[int] = []
+
+    def progress(done: int, total: int) -> None:
+        seen.append(done)
+        raise RuntimeError(f"stop at {done}/{total}")
+
+    with pytest.raises(RuntimeError, match="stop at"):
+        basepose.solve_many(amigo, targets, progress=progress)
+    assert len(seen) == 1
+    with pytest.raises(RuntimeError, match="stop at"):
+        basepose.solve_many(amigo, targets[:3], progress=progress)  # the inline path of small batches
+
+
+def test_arguments_of_the_wrong_type_are_input_errors_naming_them(amigo) -> None:
+    target = amigo.fk(amigo.mid_configuration())
+    cases = {
+        r"max_iterations is 18446744073709551616, but must be an integer in 0..=100000000": lambda: (
+            basepose.SolverOptions(max_iterations=2**64)
+        ),
+        r"max_iterations must be an integer, got 10.5 \(float\)": lambda: basepose.SolverOptions(
+            max_iterations=10.5
+        ),
+        r"threads is 1180591620717411303424, but must be an integer in 1..=1024": lambda: basepose.solve_many(
+            amigo, target[None], threads=2**70
+        ),
+        r"threads is -1, but must be an integer in 1..=1024": lambda: basepose.solve_many(
+            amigo, target[None], threads=-1
+        ),
+        r"threads is 0, but must be an integer in 1..=1024": lambda: basepose.solve_many(
+            amigo, target[None], threads=0
+        ),
+        r"robot must be a basepose.Robot, got 'amigo'": lambda: basepose.solve("amigo", target),
+        r"costmap must be a basepose.Costmap or None, got 3": lambda: basepose.solve(
+            amigo, target, costmap=3
+        ),
+        r"options must be a basepose.SolverOptions": lambda: basepose.solve(amigo, target, options={"dt": 1}),
+        r"path_or_xml must be a path .* got bytes \(decode bytes first\)": lambda: basepose.Robot.from_urdf(
+            b"<robot/>", "tip"
+        ),
+        r"weights must be one positive number per DoF \(a 1-D array\), got the single number 2$": lambda: (
+            basepose.SolverOptions(weights=2.0)
+        ),
+        r"q must be an array of numbers, got None": lambda: amigo.fk(None),
+    }
+    for match, call in cases.items():
+        with pytest.raises(basepose.InputError, match=match):
+            call()
+
+
+def test_huge_numbers_are_named_shortly(amigo) -> None:
+    far = np.eye(4)
+    far[0, 3] = 1e300
+    with pytest.raises(basepose.InputError, match=r"it is 1\.000e300 m from the origin"):
+        basepose.solve(amigo, far)
+    q0 = amigo.mid_configuration()
+    q0[4] = 1e300
+    with pytest.raises(basepose.InputError) as info:
+        basepose.solve(amigo, amigo.fk(amigo.mid_configuration()), q0)
+    assert "1e300" in str(info.value) and len(str(info.value)) < 200, str(info.value)
+
+
+def run_cli(*args: str, stdin: int | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "basepose.cli", *args], capture_output=True, text=True, timeout=120
+    )
+
+
+def test_cli_errors_never_show_a_traceback(tmp_path: Path) -> None:
+    urdf = str(basepose.shipped_urdf("amigo"))
+    target = ["1.5", "0", "0.8", "0", "0", "0", "1"]
+    # Repeated --free accumulates: x and yaw free, as one --free x yaw.
+    both = run_cli(
+        "solve",
+        "--urdf",
+        urdf,
+        "--tip",
+        "amigo/grippoint_left",
+        "--target",
+        *target,
+        "--free",
+        "x",
+        "--free",
+        "yaw",
+        "--json",
+    )
+    once = run_cli(
+        "solve",
+        "--urdf",
+        urdf,
+        "--tip",
+        "amigo/grippoint_left",
+        "--target",
+        *target,
+        "--free",
+        "x",
+        "yaw",
+        "--json",
+    )
+    assert both.returncode == 0 and json.loads(both.stdout)["q"] == json.loads(once.stdout)["q"]
+    only_yaw = run_cli(
+        "solve",
+        "--urdf",
+        urdf,
+        "--tip",
+        "amigo/grippoint_left",
+        "--target",
+        *target,
+        "--free",
+        "yaw",
+        "--json",
+    )
+    assert json.loads(only_yaw.stdout)["q"] != json.loads(both.stdout)["q"]
+    # A directory and a FIFO as --urdf say what they are.
+    directory = run_cli("solve", "--urdf", str(tmp_path), "--tip", "x", "--target", *target)
+    assert directory.returncode == 2 and "it is a directory" in directory.stderr
+    assert "Traceback" not in directory.stderr
+    # An --out that cannot be a folder.
+    bad_out = run_cli("reproduce", "--out", "/etc/passwd/x")
+    assert bad_out.returncode == 2 and bad_out.stderr.startswith("basepose: "), bad_out.stderr
+    assert "Traceback" not in bad_out.stderr
+    # A reader that goes away (`| head -c 10`).
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "basepose.cli",
+            "solve",
+            "--urdf",
+            urdf,
+            "--tip",
+            "amigo/grippoint_left",
+            "--target",
+            *target,
+            "--json",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert process.stdout is not None and process.stderr is not None
+    process.stdout.close()  # nobody reads: the first write meets a closed pipe
+    with process.stderr:
+        stderr = process.stderr.read()
+    assert process.wait(timeout=60) == 2, stderr
+    assert "Traceback" not in stderr and "basepose: the output pipe was closed" in stderr

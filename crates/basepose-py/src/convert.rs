@@ -50,9 +50,14 @@ pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray>
             });
         }
     }
+    // `numpy.asarray` keeps a number 0-dimensional (`ascontiguousarray` would make it shape (1,)),
+    // so that a number where an array belongs is refused rather than read as a 1-vector.
     let py = value.py();
-    let converted = ascontiguousarray(py)?
-        .call1((value, "float64"))
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    kwargs.set_item("order", "C")?;
+    let converted = asarray(py)?
+        .call((value,), Some(&kwargs))
         .map_err(|e| input_error(format!("{what} must be an array of numbers: {e}")))?;
     let array = converted.cast_into::<PyArrayDyn<f64>>()?;
     let shape = array.shape().to_vec();
@@ -88,6 +93,16 @@ pub fn typed_array<T: numpy::Element + Clone>(
     Ok((shape, data))
 }
 
+/// `numpy.asarray`, looked up once.
+fn asarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static FUNCTION: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
+    FUNCTION
+        .get_or_try_init(py, || {
+            Ok::<_, PyErr>(py.import("numpy")?.getattr("asarray")?.unbind())
+        })
+        .map(|f| f.bind(py))
+}
+
 /// `numpy.ascontiguousarray`, looked up once.
 pub fn ascontiguousarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
     static FUNCTION: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
@@ -104,7 +119,7 @@ pub fn vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<
     match array.shape.as_slice() {
         [n] if *n == len => Ok(array.data),
         [] => Err(input_error(format!(
-            "{what} must be an array of shape ({len},), got the single number {}",
+            "{what} has the wrong shape: expected ({len},), got the single number {}",
             array.data.first().copied().unwrap_or(f64::NAN)
         ))),
         shape => Err(input_error(format!(
