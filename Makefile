@@ -59,7 +59,7 @@ peers: build
 CASES ?= 20000
 fuzz: build
 	BASEPOSE_FUZZ_CASES=$(CASES) cargo test --release -p basepose --test fuzz
-	BASEPOSE_FUZZ_CASES=$(CASES) $(PY) -m pytest -q tests/test_robustness.py tests/test_errors.py
+	BASEPOSE_FUZZ_CASES=$(CASES) $(PY) -m pytest -q tests/test_robustness.py tests/test_errors.py tests/test_fuzz.py
 
 clean:
 	rm -rf $(VENV) target
