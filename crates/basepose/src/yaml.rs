@@ -2,8 +2,9 @@
 //!
 //! A YAML alias (`*name`) repeats the node its anchor names, so nine nested lines of
 //! `&a [*a, *a, ...]` expand to billions of nodes: the DOM loader would allocate until the process
-//! aborts. No file basepose reads needs an alias, so [`load`] refuses them, and nesting deeper than
-//! [`MAX_YAML_DEPTH`] (whose DOM would be dropped recursively), before any DOM is built.
+//! aborts. No file basepose reads needs an anchor or an alias, so [`load`] refuses both, and
+//! nesting deeper than [`MAX_YAML_DEPTH`] (whose DOM would be dropped recursively), before any DOM
+//! is built.
 
 use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
 use yaml_rust2::scanner::Marker;
@@ -12,8 +13,8 @@ use yaml_rust2::{Yaml, YamlLoader};
 /// The deepest nesting of sequences and mappings accepted.
 pub const MAX_YAML_DEPTH: usize = 64;
 
-/// The documents of `text`, or what is wrong with it (a parser message, an alias, too deep a
-/// nesting), naming the line.
+/// The documents of `text`, or what is wrong with it (a parser message, an anchor or alias, too
+/// deep a nesting), naming the line.
 pub(crate) fn load(text: &str) -> Result<Vec<Yaml>, String> {
     let mut check = Check::default();
     let parsed = Parser::new_from_str(text).load(&mut check, true);
@@ -25,7 +26,7 @@ pub(crate) fn load(text: &str) -> Result<Vec<Yaml>, String> {
     YamlLoader::load_from_str(text).map_err(|e| e.to_string())
 }
 
-/// Watches the event stream for aliases and excessive nesting.
+/// Watches the event stream for anchors, aliases and excessive nesting.
 #[derive(Default)]
 struct Check {
     depth: usize,
@@ -37,14 +38,10 @@ impl MarkedEventReceiver for Check {
         if self.problem.is_some() {
             return;
         }
-        match event {
-            Event::Alias(_) => {
-                self.problem = Some(format!(
-                    "line {}: YAML aliases (*name) are not accepted (a file basepose reads has none, and they can expand without bound)",
-                    mark.line()
-                ));
-            }
-            Event::SequenceStart(..) | Event::MappingStart(..) => {
+        let anchored = match event {
+            Event::Alias(_) => true,
+            Event::Scalar(_, _, anchor, _) => anchor != 0,
+            Event::SequenceStart(anchor, _) | Event::MappingStart(anchor, _) => {
                 self.depth += 1;
                 if self.depth > MAX_YAML_DEPTH {
                     self.problem = Some(format!(
@@ -52,10 +49,33 @@ impl MarkedEventReceiver for Check {
                         mark.line()
                     ));
                 }
+                anchor != 0
             }
-            Event::SequenceEnd | Event::MappingEnd => self.depth = self.depth.saturating_sub(1),
-            _ => {}
+            Event::SequenceEnd | Event::MappingEnd => {
+                self.depth = self.depth.saturating_sub(1);
+                false
+            }
+            _ => false,
+        };
+        if anchored && self.problem.is_none() {
+            self.problem = Some(format!(
+                "line {}: YAML anchors and aliases (&name, *name) are not accepted (a file basepose reads has none, and they can expand without bound)",
+                mark.line()
+            ));
         }
+    }
+}
+
+/// A YAML value as the user wrote it, for error messages.
+pub(crate) fn describe(value: &Yaml) -> String {
+    match value {
+        Yaml::Real(s) | Yaml::String(s) => format!("{s:?}"),
+        Yaml::Integer(i) => i.to_string(),
+        Yaml::Boolean(b) => b.to_string(),
+        Yaml::Array(items) => format!("[{}]", items.iter().map(describe).collect::<Vec<_>>().join(", ")),
+        Yaml::Hash(_) => "a mapping".to_string(),
+        Yaml::Null => "null".to_string(),
+        _ => "an unsupported value".to_string(),
     }
 }
 
@@ -79,8 +99,10 @@ mod tests {
             text.push_str(&format!("a{i}: &a{i} [{items}]\n"));
         }
         let err = load(&text).unwrap_err();
-        assert!(err.contains("aliases"), "{err}");
-        assert!(err.contains("line 2"), "{err}");
+        assert!(err.contains("anchors and aliases"), "{err}");
+        assert!(err.contains("line 1"), "{err}"); // the first anchor
+        let alias_only = "a: [1]\nb: *a\n";
+        assert!(load(alias_only).unwrap_err().contains("line 2"));
     }
 
     #[test]

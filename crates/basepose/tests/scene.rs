@@ -187,8 +187,8 @@ fn malformed_scene_files_are_refused_with_what_and_where() {
     let cases: Vec<(String, &str)> = vec![
         ("a: &x [1]\nb: *x\n".into(), "anchors and aliases"),
         ("objects: &o []\n".into(), "anchors and aliases"),
-        (format!("objects: {}{}\n", "[".repeat(100), "]".repeat(100)), "deeper than 64"),
-        (format!("objects:\n{}", (0..80).map(|i| format!("{}- \n", "  ".repeat(i))).collect::<String>()), "deeper than 64"),
+        (format!("objects: {}{}\n", "[".repeat(100), "]".repeat(100)), "nest more than 64"),
+        (format!("objects:\n{}", (0..80).map(|i| format!("{}- \n", "  ".repeat(i))).collect::<String>()), "nest more than 64"),
         ("objects: [\n".into(), "not valid YAML"),
         ("objects: 3\n".into(), "objects: must be a list"),
         ("frame_id: map\nobject: []\n".into(), "unknown key \"object\""),

@@ -23,6 +23,7 @@ use yaml_rust2::Yaml;
 
 use super::image::{self, Image};
 use crate::error::{Error, Result};
+use crate::yaml::describe;
 
 /// How map_server turns pixels into occupancy (the YAML's `mode`; `trinary` when absent).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -220,19 +221,6 @@ fn as_number(value: &Yaml) -> Option<f64> {
         _ => return None,
     };
     number.is_finite().then_some(number)
-}
-
-/// A YAML value as the user wrote it, for error messages.
-fn describe(value: &Yaml) -> String {
-    match value {
-        Yaml::Real(s) | Yaml::String(s) => format!("{s:?}"),
-        Yaml::Integer(i) => i.to_string(),
-        Yaml::Boolean(b) => b.to_string(),
-        Yaml::Array(items) => format!("[{}]", items.iter().map(describe).collect::<Vec<_>>().join(", ")),
-        Yaml::Hash(_) => "a mapping".to_string(),
-        Yaml::Null => "null".to_string(),
-        _ => "an unsupported value".to_string(),
-    }
 }
 
 /// The OccupancyGrid data of the image, by map_server's rules (see the module docs).

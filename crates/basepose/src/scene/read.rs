@@ -1,15 +1,12 @@
 //! Reading scene files (the format is in the module docs of `scene`).
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
-use yaml_rust2::parser::{Event, Parser};
-use yaml_rust2::{Yaml, YamlLoader};
+use yaml_rust2::Yaml;
 
 use super::{obstacle_error, Part, Scene};
 use crate::error::{Error, Result};
 use crate::geometry::{Shape, UriResolver};
-
-/// The deepest YAML nesting accepted (a scene file needs 6 levels).
-const MAX_DEPTH: usize = 64;
+use crate::yaml::describe;
 
 /// How far from 1 an orientation's norm may be before it is an error rather than rounding.
 const QUATERNION_TOLERANCE: f64 = 1e-3;
@@ -54,47 +51,12 @@ impl<'a> At<'a> {
     }
 }
 
-/// Refuses anchors, aliases and deep nesting before any DOM is built.
-fn check_events(text: &str, at: &At) -> Result<()> {
-    let mut parser = Parser::new_from_str(text);
-    let mut depth = 0usize;
-    loop {
-        let (event, mark) = parser
-            .next_token()
-            .map_err(|e| at.error(format!("not valid YAML: {e}")))?;
-        let line = mark.line();
-        let anchor = match event {
-            Event::StreamEnd => return Ok(()),
-            Event::Alias(_) => true,
-            Event::Scalar(_, _, anchor, _) => anchor != 0,
-            Event::SequenceStart(anchor, _) | Event::MappingStart(anchor, _) => {
-                depth += 1;
-                if depth > MAX_DEPTH {
-                    return Err(at.error(format!("line {line}: nesting deeper than {MAX_DEPTH} levels")));
-                }
-                anchor != 0
-            }
-            Event::SequenceEnd | Event::MappingEnd => {
-                depth = depth.saturating_sub(1);
-                false
-            }
-            _ => false,
-        };
-        if anchor {
-            return Err(at.error(format!(
-                "line {line}: YAML anchors and aliases (&name, *name) are not accepted in scene files"
-            )));
-        }
-    }
-}
-
 pub(super) fn read(text: &str, origin: &str, resolver: &UriResolver) -> Result<Scene> {
     let at = At {
         origin,
         path: String::new(),
     };
-    check_events(text, &at)?;
-    let docs = YamlLoader::load_from_str(text).map_err(|e| at.error(format!("not valid YAML: {e}")))?;
+    let docs = crate::yaml::load(text).map_err(|e| at.error(format!("not valid YAML: {e}")))?;
     let mut scene = Scene::new();
     let doc = match docs.as_slice() {
         [] | [Yaml::Null] => return Ok(scene),
@@ -404,18 +366,5 @@ fn optional_list<'y>(map: &'y yaml_rust2::yaml::Hash, key: &str, at: &At) -> Res
     match get(map, key) {
         Some(value) => list(value, &at.join(key)),
         None => Ok(&[]),
-    }
-}
-
-/// A YAML value as written, for messages.
-fn describe(value: &Yaml) -> String {
-    match value {
-        Yaml::Real(s) | Yaml::String(s) => format!("{s:?}"),
-        Yaml::Integer(i) => i.to_string(),
-        Yaml::Boolean(b) => b.to_string(),
-        Yaml::Array(items) => format!("[{}]", items.iter().map(describe).collect::<Vec<_>>().join(", ")),
-        Yaml::Hash(_) => "a mapping".to_string(),
-        Yaml::Null => "null".to_string(),
-        _ => "an unsupported value".to_string(),
     }
 }
