@@ -1,6 +1,8 @@
 //! The solver on AMIGO's 11-DoF whole-body chain: a typical grasp (6 rows and yaw free), the time
 //! of one iteration, 100 iterations on an unreachable target, `solve_many` over 1 and 2 threads,
-//! and the reproduction's table scene.
+//! and the reproduction's table scene. Baselines in the same run: the grid and population
+//! searches on the same grasp and scene (the methods the paper compares against), and a textbook
+//! iteration (the same FK and Jacobian, nalgebra's SVD pseudo-inverse) beside one of ours.
 //!
 //! Run with `cargo bench -p basepose --bench solver`; BENCHMARKS.md records the figures.
 #![allow(missing_docs)] // criterion_group! defines an undocumented function
@@ -8,9 +10,12 @@
 use std::hint::black_box;
 use std::path::PathBuf;
 
-use basepose::{Frame, Solver, SolverOptions, Task, TaskAxis};
+use basepose::{
+    Frame, GridSearch, GridSearchOptions, PopulationSearch, PopulationSearchOptions, Solver, SolverOptions,
+    Task, TaskAxis,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Matrix6xX, Vector3, Vector6};
 
 /// The integration tests' helpers (the shipped models, the seeded reachable tasks).
 #[path = "../crates/basepose/tests/common/mod.rs"]
@@ -65,6 +70,15 @@ fn solver(c: &mut Criterion) {
     let far = unreachable();
     group.bench_function("100_iterations", |b| {
         b.iter(|| fixed_budget.solve(black_box(&far), black_box(q0)))
+    });
+    let grid = GridSearch::new(&robot, GridSearchOptions::default()).unwrap();
+    assert!(grid.search(&grasp).unwrap().valid);
+    group.bench_function("grid_search_typical_grasp", |b| {
+        b.iter(|| grid.search(black_box(&grasp)))
+    });
+    let population = PopulationSearch::new(&robot, PopulationSearchOptions::default()).unwrap();
+    group.bench_function("population_search_typical_grasp", |b| {
+        b.iter(|| population.search(black_box(&grasp)))
     });
     group.finish();
 }
@@ -143,6 +157,10 @@ fn table_scene(c: &mut Criterion) {
             }
         })
     });
+    let grid = GridSearch::new(&robot, GridSearchOptions::default())
+        .unwrap()
+        .with_free_space(&costmap);
+    group.bench_function("grid_search", |b| b.iter(|| grid.search(black_box(&task))));
     group.finish();
 }
 
@@ -170,5 +188,37 @@ fn one_iteration(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, solver, solve_many_scaling, table_scene, one_iteration);
+/// A textbook iteration on the same chain, the baseline of [`one_iteration`]: basepose's FK and
+/// Jacobian, the task error, `dq = J+ e` with nalgebra's SVD pseudo-inverse, and the step (no
+/// weighting, nullspace term, locking or clamping, so it does less than one of ours).
+fn textbook_iteration(c: &mut Criterion) {
+    let robot = common::amigo();
+    let target = *typical_grasp().target();
+    let q0 = robot.mid_configuration();
+    let mut jacobian = Matrix6xX::zeros(robot.dof());
+    let mut group = c.benchmark_group("amigo_11dof_iteration");
+    group.bench_function("textbook_svd_pseudo_inverse", |b| {
+        b.iter(|| {
+            let mut q = q0.clone();
+            let tip = robot.fk_jacobian_into(black_box(q.as_slice()), &mut jacobian);
+            let position = target.translation - tip.translation;
+            let rotation =
+                nalgebra::Rotation3::from_matrix_unchecked(target.rotation * tip.rotation.transpose());
+            let error = Vector6::from_iterator(position.iter().chain(rotation.scaled_axis().iter()).copied());
+            let pseudo_inverse = jacobian.clone().pseudo_inverse(1e-12).unwrap();
+            q += 0.1 * (pseudo_inverse * error);
+            q
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    solver,
+    solve_many_scaling,
+    table_scene,
+    one_iteration,
+    textbook_iteration
+);
 criterion_main!(benches);
