@@ -50,14 +50,57 @@ pub fn float_array(value: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray>
             });
         }
     }
+    // `numpy.asarray` keeps a number 0-dimensional (`ascontiguousarray` would make it shape (1,)),
+    // so that a number where an array belongs is refused rather than read as a 1-vector.
     let py = value.py();
-    let converted = ascontiguousarray(py)?
-        .call1((value, "float64"))
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    kwargs.set_item("order", "C")?;
+    let converted = asarray(py)?
+        .call((value,), Some(&kwargs))
         .map_err(|e| input_error(format!("{what} must be an array of numbers: {e}")))?;
     let array = converted.cast_into::<PyArrayDyn<f64>>()?;
     let shape = array.shape().to_vec();
     let data = array.readonly().as_slice()?.to_vec();
     Ok(FloatArray { shape, data })
+}
+
+/// Reads `value` as a numpy array of `dtype` (such as `"int64"` or `"bool"`), its elements in C
+/// order whatever the memory layout, with its shape. Refuses arrays whose dtype kind (`b`, `i`,
+/// `u`, `f`) is not among `kinds`, so that floats are never truncated to integers unseen.
+pub fn typed_array<T: numpy::Element + Clone>(
+    value: &Bound<'_, PyAny>,
+    what: &str,
+    dtype: &str,
+    kinds: &str,
+) -> PyResult<(Vec<usize>, Vec<T>)> {
+    let py = value.py();
+    let array = py
+        .import("numpy")?
+        .call_method1("asarray", (value,))
+        .map_err(|e| input_error(format!("{what} must be an array: {e}")))?;
+    let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !kinds.contains(kind.as_str()) {
+        let got = array.getattr("dtype")?.str()?.to_string();
+        return Err(input_error(format!(
+            "{what} must be an array of {dtype}, got dtype {got}"
+        )));
+    }
+    let converted = ascontiguousarray(py)?.call1((array, dtype))?;
+    let typed = converted.cast_into::<PyArrayDyn<T>>()?;
+    let shape = typed.shape().to_vec();
+    let data = typed.readonly().as_slice()?.to_vec();
+    Ok((shape, data))
+}
+
+/// `numpy.asarray`, looked up once.
+fn asarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static FUNCTION: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
+    FUNCTION
+        .get_or_try_init(py, || {
+            Ok::<_, PyErr>(py.import("numpy")?.getattr("asarray")?.unbind())
+        })
+        .map(|f| f.bind(py))
 }
 
 /// `numpy.ascontiguousarray`, looked up once.
@@ -76,7 +119,7 @@ pub fn vector(value: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<
     match array.shape.as_slice() {
         [n] if *n == len => Ok(array.data),
         [] => Err(input_error(format!(
-            "{what} must be an array of shape ({len},), got the single number {}",
+            "{what} has the wrong shape: expected ({len},), got the single number {}",
             array.data.first().copied().unwrap_or(f64::NAN)
         ))),
         shape => Err(input_error(format!(
