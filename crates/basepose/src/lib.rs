@@ -91,7 +91,7 @@ pub use builder::RobotBuilder;
 pub use check::wrap_angle;
 pub use collision::{
     read_srdf_file, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery, DisabledPair,
-    DisabledReason, LinkShape, PairContact, Partner, SampledPairs, SrdfPair, MAX_COLLISION_SAMPLES,
+    DisabledReason, LinkShape, Margins, PairContact, Partner, SampledPairs, SrdfPair, MAX_COLLISION_SAMPLES,
 };
 pub use costmap::{
     CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, MAX_ORIGIN, MAX_RESOLUTION, OCCUPIED_THRESHOLD,

@@ -32,6 +32,6 @@ mod srdf;
 
 pub(crate) use build::{build_model, ModelInputs};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
-pub use query::{CollisionQuery, PairContact, Partner};
+pub use query::{CollisionQuery, Margins, PairContact, Partner};
 pub use sampling::{SampledPairs, MAX_COLLISION_SAMPLES};
 pub use srdf::{read_srdf_file, read_srdf_pairs, SrdfPair};

@@ -265,30 +265,52 @@ impl<'r> CollisionQuery<'r> {
     /// [`Error::InvalidValue`] for a margin that is negative or not finite, the errors of
     /// [`Robot::check_configuration`], and [`Error::GeometryQuery`] when a query fails.
     pub fn collisions(&mut self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<&[PairContact]> {
-        check_margin(margin)?;
+        self.collisions_within(q, scene, Margins::same(margin))
+    }
+
+    /// [`CollisionQuery::collisions`] with one margin for the robot's own pairs (or none: they
+    /// are skipped) and another for the pairs of a link and an obstacle.
+    ///
+    /// # Errors
+    /// As [`CollisionQuery::collisions`].
+    pub fn collisions_within(
+        &mut self,
+        q: &[f64],
+        scene: Option<&Scene>,
+        margins: Margins,
+    ) -> Result<&[PairContact]> {
+        margins.check()?;
         self.update(q)?;
         self.contacts.clear();
         let model = self.model;
-        for &[a, b] in &model.moving {
-            let (a, b) = (a as usize, b as usize);
-            if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
-                continue;
+        if let Some(margin) = margins.self_pairs {
+            for &[a, b] in &model.moving {
+                let (a, b) = (a as usize, b as usize);
+                if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                    continue;
+                }
+                if let Some(found) = self.link_pair(a, b, margin)? {
+                    self.contacts.push(found);
+                }
             }
-            if let Some(found) = self.link_pair(a, b, margin)? {
-                self.contacts.push(found);
+            let constant = if margins.constant_pairs {
+                model.constant.as_slice()
+            } else {
+                &[]
+            };
+            for pair in constant.iter().take_while(|c| c.contact.distance <= margin) {
+                let frame = &self.frames[pair.body as usize];
+                self.contacts.push(PairContact {
+                    a: pair.a as usize,
+                    b: Partner::Link(pair.b as usize),
+                    shape_a: pair.shape_a as usize,
+                    shape_b: pair.shape_b as usize,
+                    contact: moved(&pair.contact, frame),
+                });
             }
-        }
-        for pair in model.constant.iter().take_while(|c| c.contact.distance <= margin) {
-            let frame = &self.frames[pair.body as usize];
-            self.contacts.push(PairContact {
-                a: pair.a as usize,
-                b: Partner::Link(pair.b as usize),
-                shape_a: pair.shape_a as usize,
-                shape_b: pair.shape_b as usize,
-                contact: moved(&pair.contact, frame),
-            });
         }
         if let Some(scene) = scene {
+            let margin = margins.obstacles;
             self.prepare_scene(scene, margin);
             let mut start = 0;
             while start < self.parts.len() {
@@ -316,32 +338,49 @@ impl<'r> CollisionQuery<'r> {
     /// # Errors
     /// As [`CollisionQuery::collisions`].
     pub fn in_collision(&mut self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<bool> {
-        check_margin(margin)?;
+        self.in_collision_within(q, scene, Margins::same(margin))
+    }
+
+    /// [`CollisionQuery::in_collision`] with the margins of [`CollisionQuery::collisions_within`].
+    ///
+    /// # Errors
+    /// As [`CollisionQuery::collisions`].
+    pub fn in_collision_within(
+        &mut self,
+        q: &[f64],
+        scene: Option<&Scene>,
+        margins: Margins,
+    ) -> Result<bool> {
+        margins.check()?;
         self.update(q)?;
         let model = self.model;
-        if model
-            .constant
-            .first()
-            .is_some_and(|c| c.contact.distance <= margin)
-        {
-            return Ok(true);
-        }
-        for &[a, b] in &model.moving {
-            let (a, b) = (a as usize, b as usize);
-            if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
-                continue;
+        if let Some(margin) = margins.self_pairs {
+            if margins.constant_pairs
+                && model
+                    .constant
+                    .first()
+                    .is_some_and(|c| c.contact.distance <= margin)
+            {
+                return Ok(true);
             }
-            for i in model.links[a].shapes.clone() {
-                for j in model.links[b].shapes.clone() {
-                    if self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
-                        && self.shapes_within(i, j, margin)?
-                    {
-                        return Ok(true);
+            for &[a, b] in &model.moving {
+                let (a, b) = (a as usize, b as usize);
+                if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                    continue;
+                }
+                for i in model.links[a].shapes.clone() {
+                    for j in model.links[b].shapes.clone() {
+                        if self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
+                            && self.shapes_within(i, j, margin)?
+                        {
+                            return Ok(true);
+                        }
                     }
                 }
             }
         }
         if let Some(scene) = scene {
+            let margin = margins.obstacles;
             self.prepare_scene(scene, margin);
             for p in 0..self.parts.len() {
                 let part = self.parts[p];
@@ -381,9 +420,29 @@ impl<'r> CollisionQuery<'r> {
     /// # Errors
     /// As [`CollisionQuery::collisions`].
     pub fn min_distance(&mut self, q: &[f64], scene: Option<&Scene>) -> Result<Option<PairContact>> {
+        self.min_distance_among(q, scene, true, true)
+    }
+
+    /// [`CollisionQuery::min_distance`] over the robot's own pairs only when `self_pairs`, and
+    /// among them the pairs on one body only when `constant_pairs`.
+    ///
+    /// # Errors
+    /// As [`CollisionQuery::collisions`].
+    pub fn min_distance_among(
+        &mut self,
+        q: &[f64],
+        scene: Option<&Scene>,
+        self_pairs: bool,
+        constant_pairs: bool,
+    ) -> Result<Option<PairContact>> {
         self.update(q)?;
         let model = self.model;
-        let mut best: Option<PairContact> = model.constant.first().map(|pair| PairContact {
+        let constant = if self_pairs && constant_pairs {
+            model.constant.first()
+        } else {
+            None
+        };
+        let mut best: Option<PairContact> = constant.map(|pair| PairContact {
             a: pair.a as usize,
             b: Partner::Link(pair.b as usize),
             shape_a: pair.shape_a as usize,
@@ -393,7 +452,8 @@ impl<'r> CollisionQuery<'r> {
         // Candidates: (box distance, link, pair index) for moving pairs (link = u32::MAX), and
         // (box distance, link, part) for obstacle parts.
         self.candidates.clear();
-        for (k, &[a, b]) in model.moving.iter().enumerate() {
+        let moving = if self_pairs { model.moving.as_slice() } else { &[] };
+        for (k, &[a, b]) in moving.iter().enumerate() {
             let d = self.link_bounds[a as usize].distance(&self.link_bounds[b as usize]);
             self.candidates.push((d, u32::MAX, k as u32));
         }
@@ -563,6 +623,37 @@ fn moved(contact: &Contact, frame: &Frame) -> Contact {
         point_a: point(&contact.point_a),
         point_b: point(&contact.point_b),
         normal: Unit::new_unchecked(frame.rotation * contact.normal.into_inner()),
+    }
+}
+
+/// The margins of [`CollisionQuery::collisions_within`] and
+/// [`CollisionQuery::in_collision_within`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Margins {
+    /// The margin of the robot's own pairs; `None` skips them.
+    pub self_pairs: Option<f64>,
+    /// Whether the robot's own pairs include those whose distance cannot change (links on one
+    /// body, see [`CollisionModel::constant_pairs`]).
+    pub constant_pairs: bool,
+    /// The margin of the pairs of a link and an obstacle.
+    pub obstacles: f64,
+}
+
+impl Margins {
+    /// The same margin for every pair.
+    pub fn same(margin: f64) -> Self {
+        Margins {
+            self_pairs: Some(margin),
+            constant_pairs: true,
+            obstacles: margin,
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        if let Some(margin) = self.self_pairs {
+            check_margin(margin)?;
+        }
+        check_margin(self.obstacles)
     }
 }
 

@@ -49,6 +49,29 @@ pub(super) fn solve_spd(a: Matrix6<f64>, b: Vector6<f64>) -> (Vector6<f64>, bool
     }
 }
 
+/// [`solve_spd`] for a system whose rows may have lost their DoFs to constraints of higher
+/// priority (see `constrained.rs`): ill-conditioned already at a pivot ratio below
+/// `ill_conditioned`, and then damped by at least `floor` (in the units of `a`'s entries), so that
+/// a direction left with almost no DoF gets almost no motion instead of a huge one.
+pub(super) fn solve_spd_floored(
+    a: Matrix6<f64>,
+    b: Vector6<f64>,
+    ill_conditioned: f64,
+    floor: f64,
+) -> (Vector6<f64>, bool) {
+    if let Some(factors) = Ldlt6::new(&a) {
+        let (min, max) = factors.pivot_range();
+        if min / max > ill_conditioned {
+            return (factors.solve(&b), false);
+        }
+    }
+    let damping = (1e-2 * a.trace().max(0.0) / 6.0).max(floor);
+    match Ldlt6::new(&(a + Matrix6::identity() * damping)) {
+        Some(factors) => (factors.solve(&b), true),
+        None => (Vector6::zeros(), true),
+    }
+}
+
 /// The factorisation `a = L D L^T` (L unit lower triangular, D diagonal) of a symmetric positive
 /// definite 6x6 matrix, written out for the fixed size. It is the Cholesky factorisation without
 /// its square roots: a factorisation is one chain of dependent operations, and a square root

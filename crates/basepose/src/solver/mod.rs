@@ -28,6 +28,8 @@
 //!   attempt counts against `max_iterations`.
 
 mod batch;
+mod collision;
+mod constrained;
 mod interrupt;
 mod linalg;
 mod options;
@@ -44,6 +46,7 @@ use nalgebra::{DVector, Vector2};
 use crate::error::{Error, Result};
 use crate::free_space::{nearest_free, CountingFreeSpace, FreeSpace, ESCAPE_RADIUS};
 use crate::robot::Robot;
+use crate::scene::Scene;
 use crate::task::Task;
 use search::Search;
 
@@ -77,6 +80,7 @@ use search::Search;
 pub struct Solver<'a> {
     robot: &'a Robot,
     free_space: Option<&'a dyn FreeSpace>,
+    scene: Option<&'a Scene>,
     interrupt: Option<&'a dyn Interrupt>,
     options: SolverOptions,
     inverse_weights: DVector<f64>,
@@ -99,6 +103,7 @@ impl std::fmt::Debug for Solver<'_> {
         f.debug_struct("Solver")
             .field("robot", &self.robot.name())
             .field("free_space", &self.free_space.is_some())
+            .field("scene", &self.scene.map(Scene::len))
             .field("interrupt", &self.interrupt.is_some())
             .field("options", &self.options)
             .finish_non_exhaustive()
@@ -147,6 +152,7 @@ impl<'a> Solver<'a> {
             null_space_metric,
             robot,
             free_space: None,
+            scene: None,
             interrupt: None,
             centres: robot.mid_configuration(),
             options,
@@ -160,6 +166,30 @@ impl<'a> Solver<'a> {
     pub fn with_free_space(mut self, free_space: &'a dyn FreeSpace) -> Self {
         self.free_space = Some(free_space);
         self
+    }
+
+    /// Keeps the whole body clear of `scene`'s obstacles, and of itself when
+    /// [`SolverOptions::self_collision`] is on: the pairs within
+    /// [`SolverOptions::activation_distance`] are pushed apart by the cost of eqs. (9)-(10) in the
+    /// nullspace and held apart by velocity dampers ([`SolverOptions::collision_damper`]), and
+    /// `converged` needs every checked pair at least [`SolverOptions::collision_margin`] apart.
+    /// Give an empty scene for self-collision alone. Scene and map share one frame.
+    ///
+    /// # Errors
+    /// [`Error::NoCollisionModel`] when the robot has no collision model.
+    pub fn with_scene(mut self, scene: &'a Scene) -> Result<Self> {
+        if self.robot.collision_model().is_none() {
+            return Err(Error::NoCollisionModel {
+                robot: self.robot.name().to_string(),
+            });
+        }
+        self.scene = Some(scene);
+        Ok(self)
+    }
+
+    /// The scene the solver keeps clear of, if any.
+    pub fn scene(&self) -> Option<&'a Scene> {
+        self.scene
     }
 
     /// Asks `interrupt` every [`INTERRUPT_CHECK_INTERVAL`] iterations, and before each task of a
@@ -215,7 +245,7 @@ impl<'a> Solver<'a> {
         self.robot.clamp(start.as_mut_slice());
         self.ensure_free_start(&mut start, free_space)?;
 
-        Search::new(self, task, free_space).over_starts(start)
+        Search::new(self, task, free_space)?.over_starts(start)
     }
 
     fn ensure_free_start(&self, start: &mut DVector<f64>, free_space: Option<&dyn FreeSpace>) -> Result<()> {

@@ -69,13 +69,45 @@ pub struct SolverOptions {
     /// When the base starts in an obstacle, move it to the nearest free position first instead
     /// of failing with [`Error::StartInObstacle`].
     pub move_out_of_obstacle: bool,
+    /// Collision avoidance (used when the solver has a scene, [`Solver::with_scene`]): the
+    /// activation distance d_B of eq. (9) (m). Pairs closer than this are pushed apart.
+    ///
+    /// [`Solver::with_scene`]: crate::Solver::with_scene
+    pub activation_distance: f64,
+    /// The gain s of eq. (9): `g = s (d - d_B)^2` for `0 <= d <= d_B` (and its continuation
+    /// below 0), summed over the pairs within d_B into H_collision (eq. 10), whose gradient joins
+    /// the joint-limit term in the nullspace. 0 turns the term off.
+    pub collision_gain: f64,
+    /// A link closer than this (m) to an obstacle is a collision: the final check refuses it,
+    /// and the step keeps every link at least this far from the scene. Two links of the robot
+    /// collide when they touch (neighbouring links of a real arm are often closer than any useful
+    /// margin).
+    pub collision_margin: f64,
+    /// Check the robot's links against each other (the pairs its collision model keeps), not
+    /// only against the scene.
+    pub self_collision: bool,
+    /// The velocity damper on each pair within d_B, a constraint of higher priority than the
+    /// task: one step may close a pair's gap to the margin by at most this fraction,
+    /// `d(next) - margin >= (1 - damper) (d - margin)` to first order; a pair already closer
+    /// than the margin is pushed out by the same fraction of its depth. 0 turns it off (the
+    /// paper's eq. 9 alone, a nullspace term that the task can override). With it on, a step
+    /// that still brings a pair closer than the margin is halved until none is.
+    pub collision_damper: f64,
+    /// Evaluate the collision terms in every iteration, as the paper's eqs. (9)-(10) do. `false`
+    /// (the default) checks collisions only once the pose is reached: a pose reached in collision
+    /// is then repaired, the cost, dampers and a smaller step pushing the colliding links out
+    /// while the task holds the pose (an IK answer's path need not be free of collision, and
+    /// obstacles met on the way trap the arm in front of them), and a repair that does not free
+    /// the pose within a few dozen iterations gives way to the next start.
+    pub collisions_from_start: bool,
 }
 
 impl SolverOptions {
     /// The loop exactly as the paper publishes it: eqs. (4) and (8) as printed, plain clamping
     /// (eq. 6), plain truncation of blocked base steps, the full task error in every step, the
     /// free row removed (section III-C), no step scaling, no fading of the joint-limit term, no
-    /// restarts. For reproducing the paper and for comparisons; the defaults converge far more
+    /// restarts; with a scene, collisions only through the nullspace cost of eqs. (9)-(10) (no
+    /// velocity damper). For reproducing the paper and for comparisons; the defaults converge far more
     /// often.
     ///
     /// What the paper does not publish keeps the default's value: W = I, K = I, dt = 1, the
@@ -93,6 +125,8 @@ impl SolverOptions {
             twist_swing_error: false,
             lock_joints_at_limits: false,
             slide_along_obstacles: false,
+            collision_damper: 0.0,
+            collisions_from_start: true,
             ..SolverOptions::default()
         }
     }
@@ -128,6 +162,12 @@ impl Default for SolverOptions {
             slide_along_obstacles: true,
             record: false,
             move_out_of_obstacle: false,
+            activation_distance: 0.1,
+            collision_gain: 10.0,
+            collision_margin: 0.01,
+            self_collision: true,
+            collision_damper: 0.5,
+            collisions_from_start: false,
         }
     }
 }
@@ -166,6 +206,26 @@ impl SolverOptions {
         positive_or_infinite(&name("max_angular_error"), self.max_angular_error)?;
         positive_or_infinite(&name("max_joint_step"), self.max_joint_step)?;
         crate::check::non_negative(&name("null_space_fade"), self.null_space_fade)?;
+        crate::check::non_negative(&name("collision_margin"), self.collision_margin)?;
+        positive(&name("activation_distance"), self.activation_distance)?;
+        if self.activation_distance <= self.collision_margin {
+            return Err(Error::invalid(
+                name("activation_distance"),
+                self.activation_distance,
+                format!(
+                    "must be greater than collision_margin ({})",
+                    crate::error::Num(self.collision_margin)
+                ),
+            ));
+        }
+        crate::check::non_negative(&name("collision_gain"), self.collision_gain)?;
+        if !(0.0..=1.0).contains(&self.collision_damper) {
+            return Err(Error::invalid(
+                name("collision_damper"),
+                self.collision_damper,
+                "must be between 0 and 1",
+            ));
+        }
         match &self.joint_limit_gain {
             JointLimitGain::Uniform(k) => crate::check::non_negative(&name("joint_limit_gain"), *k),
             JointLimitGain::PerDof(k) => each_non_negative(&name("joint_limit_gain"), k),

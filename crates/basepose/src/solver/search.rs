@@ -1,13 +1,15 @@
 //! The iteration loop of one solve: attempts from the start and its restarts, the costmap's
-//! truncation of the base step, and the final check.
+//! truncation of the base step, the collision dampers and truncation with a scene, and the final
+//! check.
 
 use nalgebra::{DVector, Matrix6xX, Vector2, Vector6};
 
+use super::collision::Collisions;
 use super::step::{BaseMotion, Scratch};
 use super::{Solution, Solver, Status, TraceRow, INTERRUPT_CHECK_INTERVAL, RECENT_ITERATIONS};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::free_space::FreeSpace;
+use crate::free_space::{nearest_free, FreeSpace};
 use crate::task::Task;
 
 /// The trace rows reserved before a recorded solve (beyond this, the trace grows as it must).
@@ -18,6 +20,16 @@ const MAX_RESERVED_TRACE_ROWS: usize = 4096;
 pub(super) const RESTART_SPRING_DECAY: f64 = 0.5;
 /// An attempt whose best error has not halved over this many iterations has stalled.
 const STALL_WINDOW: usize = 25;
+/// How many times a step that brings a pair closer than the collision margin is halved before
+/// the configuration is kept as it is for this iteration.
+const COLLISION_HALVINGS: usize = 6;
+/// The iterations an attempt may spend repairing a pose reached in collision before it gives way
+/// to the next start.
+const REPAIR_ITERATIONS: usize = 30;
+/// The largest step near an obstacle is never capped below this (rad or m).
+const MIN_STEP_NEAR_OBSTACLES: f64 = 0.01;
+/// Near an obstacle no DoF moves more than this times the smallest gap (rad or m per m).
+const STEP_PER_GAP: f64 = 2.0;
 
 /// What happened in an attempt's last [`RECENT_ITERATIONS`] iterations, one bit per iteration
 /// (the newest lowest), for the diagnosis of a solve that did not converge.
@@ -25,6 +37,8 @@ const STALL_WINDOW: usize = 25;
 struct Recent {
     /// The costmap truncated the base step.
     truncated: u32,
+    /// A collision damper or the collision truncation held the step back.
+    held: u32,
     /// A bounded joint sat at a limit after the step.
     at_limit: u32,
     /// Iterations recorded, up to [`RECENT_ITERATIONS`].
@@ -34,9 +48,10 @@ struct Recent {
 impl Recent {
     const MASK: u32 = (1 << RECENT_ITERATIONS) - 1;
 
-    fn push(&mut self, truncated: bool, at_limit: bool) {
+    fn push(&mut self, truncated: bool, held: bool, at_limit: bool) {
         let shift = |bits: u32, flag: bool| ((bits << 1) | u32::from(flag)) & Self::MASK;
         self.truncated = shift(self.truncated, truncated);
+        self.held = shift(self.held, held);
         self.at_limit = shift(self.at_limit, at_limit);
         self.count = (self.count + 1).min(RECENT_ITERATIONS);
     }
@@ -48,6 +63,8 @@ impl Recent {
             Status::MaxIterations
         } else if most(self.truncated) {
             Status::BaseBlocked
+        } else if most(self.held) {
+            Status::CollisionBlocked
         } else if most(self.at_limit) {
             Status::JointLimits
         } else {
@@ -62,6 +79,17 @@ pub(super) struct Search<'s, 'a> {
     task: &'s Task,
     /// Where the base must stay: the solver's free space, seen through the solve's counter.
     free_space: Option<&'s dyn FreeSpace>,
+    /// With a scene: the collision state.
+    collisions: Option<Collisions<'s>>,
+    /// Whether no checked pair is closer than the margin at the configuration being stepped
+    /// from (always true without a scene).
+    free: bool,
+    /// Whether the dampers or the collision truncation held back the last step.
+    held: bool,
+    /// Whether the attempt is repairing a pose reached in collision: the dampers, the collision
+    /// truncation and the smaller steps near obstacles act only then (or from the start with
+    /// [`SolverOptions::collisions_from_start`](super::SolverOptions::collisions_from_start)).
+    repairing: bool,
     jacobian: Matrix6xX<f64>,
     /// The Jacobian with the base's translation restricted to one direction (sliding).
     restricted: Matrix6xX<f64>,
@@ -74,6 +102,8 @@ pub(super) struct Search<'s, 'a> {
     interrupted: bool,
     best: DVector<f64>,
     best_error: f64,
+    /// Whether `best` is free of collision (preferred over a smaller error in collision).
+    best_free: bool,
     /// What stopped the attempt that found `best` (see [`Status`]).
     diagnosis: Status,
     /// The last iterations of the current attempt, one bit per iteration (newest lowest).
@@ -82,12 +112,24 @@ pub(super) struct Search<'s, 'a> {
 }
 
 impl<'s, 'a> Search<'s, 'a> {
-    pub(super) fn new(solver: &'s Solver<'a>, task: &'s Task, free_space: Option<&'s dyn FreeSpace>) -> Self {
+    pub(super) fn new(
+        solver: &'s Solver<'a>,
+        task: &'s Task,
+        free_space: Option<&'s dyn FreeSpace>,
+    ) -> Result<Self> {
         let n = solver.robot.dof();
-        Search {
+        let collisions = match solver.scene {
+            Some(scene) => Some(Collisions::new(solver.robot, scene, &solver.options)?),
+            None => None,
+        };
+        Ok(Search {
             solver,
             task,
             free_space,
+            collisions,
+            free: true,
+            held: false,
+            repairing: false,
             jacobian: Matrix6xX::zeros(n),
             restricted: Matrix6xX::zeros(n),
             scratch: Scratch::new(n),
@@ -98,6 +140,7 @@ impl<'s, 'a> Search<'s, 'a> {
             interrupted: false,
             best: DVector::zeros(n),
             best_error: f64::INFINITY,
+            best_free: false,
             diagnosis: Status::MaxIterations,
             recent: Recent::default(),
             trace: if solver.options.record {
@@ -111,14 +154,15 @@ impl<'s, 'a> Search<'s, 'a> {
             } else {
                 Vec::new()
             },
-        }
+        })
     }
 
     /// Runs the attempts: from `first`, then from the restarts of [`Search::start_poses`] while
     /// an attempt stalls and iterations are left, and returns the final check's [`Solution`].
     ///
     /// # Errors
-    /// [`Error::Interrupted`] when the solver's interrupt asked to stop.
+    /// [`Error::Interrupted`] when the solver's interrupt asked to stop; a collision query's
+    /// error.
     pub(super) fn over_starts(mut self, first: DVector<f64>) -> Result<Solution> {
         let solver = self.solver;
         let restarts = restarts(solver, self.task, &first, self.free_space);
@@ -131,19 +175,19 @@ impl<'s, 'a> Search<'s, 'a> {
             // A fixed base has no restarts, and a restart pose in an obstacle is skipped: only
             // when another start follows may a stalled attempt give way to it.
             let another_start = starts.peek().is_some();
-            if self.run(attempt, start, another_start) {
+            if self.run(attempt, start, another_start)? {
                 break;
             }
         }
         if self.interrupted {
             return Err(Error::Interrupted);
         }
-        Ok(self.finish())
+        self.finish()
     }
 
     /// Iterates from `q` until the error is below tolerance (returns true), the attempt stalls
     /// while `another_start` is left to try, or the budget runs out (false).
-    fn run(&mut self, attempt: usize, mut q: DVector<f64>, another_start: bool) -> bool {
+    fn run(&mut self, attempt: usize, mut q: DVector<f64>, another_start: bool) -> Result<bool> {
         let solver = self.solver;
         let options = &solver.options;
         self.scratch.spring = RESTART_SPRING_DECAY.powi(attempt as i32);
@@ -160,10 +204,28 @@ impl<'s, 'a> Search<'s, 'a> {
             }
             converged
         };
+        // With a scene: the iterations this attempt has spent repairing (it reached the pose in
+        // collision and now pushes the colliding pairs apart while the pose is held).
+        let mut repair: Option<usize> = None;
+        self.repairing = false;
         loop {
             let tip = solver.robot.fk_jacobian_into(q.as_slice(), &mut self.jacobian);
             let error = self.task.error_with(&tip, options.twist_swing_error);
             let norm = error.norm();
+            if let Some(collisions) = &mut self.collisions {
+                // Checked while repairing, whenever the pose is reached (converge or repair?), and
+                // in every iteration when the collision terms act from the start.
+                if self.repairing || norm < options.tolerance || options.collisions_from_start {
+                    self.free = collisions.observe(q.as_slice())?;
+                    self.scratch.collision_pull = collisions.pulls();
+                    if self.scratch.collision_pull {
+                        collisions.cost_gradient(&mut self.scratch.collision_gradient);
+                    }
+                } else {
+                    self.free = false; // not checked
+                    self.scratch.collision_pull = false;
+                }
+            }
             if options.record {
                 self.trace.push(TraceRow {
                     attempt,
@@ -172,38 +234,57 @@ impl<'s, 'a> Search<'s, 'a> {
                     q: q.clone(),
                 });
             }
-            if norm < self.best_error {
+            // Free of collision beats a smaller error (without a scene every q is free).
+            let better = match (self.free, self.best_free) {
+                (true, false) => true,
+                (false, true) => false,
+                _ => norm < self.best_error,
+            };
+            if better {
                 self.best_error = norm;
+                self.best_free = self.free;
                 self.best.copy_from(&q);
                 found_best = true;
             }
-            if norm < options.tolerance {
-                return end(self, found_best, true, attempt_best, window_start);
+            if norm < options.tolerance && self.free {
+                return Ok(end(self, found_best, true, attempt_best, window_start));
+            }
+            if norm < options.tolerance && self.collisions.is_some() && repair.is_none() {
+                repair = Some(0);
+                self.repairing = !options.collisions_from_start;
             }
             if self.iterations >= options.max_iterations {
-                return end(self, found_best, false, attempt_best, window_start);
+                return Ok(end(self, found_best, false, attempt_best, window_start));
             }
             if self.iterations % INTERRUPT_CHECK_INTERVAL == INTERRUPT_CHECK_INTERVAL - 1
                 && solver.interrupt.is_some_and(|stop| stop.interrupted())
             {
                 self.interrupted = true;
-                return false;
+                return Ok(false);
             }
             attempt_best = attempt_best.min(norm);
+            if let Some(spent) = repair {
+                // A repair that has not freed the pose gives way to the next start.
+                if spent >= REPAIR_ITERATIONS && another_start {
+                    return Ok(end(self, found_best, false, attempt_best, window_start));
+                }
+                repair = Some(spent + 1);
+                since_window = 0;
+            }
             since_window += 1;
             if since_window == STALL_WINDOW {
                 // A stalled attempt gives way to the next start, if any is left.
                 if attempt_best > 0.5 * window_start && another_start {
-                    return end(self, found_best, false, attempt_best, window_start);
+                    return Ok(end(self, found_best, false, attempt_best, window_start));
                 }
                 window_start = attempt_best;
                 since_window = 0;
             }
             self.task.project_jacobian(&mut self.jacobian);
             let truncated = self.truncated;
-            self.iterate(&mut q, &error);
+            self.iterate(&mut q, &error)?;
             let at_limit = solver.robot.at_a_limit(q.as_slice());
-            self.recent.push(self.truncated > truncated, at_limit);
+            self.recent.push(self.truncated > truncated, self.held, at_limit);
             self.iterations += 1;
         }
     }
@@ -214,48 +295,95 @@ impl<'s, 'a> Search<'s, 'a> {
     /// heading take over the part of the task the base cannot do; with truncation alone the
     /// other joints would keep moving as if the base had, and the solve would stall at the
     /// obstacle. The slid step is truncated again if it still runs into the obstacle.
-    fn iterate(&mut self, q: &mut DVector<f64>, error: &Vector6<f64>) {
+    fn iterate(&mut self, q: &mut DVector<f64>, error: &Vector6<f64>) -> Result<()> {
         let solver = self.solver;
-        let constrained = self.task.constrained();
-        if solver.step(
-            q,
-            error,
-            &self.jacobian,
-            constrained,
-            BaseMotion::Free,
-            &mut self.scratch,
-        ) {
-            self.damped += 1;
-        }
+        self.held = false;
+        self.damped_step(q, error, BaseMotion::Free);
         let Some(blocked_at) = self.propose(q) else {
-            q.copy_from(&self.scratch.next);
-            return;
+            return self.commit(q);
         };
         self.truncated += 1;
         if !solver.options.slide_along_obstacles {
-            q.copy_from(&self.scratch.next);
-            return;
+            return self.commit(q);
         }
         let space = self.free_space.expect("only a free space blocks the base");
         let motion = match space.outward_normal(blocked_at[0], blocked_at[1]) {
             Some([nx, ny]) => BaseMotion::Along(Vector2::new(-ny, nx)),
             None => BaseMotion::Locked,
         };
+        if let BaseMotion::Along(direction) = motion {
+            self.restricted.copy_from(&self.jacobian);
+            let along = self.jacobian.column(0) * direction.x + self.jacobian.column(1) * direction.y;
+            self.restricted.set_column(0, &along);
+            self.restricted.column_mut(1).fill(0.0);
+        }
+        self.damped_step(q, error, motion);
+        self.propose(q);
+        self.commit(q)
+    }
+
+    /// The step of eq. (4) for `motion` (with the restricted Jacobian when the base slides) and,
+    /// with a scene and the dampers on, the pairs whose damper the step breaks added one at a time
+    /// (the most broken first) as constraints of higher priority, until the step keeps them all
+    /// or no row is left.
+    fn damped_step(&mut self, q: &DVector<f64>, error: &Vector6<f64>, motion: BaseMotion) {
+        let solver = self.solver;
+        let constrained = self.task.constrained();
         let jacobian = match motion {
-            BaseMotion::Along(direction) => {
-                self.restricted.copy_from(&self.jacobian);
-                let along = self.jacobian.column(0) * direction.x + self.jacobian.column(1) * direction.y;
-                self.restricted.set_column(0, &along);
-                self.restricted.column_mut(1).fill(0.0);
-                &self.restricted
-            }
+            BaseMotion::Along(_) => &self.restricted,
             _ => &self.jacobian,
         };
-        if solver.step(q, error, jacobian, constrained, motion, &mut self.scratch) {
+        let along = match motion {
+            BaseMotion::Along(direction) => Some([direction.x, direction.y]),
+            _ => None,
+        };
+        self.scratch.constraints.clear();
+        let mut damped = solver.step(q, error, jacobian, constrained, motion, &mut self.scratch);
+        let acting = self.repairing || solver.options.collisions_from_start;
+        if let Some(collisions) = self.collisions.as_ref().filter(|c| acting && c.damps()) {
+            let dt = solver.options.dt;
+            while !self.scratch.constraints.is_full() {
+                let Some((pair, rate)) =
+                    collisions.most_violated(&self.scratch.qdot, dt, &self.scratch.constraints)
+                else {
+                    break;
+                };
+                self.scratch
+                    .constraints
+                    .push(pair, collisions.gradient(pair), rate, along);
+                damped |= solver.step(q, error, jacobian, constrained, motion, &mut self.scratch);
+            }
+            self.held |= !self.scratch.constraints.is_empty();
+        }
+        if damped {
             self.damped += 1;
         }
-        self.propose(q);
+    }
+
+    /// Moves `q` to `scratch.next`; with a scene and the dampers on, a step from a free `q`
+    /// that would bring a pair closer than the margin is halved until it does not (at most
+    /// [`COLLISION_HALVINGS`] times, after which `q` stays).
+    fn commit(&mut self, q: &mut DVector<f64>) -> Result<()> {
+        let acting = self.repairing || self.solver.options.collisions_from_start;
+        if let Some(collisions) = self.collisions.as_mut().filter(|c| acting && c.damps()) {
+            let next = &mut self.scratch.next;
+            if self.free && collisions.collides(next.as_slice())? {
+                self.held = true;
+                let mut free = false;
+                for _ in 0..COLLISION_HALVINGS {
+                    next.axpy(0.5, q, 0.5);
+                    if !collisions.collides(next.as_slice())? {
+                        free = true;
+                        break;
+                    }
+                }
+                if !free {
+                    next.copy_from(q);
+                }
+            }
+        }
         q.copy_from(&self.scratch.next);
+        Ok(())
     }
 
     /// Writes `q + qdot dt` into `scratch.next`, with the step scaled to `max_joint_step`,
@@ -265,8 +393,19 @@ impl<'s, 'a> Search<'s, 'a> {
         let solver = self.solver;
         let options = &solver.options;
         let largest = self.scratch.qdot.amax() * options.dt;
-        let scale = if largest > options.max_joint_step {
-            options.max_joint_step / largest
+        let max_step = match &self.collisions {
+            // Near an obstacle a step is trusted only as far as its linearisation: no DoF moves
+            // more than twice the smallest gap (rad or m), so that a link half a metre out swings
+            // by no more than that gap.
+            Some(collisions) if (self.repairing || options.collisions_from_start) && collisions.damps() => {
+                options
+                    .max_joint_step
+                    .min((collisions.slack * STEP_PER_GAP).max(MIN_STEP_NEAR_OBSTACLES))
+            }
+            _ => options.max_joint_step,
+        };
+        let scale = if largest > max_step {
+            max_step / largest
         } else {
             1.0
         };
@@ -287,8 +426,9 @@ impl<'s, 'a> Search<'s, 'a> {
     }
 
     /// The final check: `converged` only when FK of the best q meets the tolerance, every joint
-    /// is within its limits and the base is free.
-    fn finish(self) -> Solution {
+    /// is within its limits, the base is free and (with a scene) no checked pair is closer than
+    /// the collision margin.
+    fn finish(mut self) -> Result<Solution> {
         let solver = self.solver;
         let mut q = self.best;
         if solver.robot.base() == crate::robot::Base::Planar {
@@ -303,6 +443,11 @@ impl<'s, 'a> Search<'s, 'a> {
             _ => true,
         };
         let met_tolerance = error < solver.options.tolerance; // false for NaN too
+        let verdict = match &mut self.collisions {
+            Some(collisions) => Some(collisions.verdict(q.as_slice())?),
+            None => None,
+        };
+        let colliding = verdict.as_ref().is_some_and(|v| v.colliding.is_some());
         let status = if !met_tolerance {
             match solver.robot.tip_height_bounds() {
                 Some([low, high]) if !(low..=high).contains(&self.task.target().translation.z) => {
@@ -314,10 +459,16 @@ impl<'s, 'a> Search<'s, 'a> {
             Status::OutsideLimits
         } else if !base_free {
             Status::BaseNotFree
+        } else if colliding {
+            Status::InCollision
         } else {
             Status::Converged
         };
-        Solution {
+        let (min_distance, closest_pair) = match verdict.and_then(|v| v.closest) {
+            Some((distance, names)) => (Some(distance), Some(names)),
+            None => (None, None),
+        };
+        Ok(Solution {
             cost: solver.joint_limit_cost(q.as_slice()),
             q,
             base: solver.robot.base(),
@@ -330,14 +481,18 @@ impl<'s, 'a> Search<'s, 'a> {
             costmap_queries: 0,
             position_error,
             rotation_error,
+            min_distance,
+            closest_pair,
+            collision_queries: self.collisions.as_ref().map_or(0, |c| c.queries),
             trace: self.trace,
-        }
+        })
     }
 }
 
 /// The restarts after `first`: base poses on a circle around the target, each with the
 /// target where the arm reaches best (the tip's planar offset at mid-range), arm at mid-range,
-/// skipping those whose base is not free.
+/// skipping those whose base is not free (moved to the nearest free position instead when the
+/// solver has a scene).
 fn restarts<'s>(
     solver: &'s Solver<'_>,
     task: &'s Task,
@@ -349,6 +504,7 @@ fn restarts<'s>(
     let target = task.target().translation;
     let toward = (target.y - first[1]).atan2(target.x - first[0]) - reach.y.atan2(reach.x);
     let mid = &solver.centres;
+    let moves_out = solver.scene.is_some();
     (1..=solver.options.max_restarts).filter_map(move |k| {
         if !planar {
             return None;
@@ -362,7 +518,14 @@ fn restarts<'s>(
         q[1] = target.y - (s * reach.x + c * reach.y);
         q[2] = heading;
         match free_space {
-            Some(space) if !space.is_free(q[0], q[1]) => None,
+            // With a scene (whose furniture covers much of the circle) a restart in an obstacle
+            // moves to the nearest free position; without one it is skipped.
+            Some(space) if !space.is_free(q[0], q[1]) => {
+                let [x, y] = nearest_free(space, [q[0], q[1]]).filter(|_| moves_out)?;
+                q[0] = x;
+                q[1] = y;
+                Some(q)
+            }
             _ => Some(q),
         }
     })

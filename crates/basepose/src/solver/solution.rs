@@ -10,8 +10,8 @@ use nalgebra::DVector;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Status {
-    /// The final check passed: the error is below tolerance, the joints are within their limits
-    /// and the base is free.
+    /// The final check passed: the error is below tolerance, the joints are within their limits,
+    /// the base is free and (with a scene) no checked pair is closer than the collision margin.
     Converged,
     /// The iteration budget ran out while the error was still falling: more iterations may
     /// converge.
@@ -31,6 +31,12 @@ pub enum Status {
     OutsideLimits,
     /// The best configuration puts the base centre where the costmap does not allow it.
     BaseNotFree,
+    /// Obstacles of the scene, or the robot's own links, held the step back in most of the last
+    /// iterations and the error stopped falling: no collision-free way to the target was found.
+    CollisionBlocked,
+    /// The best configuration has a pair closer than the collision margin (see
+    /// [`Solution::closest_pair`]).
+    InCollision,
 }
 
 /// How many of an attempt's last iterations [`Status`] is diagnosed from.
@@ -49,11 +55,13 @@ impl Status {
             Status::Stalled => "stalled",
             Status::OutsideLimits => "outside_limits",
             Status::BaseNotFree => "base_not_free",
+            Status::CollisionBlocked => "collision_blocked",
+            Status::InCollision => "in_collision",
         }
     }
 
     /// Every status, in declaration order.
-    pub const ALL: [Status; 8] = [
+    pub const ALL: [Status; 10] = [
         Status::Converged,
         Status::MaxIterations,
         Status::OutOfReach,
@@ -62,6 +70,8 @@ impl Status {
         Status::Stalled,
         Status::OutsideLimits,
         Status::BaseNotFree,
+        Status::CollisionBlocked,
+        Status::InCollision,
     ];
 
     /// What the status means, in a sentence for a person.
@@ -75,6 +85,8 @@ impl Status {
             Status::Stalled => "the error stopped falling (a local minimum, or an orientation the arm cannot take there)",
             Status::OutsideLimits => "the best configuration has a joint outside its limits",
             Status::BaseNotFree => "the best configuration puts the base where the costmap does not allow it",
+            Status::CollisionBlocked => "obstacles or the robot's own links held the step back: no collision-free way to the target was found",
+            Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
         }
     }
 }
@@ -128,6 +140,15 @@ pub struct Solution {
     pub rotation_error: f64,
     /// The joint-limit cost H of eq. (7) with k_i = 1 at `q`.
     pub cost: f64,
+    /// With a scene: the smallest signed distance (m) over the checked pairs at `q` (robot
+    /// against scene, and robot against itself when self-collision is on); `None` without a
+    /// scene, or when nothing is checked.
+    pub min_distance: Option<f64>,
+    /// The names of that pair: a link and an obstacle, or two links.
+    pub closest_pair: Option<(String, String)>,
+    /// The collision queries the solve made (each checks the whole robot at one configuration),
+    /// the final check included; 0 without a scene.
+    pub collision_queries: usize,
     /// Every iteration, when [`SolverOptions::record`](crate::SolverOptions::record) is set.
     pub trace: Vec<TraceRow>,
 }

@@ -3,6 +3,7 @@
 
 use nalgebra::{DVector, Matrix6, Matrix6xX, Vector2, Vector3, Vector6};
 
+use super::constrained::Constraints;
 use super::linalg::{solve_spd, weighted_gram};
 use super::Solver;
 
@@ -38,6 +39,16 @@ pub(super) struct Scratch {
     pub(super) gradient: DVector<f64>,
     pub(super) qdot: DVector<f64>,
     pub(super) next: DVector<f64>,
+    /// The collision cost's gradient `d(H_collision)/dq` (eq. 10), added to the nullspace pull
+    /// (times W^-1) when `collision_pull` is set.
+    pub(super) collision_gradient: DVector<f64>,
+    /// Whether the collision cost pulls in this step.
+    pub(super) collision_pull: bool,
+    /// The fading of the nullspace terms by the error in this step (the collision cost fades as
+    /// the joint-limit term does, without its decay over restarts).
+    pub(super) collision_fade: f64,
+    /// The velocity dampers active in this step (none without a scene).
+    pub(super) constraints: Constraints,
 }
 
 impl Scratch {
@@ -55,6 +66,10 @@ impl Scratch {
             gradient: DVector::zeros(n),
             qdot: DVector::zeros(n),
             next: DVector::zeros(n),
+            collision_gradient: DVector::zeros(n),
+            collision_pull: false,
+            collision_fade: 1.0,
+            constraints: Constraints::new(n),
         }
     }
 }
@@ -90,7 +105,8 @@ impl Solver<'_> {
             }
         }
         let task = self.clipped_gain_error(error);
-        let fade = self.null_space_scale(error.norm()) * scratch.spring;
+        scratch.collision_fade = self.null_space_scale(error.norm());
+        let fade = scratch.collision_fade * scratch.spring;
         let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
         if let BaseMotion::Along(direction) = base {
             let rate = scratch.qdot[0];
@@ -191,6 +207,28 @@ impl Solver<'_> {
                 * (q[i] - self.centres[i]);
             pulling |= scratch.gradient[i] != 0.0;
         }
+        if scratch.collision_pull {
+            let fade = scratch.collision_fade;
+            for i in 0..q.len() {
+                scratch.gradient[i] += fade * inverse_weights[i] * scratch.collision_gradient[i];
+            }
+            pulling = true;
+        }
+        if !scratch.constraints.is_empty() {
+            let (multipliers, damped) = scratch.constraints.step(
+                &scratch.active,
+                jacobian,
+                task,
+                constrained,
+                &scratch.gradient,
+                &mut scratch.qdot,
+            );
+            scratch.multipliers = multipliers;
+            scratch.null_multipliers = Vector6::zeros();
+            scratch.metric_used = false;
+            scratch.null_space_scale = null_space_scale;
+            return damped;
+        }
         let metric = self.null_space_metric.as_ref().filter(|_| pulling);
         // A = J W^-1 J^T (and A' = J P W^-1 J^T); a free row has 1 on the diagonal so that A
         // stays invertible and its multiplier comes out 0.
@@ -239,12 +277,15 @@ impl Solver<'_> {
         scratch: &Scratch,
     ) -> f64 {
         let column = jacobian.column(i);
-        let pull = scratch.null_space_scale * w * self.limit_gradient_scale[i] * (q[i] - self.centres[i]);
+        let mut pull = scratch.null_space_scale * w * self.limit_gradient_scale[i] * (q[i] - self.centres[i]);
+        if scratch.collision_pull {
+            pull += scratch.collision_fade * w * scratch.collision_gradient[i];
+        }
         let projected = match (&self.null_space_metric, scratch.metric_used) {
             (Some(p), true) => w * p[i] * column.dot(&scratch.null_multipliers),
             _ => 0.0,
         };
-        w * column.dot(&scratch.multipliers) - pull + projected
+        w * column.dot(&scratch.multipliers) - pull + projected + scratch.constraints.joint_share(i, w)
     }
 
     /// The factor on the joint-limit term at error norm `error` (see
