@@ -47,16 +47,21 @@ pub(super) struct Verdict {
 
 impl<'a> Collisions<'a> {
     pub(super) fn new(robot: &'a Robot, scene: &'a Scene, options: &SolverOptions) -> Result<Self> {
+        let query = CollisionQuery::new(robot)?;
+        // Room for every pair at once, so that no iteration allocates.
+        let model = query.model();
+        let pairs =
+            model.moving_pair_count() + model.constant_pairs().count() + model.links().len() * scene.len();
         Ok(Collisions {
-            query: CollisionQuery::new(robot)?,
+            query,
             scene,
             self_collision: options.self_collision,
             activation: options.activation_distance,
             margin: options.collision_margin,
             gain: options.collision_gain,
             damper: options.collision_damper,
-            near: Vec::new(),
-            gradients: Vec::new(),
+            near: Vec::with_capacity(pairs),
+            gradients: Vec::with_capacity(pairs * robot.dof()),
             dof: robot.dof(),
             queries: 0,
             slack: f64::INFINITY,

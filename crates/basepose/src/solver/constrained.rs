@@ -198,7 +198,13 @@ impl Constraints {
             qdot[i] = (0..m).map(|k| self.y[(i, k)] * z[k]).sum();
         }
         // J M and A_2 = J M J^T; free rows get 1 on the diagonal and a zero right-hand side.
-        self.jm.gemm(1.0, jacobian, &self.m, 0.0);
+        // (Written out: nalgebra's gemm hands large products to matrixmultiply, which allocates
+        // its packing buffers.)
+        for j in 0..n {
+            for r in 0..6 {
+                self.jm[(r, j)] = (0..n).map(|i| jacobian[(r, i)] * self.m[(i, j)]).sum();
+            }
+        }
         let mut a2 = Matrix6::zeros();
         for r in 0..6 {
             for k in r..6 {
