@@ -100,6 +100,10 @@ pub struct SolverOptions {
     /// obstacles met on the way trap the arm in front of them), and a repair that does not free
     /// the pose within a few dozen iterations gives way to the next start.
     pub collisions_from_start: bool,
+    /// The most restarts of a solve with a scene (in place of `max_restarts`): furniture traps
+    /// more attempts than an open floor does. Its restarts also start the arm from a seeded
+    /// random posture, and one in an obstacle moves to the nearest free base position.
+    pub collision_restarts: usize,
 }
 
 impl SolverOptions {
@@ -127,6 +131,7 @@ impl SolverOptions {
             slide_along_obstacles: false,
             collision_damper: 0.0,
             collisions_from_start: true,
+            collision_restarts: 0,
             ..SolverOptions::default()
         }
     }
@@ -168,6 +173,7 @@ impl Default for SolverOptions {
             self_collision: true,
             collision_damper: 0.5,
             collisions_from_start: false,
+            collision_restarts: 24,
         }
     }
 }

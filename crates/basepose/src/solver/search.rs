@@ -3,6 +3,8 @@
 //! check.
 
 use nalgebra::{DVector, Matrix6xX, Vector2, Vector6};
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
 
 use super::collision::Collisions;
 use super::step::{BaseMotion, Scratch};
@@ -90,6 +92,8 @@ pub(super) struct Search<'s, 'a> {
     /// truncation and the smaller steps near obstacles act only then (or from the start with
     /// [`SolverOptions::collisions_from_start`](super::SolverOptions::collisions_from_start)).
     repairing: bool,
+    /// Whether this attempt evaluates the collision terms from its first iteration.
+    from_start: bool,
     jacobian: Matrix6xX<f64>,
     /// The Jacobian with the base's translation restricted to one direction (sliding).
     restricted: Matrix6xX<f64>,
@@ -130,6 +134,7 @@ impl<'s, 'a> Search<'s, 'a> {
             free: true,
             held: false,
             repairing: false,
+            from_start: false,
             jacobian: Matrix6xX::zeros(n),
             restricted: Matrix6xX::zeros(n),
             scratch: Scratch::new(n),
@@ -208,6 +213,7 @@ impl<'s, 'a> Search<'s, 'a> {
         // collision and now pushes the colliding pairs apart while the pose is held).
         let mut repair: Option<usize> = None;
         self.repairing = false;
+        self.from_start = options.collisions_from_start;
         loop {
             let tip = solver.robot.fk_jacobian_into(q.as_slice(), &mut self.jacobian);
             let error = self.task.error_with(&tip, options.twist_swing_error);
@@ -215,7 +221,7 @@ impl<'s, 'a> Search<'s, 'a> {
             if let Some(collisions) = &mut self.collisions {
                 // Checked while repairing, whenever the pose is reached (converge or repair?), and
                 // in every iteration when the collision terms act from the start.
-                if self.repairing || norm < options.tolerance || options.collisions_from_start {
+                if self.repairing || norm < options.tolerance || self.from_start {
                     self.free = collisions.observe(q.as_slice())?;
                     self.scratch.collision_pull = collisions.pulls();
                     if self.scratch.collision_pull {
@@ -251,7 +257,7 @@ impl<'s, 'a> Search<'s, 'a> {
             }
             if norm < options.tolerance && self.collisions.is_some() && repair.is_none() {
                 repair = Some(0);
-                self.repairing = !options.collisions_from_start;
+                self.repairing = !self.from_start;
             }
             if self.iterations >= options.max_iterations {
                 return Ok(end(self, found_best, false, attempt_best, window_start));
@@ -339,7 +345,7 @@ impl<'s, 'a> Search<'s, 'a> {
         };
         self.scratch.constraints.clear();
         let mut damped = solver.step(q, error, jacobian, constrained, motion, &mut self.scratch);
-        let acting = self.repairing || solver.options.collisions_from_start;
+        let acting = self.repairing || self.from_start;
         if let Some(collisions) = self.collisions.as_ref().filter(|c| acting && c.damps()) {
             let dt = solver.options.dt;
             while !self.scratch.constraints.is_full() {
@@ -364,7 +370,7 @@ impl<'s, 'a> Search<'s, 'a> {
     /// that would bring a pair closer than the margin is halved until it does not (at most
     /// [`COLLISION_HALVINGS`] times, after which `q` stays).
     fn commit(&mut self, q: &mut DVector<f64>) -> Result<()> {
-        let acting = self.repairing || self.solver.options.collisions_from_start;
+        let acting = self.repairing || self.from_start;
         if let Some(collisions) = self.collisions.as_mut().filter(|c| acting && c.damps()) {
             let next = &mut self.scratch.next;
             if self.free && collisions.collides(next.as_slice())? {
@@ -397,11 +403,9 @@ impl<'s, 'a> Search<'s, 'a> {
             // Near an obstacle a step is trusted only as far as its linearisation: no DoF moves
             // more than twice the smallest gap (rad or m), so that a link half a metre out swings
             // by no more than that gap.
-            Some(collisions) if (self.repairing || options.collisions_from_start) && collisions.damps() => {
-                options
-                    .max_joint_step
-                    .min((collisions.slack * STEP_PER_GAP).max(MIN_STEP_NEAR_OBSTACLES))
-            }
+            Some(collisions) if (self.repairing || self.from_start) && collisions.damps() => options
+                .max_joint_step
+                .min((collisions.slack * STEP_PER_GAP).max(MIN_STEP_NEAR_OBSTACLES)),
             _ => options.max_joint_step,
         };
         let scale = if largest > max_step {
@@ -491,8 +495,10 @@ impl<'s, 'a> Search<'s, 'a> {
 
 /// The restarts after `first`: base poses on a circle around the target, each with the
 /// target where the arm reaches best (the tip's planar offset at mid-range), arm at mid-range,
-/// skipping those whose base is not free (moved to the nearest free position instead when the
-/// solver has a scene).
+/// skipping those whose base is not free. With a scene there are
+/// [`SolverOptions::collision_restarts`](super::SolverOptions::collision_restarts) of them, a
+/// restart in an obstacle moves to the nearest free position, and the arm starts from a seeded
+/// random posture.
 fn restarts<'s>(
     solver: &'s Solver<'_>,
     task: &'s Task,
@@ -505,7 +511,12 @@ fn restarts<'s>(
     let toward = (target.y - first[1]).atan2(target.x - first[0]) - reach.y.atan2(reach.x);
     let mid = &solver.centres;
     let moves_out = solver.scene.is_some();
-    (1..=solver.options.max_restarts).filter_map(move |k| {
+    let count = if moves_out {
+        solver.options.collision_restarts
+    } else {
+        solver.options.max_restarts
+    };
+    (1..=count).filter_map(move |k| {
         if !planar {
             return None;
         }
@@ -514,6 +525,21 @@ fn restarts<'s>(
         let heading = toward + turn;
         let (s, c) = heading.sin_cos();
         let mut q = mid.clone();
+        if moves_out {
+            // With a scene, the arm starts half-way from mid-range to a configuration drawn at
+            // random (the same for every solve): a restart should not bring the arm back into
+            // the posture whose answer collided.
+            let mut rng = SmallRng::seed_from_u64(k as u64);
+            for (i, dof) in solver.robot.dofs().iter().enumerate().skip(3) {
+                let (low, high) = if dof.is_bounded() {
+                    (dof.lower, dof.upper)
+                } else {
+                    (-std::f64::consts::PI, std::f64::consts::PI)
+                };
+                let drawn = low + rng.random_range(0.0..1.0) * (high - low);
+                q[i] = 0.5 * (mid[i] + drawn);
+            }
+        }
         q[0] = target.x - (c * reach.x - s * reach.y);
         q[1] = target.y - (s * reach.x + c * reach.y);
         q[2] = heading;
