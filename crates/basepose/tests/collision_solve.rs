@@ -134,7 +134,7 @@ fn a_target_inside_an_obstacle_is_never_converged() {
 
 /// Where the collision-unaware answer is already free, the scene solve returns it unchanged:
 /// the same configuration after the same iterations (collisions are checked only once the pose
-/// is reached).
+/// is reached). Solves that restart differ: a scene solve's restarts start the arm elsewhere.
 #[test]
 fn a_free_answer_is_the_answer_without_a_scene() {
     let (robot, options) = amigo_scene_only();
@@ -145,18 +145,25 @@ fn a_free_answer_is_the_answer_without_a_scene() {
         .unwrap();
     let unaware = Solver::new(&robot, options.clone()).unwrap();
     let aware = Solver::new(&robot, options).unwrap().with_scene(&scene).unwrap();
+    let mut compared = 0;
     for task in common::reachable_tasks(&robot, 40, 11) {
         let q0 = robot.mid_configuration();
         let a = unaware.solve(&task, q0.as_slice()).unwrap();
         let b = aware.solve(&task, q0.as_slice()).unwrap();
+        assert!(b.converged);
+        assert!(a.min_distance.is_none() && b.min_distance.is_some());
+        if a.restarts > 0 {
+            continue;
+        }
+        compared += 1;
         assert_eq!(a.q, b.q);
-        assert_eq!((a.iterations, a.status), (b.iterations, b.status));
+        assert_eq!((a.iterations, a.status, b.restarts), (b.iterations, b.status, 0));
         assert_eq!(
             b.collision_queries, 3,
             "one check at the pose, then the verdict's two"
         );
-        assert!(a.min_distance.is_none() && b.min_distance.is_some());
     }
+    assert!(compared >= 30, "only {compared} of 40 solved without a restart");
 }
 
 /// Over random table scenes with targets from random collision-free configurations (so that a
