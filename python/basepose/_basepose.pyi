@@ -63,7 +63,7 @@ class InputError(BaseposeError, ValueError):
     """An argument has the wrong type or shape, a NaN or infinity, or a value out of its range."""
 
 class UrdfError(BaseposeError, ValueError):
-    """A URDF is malformed, or its chain to the tip cannot be used."""
+    """A URDF (or SRDF) is malformed, its chain to the tip cannot be used, or the robot has no collision model (or base geometry) for what was asked."""
 
 class LinkNotFoundError(UrdfError):
     """The URDF has no link of that name; the message lists the nearest names."""
@@ -90,7 +90,7 @@ _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
 
 class BaseposeWarning(UserWarning):
-    """A warning about input basepose could use, such as a mesh it had to approximate."""
+    """What loading a robot found questionable but not wrong: no base footprint from the URDF, SRDF pairs naming links the URDF lacks, links that overlap whatever the chain does (also in Robot.warnings)."""
 
 _ShapeKind = Literal["box", "cylinder", "sphere", "capsule", "mesh"]
 _DisabledReason = Literal["rigid", "adjacent", "srdf", "user"]
@@ -102,8 +102,11 @@ class Robot:
     joints from the URDF's root link to the tip (unless ``base="fixed"``), with forward kinematics
     and the Jacobian of the tip.
 
-    Immutable and thread-safe; picklable (through its URDF text). Build one with
-    ``Robot.from_urdf``.
+    With the URDF's ``<collision>`` elements it also holds the collision model of every link:
+    ``collisions``, ``in_collision`` and ``min_distance`` against itself and a ``Scene``.
+
+    Immutable and thread-safe; picklable (through its URDF and SRDF text and its options). Build
+    one with ``Robot.from_urdf``.
     """
     @staticmethod
     def from_urdf(
@@ -116,13 +119,21 @@ class Robot:
         srdf: _Path | None = None,
         joint_positions: dict[str, float] | None = None,
         collision: bool = True,
-        ) -> Robot:
-        """Loads the chain from the URDF's root link to ``tip``.
+    ) -> Robot:
+        """Loads the chain from the URDF's root link to ``tip``, and the collision model of every
+        link.
 
         The unique path from the root to the tip becomes the chain: revolute, continuous and
         prismatic joints are degrees of freedom in order, fixed joints fold into constant
-        transforms, joints off the path are ignored. Axes are normalised; a mimic joint on the
-        chain follows its master (which must be an earlier joint of the chain).
+        transforms. Axes are normalised; a mimic joint on the chain follows its master (which must
+        be an earlier joint of the chain). The ``<collision>`` elements of every link make the
+        collision model: links on the chain move with their joints, links off it (the other arm,
+        the head, fingers) hang rigidly from the chain link they descend from, their own joints at
+        ``joint_positions`` or 0 clamped into their limits. Meshes are their convex hulls.
+
+        What loading finds questionable (no base footprint, SRDF pairs naming links the URDF
+        lacks, checked pairs that overlap whatever the chain does) is a ``BaseposeWarning`` and in
+        ``Robot.warnings``.
 
         Args:
             path_or_xml: A URDF file (str or os.PathLike), or URDF XML text (a str starting with
@@ -133,16 +144,29 @@ class Robot:
                 ground plane; ``"fixed"`` gives the arm chain alone.
             soft_limits: Use each joint's ``<safety_controller>`` soft limits where it has them
                 (clipped to the hard ones).
+            package_dirs: Folders holding ROS packages, where ``package://pkg/...`` mesh URIs are
+                looked for (``<dir>/pkg/...``) before ``ROS_PACKAGE_PATH``. ``file://`` and
+                relative paths are taken from the URDF's folder.
+            srdf: A MoveIt SRDF (path or XML text) whose ``<disable_collisions>`` pairs are not
+                checked; pairs naming links the URDF lacks are ignored (``ignored_srdf_pairs``).
+            joint_positions: Positions (rad or m) of joints off the chain, by name; the others
+                stay at 0 clamped into their limits, mimic joints follow their masters.
+            collision: Load the collision model; False gives the kinematic chain alone (for a
+                robot whose meshes are not at hand).
 
         Returns:
             Robot: The chain; continuous joints and the base are unbounded.
 
         Raises:
-            FileReadError: The file is missing, not a regular file, or too large.
-            UrdfError: Malformed XML, not a tree, a joint without the limits its type needs, a
-                duplicate name, a floating or planar joint on the chain, bad limits or axes.
+            FileReadError: The URDF or SRDF file is missing, not a regular file, or too large; or
+                a collision mesh cannot be found or read (the message names the link, the URI and
+                every place tried).
+            UrdfError: Malformed XML (URDF or SRDF), not a tree, a joint without the limits its
+                type needs, a duplicate name, a floating or planar joint on the chain, bad limits
+                or axes, a bad collision shape.
             LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
-            InputError: Arguments of the wrong type.
+            InputError: Arguments of the wrong type, or a joint position for a joint that is not
+                off the chain, is not movable, or is outside its limits.
         """
     @property
     def name(self) -> str:
@@ -234,39 +258,168 @@ class Robot:
             InputError: q of the wrong shape, or not finite.
         """
     def base_footprint(self, max_height: float | None = None) -> _Array:
-        """The base's footprint on the ground: the collision primitives of the root link and of the
-        links fixed to it, projected onto the ground (round shapes by circumscribed polygons).
+        """The base's footprint on the ground: the floor projection of the collision shapes of the
+        links that do not move relative to the base during a solve (the root link, the links fixed
+        to it, and off-chain links such as casters hanging from them), meshes by their convex
+        hulls, round shapes by circumscribed polygons, cut at ``max_height`` if given.
+
+        Args:
+            max_height: Leave out what is above this height (m, in the root link's frame, which
+                is on the floor for a mobile base); None for all of it.
 
         Returns:
             numpy.ndarray: An (N, 2) polygon (counter-clockwise convex hull) in the base frame;
             ``Costmap.inflate(robot)`` inflates by its circumscribed radius.
 
         Raises:
-            UrdfError: The base has no primitive collision shape.
+            UrdfError: The base has no collision shape (below ``max_height``), or its meshes
+                were not read (``collision=False``).
         """
     @property
-    def has_collision_model(self) -> bool: ...
+    def has_collision_model(self) -> bool:
+        """Whether the robot has a collision model: its URDF has ``<collision>`` elements and it was
+        loaded with ``collision=True``. Without one, the collision queries raise ``UrdfError``.
+        """
     @property
-    def collision_links(self) -> list[str]: ...
+    def collision_links(self) -> list[str]:
+        """The links with collision geometry, in URDF order (empty without a collision model)."""
     @property
-    def checked_collision_pairs(self) -> list[tuple[str, str]]: ...
+    def checked_collision_pairs(self) -> list[tuple[str, str]]:
+        """The pairs of links checked for self-collision, ``(a, b)`` in URDF order."""
     @property
-    def disabled_collision_pairs(self) -> list[tuple[str, str, _DisabledReason]]: ...
+    def disabled_collision_pairs(self) -> list[tuple[str, str, _DisabledReason]]:
+        """The pairs of links that are not checked, ``(a, b, reason)``: ``"rigid"`` (connected only
+        through fixed joints), ``"adjacent"`` (one joint apart, counting links connected through
+        fixed joints as one), ``"srdf"`` (the SRDF's ``<disable_collisions>``) or ``"user"``
+        (``with_disabled_collisions``).
+        """
     @property
-    def constant_collision_pairs(self) -> list[tuple[str, str, float]]: ...
+    def constant_collision_pairs(self) -> list[tuple[str, str, float]]:
+        """The checked pairs whose relative pose cannot change during a solve (both links carried by
+        the same joint of the chain), ``(a, b, distance)``, nearest first: their distance was
+        computed once, when the robot was loaded.
+        """
     @property
-    def ignored_srdf_pairs(self) -> list[tuple[str, str]]: ...
+    def ignored_srdf_pairs(self) -> list[tuple[str, str]]:
+        """The SRDF's ``<disable_collisions>`` pairs that name a link the URDF does not have, which
+        are ignored (as MoveIt ignores them).
+        """
     @property
-    def warnings(self) -> list[str]: ...
-    def with_disabled_collisions(self, pairs: Sequence[tuple[str, str] | Sequence[str]]) -> Robot: ...
-    def collisions(
-        self, q: _ArrayLike, scene: Scene | None = None, *, margin: float = 0.0
-    ) -> list[Contact]: ...
-    def in_collision(self, q: _ArrayLike, scene: Scene | None = None, *, margin: float = 0.0) -> bool: ...
-    def min_distance(self, q: _ArrayLike, scene: Scene | None = None) -> Contact | None: ...
-    def distance_gradient(self, q: _ArrayLike, contact: Contact) -> _Array: ...
-    def collision_shapes(self, q: _ArrayLike) -> list[PosedShape]: ...
-    def sample_collision_pairs(self, samples: int = 10000, *, seed: int = 0) -> SampledPairs: ...
+    def warnings(self) -> list[str]:
+        """What loading found questionable but not wrong: a base without a footprint, SRDF pairs
+        naming links the URDF lacks, checked pairs that overlap whatever the chain does.
+        """
+    def with_disabled_collisions(self, pairs: Sequence[tuple[str, str] | Sequence[str]]) -> Robot:
+        """The same robot with more pairs of links left unchecked.
+
+        Args:
+            pairs: ``(link, link)`` pairs of names, e.g. ``SampledPairs.disabled``; a pair naming
+                a link without collision geometry changes nothing.
+
+        Returns:
+            Robot: A new robot (this one is unchanged); it pickles with the pairs.
+
+        Raises:
+            LinkNotFoundError: A name that is not a link of the URDF.
+            UrdfError: The robot has no collision model.
+            InputError: ``pairs`` is not a sequence of pairs of names.
+        """
+    def collisions(self, q: _ArrayLike, scene: Scene | None = None, *, margin: float = 0.0) -> list[Contact]:
+        """Every checked pair closer than ``margin`` at ``q``: pairs of links (self-collision) and,
+        with ``scene``, pairs of a link and an obstacle; one entry per pair, the minimum over
+        their shapes, in the map frame.
+
+        Args:
+            q: A configuration, (dof,).
+            scene: Obstacles, or None for self-collision only.
+            margin: The distance (m, >= 0) within which a pair is reported; touching counts at 0.
+
+        Returns:
+            list[Contact]: Pairs of links first, then links and obstacles.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: q of the wrong shape or not finite, a negative margin, or scene not a
+                Scene.
+        """
+    def in_collision(self, q: _ArrayLike, scene: Scene | None = None, *, margin: float = 0.0) -> bool:
+        """Whether some checked pair is closer than ``margin`` at ``q``: the pairs of
+        ``collisions``, stopping at the first.
+
+        Args:
+            q: A configuration, (dof,).
+            scene: Obstacles, or None for self-collision only.
+            margin: The distance (m, >= 0); touching counts at 0.
+
+        Returns:
+            bool: True if ``collisions(q, scene, margin=margin)`` would not be empty.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: As ``collisions``.
+        """
+    def min_distance(self, q: _ArrayLike, scene: Scene | None = None) -> Contact | None:
+        """The nearest checked pair at ``q``, however far.
+
+        Args:
+            q: A configuration, (dof,).
+            scene: Obstacles, or None for self-collision only.
+
+        Returns:
+            Contact | None: None when nothing is checked (one collision link and no obstacle).
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: As ``collisions``.
+        """
+    def distance_gradient(self, q: _ArrayLike, contact: Contact) -> _Array:
+        """The gradient of a contact's distance with respect to q: ``n^T (J_b(p_b) - J_a(p_a))``,
+        the linear Jacobians of the witness points on their links (an obstacle does not move),
+        ``n`` the normal from a to b. Exact where the witness points are unique.
+
+        Args:
+            q: The configuration the contact was computed at, (dof,).
+            contact: A contact of this robot's ``collisions`` or ``min_distance``.
+
+        Returns:
+            numpy.ndarray: d(distance)/dq, (dof,).
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: q of the wrong shape or not finite, or a contact of another robot.
+        """
+    def collision_shapes(self, q: _ArrayLike) -> list[PosedShape]:
+        """The robot's collision shapes at ``q``, read-only, for a viewer or a plot: one per
+        ``<collision>`` element, links in URDF order.
+
+        Args:
+            q: A configuration, (dof,).
+
+        Returns:
+            list[PosedShape]: Each with its link's name, kind, dimensions (or hull vertices and
+            triangles) and pose in the map frame.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: q of the wrong shape, or not finite.
+        """
+    def sample_collision_pairs(self, samples: int = 10000, *, seed: int = 0) -> SampledPairs:
+        """Samples the whole tree as MoveIt's setup assistant does, for robots that come without an
+        SRDF: every movable joint uniformly within its limits (continuous ones in [-pi, pi]),
+        every pair of links neither rigidly connected nor adjacent tested for intersection.
+
+        Args:
+            samples: How many configurations (>= 1); more make a "never" pair rarer to miss.
+            seed: The random seed (the result does not depend on the number of threads).
+
+        Returns:
+            SampledPairs: The pairs in collision always and never; pass ``disabled`` to
+            ``with_disabled_collisions``.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: A bad count or seed.
+        """
     def to_urdf(self) -> str:
         """The chain as URDF text, with the virtual base joints ``base_x``, ``base_y`` (prismatic,
         +-1000 m) and ``base_theta`` (continuous) in front for a planar base, so that other tools
@@ -276,72 +429,171 @@ class Robot:
 
 @final
 class Contact:
+    """The signed distance of a pair at a configuration, in the world (map) frame: two links of the
+    robot, or a link and an obstacle of the scene; the minimum over their shapes.
+
+    ``point_b = point_a + distance * normal``: apart, the closest points and the unit normal from
+    a to b; overlapping (``distance < 0``), the deepest points and the direction in which moving
+    b by ``-distance`` separates them.
+    """
     @property
-    def a(self) -> str: ...
+    def a(self) -> str:
+        """The link of the robot (for two links, the one earlier in the URDF)."""
     @property
-    def b(self) -> str: ...
+    def b(self) -> str:
+        """The other link, or the obstacle's name."""
     @property
-    def obstacle(self) -> bool: ...
+    def obstacle(self) -> bool:
+        """Whether ``b`` is an obstacle of the scene (else a link)."""
     @property
-    def distance(self) -> float: ...
+    def distance(self) -> float:
+        """The signed distance (m): the gap, or minus the depth of penetration."""
     @property
-    def point_a(self) -> _Array: ...
+    def point_a(self) -> _Array:
+        """The witness point on ``a``, (3,), map frame."""
     @property
-    def point_b(self) -> _Array: ...
+    def point_b(self) -> _Array:
+        """The witness point on ``b``, (3,), map frame."""
     @property
-    def normal(self) -> _Array: ...
+    def normal(self) -> _Array:
+        """The unit normal from ``a`` to ``b``, (3,)."""
 
 @final
 class PosedShape:
+    """A collision shape at a pose, read-only: a link's shape at a configuration
+    (``Robot.collision_shapes``) or an obstacle's part (``Scene.shapes``).
+    """
     @property
-    def name(self) -> str: ...
+    def name(self) -> str:
+        """The link or obstacle the shape belongs to."""
     @property
-    def kind(self) -> _ShapeKind: ...
+    def kind(self) -> _ShapeKind:
+        """``"box"``, ``"cylinder"``, ``"sphere"``, ``"capsule"`` or ``"mesh"`` (a mesh's convex
+        hull).
+        """
     @property
-    def dimensions(self) -> list[float]: ...
+    def dimensions(self) -> list[float]:
+        """The sizes (m): box ``(x, y, z)`` full sides, cylinder and capsule ``(radius, length)``
+        (a capsule's length is its cylindrical part; both along the shape's z), sphere
+        ``(radius,)``, mesh ``()`` (see ``vertices``).
+        """
     @property
-    def pose(self) -> _Array: ...
+    def pose(self) -> _Array:
+        """The shape's frame in the map frame, (4, 4)."""
     @property
-    def vertices(self) -> _Array | None: ...
+    def vertices(self) -> _Array | None:
+        """A mesh's convex hull vertices in the shape's frame, (N, 3); None for a primitive."""
     @property
-    def triangles(self) -> npt.NDArray[np.int64] | None: ...
+    def triangles(self) -> npt.NDArray[np.int64] | None:
+        """The hull's triangles as rows of indices into ``vertices``, (M, 3); None for a primitive."""
     @property
-    def mesh_path(self) -> str | None: ...
+    def mesh_path(self) -> str | None:
+        """The mesh file the hull was made from; None for a primitive."""
 
 @final
 class SampledPairs:
+    """The pairs of links found always and never in collision over random configurations of the
+    whole tree (``Robot.sample_collision_pairs``), as MoveIt's setup assistant finds them.
+    """
     @property
-    def samples(self) -> int: ...
+    def samples(self) -> int:
+        """How many configurations were drawn."""
     @property
-    def tested(self) -> int: ...
+    def tested(self) -> int:
+        """How many pairs were tested (neither rigidly connected nor adjacent)."""
     @property
-    def always(self) -> list[tuple[str, str]]: ...
+    def always(self) -> list[tuple[str, str]]:
+        """Pairs in collision in every sample."""
     @property
-    def never(self) -> list[tuple[str, str]]: ...
+    def never(self) -> list[tuple[str, str]]:
+        """Pairs in collision in no sample."""
     @property
-    def default(self) -> list[tuple[str, str]]: ...
+    def default(self) -> list[tuple[str, str]]:
+        """Pairs in collision with the joints at the positions the robot was loaded with (the
+        chain's at 0 clamped into their limits), for information.
+        """
     @property
-    def disabled(self) -> list[tuple[str, str]]: ...
+    def disabled(self) -> list[tuple[str, str]]:
+        """``always + never``: what to pass to ``Robot.with_disabled_collisions``."""
 
 @final
 class Scene:
+    """Named obstacles in the map frame: boxes, cylinders, spheres, capsules and meshes (their
+    convex hulls), for the robot's collision queries and the floor costmap.
+
+    Poses are (4, 4) rigid transforms in the map frame; cylinders and capsules run along their
+    pose's z. Files are YAML after ``moveit_msgs/CollisionObject`` (see ``Scene.from_file``).
+    Picklable (through its YAML text).
+    """
     def __new__(cls, frame_id: str = "map") -> Scene: ...
-    def add_box(self, name: str, size: _ArrayLike, pose: _ArrayLike) -> None: ...
-    def add_cylinder(self, name: str, radius: float, length: float, pose: _ArrayLike) -> None: ...
-    def add_sphere(self, name: str, radius: float, pose: _ArrayLike) -> None: ...
-    def add_capsule(self, name: str, radius: float, length: float, pose: _ArrayLike) -> None: ...
-    def add_mesh(
-        self, name: str, path: _Path, pose: _ArrayLike, scale: _ArrayLike = (1.0, 1.0, 1.0)
-    ) -> None: ...
-    def remove(self, name: str) -> bool: ...
+    def add_box(self, name: str, size: _ArrayLike, pose: _ArrayLike) -> None:
+        """Adds a box of full side lengths ``size`` (x, y, z; m) centred at ``pose``.
+
+        Raises:
+            InputError: A name already taken, a size that is not positive and finite, or a pose
+                that is not a finite rigid transform (the message names the obstacle).
+        """
+    def add_cylinder(self, name: str, radius: float, length: float, pose: _ArrayLike) -> None:
+        """Adds a cylinder of ``radius`` and full ``length`` (m) along its pose's z axis.
+
+        Raises:
+            InputError: As ``add_box``.
+        """
+    def add_sphere(self, name: str, radius: float, pose: _ArrayLike) -> None:
+        """Adds a sphere of ``radius`` (m) centred at ``pose``.
+
+        Raises:
+            InputError: As ``add_box``.
+        """
+    def add_capsule(self, name: str, radius: float, length: float, pose: _ArrayLike) -> None:
+        """Adds a capsule of ``radius`` around a segment of ``length`` (m, its cylindrical part)
+        along its pose's z axis.
+
+        Raises:
+            InputError: As ``add_box``.
+        """
+    def add_mesh(self, name: str, path: _Path, pose: _ArrayLike, scale: _ArrayLike = (1.0, 1.0, 1.0)) -> None:
+        """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ) scaled by
+        ``scale``, its frame at ``pose``.
+
+        Raises:
+            FileReadError: The file is missing or unreadable.
+            InputError: A malformed or degenerate mesh, a bad scale or pose, or a name already
+                taken (the message names the obstacle and the file).
+        """
+    def remove(self, name: str) -> bool:
+        """Removes the obstacle ``name``; returns whether there was one."""
     @staticmethod
-    def from_file(path: _Path, *, package_dirs: Sequence[_Path] | None = ()) -> Scene: ...
+    def from_file(path: _Path, *, package_dirs: Sequence[_Path] | None = ()) -> Scene:
+        """Reads a scene file: YAML after ``moveit_msgs/CollisionObject`` (``frame_id`` and
+        ``objects``, each with ``id``, ``primitives`` and ``primitive_poses``, ``meshes`` and
+        ``mesh_poses``; see the Rust docs of ``basepose::Scene``). Mesh paths are relative to
+        the file's folder; ``package://`` URIs are looked for in ``package_dirs``, then
+        ``ROS_PACKAGE_PATH``.
+
+        Raises:
+            FileReadError: The file or a mesh is missing or unreadable.
+            InputError: Text that does not follow the format, or a bad obstacle (named).
+        """
     @staticmethod
     def from_yaml(
         text: str, *, base_dir: _Path | None = None, package_dirs: Sequence[_Path] | None = ()
-    ) -> Scene: ...
-    def to_file(self, path: _Path) -> None: ...
-    def to_yaml(self) -> str: ...
+    ) -> Scene:
+        """A scene from YAML text (the format of ``Scene.from_file``); relative mesh paths are
+        taken from ``base_dir`` (default: the working directory).
+
+        Raises:
+            FileReadError: A mesh is missing or unreadable.
+            InputError: As ``Scene.from_file``.
+        """
+    def to_file(self, path: _Path) -> None:
+        """Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
+
+        Raises:
+            FileReadError: The file cannot be written.
+        """
+    def to_yaml(self) -> str:
+        """The scene as YAML text (mesh paths absolute, ``package://`` URIs as given)."""
     def to_costmap(
         self,
         resolution: float,
@@ -349,12 +601,26 @@ class Scene:
         z_range: _ArrayLike = (0.0, float("inf")),
         extent: _ArrayLike | None = None,
         costmap: Costmap | None = None,
-    ) -> Costmap: ...
+    ) -> Costmap:
+        """The obstacles' floor footprint between the heights of ``z_range`` as a costmap of
+        ``resolution`` m/cell: over ``extent`` ``(xmin, xmax, ymin, ymax)``, by default the
+        scene's box with a margin; or, with ``costmap`` (a map_server map), on that map's grid,
+        a cell being an obstacle if it is in either. ``(0, the robot's height)`` is the range that
+        blocks a base.
+
+        Raises:
+            CostmapError: A bad resolution, or too many cells.
+            InputError: A reversed or NaN ``z_range``, a bad extent, or an empty scene without an
+                extent.
+        """
     @property
-    def frame_id(self) -> str: ...
+    def frame_id(self) -> str:
+        """The frame every pose is in (``map`` unless the file said otherwise)."""
     @property
-    def names(self) -> list[str]: ...
-    def shapes(self) -> list[PosedShape]: ...
+    def names(self) -> list[str]:
+        """The obstacles' names, in the order they were added."""
+    def shapes(self) -> list[PosedShape]:
+        """Every part of every obstacle, in order."""
     def __getitem__(self, name: str, /) -> list[PosedShape]: ...
     def __contains__(self, name: object, /) -> bool: ...
     def __len__(self) -> int: ...
@@ -398,6 +664,21 @@ class SolverOptions:
         record: Keep |e|, H and q of every iteration in ``Solution.trace``.
         move_out_of_obstacle: Move a base that starts in an obstacle to the nearest free position
             instead of raising ``StartPoseError``.
+        activation_distance: With a scene (``solve(..., scene=...)``): pairs closer than this
+            distance d_B (m) are pushed apart (eq. 9); must exceed ``collision_margin``.
+        collision_gain: The gain s of the collision cost ``g = s (d - d_B)^2`` of eq. (9), summed
+            over the pairs within d_B (eq. 10) and descended in the nullspace (>= 0; 0: off).
+        collision_margin: A link closer than this (m, >= 0) to an obstacle is a collision: the
+            final check refuses it and the steps keep every link this far from the scene. Two
+            links of the robot collide when they touch.
+        self_collision: Check the robot's links against each other (the pairs its collision
+            model keeps), not only against the scene.
+        collision_damper: The velocity damper on each pair within d_B, in [0, 1]: one step may
+            close a pair's gap to the margin by at most this fraction (0: off, the paper's
+            eq. 9 alone); a step that still ends closer than the margin is halved.
+        collisions_from_start: Evaluate the collision terms in every iteration, as the paper's
+            loop does; False checks collisions once the pose is reached and then repairs a pose
+            reached in collision while the task holds it.
 
     Raises:
         InputError: An option of the wrong type or out of its range, or an unknown option.
@@ -423,12 +704,19 @@ class SolverOptions:
         slide_along_obstacles: bool = ...,
         record: bool = ...,
         move_out_of_obstacle: bool = ...,
+        activation_distance: float = ...,
+        collision_gain: float = ...,
+        collision_margin: float = ...,
+        self_collision: bool = ...,
+        collision_damper: float = ...,
+        collisions_from_start: bool = ...,
     ) -> SolverOptions: ...
     @staticmethod
     def paper() -> SolverOptions:
         """The loop exactly as the paper publishes it (eqs. 4-8): plain clamping, plain truncation
         of blocked base steps, the full error in every step, no step scaling, no fading of the
-        joint-limit term, no restarts.
+        joint-limit term, no restarts; with a scene, collisions only through the nullspace cost
+        of eqs. (9)-(10) in every iteration (no velocity damper).
 
         Returns:
             SolverOptions: The paper's preset; change options with ``replace``.
@@ -454,6 +742,12 @@ class SolverOptions:
         slide_along_obstacles: bool = ...,
         record: bool = ...,
         move_out_of_obstacle: bool = ...,
+        activation_distance: float = ...,
+        collision_gain: float = ...,
+        collision_margin: float = ...,
+        self_collision: bool = ...,
+        collision_damper: float = ...,
+        collisions_from_start: bool = ...,
     ) -> SolverOptions:
         """A copy with the given options changed (the same keywords as the constructor).
 
@@ -519,6 +813,26 @@ class SolverOptions:
     @property
     def move_out_of_obstacle(self) -> bool:
         """Whether a base starting in an obstacle is moved out first."""
+    @property
+    def activation_distance(self) -> float:
+        """With a scene: the distance d_B (m) within which a pair is pushed apart (eq. 9)."""
+    @property
+    def collision_gain(self) -> float:
+        """With a scene: the gain s of the collision cost ``s (d - d_B)^2`` (eq. 9; 0: off)."""
+    @property
+    def collision_margin(self) -> float:
+        """With a scene: a link closer than this (m) to an obstacle is a collision."""
+    @property
+    def self_collision(self) -> bool:
+        """With a scene: whether the robot's links are checked against each other too."""
+    @property
+    def collision_damper(self) -> float:
+        """With a scene: the fraction of a pair's gap to the margin one step may close (0: off)."""
+    @property
+    def collisions_from_start(self) -> bool:
+        """With a scene: whether the collision terms act in every iteration (the paper's loop)
+        rather than once the pose is reached.
+        """
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
@@ -541,15 +855,18 @@ class Solution:
     @property
     def converged(self) -> bool:
         """True only after the final check: the error meets the tolerance, every joint is within
-        its limits and the base is free on the costmap.
+        its limits, the base is free on the costmap and, with a scene, no checked pair is closer
+        than ``SolverOptions.collision_margin`` (two links of the robot: touching).
         """
     @property
     def status(self) -> _Status:
         """How the solve ended: ``"converged"``, or why not: ``"max_iterations"`` (still improving
         when the budget ran out), ``"out_of_reach"`` (the target's height is beyond the tip from
         any base pose), ``"base_blocked"`` (the costmap stopped the base), ``"joint_limits"``
-        (joints held at their limits), ``"stalled"`` (a local minimum), ``"outside_limits"`` or
-        ``"base_not_free"`` (the best configuration failed the final check).
+        (joints held at their limits), ``"stalled"`` (a local minimum), ``"collision_blocked"``
+        (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
+        ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
+        a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin).
         """
     @property
     def message(self) -> str:
@@ -569,6 +886,22 @@ class Solution:
     @property
     def costmap_queries(self) -> int:
         """Costmap queries the solve made (0 without a costmap)."""
+    @property
+    def min_distance(self) -> float | None:
+        """With a scene: the smallest signed distance (m) over the checked pairs at ``q`` (links
+        against obstacles, and links against each other with ``SolverOptions.self_collision``),
+        negative for a penetration; None without a scene, or when nothing is checked.
+        """
+    @property
+    def closest_pair(self) -> tuple[str, str] | None:
+        """The pair at ``min_distance``: ``(link, obstacle)`` or ``(link, link)``; None when
+        ``min_distance`` is None.
+        """
+    @property
+    def collision_queries(self) -> int:
+        """Collision queries the solve made, each of the whole robot at one configuration, the final
+        check included (0 without a scene).
+        """
     @property
     def position_error(self) -> float:
         """Norm of the constrained position error at ``q`` (m)."""
@@ -594,6 +927,7 @@ def solve(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
+    scene: Scene | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
     options: SolverOptions | None = None,
@@ -612,6 +946,12 @@ def solve(
             the origin, or, on a costmap, at the circle-sampled initial pose around the target
             (the paper's section IV).
         costmap: Keeps the base centre where this (inflated) costmap is free.
+        scene: Keeps the whole body clear of these obstacles (in the map frame, as the costmap),
+            and of itself with ``SolverOptions.self_collision``: the pose is repaired while the
+            task holds it when it is reached in collision, and ``converged`` needs every link at
+            least ``SolverOptions.collision_margin`` from every obstacle and no two checked links
+            touching (``Solution.min_distance`` and ``closest_pair`` report the nearest pair). The
+            robot needs a collision model. An empty ``Scene()`` checks self-collision alone.
         free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
             ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
         free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
@@ -621,7 +961,8 @@ def solve(
         Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 
     Raises:
-        InputError: A bad target, q0, free axis or option (for this robot).
+        InputError: A bad target, q0, free axis, scene or option (for this robot).
+        UrdfError: A scene is given, but the robot has no collision model.
         StartPoseError: q0 puts the base in an obstacle (and ``move_out_of_obstacle`` is off).
         NoFreePoseError: On a costmap without q0, no circle sample around the target is free.
         KeyboardInterrupt: Ctrl-C while solving.
@@ -651,6 +992,17 @@ class BatchSolution:
     def costmap_queries(self) -> npt.NDArray[np.int64]:
         """Costmap queries of each solve, (N,) int64."""
     @property
+    def collision_queries(self) -> npt.NDArray[np.int64]:
+        """Collision queries of each solve, (N,) int64 (0 without a scene)."""
+    @property
+    def min_distance(self) -> _Array:
+        """The smallest signed distance over the checked pairs of each solution (m), (N,); NaN
+        where ``Solution.min_distance`` is None (no scene).
+        """
+    @property
+    def closest_pair(self) -> list[tuple[str, str] | None]:
+        """The pair at each ``min_distance``, one entry per target: ``(a, b)`` or None."""
+    @property
     def position_error(self) -> _Array:
         """Constrained position error norms (m), (N,)."""
     @property
@@ -674,6 +1026,7 @@ def solve_many(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
+    scene: Scene | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
     options: SolverOptions | None = None,
@@ -692,6 +1045,7 @@ def solve_many(
         targets: The tip's goals, an (N, 4, 4) stack of poses.
         q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``solve``).
         costmap: Keeps the base centre where this (inflated) costmap is free.
+        scene: Keeps the whole body clear of these obstacles, as in ``solve``.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         options: How the solver is tuned; None for ``SolverOptions()``.
@@ -703,8 +1057,9 @@ def solve_many(
         BatchSolution: The results as arrays, one row per target.
 
     Raises:
-        InputError: Bad targets, starts, free axes, options or threads; a target's own error
-            names its index (``targets[3]: ...``).
+        InputError: Bad targets, starts, free axes, scene, options or threads; a target's own
+            error names its index (``targets[3]: ...``).
+        UrdfError: A scene is given, but the robot has no collision model.
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
     """
 

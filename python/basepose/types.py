@@ -24,6 +24,8 @@ Status = Literal[
     "stalled",
     "outside_limits",
     "base_not_free",
+    "collision_blocked",
+    "in_collision",
 ]
 
 #: What a baseline search maximises.

@@ -128,6 +128,12 @@ const SOLVER_FIELDS: &[&str] = &[
     "slide_along_obstacles",
     "record",
     "move_out_of_obstacle",
+    "activation_distance",
+    "collision_gain",
+    "collision_margin",
+    "self_collision",
+    "collision_damper",
+    "collisions_from_start",
 ];
 
 /// Sets one field of `SolverOptions` from Python.
@@ -185,6 +191,12 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
         "slide_along_obstacles" => o.slide_along_obstacles = flag(v, name)?,
         "record" => o.record = flag(v, name)?,
         "move_out_of_obstacle" => o.move_out_of_obstacle = flag(v, name)?,
+        "activation_distance" => o.activation_distance = number(v, name)?,
+        "collision_gain" => o.collision_gain = number(v, name)?,
+        "collision_margin" => o.collision_margin = number(v, name)?,
+        "self_collision" => o.self_collision = flag(v, name)?,
+        "collision_damper" => o.collision_damper = number(v, name)?,
+        "collisions_from_start" => o.collisions_from_start = flag(v, name)?,
         _ => unreachable!("names are checked against SOLVER_FIELDS"),
     }
     Ok(())
@@ -225,6 +237,21 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
 ///     record: Keep |e|, H and q of every iteration in ``Solution.trace``.
 ///     move_out_of_obstacle: Move a base that starts in an obstacle to the nearest free position
 ///         instead of raising ``StartPoseError``.
+///     activation_distance: With a scene (``solve(..., scene=...)``): pairs closer than this
+///         distance d_B (m) are pushed apart (eq. 9); must exceed ``collision_margin``.
+///     collision_gain: The gain s of the collision cost ``g = s (d - d_B)^2`` of eq. (9), summed
+///         over the pairs within d_B (eq. 10) and descended in the nullspace (>= 0; 0: off).
+///     collision_margin: A link closer than this (m, >= 0) to an obstacle is a collision: the
+///         final check refuses it and the steps keep every link this far from the scene. Two
+///         links of the robot collide when they touch.
+///     self_collision: Check the robot's links against each other (the pairs its collision
+///         model keeps), not only against the scene.
+///     collision_damper: The velocity damper on each pair within d_B, in [0, 1]: one step may
+///         close a pair's gap to the margin by at most this fraction (0: off, the paper's
+///         eq. 9 alone); a step that still ends closer than the margin is halved.
+///     collisions_from_start: Evaluate the collision terms in every iteration, as the paper's
+///         loop does; False checks collisions once the pose is reached and then repairs a pose
+///         reached in collision while the task holds it.
 ///
 /// Raises:
 ///     InputError: An option of the wrong type or out of its range, or an unknown option.
@@ -281,6 +308,12 @@ impl PySolverOptions {
             "slide_along_obstacles" => o.slide_along_obstacles.into_bound_py_any(py),
             "record" => o.record.into_bound_py_any(py),
             "move_out_of_obstacle" => o.move_out_of_obstacle.into_bound_py_any(py),
+            "activation_distance" => o.activation_distance.into_bound_py_any(py),
+            "collision_gain" => o.collision_gain.into_bound_py_any(py),
+            "collision_margin" => o.collision_margin.into_bound_py_any(py),
+            "self_collision" => o.self_collision.into_bound_py_any(py),
+            "collision_damper" => o.collision_damper.into_bound_py_any(py),
+            "collisions_from_start" => o.collisions_from_start.into_bound_py_any(py),
             _ => unreachable!("names come from SOLVER_FIELDS"),
         }
     }
@@ -289,7 +322,7 @@ impl PySolverOptions {
 #[pymethods]
 impl PySolverOptions {
     #[new]
-    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=...)")]
+    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=...)")]
     fn new(options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = SolverOptions::default();
         apply(
@@ -304,7 +337,8 @@ impl PySolverOptions {
 
     /// The loop exactly as the paper publishes it (eqs. 4-8): plain clamping, plain truncation
     /// of blocked base steps, the full error in every step, no step scaling, no fading of the
-    /// joint-limit term, no restarts.
+    /// joint-limit term, no restarts; with a scene, collisions only through the nullspace cost
+    /// of eqs. (9)-(10) in every iteration (no velocity damper).
     ///
     /// Returns:
     ///     SolverOptions: The paper's preset; change options with ``replace``.
@@ -322,7 +356,7 @@ impl PySolverOptions {
     ///
     /// Raises:
     ///     InputError: An option of the wrong type or out of its range, or an unknown option.
-    #[pyo3(signature = (**changes), text_signature = "(self, /, *, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=...)")]
+    #[pyo3(signature = (**changes), text_signature = "(self, /, *, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=...)")]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = self.inner.clone();
         apply(
@@ -446,6 +480,43 @@ impl PySolverOptions {
     #[getter]
     fn move_out_of_obstacle(&self) -> bool {
         self.inner.move_out_of_obstacle
+    }
+
+    /// With a scene: the distance d_B (m) within which a pair is pushed apart (eq. 9).
+    #[getter]
+    fn activation_distance(&self) -> f64 {
+        self.inner.activation_distance
+    }
+
+    /// With a scene: the gain s of the collision cost ``s (d - d_B)^2`` (eq. 9; 0: off).
+    #[getter]
+    fn collision_gain(&self) -> f64 {
+        self.inner.collision_gain
+    }
+
+    /// With a scene: a link closer than this (m) to an obstacle is a collision.
+    #[getter]
+    fn collision_margin(&self) -> f64 {
+        self.inner.collision_margin
+    }
+
+    /// With a scene: whether the robot's links are checked against each other too.
+    #[getter]
+    fn self_collision(&self) -> bool {
+        self.inner.self_collision
+    }
+
+    /// With a scene: the fraction of a pair's gap to the margin one step may close (0: off).
+    #[getter]
+    fn collision_damper(&self) -> f64 {
+        self.inner.collision_damper
+    }
+
+    /// With a scene: whether the collision terms act in every iteration (the paper's loop)
+    /// rather than once the pose is reached.
+    #[getter]
+    fn collisions_from_start(&self) -> bool {
+        self.inner.collisions_from_start
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {

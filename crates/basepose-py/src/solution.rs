@@ -26,8 +26,9 @@ fn base_from_name(name: &str) -> PyResult<Base> {
 type Field<T> = (&'static str, fn(&Solution) -> T);
 
 /// The columns that solutions pickle as: numpy arrays with one row per solution (``q`` (N, dof),
-/// the flags, counts and errors (N,), ``status`` as indices into ``status_names``), and the
-/// recorded traces concatenated, with ``trace_length`` rows per solution.
+/// the flags, counts and errors (N,), ``status`` as indices into ``status_names``,
+/// ``min_distance`` with NaN where a solve had no scene), ``closest_pair`` as a list of name
+/// pairs or None, and the recorded traces concatenated, with ``trace_length`` rows per solution.
 fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let columns = PyDict::new(py);
     let n = solutions.len();
@@ -42,26 +43,30 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
         .map(|s| Status::ALL.iter().position(|&a| a == s.status).unwrap_or(0) as u8)
         .collect();
     columns.set_item("status", PyArray1::from_vec(py, codes))?;
-    let counts: [Field<usize>; 5] = [
+    let counts: [Field<usize>; 6] = [
         ("iterations", |s| s.iterations),
         ("restarts", |s| s.restarts),
         ("damped_iterations", |s| s.damped_iterations),
         ("truncated_iterations", |s| s.truncated_iterations),
         ("costmap_queries", |s| s.costmap_queries),
+        ("collision_queries", |s| s.collision_queries),
     ];
     for (name, value) in counts {
         let values: Vec<i64> = solutions.iter().map(|s| value(s) as i64).collect();
         columns.set_item(name, PyArray1::from_vec(py, values))?;
     }
-    let reals: [Field<f64>; 3] = [
+    let reals: [Field<f64>; 4] = [
         ("position_error", |s| s.position_error),
         ("rotation_error", |s| s.rotation_error),
         ("joint_limit_cost", |s| s.cost),
+        ("min_distance", |s| s.min_distance.unwrap_or(f64::NAN)),
     ];
     for (name, value) in reals {
         let values: Vec<f64> = solutions.iter().map(value).collect();
         columns.set_item(name, PyArray1::from_vec(py, values))?;
     }
+    let pairs: Vec<Option<(String, String)>> = solutions.iter().map(|s| s.closest_pair.clone()).collect();
+    columns.set_item("closest_pair", pyo3::types::PyList::new(py, pairs)?)?;
     let lengths: Vec<i64> = solutions.iter().map(|s| s.trace.len() as i64).collect();
     columns.set_item("trace_length", PyArray1::from_vec(py, lengths))?;
     let rows: Vec<&TraceRow> = solutions.iter().flat_map(|s| &s.trace).collect();
@@ -114,6 +119,20 @@ fn count_column(columns: &Bound<'_, PyDict>, name: &str, n: usize) -> PyResult<V
         .collect()
 }
 
+/// The `closest_pair` column: `n` pairs of names or None.
+fn pair_column(columns: &Bound<'_, PyDict>, n: usize) -> PyResult<Vec<Option<(String, String)>>> {
+    let pairs: Vec<Option<(String, String)>> = column(columns, "closest_pair")?.extract().map_err(|_| {
+        input_error("solution column \"closest_pair\" must be a list of (str, str) pairs or None".to_string())
+    })?;
+    if pairs.len() != n {
+        return Err(input_error(format!(
+            "solution column \"closest_pair\" has {} rows, expected {n}",
+            pairs.len()
+        )));
+    }
+    Ok(pairs)
+}
+
 /// The solutions of `to_columns`' dict (what unpickling reads back).
 fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<Vec<Solution>> {
     let columns = columns
@@ -158,6 +177,15 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
     let position_error = float_column(columns, "position_error", &[n])?;
     let rotation_error = float_column(columns, "rotation_error", &[n])?;
     let cost = float_column(columns, "joint_limit_cost", &[n])?;
+    let collision_queries = count_column(columns, "collision_queries", n)?;
+    let min_distance = float_column(columns, "min_distance", &[n])?;
+    let closest_pair = pair_column(columns, n)?;
+    if let Some(i) = (0..n).find(|&i| min_distance[i].is_nan() != closest_pair[i].is_none()) {
+        return Err(input_error(format!(
+            "solution columns \"min_distance\" and \"closest_pair\" disagree in row {i}: a distance \
+             needs its pair (NaN with None)"
+        )));
+    }
     let lengths = count_column(columns, "trace_length", n)?;
     let rows: usize = lengths.iter().sum();
     let attempts = count_column(columns, "trace_attempt", rows)?;
@@ -189,6 +217,9 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 position_error: position_error[i],
                 rotation_error: rotation_error[i],
                 cost: cost[i],
+                min_distance: (!min_distance[i].is_nan()).then_some(min_distance[i]),
+                closest_pair: closest_pair[i].clone(),
+                collision_queries: collision_queries[i],
                 trace,
             }
         })
@@ -241,7 +272,8 @@ impl PySolution {
     }
 
     /// True only after the final check: the error meets the tolerance, every joint is within
-    /// its limits and the base is free on the costmap.
+    /// its limits, the base is free on the costmap and, with a scene, no checked pair is closer
+    /// than ``SolverOptions.collision_margin`` (two links of the robot: touching).
     #[getter]
     fn converged(&self) -> bool {
         self.inner.converged
@@ -250,8 +282,10 @@ impl PySolution {
     /// How the solve ended: ``"converged"``, or why not: ``"max_iterations"`` (still improving
     /// when the budget ran out), ``"out_of_reach"`` (the target's height is beyond the tip from
     /// any base pose), ``"base_blocked"`` (the costmap stopped the base), ``"joint_limits"``
-    /// (joints held at their limits), ``"stalled"`` (a local minimum), ``"outside_limits"`` or
-    /// ``"base_not_free"`` (the best configuration failed the final check).
+    /// (joints held at their limits), ``"stalled"`` (a local minimum), ``"collision_blocked"``
+    /// (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
+    /// ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
+    /// a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin).
     #[getter]
     fn status(&self) -> &'static str {
         self.inner.status.name()
@@ -291,6 +325,28 @@ impl PySolution {
     #[getter]
     fn costmap_queries(&self) -> usize {
         self.inner.costmap_queries
+    }
+
+    /// With a scene: the smallest signed distance (m) over the checked pairs at ``q`` (links
+    /// against obstacles, and links against each other with ``SolverOptions.self_collision``),
+    /// negative for a penetration; None without a scene, or when nothing is checked.
+    #[getter]
+    fn min_distance(&self) -> Option<f64> {
+        self.inner.min_distance
+    }
+
+    /// The pair at ``min_distance``: ``(link, obstacle)`` or ``(link, link)``; None when
+    /// ``min_distance`` is None.
+    #[getter]
+    fn closest_pair(&self) -> Option<(String, String)> {
+        self.inner.closest_pair.clone()
+    }
+
+    /// Collision queries the solve made, each of the whole robot at one configuration, the final
+    /// check included (0 without a scene).
+    #[getter]
+    fn collision_queries(&self) -> usize {
+        self.inner.collision_queries
     }
 
     /// Norm of the constrained position error at ``q`` (m).
@@ -373,8 +429,8 @@ impl PySolution {
 }
 
 /// The results of ``solve_many`` as arrays, one row per target; ``batch[i]`` is the
-#[derive(Debug)]
 /// ``Solution`` of target i.
+#[derive(Debug)]
 #[pyclass(frozen, module = "basepose", name = "BatchSolution")]
 pub struct PyBatchSolution {
     pub solutions: Vec<Solution>,
@@ -425,6 +481,25 @@ impl PyBatchSolution {
     #[getter]
     fn costmap_queries<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
         self.column(py, |s| s.costmap_queries as i64)
+    }
+
+    /// Collision queries of each solve, (N,) int64 (0 without a scene).
+    #[getter]
+    fn collision_queries<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.column(py, |s| s.collision_queries as i64)
+    }
+
+    /// The smallest signed distance over the checked pairs of each solution (m), (N,); NaN
+    /// where ``Solution.min_distance`` is None (no scene).
+    #[getter]
+    fn min_distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.min_distance.unwrap_or(f64::NAN))
+    }
+
+    /// The pair at each ``min_distance``, one entry per target: ``(a, b)`` or None.
+    #[getter]
+    fn closest_pair(&self) -> Vec<Option<(String, String)>> {
+        self.solutions.iter().map(|s| s.closest_pair.clone()).collect()
     }
 
     /// Restarts of each solve, (N,) int64.

@@ -11,6 +11,7 @@ use crate::errors::{guarded, input_error, raise, Class};
 use crate::interrupt::{run_batch, InlineProgress, Pending, Progress};
 use crate::options::PySolverOptions;
 use crate::robot::PyRobot;
+use crate::scene::PyScene;
 use crate::solution::{PyBatchSolution, PySolution};
 
 /// Batches of at most this many tasks are solved on the calling thread: starting the worker
@@ -46,17 +47,23 @@ impl FreeAxes {
     }
 }
 
-/// A solver for `robot`, keeping the base free on `costmap` when there is one.
+/// A solver for `robot`, keeping the base free on `costmap` and the body clear of `scene` when
+/// they are given.
 fn solver_for<'a>(
     robot: &'a basepose::Robot,
     options: basepose::SolverOptions,
     costmap: Option<&'a basepose::Costmap>,
+    scene: Option<&'a basepose::Scene>,
 ) -> basepose::Result<basepose::Solver<'a>> {
     let solver = basepose::Solver::new(robot, options)?;
-    Ok(match costmap {
+    let solver = match costmap {
         Some(map) => solver.with_free_space(map),
         None => solver,
-    })
+    };
+    match scene {
+        Some(scene) => solver.with_scene(scene),
+        None => Ok(solver),
+    }
 }
 
 /// Solves the whole-body IK for one target: where to park the base and how to hold the arm.
@@ -73,6 +80,12 @@ fn solver_for<'a>(
 ///         the origin, or, on a costmap, at the circle-sampled initial pose around the target
 ///         (the paper's section IV).
 ///     costmap: Keeps the base centre where this (inflated) costmap is free.
+///     scene: Keeps the whole body clear of these obstacles (in the map frame, as the costmap),
+///         and of itself with ``SolverOptions.self_collision``: the pose is repaired while the
+///         task holds it when it is reached in collision, and ``converged`` needs every link at
+///         least ``SolverOptions.collision_margin`` from every obstacle and no two checked links
+///         touching (``Solution.min_distance`` and ``closest_pair`` report the nearest pair). The
+///         robot needs a collision model. An empty ``Scene()`` checks self-collision alone.
 ///     free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
 ///         ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
 ///     free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
@@ -82,14 +95,15 @@ fn solver_for<'a>(
 ///     Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 ///
 /// Raises:
-///     InputError: A bad target, q0, free axis or option (for this robot).
+///     InputError: A bad target, q0, free axis, scene or option (for this robot).
+///     UrdfError: A scene is given, but the robot has no collision model.
 ///     StartPoseError: q0 puts the base in an obstacle (and ``move_out_of_obstacle`` is off).
 ///     NoFreePoseError: On a costmap without q0, no circle sample around the target is free.
 ///     KeyboardInterrupt: Ctrl-C while solving.
 #[pyfunction]
 #[pyo3(
-    signature = (robot, target, q0 = None, *, costmap = None, free = None, free_frame = "world", options = None),
-    text_signature = "(robot, target, q0=None, *, costmap=None, free=(), free_frame='world', options=None)"
+    signature = (robot, target, q0 = None, *, costmap = None, scene = None, free = None, free_frame = "world", options = None),
+    text_signature = "(robot, target, q0=None, *, costmap=None, scene=None, free=(), free_frame='world', options=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
@@ -98,6 +112,7 @@ pub fn solve(
     target: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<&Bound<'_, PyAny>>,
+    scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     options: Option<&Bound<'_, PyAny>>,
@@ -109,11 +124,13 @@ pub fn solve(
     let task = guarded(|| free.task(target))?;
     let q0 = q0.map(|q0| finite_vector(q0, "q0", robot.dof())).transpose()?;
     let costmap = PyCostmap::argument(costmap)?;
+    let scene = PyScene::argument(scene)?;
     let pending = Pending::default();
     let ctrl_c = || pending.signalled();
     let solution = py.detach(|| {
         guarded(|| {
-            let solver = solver_for(&robot, options, costmap.as_deref())?.with_interrupt(&ctrl_c);
+            let solver =
+                solver_for(&robot, options, costmap.as_deref(), scene.as_deref())?.with_interrupt(&ctrl_c);
             let start = match &q0 {
                 Some(q0) => DVector::from_column_slice(q0),
                 None => basepose::default_start(&robot, costmap.as_deref(), &task)?,
@@ -139,6 +156,7 @@ pub fn solve(
 ///     targets: The tip's goals, an (N, 4, 4) stack of poses.
 ///     q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``solve``).
 ///     costmap: Keeps the base centre where this (inflated) costmap is free.
+///     scene: Keeps the whole body clear of these obstacles, as in ``solve``.
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
@@ -150,16 +168,17 @@ pub fn solve(
 ///     BatchSolution: The results as arrays, one row per target.
 ///
 /// Raises:
-///     InputError: Bad targets, starts, free axes, options or threads; a target's own error
-///         names its index (``targets[3]: ...``).
+///     InputError: Bad targets, starts, free axes, scene, options or threads; a target's own
+///         error names its index (``targets[3]: ...``).
+///     UrdfError: A scene is given, but the robot has no collision model.
 ///     KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
 #[pyfunction]
 #[pyo3(
     signature = (
-        robot, targets, q0 = None, *, costmap = None, free = None, free_frame = "world",
+        robot, targets, q0 = None, *, costmap = None, scene = None, free = None, free_frame = "world",
         options = None, threads = None, progress = None
     ),
-    text_signature = "(robot, targets, q0=None, *, costmap=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
+    text_signature = "(robot, targets, q0=None, *, costmap=None, scene=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_many(
@@ -168,6 +187,7 @@ pub fn solve_many(
     targets: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<&Bound<'_, PyAny>>,
+    scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     options: Option<&Bound<'_, PyAny>>,
@@ -186,6 +206,7 @@ pub fn solve_many(
         .collect::<PyResult<Vec<_>>>()?;
     let given_starts = batch_starts(&robot, q0, tasks.len())?;
     let costmap = PyCostmap::argument(costmap)?;
+    let scene = PyScene::argument(scene)?;
     let starts = |tasks: &[Task]| match &given_starts {
         Some(starts) => Ok(starts.clone()),
         None => tasks
@@ -197,7 +218,8 @@ pub fn solve_many(
         let pending = Pending::default();
         let ctrl_c = || pending.signalled();
         let mut reporter = InlineProgress::new(progress.as_ref(), tasks.len());
-        let solver = guarded(|| solver_for(&robot, options, costmap.as_deref()))?.with_interrupt(&ctrl_c);
+        let solver = guarded(|| solver_for(&robot, options, costmap.as_deref(), scene.as_deref()))?
+            .with_interrupt(&ctrl_c);
         let starts = guarded(|| starts(&tasks))?;
         let mut results = Vec::with_capacity(tasks.len());
         for (i, task) in tasks.iter().enumerate() {
@@ -214,7 +236,8 @@ pub fn solve_many(
         py.detach(|| {
             run_batch(tasks.len(), progress.as_ref(), |stop, done| {
                 guarded(|| {
-                    let solver = solver_for(&robot, options, costmap.as_deref())?.with_interrupt(stop);
+                    let solver = solver_for(&robot, options, costmap.as_deref(), scene.as_deref())?
+                        .with_interrupt(stop);
                     solver.solve_many(&tasks, &starts(&tasks)?, threads, Some(done))
                 })
             })
