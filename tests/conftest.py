@@ -100,3 +100,11 @@ def reference_poses() -> dict:
 def amigo() -> basepose.Robot:
     """AMIGO's whole-body chain to the left gripper (3 base + 1 torso + 7 arm DoFs)."""
     return basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+
+
+@pytest.fixture(scope="session")
+def scene_amigo() -> basepose.Robot:
+    """AMIGO's left-arm chain for solves with a scene (``helpers.amigo_for_scenes``)."""
+    from helpers import amigo_for_scenes
+
+    return amigo_for_scenes()

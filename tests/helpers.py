@@ -89,17 +89,71 @@ def solution_fields(solution: basepose.Solution) -> dict[str, Any]:
         "position_error": np.float64(solution.position_error).tobytes(),
         "rotation_error": np.float64(solution.rotation_error).tobytes(),
         "joint_limit_cost": np.float64(solution.joint_limit_cost).tobytes(),
+        "min_distance": None
+        if solution.min_distance is None
+        else np.float64(solution.min_distance).tobytes(),
+        "closest_pair": solution.closest_pair,
+        "collision_queries": solution.collision_queries,
         "trace": None if trace is None else {k: v.tobytes() for k, v in trace.items()},
     }
 
 
 def assert_same_batch(a: basepose.BatchSolution, b: basepose.BatchSolution) -> None:
     assert len(a) == len(b)
-    for name in ("q", "converged", "iterations", "restarts", "costmap_queries"):
+    for name in ("q", "converged", "iterations", "restarts", "costmap_queries", "collision_queries"):
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
-    for name in ("position_error", "rotation_error", "joint_limit_cost"):
+    for name in ("position_error", "rotation_error", "joint_limit_cost", "min_distance"):
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
     assert (a.base_pose is None) == (b.base_pose is None)
     assert a.status == b.status
+    assert a.closest_pair == b.closest_pair
     for i in range(len(a)):
         assert solution_fields(a[i]) == solution_fields(b[i]), i
+
+
+def amigo_for_scenes(seed: int = 0) -> basepose.Robot:
+    """The shipped AMIGO (left tip) for solves with a scene: its self-collision pairs as MoveIt's
+    setup assistant would leave them, and without the pairs the primitive model puts in collision
+    in most configurations.
+
+    Disabled: the pairs ``sample_collision_pairs`` finds always or never in collision or in
+    collision at the loaded joint positions (the off-chain right arm overlaps the torso, which
+    loading warns about), and the pairs in collision in more than half of 300 random
+    configurations (the elbow's and the wrist's neighbouring cylinders, which overlap through
+    their joints).
+    """
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", basepose.BaseposeWarning)
+        robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    sampled = robot.sample_collision_pairs(2000, seed=seed)
+    robot = robot.with_disabled_collisions(sampled.disabled + sampled.default)
+    rng = np.random.default_rng(seed)
+    counts: dict[tuple[str, str], int] = {}
+    for _ in range(300):
+        for contact in robot.collisions(robot.random_configuration(rng)):
+            counts[contact.a, contact.b] = counts.get((contact.a, contact.b), 0) + 1
+    return robot.with_disabled_collisions([pair for pair, n in counts.items() if n > 150])
+
+
+def random_table(rng: np.random.Generator) -> basepose.Scene:
+    """A box from the floor to a table top 0.5-0.9 m high, 0.8-1.6 m ahead of the origin."""
+    depth, width, top = rng.uniform(0.4, 1.0), rng.uniform(0.6, 1.6), rng.uniform(0.5, 0.9)
+    pose = np.eye(4)
+    pose[:3, 3] = [rng.uniform(0.8, 1.6), rng.uniform(-0.5, 0.5), top / 2]
+    scene = basepose.Scene()
+    scene.add_box("table", [depth, width, top], pose)
+    return scene
+
+
+def contacts_within(
+    robot: basepose.Robot, q: np.ndarray, scene: basepose.Scene, margin: float
+) -> list[tuple[str, str, float]]:
+    """What the final check of a scene solve must refuse, found by ``Robot.collisions``: a link
+    closer than ``margin`` to an obstacle, or two links of the robot closer than 0 (touching)."""
+    return [
+        (c.a, c.b, c.distance)
+        for c in robot.collisions(q, scene, margin=margin)
+        if c.distance < (margin if c.obstacle else 0.0)
+    ]

@@ -1,0 +1,298 @@
+"""basepose.solve and solve_many with a Scene: the collision-aware solve of the Rust core.
+
+A converged solution is checked here against ``Robot.collisions``, independently of the solver's
+own final check: no link closer than the collision margin to an obstacle, no two links touching.
+"""
+
+from __future__ import annotations
+
+import inspect
+import pickle
+import typing
+
+import numpy as np
+import pytest
+from helpers import assert_same_batch, contacts_within, random_table, solution_fields
+
+import basepose
+import basepose.types
+
+#: The gripper pointing down (its x axis along the world's -z).
+DOWN = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+
+COLLISION_OPTIONS = (
+    "activation_distance",
+    "collision_gain",
+    "collision_margin",
+    "self_collision",
+    "collision_damper",
+    "collisions_from_start",
+)
+
+
+def table() -> basepose.Scene:
+    """A 0.7 m high table, 0.6 m deep and 1.2 m wide, its near edge 0.7 m ahead of the origin."""
+    scene = basepose.Scene()
+    pose = np.eye(4)
+    pose[:3, 3] = [1.0, 0.0, 0.35]
+    scene.add_box("table", [0.6, 1.2, 0.7], pose)
+    return scene
+
+
+def grasp_over_the_table() -> np.ndarray:
+    """10 cm above the table top, 25 cm in from its near edge, the gripper pointing down."""
+    target = np.eye(4)
+    target[:3, :3] = DOWN
+    target[:3, 3] = [0.95, 0.1, 0.8]
+    return target
+
+
+def test_the_collision_options_are_keywords_getters_and_fields() -> None:
+    default = basepose.SolverOptions()
+    fields = default.to_dict()
+    for name in COLLISION_OPTIONS:
+        assert name in inspect.signature(basepose.SolverOptions).parameters, name
+        assert name in inspect.signature(default.replace).parameters, name
+        assert fields[name] == getattr(default, name), name
+        assert f"{name}={fields[name]!r}" in repr(default), name
+    assert basepose.SolverOptions(**fields) == default
+    changed = default.replace(
+        activation_distance=0.2,
+        collision_gain=3.0,
+        collision_margin=0.02,
+        self_collision=False,
+        collision_damper=0.25,
+        collisions_from_start=True,
+    )
+    assert [getattr(changed, name) for name in COLLISION_OPTIONS] == [0.2, 3.0, 0.02, False, 0.25, True]
+    assert {name: changed.to_dict()[name] for name in COLLISION_OPTIONS} == {
+        name: getattr(changed, name) for name in COLLISION_OPTIONS
+    }
+    assert changed.replace(**{name: fields[name] for name in COLLISION_OPTIONS}) == default
+    copy = pickle.loads(pickle.dumps(changed))
+    assert copy == changed and copy != default
+    assert [getattr(copy, name) for name in COLLISION_OPTIONS] == [0.2, 3.0, 0.02, False, 0.25, True]
+
+
+def test_the_paper_preset_evaluates_collisions_from_the_start_without_dampers() -> None:
+    default, paper = basepose.SolverOptions(), basepose.SolverOptions.paper()
+    assert not default.collisions_from_start and default.collision_damper > 0
+    assert paper.collisions_from_start and paper.collision_damper == 0
+    for name in ("activation_distance", "collision_gain", "collision_margin", "self_collision"):
+        assert getattr(paper, name) == getattr(default, name), name
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        (
+            {"activation_distance": 0.01},
+            r"solver option activation_distance is 0.01, but must be greater than collision_margin \(0.01\)",
+        ),
+        (
+            {"collision_margin": 0.2},
+            r"solver option activation_distance is 0.1, but must be greater than collision_margin \(0.2\)",
+        ),
+        ({"activation_distance": 0.0}, "solver option activation_distance is 0, but must be positive"),
+        ({"collision_damper": 1.5}, "solver option collision_damper is 1.5, but must be between 0 and 1"),
+        ({"collision_damper": -0.1}, "solver option collision_damper is -0.1, but must be between 0 and 1"),
+        ({"collision_gain": -1.0}, "solver option collision_gain is -1, but must be finite and >= 0"),
+        ({"collision_margin": -0.01}, "solver option collision_margin is -0.01, but must be finite and >= 0"),
+        ({"collision_gain": float("nan")}, "solver option collision_gain is NaN"),
+        ({"collision_gain": True}, "collision_gain must be a number, got True"),
+        ({"self_collision": 1}, "self_collision must be True or False, got 1"),
+        ({"collisions_from_start": "yes"}, "collisions_from_start must be True or False, got 'yes'"),
+    ],
+)
+def test_bad_collision_options_name_the_option(changes: dict[str, object], message: str) -> None:
+    with pytest.raises(basepose.InputError, match=message):
+        basepose.SolverOptions(**changes)  # type: ignore[arg-type]
+    with pytest.raises(basepose.InputError, match=message):
+        basepose.SolverOptions().replace(**changes)  # type: ignore[arg-type]
+
+
+def test_on_the_table_the_unaware_solve_collides_and_the_scene_solve_is_free(
+    scene_amigo: basepose.Robot,
+) -> None:
+    robot, scene, target = scene_amigo, table(), grasp_over_the_table()
+    margin = basepose.SolverOptions().collision_margin
+    unaware = basepose.solve(robot, target)
+    assert unaware.converged
+    assert unaware.min_distance is None and unaware.closest_pair is None and unaware.collision_queries == 0
+    hits = contacts_within(robot, unaware.q, scene, margin)
+    assert ("amigo/base_link", "table") in [(a, b) for a, b, _ in hits]  # the base drove into it
+    aware = basepose.solve(robot, target, scene=scene)
+    assert aware.converged and aware.status == "converged"
+    assert contacts_within(robot, aware.q, scene, margin) == []
+    assert aware.position_error < 1e-5 and aware.rotation_error < 1e-5
+    np.testing.assert_allclose(robot.fk(aware.q), target, atol=1e-5)
+    assert aware.min_distance is not None and aware.min_distance >= margin
+    assert aware.collision_queries > 0
+
+
+def test_min_distance_and_closest_pair_are_the_nearest_checked_pair(scene_amigo: basepose.Robot) -> None:
+    """The nearest of every pair ``Robot.collisions`` checks, but for the pairs whose distance no
+    configuration changes (which the solver leaves to the model)."""
+    robot, scene = scene_amigo, table()
+    constant = {(a, b) for a, b, _ in robot.constant_collision_pairs}
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        solution = basepose.solve(robot, robot.fk(robot.random_configuration(rng)), scene=scene)
+        pairs = [c for c in robot.collisions(solution.q, scene, margin=100.0) if (c.a, c.b) not in constant]
+        nearest = min(pairs, key=lambda c: c.distance)
+        assert solution.min_distance == nearest.distance
+        assert solution.closest_pair == (nearest.a, nearest.b)
+
+
+def test_a_target_inside_the_table_is_never_converged(scene_amigo: basepose.Robot) -> None:
+    target = np.eye(4)
+    target[:3, 3] = [1.0, 0.0, 0.5]  # 20 cm below the table top
+    assert basepose.solve(scene_amigo, target).converged  # reachable, through the table
+    solution = basepose.solve(scene_amigo, target, scene=table())
+    assert not solution.converged
+    assert solution.status in ("in_collision", "collision_blocked")
+    assert "collision" in solution.message
+    assert solution.min_distance is not None and solution.min_distance < 0.01
+    assert solution.closest_pair is not None and "table" in solution.closest_pair
+
+
+@pytest.mark.parametrize(
+    ("options", "tasks", "min_converged"),
+    [(basepose.SolverOptions(), 400, 0.9), (basepose.SolverOptions.paper(), 150, 0.4)],
+    ids=["default", "paper"],
+)
+def test_converged_is_never_claimed_in_collision_over_random_tables(
+    scene_amigo: basepose.Robot, options: basepose.SolverOptions, tasks: int, min_converged: float
+) -> None:
+    """Random tables, targets at FK of random configurations (reachable, not always clear of the
+    table): a converged solution has no link within the margin of the table and no two links
+    touching; the unaware solve converges in collision on some of the same tasks."""
+    robot = scene_amigo
+    assert min(distance for *_, distance in robot.constant_collision_pairs) >= 0
+    margin = options.collision_margin
+    rng = np.random.default_rng(21)
+    converged = unaware_colliding = 0
+    for task in range(tasks):
+        scene = random_table(rng)
+        target = robot.fk(robot.random_configuration(rng, base_x=(-0.5, 0.5), base_y=(-0.5, 0.5)))
+        solution = basepose.solve(robot, target, scene=scene, options=options)
+        if solution.converged:
+            converged += 1
+            assert contacts_within(robot, solution.q, scene, margin) == [], task
+            assert solution.min_distance is not None and solution.min_distance >= 0, task
+        else:
+            assert solution.status != "converged"
+        unaware = basepose.solve(robot, target, options=options)
+        unaware_colliding += unaware.converged and bool(contacts_within(robot, unaware.q, scene, margin))
+    assert converged >= min_converged * tasks
+    assert unaware_colliding >= 0.05 * tasks
+
+
+def test_an_empty_scene_checks_self_collision_alone(scene_amigo: basepose.Robot) -> None:
+    robot, empty = scene_amigo, basepose.Scene()
+    rng = np.random.default_rng(8)
+    for _ in range(50):
+        solution = basepose.solve(robot, robot.fk(robot.random_configuration(rng)), scene=empty)
+        assert solution.collision_queries > 0 and solution.closest_pair is not None
+        assert not any(name == "table" for name in solution.closest_pair)
+        if solution.converged:
+            assert contacts_within(robot, solution.q, empty, 0.0) == []
+    off = basepose.SolverOptions(self_collision=False)
+    solution = basepose.solve(robot, robot.fk(robot.mid_configuration()), scene=empty, options=off)
+    assert solution.converged and solution.min_distance is None and solution.closest_pair is None
+
+
+def test_scene_none_is_the_solve_without_a_scene(scene_amigo: basepose.Robot) -> None:
+    rng = np.random.default_rng(5)
+    targets = np.stack([scene_amigo.fk(scene_amigo.random_configuration(rng)) for _ in range(20)])
+    for target in targets:
+        without = basepose.solve(scene_amigo, target)
+        given_none = basepose.solve(scene_amigo, target, scene=None)
+        assert solution_fields(given_none) == solution_fields(without)
+        assert without.min_distance is None and without.closest_pair is None
+        assert without.collision_queries == 0
+    assert_same_batch(
+        basepose.solve_many(scene_amigo, targets, scene=None), basepose.solve_many(scene_amigo, targets)
+    )
+    batch = basepose.solve_many(scene_amigo, targets)
+    assert np.isnan(batch.min_distance).all() and batch.closest_pair == [None] * len(targets)
+    assert batch.collision_queries.tolist() == [0] * len(targets)
+
+
+@pytest.mark.parametrize("count", [3, 24], ids=["inline", "threaded"])
+def test_solve_many_with_a_scene_equals_solve_per_target(scene_amigo: basepose.Robot, count: int) -> None:
+    robot, scene = scene_amigo, table()
+    rng = np.random.default_rng(count)
+    targets = np.stack([robot.fk(robot.random_configuration(rng)) for _ in range(count)])
+    batch = basepose.solve_many(robot, targets, scene=scene, threads=2)
+    assert len(batch) == count
+    assert batch.min_distance.dtype == np.float64 and batch.collision_queries.dtype == np.int64
+    for i, target in enumerate(targets):
+        single = basepose.solve(robot, target, scene=scene)
+        assert solution_fields(batch[i]) == solution_fields(single), i
+        assert batch.min_distance[i] == single.min_distance
+        assert batch.closest_pair[i] == single.closest_pair
+        assert batch.collision_queries[i] == single.collision_queries > 0
+        assert batch.status[i] == single.status
+
+
+def test_a_costmap_and_a_scene_together(scene_amigo: basepose.Robot) -> None:
+    robot, scene = scene_amigo, table()
+    costmap = scene.to_costmap(0.05, z_range=(0.0, 2.0)).inflate(robot, 0.05)
+    solution = basepose.solve(robot, grasp_over_the_table(), costmap=costmap, scene=scene)
+    assert solution.converged and solution.costmap_queries > 0 and solution.collision_queries > 0
+    assert costmap.is_free(solution.q[0], solution.q[1])
+    assert contacts_within(robot, solution.q, scene, 0.01) == []
+
+
+def test_a_robot_without_a_collision_model_is_a_urdf_error_naming_it() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", collision=False)
+    target = robot.fk(robot.mid_configuration())
+    message = r'robot "amigo" has no collision model'
+    with pytest.raises(basepose.UrdfError, match=message):
+        basepose.solve(robot, target, scene=table())
+    for count in (2, 8):  # the inline and the threaded batch
+        with pytest.raises(basepose.UrdfError, match=message):
+            basepose.solve_many(robot, np.stack([target] * count), scene=table())
+    assert basepose.solve(robot, target).converged  # without a scene it needs none
+
+
+def test_a_scene_of_the_wrong_type_is_refused_by_name(scene_amigo: basepose.Robot) -> None:
+    target = scene_amigo.fk(scene_amigo.mid_configuration())
+    with pytest.raises(basepose.InputError, match="scene must be a basepose.Scene or None, got 'table.yaml'"):
+        basepose.solve(scene_amigo, target, scene="table.yaml")  # type: ignore[arg-type]
+    with pytest.raises(basepose.InputError, match="scene must be a basepose.Scene or None, got 3"):
+        basepose.solve_many(scene_amigo, target[None], scene=3)  # type: ignore[arg-type]
+
+
+def test_solutions_with_a_scene_pickle_with_their_collision_fields(scene_amigo: basepose.Robot) -> None:
+    robot, scene = scene_amigo, table()
+    solution = basepose.solve(robot, grasp_over_the_table(), scene=scene)
+    copy = pickle.loads(pickle.dumps(solution))
+    assert solution_fields(copy) == solution_fields(solution)
+    assert copy.min_distance == solution.min_distance and copy.closest_pair == solution.closest_pair
+    assert copy.collision_queries == solution.collision_queries > 0
+    rng = np.random.default_rng(9)
+    targets = np.stack([robot.fk(robot.random_configuration(rng)) for _ in range(10)])
+    for batch in (basepose.solve_many(robot, targets, scene=scene), basepose.solve_many(robot, targets)):
+        assert_same_batch(pickle.loads(pickle.dumps(batch)), batch)
+
+
+def test_a_distance_without_its_pair_is_refused_on_unpickling(scene_amigo: basepose.Robot) -> None:
+    batch = basepose.solve_many(scene_amigo, grasp_over_the_table()[None], scene=table())
+    constructor, (dof, base, columns) = batch.__reduce__()
+    with pytest.raises(basepose.InputError, match=r'"min_distance" and "closest_pair" disagree in row 0'):
+        constructor(dof, base, dict(columns, closest_pair=[None]))
+    with pytest.raises(basepose.InputError, match='"closest_pair" has 2 rows, expected 1'):
+        constructor(dof, base, dict(columns, closest_pair=columns["closest_pair"] * 2))
+    with pytest.raises(basepose.InputError, match='"closest_pair" must be a list of'):
+        constructor(dof, base, dict(columns, closest_pair=[("a", 3)]))
+    with pytest.raises(basepose.InputError, match="collision_queries"):
+        constructor(dof, base, {k: v for k, v in columns.items() if k != "collision_queries"})
+
+
+def test_the_status_literal_lists_every_native_status(scene_amigo: basepose.Robot) -> None:
+    target = scene_amigo.fk(scene_amigo.mid_configuration())
+    _, (_, _, columns) = basepose.solve(scene_amigo, target).__reduce__()
+    assert typing.get_args(basepose.types.Status) == columns["status_names"]
+    assert {"collision_blocked", "in_collision"} <= set(columns["status_names"])
