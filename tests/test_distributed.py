@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 import ray
-from helpers import assert_same_batch, random_reachable_targets
+from helpers import assert_same_batch, random_reachable_targets, random_table
 
 import basepose
 import basepose.distributed
@@ -95,6 +95,35 @@ def test_costmap_starts_and_options_reach_every_chunk(cluster, amigo: basepose.R
         basepose.distributed.solve_many(amigo, grasps, one, chunk_size=10),
         basepose.solve_many(amigo, grasps, one),
     )
+
+
+def test_a_scene_batch_equals_the_local_one(
+    cluster, scene_amigo: basepose.Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:  # type: ignore[no-untyped-def]
+    scene = random_table(np.random.default_rng(2))
+    goals = np.stack(random_reachable_targets(scene_amigo, 60, seed=12))
+    puts: list[Any] = []
+    real_put = ray.put
+
+    def counting_put(value: Any, **kwargs: Any) -> Any:
+        puts.append(value)
+        return real_put(value, **kwargs)
+
+    monkeypatch.setattr(ray, "put", counting_put)
+    spread = basepose.distributed.solve_many(scene_amigo, goals, scene=scene, free="yaw", chunk_size=8)
+    local = basepose.solve_many(scene_amigo, goals, scene=scene, free="yaw")
+    assert local.collision_queries.min() > 0 and not np.isnan(local.min_distance).any()
+    assert_same_batch(spread, local)
+    assert len(puts) == 1  # the scene went to the object store once, for 8 chunks
+    _, keywords = puts[0]
+    assert keywords["scene"].to_yaml() == scene.to_yaml()
+
+
+def test_a_scene_without_a_collision_model_is_refused_before_any_chunk_runs() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", collision=False)
+    goals = np.stack(random_reachable_targets(robot, 10, seed=3))
+    with pytest.raises(basepose.UrdfError, match='robot "amigo" has no collision model'):
+        basepose.distributed.solve_many(robot, goals, scene=basepose.Scene())
 
 
 def test_fixed_base_robot(cluster) -> None:  # type: ignore[no-untyped-def]
@@ -192,6 +221,7 @@ def test_empty_batch_needs_no_cluster(amigo: basepose.Robot) -> None:
         ({"options": {"tolerance": 1e-3}}, "options must be a basepose.SolverOptions"),
         ({"options": basepose.SolverOptions(weights=np.ones(3))}, "weights"),
         ({"costmap": "room.yaml"}, "costmap must be a basepose.Costmap or None"),
+        ({"scene": "table.yaml"}, "scene must be a basepose.Scene or None"),
     ],
 )
 def test_bad_arguments_are_refused_before_any_chunk_runs(

@@ -1,7 +1,7 @@
 """Batches of base placements spread over a Ray cluster (``pip install 'basepose[ray]'``).
 
-:func:`solve_many` splits a batch into chunks, puts the robot, the costmap and the options into
-Ray's object store once, and solves each chunk with the local :func:`basepose.solve_many` in a Ray
+:func:`solve_many` splits a batch into chunks, puts the robot, the costmap, the scene and the
+options into Ray's object store once, and solves each chunk with the local :func:`basepose.solve_many` in a Ray
 task on some worker of the cluster. The result is the :class:`basepose.BatchSolution` that the
 local call returns, in the same order and bit for bit, because each solve depends on its own
 target and start alone. A worker process that dies while it holds a chunk loses nothing: Ray runs
@@ -40,7 +40,7 @@ __all__ = ["DEFAULT_CHUNK_SIZE", "solve_many"]
 #: scheduling (a few milliseconds per task) under 10% of a chunk's solve time (BENCHMARKS.md).
 DEFAULT_CHUNK_SIZE = 20_000
 
-#: What a worker keeps of the objects it was sent (robot, costmap, options): the most recent
+#: What a worker keeps of the objects it was sent (robot, costmap, scene, options): the most recent
 #: batches' shared objects, so that a worker unpickles them once per batch, not once per chunk.
 _CACHE_BATCHES = 4
 _shared_cache: OrderedDict[bytes, tuple[Any, ...]] = OrderedDict()
@@ -148,6 +148,7 @@ def solve_many(
     q0: Any = None,
     *,
     costmap: basepose.Costmap | None = None,
+    scene: basepose.Scene | None = None,
     free: Axis | Sequence[Axis] = (),
     free_frame: Literal["world", "target"] = "world",
     options: basepose.SolverOptions | None = None,
@@ -159,8 +160,8 @@ def solve_many(
 ) -> basepose.BatchSolution:
     """Solves many targets on a Ray cluster; the result equals that of :func:`basepose.solve_many`.
 
-    The batch is cut into chunks of ``chunk_size`` targets. The robot, costmap, options and free
-    axes go to Ray's object store once (``ray.put``); each chunk is a Ray task that solves its
+    The batch is cut into chunks of ``chunk_size`` targets. The robot, costmap, scene, options and
+    free axes go to Ray's object store once (``ray.put``); each chunk is a Ray task that solves its
     targets with the local ``basepose.solve_many`` on ``cpus_per_task`` threads. At most two
     chunks per schedulable task slot are in flight at a time, so the object store holds a bounded
     part of the batch. The chunks' results are joined in order.
@@ -170,6 +171,7 @@ def solve_many(
         targets: The tip's goals, an (N, 4, 4) stack of poses.
         q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``basepose.solve``).
         costmap: Keeps the base centre where this (inflated) costmap is free.
+        scene: Keeps the whole body clear of these obstacles, as in :func:`basepose.solve`.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         options: How the solver is tuned; None for ``SolverOptions()``.
@@ -191,8 +193,10 @@ def solve_many(
 
     Raises:
         ImportError: Ray is not installed (``pip install 'basepose[ray]'``).
-        InputError: Bad targets, starts, free axes, options, chunk size, CPUs, retries, address or
-            progress; a target's own error names its index in the whole batch (``targets[i]: ...``).
+        InputError: Bad targets, starts, free axes, scene, options, chunk size, CPUs, retries,
+            address or progress; a target's own error names its index in the whole batch
+            (``targets[i]: ...``).
+        UrdfError: A scene is given, but the robot has no collision model.
         NoFreePoseError: On a costmap without q0, no circle sample around a target is free.
         ray.exceptions.RayError: The cluster failed beyond the retries (a chunk's worker died more
             than ``max_retries`` times, or the cluster went away).
@@ -221,13 +225,14 @@ def solve_many(
         free = tuple(free)  # read once: the check below and the chunks see the same axes
     report = _progress_reporter(progress, total)
     # The arguments every chunk shares are checked here, once, by the local call on no targets
-    # (robot, starts, costmap, free axes and options for this robot): a chunk can then only fail
+    # (robot, starts, costmap, scene, free axes and options for this robot): a chunk can then only fail
     # on a target of its own.
     empty = basepose.solve_many(
         robot,
         poses[:0],
         None if starts is None else starts[:0] if per_target else starts,
         costmap=costmap,
+        scene=scene,
         free=free,
         free_frame=free_frame,
         options=options,
@@ -236,9 +241,14 @@ def solve_many(
     if total == 0:
         return empty
     _connect(ray, address)
-    # What every chunk shares goes to the object store once. A keyword that ``basepose.solve_many``
-    # gains (such as a scene to check collisions against) joins these, and is sent the same way.
-    keywords = {"costmap": costmap, "free": free, "free_frame": free_frame, "options": options}
+    # What every chunk shares goes to the object store once (the scene pickles as its YAML text).
+    keywords = {
+        "costmap": costmap,
+        "scene": scene,
+        "free": free,
+        "free_frame": free_frame,
+        "options": options,
+    }
     shared = ray.put((robot, keywords))
     task = _remote_chunk(ray).options(
         num_cpus=cpus_per_task, max_retries=int(max_retries), retry_exceptions=False
