@@ -7,8 +7,12 @@ own final check: no link closer than the collision margin to an obstacle, no two
 from __future__ import annotations
 
 import inspect
+import json
 import pickle
+import subprocess
+import sys
 import typing
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +20,7 @@ from helpers import assert_same_batch, contacts_within, random_table, solution_f
 
 import basepose
 import basepose.types
+from basepose import cli
 
 #: The gripper pointing down (its x axis along the world's -z).
 DOWN = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
@@ -296,3 +301,89 @@ def test_the_status_literal_lists_every_native_status(scene_amigo: basepose.Robo
     _, (_, _, columns) = basepose.solve(scene_amigo, target).__reduce__()
     assert typing.get_args(basepose.types.Status) == columns["status_names"]
     assert {"collision_blocked", "in_collision"} <= set(columns["status_names"])
+
+
+# The command line loads the shipped AMIGO as it is, which warns of its off-chain arm's overlapping
+# shapes: not what these tests are about.
+shipped_amigo_warns = pytest.mark.filterwarnings(
+    "ignore:.*overlap whatever the chain does:basepose.BaseposeWarning"
+)
+
+#: The target of ``grasp_over_the_table`` as the command line takes it (position, quaternion x y z w).
+CLI_TARGET = ["0.95", "0.1", "0.8", "0", "0.70710678118654752", "0", "0.70710678118654752"]
+
+
+def solve_argv(scene_file: Path | None, *extra: str) -> list[str]:
+    argv = ["solve", "--urdf", str(basepose.shipped_urdf("amigo")), "--tip", "amigo/grippoint_left"]
+    argv += ["--target", *CLI_TARGET, *extra]
+    return argv if scene_file is None else [*argv, "--scene", str(scene_file)]
+
+
+@shipped_amigo_warns
+def test_the_solve_command_reports_the_closest_pair_of_its_scene(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    scene_file = tmp_path / "table.yaml"
+    table().to_file(scene_file)
+    code = cli.main(solve_argv(scene_file, "--json"))
+    result = json.loads(capsys.readouterr().out)
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    target = cli._target([float(v) for v in CLI_TARGET])
+    np.testing.assert_allclose(target, grasp_over_the_table(), atol=1e-12)
+    expected = basepose.solve(robot, target, scene=basepose.Scene.from_file(scene_file))
+    assert expected.closest_pair is not None and expected.collision_queries > 0
+    assert code == (0 if expected.converged else 1)
+    assert result["status"] == expected.status and result["q"] == expected.q.tolist()
+    assert result["min_distance"] == expected.min_distance
+    assert result["closest_pair"] == list(expected.closest_pair)
+    assert result["collision_queries"] == expected.collision_queries
+    cli.main(solve_argv(scene_file))
+    a, b = expected.closest_pair
+    assert f"closest pair     {a} - {b} at {expected.min_distance:.4f} m" in capsys.readouterr().out
+
+
+@shipped_amigo_warns
+def test_the_solve_command_without_a_scene_reports_no_pair(capsys) -> None:  # type: ignore[no-untyped-def]
+    assert cli.main(solve_argv(None, "--json")) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["min_distance"] is None and result["closest_pair"] is None
+    assert result["collision_queries"] == 0
+    assert cli.main(solve_argv(None)) == 0
+    assert "closest pair" not in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (None, "cannot read {path}"),
+        ("objects: [", "malformed scene {path}: not valid YAML"),
+        (
+            "objects:\n  - id: table\n    primitives:\n      - {type: box, dimensions: [0.6, -1.2, 0.7]}\n"
+            "    primitive_poses:\n      - {position: [1, 0, 0.35], orientation: [0, 0, 0, 1]}\n",
+            '{path}: objects[0] (id "table").primitives[0].dimensions: box size y is -1.2',
+        ),
+    ],
+    ids=["missing", "malformed", "bad obstacle"],
+)
+def test_a_bad_scene_file_is_a_message_and_exit_2(
+    tmp_path: Path, text: str | None, message: str, capsys
+) -> None:  # type: ignore[no-untyped-def]
+    scene_file = tmp_path / "scene.yaml"
+    if text is not None:
+        scene_file.write_text(text)
+    assert cli.main(solve_argv(scene_file)) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.startswith("basepose: ")
+    assert message.format(path=scene_file) in captured.err and "Traceback" not in captured.err
+
+
+def test_a_bad_scene_file_never_shows_a_traceback(tmp_path: Path) -> None:
+    scene_file = tmp_path / "scene.yaml"
+    scene_file.write_text("objects: [")
+    done = subprocess.run(
+        [sys.executable, "-m", "basepose.cli", *solve_argv(scene_file)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.startswith(f"basepose: malformed scene {scene_file}"), done.stderr
+    assert "Traceback" not in done.stderr

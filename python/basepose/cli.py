@@ -1,7 +1,8 @@
 """The ``basepose`` command line.
 
   basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
-  basepose solve --urdf FILE --tip LINK --target X Y Z QX QY QZ QW [--map YAML] [--free AXIS ...] [--json]
+  basepose solve --urdf FILE --tip LINK --target X Y Z QX QY QZ QW [--map YAML] [--scene YAML]
+                 [--free AXIS ...] [--json]                 one base-pose problem
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
                  [--spacing M] [--plot FILE] [--ray [ADDRESS]]   base poses along every wall of a map
@@ -171,14 +172,23 @@ def _target(values: list[float]) -> np.ndarray:
     return target
 
 
+def _closest_text(solution: basepose.Solution) -> str | None:
+    """The nearest pair of a solve with a scene, for the text output; None without a scene."""
+    if solution.min_distance is None or solution.closest_pair is None:
+        return None
+    a, b = solution.closest_pair
+    return f"  closest pair     {a} - {b} at {solution.min_distance:.4f} m ({solution.collision_queries} collision queries)"
+
+
 def _solve(args: argparse.Namespace) -> int:
     target = _target(args.target)
+    scene = None if args.scene is None else basepose.Scene.from_file(Path(args.scene))
     robot = basepose.Robot.from_urdf(Path(args.urdf), args.tip)
     costmap = None
     if args.map is not None:
         costmap = basepose.Costmap.from_ros_map(Path(args.map)).inflate(robot, 0.05)
     free = sorted(set(args.free), key=AXES.index)
-    solution, seconds = _timed(basepose.solve, robot, target, costmap=costmap, free=free)
+    solution, seconds = _timed(basepose.solve, robot, target, costmap=costmap, scene=scene, free=free)
     if args.json:
         print(
             json.dumps(
@@ -195,6 +205,9 @@ def _solve(args: argparse.Namespace) -> int:
                     "rotation_error": solution.rotation_error,
                     "joint_limit_cost": solution.joint_limit_cost,
                     "costmap_queries": solution.costmap_queries,
+                    "min_distance": solution.min_distance,
+                    "closest_pair": None if solution.closest_pair is None else list(solution.closest_pair),
+                    "collision_queries": solution.collision_queries,
                     "seconds": seconds,
                 },
                 indent=2,
@@ -202,6 +215,9 @@ def _solve(args: argparse.Namespace) -> int:
         )
     else:
         print(_solution_line(robot.tip_link, solution, seconds))
+        closest = _closest_text(solution)
+        if closest is not None:
+            print(closest)
         if not solution.converged:
             print(f"  NOT a solution: {solution.message}; the closest configuration found:")
         for name, value in zip(robot.joint_names, solution.q, strict=True):
@@ -303,6 +319,11 @@ def _parser() -> argparse.ArgumentParser:
         "--map",
         metavar="YAML",
         help="a map_server map; inflated by the robot's base footprint + 0.05 m, start at the initial pose",
+    )
+    solve.add_argument(
+        "--scene",
+        metavar="YAML",
+        help="obstacles the whole body keeps clear of (a scene file, see basepose.Scene.from_file)",
     )
     solve.add_argument(
         "--free",
