@@ -270,13 +270,17 @@ def test_a_scene_of_the_wrong_type_is_refused_by_name(scene_amigo: basepose.Robo
         basepose.solve_many(scene_amigo, target[None], scene=3)  # type: ignore[arg-type]
 
 
-def test_solutions_with_a_scene_pickle_with_their_collision_fields(scene_amigo: basepose.Robot) -> None:
+def test_solutions_and_scenes_pickle_with_their_collision_fields(scene_amigo: basepose.Robot) -> None:
     robot, scene = scene_amigo, table()
     solution = basepose.solve(robot, grasp_over_the_table(), scene=scene)
     copy = pickle.loads(pickle.dumps(solution))
     assert solution_fields(copy) == solution_fields(solution)
     assert copy.min_distance == solution.min_distance and copy.closest_pair == solution.closest_pair
     assert copy.collision_queries == solution.collision_queries > 0
+    scene_copy = pickle.loads(pickle.dumps(scene))
+    assert scene_copy.to_yaml() == scene.to_yaml()
+    again = basepose.solve(robot, grasp_over_the_table(), scene=scene_copy)
+    assert solution_fields(again) == solution_fields(solution)
     rng = np.random.default_rng(9)
     targets = np.stack([robot.fk(robot.random_configuration(rng)) for _ in range(10)])
     for batch in (basepose.solve_many(robot, targets, scene=scene), basepose.solve_many(robot, targets)):
