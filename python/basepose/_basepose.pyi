@@ -889,7 +889,8 @@ class Solution:
     @property
     def min_distance(self) -> float | None:
         """With a scene: the smallest signed distance (m) over the checked pairs at ``q`` (links
-        against obstacles, and links against each other with ``SolverOptions.self_collision``),
+        against obstacles, and links against each other with ``SolverOptions.self_collision``,
+        but for ``Robot.constant_collision_pairs``, whose distance no configuration changes),
         negative for a penetration; None without a scene, or when nothing is checked.
         """
     @property
