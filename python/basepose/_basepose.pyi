@@ -679,6 +679,9 @@ class SolverOptions:
         collisions_from_start: Evaluate the collision terms in every iteration, as the paper's
             loop does; False checks collisions once the pose is reached and then repairs a pose
             reached in collision while the task holds it.
+        collision_restarts: With a scene, the most restarts (in place of max_restarts); they
+            also start the arm from a seeded random posture and move a base that starts in an
+            obstacle to the nearest free position.
 
     Raises:
         InputError: An option of the wrong type or out of its range, or an unknown option.
@@ -710,6 +713,7 @@ class SolverOptions:
         self_collision: bool = ...,
         collision_damper: float = ...,
         collisions_from_start: bool = ...,
+        collision_restarts: int = ...,
     ) -> SolverOptions: ...
     @staticmethod
     def paper() -> SolverOptions:
@@ -748,6 +752,7 @@ class SolverOptions:
         self_collision: bool = ...,
         collision_damper: float = ...,
         collisions_from_start: bool = ...,
+        collision_restarts: int = ...,
     ) -> SolverOptions:
         """A copy with the given options changed (the same keywords as the constructor).
 
@@ -833,6 +838,9 @@ class SolverOptions:
         """With a scene: whether the collision terms act in every iteration (the paper's loop)
         rather than once the pose is reached.
         """
+    @property
+    def collision_restarts(self) -> int:
+        """With a scene: the most restarts (in place of ``max_restarts``)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...

@@ -134,6 +134,7 @@ const SOLVER_FIELDS: &[&str] = &[
     "self_collision",
     "collision_damper",
     "collisions_from_start",
+    "collision_restarts",
 ];
 
 /// Sets one field of `SolverOptions` from Python.
@@ -197,6 +198,7 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
         "self_collision" => o.self_collision = flag(v, name)?,
         "collision_damper" => o.collision_damper = number(v, name)?,
         "collisions_from_start" => o.collisions_from_start = flag(v, name)?,
+        "collision_restarts" => o.collision_restarts = count(v, name, 0, 1000)?,
         _ => unreachable!("names are checked against SOLVER_FIELDS"),
     }
     Ok(())
@@ -252,6 +254,9 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
 ///     collisions_from_start: Evaluate the collision terms in every iteration, as the paper's
 ///         loop does; False checks collisions once the pose is reached and then repairs a pose
 ///         reached in collision while the task holds it.
+///     collision_restarts: With a scene, the most restarts (in place of max_restarts); they
+///         also start the arm from a seeded random posture and move a base that starts in an
+///         obstacle to the nearest free position.
 ///
 /// Raises:
 ///     InputError: An option of the wrong type or out of its range, or an unknown option.
@@ -314,6 +319,7 @@ impl PySolverOptions {
             "self_collision" => o.self_collision.into_bound_py_any(py),
             "collision_damper" => o.collision_damper.into_bound_py_any(py),
             "collisions_from_start" => o.collisions_from_start.into_bound_py_any(py),
+            "collision_restarts" => o.collision_restarts.into_bound_py_any(py),
             _ => unreachable!("names come from SOLVER_FIELDS"),
         }
     }
@@ -322,7 +328,7 @@ impl PySolverOptions {
 #[pymethods]
 impl PySolverOptions {
     #[new]
-    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=...)")]
+    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=..., collision_restarts=...)")]
     fn new(options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = SolverOptions::default();
         apply(
@@ -356,7 +362,7 @@ impl PySolverOptions {
     ///
     /// Raises:
     ///     InputError: An option of the wrong type or out of its range, or an unknown option.
-    #[pyo3(signature = (**changes), text_signature = "(self, /, *, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=...)")]
+    #[pyo3(signature = (**changes), text_signature = "(self, /, *, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=..., collision_restarts=...)")]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = self.inner.clone();
         apply(
@@ -517,6 +523,12 @@ impl PySolverOptions {
     #[getter]
     fn collisions_from_start(&self) -> bool {
         self.inner.collisions_from_start
+    }
+
+    /// With a scene: the most restarts (in place of ``max_restarts``).
+    #[getter]
+    fn collision_restarts(&self) -> usize {
+        self.inner.collision_restarts
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
