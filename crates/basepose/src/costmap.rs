@@ -10,6 +10,7 @@
 //! just outside the grid, so a cell on the map border is one cell (`resolution` metres) from an
 //! obstacle, exactly as if the map were surrounded by a wall.
 
+mod derived;
 mod edt;
 mod image;
 mod ros_map;
@@ -20,6 +21,7 @@ use std::sync::Arc;
 use crate::error::{Error, Result};
 use crate::footprint::Footprint;
 
+pub(crate) use derived::{Derived, TRAVEL_FIELDS_KEPT};
 pub use ros_map::MapMode;
 
 /// Occupancy values at or above this (0-100 scale) make a cell an obstacle.
@@ -104,6 +106,9 @@ struct Grid {
 pub struct Costmap {
     grid: Arc<Grid>,
     inflation_radius: f64,
+    /// What this inflation's free space yields when first asked for (its connected regions,
+    /// travel fields), shared by the clones of this costmap.
+    pub(crate) derived: Arc<Derived>,
 }
 
 impl Costmap {
@@ -176,6 +181,7 @@ impl Costmap {
                 distance,
             }),
             inflation_radius: 0.0,
+            derived: Arc::default(),
         })
     }
 
@@ -190,6 +196,7 @@ impl Costmap {
         Ok(Costmap {
             grid: Arc::clone(&self.grid),
             inflation_radius: radius + safety_margin,
+            derived: Arc::default(),
         })
     }
 

@@ -421,6 +421,48 @@ pub enum Error {
         outside_map: bool,
     },
 
+    /// No sample on the circles around the object is both free and connected to the robot's
+    /// position (see [`ReachableSpace`](crate::ReachableSpace)).
+    #[error("no initial base pose around the object at ({}, {}) is free and reachable by driving from ({}, {}): the samples on each circle of radius {} m are in (inflated) obstacles, outside the map, or in free space not connected to that position", Num(.object[0]), Num(.object[1]), Num(.from[0]), Num(.from[1]), .radii.iter().map(|r| format!("{:.3}", r)).collect::<Vec<_>>().join(", "))]
+    NoReachableInitialPose {
+        /// The object position (x, y).
+        object: [f64; 2],
+        /// The radii of the circles tried.
+        radii: Vec<f64>,
+        /// The robot's position the base must be reachable from.
+        from: [f64; 2],
+    },
+
+    /// A position where the robot must stand (its current base position) is not free on the
+    /// costmap.
+    #[error("{what} ({}, {}) is not free on the costmap: the robot's base cannot stand there (in an inflated obstacle or outside the map)", Num(*.x), Num(*.y))]
+    NotFree {
+        /// What the position is (`reachable_from`, `current_base`).
+        what: &'static str,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+    },
+
+    /// An argument that needs another one that was not given.
+    #[error("{what} needs {needs}")]
+    MissingInput {
+        /// The argument given (`reachable_from`, `rank travel`).
+        what: &'static str,
+        /// What it needs (`a costmap`, `current_base`).
+        needs: &'static str,
+    },
+
+    /// Robots that cannot share one base in a solve (see [`SharedBase`](crate::SharedBase)).
+    #[error("robots[{index}] cannot share a base with robots[0]: {reason}")]
+    IncompatibleRobots {
+        /// The index of the robot that does not fit.
+        index: usize,
+        /// Why, naming the link or joint.
+        reason: String,
+    },
+
     // --- Meshes, shapes and scenes. ---
     /// A mesh file whose name ends in an extension basepose does not read.
     #[error("cannot read mesh {path}: unsupported format {extension:?}; basepose reads .stl, .dae (COLLADA) and .obj")]

@@ -56,6 +56,7 @@
 
 mod baselines;
 mod check;
+mod choice;
 mod costmap;
 mod error;
 mod export;
@@ -63,9 +64,12 @@ mod file;
 mod footprint;
 mod frame;
 mod free_space;
+mod geodesic;
 mod geometry;
 mod initial;
 mod kinematics;
+mod reachable;
+mod region;
 mod robot;
 mod scene;
 mod solver;
@@ -86,6 +90,7 @@ pub use baselines::{
     PopulationSearchOptions, Score, BASELINE_IK_MAX_ITERATIONS,
 };
 pub use check::wrap_angle;
+pub use choice::{BestOf, Candidate, Choice, Outcome, Rank};
 pub use costmap::{
     CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, MAX_ORIGIN, MAX_RESOLUTION, OCCUPIED_THRESHOLD,
 };
@@ -94,6 +99,7 @@ pub use export::BASE_TRAVEL_LIMIT;
 pub use footprint::Footprint;
 pub use frame::Frame;
 pub use free_space::{bisect_free_fraction, CountingFreeSpace, FreeSpace};
+pub use geodesic::TravelField;
 pub use geometry::{
     clear_hull_cache, contact_within, convex_hull, pose_from_matrix, signed_distance, Aabb, Contact,
     ConvexHull, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver, FLATNESS_TOLERANCE,
@@ -103,11 +109,13 @@ pub use initial::{
     arm_side, default_start, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions,
     PoseSample, MAX_INITIAL_POSE_SAMPLES,
 };
+pub use reachable::ReachableSpace;
+pub use region::BaseRegion;
 pub use robot::{Base, BaseBox, Dof, DofKind, Robot, BASE_JOINT_NAMES};
 pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
-    Interrupt, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN,
-    INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
+    Interrupt, JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions,
+    Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN, INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
 };
 pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_TARGET_DISTANCE};
 pub use urdf::{

@@ -57,7 +57,7 @@ impl Solver<'_> {
 /// times differ by 10x and more between tasks (restarts), so rayon's halving split of a parallel
 /// iterator can leave one thread idle while another works through a chunk of slow tasks; taking
 /// one task at a time, the threads finish within one solve of each other.
-fn in_turns<T: Send>(
+pub(crate) fn in_turns<T: Send>(
     count: usize,
     solve_one: impl Fn(usize) -> T + Sync,
     pool: Option<&rayon::ThreadPool>,
@@ -84,7 +84,7 @@ fn in_turns<T: Send>(
 
 /// A rayon pool of `n` threads, built once per `n` and kept: building one costs about 90 µs, a
 /// noticeable share of a small batch.
-fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
+pub(crate) fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
     use std::sync::{Arc, Mutex, OnceLock};
     /// The pools built so far, by thread count.
     type Pools = Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>;

@@ -4,7 +4,7 @@ use nalgebra::{Matrix6, Matrix6xX, Vector6};
 
 /// Below this ratio of the smallest to the largest entry of D in `A = L D L^T` (the inverse of the
 /// condition number of `A`, cheaply estimated), the step falls back to damped least squares.
-const ILL_CONDITIONED: f64 = 1e-10;
+pub(super) const ILL_CONDITIONED: f64 = 1e-10;
 
 /// `J diag(w) J^T`, filling the 21 entries of the upper triangle and mirroring them (half the
 /// work of one rank-one update of the full matrix per column).

@@ -32,11 +32,16 @@ mod interrupt;
 mod linalg;
 mod options;
 mod search;
+mod shared;
+mod shared_search;
 mod solution;
+mod stacked;
 mod step;
 
+pub(crate) use batch::{in_turns, thread_pool};
 pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
 pub use options::{JointLimitGain, SolverOptions, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS};
+pub use shared::{SharedBase, SharedBaseSolution, Sharing};
 pub use solution::{Solution, Status, TraceRow, RECENT_ITERATIONS};
 
 use nalgebra::{DVector, Vector2};

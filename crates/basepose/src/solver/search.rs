@@ -17,12 +17,12 @@ const MAX_RESERVED_TRACE_ROWS: usize = 4096;
 /// a millimetre short), so later attempts pull less.
 pub(super) const RESTART_SPRING_DECAY: f64 = 0.5;
 /// An attempt whose best error has not halved over this many iterations has stalled.
-const STALL_WINDOW: usize = 25;
+pub(super) const STALL_WINDOW: usize = 25;
 
 /// What happened in an attempt's last [`RECENT_ITERATIONS`] iterations, one bit per iteration
 /// (the newest lowest), for the diagnosis of a solve that did not converge.
 #[derive(Clone, Copy, Debug, Default)]
-struct Recent {
+pub(super) struct Recent {
     /// The costmap truncated the base step.
     truncated: u32,
     /// A bounded joint sat at a limit after the step.
@@ -34,7 +34,7 @@ struct Recent {
 impl Recent {
     const MASK: u32 = (1 << RECENT_ITERATIONS) - 1;
 
-    fn push(&mut self, truncated: bool, at_limit: bool) {
+    pub(super) fn push(&mut self, truncated: bool, at_limit: bool) {
         let shift = |bits: u32, flag: bool| ((bits << 1) | u32::from(flag)) & Self::MASK;
         self.truncated = shift(self.truncated, truncated);
         self.at_limit = shift(self.at_limit, at_limit);
@@ -42,7 +42,7 @@ impl Recent {
     }
 
     /// Why an attempt ended short of the tolerance.
-    fn diagnose(&self, improving: bool) -> Status {
+    pub(super) fn diagnose(&self, improving: bool) -> Status {
         let most = |bits: u32| self.count > 0 && 2 * bits.count_ones() as usize >= self.count;
         if improving {
             Status::MaxIterations

@@ -1,0 +1,350 @@
+//! The step of a stacked task (several targets' rows over shared columns, see
+//! [`SharedBase`](super::SharedBase)): the step of `step.rs` for any number of rows.
+//!
+//! The same weighted pseudo-inverse, nullspace term, error clipping, fading and joint locking as
+//! the single-target step, with `J W^-1 J^T` of size 6k x 6k solved by a general Cholesky
+//! factorisation (falling back to damped least squares when ill-conditioned, as there). The
+//! single-target path keeps its fixed-size 6x6 code.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use super::linalg::ILL_CONDITIONED;
+use super::step::BaseMotion;
+use super::SolverOptions;
+
+/// The per-DoF constants of the union of the chains' DoFs, gathered from each robot's solver.
+#[derive(Clone, Debug)]
+pub(super) struct UnionDofs {
+    pub(super) lower: Vec<f64>,
+    pub(super) upper: Vec<f64>,
+    pub(super) inverse_weights: DVector<f64>,
+    pub(super) limit_gradient_scale: DVector<f64>,
+    pub(super) null_space_metric: Option<DVector<f64>>,
+    pub(super) limit_cost_scale: DVector<f64>,
+    pub(super) centres: DVector<f64>,
+}
+
+impl UnionDofs {
+    /// Clamps every bounded DoF of `q` to its limits (eq. 6).
+    pub(super) fn clamp(&self, q: &mut DVector<f64>) {
+        for (i, v) in q.iter_mut().enumerate() {
+            *v = v.clamp(self.lower[i], self.upper[i]);
+        }
+    }
+
+    pub(super) fn at_a_limit(&self, q: &DVector<f64>) -> bool {
+        q.iter().enumerate().any(|(i, v)| {
+            self.lower[i].is_finite()
+                && self.upper[i].is_finite()
+                && (*v <= self.lower[i] || *v >= self.upper[i])
+        })
+    }
+
+    pub(super) fn within_limits(&self, q: &DVector<f64>) -> bool {
+        q.iter()
+            .enumerate()
+            .all(|(i, v)| *v >= self.lower[i] && *v <= self.upper[i])
+    }
+
+    /// H of eq. (7) with k_i = 1 over every DoF of the union.
+    pub(super) fn joint_limit_cost(&self, q: &DVector<f64>) -> f64 {
+        (0..q.len())
+            .map(|i| self.limit_cost_scale[i] * (q[i] - self.centres[i]).powi(2))
+            .sum()
+    }
+}
+
+/// Per-solve buffers of the stacked step (m rows, n DoFs).
+pub(super) struct StackedScratch {
+    pub(super) spring: f64,
+    pub(super) active: DVector<f64>,
+    locked: Vec<bool>,
+    released: Vec<bool>,
+    multipliers: DVector<f64>,
+    null_multipliers: DVector<f64>,
+    metric_used: bool,
+    null_space_scale: f64,
+    gradient: DVector<f64>,
+    pub(super) qdot: DVector<f64>,
+    pub(super) next: DVector<f64>,
+}
+
+impl StackedScratch {
+    pub(super) fn new(rows: usize, n: usize) -> Self {
+        StackedScratch {
+            spring: 1.0,
+            active: DVector::zeros(n),
+            locked: vec![false; n],
+            released: vec![false; n],
+            multipliers: DVector::zeros(rows),
+            null_multipliers: DVector::zeros(rows),
+            metric_used: false,
+            null_space_scale: 0.0,
+            gradient: DVector::zeros(n),
+            qdot: DVector::zeros(n),
+            next: DVector::zeros(n),
+        }
+    }
+}
+
+/// Solves the symmetric positive (semi-)definite `a z = b` by Cholesky, falling back to damped
+/// least squares `(a + lambda^2 I) z = b` when `a` is ill-conditioned (the pivot ratio of its
+/// factors below that of the 6x6 solve); returns whether it damped.
+pub(super) fn solve_spd(a: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, bool) {
+    let m = a.nrows();
+    if let Some(factors) = a.clone().cholesky() {
+        let l = factors.l_dirty();
+        let pivots = (0..m).map(|j| l[(j, j)] * l[(j, j)]);
+        let (min, max) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| (lo.min(p), hi.max(p)));
+        if min / max > ILL_CONDITIONED {
+            return (factors.solve(b), false);
+        }
+    }
+    let damping = 1e-2 * a.trace().max(1e-12) / m as f64;
+    let damped = a + DMatrix::identity(m, m) * damping;
+    match damped.cholesky() {
+        Some(factors) => (factors.solve(b), true),
+        None => (DVector::zeros(m), true),
+    }
+}
+
+/// The stacked step for a union of DoFs under one set of options.
+pub(super) struct Stacked<'s> {
+    pub(super) dofs: &'s UnionDofs,
+    pub(super) options: &'s SolverOptions,
+}
+
+impl Stacked<'_> {
+    /// The update of eq. (4) for the stacked task: writes `scratch.qdot` and returns whether the
+    /// step was damped. `error` has 6 rows per target, free rows zero (as in `jacobian`).
+    pub(super) fn step(
+        &self,
+        q: &DVector<f64>,
+        error: &DVector<f64>,
+        jacobian: &DMatrix<f64>,
+        constrained: &[bool],
+        base: BaseMotion,
+        scratch: &mut StackedScratch,
+    ) -> bool {
+        scratch.active.copy_from(&self.dofs.inverse_weights);
+        match base {
+            BaseMotion::Free => {}
+            BaseMotion::Along(_) => scratch.active[1] = 0.0,
+            BaseMotion::Locked => {
+                scratch.active[0] = 0.0;
+                scratch.active[1] = 0.0;
+            }
+        }
+        let task = self.clipped_gain_error(error);
+        let fade = self.null_space_scale(error.norm()) * scratch.spring;
+        let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
+        if let BaseMotion::Along(direction) = base {
+            let rate = scratch.qdot[0];
+            scratch.qdot[0] = direction.x * rate;
+            scratch.qdot[1] = direction.y * rate;
+        }
+        damped
+    }
+
+    /// The weighted step, locking joints pushed out of their limits (as the single-target step).
+    fn step_with_locking(
+        &self,
+        q: &DVector<f64>,
+        task: &DVector<f64>,
+        fade: f64,
+        jacobian: &DMatrix<f64>,
+        constrained: &[bool],
+        scratch: &mut StackedScratch,
+    ) -> bool {
+        if !self.options.lock_joints_at_limits {
+            return self.weighted_step(q, task, fade, jacobian, constrained, scratch);
+        }
+        let (lower, upper) = (&self.dofs.lower, &self.dofs.upper);
+        for i in 0..q.len() {
+            scratch.locked[i] &= q[i] <= lower[i] || q[i] >= upper[i];
+            if scratch.locked[i] {
+                scratch.active[i] = 0.0;
+            }
+        }
+        scratch.released.fill(false);
+        let mut damped = false;
+        for _ in 0..=2 * q.len() {
+            damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
+            let mut changed = false;
+            for i in 0..q.len() {
+                let (at_lower, at_upper) = (q[i] <= lower[i], q[i] >= upper[i]);
+                if !(at_lower || at_upper) {
+                    continue;
+                }
+                let velocity = if scratch.locked[i] {
+                    self.joint_velocity(i, self.dofs.inverse_weights[i], q, jacobian, scratch)
+                } else {
+                    scratch.qdot[i]
+                };
+                let pushed_out = (at_lower && velocity < 0.0) || (at_upper && velocity > 0.0);
+                if pushed_out && !scratch.locked[i] {
+                    scratch.locked[i] = true;
+                    scratch.active[i] = 0.0;
+                    changed = true;
+                } else if !pushed_out && scratch.locked[i] && !scratch.released[i] {
+                    scratch.locked[i] = false;
+                    scratch.released[i] = true;
+                    scratch.active[i] = self.dofs.inverse_weights[i];
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        damped
+    }
+
+    /// `qdot = J# K e - N' g` with the inverse weights in `scratch.active` (see the
+    /// single-target `Solver::weighted_step`).
+    fn weighted_step(
+        &self,
+        q: &DVector<f64>,
+        task: &DVector<f64>,
+        null_space_scale: f64,
+        jacobian: &DMatrix<f64>,
+        constrained: &[bool],
+        scratch: &mut StackedScratch,
+    ) -> bool {
+        let dofs = self.dofs;
+        let mut pulling = false;
+        for i in 0..q.len() {
+            scratch.gradient[i] = null_space_scale
+                * scratch.active[i]
+                * dofs.limit_gradient_scale[i]
+                * (q[i] - dofs.centres[i]);
+            pulling |= scratch.gradient[i] != 0.0;
+        }
+        let metric = dofs.null_space_metric.as_ref().filter(|_| pulling);
+        let gram = |weight: &dyn Fn(usize) -> f64| {
+            let scaled = DMatrix::from_fn(jacobian.nrows(), jacobian.ncols(), |r, c| {
+                jacobian[(r, c)] * weight(c)
+            });
+            scaled * jacobian.transpose()
+        };
+        let mut a = gram(&|i| scratch.active[i]);
+        let mut a_metric = match metric {
+            Some(p) => gram(&|i| scratch.active[i] * p[i]),
+            None => DMatrix::zeros(0, 0),
+        };
+        let pull = jacobian * &scratch.gradient;
+        let mut rhs = if metric.is_some() {
+            task.clone()
+        } else {
+            task + &pull
+        };
+        let mut rhs_metric = pull;
+        for (row, constrained) in constrained.iter().enumerate() {
+            if !constrained {
+                a.row_mut(row).fill(0.0);
+                a.column_mut(row).fill(0.0);
+                a[(row, row)] = 1.0;
+                rhs[row] = 0.0;
+                if metric.is_some() {
+                    a_metric.row_mut(row).fill(0.0);
+                    a_metric.column_mut(row).fill(0.0);
+                    a_metric[(row, row)] = 1.0;
+                }
+                rhs_metric[row] = 0.0;
+            }
+        }
+        let (multipliers, mut damped) = solve_spd(&a, &rhs);
+        scratch.multipliers = multipliers;
+        scratch.null_multipliers.fill(0.0);
+        if metric.is_some() {
+            let (null_multipliers, null_damped) = solve_spd(&a_metric, &rhs_metric);
+            scratch.null_multipliers = null_multipliers;
+            damped |= null_damped;
+        }
+        scratch.metric_used = metric.is_some();
+        scratch.null_space_scale = null_space_scale;
+        for i in 0..q.len() {
+            scratch.qdot[i] = self.joint_velocity(i, scratch.active[i], q, jacobian, scratch);
+        }
+        damped
+    }
+
+    /// DoF i's velocity in the last step for inverse weight `w` (see the single-target
+    /// `Solver::joint_velocity`).
+    fn joint_velocity(
+        &self,
+        i: usize,
+        w: f64,
+        q: &DVector<f64>,
+        jacobian: &DMatrix<f64>,
+        scratch: &StackedScratch,
+    ) -> f64 {
+        let dofs = self.dofs;
+        let column = jacobian.column(i);
+        let pull = scratch.null_space_scale * w * dofs.limit_gradient_scale[i] * (q[i] - dofs.centres[i]);
+        let projected = match (&dofs.null_space_metric, scratch.metric_used) {
+            (Some(p), true) => w * p[i] * column.dot(&scratch.null_multipliers),
+            _ => 0.0,
+        };
+        w * column.dot(&scratch.multipliers) - pull + projected
+    }
+
+    fn null_space_scale(&self, error: f64) -> f64 {
+        let fade = self.options.null_space_fade;
+        if fade > 0.0 {
+            (error / fade).min(1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// `K e` with each target's position and rotation parts clipped to their maximum norms.
+    fn clipped_gain_error(&self, error: &DVector<f64>) -> DVector<f64> {
+        let options = self.options;
+        let clip = |v: Vector3<f64>, limit: f64| {
+            let norm = v.norm();
+            if norm > limit {
+                v * (limit / norm)
+            } else {
+                v
+            }
+        };
+        let mut out = DVector::zeros(error.len());
+        for block in 0..error.len() / 6 {
+            let at = 6 * block;
+            let linear = clip(error.fixed_rows::<3>(at).into_owned(), options.max_linear_error);
+            let angular = clip(
+                error.fixed_rows::<3>(at + 3).into_owned(),
+                options.max_angular_error,
+            );
+            for k in 0..3 {
+                out[at + k] = options.task_gain[k] * linear[k];
+                out[at + k + 3] = options.task_gain[k + 3] * angular[k];
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_general_solve_matches_a_dense_solve_and_damps_singular_systems() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
+        for m in [1, 6, 12, 24] {
+            let j = DMatrix::from_fn(m, m + 5, |_, _| rng.random_range(-1.0..1.0));
+            let a = &j * j.transpose();
+            let b = DVector::from_fn(m, |_, _| rng.random_range(-1.0..1.0));
+            let (z, damped) = solve_spd(&a, &b);
+            assert!(!damped);
+            assert!((&a * &z - &b).norm() < 1e-9 * b.norm().max(1.0), "m = {m}");
+        }
+        let mut singular = DMatrix::identity(12, 12);
+        singular[(7, 7)] = 0.0;
+        let (z, damped) = solve_spd(&singular, &DVector::from_element(12, 1.0));
+        assert!(damped && z.iter().all(|v| v.is_finite()));
+    }
+}
