@@ -12,7 +12,9 @@ import numpy as np
 import numpy.typing as npt
 
 from basepose.types import Axis as _Axis
+from basepose.types import CandidateStatus as _CandidateStatus
 from basepose.types import FreeFrame as _FreeFrame
+from basepose.types import Rank as _Rank
 from basepose.types import Score as _Score
 from basepose.types import Status as _Status
 
@@ -21,6 +23,8 @@ __all__ = [
     "BaselineResult",
     "BaseposeError",
     "BatchSolution",
+    "Candidate",
+    "Choice",
     "Costmap",
     "CostmapError",
     "FileReadError",
@@ -35,9 +39,11 @@ __all__ = [
     "PopulationSearchOptions",
     "PoseSamples",
     "Robot",
+    "SharedBaseSolution",
     "Solution",
     "SolverOptions",
     "StartPoseError",
+    "TravelField",
     "UrdfError",
     "__version__",
     "grid_search",
@@ -45,6 +51,8 @@ __all__ = [
     "population_search",
     "solve",
     "solve_many",
+    "solve_best",
+    "solve_shared_base",
     "default_start",
 ]
 
@@ -67,7 +75,7 @@ class FileReadError(BaseposeError, OSError):
     """A file could not be read: missing, not a regular file, too large, or unreadable."""
 
 class StartPoseError(BaseposeError, ValueError):
-    """The base starts in an obstacle and cannot (or may not) be moved out of it."""
+    """The base starts in an obstacle (or outside the region it may be in) and cannot (or may not) be moved out of it, or the robot's given position is not free."""
 
 class CostmapError(BaseposeError, ValueError):
     """Costmap data is invalid: an empty or too large grid, a bad resolution or origin, data of the wrong size, occupancy outside -1..100."""
@@ -79,7 +87,7 @@ class OutOfMemoryError(BaseposeError, MemoryError):
     """A buffer basepose needed (a large costmap's distance field) could not be allocated."""
 
 class NoFreePoseError(BaseposeError, RuntimeError):
-    """No sampled base pose is free on the costmap."""
+    """No sampled base pose is free on the costmap (and reachable from the robot's position)."""
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
@@ -467,6 +475,7 @@ def solve(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
     options: SolverOptions | None = None,
@@ -485,6 +494,9 @@ def solve(
             the origin, or, on a costmap, at the circle-sampled initial pose around the target
             (the paper's section IV).
         costmap: Keeps the base centre where this (inflated) costmap is free.
+        reachable_from: The robot's position (x, y): the base is kept in the part of the
+            costmap's free space connected to it (a base pose the robot cannot drive to is
+            refused), and starts there. Needs ``costmap``; computed once per costmap.
         free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
             ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
         free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
@@ -495,8 +507,10 @@ def solve(
 
     Raises:
         InputError: A bad target, q0, free axis or option (for this robot).
-        StartPoseError: q0 puts the base in an obstacle (and ``move_out_of_obstacle`` is off).
-        NoFreePoseError: On a costmap without q0, no circle sample around the target is free.
+        StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
+            ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
+        NoFreePoseError: On a costmap without q0, no circle sample around the target is free (and
+            reachable).
         KeyboardInterrupt: Ctrl-C while solving.
     """
 
@@ -547,6 +561,7 @@ def solve_many(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
     options: SolverOptions | None = None,
@@ -565,6 +580,8 @@ def solve_many(
         targets: The tip's goals, an (N, 4, 4) stack of poses.
         q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``solve``).
         costmap: Keeps the base centre where this (inflated) costmap is free.
+        reachable_from: The robot's position (x, y): every base is kept where it can drive from
+            there (as in ``solve``). Needs ``costmap``.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         options: How the solver is tuned; None for ``SolverOptions()``.
@@ -581,7 +598,13 @@ def solve_many(
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
     """
 
-def default_start(robot: Robot, target: _ArrayLike, *, costmap: Costmap | None = None) -> _Array:
+def default_start(
+    robot: Robot,
+    target: _ArrayLike,
+    *,
+    costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
+) -> _Array:
     """The start configuration ``solve`` uses for ``target`` when it is given no ``q0``: the arm at
     mid-range and the base at the origin, or, on a costmap, the base at the circle-sampled initial
     pose around the target (the paper's section IV, mirrored for a right arm, on circles 1, 1.5, 2
@@ -591,12 +614,15 @@ def default_start(robot: Robot, target: _ArrayLike, *, costmap: Costmap | None =
         robot: The robot.
         target: The tip's goal, a (4, 4) pose.
         costmap: The (inflated) costmap the base must start free on.
+        reachable_from: The robot's position (x, y): the start is one it can drive to from there.
+            Needs ``costmap``.
 
     Returns:
         numpy.ndarray: The start configuration, (dof,).
 
     Raises:
-        NoFreePoseError: On a costmap, no circle sample around the target is free.
+        NoFreePoseError: On a costmap, no circle sample around the target is free (and reachable).
+        StartPoseError: ``reachable_from`` is not free on the costmap.
         InputError: A bad robot, target or costmap.
     """
 
@@ -832,6 +858,298 @@ def initial_pose(
         NoFreePoseError: No sample is free (the message says whether the object is outside the map).
         InputError: Bad arguments.
     """
+
+@final
+class Candidate:
+    """One way of doing a pick: an arm (the robot loaded to that arm's tip) and a grasp (the tip's
+    target pose, with the axes left free), for ``solve_best``.
+
+    Args:
+        robot: The robot, loaded to the tip that grasps (``Robot.from_urdf(urdf, tip)``).
+        target: The tip's goal, a (4, 4) pose in the map frame.
+        free: Task axes left unconstrained (as in ``solve``).
+        free_frame: ``"world"`` or ``"target"``.
+
+    Raises:
+        InputError: A bad robot, target or free axis.
+    """
+    def __new__(
+        cls,
+        robot: Robot,
+        target: _ArrayLike,
+        free: _Axis | Sequence[_Axis] = (),
+        free_frame: _FreeFrame = "world",
+    ) -> Candidate: ...
+    @property
+    def robot(self) -> Robot:
+        """The robot (to the tip that grasps)."""
+    @property
+    def target(self) -> _Array:
+        """The tip's goal, (4, 4)."""
+    @property
+    def free(self) -> tuple[_Axis, ...]:
+        """The task axes left free, in row order."""
+    @property
+    def free_frame(self) -> _FreeFrame:
+        """The frame the free axes are named in."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Choice:
+    """What ``solve_best`` returns: every candidate's solution, the best one and the ranking."""
+    @property
+    def solutions(self) -> list[Solution | None]:
+        """Every candidate's ``Solution``, in the candidates' order; None for a candidate that was
+        not solved (``status`` says why).
+        """
+    @property
+    def status(self) -> list[_CandidateStatus]:
+        """How each candidate ended: its solution's ``status``, ``"no_free_start"`` (no start around
+        its target is free, or reachable), or ``"skipped"`` (by ``early_exit``).
+        """
+    @property
+    def messages(self) -> list[str]:
+        """``status`` of each candidate in a sentence."""
+    @property
+    def best(self) -> int | None:
+        """The index of the best candidate; None when none converged."""
+    @property
+    def best_solution(self) -> Solution | None:
+        """The best candidate's ``Solution``; None when none converged."""
+    @property
+    def ranking(self) -> list[int]:
+        """The converged candidates that are ranked, best first (ties in the candidates' order)."""
+    @property
+    def scores(self) -> _Array:
+        """Each candidate's score (lower is better), (N,); ``inf`` for a candidate that is not ranked."""
+    def __len__(self) -> int: ...
+
+def solve_best(
+    candidates: Iterable[Candidate],
+    *,
+    costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
+    rank: _Rank | dict[_Rank, float] = "joint_limit_cost",
+    current_base: _ArrayLike | None = None,
+    options: SolverOptions | None = None,
+    threads: int | None = None,
+    early_exit: bool = False,
+) -> Choice:
+    """Solves several candidates (arms, grasps, objects) and chooses the best, in one call.
+
+    Every candidate is solved as ``solve`` solves it alone (its start: the default start of
+    ``solve``, in the region ``costmap`` and ``reachable_from`` give), in parallel with the GIL
+    released; the converged ones are ranked by ``rank``, lowest score first:
+
+    ``score = w_H * H + w_travel * drive - w_clearance * clearance``,
+
+    with H the joint-limit cost of eq. (7) (``Solution.joint_limit_cost``), ``drive`` the length
+    (m) of the shortest drive over the costmap from ``current_base`` to the solved base position
+    (``TravelField``; the straight line without a costmap; a base the robot cannot drive to is
+    not ranked), and ``clearance`` the costmap's clearance (m) at it. Ctrl-C stops the call.
+
+    Args:
+        candidates: The ``Candidate`` objects (at least one).
+        costmap: Keeps every base where this (inflated) costmap is free; travel and clearance are
+            measured on it.
+        reachable_from: The robot's position (x, y): every base is kept where it can drive from
+            there. Needs ``costmap``.
+        rank: ``"joint_limit_cost"`` (the paper's criterion, section III-C), ``"travel"`` (the
+            shortest drive from ``current_base``), ``"clearance"`` (the largest clearance from
+            obstacles), or a dict of non-negative weights by those names (a weighted sum).
+        current_base: Where the base stands now, (x, y) or (x, y, theta): what travel is measured
+            from. Needed by a ranking with travel.
+        options: How the solver is tuned; None for ``SolverOptions()``.
+        threads: The number of threads, at least 1; None for one per core.
+        early_exit: Solve in order of a lower bound on the score, as many candidates at a time as
+            there are threads, and stop once the best score is below every bound left: the
+            candidates left are ``"skipped"``. ``best`` is then the one a full call chooses; the
+            bounds (from the straight line to each target and the map's clearance near it) prune
+            only rankings with travel or clearance.
+
+    Returns:
+        Choice: Every candidate's solution, the best one and the ranking.
+
+    Raises:
+        InputError: No candidates, a bad rank or weight, a ranking by travel without
+            ``current_base`` or by clearance without ``costmap``, bad options or threads.
+        StartPoseError: ``reachable_from`` or ``current_base`` is not free on the costmap.
+        KeyboardInterrupt: Ctrl-C while solving.
+    """
+
+@final
+class SharedBaseSolution:
+    """What ``solve_shared_base`` returns: the shared base pose, each robot's configuration, and
+    each target's errors.
+    """
+    @property
+    def base_pose(self) -> _Array:
+        """The base pose ``[x, y, theta]`` every target is reached from (theta in (-pi, pi])."""
+    @property
+    def q(self) -> list[_Array]:
+        """One configuration per target, each in its robot's joint order (``Robot.joint_names``),
+        base first: the same base in each, and with ``simultaneous`` the same value of every
+        common joint.
+        """
+    @property
+    def converged(self) -> bool:
+        """True only after the final check: every target within tolerance by FK, every joint within
+        its limits, the base free.
+        """
+    @property
+    def status(self) -> _Status:
+        """How the solve ended (the names of ``Solution.status``)."""
+    @property
+    def message(self) -> str:
+        """What the result means, in a sentence: the status, and when targets are not reached, which
+        ones and whether each is reached alone.
+        """
+    @property
+    def reached(self) -> npt.NDArray[np.bool_]:
+        """Whether each target is within tolerance, (N,) bool."""
+    @property
+    def reachable_alone(self) -> list[bool] | None:
+        """When the solve did not converge, whether a solve of its own reaches each target (a target
+        out of reach, or a set no one base pose reaches); None when it converged.
+        """
+    @property
+    def position_error(self) -> _Array:
+        """Each target's constrained position error norm (m), (N,)."""
+    @property
+    def rotation_error(self) -> _Array:
+        """Each target's constrained rotation error norm (rad), (N,)."""
+    @property
+    def joint_limit_cost(self) -> float:
+        """The joint-limit cost H (k_i = 1) over every joint of the solve."""
+    @property
+    def iterations(self) -> int:
+        """Updates over all attempts."""
+    @property
+    def restarts(self) -> int:
+        """Restarts from other base poses."""
+    @property
+    def damped_iterations(self) -> int:
+        """Iterations whose step fell back to damped least squares."""
+    @property
+    def truncated_iterations(self) -> int:
+        """Iterations whose base step the costmap truncated."""
+    @property
+    def costmap_queries(self) -> int:
+        """Costmap queries the solve made."""
+    @property
+    def joint_names(self) -> list[str]:
+        """The DoFs of the whole solve: the base, then every joint by name (``simultaneous``) or
+        every target's joints as ``targets[t]/name``.
+        """
+    @property
+    def q_union(self) -> _Array:
+        """The configuration of the whole solve, in ``joint_names`` order."""
+    def __len__(self) -> int: ...
+
+def solve_shared_base(
+    robots: Robot | Sequence[Robot],
+    targets: _ArrayLike,
+    *,
+    simultaneous: bool = False,
+    costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: _FreeFrame = "world",
+    q0: Sequence[_ArrayLike] | None = None,
+    options: SolverOptions | None = None,
+) -> SharedBaseSolution:
+    """Solves one base pose from which every target is reached: the base shared, and with
+    ``simultaneous`` every joint the robots' chains have in common (matched by name).
+
+    ``simultaneous=False``: the targets are reached one after another without moving the base
+    (clearing a table); each target gets its own torso and arm configuration.
+    ``simultaneous=True``: all at once (a tray held in both grippers): the whole robot is one
+    configuration, so the torso (and any other common joint) has one value for every target. Both
+    are one IK problem: the stacked task of every target, one Jacobian column per DoF of the union,
+    the loop of ``solve`` (the weighted pseudo-inverse with the joint-limit term in its nullspace,
+    clamping, the costmap's truncation of the base step, restarts) and a final check by FK of every
+    target. A target that no common base pose reaches is reported in ``reached``, with
+    ``reachable_alone`` telling whether a solve of its own reaches it. The GIL is released while it
+    solves; Ctrl-C stops it.
+
+    Args:
+        robots: One ``Robot`` for every target, or one per target (loaded to the tip that reaches
+            it; the robots must share the URDF root link and a planar base).
+        targets: The tips' goals, an (N, 4, 4) stack of poses.
+        simultaneous: Share every common joint (True) or the base only (False).
+        costmap: Keeps the base centre where this (inflated) costmap is free.
+        reachable_from: The robot's position (x, y): the base is kept where it can drive from
+            there. Needs ``costmap``.
+        free: Task axes left unconstrained, the same for every target.
+        free_frame: ``"world"`` or ``"target"``.
+        q0: One start configuration per target, each (dof,) in its robot's joint order (the
+            shared joints must agree); None for the default start: every joint at mid-range, the
+            base at the origin, or on a costmap at the circle-sampled pose around the targets' mean
+            position.
+        options: How the solver is tuned; None for ``SolverOptions()`` (``record`` is not used).
+
+    Returns:
+        SharedBaseSolution: The base pose, each robot's configuration, and each target's errors.
+
+    Raises:
+        InputError: Bad robots (another URDF root, a fixed base, a joint name that means another
+            joint), targets, free axes, q0 or options.
+        StartPoseError: q0 puts the base outside the region, or ``reachable_from`` is not free.
+        NoFreePoseError: On a costmap without q0, no circle sample around the targets is free.
+        KeyboardInterrupt: Ctrl-C while solving.
+    """
+
+@final
+class TravelField:
+    """The length of the shortest drive over an inflated costmap from the robot's position to every
+    point: through free cells (a cell is free when its centre is; to its 8 neighbours, diagonals
+    only when both cells beside them are free, so a drive never cuts a corner), at most 8% above
+    the straight line on open floor and never below it. What ``solve_best(rank="travel")`` ranks
+    by; the cells with a finite distance are the region ``reachable_from`` keeps the base in.
+
+    Computed by Dijkstra once per costmap and start cell and kept with the costmap (the most recent
+    8 start cells).
+
+    Args:
+        costmap: The (inflated) costmap, e.g. ``Costmap.inflate(robot, 0.05)``.
+        current_base: Where the base stands now, (x, y) or (x, y, theta).
+
+    Raises:
+        InputError: A bad costmap or position.
+        StartPoseError: ``current_base`` is not free on the costmap.
+    """
+    def __new__(cls, costmap: Costmap, current_base: _ArrayLike) -> TravelField: ...
+    @property
+    def current_base(self) -> tuple[float, float]:
+        """The start position ``(x, y)``."""
+    @overload
+    def distance(self, x: float, y: float) -> float:
+        """The drive's length (m) to each point; ``inf`` where no drive leads (an obstacle, another
+        region, outside the map).
+
+        Args:
+            x: Numbers or arrays (broadcast), m.
+            y: Numbers or arrays, m.
+
+        Returns:
+            float | numpy.ndarray: A number, or an array of the broadcast shape.
+        """
+    @overload
+    def distance(self, x: _ArrayLike, y: _ArrayLike) -> _Array: ...
+    def path(self, x: float, y: float) -> _Array | None:
+        """The drive to (x, y): the start, the free cell centres it passes, and (x, y).
+
+        Returns:
+            numpy.ndarray | None: An (M, 2) array of points, or None where no drive leads.
+        """
+    @property
+    def reachable(self) -> npt.NDArray[np.bool_]:
+        """Whether each cell can be driven to, (height, width) bool, row 0 the lowest y."""
+    @property
+    def cell_distances(self) -> _Array:
+        """The drive's length (m) from the start cell's centre to each cell centre, (height,
+        width), ``inf`` where no drive leads; row 0 the lowest y.
+        """
 
 @final
 class GridSearchOptions:

@@ -27,8 +27,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "chain_points",
+    "choice",
     "convergence",
     "costmap_poses",
+    "drive",
     "initial_samples",
     "joints",
     "placement_map",
@@ -524,4 +526,173 @@ def placement_map(
     if scatter is not None:
         figure.colorbar(scatter, ax=list(axes[0]), label="joint-limit cost H (converged)", shrink=0.8)
     figure.suptitle(f"{title}: converged (coloured by joint-limit cost) and not (red x)", fontsize=11)
+    return figure
+
+
+def _zoom(ax: Axes, costmap: basepose.Costmap | None, points: np.ndarray, pad: float) -> None:
+    """Limits around ``points`` (N, 2), within the costmap when there is one."""
+    lo, hi = points.min(axis=0) - pad, points.max(axis=0) + pad
+    if costmap is not None:
+        x0, x1, y0, y1 = costmap.extent
+        lo, hi = np.maximum(lo, (x0, y0)), np.minimum(hi, (x1, y1))
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+
+
+def choice(
+    candidates: Sequence[basepose.Candidate],
+    result: basepose.Choice,
+    *,
+    costmap: basepose.Costmap | None = None,
+    labels: Sequence[str] | None = None,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """The candidates of ``solve_best`` from above: every candidate's base pose (gold where it
+    converged, numbered by its rank; a red cross where it did not), each candidate's target and
+    approach, and the chosen one marked: its base footprint, heading (green) and chain.
+
+    Args:
+        candidates: The candidates given to ``solve_best``.
+        result: The ``Choice`` it returned.
+        costmap: The (inflated) costmap of the call, drawn free / inflated / obstacle.
+        labels: A label per candidate for the legend of the chosen one; None numbers them.
+        ax: Axes to draw into; None makes a figure.
+        title: The title; None says which candidate was chosen.
+
+    Returns:
+        matplotlib.figure.Figure: The figure.
+
+    Raises:
+        InputError: ``result`` holds another number of candidates.
+    """
+    if len(result) != len(candidates):
+        raise basepose.InputError(
+            f"the choice holds {len(result)} candidates, but {len(candidates)} candidates were given"
+        )
+    figure, ax = _axes(ax, (7.0, 5.5))
+    if costmap is not None:
+        _grid(ax, costmap)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    names = list(labels) if labels is not None else [f"candidate {i}" for i in range(len(candidates))]
+    rank = {index: place for place, index in enumerate(result.ranking)}
+    shown = []
+    for i, (candidate, solution) in enumerate(zip(candidates, result.solutions, strict=True)):
+        target = candidate.target
+        _approach(ax, target, "gold", "")
+        shown.append(target[:2, 3])
+        if solution is None or solution.base_pose is None:
+            continue
+        pose = solution.base_pose
+        shown.append(pose[:2])
+        if i == result.best:
+            continue
+        if i in rank:
+            _arrow(ax, pose, "gold", ec="0.3", lw=0.4)
+            ax.annotate(
+                str(rank[i] + 1), (pose[0], pose[1]), fontsize=7, xytext=(3, 3), textcoords="offset points"
+            )
+        else:
+            ax.plot(*pose[:2], "x", color="red", ms=7, mew=1.5)
+    ax.plot([], [], color="gold", lw=3, label="converged candidates (rank)")
+    ax.plot([], [], "x", color="red", label="not converged")
+    best = result.best_solution
+    if result.best is not None and best is not None and best.base_pose is not None:
+        robot = candidates[result.best].robot
+        _footprint(ax, robot, best.base_pose)
+        _arrow(ax, best.base_pose, "limegreen", ec="darkgreen", lw=0.5)
+        points = chain_points(robot, best.q)
+        ax.plot(points[:, 0], points[:, 1], "-o", color="navy", lw=2.0, ms=3, label="chosen: chain")
+        ax.plot([], [], color="limegreen", lw=3, label=f"chosen: {names[result.best]}")
+        _approach(ax, robot.fk(best.q), "limegreen", "")
+    _zoom(ax, costmap, np.vstack(shown), 0.8)
+    heading = "no candidate converged" if result.best is None else f"chosen: {names[result.best]}"
+    ax.set_title(
+        title or f"{len(candidates)} candidates, {len(result.ranking)} ranked; {heading}", fontsize=9
+    )
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return figure
+
+
+def drive(
+    costmap: basepose.Costmap,
+    current_base: Sequence[float] | np.ndarray,
+    base_pose: Sequence[float] | np.ndarray,
+    *,
+    robot: basepose.Robot | None = None,
+    target: np.ndarray | None = None,
+    refused: Sequence[Sequence[float] | np.ndarray] = (),
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """Where the robot can drive: the map, the free space the robot cannot reach from where it
+    stands (orange), the robot's start, the chosen base pose (green, with the footprint), the
+    drive between them (``TravelField.path``) and its length, and base poses that were refused
+    (grey crosses, e.g. the answer without ``reachable_from``).
+
+    Args:
+        costmap: The (inflated) costmap.
+        current_base: Where the base stands, (x, y) or (x, y, theta).
+        base_pose: The chosen base pose (x, y, theta).
+        robot: Draws its footprint at the chosen pose.
+        target: The 4x4 target pose, drawn with its approach.
+        refused: Base poses (x, y[, theta]) to mark as refused.
+        ax: Axes to draw into; None makes a figure.
+        title: The title; None gives the drive's length.
+
+    Returns:
+        matplotlib.figure.Figure: The figure.
+
+    Raises:
+        StartPoseError: ``current_base`` is not free on the costmap.
+    """
+    from matplotlib.colors import ListedColormap
+
+    start = np.asarray(current_base, dtype=float)
+    pose = np.asarray(base_pose, dtype=float)
+    field = basepose.TravelField(costmap, start)
+    figure, ax = _axes(ax, (7.0, 5.5))
+    _grid(ax, costmap)
+    res = costmap.resolution
+    x0, y0 = costmap.origin
+    gx, gy = np.meshgrid(
+        x0 + (np.arange(costmap.width) + 0.5) * res, y0 + (np.arange(costmap.height) + 0.5) * res
+    )
+    pocket = costmap.is_free(gx, gy) & ~field.reachable
+    ax.imshow(
+        np.where(pocket, 1.0, np.nan),
+        origin="lower",
+        extent=costmap.extent,
+        cmap=ListedColormap(["orange"]),
+        interpolation="nearest",
+    )
+    ax.fill([], [], color="orange", label="free, not reachable")
+    path = field.path(float(pose[0]), float(pose[1]))
+    if path is not None:
+        ax.plot(path[:, 0], path[:, 1], "-", color="navy", lw=1.8, label="drive")
+    if robot is not None:
+        _footprint(ax, robot, pose)
+    _arrow(ax, pose, "limegreen", ec="darkgreen", lw=0.5)
+    ax.plot([], [], color="limegreen", lw=3, label="chosen base pose")
+    if start.shape == (3,):
+        _arrow(ax, start, "red", alpha=0.8)
+    ax.plot(*start[:2], "o", color="red", ms=6, mec="white", label="robot (start)")
+    for other in refused:
+        ax.plot(other[0], other[1], "X", color="0.35", ms=9, mec="white")
+    if len(refused):
+        ax.plot([], [], "X", color="0.35", ms=9, label="refused (not reachable)")
+    if target is not None:
+        target = np.asarray(target, dtype=float)
+        ax.plot(target[0, 3], target[1, 3], "x", color="darkred", ms=9, mew=2, label="target")
+        _approach(ax, target, "gold", "")
+    shown = [start[None, :2], pose[None, :2]] + [np.asarray(o, dtype=float)[None, :2] for o in refused]
+    if path is not None:
+        shown.append(path)
+    _zoom(ax, costmap, np.vstack(shown), 1.0)
+    length = field.distance(float(pose[0]), float(pose[1]))
+    drive_text = f"drive {length:.2f} m" if np.isfinite(length) else "no drive leads there"
+    ax.set_title(title or f"from ({start[0]:.2f}, {start[1]:.2f}): {drive_text}", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return figure

@@ -29,4 +29,21 @@ Status = Literal[
 #: What a baseline search maximises.
 Score = Literal["manipulability", "joint_limits"]
 
-__all__ = ["Axis", "FreeFrame", "Score", "Status"]
+#: A criterion ``solve_best(..., rank=...)`` ranks candidates by (or weighs in a dict of weights).
+Rank = Literal["joint_limit_cost", "travel", "clearance"]
+
+#: How a candidate of ``solve_best`` ended (``Choice.status``): a solve's status, or not solved.
+CandidateStatus = Literal[
+    "converged",
+    "max_iterations",
+    "out_of_reach",
+    "base_blocked",
+    "joint_limits",
+    "stalled",
+    "outside_limits",
+    "base_not_free",
+    "no_free_start",
+    "skipped",
+]
+
+__all__ = ["Axis", "CandidateStatus", "FreeFrame", "Rank", "Score", "Status"]

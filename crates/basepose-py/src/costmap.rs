@@ -125,7 +125,7 @@ fn footprint(value: &Bound<'_, PyAny>) -> PyResult<Footprint> {
 }
 
 /// Applies `f` to scalar x, y (returning a scalar) or to broadcast arrays (returning an array).
-fn query<'py, T>(
+pub fn query<'py, T>(
     x: &Bound<'py, PyAny>,
     y: &Bound<'py, PyAny>,
     f: impl Fn(f64, f64) -> T + Send + Sync,

@@ -115,7 +115,8 @@ impl Class {
                 "A file could not be read: missing, not a regular file, too large, or unreadable."
             }
             Class::StartPoseError => {
-                "The base starts in an obstacle and cannot (or may not) be moved out of it."
+                "The base starts in an obstacle (or outside the region it may be in) and cannot (or may \
+                 not) be moved out of it, or the robot's given position is not free."
             }
             Class::CostmapError => {
                 "Costmap data is invalid: an empty or too large grid, a bad resolution or origin, data \
@@ -128,7 +129,9 @@ impl Class {
             Class::OutOfMemoryError => {
                 "A buffer basepose needed (a large costmap's distance field) could not be allocated."
             }
-            Class::NoFreePoseError => "No sampled base pose is free on the costmap.",
+            Class::NoFreePoseError => {
+                "No sampled base pose is free on the costmap (and reachable from the robot's position)."
+            }
         }
     }
 
@@ -158,8 +161,12 @@ impl Class {
             | Error::FixedBaseRobot { .. }
             | Error::FootprintTooFewPoints { .. }
             | Error::NonFiniteFootprintPoint { .. }
-            | Error::DegenerateFootprint { .. } => Class::InputError,
-            Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } => Class::StartPoseError,
+            | Error::DegenerateFootprint { .. }
+            | Error::MissingInput { .. }
+            | Error::IncompatibleRobots { .. } => Class::InputError,
+            Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } | Error::NotFree { .. } => {
+                Class::StartPoseError
+            }
             Error::EmptyCostmap { .. }
             | Error::CostmapTooLarge { .. }
             | Error::InvalidResolution { .. }
@@ -173,7 +180,7 @@ impl Class {
             | Error::RotatedMapOrigin { .. }
             | Error::MapImage { .. } => Class::MapFileError,
             Error::OutOfMemory { .. } => Class::OutOfMemoryError,
-            Error::NoFreeInitialPose { .. } => Class::NoFreePoseError,
+            Error::NoFreeInitialPose { .. } | Error::NoReachableInitialPose { .. } => Class::NoFreePoseError,
             Error::MeshNotFound { .. } => Class::FileReadError,
             Error::UnsupportedMeshFormat { .. }
             | Error::MeshParse { .. }

@@ -6,14 +6,18 @@
 //! classes of `errors`.
 
 mod baselines;
+mod choice;
 mod convert;
 mod costmap;
 mod errors;
 mod interrupt;
 mod options;
+mod region;
 mod robot;
+mod shared;
 mod solution;
 mod solve;
+mod travel;
 
 use pyo3::prelude::*;
 
@@ -36,6 +40,12 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<costmap::PyInitialPose>()?;
     module.add_class::<costmap::PyPoseSamples>()?;
     module.add_function(wrap_pyfunction!(costmap::initial_pose, module)?)?;
+    module.add_class::<choice::PyCandidate>()?;
+    module.add_class::<choice::PyChoice>()?;
+    module.add_function(wrap_pyfunction!(choice::solve_best, module)?)?;
+    module.add_class::<shared::PySharedBaseSolution>()?;
+    module.add_function(wrap_pyfunction!(shared::solve_shared_base, module)?)?;
+    module.add_class::<travel::PyTravelField>()?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

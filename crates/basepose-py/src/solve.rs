@@ -6,10 +6,10 @@ use nalgebra::DVector;
 use pyo3::prelude::*;
 
 use crate::convert::{axis_names, choice, count, finite_vector, float_array, pose, poses, shape_text};
-use crate::costmap::PyCostmap;
 use crate::errors::{guarded, input_error, raise, Class};
 use crate::interrupt::{run_batch, InlineProgress, Pending, Progress};
 use crate::options::PySolverOptions;
+use crate::region::RegionArgs;
 use crate::robot::PyRobot;
 use crate::solution::{PyBatchSolution, PySolution};
 
@@ -23,6 +23,7 @@ const MAX_THREADS: usize = 1024;
 const FREE_FRAMES: &[(&str, AxesFrame)] = &[("world", AxesFrame::World), ("target", AxesFrame::Target)];
 
 /// The free task axes and their frame, as Python gave them.
+#[derive(Clone, Debug)]
 pub struct FreeAxes {
     axes: Vec<TaskAxis>,
     frame: AxesFrame,
@@ -44,17 +45,29 @@ impl FreeAxes {
     pub fn task(&self, target: basepose::Frame) -> basepose::Result<Task> {
         Task::new(target)?.with_free(&self.axes, self.frame)
     }
+
+    /// The free axes' names, in row order, and the frame's name.
+    pub fn names(&self) -> (Vec<&'static str>, &'static str) {
+        let mut rows: Vec<usize> = self.axes.iter().map(|a| a.row()).collect();
+        rows.sort_unstable();
+        rows.dedup();
+        let frame = FREE_FRAMES
+            .iter()
+            .find(|(_, f)| *f == self.frame)
+            .map_or("world", |(n, _)| n);
+        (rows.into_iter().map(|r| TaskAxis::NAMES[r]).collect(), frame)
+    }
 }
 
-/// A solver for `robot`, keeping the base free on `costmap` when there is one.
-fn solver_for<'a>(
+/// A solver for `robot`, keeping the base in `region`.
+pub fn solver_for<'a>(
     robot: &'a basepose::Robot,
     options: basepose::SolverOptions,
-    costmap: Option<&'a basepose::Costmap>,
+    region: basepose::BaseRegion<'a>,
 ) -> basepose::Result<basepose::Solver<'a>> {
     let solver = basepose::Solver::new(robot, options)?;
-    Ok(match costmap {
-        Some(map) => solver.with_free_space(map),
+    Ok(match region.free_space() {
+        Some(space) => solver.with_free_space(space),
         None => solver,
     })
 }
@@ -73,6 +86,9 @@ fn solver_for<'a>(
 ///         the origin, or, on a costmap, at the circle-sampled initial pose around the target
 ///         (the paper's section IV).
 ///     costmap: Keeps the base centre where this (inflated) costmap is free.
+///     reachable_from: The robot's position (x, y): the base is kept in the part of the
+///         costmap's free space connected to it (a base pose the robot cannot drive to is
+///         refused), and starts there. Needs ``costmap``; computed once per costmap.
 ///     free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
 ///         ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
 ///     free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
@@ -83,13 +99,18 @@ fn solver_for<'a>(
 ///
 /// Raises:
 ///     InputError: A bad target, q0, free axis or option (for this robot).
-///     StartPoseError: q0 puts the base in an obstacle (and ``move_out_of_obstacle`` is off).
-///     NoFreePoseError: On a costmap without q0, no circle sample around the target is free.
+///     StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
+///         ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
+///     NoFreePoseError: On a costmap without q0, no circle sample around the target is free (and
+///         reachable).
 ///     KeyboardInterrupt: Ctrl-C while solving.
 #[pyfunction]
 #[pyo3(
-    signature = (robot, target, q0 = None, *, costmap = None, free = None, free_frame = "world", options = None),
-    text_signature = "(robot, target, q0=None, *, costmap=None, free=(), free_frame='world', options=None)"
+    signature = (
+        robot, target, q0 = None, *, costmap = None, reachable_from = None, free = None,
+        free_frame = "world", options = None
+    ),
+    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, free=(), free_frame='world', options=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
@@ -98,6 +119,7 @@ pub fn solve(
     target: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<&Bound<'_, PyAny>>,
+    reachable_from: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     options: Option<&Bound<'_, PyAny>>,
@@ -108,15 +130,17 @@ pub fn solve(
     let target = pose(target, "target")?;
     let task = guarded(|| free.task(target))?;
     let q0 = q0.map(|q0| finite_vector(q0, "q0", robot.dof())).transpose()?;
-    let costmap = PyCostmap::argument(costmap)?;
+    let region = RegionArgs::parse(costmap, reachable_from)?;
     let pending = Pending::default();
     let ctrl_c = || pending.signalled();
     let solution = py.detach(|| {
         guarded(|| {
-            let solver = solver_for(&robot, options, costmap.as_deref())?.with_interrupt(&ctrl_c);
+            let reachable = region.resolve()?;
+            let within = region.within(reachable.as_ref());
+            let solver = solver_for(&robot, options, within)?.with_interrupt(&ctrl_c);
             let start = match &q0 {
                 Some(q0) => DVector::from_column_slice(q0),
-                None => basepose::default_start(&robot, costmap.as_deref(), &task)?,
+                None => within.default_start(&robot, &task)?,
             };
             solver.solve(&task, start.as_slice())
         })
@@ -139,6 +163,8 @@ pub fn solve(
 ///     targets: The tip's goals, an (N, 4, 4) stack of poses.
 ///     q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``solve``).
 ///     costmap: Keeps the base centre where this (inflated) costmap is free.
+///     reachable_from: The robot's position (x, y): every base is kept where it can drive from
+///         there (as in ``solve``). Needs ``costmap``.
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
@@ -156,10 +182,10 @@ pub fn solve(
 #[pyfunction]
 #[pyo3(
     signature = (
-        robot, targets, q0 = None, *, costmap = None, free = None, free_frame = "world",
-        options = None, threads = None, progress = None
+        robot, targets, q0 = None, *, costmap = None, reachable_from = None, free = None,
+        free_frame = "world", options = None, threads = None, progress = None
     ),
-    text_signature = "(robot, targets, q0=None, *, costmap=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
+    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_many(
@@ -168,6 +194,7 @@ pub fn solve_many(
     targets: &Bound<'_, PyAny>,
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<&Bound<'_, PyAny>>,
+    reachable_from: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     options: Option<&Bound<'_, PyAny>>,
@@ -185,19 +212,21 @@ pub fn solve_many(
         .map(|(i, frame)| free.task(frame).map_err(|err| in_batch(i, err)))
         .collect::<PyResult<Vec<_>>>()?;
     let given_starts = batch_starts(&robot, q0, tasks.len())?;
-    let costmap = PyCostmap::argument(costmap)?;
+    let region = RegionArgs::parse(costmap, reachable_from)?;
+    let reachable = py.detach(|| guarded(|| region.resolve()))?;
+    let within = region.within(reachable.as_ref());
     let starts = |tasks: &[Task]| match &given_starts {
         Some(starts) => Ok(starts.clone()),
         None => tasks
             .iter()
-            .map(|task| basepose::default_start(&robot, costmap.as_deref(), task))
+            .map(|task| within.default_start(&robot, task))
             .collect::<basepose::Result<Vec<_>>>(),
     };
     let results = if tasks.len() <= INLINE_BATCH {
         let pending = Pending::default();
         let ctrl_c = || pending.signalled();
         let mut reporter = InlineProgress::new(progress.as_ref(), tasks.len());
-        let solver = guarded(|| solver_for(&robot, options, costmap.as_deref()))?.with_interrupt(&ctrl_c);
+        let solver = guarded(|| solver_for(&robot, options, within))?.with_interrupt(&ctrl_c);
         let starts = guarded(|| starts(&tasks))?;
         let mut results = Vec::with_capacity(tasks.len());
         for (i, task) in tasks.iter().enumerate() {
@@ -214,7 +243,7 @@ pub fn solve_many(
         py.detach(|| {
             run_batch(tasks.len(), progress.as_ref(), |stop, done| {
                 guarded(|| {
-                    let solver = solver_for(&robot, options, costmap.as_deref())?.with_interrupt(stop);
+                    let solver = solver_for(&robot, options, within)?.with_interrupt(stop);
                     solver.solve_many(&tasks, &starts(&tasks)?, threads, Some(done))
                 })
             })
@@ -241,31 +270,40 @@ pub fn solve_many(
 ///     robot: The robot.
 ///     target: The tip's goal, a (4, 4) pose.
 ///     costmap: The (inflated) costmap the base must start free on.
+///     reachable_from: The robot's position (x, y): the start is one it can drive to from there.
+///         Needs ``costmap``.
 ///
 /// Returns:
 ///     numpy.ndarray: The start configuration, (dof,).
 ///
 /// Raises:
-///     NoFreePoseError: On a costmap, no circle sample around the target is free.
+///     NoFreePoseError: On a costmap, no circle sample around the target is free (and reachable).
+///     StartPoseError: ``reachable_from`` is not free on the costmap.
 ///     InputError: A bad robot, target or costmap.
 #[pyfunction]
-#[pyo3(signature = (robot, target, *, costmap = None))]
+#[pyo3(signature = (robot, target, *, costmap = None, reachable_from = None))]
 pub fn default_start<'py>(
     py: Python<'py>,
     robot: &Bound<'py, PyAny>,
     target: &Bound<'py, PyAny>,
     costmap: Option<&Bound<'py, PyAny>>,
+    reachable_from: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
     let robot = PyRobot::argument(robot)?;
     let target = pose(target, "target")?;
-    let costmap = PyCostmap::argument(costmap)?;
+    let region = RegionArgs::parse(costmap, reachable_from)?;
     let task = guarded(|| Task::new(target))?;
-    let start = py.detach(|| guarded(|| basepose::default_start(&robot, costmap.as_deref(), &task)))?;
+    let start = py.detach(|| {
+        guarded(|| {
+            let reachable = region.resolve()?;
+            region.within(reachable.as_ref()).default_start(&robot, &task)
+        })
+    })?;
     Ok(crate::convert::vector_to_py(py, start.as_slice()))
 }
 
 /// `options=` as Python gave it: a `SolverOptions`, or None for the defaults.
-fn options_argument(options: Option<&Bound<'_, PyAny>>) -> PyResult<basepose::SolverOptions> {
+pub fn options_argument(options: Option<&Bound<'_, PyAny>>) -> PyResult<basepose::SolverOptions> {
     match options.filter(|o| !o.is_none()) {
         None => Ok(basepose::SolverOptions::default()),
         Some(o) => o
