@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import _thread
 import pickle
+import threading
 
 import numpy as np
 import pytest
@@ -190,3 +192,19 @@ def test_the_choice_figure_marks_every_candidate_and_the_chosen_one(corner, arms
     assert plot.save(figure, tmp_path / "choice.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(basepose.InputError, match="candidates"):
         plot.choice(candidates[:3], choice)
+
+
+def test_ctrl_c_stops_a_long_call(arms) -> None:
+    """A call whose candidates would take minutes (a tolerance no configuration meets, 10^8
+    iterations each) raises KeyboardInterrupt when Ctrl-C arrives."""
+    target = np.eye(4)
+    target[:3, 3] = [1.0, 0.0, 0.9]
+    options = basepose.SolverOptions(max_iterations=100_000_000, tolerance=1e-300)
+    candidates = [basepose.Candidate(robot, target) for robot in arms]
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            basepose.solve_best(candidates, options=options)
+    finally:
+        timer.cancel()

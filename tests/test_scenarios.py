@@ -109,6 +109,7 @@ def test_the_claims_and_ablation_tables_are_the_committed_ones(results) -> None:
     table = reproduce.table_markdown(reproduce.claims(results))
     assert table in committed, "REPRODUCTION.md is stale: run `basepose reproduce` and paste its table"
     assert reproduce.ablation_markdown() in committed, "REPRODUCTION.md's ablation tables are stale"
+    assert reproduce.choice_markdown(results) in committed, "REPRODUCTION.md's one-call choice is stale"
 
 
 def test_the_paper_preset_removes_the_free_row(results) -> None:
@@ -234,6 +235,7 @@ def test_plot_solution_draws_any_robot_and_refuses_another_robots_solution(tmp_p
         # The chain drawn ends at the tip that FK gives.
         points = plot.chain_points(robot, solution.q)
         np.testing.assert_allclose(points[-1], robot.fk(solution.q)[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(points[0][:2], solution.base_pose[:2], atol=1e-12)  # from the base on
         assert len(points) >= 8
         figure = plot.solution(robot, solution, costmap=costmap, target=target)
         path = plot.save(figure, tmp_path / f"{name}.png")

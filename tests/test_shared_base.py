@@ -3,6 +3,9 @@ shared joints equal across targets, an infeasible set reported target by target.
 
 from __future__ import annotations
 
+import _thread
+import threading
+
 import numpy as np
 import pytest
 from helpers import layouts, pose_error
@@ -132,3 +135,17 @@ def test_robots_that_cannot_share_a_base_are_refused(amigo, pr2_arms) -> None:
         basepose.solve_shared_base(fixed, targets)
     with pytest.raises(basepose.InputError, match=r"\(N, 4, 4\)"):
         basepose.solve_shared_base(amigo, np.eye(4))
+
+
+def test_ctrl_c_stops_a_long_solve(amigo) -> None:
+    """A solve that would take minutes (a tolerance no configuration meets, 10^8 iterations)
+    raises KeyboardInterrupt when Ctrl-C arrives."""
+    targets = cans_on_a_table(amigo, 2, seed=2)
+    options = basepose.SolverOptions(max_iterations=100_000_000, tolerance=1e-300)
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            basepose.solve_shared_base(amigo, targets, options=options)
+    finally:
+        timer.cancel()

@@ -1,7 +1,9 @@
 """The ``basepose`` command line.
 
   basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
-  basepose solve --urdf FILE --tip LINK --target X Y Z QX QY QZ QW [--map YAML] [--free AXIS ...] [--json]
+  basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
+                 [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
+                 [--from X Y] [--json]    one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
                  [--spacing M] [--plot FILE] [--ray [ADDRESS]]   base poses along every wall of a map
@@ -25,6 +27,7 @@ import numpy as np
 
 import basepose
 from basepose import reproduce, scenarios
+from basepose.types import Axis
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -172,13 +175,25 @@ def _target(values: list[float]) -> np.ndarray:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    target = _target(args.target)
-    robot = basepose.Robot.from_urdf(Path(args.urdf), args.tip)
+    targets = [_target(values) for values in args.target]
+    tips = list(dict.fromkeys(args.tip))
+    robots = [basepose.Robot.from_urdf(Path(args.urdf), tip) for tip in tips]
+    robot = robots[0]
     costmap = None
     if args.map is not None:
         costmap = basepose.Costmap.from_ros_map(Path(args.map)).inflate(robot, 0.05)
+    elif args.rank == "clearance":
+        raise UsageError("--rank clearance needs --map")
+    if args.rank == "travel" and args.start is None:
+        raise UsageError("--rank travel needs --from X Y")
+    reachable_from = None if args.start is None or costmap is None else tuple(args.start)
     free = sorted(set(args.free), key=AXES.index)
-    solution, seconds = _timed(basepose.solve, robot, target, costmap=costmap, free=free)
+    if len(robots) * len(targets) > 1 or args.rank != "joint_limit_cost":
+        return _solve_best(args, robots, targets, costmap, free, reachable_from)
+    target = targets[0]
+    solution, seconds = _timed(
+        basepose.solve, robot, target, costmap=costmap, reachable_from=reachable_from, free=free
+    )
     if args.json:
         print(
             json.dumps(
@@ -207,6 +222,78 @@ def _solve(args: argparse.Namespace) -> int:
         for name, value in zip(robot.joint_names, solution.q, strict=True):
             print(f"    {name:28s} {value: .4f}")
     return 0 if solution.converged else 1
+
+
+def _solve_best(
+    args: argparse.Namespace,
+    robots: list[basepose.Robot],
+    targets: list[np.ndarray],
+    costmap: basepose.Costmap | None,
+    free: list[Axis],
+    reachable_from: tuple[float, ...] | None,
+) -> int:
+    """``basepose solve`` with several tips or targets: every tip x target a candidate, the best
+    by ``--rank`` (``--json``: every candidate)."""
+    pairs = [(robot, t) for robot in robots for t in range(len(targets))]
+    candidates = [basepose.Candidate(robot, targets[t], free=free) for robot, t in pairs]
+    choice, seconds = _timed(
+        basepose.solve_best,
+        candidates,
+        costmap=costmap,
+        reachable_from=reachable_from,
+        rank=args.rank,
+        current_base=None if args.start is None else tuple(args.start),
+    )
+    if args.json:
+        rows = []
+        for i, ((robot, t), solution) in enumerate(zip(pairs, choice.solutions, strict=True)):
+            row: dict[str, object] = {
+                "tip": robot.tip_link,
+                "target": args.target[t],
+                "status": choice.status[i],
+                "message": choice.messages[i],
+                "score": float(choice.scores[i]) if np.isfinite(choice.scores[i]) else None,
+                "converged": solution is not None and solution.converged,
+            }
+            if solution is not None:
+                row.update(
+                    {
+                        "iterations": solution.iterations,
+                        "base_pose": None if solution.base_pose is None else solution.base_pose.tolist(),
+                        "q": solution.q.tolist(),
+                        "joint_names": robot.joint_names,
+                        "position_error": solution.position_error,
+                        "rotation_error": solution.rotation_error,
+                        "joint_limit_cost": solution.joint_limit_cost,
+                    }
+                )
+            rows.append(row)
+        report = {"rank": args.rank, "best": choice.best, "ranking": choice.ranking, "candidates": rows}
+        print(json.dumps({**report, "seconds": seconds}, indent=2))
+        return 0 if choice.best is not None else 1
+    print(
+        f"{len(candidates)} candidates ({len(robots)} tips x {len(targets)} targets), ranked by {args.rank}:"
+    )
+    for i, ((robot, t), solution) in enumerate(zip(pairs, choice.solutions, strict=True)):
+        label = f"{robot.tip_link} / target {t}"
+        if solution is None:
+            print(f"  {label}: {choice.status[i]}: {choice.messages[i]}")
+            continue
+        score = f", score {choice.scores[i]:.4g}" if np.isfinite(choice.scores[i]) else ""
+        print(_solution_line(label, solution) + score)
+    total = sum(s.iterations for s in choice.solutions if s is not None)
+    best = choice.best_solution
+    if choice.best is None or best is None:
+        print(f"no candidate converged ({total} iterations in all, {1e3 * seconds:.2f} ms)")
+        return 1
+    robot, t = pairs[choice.best]
+    print(
+        f"chosen: {robot.tip_link} / target {t} ({total} iterations in all, {1e3 * seconds:.2f} ms); "
+        "its configuration:"
+    )
+    for name, value in zip(robot.joint_names, best.q, strict=True):
+        print(f"    {name:28s} {value: .4f}")
+    return 0
 
 
 def _batch(args: argparse.Namespace) -> int:
@@ -289,15 +376,21 @@ def _parser() -> argparse.ArgumentParser:
     solve = commands.add_parser("solve", help="solve one base-pose problem")
     solve.add_argument("--urdf", required=True, metavar="FILE", help="the robot's URDF")
     solve.add_argument(
-        "--tip", required=True, metavar="LINK", help="the tip link (e.g. amigo/grippoint_left)"
+        "--tip",
+        required=True,
+        action="append",
+        metavar="LINK",
+        help="the tip link (e.g. amigo/grippoint_left); repeat it for the robot's other arms",
     )
     solve.add_argument(
         "--target",
         required=True,
+        action="append",
         nargs=7,
         type=float,
         metavar=("X", "Y", "Z", "QX", "QY", "QZ", "QW"),
-        help="the tip's goal in the map frame: position (m) and unit quaternion",
+        help="the tip's goal in the map frame: position (m) and unit quaternion; repeat it for "
+        "other grasps or objects (every tip x target is a candidate, the best is chosen)",
     )
     solve.add_argument(
         "--map",
@@ -313,7 +406,24 @@ def _parser() -> argparse.ArgumentParser:
         metavar="AXIS",
         help=f"task axes left free (repeatable): {', '.join(AXES)}",
     )
-    solve.add_argument("--json", action="store_true", help="print the solution as JSON")
+    solve.add_argument(
+        "--rank",
+        choices=("joint_limit_cost", "travel", "clearance"),
+        default="joint_limit_cost",
+        help="how the candidates are ranked (default joint_limit_cost, the paper's H)",
+    )
+    solve.add_argument(
+        "--from",
+        dest="start",
+        nargs=2,
+        type=float,
+        metavar=("X", "Y"),
+        help="where the robot stands: with --map the base must be reachable by driving from there, "
+        "and --rank travel measures the drive from there",
+    )
+    solve.add_argument(
+        "--json", action="store_true", help="print the solution (several candidates: every one) as JSON"
+    )
     solve.set_defaults(run=_solve)
 
     repro = commands.add_parser("reproduce", help="print REPRODUCTION.md's table and write every figure")

@@ -148,6 +148,7 @@ def solve_many(
     q0: Any = None,
     *,
     costmap: basepose.Costmap | None = None,
+    reachable_from: Any = None,
     free: Axis | Sequence[Axis] = (),
     free_frame: Literal["world", "target"] = "world",
     options: basepose.SolverOptions | None = None,
@@ -170,6 +171,8 @@ def solve_many(
         targets: The tip's goals, an (N, 4, 4) stack of poses.
         q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``basepose.solve``).
         costmap: Keeps the base centre where this (inflated) costmap is free.
+        reachable_from: The robot's position (x, y): every base is kept where it can drive from
+            there (as in ``basepose.solve_many``). Needs ``costmap``.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         options: How the solver is tuned; None for ``SolverOptions()``.
@@ -228,6 +231,7 @@ def solve_many(
         poses[:0],
         None if starts is None else starts[:0] if per_target else starts,
         costmap=costmap,
+        reachable_from=reachable_from,
         free=free,
         free_frame=free_frame,
         options=options,
@@ -238,7 +242,13 @@ def solve_many(
     _connect(ray, address)
     # What every chunk shares goes to the object store once. A keyword that ``basepose.solve_many``
     # gains (such as a scene to check collisions against) joins these, and is sent the same way.
-    keywords = {"costmap": costmap, "free": free, "free_frame": free_frame, "options": options}
+    keywords = {
+        "costmap": costmap,
+        "reachable_from": None if reachable_from is None else tuple(np.asarray(reachable_from, dtype=float)),
+        "free": free,
+        "free_frame": free_frame,
+        "options": options,
+    }
     shared = ray.put((robot, keywords))
     task = _remote_chunk(ray).options(
         num_cpus=cpus_per_task, max_retries=int(max_retries), retry_exceptions=False

@@ -295,12 +295,18 @@ def _link_chains(urdf: str, tip: str) -> tuple[basepose.Robot, ...]:
 
 
 def chain_points(robot: basepose.Robot, q: np.ndarray) -> np.ndarray:
-    """The (x, y, z) of every link of ``robot``'s chain (after its first movable joint) at
-    configuration ``q``, root to tip, in the map frame: any robot, from FK of the chain's
-    prefixes."""
+    """The (x, y, z) of every link of ``robot``'s chain (after its first movable joint; for a
+    planar base, from the URDF root on, not the virtual links between ``base_x`` and
+    ``base_theta``) at configuration ``q``, root to tip, in the map frame: any robot, from FK of
+    the chain's prefixes."""
     q = np.asarray(q, dtype=float)
+    first = 3 if robot.base == "planar" else 0
     return np.array(
-        [chain.fk(q[: chain.dof])[:3, 3] for chain in _link_chains(robot.to_urdf(), robot.tip_link)]
+        [
+            chain.fk(q[: chain.dof])[:3, 3]
+            for chain in _link_chains(robot.to_urdf(), robot.tip_link)
+            if chain.dof >= first
+        ]
     )
 
 
@@ -578,6 +584,9 @@ def choice(
     ax.set_ylabel("y (m)")
     names = list(labels) if labels is not None else [f"candidate {i}" for i in range(len(candidates))]
     rank = {index: place for place, index in enumerate(result.ranking)}
+    best = result.best_solution
+    if result.best is not None and best is not None and best.base_pose is not None:
+        _footprint(ax, candidates[result.best].robot, best.base_pose)
     shown = []
     for i, (candidate, solution) in enumerate(zip(candidates, result.solutions, strict=True)):
         target = candidate.target
@@ -598,10 +607,8 @@ def choice(
             ax.plot(*pose[:2], "x", color="red", ms=7, mew=1.5)
     ax.plot([], [], color="gold", lw=3, label="converged candidates (rank)")
     ax.plot([], [], "x", color="red", label="not converged")
-    best = result.best_solution
     if result.best is not None and best is not None and best.base_pose is not None:
         robot = candidates[result.best].robot
-        _footprint(ax, robot, best.base_pose)
         _arrow(ax, best.base_pose, "limegreen", ec="darkgreen", lw=0.5)
         points = chain_points(robot, best.q)
         ax.plot(points[:, 0], points[:, 1], "-o", color="navy", lw=2.0, ms=3, label="chosen: chain")

@@ -1,7 +1,7 @@
 """Run the paper's experiments (:mod:`basepose.scenarios`), check its claims, draw its figures.
 
 ``python -m basepose.reproduce [--out DIR]`` (or ``basepose reproduce``) prints the tables of
-REPRODUCTION.md (the claims, then the ablations) and writes every figure to DIR (default
+REPRODUCTION.md (the claims, the one-call choice of III-C, then the ablations) and writes every figure to DIR (default
 ``docs/figures``). Every number in the tables is a count (iterations, solves, converged runs), so
 they are the same on every machine; times are printed by ``basepose demo`` only.
 """
@@ -12,15 +12,17 @@ import argparse
 from pathlib import Path
 
 from basepose.reproduce import ablations
-from basepose.reproduce.claims import Claim, claims, table_markdown
+from basepose.reproduce.claims import Claim, by_hand, choice_markdown, claims, table_markdown
 from basepose.reproduce.figures import FIGURES, write_figures
 from basepose.reproduce.runs import (
     PRESETS,
     BaselineRun,
+    ChoiceRun,
     InitialComparison,
     Results,
     Run,
     collect,
+    run_choice,
     run_corner,
     run_initial,
     run_sweep,
@@ -33,14 +35,18 @@ __all__ = [
     "FIGURES",
     "PRESETS",
     "BaselineRun",
+    "ChoiceRun",
     "Claim",
     "InitialComparison",
     "Results",
     "Run",
     "ablation_markdown",
+    "by_hand",
+    "choice_markdown",
     "claims",
     "collect",
     "reproduce",
+    "run_choice",
     "run_corner",
     "run_initial",
     "run_sweep",
@@ -64,9 +70,11 @@ def ablation_markdown() -> str:
 
 
 def reproduce(out: Path, figures: bool = True) -> int:
-    """Prints the claims and ablation tables; writes the figures into ``out`` unless not ``figures``."""
+    """Prints the claims, the one-call choice and the ablation tables; writes the figures into
+    ``out`` unless not ``figures``."""
     results = collect()
     print(table_markdown(claims(results)))
+    print(choice_markdown(results))
     print(ablation_markdown(), end="")
     if figures:
         for path in write_figures(results, out):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from basepose import scenarios
-from basepose.reproduce.runs import BASELINE_CAPS, PRESETS, BaselineRun, Results, Run
+from basepose.reproduce.runs import BASELINE_CAPS, PRESETS, BaselineRun, ChoiceRun, Results, Run
 
 
 @dataclass
@@ -212,9 +212,85 @@ def _initial(results: Results) -> Claim:
     )
 
 
+def by_hand(run: ChoiceRun, among: Sequence[int] | None = None) -> int | None:
+    """The paper's choice by hand: of the separately solved candidates (``among``, or all) that
+    converged, the one with the lowest H (the first of equals)."""
+    indices = range(len(run.separate)) if among is None else among
+    converged = [i for i in indices if run.separate[i].converged]
+    return min(converged, key=lambda i: (run.separate[i].joint_limit_cost, i)) if converged else None
+
+
+def choice_iterations(run: ChoiceRun) -> int:
+    """The iterations of a ``solve_best`` call, a candidate that did not converge counted at its
+    budget."""
+    return sum(s.iterations if s.converged else run.budget for s in run.choice.solutions if s is not None)
+
+
+def _choice(results: Results) -> Claim:
+    ours, holds = {}, {}
+    for preset in PRESETS:
+        run = results.choice[preset]
+        choice = run.choice
+        hand, hand_four = by_hand(run), by_hand(run, run.papers)
+        converged = sum(s is not None and s.converged for s in choice.solutions)
+
+        def name(i: int | None, run: ChoiceRun = run) -> str:
+            return "none" if i is None else f"{run.labels[i]} (H {run.separate[i].joint_limit_cost:.4f})"
+
+        four = run.papers_choice
+        four_best = None if four.best is None else run.papers[four.best]
+        ours[preset] = (
+            f"1 call, {len(run.candidates)} candidates, {converged} converged, {choice_iterations(run)} "
+            f"iterations in all; chosen: {name(choice.best)}; by hand from {len(run.separate)} separate "
+            f"solves: {name(hand)}. The paper's own four (left arm, fixed vectors): in one call "
+            f"{name(four_best)}, by hand {name(hand_four)}"
+        )
+        same = all(
+            s is not None and np.array_equal(s.q, alone.q)
+            for s, alone in zip(choice.solutions, run.separate, strict=True)
+        )
+        holds[preset] = choice.best is not None and choice.best == hand and four_best == hand_four and same
+    return Claim(
+        "III-C",
+        "one call chooses the arm and the grasp by H among the four grasp vectors and the free yaw of "
+        "both arms: the choice made by hand from separate solves",
+        "4 separate solves, the lowest H chosen by hand (the green vector, Fig. 11-12)",
+        ours,
+        holds,
+    )
+
+
+def choice_markdown(results: Results) -> str:
+    """REPRODUCTION.md's table of the one-call choice: every candidate, for both presets."""
+    lines = [
+        "| candidate | default: status | iterations | H | rank | paper preset: status | iterations | H | rank |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    runs = [results.choice[p] for p in PRESETS]
+    for i, label in enumerate(runs[0].labels):
+        cells = [label]
+        for run in runs:
+            solution = run.choice.solutions[i]
+            place = run.choice.ranking.index(i) + 1 if i in run.choice.ranking else None
+            if solution is None:
+                cells += [run.choice.status[i], "", "", ""]
+                continue
+            rank = "" if place is None else ("**1 (chosen)**" if place == 1 else str(place))
+            cells += [solution.status, str(solution.iterations), f"{solution.joint_limit_cost:.4f}", rank]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def claims(results: Results) -> list[Claim]:
     """Every claim, in the order of the paper."""
-    return [_table(results), _corner(results), *_baselines(results), *_sweeps(results), _initial(results)]
+    return [
+        _table(results),
+        _corner(results),
+        _choice(results),
+        *_baselines(results),
+        *_sweeps(results),
+        _initial(results),
+    ]
 
 
 def table_markdown(rows: list[Claim]) -> str:

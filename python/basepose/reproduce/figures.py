@@ -20,6 +20,7 @@ FIGURES = {
     "corner_convergence.png": "Fig. 12: corner scene, fixed grasp vectors (dashed) and yaw free (solid) (default)",
     "corner_convergence_paper.png": "Fig. 12 with the paper preset: the fixed grasp vectors that fail",
     "corner_joints.png": "Fig. 13: corner scene, joint positions against their limits (default)",
+    "corner_choice.png": "III-C in one call: every candidate's base pose (both arms, 4 vectors and yaw free), the chosen one (default)",
     "sweep_convergence.png": "Fig. 14: increasing joint-limit gain, |e| and H per iteration (default)",
     "sweep_convergence_paper.png": "Fig. 14 with the paper preset",
     "sweep_joints.png": "Fig. 15: joint positions for the gains of Fig. 14 (default)",
@@ -50,6 +51,13 @@ def write_figures(results: Results, out: Path) -> list[Path]:
             title=f"corner scene (III-C), {PRESET_TITLES['basepose']}",
         ),
         "initial_samples.png": plot.initial_samples(scenarios.initial(), results.initial["basepose"].initial),
+        "corner_choice.png": plot.choice(
+            results.choice["basepose"].candidates,
+            results.choice["basepose"].choice,
+            costmap=corner.costmap,
+            labels=results.choice["basepose"].labels,
+            title=f"corner scene (III-C) in one call, by H, {PRESET_TITLES['basepose']}",
+        ),
     }
     for preset in PRESETS:
         suffix = "" if preset == "basepose" else f"_{preset}"

@@ -169,6 +169,52 @@ def run_baselines() -> list[BaselineRun]:
 
 
 @dataclass
+class ChoiceRun:
+    """III-C in one call: the corner scene's four grasp vectors and the free yaw for both arms as
+    the candidates of one ``solve_best`` (ranked by H, as the paper chooses), against the same
+    candidates solved one by one with ``solve``, from the default start (the circle of section IV
+    around the can, mirrored for the right arm)."""
+
+    labels: list[str]
+    candidates: list[basepose.Candidate]
+    choice: basepose.Choice
+    separate: list[basepose.Solution]
+    #: Which candidates are the paper's own four (the left arm, the fixed grasp vectors).
+    papers: list[int]
+    #: ``solve_best`` of the paper's own four alone.
+    papers_choice: basepose.Choice
+    budget: int = 500
+
+
+#: The corner scene's arms, as ``run_choice`` labels them.
+ARMS = {"left": "amigo/grippoint_left", "right": "amigo/grippoint_right"}
+
+
+def run_choice(preset: str = "basepose", scene: scenarios.Scene | None = None) -> ChoiceRun:
+    """III-C in one call (see :class:`ChoiceRun`)."""
+    scene = scenarios.corner() if scene is None else scene
+    options = PRESETS[preset]
+    urdf = basepose.shipped_urdf("amigo")
+    labels: list[str] = []
+    candidates: list[basepose.Candidate] = []
+    papers: list[int] = []
+    for arm, tip in ARMS.items():
+        robot = scene.robot if tip == scene.robot.tip_link else basepose.Robot.from_urdf(urdf, tip)
+        for label, target in scene.targets.items():
+            if arm == "left" and label != "yaw free":
+                papers.append(len(candidates))
+            labels.append(f"{arm} arm, {label}")
+            candidates.append(basepose.Candidate(robot, target, free=scene.free.get(label, ())))
+    choice = basepose.solve_best(candidates, costmap=scene.costmap, options=options)
+    separate = [
+        basepose.solve(c.robot, c.target, costmap=scene.costmap, free=c.free, options=options)
+        for c in candidates
+    ]
+    four = basepose.solve_best([candidates[i] for i in papers], costmap=scene.costmap, options=options)
+    return ChoiceRun(labels, candidates, choice, separate, papers, four, options.max_iterations)
+
+
+@dataclass
 class Results:
     """Every experiment's runs, by preset."""
 
@@ -181,6 +227,8 @@ class Results:
     sweep_open: dict[str, dict[float, list[Run]]]
     initial: dict[str, InitialComparison]
     baselines: list[BaselineRun]
+    #: III-C in one call.
+    choice: dict[str, ChoiceRun]
 
 
 def collect() -> Results:
@@ -197,4 +245,5 @@ def collect() -> Results:
         sweep_open={p: sweep_all_starts(p, on_costmap=False) for p in PRESETS},
         initial={p: run_initial(p) for p in PRESETS},
         baselines=run_baselines(),
+        choice={p: run_choice(p, corner) for p in PRESETS},
     )
