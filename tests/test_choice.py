@@ -194,17 +194,19 @@ def test_the_choice_figure_marks_every_candidate_and_the_chosen_one(corner, arms
         plot.choice(candidates[:3], choice)
 
 
-def test_ctrl_c_stops_a_long_call(arms) -> None:
-    """A call whose candidates would take minutes (a tolerance no configuration meets, 10^8
-    iterations each) raises KeyboardInterrupt when Ctrl-C arrives."""
+@pytest.mark.parametrize("count", [3, 6])
+def test_ctrl_c_stops_a_long_call(arms, count) -> None:
+    """A call whose candidates would take minutes each (a tolerance no configuration meets, 10^8
+    iterations) raises KeyboardInterrupt when Ctrl-C arrives, and starts no other candidate
+    (which would run for minutes): on the calling thread (3 candidates) and on a pool (6)."""
     target = np.eye(4)
     target[:3, 3] = [1.0, 0.0, 0.9]
     options = basepose.SolverOptions(max_iterations=100_000_000, tolerance=1e-300)
-    candidates = [basepose.Candidate(robot, target) for robot in arms]
+    candidates = [basepose.Candidate(arms[k % 2], target) for k in range(count)]
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            basepose.solve_best(candidates, options=options)
+            basepose.solve_best(candidates, options=options, threads=2)
     finally:
         timer.cancel()

@@ -939,7 +939,8 @@ def solve_best(
 
     Every candidate is solved as ``solve`` solves it alone (its start: the default start of
     ``solve``, in the region ``costmap`` and ``reachable_from`` give), in parallel with the GIL
-    released; the converged ones are ranked by ``rank``, lowest score first:
+    released (a call of up to 4 candidates, or ``threads=1``, in turn on the calling thread); the
+    converged ones are ranked by ``rank``, lowest score first:
 
     ``score = w_H * H + w_travel * drive - w_clearance * clearance``,
 

@@ -1,6 +1,7 @@
 //! `basepose.Candidate`, `basepose.solve_best` and `basepose.Choice`: the best of several arms,
 //! grasps and objects in one call.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use basepose::{BestOf, Candidate, Outcome, Rank, Solution};
@@ -11,7 +12,7 @@ use pyo3::IntoPyObjectExt;
 
 use crate::convert::{count, float_array, matrix4_to_py, pose, repr, shape_text};
 use crate::errors::{guarded, input_error};
-use crate::interrupt::run_batch;
+use crate::interrupt::{run_batch, Pending};
 use crate::region::RegionArgs;
 use crate::robot::PyRobot;
 use crate::solution::PySolution;
@@ -19,6 +20,10 @@ use crate::solve::{options_argument, FreeAxes};
 
 /// The most threads a call may ask for.
 const MAX_THREADS: usize = 1024;
+
+/// Calls of at most this many candidates are solved on the calling thread, in turn (as
+/// `solve_many`'s small batches).
+const INLINE_CANDIDATES: usize = 4;
 
 /// One way of doing a pick: an arm (the robot loaded to that arm's tip) and a grasp (the tip's
 /// target pose, with the axes left free), for ``solve_best``.
@@ -220,7 +225,8 @@ struct Entry {
 ///
 /// Every candidate is solved as ``solve`` solves it alone (its start: the default start of
 /// ``solve``, in the region ``costmap`` and ``reachable_from`` give), in parallel with the GIL
-/// released; the converged ones are ranked by ``rank``, lowest score first:
+/// released (a call of up to 4 candidates, or ``threads=1``, in turn on the calling thread); the
+/// converged ones are ranked by ``rank``, lowest score first:
 ///
 /// ``score = w_H * H + w_travel * drive - w_clearance * clearance``,
 ///
@@ -302,22 +308,41 @@ pub fn solve_best(
             task: task.clone(),
         })
         .collect();
-    let choice = py.detach(|| {
-        run_batch(candidates.len(), None, |stop, done| {
-            guarded(|| {
-                let reachable = region.resolve()?;
-                let mut best_of = BestOf::new(&candidates, options)
-                    .within(region.within(reachable.as_ref()))
-                    .rank(rank)
-                    .early_exit(early_exit)
-                    .with_interrupt(stop);
-                if let Some(position) = current_base {
-                    best_of = best_of.current_base(position);
-                }
-                best_of.solve(threads, Some(done))
-            })
+    let solve = |stop: &dyn basepose::Interrupt, threads: Option<usize>| {
+        guarded(|| {
+            let reachable = region.resolve()?;
+            let mut best_of = BestOf::new(&candidates, options.clone())
+                .within(region.within(reachable.as_ref()))
+                .rank(rank)
+                .early_exit(early_exit)
+                .with_interrupt(stop);
+            if let Some(position) = current_base {
+                best_of = best_of.current_base(position);
+            }
+            best_of.solve(threads, None)
         })
-    })??;
+    };
+    let choice = if threads == Some(1) || candidates.len() <= INLINE_CANDIDATES {
+        // On the calling thread, which asks for Ctrl-C itself: waking a worker thread and a pool
+        // would cost more than a few solves.
+        let pending = Pending::default();
+        // Once Ctrl-C is seen, every later question is answered yes (Python raises it once).
+        let stopped = AtomicBool::new(false);
+        let ctrl_c = || {
+            stopped.load(Ordering::Relaxed) || {
+                let now = pending.signalled();
+                stopped.store(now, Ordering::Relaxed);
+                now
+            }
+        };
+        let result = py.detach(|| solve(&ctrl_c, Some(1)));
+        if let Some(interrupt) = pending.take() {
+            return Err(interrupt);
+        }
+        result?
+    } else {
+        py.detach(|| run_batch(candidates.len(), None, |stop, _| solve(stop, threads)))??
+    };
     let entries = choice
         .outcomes
         .into_iter()

@@ -250,8 +250,9 @@ impl<'a> BestOf<'a> {
         Ok(solver)
     }
 
-    /// Solves the candidates (on `threads` threads, `None` for one per core) and ranks them;
-    /// `progress` counts the candidates done.
+    /// Solves the candidates (on `threads` threads, `None` for one per core; with `Some(1)` in
+    /// turn on the calling thread) and ranks them; `progress` counts the candidates done. The
+    /// results do not depend on the thread count (but for which candidates an early exit skips).
     ///
     /// # Errors
     /// [`Error::Shape`] for no candidates; [`Error::InvalidValue`] for bad rank weights or
@@ -289,6 +290,9 @@ impl<'a> BestOf<'a> {
             }
             Ok(outcome)
         };
+        // One thread: the candidates are solved in turn on the calling thread (no pool to wake),
+        // so that an interrupt that must be asked from this thread (Python's signals) is.
+        let serial = threads == Some(1);
         let mut outcomes: Vec<Option<Outcome>> = (0..n).map(|_| None).collect();
         let mut scores = vec![f64::INFINITY; n];
         let mut order: Vec<usize> = (0..n).collect();
@@ -305,7 +309,21 @@ impl<'a> BestOf<'a> {
             if self.early_exit && best < scorer.lower_bound(&self.candidates[chunk[0]]) {
                 break;
             }
-            let solved = in_turns(chunk.len(), |k| solve_one(chunk[k]), pool.as_deref());
+            let solved: Vec<Result<Outcome>> = if serial {
+                // In turn, stopping at the first error (an interrupt).
+                let mut solved = Vec::with_capacity(chunk.len());
+                for &i in chunk {
+                    let outcome = solve_one(i);
+                    let failed = outcome.is_err();
+                    solved.push(outcome);
+                    if failed {
+                        break;
+                    }
+                }
+                solved
+            } else {
+                in_turns(chunk.len(), |k| solve_one(chunk[k]), pool.as_deref())
+            };
             for (&i, outcome) in chunk.iter().zip(solved) {
                 let outcome = outcome?;
                 if let Outcome::Solved(solution) = &outcome {

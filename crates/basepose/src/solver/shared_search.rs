@@ -209,11 +209,11 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
             let error = task.error_with(&tip, twist_swing);
             task.project_jacobian(jacobian);
             self.norms[t] = error.norm();
-            for r in 0..6 {
-                self.error[6 * t + r] = error[r];
-                for (j, &u) in map.iter().enumerate() {
-                    self.jacobian[(6 * t + r, u)] += jacobian[(r, j)];
-                }
+            self.error.fixed_rows_mut::<6>(6 * t).copy_from(&error);
+            for (j, &u) in map.iter().enumerate() {
+                self.jacobian
+                    .fixed_view_mut::<6, 1>(6 * t, u)
+                    .copy_from(&jacobian.column(j));
             }
         }
         self.error.norm()

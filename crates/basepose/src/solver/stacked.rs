@@ -2,9 +2,9 @@
 //! [`SharedBase`](super::SharedBase)): the step of `step.rs` for any number of rows.
 //!
 //! The same weighted pseudo-inverse, nullspace term, error clipping, fading and joint locking as
-//! the single-target step, with `J W^-1 J^T` of size 6k x 6k solved by a general Cholesky
-//! factorisation (falling back to damped least squares when ill-conditioned, as there). The
-//! single-target path keeps its fixed-size 6x6 code.
+//! the single-target step, with `J W^-1 J^T` of size 6k x 6k solved by a general `L D L^T`
+//! factorisation (falling back to damped least squares when ill-conditioned, as there), in
+//! buffers allocated once per solve. The single-target path keeps its fixed-size 6x6 code.
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -67,6 +67,14 @@ pub(super) struct StackedScratch {
     gradient: DVector<f64>,
     pub(super) qdot: DVector<f64>,
     pub(super) next: DVector<f64>,
+    /// `J W^-1 J^T` and `J P W^-1 J^T` (m x m), their factors, and the right-hand sides.
+    a: DMatrix<f64>,
+    a_metric: DMatrix<f64>,
+    factors: DMatrix<f64>,
+    task: DVector<f64>,
+    pull: DVector<f64>,
+    rhs: DVector<f64>,
+    rhs_metric: DVector<f64>,
 }
 
 impl StackedScratch {
@@ -83,29 +91,129 @@ impl StackedScratch {
             gradient: DVector::zeros(n),
             qdot: DVector::zeros(n),
             next: DVector::zeros(n),
+            a: DMatrix::zeros(rows, rows),
+            a_metric: DMatrix::zeros(rows, rows),
+            factors: DMatrix::zeros(rows, rows),
+            task: DVector::zeros(rows),
+            pull: DVector::zeros(rows),
+            rhs: DVector::zeros(rows),
+            rhs_metric: DVector::zeros(rows),
         }
     }
 }
 
-/// Solves the symmetric positive (semi-)definite `a z = b` by Cholesky, falling back to damped
-/// least squares `(a + lambda^2 I) z = b` when `a` is ill-conditioned (the pivot ratio of its
-/// factors below that of the 6x6 solve); returns whether it damped.
-pub(super) fn solve_spd(a: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, bool) {
-    let m = a.nrows();
-    if let Some(factors) = a.clone().cholesky() {
-        let l = factors.l_dirty();
-        let pivots = (0..m).map(|j| l[(j, j)] * l[(j, j)]);
-        let (min, max) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| (lo.min(p), hi.max(p)));
-        if min / max > ILL_CONDITIONED {
-            return (factors.solve(b), false);
+/// `J diag(w) J^T` into `out`: the upper triangle by one rank-one update per weighted column,
+/// then mirrored (the dynamic-size counterpart of `linalg::weighted_gram`).
+fn weighted_gram(jacobian: &DMatrix<f64>, weight: impl Fn(usize) -> f64, out: &mut DMatrix<f64>) {
+    let m = jacobian.nrows();
+    let data = jacobian.as_slice();
+    let gram = out.as_mut_slice();
+    gram.fill(0.0);
+    for i in 0..jacobian.ncols() {
+        let w = weight(i);
+        if w == 0.0 {
+            continue;
+        }
+        let column = &data[i * m..(i + 1) * m];
+        // Column k of the upper triangle, rows 0..=k (column-major storage).
+        for (k, &ck) in column.iter().enumerate() {
+            let wk = w * ck;
+            if wk == 0.0 {
+                continue;
+            }
+            let target = &mut gram[k * m..k * m + k + 1];
+            for (g, &cr) in target.iter_mut().zip(column) {
+                *g += wk * cr;
+            }
         }
     }
-    let damping = 1e-2 * a.trace().max(1e-12) / m as f64;
-    let damped = a + DMatrix::identity(m, m) * damping;
-    match damped.cholesky() {
-        Some(factors) => (factors.solve(b), true),
-        None => (DVector::zeros(m), true),
+    for k in 0..m {
+        for r in 0..k {
+            gram[r * m + k] = gram[k * m + r];
+        }
     }
+}
+
+/// Factors the symmetric `a` as `L D L^T` into `factors` (L below the diagonal, D on it; both
+/// column-major) and returns the smallest and largest pivot; `None` when a pivot is not
+/// positive.
+fn ldlt(a: &DMatrix<f64>, factors: &mut DMatrix<f64>) -> Option<(f64, f64)> {
+    let m = a.nrows();
+    let a = a.as_slice();
+    let f = factors.as_mut_slice();
+    let (mut min, mut max) = (f64::INFINITY, 0.0_f64);
+    for j in 0..m {
+        let mut pivot = a[j * m + j];
+        for k in 0..j {
+            let l = f[k * m + j];
+            pivot -= l * l * f[k * m + k];
+        }
+        if pivot.is_nan() || pivot <= 0.0 {
+            return None;
+        }
+        f[j * m + j] = pivot;
+        min = min.min(pivot);
+        max = max.max(pivot);
+        for i in j + 1..m {
+            let mut sum = a[j * m + i];
+            for k in 0..j {
+                sum -= f[k * m + i] * f[k * m + j] * f[k * m + k];
+            }
+            f[j * m + i] = sum / pivot;
+        }
+    }
+    Some((min, max))
+}
+
+/// `z` with `L D L^T z = b`, from the factors of [`ldlt`].
+fn ldlt_solve(factors: &DMatrix<f64>, b: &DVector<f64>, z: &mut DVector<f64>) {
+    let m = b.len();
+    let f = factors.as_slice();
+    let z = z.as_mut_slice();
+    for i in 0..m {
+        let mut sum = b[i];
+        for k in 0..i {
+            sum -= f[k * m + i] * z[k];
+        }
+        z[i] = sum;
+    }
+    for i in 0..m {
+        z[i] /= f[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut sum = z[i];
+        for k in i + 1..m {
+            sum -= f[i * m + k] * z[k];
+        }
+        z[i] = sum;
+    }
+}
+
+/// Solves `a z = b` into `z` (`a` symmetric positive semi-definite) by [`ldlt`], falling back to
+/// damped least squares when `a` is ill-conditioned (the pivot ratio test of the 6x6 solve);
+/// returns whether it damped. `a` is left damped when it was.
+fn solve_spd_into(
+    a: &mut DMatrix<f64>,
+    b: &DVector<f64>,
+    factors: &mut DMatrix<f64>,
+    z: &mut DVector<f64>,
+) -> bool {
+    if let Some((min, max)) = ldlt(a, factors) {
+        if min / max > ILL_CONDITIONED {
+            ldlt_solve(factors, b, z);
+            return false;
+        }
+    }
+    let m = a.nrows();
+    let damping = 1e-2 * a.trace().max(1e-12) / m as f64;
+    for j in 0..m {
+        a[(j, j)] += damping;
+    }
+    match ldlt(a, factors) {
+        Some(_) => ldlt_solve(factors, b, z),
+        None => z.fill(0.0),
+    }
+    true
 }
 
 /// The stacked step for a union of DoFs under one set of options.
@@ -135,9 +243,11 @@ impl Stacked<'_> {
                 scratch.active[1] = 0.0;
             }
         }
-        let task = self.clipped_gain_error(error);
+        let mut task = std::mem::take(&mut scratch.task);
+        self.clipped_gain_error(error, &mut task);
         let fade = self.null_space_scale(error.norm()) * scratch.spring;
         let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
+        scratch.task = task;
         if let BaseMotion::Along(direction) = base {
             let rate = scratch.qdot[0];
             scratch.qdot[0] = direction.x * rate;
@@ -221,45 +331,40 @@ impl Stacked<'_> {
             pulling |= scratch.gradient[i] != 0.0;
         }
         let metric = dofs.null_space_metric.as_ref().filter(|_| pulling);
-        let gram = |weight: &dyn Fn(usize) -> f64| {
-            let scaled = DMatrix::from_fn(jacobian.nrows(), jacobian.ncols(), |r, c| {
-                jacobian[(r, c)] * weight(c)
-            });
-            scaled * jacobian.transpose()
-        };
-        let mut a = gram(&|i| scratch.active[i]);
-        let mut a_metric = match metric {
-            Some(p) => gram(&|i| scratch.active[i] * p[i]),
-            None => DMatrix::zeros(0, 0),
-        };
-        let pull = jacobian * &scratch.gradient;
-        let mut rhs = if metric.is_some() {
-            task.clone()
-        } else {
-            task + &pull
-        };
-        let mut rhs_metric = pull;
+        let active = &scratch.active;
+        weighted_gram(jacobian, |i| active[i], &mut scratch.a);
+        if let Some(p) = metric {
+            weighted_gram(jacobian, |i| active[i] * p[i], &mut scratch.a_metric);
+        }
+        jacobian.mul_to(&scratch.gradient, &mut scratch.pull);
+        // Literal: one solve, J# (K e + J g) - g. Metric: J# K e - g + P W^-1 J^T A'^-1 J g.
+        scratch.rhs.copy_from(task);
+        if metric.is_none() {
+            scratch.rhs += &scratch.pull;
+        }
+        scratch.rhs_metric.copy_from(&scratch.pull);
         for (row, constrained) in constrained.iter().enumerate() {
             if !constrained {
-                a.row_mut(row).fill(0.0);
-                a.column_mut(row).fill(0.0);
-                a[(row, row)] = 1.0;
-                rhs[row] = 0.0;
-                if metric.is_some() {
-                    a_metric.row_mut(row).fill(0.0);
-                    a_metric.column_mut(row).fill(0.0);
-                    a_metric[(row, row)] = 1.0;
-                }
-                rhs_metric[row] = 0.0;
+                scratch.a[(row, row)] = 1.0;
+                scratch.rhs[row] = 0.0;
+                scratch.a_metric[(row, row)] = 1.0;
+                scratch.rhs_metric[row] = 0.0;
             }
         }
-        let (multipliers, mut damped) = solve_spd(&a, &rhs);
-        scratch.multipliers = multipliers;
+        let mut damped = solve_spd_into(
+            &mut scratch.a,
+            &scratch.rhs,
+            &mut scratch.factors,
+            &mut scratch.multipliers,
+        );
         scratch.null_multipliers.fill(0.0);
         if metric.is_some() {
-            let (null_multipliers, null_damped) = solve_spd(&a_metric, &rhs_metric);
-            scratch.null_multipliers = null_multipliers;
-            damped |= null_damped;
+            damped |= solve_spd_into(
+                &mut scratch.a_metric,
+                &scratch.rhs_metric,
+                &mut scratch.factors,
+                &mut scratch.null_multipliers,
+            );
         }
         scratch.metric_used = metric.is_some();
         scratch.null_space_scale = null_space_scale;
@@ -299,7 +404,7 @@ impl Stacked<'_> {
     }
 
     /// `K e` with each target's position and rotation parts clipped to their maximum norms.
-    fn clipped_gain_error(&self, error: &DVector<f64>) -> DVector<f64> {
+    fn clipped_gain_error(&self, error: &DVector<f64>, out: &mut DVector<f64>) {
         let options = self.options;
         let clip = |v: Vector3<f64>, limit: f64| {
             let norm = v.norm();
@@ -309,7 +414,6 @@ impl Stacked<'_> {
                 v
             }
         };
-        let mut out = DVector::zeros(error.len());
         for block in 0..error.len() / 6 {
             let at = 6 * block;
             let linear = clip(error.fixed_rows::<3>(at).into_owned(), options.max_linear_error);
@@ -322,7 +426,6 @@ impl Stacked<'_> {
                 out[at + k + 3] = options.task_gain[k + 3] * angular[k];
             }
         }
-        out
     }
 }
 
@@ -336,15 +439,28 @@ mod tests {
         let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
         for m in [1, 6, 12, 24] {
             let j = DMatrix::from_fn(m, m + 5, |_, _| rng.random_range(-1.0..1.0));
-            let a = &j * j.transpose();
+            let mut a = DMatrix::zeros(m, m);
+            weighted_gram(&j, |_| 1.0, &mut a);
+            assert!((&a - &j * j.transpose()).norm() < 1e-12);
             let b = DVector::from_fn(m, |_, _| rng.random_range(-1.0..1.0));
-            let (z, damped) = solve_spd(&a, &b);
-            assert!(!damped);
-            assert!((&a * &z - &b).norm() < 1e-9 * b.norm().max(1.0), "m = {m}");
+            let (mut factors, mut z) = (DMatrix::zeros(m, m), DVector::zeros(m));
+            let mut work = a.clone();
+            assert!(!solve_spd_into(&mut work, &b, &mut factors, &mut z));
+            let expected = a.clone().cholesky().unwrap().solve(&b);
+            assert!(
+                (&z - &expected).norm() < 1e-9 * expected.norm().max(1.0),
+                "m = {m}"
+            );
         }
         let mut singular = DMatrix::identity(12, 12);
         singular[(7, 7)] = 0.0;
-        let (z, damped) = solve_spd(&singular, &DVector::from_element(12, 1.0));
+        let (mut factors, mut z) = (DMatrix::zeros(12, 12), DVector::zeros(12));
+        let damped = solve_spd_into(
+            &mut singular,
+            &DVector::from_element(12, 1.0),
+            &mut factors,
+            &mut z,
+        );
         assert!(damped && z.iter().all(|v| v.is_finite()));
     }
 }
