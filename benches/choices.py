@@ -90,28 +90,37 @@ def main() -> None:
 
     scene, candidates = corner_candidates()
     costmap = scene.costmap
+    for preset, options in (
+        ("default", basepose.SolverOptions()),
+        ("paper preset", basepose.SolverOptions.paper()),
+    ):
 
-    def separate() -> list[basepose.Solution]:
-        return [basepose.solve(c.robot, c.target, costmap=costmap) for c in candidates]
+        def separate(options: basepose.SolverOptions = options) -> list[basepose.Solution]:
+            return [basepose.solve(c.robot, c.target, costmap=costmap, options=options) for c in candidates]
 
-    iterations = sum(s.iterations for s in separate())
-    times = rounds(
-        {
-            "8 separate solve calls": separate,
-            "solve_best, 8 candidates, threads=1": lambda: basepose.solve_best(
-                candidates, costmap=costmap, threads=1
-            ),
-            "solve_best, 8 candidates, threads=None": lambda: basepose.solve_best(
-                candidates, costmap=costmap
-            ),
-        },
-        args.rounds,
-        10,
-    )
-    base = times["8 separate solve calls"]
-    for name, seconds in times.items():
-        rows.append(("corner scene, 2 arms x 4 grasp vectors, by H", name, seconds, f"{base / seconds:.2f}x"))
-    rows.append(("", f"(every variant solves the same {iterations} iterations)", float("nan"), ""))
+        solutions = separate()
+        iterations = sum(s.iterations for s in solutions)
+        converged = sum(s.converged for s in solutions)
+        times = rounds(
+            {
+                "8 separate solve calls": separate,
+                "solve_best, 8 candidates, threads=1": lambda options=options: basepose.solve_best(
+                    candidates, costmap=costmap, options=options, threads=1
+                ),
+                "solve_best, 8 candidates, threads=None": lambda options=options: basepose.solve_best(
+                    candidates, costmap=costmap, options=options
+                ),
+            },
+            args.rounds,
+            10 if preset == "default" else 3,
+        )
+        base = times["8 separate solve calls"]
+        label = f"corner scene, 2 arms x 4 grasp vectors, by H, {preset}"
+        for name, seconds in times.items():
+            rows.append((label, name, seconds, f"{base / seconds:.2f}x"))
+        rows.append(
+            ("", f"(each variant: {iterations} iterations, {converged}/8 converged)", float("nan"), "")
+        )
 
     robot = candidates[0].robot
     room, objects, here = room_objects(robot)

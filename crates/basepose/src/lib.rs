@@ -53,6 +53,34 @@
 //! assert!(free.is_free(x, y)); // the base centre clears the table by its footprint radius
 //! # Ok::<(), basepose::Error>(())
 //! ```
+//!
+//! # Choices: arms, grasps, several targets, where the robot can drive
+//!
+//! - [`BestOf`] solves several [`Candidate`]s (an arm and a grasp each) and ranks the converged
+//!   ones by a [`Rank`]: the joint-limit cost H (the paper's criterion in section III-C), the
+//!   drive from the current base position, the base's clearance, or a weighted sum.
+//! - [`SharedBase`] finds one base pose from which several targets are reached, one after another
+//!   ([`Sharing::Sequential`]) or at once ([`Sharing::Simultaneous`]): one stacked IK problem.
+//! - [`ReachableSpace`] is the part of an inflated costmap's free space connected to the robot's
+//!   position (a [`FreeSpace`] like the costmap itself), and [`TravelField`] the drives over it;
+//!   [`BaseRegion`] says which of them a solve keeps the base in.
+//!
+//! ```
+//! use basepose::{BaseRegion, Costmap, Frame, ReachableSpace, Robot, Base, Solver, SolverOptions, Task};
+//!
+//! let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data");
+//! let robot = Robot::from_urdf_file(format!("{data}/amigo.urdf"), "amigo/grippoint_left", Base::Planar)?;
+//! let map = Costmap::from_ros_map(format!("{data}/room.yaml"))?.inflate_footprint(&robot.base_footprint()?, 0.05)?;
+//! let here = ReachableSpace::new(&map, [0.5, 0.0])?; // where the robot stands
+//! let task = Task::new(Frame::from_position_quaternion([1.45, 0.1, 0.8], [0.0, 0.0, 0.0, 1.0])?)?;
+//! let region = BaseRegion::Reachable(&here);
+//! let start = region.default_start(&robot, &task)?; // on the circle around the target, reachable
+//! let solver = Solver::new(&robot, SolverOptions::default())?.with_free_space(&here);
+//! let solution = solver.solve(&task, start.as_slice())?;
+//! let [x, y, _] = solution.base_pose().expect("a planar base");
+//! assert!(solution.converged && here.is_free(x, y)); // a base pose the robot can drive to
+//! # Ok::<(), basepose::Error>(())
+//! ```
 
 mod baselines;
 mod check;

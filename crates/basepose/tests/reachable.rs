@@ -223,3 +223,39 @@ fn drives_stay_free_and_are_no_shorter_than_the_straight_line() {
         assert!(length >= (x - ROBOT[0]).hypot(y - ROBOT[1]) - 1e-9);
     }
 }
+
+/// Ranked by travel, a candidate whose base parks where no drive leads (the pocket, without
+/// `reachable_from`) is not ranked: its drive is infinite.
+#[test]
+fn a_base_no_drive_leads_to_is_not_ranked_by_travel() {
+    use basepose::{BestOf, Candidate, Rank};
+    let robot = amigo();
+    let map = pocket_room()
+        .inflate_footprint(&robot.base_footprint().unwrap(), 0.05)
+        .unwrap();
+    let near = Task::new(Frame::from_position_quaternion([1.0, 3.2, 0.8], [0.0, 0.0, 0.0, 1.0]).unwrap())
+        .unwrap()
+        .with_free(&[TaskAxis::Yaw], AxesFrame::World)
+        .unwrap();
+    let candidates = [
+        Candidate {
+            robot: &robot,
+            task: can_task(),
+        },
+        Candidate {
+            robot: &robot,
+            task: near,
+        },
+    ];
+    let choice = BestOf::new(&candidates, SolverOptions::default())
+        .within(BaseRegion::Free(&map))
+        .rank(Rank::TRAVEL)
+        .current_base(ROBOT)
+        .solve(Some(1), None)
+        .unwrap();
+    let pocket = choice.outcomes[0].solution().unwrap();
+    assert!(pocket.converged && pocket.base_pose().unwrap()[0] > 3.1);
+    assert_eq!(choice.scores[0], f64::INFINITY);
+    assert_eq!(choice.ranking, vec![1]);
+    assert_eq!(choice.best, Some(1));
+}
