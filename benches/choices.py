@@ -1,6 +1,8 @@
 """What the calls that choose cost: ``solve_best`` over 8 candidates against 8 separate ``solve``
 calls, its early exit, ``solve_shared_base`` for 2 and 4 targets against one ``solve``, and the
-reachable region and travel field (computed once per costmap and kept).
+reachable region and travel field (computed once per costmap and kept). Where a call is compared
+with another in its own turns, its time is scaled to the first turns' reference time, so that the
+ratio is the one measured in its turns.
 
 Run: ``.venv/bin/python benches/choices.py [--rounds N]`` (after ``make build``). The variants of
 each row run in turns, ``--rounds`` times (default 30), so that drifts of the machine hit them
@@ -101,19 +103,28 @@ def main() -> None:
         solutions = separate()
         iterations = sum(s.iterations for s in solutions)
         converged = sum(s.converged for s in solutions)
-        times = rounds(
-            {
-                "8 separate solve calls": separate,
-                "solve_best, 8 candidates, threads=1": lambda options=options: basepose.solve_best(
-                    candidates, costmap=costmap, options=options, threads=1
-                ),
-                "solve_best, 8 candidates, threads=None": lambda options=options: basepose.solve_best(
-                    candidates, costmap=costmap, options=options
-                ),
-            },
-            args.rounds,
-            10 if preset == "default" else 3,
-        )
+        # Each call against the separate calls in its own turns: a pool's threads, still spinning
+        # after a parallel call, would slow whichever call runs next.
+        times = {}
+        for threads in (1, None):
+            pair = rounds(
+                {
+                    "8 separate solve calls": separate,
+                    f"solve_best, 8 candidates, threads={threads}": lambda options=options, threads=threads: (
+                        basepose.solve_best(candidates, costmap=costmap, options=options, threads=threads)
+                    ),
+                },
+                args.rounds,
+                10 if preset == "default" else 3,
+            )
+            separate_seconds = pair.pop("8 separate solve calls")
+            times.setdefault("8 separate solve calls", separate_seconds)
+            times.update(
+                {
+                    name: seconds * times["8 separate solve calls"] / separate_seconds
+                    for name, seconds in pair.items()
+                }
+            )
         base = times["8 separate solve calls"]
         label = f"corner scene, 2 arms x 4 grasp vectors, by H, {preset}"
         for name, seconds in times.items():
@@ -124,26 +135,40 @@ def main() -> None:
 
     robot = candidates[0].robot
     room, objects, here = room_objects(robot)
-    full = basepose.solve_best(objects, costmap=room, rank="travel", current_base=here)
-    quick = basepose.solve_best(objects, costmap=room, rank="travel", current_base=here, early_exit=True)
+    # On one thread, in turn: what the early exit saves, without the noise of waking a pool.
+    full = basepose.solve_best(objects, costmap=room, rank="travel", current_base=here, threads=1)
+    quick = basepose.solve_best(
+        objects, costmap=room, rank="travel", current_base=here, threads=1, early_exit=True
+    )
     assert quick.best == full.best
     skipped = quick.status.count("skipped")
     times = rounds(
         {
-            "solve_best, rank travel": lambda: basepose.solve_best(
-                objects, costmap=room, rank="travel", current_base=here
+            "solve_best, rank travel, threads=1": lambda: basepose.solve_best(
+                objects, costmap=room, rank="travel", current_base=here, threads=1
             ),
-            "solve_best, rank travel, early_exit": lambda: basepose.solve_best(
-                objects, costmap=room, rank="travel", current_base=here, early_exit=True
+            "solve_best, rank travel, threads=1, early_exit": lambda: basepose.solve_best(
+                objects, costmap=room, rank="travel", current_base=here, threads=1, early_exit=True
             ),
         },
         args.rounds,
         10,
     )
-    base = times["solve_best, rank travel"]
+    base = times["solve_best, rank travel, threads=1"]
     for name, seconds in times.items():
         rows.append(("room, 8 cans, travel from one position", name, seconds, f"{base / seconds:.2f}x"))
-    rows.append(("", f"(early exit: {skipped} of 8 skipped, the same best)", float("nan"), ""))
+    iterations = (
+        sum(s.iterations for s in full.solutions if s is not None),
+        sum(s.iterations for s in quick.solutions if s is not None),
+    )
+    rows.append(
+        (
+            "",
+            f"(early exit: {skipped} of 8 skipped, the same best; {iterations[1]} iterations against {iterations[0]})",
+            float("nan"),
+            "",
+        )
+    )
 
     for count in (2, 4):
         targets = shared_targets(robot, count)

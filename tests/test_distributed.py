@@ -97,6 +97,22 @@ def test_costmap_starts_and_options_reach_every_chunk(cluster, amigo: basepose.R
     )
 
 
+def test_reachable_from_reaches_every_chunk(cluster, amigo: basepose.Robot) -> None:  # type: ignore[no-untyped-def]
+    room = basepose.Costmap.from_ros_map(basepose.shipped_map("room")).inflate(amigo, 0.05)
+    grasps = room_targets()[:10]
+    here = (0.5, 0.0)
+    local = basepose.solve_many(amigo, grasps, costmap=room, reachable_from=here, free="yaw")
+    spread = basepose.distributed.solve_many(
+        amigo, grasps, costmap=room, reachable_from=np.array(here), free="yaw", chunk_size=4
+    )
+    assert_same_batch(spread, local)
+    field = basepose.TravelField(room, here)
+    done = local.converged
+    assert (
+        done.any() and np.isfinite(field.distance(local.base_pose[done, 0], local.base_pose[done, 1])).all()
+    )
+
+
 def test_fixed_base_robot(cluster) -> None:  # type: ignore[no-untyped-def]
     arm = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame", base="fixed")
     rng = np.random.default_rng(5)
