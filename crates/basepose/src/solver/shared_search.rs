@@ -11,6 +11,7 @@ use super::step::BaseMotion;
 use super::{Solver, Status, INTERRUPT_CHECK_INTERVAL};
 use crate::error::{Error, Result};
 use crate::free_space::{nearest_free, CountingFreeSpace, FreeSpace, ESCAPE_RADIUS};
+use crate::region::BaseRegion;
 
 impl SharedBase<'_> {
     /// Solves every target from the union start configuration `q0` ([`SharedBase::dof`] values,
@@ -97,7 +98,15 @@ impl SharedBase<'_> {
                 .free_space()
                 .is_some_and(|s| !s.is_free(start[0], start[1]))
             {
-                start = self.region.default_start(robot, task)?;
+                start = match self.region.default_start(robot, task) {
+                    Ok(start) => start,
+                    // No start around the target is in the region: not reachable alone.
+                    Err(err) if BaseRegion::is_no_start(&err) => {
+                        alone.push(false);
+                        continue;
+                    }
+                    Err(err) => return Err(err),
+                };
             }
             alone.push(solver.solve(task, start.as_slice())?.converged);
         }
