@@ -34,8 +34,9 @@ pub struct Candidate<'a> {
 ///
 /// with H the joint-limit cost of eq. (7) (k_i = 1) at the solution, the drive the length of the
 /// shortest drive over the costmap from the current base position to the solved base position
-/// ([`TravelField`]; the straight line without a costmap), and the clearance the costmap's
-/// [`Costmap::clearance`] at the solved base position. The presets weigh one term alone.
+/// ([`TravelField`](crate::TravelField); the straight line without a costmap), and the clearance
+/// the costmap's [`Costmap::clearance`](crate::Costmap::clearance) at the solved base position.
+/// The presets weigh one term alone.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rank {
     /// The weight of H (dimensionless).
