@@ -140,3 +140,62 @@ def test_other_small_inputs_read_in_every_layout(amigo, room, target) -> None:
     draw = amigo.random_configuration(7, base_x=box)
     for name, value in layouts(box).items():
         np.testing.assert_array_equal(amigo.random_configuration(7, base_x=value), draw, err_msg=name)
+
+
+def test_collision_queries_read_q_in_every_layout(amigo) -> None:
+    scene = basepose.Scene()
+    scene.add_box(
+        "table", (0.8, 1.2, 0.05), np.array([[1, 0, 0, 0.9], [0, 1, 0, 0.1], [0, 0, 1, 0.75], [0, 0, 0, 1.0]])
+    )
+    q = amigo.mid_configuration() + np.linspace(-0.1, 0.1, amigo.dof)
+    contacts = [(c.a, c.b, c.distance) for c in amigo.collisions(q, scene, margin=0.5)]
+    assert contacts
+    nearest = amigo.min_distance(q, scene)
+    gradient = amigo.distance_gradient(q, nearest)
+    poses = [s.pose for s in amigo.collision_shapes(q)]
+    for name, value in layouts(q).items():
+        assert [(c.a, c.b, c.distance) for c in amigo.collisions(value, scene, margin=0.5)] == contacts, name
+        assert amigo.in_collision(value, scene, margin=0.5) == amigo.in_collision(q, scene, margin=0.5), name
+        assert amigo.min_distance(value, scene).distance == nearest.distance, name
+        np.testing.assert_array_equal(amigo.distance_gradient(value, nearest), gradient, err_msg=name)
+        for mine, theirs in zip(poses, amigo.collision_shapes(value), strict=True):
+            np.testing.assert_array_equal(theirs.pose, mine, err_msg=name)
+
+
+def test_scene_inputs_read_in_every_layout(tmp_path) -> None:
+    # A rotation that is not symmetric: a pose read as its transpose is another pose.
+    pose = np.eye(4)
+    pose[:3, :3] = [[0.0, -0.8, 0.6], [1.0, 0.0, 0.0], [0.0, 0.6, 0.8]]
+    pose[:3, 3] = [1.0, -0.5, 0.3]
+    size = np.array([0.3, 0.2, 0.1])
+    (tmp_path / "cube.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf 1 2 6\nf 3 4 8\n"
+    )
+    scale = np.array([0.5, 0.25, 0.125])
+    for name, value in layouts(pose).items():
+        scene = basepose.Scene()
+        scene.add_box("box", size, value)
+        scene.add_sphere("ball", 0.1, value)
+        scene.add_mesh("mesh", tmp_path / "cube.obj", value, scale=scale)
+        for shape in scene.shapes():
+            np.testing.assert_allclose(shape.pose, pose, atol=1e-15, err_msg=name)
+    for name, value in layouts(size).items():
+        scene = basepose.Scene()
+        scene.add_box("box", value, pose)
+        assert scene["box"][0].dimensions == size.tolist(), name
+    for name, value in layouts(scale).items():
+        scene = basepose.Scene()
+        scene.add_mesh("mesh", tmp_path / "cube.obj", pose, scale=value)
+        np.testing.assert_allclose(scene["mesh"][0].vertices.max(axis=0), scale, err_msg=name)
+    scene = basepose.Scene()
+    scene.add_box("box", size, pose)
+    z_range, extent = np.array([0.0, 0.35]), np.array([0.0, 2.0, -1.5, 0.5])
+    reference = scene.to_costmap(0.05, z_range=z_range, extent=extent).occupancy
+    for name, value in layouts(z_range).items():
+        np.testing.assert_array_equal(
+            scene.to_costmap(0.05, z_range=value, extent=extent).occupancy, reference, err_msg=name
+        )
+    for name, value in layouts(extent).items():
+        np.testing.assert_array_equal(
+            scene.to_costmap(0.05, z_range=z_range, extent=value).occupancy, reference, err_msg=name
+        )

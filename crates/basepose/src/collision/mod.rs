@@ -21,6 +21,7 @@
 //!   warmed up.
 
 mod build;
+mod epa;
 mod gradient;
 mod model;
 mod narrow;
@@ -32,6 +33,7 @@ mod srdf;
 
 pub(crate) use build::{build_model, ModelInputs};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
+pub(crate) use narrow::Narrow;
 pub use query::{CollisionQuery, PairContact, Partner};
 pub use sampling::{SampledPairs, MAX_COLLISION_SAMPLES};
 pub use srdf::{read_srdf_file, read_srdf_pairs, SrdfPair};

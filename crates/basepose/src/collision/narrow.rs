@@ -3,23 +3,23 @@
 //!
 //! It follows parry's own dispatch for convex shapes (`query::contact`): two balls analytically,
 //! a ball and another shape by projecting the centre, and any other pair by GJK, falling back to
-//! EPA when the shapes overlap. parry's `contact` makes a new EPA (three vectors and a heap) for
-//! every overlapping pair; here one EPA is reused.
+//! EPA when the shapes overlap. The EPA is basepose's own ([`super::epa`]): parry's stops early
+//! on parallel faces, and makes new working lists for every overlapping pair.
 
 use nalgebra::{Point3, Unit, Vector3};
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::query::epa::EPA;
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::query::{details, Contact as ParryContact};
 use parry3d_f64::shape::Shape as ParryShape;
 
+use super::epa::Epa;
 use crate::error::{Error, Result};
 use crate::geometry::Contact;
 
 /// GJK's and EPA's working memory.
 pub(crate) struct Narrow {
     simplex: VoronoiSimplex,
-    epa: EPA,
+    epa: Epa,
 }
 
 impl std::fmt::Debug for Narrow {
@@ -32,7 +32,7 @@ impl Default for Narrow {
     fn default() -> Self {
         Narrow {
             simplex: VoronoiSimplex::new(),
-            epa: EPA::new(),
+            epa: Epa::default(),
         }
     }
 }
@@ -76,13 +76,15 @@ impl Narrow {
                 match gjk::closest_points(&pos12, s1, s2, max, true, &mut self.simplex) {
                     GJKResult::ClosestPoints(p1, p2, n) => Some(local_contact(&pos12, p1, p2, n)),
                     GJKResult::Intersection => {
-                        let (p1, p2, n) = self
+                        let p = self
                             .epa
-                            .closest_points(&pos12, s1, s2, &self.simplex)
+                            .penetration(&pos12, s1, s2, &self.simplex)
                             .ok_or_else(|| {
                                 failed(kinds, "the shapes overlap but EPA found no penetration depth")
                             })?;
-                        Some(local_contact(&pos12, p1, p2, n))
+                        let normal2 = pos12.rotation.inverse() * -p.normal;
+                        let point2 = pos12.inverse_transform_point(p.point2);
+                        Some(ParryContact::new(p.point1, point2, p.normal, normal2, -p.depth))
                     }
                     GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => None,
                 }

@@ -1,14 +1,13 @@
 //! Signed distances between posed shapes, with witness points and a normal.
 //!
-//! Both functions go through parry's `query::contact`: GJK when the shapes are apart (the
-//! closest points), EPA when they overlap (the penetration depth and the points of deepest
-//! penetration). [`contact_within`], the one a solver calls per pair and iteration, first
+//! Both functions go through the collision model's narrow phase: parry's GJK when the shapes are
+//! apart (the closest points), an EPA when they overlap (the penetration depth and the points of
+//! deepest penetration). [`contact_within`], the one a solver calls per pair and iteration, first
 //! compares the shapes' bounding boxes and returns `None` without any parry query when they are
 //! farther apart than the given distance; it allocates nothing unless the shapes overlap (EPA's
 //! working lists).
 
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
-use parry3d_f64::query;
 
 use super::pose::check_pose;
 use super::shape::Shape;
@@ -111,7 +110,8 @@ pub fn contact_within(
     Ok(query_contact(a, pose_a, b, pose_b, max_distance)?.filter(|c| c.distance <= max_distance))
 }
 
-/// parry's contact within `prediction`, told apart from an EPA failure on overlapping shapes.
+/// The contact within `prediction` by the collision model's narrow phase (parry's GJK, and an
+/// EPA that runs until its bounds meet: parry's own stops early on parallel faces).
 fn query_contact(
     a: &Shape,
     pose_a: &Isometry3<f64>,
@@ -119,35 +119,14 @@ fn query_contact(
     pose_b: &Isometry3<f64>,
     prediction: f64,
 ) -> Result<Option<Contact>> {
-    let (pa, pb) = (a.parry_pose(pose_a), b.parry_pose(pose_b));
-    let (sa, sb) = (a.parry_shape().as_ref(), b.parry_shape().as_ref());
-    let unsupported = |_| failed(a, b, "parry has no algorithm for this pair");
-    match query::contact(&pa, sa, &pb, sb, prediction).map_err(unsupported)? {
-        Some(c) => {
-            let normal = Unit::try_new(Vector3::new(c.normal1.x, c.normal1.y, c.normal1.z), 0.0)
-                .ok_or_else(|| failed(a, b, "parry returned a zero normal"))?;
-            Ok(Some(Contact {
-                distance: c.dist,
-                point_a: Point3::new(c.point1.x, c.point1.y, c.point1.z),
-                point_b: Point3::new(c.point2.x, c.point2.y, c.point2.z),
-                normal,
-            }))
-        }
-        // `contact` also answers `None` when EPA fails on overlapping shapes; an overlap must
-        // never be reported as "farther than the prediction".
-        None => {
-            let overlapping = query::intersection_test(&pa, sa, &pb, sb).map_err(unsupported)?;
-            if overlapping.intersecting {
-                Err(failed(
-                    a,
-                    b,
-                    "the shapes overlap but EPA found no penetration depth",
-                ))
-            } else {
-                Ok(None)
-            }
-        }
-    }
+    crate::collision::Narrow::default().contact(
+        a.parry_shape().as_ref(),
+        &a.parry_pose(pose_a),
+        b.parry_shape().as_ref(),
+        &b.parry_pose(pose_b),
+        prediction,
+        (a.type_name(), b.type_name()),
+    )
 }
 
 fn failed(a: &Shape, b: &Shape, message: &'static str) -> Error {
