@@ -20,6 +20,7 @@
 //!   against the robot itself and a [`Scene`](crate::Scene)'s obstacles, allocation-free once
 //!   warmed up.
 
+mod bounds;
 mod build;
 mod epa;
 mod gradient;

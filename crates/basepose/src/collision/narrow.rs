@@ -10,11 +10,10 @@ use nalgebra::{Point3, Unit, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::query::{details, Contact as ParryContact};
-use parry3d_f64::shape::Shape as ParryShape;
 
 use super::epa::Epa;
 use crate::error::{Error, Result};
-use crate::geometry::Contact;
+use crate::geometry::{Contact, Shape};
 
 /// GJK's and EPA's working memory.
 pub(crate) struct Narrow {
@@ -37,36 +36,38 @@ impl Default for Narrow {
     }
 }
 
-/// What a failed query names: the kinds of both shapes.
-pub(crate) type Kinds = (&'static str, &'static str);
-
 impl Narrow {
-    /// The contact of `g1` at `pose1` and `g2` at `pose2` (parry poses of parry shapes) in the
-    /// world frame if their signed distance is at most `prediction` (`f64::INFINITY` for any
-    /// distance), else `None`.
+    /// The contact of `a` at `pose1` and `b` at `pose2` (parry poses of their parry shapes,
+    /// [`Shape::parry_pose`]) in the world frame if their signed distance is at most
+    /// `prediction` (`f64::INFINITY` for any distance), else `None`. GJK starts along `toward`
+    /// (world frame, from a towards b; zero for the line between the shapes' origins), such as
+    /// the line between their boxes' centres or the direction this pair ended with last time,
+    /// and `toward` is set to the direction it ends with (a warm start for the next query).
     ///
     /// # Errors
     /// [`Error::GeometryQuery`] when the shapes overlap and EPA finds no penetration depth (a
     /// numerically degenerate overlap), or a shape is not convex.
     pub(crate) fn contact(
         &mut self,
-        g1: &dyn ParryShape,
+        a: &Shape,
         pose1: &Pose,
-        g2: &dyn ParryShape,
+        b: &Shape,
         pose2: &Pose,
         prediction: f64,
-        kinds: Kinds,
+        toward: &mut Vector,
     ) -> Result<Option<Contact>> {
+        let kinds = (a.type_name(), b.type_name());
+        let (g1, g2) = (a.parry_shape().as_ref(), b.parry_shape().as_ref());
         let pos12 = pose1.inv_mul(pose2);
         let local = match (g1.as_ball(), g2.as_ball()) {
             (Some(b1), Some(b2)) => details::contact_ball_ball(&pos12, b1, b2, prediction),
             (Some(b1), None) => details::contact_ball_convex_polyhedron(&pos12, b1, g2, prediction),
             (None, Some(b2)) => details::contact_convex_polyhedron_ball(&pos12, g1, b2, prediction),
             (None, None) => {
-                let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) else {
+                let (Some(s1), Some(s2)) = (a.support_map(), b.support_map()) else {
                     return Err(failed(kinds, "a shape is not convex"));
                 };
-                let dir = pos12.translation.try_normalize().unwrap_or(Vector::X);
+                let dir = start(pose1, &pos12, *toward);
                 self.simplex.reset(CsoPoint::from_shapes(&pos12, s1, s2, dir));
                 let max = if prediction.is_finite() {
                     prediction
@@ -74,7 +75,10 @@ impl Narrow {
                     f64::MAX
                 };
                 match gjk::closest_points(&pos12, s1, s2, max, true, &mut self.simplex) {
-                    GJKResult::ClosestPoints(p1, p2, n) => Some(local_contact(&pos12, p1, p2, n)),
+                    GJKResult::ClosestPoints(p1, p2, n) => {
+                        *toward = pose1.rotation * n;
+                        Some(local_contact(&pos12, p1, p2, n))
+                    }
                     GJKResult::Intersection => {
                         let p = self
                             .epa
@@ -86,7 +90,10 @@ impl Narrow {
                         let point2 = pos12.inverse_transform_point(p.point2);
                         Some(ParryContact::new(p.point1, point2, p.normal, normal2, -p.depth))
                     }
-                    GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => None,
+                    GJKResult::NoIntersection(n) | GJKResult::Proximity(n) => {
+                        *toward = pose1.rotation * n;
+                        None
+                    }
                 }
             }
         };
@@ -115,32 +122,48 @@ impl Narrow {
     /// [`Error::GeometryQuery`] when a shape is not convex.
     pub(crate) fn within(
         &mut self,
-        g1: &dyn ParryShape,
+        a: &Shape,
         pose1: &Pose,
-        g2: &dyn ParryShape,
+        b: &Shape,
         pose2: &Pose,
         margin: f64,
-        kinds: Kinds,
+        toward: &mut Vector,
     ) -> Result<bool> {
+        let kinds = (a.type_name(), b.type_name());
         let pos12 = pose1.inv_mul(pose2);
-        if let (Some(b1), Some(b2)) = (g1.as_ball(), g2.as_ball()) {
+        if let (Some(b1), Some(b2)) = (a.parry_shape().as_ball(), b.parry_shape().as_ball()) {
             return Ok(pos12.translation.length() <= b1.radius + b2.radius + margin);
         }
-        let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) else {
+        let (Some(s1), Some(s2)) = (a.support_map(), b.support_map()) else {
             return Err(failed(kinds, "a shape is not convex"));
         };
-        let dir = pos12.translation.try_normalize().unwrap_or(Vector::X);
+        let dir = start(pose1, &pos12, *toward);
         self.simplex.reset(CsoPoint::from_shapes(&pos12, s1, s2, dir));
         // Proximity means separated but within `margin` (to GJK's relative tolerance of about
         // 1e-7): within a positive margin, but not intersecting.
         Ok(
             match gjk::closest_points(&pos12, s1, s2, margin, false, &mut self.simplex) {
                 GJKResult::Intersection => true,
-                GJKResult::Proximity(_) | GJKResult::ClosestPoints(..) => margin > 0.0,
-                GJKResult::NoIntersection(_) => false,
+                GJKResult::Proximity(n) | GJKResult::ClosestPoints(_, _, n) => {
+                    *toward = pose1.rotation * n;
+                    margin > 0.0
+                }
+                GJKResult::NoIntersection(n) => {
+                    *toward = pose1.rotation * n;
+                    false
+                }
             },
         )
     }
+}
+
+/// GJK's first direction in shape 1's frame: `toward` turned into it, or the line between the
+/// shapes' origins when `toward` is zero.
+fn start(pose1: &Pose, pos12: &Pose, toward: Vector) -> Vector {
+    (pose1.rotation.inverse() * toward)
+        .try_normalize()
+        .or_else(|| pos12.translation.try_normalize())
+        .unwrap_or(Vector::X)
 }
 
 /// A contact from GJK's or EPA's points (in shape 1's frame, point 2 included), with point 2
@@ -152,7 +175,7 @@ fn local_contact(pos12: &Pose, p1: Vector, p2_1: Vector, normal1: Vector) -> Par
     ParryContact::new(p1, point2, normal1, normal2, dist)
 }
 
-fn failed(kinds: Kinds, message: &'static str) -> Error {
+fn failed(kinds: (&'static str, &'static str), message: &'static str) -> Error {
     Error::GeometryQuery {
         query: "contact",
         a: kinds.0,

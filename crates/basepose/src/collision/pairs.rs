@@ -10,6 +10,7 @@ use super::narrow::Narrow;
 use crate::error::Result;
 use crate::geometry::Contact;
 use crate::urdf::UrdfLinks;
+use parry3d_f64::math::Vector;
 
 /// Whether a pair of links is checked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,14 +117,14 @@ impl CollisionModel {
                 for i in self.links[a].shapes.clone() {
                     for j in self.links[b].shapes.clone() {
                         let (s, t) = (&self.shapes[i], &self.shapes[j]);
-                        let kinds = (s.shape.type_name(), t.shape.type_name());
+                        let mut toward = Vector::ZERO;
                         let contact = narrow.contact(
-                            s.shape.parry_shape().as_ref(),
+                            &s.shape,
                             &s.in_body,
-                            t.shape.parry_shape().as_ref(),
+                            &t.shape,
                             &t.in_body,
                             f64::INFINITY,
-                            kinds,
+                            &mut toward,
                         )?;
                         let Some(contact) = contact else { continue };
                         if best

@@ -16,10 +16,11 @@
 //! into the world frame.
 
 use nalgebra::{Point3, Unit};
-use parry3d_f64::math::{Mat3, Pose, Rot3, Vector};
+use parry3d_f64::math::{Pose, Vector};
 
+use super::bounds::{pose_of_frame, Bounds, Obb};
 use super::model::CollisionModel;
-use super::narrow::{Kinds, Narrow};
+use super::narrow::Narrow;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::geometry::Contact;
@@ -66,65 +67,6 @@ impl PairContact {
     }
 }
 
-/// An axis-aligned box in parry's vector type.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Bounds {
-    pub(crate) min: Vector,
-    pub(crate) max: Vector,
-}
-
-impl Bounds {
-    const EMPTY: Bounds = Bounds {
-        min: Vector::splat(f64::INFINITY),
-        max: Vector::splat(f64::NEG_INFINITY),
-    };
-
-    /// The gap between the boxes (0 when they overlap); infinite when either is empty.
-    #[inline]
-    pub(crate) fn distance(&self, other: &Bounds) -> f64 {
-        let gap = (other.min - self.max).max(self.min - other.max).max(Vector::ZERO);
-        gap.length()
-    }
-
-    #[inline]
-    fn merge(&mut self, other: &Bounds) {
-        self.min = self.min.min(other.min);
-        self.max = self.max.max(other.max);
-    }
-
-    /// The box of a box of centre `center` and half extents `half` in a frame at `pose`.
-    #[inline]
-    pub(crate) fn of_box(pose: &Pose, center: Vector, half: Vector) -> Bounds {
-        let r = Mat3::from_quat(pose.rotation);
-        let c = pose.transform_point(center);
-        let h = r.x_axis.abs() * half.x + r.y_axis.abs() * half.y + r.z_axis.abs() * half.z;
-        Bounds {
-            min: c - h,
-            max: c + h,
-        }
-    }
-
-    fn from_aabb(aabb: &crate::geometry::Aabb) -> Bounds {
-        Bounds {
-            min: Vector::new(aabb.min.x, aabb.min.y, aabb.min.z),
-            max: Vector::new(aabb.max.x, aabb.max.y, aabb.max.z),
-        }
-    }
-}
-
-/// A frame as parry's pose.
-#[inline]
-pub(crate) fn pose_of_frame(frame: &Frame) -> Pose {
-    let r = &frame.rotation;
-    let m = Mat3::from_cols(
-        Vector::new(r[(0, 0)], r[(1, 0)], r[(2, 0)]),
-        Vector::new(r[(0, 1)], r[(1, 1)], r[(2, 1)]),
-        Vector::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]),
-    );
-    let t = &frame.translation;
-    Pose::from_parts(Vector::new(t.x, t.y, t.z), Rot3::from_mat3(&m).normalize())
-}
-
 /// One part of an obstacle, posed for the query.
 #[derive(Clone, Copy, Debug)]
 struct PartEntry {
@@ -132,6 +74,7 @@ struct PartEntry {
     part: u32,
     pose: Pose,
     bounds: Bounds,
+    obb: Obb,
 }
 
 /// A collision query for one robot: the working memory of every query, reused from call to
@@ -172,11 +115,17 @@ pub struct CollisionQuery<'r> {
     body_poses: Vec<Pose>,
     shape_poses: Vec<Pose>,
     shape_bounds: Vec<Bounds>,
+    shape_obbs: Vec<Obb>,
     link_bounds: Vec<Bounds>,
     robot_bounds: Bounds,
     parts: Vec<PartEntry>,
     contacts: Vec<PairContact>,
     candidates: Vec<(f64, u32, u32)>,
+    /// For each pair of shapes of a moving pair of links, the direction GJK ended with last
+    /// time (zero before the first): where it starts next time.
+    directions: Vec<Vector>,
+    /// Where each moving pair's shape pairs start in `directions`.
+    slots: Vec<u32>,
     narrow: Narrow,
 }
 
@@ -191,6 +140,13 @@ impl<'r> CollisionQuery<'r> {
         })?;
         let shapes = model.shapes.len();
         let links = model.links.len();
+        let mut slots = Vec::with_capacity(model.moving.len() + 1);
+        let mut next = 0u32;
+        for &[a, b] in &model.moving {
+            slots.push(next);
+            next += (model.links[a as usize].shapes.len() * model.links[b as usize].shapes.len()) as u32;
+        }
+        slots.push(next);
         Ok(CollisionQuery {
             robot,
             model,
@@ -198,11 +154,14 @@ impl<'r> CollisionQuery<'r> {
             body_poses: vec![Pose::IDENTITY; robot.body_count()],
             shape_poses: vec![Pose::IDENTITY; shapes],
             shape_bounds: vec![Bounds::EMPTY; shapes],
+            shape_obbs: vec![Obb::EMPTY; shapes],
             link_bounds: vec![Bounds::EMPTY; links],
             robot_bounds: Bounds::EMPTY,
             parts: Vec::new(),
             contacts: Vec::with_capacity(model.moving.len() + model.constant.len()),
             candidates: Vec::with_capacity(model.moving.len()),
+            directions: vec![Vector::ZERO; slots.last().copied().unwrap_or(0) as usize],
+            slots,
             narrow: Narrow::default(),
         })
     }
@@ -246,7 +205,9 @@ impl<'r> CollisionQuery<'r> {
                 let shape = &self.model.shapes[s];
                 let pose = body * shape.in_body;
                 self.shape_poses[s] = pose;
-                self.shape_bounds[s] = Bounds::of_box(&pose, shape.local_center, shape.local_half);
+                let (obb, aabb) = Obb::posed(&pose, shape.local_center, shape.local_half);
+                self.shape_obbs[s] = obb;
+                self.shape_bounds[s] = aabb;
                 bounds.merge(&self.shape_bounds[s]);
             }
             self.link_bounds[l] = bounds;
@@ -269,12 +230,12 @@ impl<'r> CollisionQuery<'r> {
         self.update(q)?;
         self.contacts.clear();
         let model = self.model;
-        for &[a, b] in &model.moving {
+        for (k, &[a, b]) in model.moving.iter().enumerate() {
             let (a, b) = (a as usize, b as usize);
             if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
                 continue;
             }
-            if let Some(found) = self.link_pair(a, b, margin)? {
+            if let Some(found) = self.link_pair(k, margin)? {
                 self.contacts.push(found);
             }
         }
@@ -326,18 +287,21 @@ impl<'r> CollisionQuery<'r> {
         {
             return Ok(true);
         }
-        for &[a, b] in &model.moving {
+        for (k, &[a, b]) in model.moving.iter().enumerate() {
             let (a, b) = (a as usize, b as usize);
             if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
                 continue;
             }
+            let mut slot = self.slots[k] as usize;
             for i in model.links[a].shapes.clone() {
                 for j in model.links[b].shapes.clone() {
                     if self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
-                        && self.shapes_within(i, j, margin)?
+                        && !self.shape_obbs[i].apart(&self.shape_obbs[j], margin)
+                        && self.shapes_within(i, j, slot, margin)?
                     {
                         return Ok(true);
                     }
+                    slot += 1;
                 }
             }
         }
@@ -351,18 +315,20 @@ impl<'r> CollisionQuery<'r> {
                         continue;
                     }
                     for i in link.shapes.clone() {
-                        if self.shape_bounds[i].distance(&part.bounds) > margin {
+                        if self.shape_bounds[i].distance(&part.bounds) > margin
+                            || self.shape_obbs[i].apart(&part.obb, margin)
+                        {
                             continue;
                         }
                         let s = &model.shapes[i].shape;
-                        let kinds = (s.type_name(), shape.type_name());
+                        let mut toward = part.obb.center - self.shape_obbs[i].center;
                         let within = self.narrow.within(
-                            s.parry_shape().as_ref(),
+                            s,
                             &self.shape_poses[i],
-                            shape.parry_shape().as_ref(),
+                            shape,
                             &part.pose,
                             margin,
-                            kinds,
+                            &mut toward,
                         )?;
                         if within {
                             return Ok(true);
@@ -415,8 +381,7 @@ impl<'r> CollisionQuery<'r> {
                 break;
             }
             let found = if link == u32::MAX {
-                let [a, b] = model.moving[index as usize];
-                self.link_pair(a as usize, b as usize, limit)?
+                self.link_pair(index as usize, limit)?
             } else if let Some(scene) = scene {
                 let p = index as usize;
                 self.obstacle_pair(scene, link as usize, p..p + 1, limit)?
@@ -432,26 +397,33 @@ impl<'r> CollisionQuery<'r> {
         Ok(best)
     }
 
-    /// The nearest pair of shapes of links `a`, `b` within `limit`.
-    fn link_pair(&mut self, a: usize, b: usize, limit: f64) -> Result<Option<PairContact>> {
+    /// The nearest pair of shapes of the moving pair of links `k` within `limit`.
+    fn link_pair(&mut self, k: usize, limit: f64) -> Result<Option<PairContact>> {
         let model = self.model;
+        let [a, b] = model.moving[k].map(|l| l as usize);
         let mut best: Option<PairContact> = None;
+        let mut slot = self.slots[k] as usize;
         for i in model.links[a].shapes.clone() {
             for j in model.links[b].shapes.clone() {
+                slot += 1;
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
-                if self.shape_bounds[i].distance(&self.shape_bounds[j]) > bound.max(0.0) {
+                let reach = bound.max(0.0);
+                if self.shape_bounds[i].distance(&self.shape_bounds[j]) > reach
+                    || self.shape_obbs[i].apart(&self.shape_obbs[j], reach)
+                {
                     continue;
                 }
                 let (s, t) = (&model.shapes[i].shape, &model.shapes[j].shape);
-                let kinds: Kinds = (s.type_name(), t.type_name());
+                let mut toward = self.start_direction(slot - 1, i, j);
                 let contact = self.narrow.contact(
-                    s.parry_shape().as_ref(),
+                    s,
                     &self.shape_poses[i],
-                    t.parry_shape().as_ref(),
+                    t,
                     &self.shape_poses[j],
                     bound,
-                    kinds,
+                    &mut toward,
                 )?;
+                self.directions[slot - 1] = toward;
                 if let Some(contact) = contact {
                     if best.map_or(true, |c| contact.distance < c.contact.distance) {
                         best = Some(PairContact {
@@ -487,19 +459,17 @@ impl<'r> CollisionQuery<'r> {
             let (shape, _) = part_shape(scene, &part);
             for i in model.links[link].shapes.clone() {
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
-                if self.shape_bounds[i].distance(&part.bounds) > bound.max(0.0) {
+                let reach = bound.max(0.0);
+                if self.shape_bounds[i].distance(&part.bounds) > reach
+                    || self.shape_obbs[i].apart(&part.obb, reach)
+                {
                     continue;
                 }
                 let s = &model.shapes[i].shape;
-                let kinds: Kinds = (s.type_name(), shape.type_name());
-                let contact = self.narrow.contact(
-                    s.parry_shape().as_ref(),
-                    &self.shape_poses[i],
-                    shape.parry_shape().as_ref(),
-                    &part.pose,
-                    bound,
-                    kinds,
-                )?;
+                let mut toward = part.obb.center - self.shape_obbs[i].center;
+                let contact =
+                    self.narrow
+                        .contact(s, &self.shape_poses[i], shape, &part.pose, bound, &mut toward)?;
                 if let Some(contact) = contact {
                     if best.map_or(true, |c| contact.distance < c.contact.distance) {
                         best = Some(PairContact {
@@ -516,17 +486,29 @@ impl<'r> CollisionQuery<'r> {
         Ok(best)
     }
 
-    /// Whether shapes `i` and `j` are within `margin`.
-    fn shapes_within(&mut self, i: usize, j: usize, margin: f64) -> Result<bool> {
+    /// Whether shapes `i` and `j` (direction slot `slot`) are within `margin`.
+    fn shapes_within(&mut self, i: usize, j: usize, slot: usize, margin: f64) -> Result<bool> {
         let (s, t) = (&self.model.shapes[i].shape, &self.model.shapes[j].shape);
-        self.narrow.within(
-            s.parry_shape().as_ref(),
+        let mut toward = self.start_direction(slot, i, j);
+        let within = self.narrow.within(
+            s,
             &self.shape_poses[i],
-            t.parry_shape().as_ref(),
+            t,
             &self.shape_poses[j],
             margin,
-            (s.type_name(), t.type_name()),
-        )
+            &mut toward,
+        );
+        self.directions[slot] = toward;
+        within
+    }
+
+    /// Where GJK starts on shapes `i` and `j` (direction slot `slot`): where it ended last time,
+    /// or along the line between their boxes' centres the first time.
+    fn start_direction(&self, slot: usize, i: usize, j: usize) -> Vector {
+        match self.directions[slot] {
+            Vector::ZERO => self.shape_obbs[j].center - self.shape_obbs[i].center,
+            direction => direction,
+        }
     }
 
     /// Poses the scene's parts that lie within `margin` of the robot's box (all of them for an
@@ -539,11 +521,15 @@ impl<'r> CollisionQuery<'r> {
                 if margin.is_finite() && self.robot_bounds.distance(&bounds) > margin {
                     continue;
                 }
+                let pose = part.shape().parry_pose(part.pose());
+                let local = part.shape().parry_shape().compute_local_aabb();
+                let (obb, _) = Obb::posed(&pose, local.center(), local.half_extents());
                 self.parts.push(PartEntry {
                     obstacle: o as u32,
                     part: p as u32,
-                    pose: part.shape().parry_pose(part.pose()),
+                    pose,
                     bounds,
+                    obb,
                 });
             }
         }

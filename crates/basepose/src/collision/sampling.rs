@@ -14,11 +14,11 @@ use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
+use super::bounds::{pose_of_frame, Bounds, Obb};
 use super::build::joint_motion;
 use super::model::{CollisionModel, TreeData};
 use super::narrow::Narrow;
 use super::pairs::{tree_status, PairStatus};
-use super::query::{pose_of_frame, Bounds};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::urdf::{JointKind, TreeJointKind};
@@ -134,6 +134,7 @@ struct Scratch {
     frames: Vec<Frame>,
     poses: Vec<Pose>,
     bounds: Vec<Bounds>,
+    obbs: Vec<Obb>,
     narrow: Narrow,
 }
 
@@ -144,6 +145,7 @@ impl Scratch {
             frames: vec![Frame::identity(); model.tree.urdf.links.len()],
             poses: vec![Pose::IDENTITY; model.shapes.len()],
             bounds: Vec::with_capacity(model.shapes.len()),
+            obbs: Vec::with_capacity(model.shapes.len()),
             narrow: Narrow::default(),
         }
     }
@@ -247,28 +249,32 @@ impl<'m> Sampler<'m> {
                 .compose(&motion);
         }
         scratch.bounds.clear();
+        scratch.obbs.clear();
         for (s, shape) in model.shapes.iter().enumerate() {
             let link_pose = pose_of_frame(&scratch.frames[self.urdf_link[shape.link]]);
             let pose = link_pose * self.in_link[s];
             scratch.poses[s] = pose;
-            scratch
-                .bounds
-                .push(Bounds::of_box(&pose, shape.local_center, shape.local_half));
+            let (obb, bounds) = Obb::posed(&pose, shape.local_center, shape.local_half);
+            scratch.bounds.push(bounds);
+            scratch.obbs.push(obb);
         }
         'pairs: for (k, &[a, b]) in pairs.iter().enumerate() {
             for i in model.links[a].shapes.clone() {
                 for j in model.links[b].shapes.clone() {
-                    if scratch.bounds[i].distance(&scratch.bounds[j]) > 0.0 {
+                    if scratch.bounds[i].distance(&scratch.bounds[j]) > 0.0
+                        || scratch.obbs[i].apart(&scratch.obbs[j], 0.0)
+                    {
                         continue;
                     }
                     let (s, t) = (&model.shapes[i].shape, &model.shapes[j].shape);
+                    let mut toward = scratch.obbs[j].center - scratch.obbs[i].center;
                     let within = scratch.narrow.within(
-                        s.parry_shape().as_ref(),
+                        s,
                         &scratch.poses[i],
-                        t.parry_shape().as_ref(),
+                        t,
                         &scratch.poses[j],
                         0.0,
-                        (s.type_name(), t.type_name()),
+                        &mut toward,
                     )?;
                     if within {
                         hit(k);

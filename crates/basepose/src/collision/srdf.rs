@@ -59,12 +59,12 @@ pub fn read_srdf_pairs(text: &str, origin: &str) -> Result<Vec<SrdfPair>> {
         .children()
         .filter(|n| n.has_tag_name("disable_collisions"))
         .map(|element| {
-            let line = document.text_pos_at(element.range().start).row;
             let link = |name: &str| {
-                element
-                    .attribute(name)
-                    .map(str::to_string)
-                    .ok_or_else(|| malformed(format!("line {line}: <disable_collisions> has no {name}")))
+                element.attribute(name).map(str::to_string).ok_or_else(|| {
+                    // Finding the line scans the text: only for the error.
+                    let line = document.text_pos_at(element.range().start).row;
+                    malformed(format!("line {line}: <disable_collisions> has no {name}"))
+                })
             };
             Ok(SrdfPair {
                 a: link("link1")?,

@@ -119,13 +119,14 @@ fn query_contact(
     pose_b: &Isometry3<f64>,
     prediction: f64,
 ) -> Result<Option<Contact>> {
+    let mut toward = parry3d_f64::math::Vector::ZERO;
     crate::collision::Narrow::default().contact(
-        a.parry_shape().as_ref(),
+        a,
         &a.parry_pose(pose_a),
-        b.parry_shape().as_ref(),
+        b,
         &b.parry_pose(pose_b),
         prediction,
-        (a.type_name(), b.type_name()),
+        &mut toward,
     )
 }
 

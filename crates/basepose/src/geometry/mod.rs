@@ -37,6 +37,7 @@ mod obj;
 mod pose;
 mod shape;
 mod stl;
+mod support;
 mod uri;
 
 pub use distance::{contact_within, signed_distance, Contact};

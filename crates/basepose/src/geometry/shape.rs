@@ -9,6 +9,7 @@ use parry3d_f64::shape::SharedShape;
 
 use super::hull::{convex_hull, ConvexHull};
 use super::pose::to_parry;
+use super::support::HullSupport;
 use crate::error::{Error, Result};
 
 /// The largest size (side, radius, length) a shape may have, in metres: beyond it the products
@@ -128,6 +129,9 @@ pub enum ShapeKind {
 pub struct Shape {
     kind: ShapeKind,
     parry: SharedShape,
+    /// A hull's support function, one per shape (not shared with the other shapes of the same
+    /// file), so that its hill climbing starts where this shape's last one ended.
+    support: Option<Box<HullSupport>>,
 }
 
 impl std::fmt::Debug for Shape {
@@ -171,6 +175,7 @@ impl Shape {
         Ok(Shape {
             kind: ShapeKind::Box { size },
             parry: SharedShape::cuboid(half[0], half[1], half[2]),
+            support: None,
         })
     }
 
@@ -183,6 +188,7 @@ impl Shape {
         check_size("cylinder length", length, false)?;
         Ok(Shape {
             kind: ShapeKind::Cylinder { radius, length },
+            support: None,
             // parry's cylinder runs along its y axis; `parry_pose` turns it onto z.
             parry: SharedShape::cylinder(length / 2.0, radius),
         })
@@ -197,6 +203,7 @@ impl Shape {
         Ok(Shape {
             kind: ShapeKind::Sphere { radius },
             parry: SharedShape::ball(radius),
+            support: None,
         })
     }
 
@@ -211,13 +218,20 @@ impl Shape {
         Ok(Shape {
             kind: ShapeKind::Capsule { radius, length },
             parry: SharedShape::capsule_z(length / 2.0, radius),
+            support: None,
         })
     }
 
     /// The shape of a convex hull.
     pub fn convex_mesh(hull: Arc<ConvexHull>) -> Self {
+        let points: Vec<parry3d_f64::math::Vector> = hull
+            .vertices()
+            .iter()
+            .map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z))
+            .collect();
         Shape {
             parry: hull.parry_shape().clone(),
+            support: Some(Box::new(HullSupport::new(&points, hull.triangles()))),
             kind: ShapeKind::ConvexMesh { hull },
         }
     }
@@ -262,6 +276,15 @@ impl Shape {
                 pose * Pose::from_rotation(Rot3::from_rotation_x(std::f64::consts::FRAC_PI_2))
             }
             _ => pose,
+        }
+    }
+
+    /// The support function of [`Shape::parry_shape`] (a hull's by hill climbing on its
+    /// vertices, the others parry's).
+    pub(crate) fn support_map(&self) -> Option<&dyn parry3d_f64::shape::SupportMap> {
+        match &self.support {
+            Some(support) => Some(support.as_ref()),
+            None => self.parry.as_support_map(),
         }
     }
 
