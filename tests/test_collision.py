@@ -321,3 +321,21 @@ def test_collision_queries_refuse_bad_arguments(arm: basepose.Robot, room: basep
         arm.min_distance(bad)
     with pytest.raises(basepose.InputError, match="contact must be a basepose.Contact"):
         arm.distance_gradient(q, "contact")
+
+
+def test_the_collision_figure_draws_every_shape_and_the_nearest_pairs(
+    arm: basepose.Robot, room: basepose.Scene, tmp_path: Path
+) -> None:
+    from basepose import plot
+
+    q = arm.mid_configuration()
+    q[:2] = [0.4, 0.0]
+    figure = plot.collision_view(arm, q, room, pairs=3)
+    side, top = figure.axes
+    shapes = len(arm.collision_shapes(q)) + len(room.shapes())
+    assert len(side.patches) == len(top.patches) == shapes
+    nearest = sorted(arm.collisions(q, room, margin=0.1), key=lambda c: c.distance)[:3]
+    assert nearest and len(side.lines) == len(nearest)
+    assert any(f"{nearest[0].a} / {nearest[0].b}" in t.get_text() for t in top.texts)
+    path = plot.save(figure, tmp_path / "collisions.png")
+    assert path.stat().st_size > 10_000

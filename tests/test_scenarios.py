@@ -160,10 +160,105 @@ def test_solve_command_on_a_map_starts_at_the_initial_pose_and_stays_free(capsys
     assert costmap.distance(x, y) > costmap.inflation_radius - 0.01
 
 
+def test_solve_command_inflates_the_map_by_the_footprint_asked_for(capsys, robots_dir) -> None:
+    yaml = str(basepose.shipped_map("room"))
+    target = ["1.55", "0.1", "0.8", "0", "0", "0", "1"]
+    solve = ["solve", "--tip", "l_gripper_tool_frame", "--target", *target, "--map", yaml, "--json"]
+    packages = ["--package-dir", str(robots_dir / "packages")]
+    cases = [
+        (["--urdf", str(robots_dir / "pr2.urdf"), *packages], 0.4299 + 0.05),  # base_L.stl's hull
+        (["--urdf", str(robots_dir / "pr2.urdf"), *packages, "--margin", "0.1"], 0.4299 + 0.1),
+        (["--urdf", str(basepose.shipped_urdf("pr2")), "--radius", "0.3"], 0.35),
+        (
+            ["--urdf", str(basepose.shipped_urdf("pr2")), "--footprint", "0.3,0.2 -0.3,0.2;-0.3,-0.4"],
+            0.55,
+        ),
+        (
+            ["--urdf", str(basepose.shipped_urdf("pr2")), "--footprint", "0.4,0", "0,0.2", "0,-0.2"],
+            0.45,
+        ),
+    ]
+    for extra, radius in cases:
+        code = cli.main([*solve, *extra])
+        out, err = capsys.readouterr()
+        assert code in (0, 1), err
+        result = json.loads(out)
+        assert result["inflation_radius"] == pytest.approx(radius, abs=1e-3), extra
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
         (["demo", "kitchen"], "invalid choice: 'kitchen'"),
+        (
+            [
+                "solve",
+                "--urdf",
+                "URDF",
+                "--tip",
+                "t",
+                "--target",
+                *["0"] * 6,
+                "1",
+                "--radius",
+                "1",
+                "--footprint",
+                "1,0",
+                "0,1",
+                "0,0",
+            ],
+            "not both",
+        ),
+        (
+            [
+                "solve",
+                "--urdf",
+                "URDF",
+                "--tip",
+                "t",
+                "--target",
+                *["0"] * 6,
+                "1",
+                "--footprint",
+                "1,0",
+                "0:1",
+                "0,0",
+            ],
+            "'0:1'",
+        ),
+        (
+            [
+                "solve",
+                "--urdf",
+                "URDF",
+                "--tip",
+                "t",
+                "--target",
+                *["0"] * 6,
+                "1",
+                "--footprint",
+                "1,0",
+                "0,1",
+            ],
+            "at least 3",
+        ),
+        (
+            [
+                "solve",
+                "--urdf",
+                "URDF",
+                "--tip",
+                "amigo/grippoint_left",
+                "--target",
+                *["0"] * 6,
+                "1",
+                "--map",
+                "MAP",
+                "--radius",
+                "-1",
+            ],
+            "footprint radius is -1",
+        ),
         (["solve", "--urdf", "missing.urdf", "--tip", "t", "--target", *["0"] * 6, "1"], "missing.urdf"),
         (["solve", "--urdf", "URDF", "--tip", "t", "--target", *["0"] * 6, "2"], "has norm 2"),
         (["solve", "--urdf", "URDF", "--tip", "nope", "--target", *["0"] * 6, "1"], '"nope"'),
@@ -175,7 +270,8 @@ def test_solve_command_on_a_map_starts_at_the_initial_pose_and_stays_free(capsys
     ],
 )
 def test_cli_errors_name_the_bad_value_and_exit_2(argv, message, capsys) -> None:
-    argv = [str(basepose.shipped_urdf("amigo")) if a == "URDF" else a for a in argv]
+    shipped = {"URDF": str(basepose.shipped_urdf("amigo")), "MAP": str(basepose.shipped_map("room"))}
+    argv = [shipped.get(a, a) for a in argv]
     assert cli.main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("basepose: ") and message in err

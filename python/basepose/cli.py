@@ -2,6 +2,7 @@
 
   basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
   basepose solve --urdf FILE --tip LINK --target X Y Z QX QY QZ QW [--map YAML] [--free AXIS ...] [--json]
+                 [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R] [--margin M]
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
 
 Errors print ``basepose: <message>`` and exit with status 2 (never a traceback); a solve that does
@@ -161,12 +162,45 @@ def _target(values: list[float]) -> np.ndarray:
     return target
 
 
+def _footprint_points(values: list[str]) -> np.ndarray:
+    """``--footprint`` as an (N, 2) polygon: N >= 3 points written ``x,y`` (metres, base frame), in
+    one or more arguments separated by spaces or semicolons."""
+    points = []
+    for value in " ".join(values).replace(";", " ").split():
+        parts = value.split(",")
+        try:
+            point = [float(part) for part in parts]
+        except ValueError:
+            point = []
+        if len(point) != 2:
+            raise UsageError(f"--footprint takes points written x,y (metres), got {value!r}")
+        points.append(point)
+    if len(points) < 3:
+        raise UsageError(f"--footprint needs at least 3 points x,y, got {len(points)}")
+    return np.array(points)
+
+
+def _footprint(args: argparse.Namespace, robot: basepose.Robot) -> basepose.Robot | float | np.ndarray:
+    """What the map is inflated by: ``--footprint``, ``--radius``, or the robot's base footprint."""
+    if args.footprint is not None:
+        return _footprint_points(args.footprint)
+    if args.radius is not None:
+        return float(args.radius)
+    return robot
+
+
 def _solve(args: argparse.Namespace) -> int:
     target = _target(args.target)
-    robot = basepose.Robot.from_urdf(Path(args.urdf), args.tip)
+    if args.footprint is not None and args.radius is not None:
+        raise UsageError("give the footprint as --footprint or as --radius, not both")
+    footprint = None if args.footprint is None else _footprint_points(args.footprint)
+    robot = basepose.Robot.from_urdf(
+        Path(args.urdf), args.tip, package_dirs=[Path(d) for d in args.package_dir]
+    )
     costmap = None
     if args.map is not None:
-        costmap = basepose.Costmap.from_ros_map(Path(args.map)).inflate(robot, 0.05)
+        inflate_by = footprint if footprint is not None else _footprint(args, robot)
+        costmap = basepose.Costmap.from_ros_map(Path(args.map)).inflate(inflate_by, args.margin)
     free = sorted(set(args.free), key=AXES.index)
     solution, seconds = _timed(basepose.solve, robot, target, costmap=costmap, free=free)
     if args.json:
@@ -185,6 +219,7 @@ def _solve(args: argparse.Namespace) -> int:
                     "rotation_error": solution.rotation_error,
                     "joint_limit_cost": solution.joint_limit_cost,
                     "costmap_queries": solution.costmap_queries,
+                    "inflation_radius": None if costmap is None else costmap.inflation_radius,
                     "seconds": seconds,
                 },
                 indent=2,
@@ -234,7 +269,35 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument(
         "--map",
         metavar="YAML",
-        help="a map_server map; inflated by the robot's base footprint + 0.05 m, start at the initial pose",
+        help="a map_server map, inflated by the footprint + --margin; the solve starts at the initial pose",
+    )
+    solve.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder of ROS packages where package:// mesh URIs are looked for (repeatable), before ROS_PACKAGE_PATH",
+    )
+    solve.add_argument(
+        "--footprint",
+        nargs="+",
+        metavar="X,Y",
+        help="the base footprint as a polygon of points x,y in the base frame (m), e.g. "
+        "'0.3,0.2 -0.3,0.2 -0.3,-0.2 0.3,-0.2' (quoted: a point may start with a minus); default: the "
+        "robot's base footprint from its collision shapes",
+    )
+    solve.add_argument(
+        "--radius",
+        type=float,
+        metavar="R",
+        help="the base footprint as a circle of radius R (m) about the base centre",
+    )
+    solve.add_argument(
+        "--margin",
+        type=float,
+        default=0.05,
+        metavar="M",
+        help="the safety margin added to the footprint's circumscribed radius (m, default 0.05)",
     )
     solve.add_argument(
         "--free",
