@@ -339,3 +339,39 @@ def test_the_collision_figure_draws_every_shape_and_the_nearest_pairs(
     assert any(f"{nearest[0].a} / {nearest[0].b}" in t.get_text() for t in top.texts)
     path = plot.save(figure, tmp_path / "collisions.png")
     assert path.stat().st_size > 10_000
+
+
+def test_amigo_needs_a_sampled_matrix(published, robots_dir: Path) -> None:
+    """AMIGO's SRDF disables every pair of its links; the sampled matrix leaves the pairs whose
+    collision depends on the joints."""
+    right_arm = {"shoulder_pitch_joint_right": -0.6, "elbow_pitch_joint_right": 1.8}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", basepose.BaseposeWarning)
+        with_srdf = published("amigo.urdf", "amigo/grippoint_left", srdf=robots_dir / "srdf" / "amigo.srdf")
+        robot = published("amigo.urdf", "amigo/grippoint_left", joint_positions=right_arm)
+    assert with_srdf.checked_collision_pairs == []
+    sampled = robot.sample_collision_pairs(2000, seed=1)
+    assert sampled.tested == len(robot.checked_collision_pairs)
+    assert len(sampled.never) > 1000 and sampled.tested - len(sampled.disabled) > 50
+    matrix = robot.with_disabled_collisions(sampled.disabled)
+    assert len(matrix.checked_collision_pairs) == sampled.tested - len(sampled.disabled)
+    # The elbow blocks overlap the forearm covers over most of the elbow's range (AMIGO's SRDF
+    # disables them "by the user"), not over all of it: not "always" in collision, but in more
+    # than 80% of the samples.
+    counts = dict(sampled.counts)
+    often = [pair for pair, count in sampled.counts if 0.8 * sampled.samples <= count < sampled.samples]
+    for side in ("left", "right"):
+        assert (f"amigo/elbow_extra_block2_{side}", f"amigo/fore_arm_top_{side}") in often, counts
+    # At the right arm's position its elbow block also meets its forearm (a constant pair).
+    overlapping = [(a, b) for a, b, d in matrix.constant_collision_pairs if d < 0]
+    assert ("amigo/fore_arm_right", "amigo/elbow_extra_block2_right") in overlapping
+    assert any("overlap whatever the chain does" in w for w in matrix.warnings)
+    matrix = matrix.with_disabled_collisions(often + overlapping)
+    assert not any("overlap" in w for w in matrix.warnings)
+    q = matrix.mid_configuration()
+    assert not matrix.in_collision(q), [(c.a, c.b) for c in matrix.collisions(q)]
+    # The left arm folded back into the torso is a self-collision the matrix still sees.
+    folded = q.copy()
+    folded[matrix.joint_names.index("shoulder_yaw_joint_left")] = -1.5
+    folded[matrix.joint_names.index("elbow_pitch_joint_left")] = 2.2
+    assert matrix.min_distance(folded).distance < matrix.min_distance(q).distance

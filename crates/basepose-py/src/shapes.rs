@@ -235,6 +235,17 @@ impl PySampledPairs {
         pairs(&self.inner.default)
     }
 
+    /// Every tested pair with the number of samples it was in collision in: for other
+    /// thresholds, such as MoveIt's "always" of 95% of the samples.
+    #[getter]
+    fn counts(&self) -> Vec<((String, String), usize)> {
+        self.inner
+            .counts
+            .iter()
+            .map(|([a, b], c)| ((a.clone(), b.clone()), *c))
+            .collect()
+    }
+
     /// ``always + never``: what to pass to ``Robot.with_disabled_collisions``.
     #[getter]
     fn disabled(&self) -> Vec<(String, String)> {

@@ -27,6 +27,36 @@
 //! # Ok::<(), basepose::Error>(())
 //! ```
 //!
+//! # Collisions
+//!
+//! [`RobotBuilder`] (and [`Robot::from_urdf_str`], [`Robot::from_urdf_file`]) also reads the
+//! `<collision>` elements of every link into a [`CollisionModel`]: links on the chain move with
+//! its joints, links off it hang from the chain link they descend from, meshes are their convex
+//! hulls. Rigidly connected and adjacent links are never checked, nor an SRDF's
+//! `<disable_collisions>` pairs; pairs of links that move together are computed once. A
+//! [`CollisionQuery`] answers at a configuration, in the world frame, without allocating once
+//! warmed up:
+//!
+//! ```
+//! use basepose::{CollisionQuery, Partner, RobotBuilder, Scene};
+//! use nalgebra::Isometry3;
+//!
+//! let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data");
+//! let robot = RobotBuilder::from_file(format!("{data}/pr2.urdf"), "l_gripper_tool_frame").build()?;
+//! let mut scene = Scene::new();
+//! scene.add_box("table", [0.8, 1.2, 0.04], Isometry3::translation(0.9, 0.0, 0.72))?;
+//!
+//! let mut query = CollisionQuery::new(&robot)?;
+//! let q = robot.mid_configuration();
+//! let near = query.collisions(q.as_slice(), Some(&scene), 0.1)?.to_vec();
+//! let table: Vec<_> = near.iter().filter(|c| c.b == Partner::Obstacle(0)).collect();
+//! assert!(!table.is_empty()); // the gripper is above the table
+//! let mut gradient = vec![0.0; robot.dof()];
+//! query.distance_gradient(table[0], &mut gradient)?; // d(distance)/dq at the witness points
+//! assert!(robot.base_footprint()?.circumscribed_radius() > 0.3);
+//! # Ok::<(), basepose::Error>(())
+//! ```
+//!
 //! # Where to park, on a map
 //!
 //! A ROS map_server map, inflated by the robot's base footprint and a safety margin; a grasp

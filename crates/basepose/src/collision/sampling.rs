@@ -46,6 +46,9 @@ pub struct SampledPairs {
     pub default: Vec<[String; 2]>,
     /// How many pairs were tested (neither rigidly connected nor adjacent).
     pub tested: usize,
+    /// Every tested pair with the number of samples it was in collision in, in URDF order: for
+    /// other thresholds, such as MoveIt's "always" of 95% of its samples.
+    pub counts: Vec<([String; 2], usize)>,
 }
 
 impl SampledPairs {
@@ -124,6 +127,11 @@ impl CollisionModel {
             never: select(&|c| c == 0),
             default: default.iter().map(|&k| names(&pairs[k])).collect(),
             tested: pairs.len(),
+            counts: pairs
+                .iter()
+                .zip(&counts)
+                .map(|(p, &c)| (names(p), c as usize))
+                .collect(),
         })
     }
 }
