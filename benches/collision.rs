@@ -2,7 +2,9 @@
 //! right arm tucked as the SRDF's `tuck_right_arm` state has it) in a scene of a table and 10
 //! boxes: `in_collision`, `collisions` within 0.1 m, `min_distance` and one distance gradient,
 //! each per call, averaged over 64 configurations (collision-free ones, where every pair must be
-//! looked at, and random ones); and loading the whole robot, hulls from files and from the cache.
+//! looked at; random ones; and a path of small steps between two collision-free ones, as a
+//! solver's iterations are, where GJK's warm start pays); and loading the whole robot, hulls from
+//! files and from the cache.
 //!
 //! Run with `cargo bench -p basepose --bench collision` (needs the shared data folder, see
 //! `crates/basepose/tests/common/mod.rs`); BENCHMARKS.md records the figures.
@@ -80,9 +82,13 @@ fn collision(c: &mut Criterion) {
         }
     }
     let mut gradient = vec![0.0; robot.dof()];
+    // 64 steps of 1/640 of the way from one collision-free configuration to another.
+    let path: Vec<DVector<f64>> = (0..64)
+        .map(|k| &free[0] + (&free[1] - &free[0]) * (k as f64 / 640.0))
+        .collect();
 
     let mut group = c.benchmark_group("pr2_table_10_boxes");
-    for (label, set) in [("free", &free), ("random", &random)] {
+    for (label, set) in [("free", &free), ("random", &random), ("path", &path)] {
         let mut k = 0;
         group.bench_function(format!("in_collision_{label}"), |b| {
             b.iter(|| {
