@@ -68,7 +68,12 @@ impl Narrow {
                     return Err(failed(kinds, "a shape is not convex"));
                 };
                 let dir = start(pose1, &pos12, *toward);
-                self.simplex.reset(CsoPoint::from_shapes(&pos12, s1, s2, dir));
+                let first = CsoPoint::from_shapes(&pos12, s1, s2, dir);
+                if -first.point.dot(dir) > prediction {
+                    // Apart by more than `prediction` along the start direction.
+                    return Ok(None);
+                }
+                self.simplex.reset(first);
                 let max = if prediction.is_finite() {
                     prediction
                 } else {
@@ -138,7 +143,13 @@ impl Narrow {
             return Err(failed(kinds, "a shape is not convex"));
         };
         let dir = start(pose1, &pos12, *toward);
-        self.simplex.reset(CsoPoint::from_shapes(&pos12, s1, s2, dir));
+        // The start direction separates the shapes by more than the margin (as the last one
+        // found usually does while the configuration changes little): no GJK needed.
+        let first = CsoPoint::from_shapes(&pos12, s1, s2, dir);
+        if -first.point.dot(dir) > margin {
+            return Ok(false);
+        }
+        self.simplex.reset(first);
         // Proximity means separated but within `margin` (to GJK's relative tolerance of about
         // 1e-7): within a positive margin, but not intersecting.
         Ok(
