@@ -531,33 +531,55 @@ fn constant_pairs_move_with_their_body() {
 
 #[test]
 fn queries_allocate_nothing_once_warmed_up() {
-    let robot = tree();
-    let mut query = CollisionQuery::new(&robot).unwrap();
     let mut rng = rand::rngs::SmallRng::seed_from_u64(4);
     let scene = random_scene(&mut rng, 10, [0.0, 0.0]);
-    let configurations: Vec<_> = (0..200)
-        .map(|_| {
-            robot
-                .random_configuration(&mut rng, &basepose::BaseBox::default())
-                .unwrap()
-        })
-        .collect();
-    let mut gradient = vec![0.0; robot.dof()];
-    let mut run = |query: &mut CollisionQuery| {
-        let mut overlaps = 0;
-        for q in &configurations {
-            overlaps += query.collisions(q.as_slice(), Some(&scene), 0.1).unwrap().len();
-            query.in_collision(q.as_slice(), Some(&scene), 0.0).unwrap();
-            query.in_collision(q.as_slice(), Some(&scene), 0.05).unwrap();
-            let nearest = query.min_distance(q.as_slice(), Some(&scene)).unwrap().unwrap();
-            query.distance_gradient(&nearest, &mut gradient).unwrap();
-        }
-        overlaps
-    };
-    run(&mut query);
-    let (count, overlaps) = allocations_of(|| run(&mut query));
-    assert!(overlaps > 100, "overlapping pairs (EPA) included: {overlaps}");
-    assert_eq!(count, 0);
+    let mut robots = vec![tree()];
+    if let Some(root) = common::shared_file("robots") {
+        // Meshes: hulls' support functions and EPA on polytopes.
+        let pr2 = RobotBuilder::from_file(root.join("pr2.urdf"), "l_gripper_tool_frame")
+            .package_dirs([root.join("packages")])
+            .srdf_file(root.join("srdf/pr2.srdf"))
+            .build()
+            .unwrap();
+        robots.push(pr2);
+    }
+    for robot in &robots {
+        let mut query = CollisionQuery::new(robot).unwrap();
+        let configurations: Vec<_> = (0..200)
+            .map(|_| {
+                robot
+                    .random_configuration(
+                        &mut rng,
+                        &basepose::BaseBox {
+                            x: [-0.5, 0.5],
+                            y: [-0.5, 0.5],
+                        },
+                    )
+                    .unwrap()
+            })
+            .collect();
+        let mut gradient = vec![0.0; robot.dof()];
+        let mut run = |query: &mut CollisionQuery| {
+            let mut overlaps = 0;
+            for q in &configurations {
+                let found = query.collisions(q.as_slice(), Some(&scene), 0.1).unwrap();
+                overlaps += found.iter().filter(|c| c.contact.distance < 0.0).count();
+                query.in_collision(q.as_slice(), Some(&scene), 0.0).unwrap();
+                query.in_collision(q.as_slice(), Some(&scene), 0.05).unwrap();
+                let nearest = query.min_distance(q.as_slice(), Some(&scene)).unwrap().unwrap();
+                query.distance_gradient(&nearest, &mut gradient).unwrap();
+            }
+            overlaps
+        };
+        run(&mut query);
+        let (count, overlaps) = allocations_of(|| run(&mut query));
+        assert!(
+            overlaps > 100,
+            "{}: overlapping pairs (EPA) included: {overlaps}",
+            robot.name()
+        );
+        assert_eq!(count, 0, "{}", robot.name());
+    }
 }
 
 /// d(distance)/dq against central differences of the same pair of shapes, where the distance is
