@@ -4,7 +4,7 @@ The docstrings here are those of the native objects (``help()`` shows the same t
 written by ``tools/stub_docs.py`` from the Rust doc comments and a test checks that they agree.
 """
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from os import PathLike
 from typing import Any, Literal, final, overload
 
@@ -22,9 +22,11 @@ __version__: str
 __all__ = [
     "BaselineResult",
     "BaseposeError",
+    "BaseposeWarning",
     "BatchSolution",
     "Candidate",
     "Choice",
+    "Contact",
     "Costmap",
     "CostmapError",
     "FileReadError",
@@ -37,9 +39,12 @@ __all__ = [
     "NoFreePoseError",
     "OutOfMemoryError",
     "PopulationSearchOptions",
+    "PosedShape",
     "PoseSamples",
     "Robot",
     "SharedBaseSolution",
+    "SampledPairs",
+    "Scene",
     "Solution",
     "SolverOptions",
     "StartPoseError",
@@ -66,7 +71,7 @@ class InputError(BaseposeError, ValueError):
     """An argument has the wrong type or shape, a NaN or infinity, or a value out of its range."""
 
 class UrdfError(BaseposeError, ValueError):
-    """A URDF is malformed, or its chain to the tip cannot be used."""
+    """A URDF (or SRDF) is malformed, its chain to the tip cannot be used, or the robot has no collision model (or base geometry) for what was asked."""
 
 class LinkNotFoundError(UrdfError):
     """The URDF has no link of that name; the message lists the nearest names."""
@@ -92,14 +97,24 @@ class NoFreePoseError(BaseposeError, RuntimeError):
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
 
+class BaseposeWarning(UserWarning):
+    """What loading a robot found questionable but not wrong: SRDF pairs naming links the URDF lacks (also in Robot.warnings)."""
+
+_ShapeKind = Literal["box", "cylinder", "sphere", "capsule", "mesh"]
+_DisabledReason = Literal["rigid", "adjacent", "srdf", "user", "overlapping"]
+_Path = str | PathLike[str]
+
 @final
 class Robot:
     """A robot's whole-body kinematic chain from a URDF: the planar base x, y, theta in front of the
     joints from the URDF's root link to the tip (unless ``base="fixed"``), with forward kinematics
     and the Jacobian of the tip.
 
-    Immutable and thread-safe; picklable (through its URDF text). Build one with
-    ``Robot.from_urdf``.
+    With the URDF's ``<collision>`` elements it also holds the collision model of every link:
+    ``collisions``, ``in_collision`` and ``min_distance`` against itself and a ``Scene``.
+
+    Immutable and thread-safe; picklable (through its URDF and SRDF text and its options). Build
+    one with ``Robot.from_urdf``.
     """
     @staticmethod
     def from_urdf(
@@ -107,13 +122,26 @@ class Robot:
         tip: str,
         base: Literal["planar", "fixed"] = "planar",
         soft_limits: bool = False,
+        *,
+        package_dirs: Sequence[_Path] | None = (),
+        srdf: _Path | None = None,
+        joint_positions: dict[str, float] | None = None,
+        collision: bool = True,
     ) -> Robot:
-        """Loads the chain from the URDF's root link to ``tip``.
+        """Loads the chain from the URDF's root link to ``tip``, and the collision model of every
+        link.
 
         The unique path from the root to the tip becomes the chain: revolute, continuous and
         prismatic joints are degrees of freedom in order, fixed joints fold into constant
-        transforms, joints off the path are ignored. Axes are normalised; a mimic joint on the
-        chain follows its master (which must be an earlier joint of the chain).
+        transforms. Axes are normalised; a mimic joint on the chain follows its master (which must
+        be an earlier joint of the chain). The ``<collision>`` elements of every link make the
+        collision model: links on the chain move with their joints, links off it (the other arm,
+        the head, fingers) hang rigidly from the chain link they descend from, their own joints at
+        ``joint_positions`` or 0 clamped into their limits. Meshes are their convex hulls.
+
+        What loading finds questionable (no base footprint, SRDF pairs naming links the URDF
+        lacks) is a ``BaseposeWarning`` and in
+        ``Robot.warnings``.
 
         Args:
             path_or_xml: A URDF file (str or os.PathLike), or URDF XML text (a str starting with
@@ -124,16 +152,29 @@ class Robot:
                 ground plane; ``"fixed"`` gives the arm chain alone.
             soft_limits: Use each joint's ``<safety_controller>`` soft limits where it has them
                 (clipped to the hard ones).
+            package_dirs: Folders holding ROS packages, where ``package://pkg/...`` mesh URIs are
+                looked for (``<dir>/pkg/...``) before ``ROS_PACKAGE_PATH``. ``file://`` and
+                relative paths are taken from the URDF's folder.
+            srdf: A MoveIt SRDF (path or XML text) whose ``<disable_collisions>`` pairs are not
+                checked; pairs naming links the URDF lacks are ignored (``ignored_srdf_pairs``).
+            joint_positions: Positions (rad or m) of joints off the chain, by name; the others
+                stay at 0 clamped into their limits, mimic joints follow their masters.
+            collision: Load the collision model; False gives the kinematic chain alone (for a
+                robot whose meshes are not at hand).
 
         Returns:
             Robot: The chain; continuous joints and the base are unbounded.
 
         Raises:
-            FileReadError: The file is missing, not a regular file, or too large.
-            UrdfError: Malformed XML, not a tree, a joint without the limits its type needs, a
-                duplicate name, a floating or planar joint on the chain, bad limits or axes.
+            FileReadError: The URDF or SRDF file is missing, not a regular file, or too large; or
+                a collision mesh cannot be found or read (the message names the link, the URI and
+                every place tried).
+            UrdfError: Malformed XML (URDF or SRDF), not a tree, a joint without the limits its
+                type needs, a duplicate name, a floating or planar joint on the chain, bad limits
+                or axes, a bad collision shape.
             LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
-            InputError: Arguments of the wrong type.
+            InputError: Arguments of the wrong type, or a joint position for a joint that is not
+                off the chain, is not movable, or is outside its limits.
         """
     @property
     def name(self) -> str:
@@ -224,22 +265,380 @@ class Robot:
         Raises:
             InputError: q of the wrong shape, or not finite.
         """
-    def base_footprint(self) -> _Array:
-        """The base's footprint on the ground: the collision primitives of the root link and of the
-        links fixed to it, projected onto the ground (round shapes by circumscribed polygons).
+    def base_footprint(self, max_height: float | None = None) -> _Array:
+        """The base's footprint on the ground: the floor projection of the collision shapes of the
+        links that do not move relative to the base during a solve (the root link, the links fixed
+        to it, and off-chain links such as casters hanging from them), meshes by their convex
+        hulls, round shapes by circumscribed polygons, cut at ``max_height`` if given.
+
+        Args:
+            max_height: Leave out what is above this height (m, in the root link's frame, which
+                is on the floor for a mobile base); None for all of it.
 
         Returns:
             numpy.ndarray: An (N, 2) polygon (counter-clockwise convex hull) in the base frame;
             ``Costmap.inflate(robot)`` inflates by its circumscribed radius.
 
         Raises:
-            UrdfError: The base has no primitive collision shape.
+            UrdfError: The base has no collision shape (below ``max_height``), or its meshes
+                were not read (``collision=False``).
+        """
+    @property
+    def has_collision_model(self) -> bool:
+        """Whether the robot has a collision model: its URDF has ``<collision>`` elements and it was
+        loaded with ``collision=True``. Without one, the collision queries raise ``UrdfError``.
+        """
+    @property
+    def collision_links(self) -> list[str]:
+        """The links with collision geometry, in URDF order (empty without a collision model)."""
+    @property
+    def checked_collision_pairs(self) -> list[tuple[str, str]]:
+        """The pairs of links checked for self-collision, ``(a, b)`` in URDF order."""
+    @property
+    def disabled_collision_pairs(self) -> list[tuple[str, str, _DisabledReason]]:
+        """The pairs of links that are not checked, ``(a, b, reason)``: ``"rigid"`` (connected only
+        through fixed joints), ``"adjacent"`` (one joint apart, counting links connected through
+        fixed joints as one), ``"srdf"`` (the SRDF's ``<disable_collisions>``), ``"user"``
+        (``with_disabled_collisions``) or ``"overlapping"`` (both stay on one body during a solve
+        and overlap: in collision whatever the chain does).
+        """
+    @property
+    def constant_collision_pairs(self) -> list[tuple[str, str, float]]:
+        """The checked pairs whose relative pose cannot change during a solve (both links carried by
+        the same joint of the chain), ``(a, b, distance)``, nearest first: their distance was
+        computed once, when the robot was loaded.
+        """
+    @property
+    def ignored_srdf_pairs(self) -> list[tuple[str, str]]:
+        """The SRDF's ``<disable_collisions>`` pairs that name a link the URDF does not have, which
+        are ignored (as MoveIt ignores them).
+        """
+    @property
+    def warnings(self) -> list[str]:
+        """What loading found questionable but not wrong: a base without a footprint, SRDF pairs
+        naming links the URDF lacks.
+        """
+    def with_disabled_collisions(self, pairs: Sequence[tuple[str, str] | Sequence[str]]) -> Robot:
+        """The same robot with more pairs of links left unchecked.
+
+        Args:
+            pairs: ``(link, link)`` pairs of names, e.g. ``SampledPairs.disabled``; a pair naming
+                a link without collision geometry changes nothing.
+
+        Returns:
+            Robot: A new robot (this one is unchanged); it pickles with the pairs.
+
+        Raises:
+            LinkNotFoundError: A name that is not a link of the URDF.
+            UrdfError: The robot has no collision model.
+            InputError: ``pairs`` is not a sequence of pairs of names.
+        """
+    def collisions(self, q: _ArrayLike, scene: Scene | None = None, *, margin: float = 0.0) -> list[Contact]:
+        """Every checked pair closer than ``margin`` at ``q``: pairs of links (self-collision) and,
+        with ``scene``, pairs of a link and an obstacle; one entry per pair, the minimum over
+        their shapes, in the map frame.
+
+        Args:
+            q: A configuration, (dof,).
+            scene: Obstacles, or None for self-collision only.
+            margin: The distance (m, >= 0) within which a pair is reported; touching counts at 0.
+
+        Returns:
+            list[Contact]: Pairs of links first, then links and obstacles.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: q of the wrong shape or not finite, a negative margin, or scene not a
+                Scene.
+        """
+    def in_collision(self, q: _ArrayLike, scene: Scene | None = None, *, margin: float = 0.0) -> bool:
+        """Whether some checked pair is closer than ``margin`` at ``q``: the pairs of
+        ``collisions``, stopping at the first.
+
+        Args:
+            q: A configuration, (dof,).
+            scene: Obstacles, or None for self-collision only.
+            margin: The distance (m, >= 0); touching counts at 0.
+
+        Returns:
+            bool: True if ``collisions(q, scene, margin=margin)`` would not be empty.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: As ``collisions``.
+        """
+    def min_distance(self, q: _ArrayLike, scene: Scene | None = None) -> Contact | None:
+        """The nearest checked pair at ``q``, however far.
+
+        Args:
+            q: A configuration, (dof,).
+            scene: Obstacles, or None for self-collision only.
+
+        Returns:
+            Contact | None: None when nothing is checked (one collision link and no obstacle).
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: As ``collisions``.
+        """
+    def distance_gradient(self, q: _ArrayLike, contact: Contact) -> _Array:
+        """The gradient of a contact's distance with respect to q: ``n^T (J_b(p_b) - J_a(p_a))``,
+        the linear Jacobians of the witness points on their links (an obstacle does not move),
+        ``n`` the normal from a to b. Exact where the witness points are unique.
+
+        Args:
+            q: The configuration the contact was computed at, (dof,).
+            contact: A contact of this robot's ``collisions`` or ``min_distance``.
+
+        Returns:
+            numpy.ndarray: d(distance)/dq, (dof,).
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: q of the wrong shape or not finite, or a contact of another robot.
+        """
+    def collision_shapes(self, q: _ArrayLike) -> list[PosedShape]:
+        """The robot's collision shapes at ``q``, read-only, for a viewer or a plot: one per
+        ``<collision>`` element, links in URDF order.
+
+        Args:
+            q: A configuration, (dof,).
+
+        Returns:
+            list[PosedShape]: Each with its link's name, kind, dimensions (or hull vertices and
+            triangles) and pose in the map frame.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: q of the wrong shape, or not finite.
+        """
+    def sample_collision_pairs(self, samples: int = 10000, *, seed: int = 0) -> SampledPairs:
+        """Samples the whole tree as MoveIt's setup assistant does, for robots that come without an
+        SRDF: every movable joint uniformly within its limits (continuous ones in [-pi, pi]),
+        every pair of links neither rigidly connected nor adjacent tested for intersection.
+
+        Args:
+            samples: How many configurations (>= 1); more make a "never" pair rarer to miss.
+            seed: The random seed (the result does not depend on the number of threads).
+
+        Returns:
+            SampledPairs: The pairs in collision always and never; pass ``disabled`` to
+            ``with_disabled_collisions``.
+
+        Raises:
+            UrdfError: The robot has no collision model.
+            InputError: A bad count or seed.
         """
     def to_urdf(self) -> str:
         """The chain as URDF text, with the virtual base joints ``base_x``, ``base_y`` (prismatic,
         +-1000 m) and ``base_theta`` (continuous) in front for a planar base, so that other tools
         (MoveIt, TRAC-IK, pinocchio) can solve the same whole-body chain.
         """
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Contact:
+    """The signed distance of a pair at a configuration, in the world (map) frame: two links of the
+    robot, or a link and an obstacle of the scene; the minimum over their shapes.
+
+    ``point_b = point_a + distance * normal``: apart, the closest points and the unit normal from
+    a to b; overlapping (``distance < 0``), the deepest points and the direction in which moving
+    b by ``-distance`` separates them.
+    """
+    @property
+    def a(self) -> str:
+        """The link of the robot (for two links, the one earlier in the URDF)."""
+    @property
+    def b(self) -> str:
+        """The other link, or the obstacle's name."""
+    @property
+    def obstacle(self) -> bool:
+        """Whether ``b`` is an obstacle of the scene (else a link)."""
+    @property
+    def distance(self) -> float:
+        """The signed distance (m): the gap, or minus the depth of penetration."""
+    @property
+    def point_a(self) -> _Array:
+        """The witness point on ``a``, (3,), map frame."""
+    @property
+    def point_b(self) -> _Array:
+        """The witness point on ``b``, (3,), map frame."""
+    @property
+    def normal(self) -> _Array:
+        """The unit normal from ``a`` to ``b``, (3,)."""
+
+@final
+class PosedShape:
+    """A collision shape at a pose, read-only: a link's shape at a configuration
+    (``Robot.collision_shapes``) or an obstacle's part (``Scene.shapes``).
+    """
+    @property
+    def name(self) -> str:
+        """The link or obstacle the shape belongs to."""
+    @property
+    def kind(self) -> _ShapeKind:
+        """``"box"``, ``"cylinder"``, ``"sphere"``, ``"capsule"`` or ``"mesh"`` (a mesh's convex
+        hull).
+        """
+    @property
+    def dimensions(self) -> list[float]:
+        """The sizes (m): box ``(x, y, z)`` full sides, cylinder and capsule ``(radius, length)``
+        (a capsule's length is its cylindrical part; both along the shape's z), sphere
+        ``(radius,)``, mesh ``()`` (see ``vertices``).
+        """
+    @property
+    def pose(self) -> _Array:
+        """The shape's frame in the map frame, (4, 4)."""
+    @property
+    def vertices(self) -> _Array | None:
+        """A mesh's convex hull vertices in the shape's frame, (N, 3); None for a primitive."""
+    @property
+    def triangles(self) -> npt.NDArray[np.int64] | None:
+        """The hull's triangles as rows of indices into ``vertices``, (M, 3); None for a primitive."""
+    @property
+    def mesh_path(self) -> str | None:
+        """The mesh file the hull was made from; None for a primitive."""
+
+@final
+class SampledPairs:
+    """The pairs of links found always and never in collision over random configurations of the
+    whole tree (``Robot.sample_collision_pairs``), as MoveIt's setup assistant finds them.
+    """
+    @property
+    def samples(self) -> int:
+        """How many configurations were drawn."""
+    @property
+    def tested(self) -> int:
+        """How many pairs were tested (neither rigidly connected nor adjacent)."""
+    @property
+    def always(self) -> list[tuple[str, str]]:
+        """Pairs in collision in every sample."""
+    @property
+    def never(self) -> list[tuple[str, str]]:
+        """Pairs in collision in no sample."""
+    @property
+    def default(self) -> list[tuple[str, str]]:
+        """Pairs in collision with the joints at the positions the robot was loaded with (the
+        chain's at 0 clamped into their limits), for information.
+        """
+    @property
+    def counts(self) -> list[tuple[tuple[str, str], int]]:
+        """Every tested pair with the number of samples it was in collision in: for other
+        thresholds, such as MoveIt's "always" of 95% of the samples.
+        """
+    @property
+    def disabled(self) -> list[tuple[str, str]]:
+        """``always + never``: what to pass to ``Robot.with_disabled_collisions``."""
+
+@final
+class Scene:
+    """Named obstacles in the map frame: boxes, cylinders, spheres, capsules and meshes (their
+    convex hulls), for the robot's collision queries and the floor costmap.
+
+    Poses are (4, 4) rigid transforms in the map frame; cylinders and capsules run along their
+    pose's z. Files are YAML after ``moveit_msgs/CollisionObject`` (see ``Scene.from_file``).
+    Picklable (through its YAML text).
+    """
+    def __new__(cls, frame_id: str = "map") -> Scene: ...
+    def add_box(self, name: str, size: _ArrayLike, pose: _ArrayLike) -> None:
+        """Adds a box of full side lengths ``size`` (x, y, z; m) centred at ``pose``.
+
+        Raises:
+            InputError: A name already taken, a size that is not positive and finite, or a pose
+                that is not a finite rigid transform (the message names the obstacle).
+        """
+    def add_cylinder(self, name: str, radius: float, length: float, pose: _ArrayLike) -> None:
+        """Adds a cylinder of ``radius`` and full ``length`` (m) along its pose's z axis.
+
+        Raises:
+            InputError: As ``add_box``.
+        """
+    def add_sphere(self, name: str, radius: float, pose: _ArrayLike) -> None:
+        """Adds a sphere of ``radius`` (m) centred at ``pose``.
+
+        Raises:
+            InputError: As ``add_box``.
+        """
+    def add_capsule(self, name: str, radius: float, length: float, pose: _ArrayLike) -> None:
+        """Adds a capsule of ``radius`` around a segment of ``length`` (m, its cylindrical part)
+        along its pose's z axis.
+
+        Raises:
+            InputError: As ``add_box``.
+        """
+    def add_mesh(self, name: str, path: _Path, pose: _ArrayLike, scale: _ArrayLike = (1.0, 1.0, 1.0)) -> None:
+        """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ) scaled by
+        ``scale``, its frame at ``pose``.
+
+        Raises:
+            FileReadError: The file is missing or unreadable.
+            InputError: A malformed or degenerate mesh, a bad scale or pose, or a name already
+                taken (the message names the obstacle and the file).
+        """
+    def remove(self, name: str) -> bool:
+        """Removes the obstacle ``name``; returns whether there was one."""
+    @staticmethod
+    def from_file(path: _Path, *, package_dirs: Sequence[_Path] | None = ()) -> Scene:
+        """Reads a scene file: YAML after ``moveit_msgs/CollisionObject`` (``frame_id`` and
+        ``objects``, each with ``id``, ``primitives`` and ``primitive_poses``, ``meshes`` and
+        ``mesh_poses``; see the Rust docs of ``basepose::Scene``). Mesh paths are relative to
+        the file's folder; ``package://`` URIs are looked for in ``package_dirs``, then
+        ``ROS_PACKAGE_PATH``.
+
+        Raises:
+            FileReadError: The file or a mesh is missing or unreadable.
+            InputError: Text that does not follow the format, or a bad obstacle (named).
+        """
+    @staticmethod
+    def from_yaml(
+        text: str, *, base_dir: _Path | None = None, package_dirs: Sequence[_Path] | None = ()
+    ) -> Scene:
+        """A scene from YAML text (the format of ``Scene.from_file``); relative mesh paths are
+        taken from ``base_dir`` (default: the working directory).
+
+        Raises:
+            FileReadError: A mesh is missing or unreadable.
+            InputError: As ``Scene.from_file``.
+        """
+    def to_file(self, path: _Path) -> None:
+        """Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
+
+        Raises:
+            FileReadError: The file cannot be written.
+        """
+    def to_yaml(self) -> str:
+        """The scene as YAML text (mesh paths absolute, ``package://`` URIs as given)."""
+    def to_costmap(
+        self,
+        resolution: float,
+        *,
+        z_range: _ArrayLike = (0.0, float("inf")),
+        extent: _ArrayLike | None = None,
+        costmap: Costmap | None = None,
+    ) -> Costmap:
+        """The obstacles' floor footprint between the heights of ``z_range`` as a costmap of
+        ``resolution`` m/cell: over ``extent`` ``(xmin, xmax, ymin, ymax)``, by default the
+        scene's box with a margin; or, with ``costmap`` (a map_server map), on that map's grid,
+        a cell being an obstacle if it is in either. ``(0, the robot's height)`` is the range that
+        blocks a base.
+
+        Raises:
+            CostmapError: A bad resolution, or too many cells.
+            InputError: A reversed or NaN ``z_range``, a bad extent, or an empty scene without an
+                extent.
+        """
+    @property
+    def frame_id(self) -> str:
+        """The frame every pose is in (``map`` unless the file said otherwise)."""
+    @property
+    def names(self) -> list[str]:
+        """The obstacles' names, in the order they were added."""
+    def shapes(self) -> list[PosedShape]:
+        """Every part of every obstacle, in order."""
+    def __getitem__(self, name: str, /) -> list[PosedShape]: ...
+    def __contains__(self, name: object, /) -> bool: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[str]: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final

@@ -11,9 +11,12 @@ mod convert;
 mod costmap;
 mod errors;
 mod interrupt;
+mod load;
 mod options;
 mod region;
 mod robot;
+mod scene;
+mod shapes;
 mod shared;
 mod solution;
 mod solve;
@@ -46,6 +49,15 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<shared::PySharedBaseSolution>()?;
     module.add_function(wrap_pyfunction!(shared::solve_shared_base, module)?)?;
     module.add_class::<travel::PyTravelField>()?;
+    module.add_class::<scene::PyScene>()?;
+    module.add_class::<shapes::PyContact>()?;
+    module.add_class::<shapes::PyPosedShape>()?;
+    module.add_class::<shapes::PySampledPairs>()?;
+    // Set, not added: `add_*` would list it in `__all__`, and it is only for unpickling.
+    module.setattr(
+        "_robot_from_state",
+        wrap_pyfunction!(load::robot_from_state, module)?,
+    )?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
