@@ -287,11 +287,8 @@ fn a_urdf_without_collision_elements_has_no_model_and_the_queries_say_so() {
       <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#;
     let robot = Robot::from_urdf_str(urdf, "b", Base::Planar).unwrap();
     assert!(robot.collision_model().is_none());
-    assert!(
-        robot.warnings().iter().any(|w| w.contains("footprint")),
-        "{:?}",
-        robot.warnings()
-    );
+    // The missing footprint is reported when one is asked for, not at load.
+    assert!(robot.warnings().is_empty(), "{:?}", robot.warnings());
     let err = robot.collisions(&[0.0; 4], None, 0.0).unwrap_err();
     assert!(matches!(err, Error::NoCollisionModel { .. }), "{err}");
     assert!(err.to_string().contains("no collision model"));
@@ -776,7 +773,11 @@ fn the_footprint_comes_from_the_real_base_meshes() {
         chain_only.base_footprint(),
         Err(Error::BaseMeshesNotRead { .. })
     ));
-    assert!(chain_only.warnings().iter().any(|w| w.contains("footprint")));
+    assert!(
+        !chain_only.warnings().iter().any(|w| w.contains("footprint")),
+        "{:?}",
+        chain_only.warnings()
+    );
     assert!(matches!(
         pr2.base_footprint_below(Some(-1.0)),
         Err(Error::NoBaseGeometry { .. })
