@@ -391,3 +391,30 @@ def test_a_bad_scene_file_never_shows_a_traceback(tmp_path: Path) -> None:
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.startswith(f"basepose: malformed scene {scene_file}"), done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_solve_best_with_a_scene_solves_each_candidate_as_solve_does(scene_amigo: basepose.Robot) -> None:
+    robot, scene = scene_amigo, table()
+    above = grasp_over_the_table()
+    inside = above.copy()
+    inside[2, 3] = 0.5  # 20 cm below the table top: reachable only through it
+    rng = np.random.default_rng(9)
+    targets = [above, inside] + [robot.fk(robot.random_configuration(rng)) for _ in range(4)]
+    candidates = [basepose.Candidate(robot, target) for target in targets]
+    choice = basepose.solve_best(candidates, scene=scene, threads=2)
+    for i, target in enumerate(targets):
+        single = basepose.solve(robot, target, scene=scene)
+        solution = choice.solutions[i]
+        assert solution is not None
+        assert solution_fields(solution) == solution_fields(single), i
+        assert solution.min_distance == single.min_distance and solution.closest_pair == single.closest_pair
+    assert choice.solutions[1] is not None and not choice.solutions[1].converged
+    assert choice.best is not None and choice.best != 1
+    best = choice.best_solution
+    assert best is not None and best.converged
+    assert contacts_within(robot, best.q, scene, basepose.SolverOptions().collision_margin) == []
+    unaware = basepose.solve_best(candidates)
+    assert unaware.solutions[1] is not None and unaware.solutions[1].converged  # through the table
+    bare = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", collision=False)
+    with pytest.raises(basepose.UrdfError, match='robot "amigo" has no collision model'):
+        basepose.solve_best([basepose.Candidate(bare, above)], scene=scene)

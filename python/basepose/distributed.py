@@ -148,6 +148,7 @@ def solve_many(
     q0: Any = None,
     *,
     costmap: basepose.Costmap | None = None,
+    reachable_from: Any = None,
     scene: basepose.Scene | None = None,
     free: Axis | Sequence[Axis] = (),
     free_frame: Literal["world", "target"] = "world",
@@ -171,6 +172,8 @@ def solve_many(
         targets: The tip's goals, an (N, 4, 4) stack of poses.
         q0: One start (dof,) for every target, (N, dof) starts, or None (as in ``basepose.solve``).
         costmap: Keeps the base centre where this (inflated) costmap is free.
+        reachable_from: The robot's position (x, y): every base is kept where it can drive from
+            there (as in ``basepose.solve_many``). Needs ``costmap``.
         scene: Keeps the whole body clear of these obstacles, as in :func:`basepose.solve`.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
@@ -232,6 +235,7 @@ def solve_many(
         poses[:0],
         None if starts is None else starts[:0] if per_target else starts,
         costmap=costmap,
+        reachable_from=reachable_from,
         scene=scene,
         free=free,
         free_frame=free_frame,
@@ -244,6 +248,7 @@ def solve_many(
     # What every chunk shares goes to the object store once (the scene pickles as its YAML text).
     keywords = {
         "costmap": costmap,
+        "reachable_from": None if reachable_from is None else tuple(np.asarray(reachable_from, dtype=float)),
         "scene": scene,
         "free": free,
         "free_frame": free_frame,

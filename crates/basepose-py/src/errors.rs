@@ -126,7 +126,8 @@ impl Class {
                 "A file could not be read: missing, not a regular file, too large, or unreadable."
             }
             Class::StartPoseError => {
-                "The base starts in an obstacle and cannot (or may not) be moved out of it."
+                "The base starts in an obstacle (or outside the region it may be in) and cannot (or may \
+                 not) be moved out of it, or the robot's given position is not free."
             }
             Class::CostmapError => {
                 "Costmap data is invalid: an empty or too large grid, a bad resolution or origin, data \
@@ -139,11 +140,12 @@ impl Class {
             Class::OutOfMemoryError => {
                 "A buffer basepose needed (a large costmap's distance field) could not be allocated."
             }
-            Class::NoFreePoseError => "No sampled base pose is free on the costmap.",
+            Class::NoFreePoseError => {
+                "No sampled base pose is free on the costmap (and reachable from the robot's position)."
+            }
             Class::BaseposeWarning => {
-                "What loading a robot found questionable but not wrong: no base footprint from the \
-                 URDF, SRDF pairs naming links the URDF lacks, links that overlap whatever the chain \
-                 does (also in Robot.warnings)."
+                "What loading a robot found questionable but not wrong: SRDF pairs naming links the URDF \
+                 lacks (also in Robot.warnings)."
             }
         }
     }
@@ -182,8 +184,12 @@ impl Class {
             | Error::FixedBaseRobot { .. }
             | Error::FootprintTooFewPoints { .. }
             | Error::NonFiniteFootprintPoint { .. }
-            | Error::DegenerateFootprint { .. } => Class::InputError,
-            Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } => Class::StartPoseError,
+            | Error::DegenerateFootprint { .. }
+            | Error::MissingInput { .. }
+            | Error::IncompatibleRobots { .. } => Class::InputError,
+            Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } | Error::NotFree { .. } => {
+                Class::StartPoseError
+            }
             Error::EmptyCostmap { .. }
             | Error::CostmapTooLarge { .. }
             | Error::InvalidResolution { .. }
@@ -197,7 +203,7 @@ impl Class {
             | Error::RotatedMapOrigin { .. }
             | Error::MapImage { .. } => Class::MapFileError,
             Error::OutOfMemory { .. } => Class::OutOfMemoryError,
-            Error::NoFreeInitialPose { .. } => Class::NoFreePoseError,
+            Error::NoFreeInitialPose { .. } | Error::NoReachableInitialPose { .. } => Class::NoFreePoseError,
             Error::MeshNotFound { .. } => Class::FileReadError,
             Error::UnsupportedMeshFormat { .. }
             | Error::MeshParse { .. }

@@ -6,17 +6,21 @@
 //! classes of `errors`.
 
 mod baselines;
+mod choice;
 mod convert;
 mod costmap;
 mod errors;
 mod interrupt;
 mod load;
 mod options;
+mod region;
 mod robot;
 mod scene;
 mod shapes;
+mod shared;
 mod solution;
 mod solve;
+mod travel;
 
 use pyo3::prelude::*;
 
@@ -39,6 +43,12 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<costmap::PyInitialPose>()?;
     module.add_class::<costmap::PyPoseSamples>()?;
     module.add_function(wrap_pyfunction!(costmap::initial_pose, module)?)?;
+    module.add_class::<choice::PyCandidate>()?;
+    module.add_class::<choice::PyChoice>()?;
+    module.add_function(wrap_pyfunction!(choice::solve_best, module)?)?;
+    module.add_class::<shared::PySharedBaseSolution>()?;
+    module.add_function(wrap_pyfunction!(shared::solve_shared_base, module)?)?;
+    module.add_class::<travel::PyTravelField>()?;
     module.add_class::<scene::PyScene>()?;
     module.add_class::<shapes::PyContact>()?;
     module.add_class::<shapes::PyPosedShape>()?;

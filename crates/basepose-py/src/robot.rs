@@ -113,7 +113,7 @@ impl PyRobot {
     /// ``joint_positions`` or 0 clamped into their limits. Meshes are their convex hulls.
     ///
     /// What loading finds questionable (no base footprint, SRDF pairs naming links the URDF
-    /// lacks, checked pairs that overlap whatever the chain does) is a ``BaseposeWarning`` and in
+    /// lacks) is a ``BaseposeWarning`` and in
     /// ``Robot.warnings``.
     ///
     /// Args:
@@ -408,8 +408,9 @@ impl PyRobot {
 
     /// The pairs of links that are not checked, ``(a, b, reason)``: ``"rigid"`` (connected only
     /// through fixed joints), ``"adjacent"`` (one joint apart, counting links connected through
-    /// fixed joints as one), ``"srdf"`` (the SRDF's ``<disable_collisions>``) or ``"user"``
-    /// (``with_disabled_collisions``).
+    /// fixed joints as one), ``"srdf"`` (the SRDF's ``<disable_collisions>``), ``"user"``
+    /// (``with_disabled_collisions``) or ``"overlapping"`` (both stay on one body during a solve
+    /// and overlap: in collision whatever the chain does).
     #[getter]
     fn disabled_collision_pairs(&self) -> Vec<(String, String, &'static str)> {
         let Some(model) = self.inner.collision_model() else {
@@ -453,7 +454,7 @@ impl PyRobot {
     }
 
     /// What loading found questionable but not wrong: a base without a footprint, SRDF pairs
-    /// naming links the URDF lacks, checked pairs that overlap whatever the chain does.
+    /// naming links the URDF lacks.
     #[getter]
     fn warnings(&self) -> Vec<String> {
         self.inner.warnings()

@@ -215,11 +215,6 @@ impl RobotBuilder {
             };
             robot.collision = build_model(&robot, links, &inputs)?.map(Arc::new);
         }
-        if let Err(e) = robot.base_footprint() {
-            robot
-                .warnings
-                .push(format!("no base footprint from the URDF: {e}"));
-        }
         Ok(robot)
     }
 

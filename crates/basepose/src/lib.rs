@@ -27,6 +27,36 @@
 //! # Ok::<(), basepose::Error>(())
 //! ```
 //!
+//! # Collisions
+//!
+//! [`RobotBuilder`] (and [`Robot::from_urdf_str`], [`Robot::from_urdf_file`]) also reads the
+//! `<collision>` elements of every link into a [`CollisionModel`]: links on the chain move with
+//! its joints, links off it hang from the chain link they descend from, meshes are their convex
+//! hulls. Rigidly connected and adjacent links are never checked, nor an SRDF's
+//! `<disable_collisions>` pairs; pairs of links that move together are computed once. A
+//! [`CollisionQuery`] answers at a configuration, in the world frame, without allocating once
+//! warmed up:
+//!
+//! ```
+//! use basepose::{CollisionQuery, Partner, RobotBuilder, Scene};
+//! use nalgebra::Isometry3;
+//!
+//! let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data");
+//! let robot = RobotBuilder::from_file(format!("{data}/pr2.urdf"), "l_gripper_tool_frame").build()?;
+//! let mut scene = Scene::new();
+//! scene.add_box("table", [0.8, 1.2, 0.04], Isometry3::translation(0.9, 0.0, 0.72))?;
+//!
+//! let mut query = CollisionQuery::new(&robot)?;
+//! let q = robot.mid_configuration();
+//! let near = query.collisions(q.as_slice(), Some(&scene), 0.1)?.to_vec();
+//! let table: Vec<_> = near.iter().filter(|c| c.b == Partner::Obstacle(0)).collect();
+//! assert!(!table.is_empty()); // the gripper is above the table
+//! let mut gradient = vec![0.0; robot.dof()];
+//! query.distance_gradient(table[0], &mut gradient)?; // d(distance)/dq at the witness points
+//! assert!(robot.base_footprint()?.circumscribed_radius() > 0.3);
+//! # Ok::<(), basepose::Error>(())
+//! ```
+//!
 //! # Where to park, on a map
 //!
 //! A ROS map_server map, inflated by the robot's base footprint and a safety margin; a grasp
@@ -53,10 +83,39 @@
 //! assert!(free.is_free(x, y)); // the base centre clears the table by its footprint radius
 //! # Ok::<(), basepose::Error>(())
 //! ```
+//!
+//! # Choices: arms, grasps, several targets, where the robot can drive
+//!
+//! - [`BestOf`] solves several [`Candidate`]s (an arm and a grasp each) and ranks the converged
+//!   ones by a [`Rank`]: the joint-limit cost H (the paper's criterion in section III-C), the
+//!   drive from the current base position, the base's clearance, or a weighted sum.
+//! - [`SharedBase`] finds one base pose from which several targets are reached, one after another
+//!   ([`Sharing::Sequential`]) or at once ([`Sharing::Simultaneous`]): one stacked IK problem.
+//! - [`ReachableSpace`] is the part of an inflated costmap's free space connected to the robot's
+//!   position (a [`FreeSpace`] like the costmap itself), and [`TravelField`] the drives over it;
+//!   [`BaseRegion`] says which of them a solve keeps the base in.
+//!
+//! ```
+//! use basepose::{BaseRegion, Costmap, Frame, ReachableSpace, Robot, Base, Solver, SolverOptions, Task};
+//!
+//! let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data");
+//! let robot = Robot::from_urdf_file(format!("{data}/amigo.urdf"), "amigo/grippoint_left", Base::Planar)?;
+//! let map = Costmap::from_ros_map(format!("{data}/room.yaml"))?.inflate_footprint(&robot.base_footprint()?, 0.05)?;
+//! let here = ReachableSpace::new(&map, [0.5, 0.0])?; // where the robot stands
+//! let task = Task::new(Frame::from_position_quaternion([1.45, 0.1, 0.8], [0.0, 0.0, 0.0, 1.0])?)?;
+//! let region = BaseRegion::Reachable(&here);
+//! let start = region.default_start(&robot, &task)?; // on the circle around the target, reachable
+//! let solver = Solver::new(&robot, SolverOptions::default())?.with_free_space(&here);
+//! let solution = solver.solve(&task, start.as_slice())?;
+//! let [x, y, _] = solution.base_pose().expect("a planar base");
+//! assert!(solution.converged && here.is_free(x, y)); // a base pose the robot can drive to
+//! # Ok::<(), basepose::Error>(())
+//! ```
 
 mod baselines;
 mod builder;
 mod check;
+mod choice;
 mod collision;
 mod costmap;
 mod error;
@@ -65,9 +124,12 @@ mod file;
 mod footprint;
 mod frame;
 mod free_space;
+mod geodesic;
 mod geometry;
 mod initial;
 mod kinematics;
+mod reachable;
+mod region;
 mod robot;
 mod scene;
 mod solver;
@@ -89,6 +151,7 @@ pub use baselines::{
 };
 pub use builder::RobotBuilder;
 pub use check::wrap_angle;
+pub use choice::{BestOf, Candidate, Choice, Outcome, Rank};
 pub use collision::{
     read_srdf_file, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery, DisabledPair,
     DisabledReason, LinkShape, Margins, PairContact, Partner, SampledPairs, SrdfPair, MAX_COLLISION_SAMPLES,
@@ -101,6 +164,7 @@ pub use export::BASE_TRAVEL_LIMIT;
 pub use footprint::Footprint;
 pub use frame::Frame;
 pub use free_space::{bisect_free_fraction, CountingFreeSpace, FreeSpace};
+pub use geodesic::TravelField;
 pub use geometry::{
     clear_hull_cache, contact_within, convex_hull, pose_from_matrix, signed_distance, Aabb, Contact,
     ConvexHull, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver, FLATNESS_TOLERANCE,
@@ -110,11 +174,13 @@ pub use initial::{
     arm_side, default_start, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions,
     PoseSample, MAX_INITIAL_POSE_SAMPLES,
 };
+pub use reachable::ReachableSpace;
+pub use region::BaseRegion;
 pub use robot::{Base, BaseBox, Dof, DofKind, Placement, Robot, BASE_JOINT_NAMES};
 pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
-    Interrupt, JointLimitGain, Solution, Solver, SolverOptions, Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN,
-    INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
+    Interrupt, JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions,
+    Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN, INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
 };
 pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_TARGET_DISTANCE};
 pub use urdf::{

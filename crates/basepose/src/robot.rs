@@ -348,8 +348,7 @@ impl Robot {
         self.collision.as_deref()
     }
 
-    /// What loading found questionable but not wrong: a base without a footprint, SRDF pairs
-    /// naming links the URDF lacks, checked pairs of links that overlap whatever the chain does.
+    /// What loading found questionable but not wrong: SRDF pairs naming links the URDF lacks.
     pub fn warnings(&self) -> Vec<String> {
         let mut warnings = self.warnings.clone();
         if let Some(model) = self.collision_model() {

@@ -287,11 +287,8 @@ fn a_urdf_without_collision_elements_has_no_model_and_the_queries_say_so() {
       <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#;
     let robot = Robot::from_urdf_str(urdf, "b", Base::Planar).unwrap();
     assert!(robot.collision_model().is_none());
-    assert!(
-        robot.warnings().iter().any(|w| w.contains("footprint")),
-        "{:?}",
-        robot.warnings()
-    );
+    // The missing footprint is reported when one is asked for, not at load.
+    assert!(robot.warnings().is_empty(), "{:?}", robot.warnings());
     let err = robot.collisions(&[0.0; 4], None, 0.0).unwrap_err();
     assert!(matches!(err, Error::NoCollisionModel { .. }), "{err}");
     assert!(err.to_string().contains("no collision model"));
@@ -417,9 +414,11 @@ fn check_against_brute_force(robot: &Robot, configurations: usize, seed: u64) {
         for &(a, b, d) in &truth {
             let hit = found.iter().find(|c| c.a == a && c.b == b);
             match hit {
+                // GJK on a curved side (a cylinder, a capsule) stops within about 1e-6 m of the
+                // distance, a little differently from different starts.
                 Some(c) => {
                     assert!(
-                        (c.contact.distance - d).abs() < 1e-6,
+                        (c.contact.distance - d).abs() < 1e-5,
                         "{a} {b:?}: {} vs {d}",
                         c.contact.distance
                     );
@@ -442,7 +441,7 @@ fn check_against_brute_force(robot: &Robot, configurations: usize, seed: u64) {
         }
         let nearest = query.min_distance(q.as_slice(), Some(&scene)).unwrap().unwrap();
         assert!(
-            (nearest.contact.distance - deepest).abs() < 1e-6,
+            (nearest.contact.distance - deepest).abs() < 1e-5,
             "{} vs {deepest}",
             nearest.contact.distance
         );
@@ -529,33 +528,55 @@ fn constant_pairs_move_with_their_body() {
 
 #[test]
 fn queries_allocate_nothing_once_warmed_up() {
-    let robot = tree();
-    let mut query = CollisionQuery::new(&robot).unwrap();
     let mut rng = rand::rngs::SmallRng::seed_from_u64(4);
     let scene = random_scene(&mut rng, 10, [0.0, 0.0]);
-    let configurations: Vec<_> = (0..200)
-        .map(|_| {
-            robot
-                .random_configuration(&mut rng, &basepose::BaseBox::default())
-                .unwrap()
-        })
-        .collect();
-    let mut gradient = vec![0.0; robot.dof()];
-    let mut run = |query: &mut CollisionQuery| {
-        let mut overlaps = 0;
-        for q in &configurations {
-            overlaps += query.collisions(q.as_slice(), Some(&scene), 0.1).unwrap().len();
-            query.in_collision(q.as_slice(), Some(&scene), 0.0).unwrap();
-            query.in_collision(q.as_slice(), Some(&scene), 0.05).unwrap();
-            let nearest = query.min_distance(q.as_slice(), Some(&scene)).unwrap().unwrap();
-            query.distance_gradient(&nearest, &mut gradient).unwrap();
-        }
-        overlaps
-    };
-    run(&mut query);
-    let (count, overlaps) = allocations_of(|| run(&mut query));
-    assert!(overlaps > 100, "overlapping pairs (EPA) included: {overlaps}");
-    assert_eq!(count, 0);
+    let mut robots = vec![tree()];
+    if let Some(root) = common::shared_file("robots") {
+        // Meshes: hulls' support functions and EPA on polytopes.
+        let pr2 = RobotBuilder::from_file(root.join("pr2.urdf"), "l_gripper_tool_frame")
+            .package_dirs([root.join("packages")])
+            .srdf_file(root.join("srdf/pr2.srdf"))
+            .build()
+            .unwrap();
+        robots.push(pr2);
+    }
+    for robot in &robots {
+        let mut query = CollisionQuery::new(robot).unwrap();
+        let configurations: Vec<_> = (0..200)
+            .map(|_| {
+                robot
+                    .random_configuration(
+                        &mut rng,
+                        &basepose::BaseBox {
+                            x: [-0.5, 0.5],
+                            y: [-0.5, 0.5],
+                        },
+                    )
+                    .unwrap()
+            })
+            .collect();
+        let mut gradient = vec![0.0; robot.dof()];
+        let mut run = |query: &mut CollisionQuery| {
+            let mut overlaps = 0;
+            for q in &configurations {
+                let found = query.collisions(q.as_slice(), Some(&scene), 0.1).unwrap();
+                overlaps += found.iter().filter(|c| c.contact.distance < 0.0).count();
+                query.in_collision(q.as_slice(), Some(&scene), 0.0).unwrap();
+                query.in_collision(q.as_slice(), Some(&scene), 0.05).unwrap();
+                let nearest = query.min_distance(q.as_slice(), Some(&scene)).unwrap().unwrap();
+                query.distance_gradient(&nearest, &mut gradient).unwrap();
+            }
+            overlaps
+        };
+        run(&mut query);
+        let (count, overlaps) = allocations_of(|| run(&mut query));
+        assert!(
+            overlaps > 100,
+            "{}: overlapping pairs (EPA) included: {overlaps}",
+            robot.name()
+        );
+        assert_eq!(count, 0, "{}", robot.name());
+    }
 }
 
 /// d(distance)/dq against central differences of the same pair of shapes, where the distance is
@@ -752,7 +773,11 @@ fn the_footprint_comes_from_the_real_base_meshes() {
         chain_only.base_footprint(),
         Err(Error::BaseMeshesNotRead { .. })
     ));
-    assert!(chain_only.warnings().iter().any(|w| w.contains("footprint")));
+    assert!(
+        !chain_only.warnings().iter().any(|w| w.contains("footprint")),
+        "{:?}",
+        chain_only.warnings()
+    );
     assert!(matches!(
         pr2.base_footprint_below(Some(-1.0)),
         Err(Error::NoBaseGeometry { .. })

@@ -61,7 +61,9 @@ fn allocations_of_a_scene_solve(iterations: usize, from_start: bool) -> (usize, 
     };
     let options = SolverOptions {
         max_iterations: iterations,
+        // Restarts make their start vector (one allocation each, with or without a scene).
         max_restarts: 0,
+        collision_restarts: 0,
         collisions_from_start: from_start,
         ..SolverOptions::default()
     };

@@ -19,9 +19,6 @@ use crate::geometry::{convex_hull, ConvexHull, Shape, UriResolver};
 use crate::robot::{Placement, Robot};
 use crate::urdf::{nearest_names, JointKind, TreeJointKind, UrdfGeometry, UrdfJoint, UrdfLinks};
 
-/// The most pairs a warning lists by name.
-const MAX_LISTED: usize = 8;
-
 /// What the model is built with besides the URDF.
 #[derive(Debug)]
 pub(crate) struct ModelInputs<'a> {
@@ -141,8 +138,7 @@ pub(crate) fn build_model(
 }
 
 impl CollisionModel {
-    /// What building the model found questionable: SRDF pairs naming links the URDF lacks, and
-    /// checked pairs that overlap whatever the chain does.
+    /// What building the model found questionable: SRDF pairs naming links the URDF lacks.
     pub(crate) fn warnings(&self) -> Vec<String> {
         let mut warnings = Vec::new();
         if !self.ignored_srdf.is_empty() {
@@ -159,32 +155,6 @@ impl CollisionModel {
                 "the SRDF disables {} pair(s) naming links the URDF does not have ({}), which are ignored as MoveIt ignores them",
                 self.ignored_srdf.len(),
                 missing.join(", ")
-            ));
-        }
-        let deep: Vec<_> = self
-            .constant
-            .iter()
-            .filter(|c| c.contact.distance < 0.0)
-            .collect();
-        let overlapping: Vec<String> = deep
-            .iter()
-            .take(MAX_LISTED)
-            .map(|c| {
-                format!(
-                    "{}/{} ({} m deep)",
-                    self.links[c.a as usize].name,
-                    self.links[c.b as usize].name,
-                    Num(-c.contact.distance)
-                )
-            })
-            .collect();
-        if !overlapping.is_empty() {
-            let more = deep.len() - overlapping.len();
-            warnings.push(format!(
-                "{} checked pair(s) of links overlap whatever the chain does, so every configuration is in self-collision until they are disabled or the joints off the chain are moved (joint_positions): {}{}",
-                deep.len(),
-                overlapping.join(", "),
-                if more > 0 { format!(" and {more} more") } else { String::new() }
             ));
         }
         warnings

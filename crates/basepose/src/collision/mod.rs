@@ -20,7 +20,9 @@
 //!   against the robot itself and a [`Scene`](crate::Scene)'s obstacles, allocation-free once
 //!   warmed up.
 
+mod bounds;
 mod build;
+mod epa;
 mod gradient;
 mod model;
 mod narrow;
@@ -32,6 +34,7 @@ mod srdf;
 
 pub(crate) use build::{build_model, ModelInputs};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
+pub(crate) use narrow::Narrow;
 pub use query::{CollisionQuery, Margins, PairContact, Partner};
 pub use sampling::{SampledPairs, MAX_COLLISION_SAMPLES};
 pub use srdf::{read_srdf_file, read_srdf_pairs, SrdfPair};

@@ -94,16 +94,20 @@ pub enum DisabledReason {
     Srdf,
     /// Disabled with [`crate::Robot::with_disabled_collisions`].
     User,
+    /// Both links stay on one body during a solve (links off the chain at their joint
+    /// positions) and overlap: in collision whatever the chain does.
+    Overlapping,
 }
 
 impl DisabledReason {
-    /// `rigid`, `adjacent`, `srdf` or `user`.
+    /// `rigid`, `adjacent`, `srdf`, `user` or `overlapping`.
     pub fn name(self) -> &'static str {
         match self {
             DisabledReason::Rigid => "rigid",
             DisabledReason::Adjacent => "adjacent",
             DisabledReason::Srdf => "srdf",
             DisabledReason::User => "user",
+            DisabledReason::Overlapping => "overlapping",
         }
     }
 }

@@ -10,6 +10,7 @@ use super::narrow::Narrow;
 use crate::error::Result;
 use crate::geometry::Contact;
 use crate::urdf::UrdfLinks;
+use parry3d_f64::math::Vector;
 
 /// Whether a pair of links is checked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,14 +117,14 @@ impl CollisionModel {
                 for i in self.links[a].shapes.clone() {
                     for j in self.links[b].shapes.clone() {
                         let (s, t) = (&self.shapes[i], &self.shapes[j]);
-                        let kinds = (s.shape.type_name(), t.shape.type_name());
+                        let mut toward = Vector::ZERO;
                         let contact = narrow.contact(
-                            s.shape.parry_shape().as_ref(),
+                            &s.shape,
                             &s.in_body,
-                            t.shape.parry_shape().as_ref(),
+                            &t.shape,
                             &t.in_body,
                             f64::INFINITY,
-                            kinds,
+                            &mut toward,
                         )?;
                         let Some(contact) = contact else { continue };
                         if best
@@ -145,6 +146,19 @@ impl CollisionModel {
             }
         }
         constant.sort_by(|x, y| x.contact.distance.total_cmp(&y.contact.distance));
+        // A pair on one body that overlaps is in collision whatever the chain does: no
+        // configuration can tell it apart, so it is disabled, as MoveIt's setup assistant
+        // disables the pairs it finds always in collision.
+        for pair in constant.iter().filter(|c| c.contact.distance < 0.0) {
+            disable(
+                &mut self.status,
+                n,
+                pair.a as usize,
+                pair.b as usize,
+                DisabledReason::Overlapping,
+            );
+        }
+        constant.retain(|c| c.contact.distance >= 0.0);
         self.moving = moving;
         self.constant = constant;
         Ok(())

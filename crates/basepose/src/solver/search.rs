@@ -21,7 +21,7 @@ const MAX_RESERVED_TRACE_ROWS: usize = 4096;
 /// a millimetre short), so later attempts pull less.
 pub(super) const RESTART_SPRING_DECAY: f64 = 0.5;
 /// An attempt whose best error has not halved over this many iterations has stalled.
-const STALL_WINDOW: usize = 25;
+pub(super) const STALL_WINDOW: usize = 25;
 /// How many times a step that brings a pair closer than the collision margin is halved before
 /// the configuration is kept as it is for this iteration.
 const COLLISION_HALVINGS: usize = 6;
@@ -36,7 +36,7 @@ const STEP_PER_GAP: f64 = 2.0;
 /// What happened in an attempt's last [`RECENT_ITERATIONS`] iterations, one bit per iteration
 /// (the newest lowest), for the diagnosis of a solve that did not converge.
 #[derive(Clone, Copy, Debug, Default)]
-struct Recent {
+pub(super) struct Recent {
     /// The costmap truncated the base step.
     truncated: u32,
     /// A collision damper or the collision truncation held the step back.
@@ -50,7 +50,7 @@ struct Recent {
 impl Recent {
     const MASK: u32 = (1 << RECENT_ITERATIONS) - 1;
 
-    fn push(&mut self, truncated: bool, held: bool, at_limit: bool) {
+    pub(super) fn push(&mut self, truncated: bool, held: bool, at_limit: bool) {
         let shift = |bits: u32, flag: bool| ((bits << 1) | u32::from(flag)) & Self::MASK;
         self.truncated = shift(self.truncated, truncated);
         self.held = shift(self.held, held);
@@ -59,7 +59,7 @@ impl Recent {
     }
 
     /// Why an attempt ended short of the tolerance.
-    fn diagnose(&self, improving: bool) -> Status {
+    pub(super) fn diagnose(&self, improving: bool) -> Status {
         let most = |bits: u32| self.count > 0 && 2 * bits.count_ones() as usize >= self.count;
         if improving {
             Status::MaxIterations
