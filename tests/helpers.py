@@ -112,29 +112,11 @@ def assert_same_batch(a: basepose.BatchSolution, b: basepose.BatchSolution) -> N
 
 
 def amigo_for_scenes(seed: int = 0) -> basepose.Robot:
-    """The shipped AMIGO (left tip) for solves with a scene: its self-collision pairs as MoveIt's
-    setup assistant would leave them, and without the pairs the primitive model puts in collision
-    in most configurations.
+    """The shipped AMIGO (left tip) for solves with a scene
+    (:func:`basepose.scenarios.collision.amigo_for_scenes`)."""
+    from basepose.scenarios.collision import amigo_for_scenes as for_scenes
 
-    Disabled: the pairs ``sample_collision_pairs`` finds always or never in collision or in
-    collision at the loaded joint positions (the off-chain right arm overlaps the torso, which
-    loading warns about), and the pairs in collision in more than half of 300 random
-    configurations (the elbow's and the wrist's neighbouring cylinders, which overlap through
-    their joints).
-    """
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", basepose.BaseposeWarning)
-        robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
-    sampled = robot.sample_collision_pairs(2000, seed=seed)
-    robot = robot.with_disabled_collisions(sampled.disabled + sampled.default)
-    rng = np.random.default_rng(seed)
-    counts: dict[tuple[str, str], int] = {}
-    for _ in range(300):
-        for contact in robot.collisions(robot.random_configuration(rng)):
-            counts[contact.a, contact.b] = counts.get((contact.a, contact.b), 0) + 1
-    return robot.with_disabled_collisions([pair for pair, n in counts.items() if n > 150])
+    return for_scenes(seed)
 
 
 def random_table(rng: np.random.Generator) -> basepose.Scene:

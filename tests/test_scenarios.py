@@ -110,6 +110,28 @@ def test_the_claims_and_ablation_tables_are_the_committed_ones(results) -> None:
     assert table in committed, "REPRODUCTION.md is stale: run `basepose reproduce` and paste its table"
     assert reproduce.ablation_markdown() in committed, "REPRODUCTION.md's ablation tables are stale"
     assert reproduce.choice_markdown(results) in committed, "REPRODUCTION.md's one-call choice is stale"
+    runs = reproduce.run_collision_scenes()
+    assert reproduce.collision_markdown(runs) in committed, "REPRODUCTION.md's collision scenes are stale"
+
+
+def test_the_collision_scenes_show_an_unaware_collision_and_aware_answers_that_are_free() -> None:
+    runs = reproduce.run_collision_scenes()
+    assert set(runs) == {"desk", "shelf", "deep_table", "corner_table"}
+    for name, run in runs.items():
+        assert run.unaware.converged and run.unaware.collision_queries == 0, name
+        if run.aware.converged:
+            assert run.colliding(run.aware) == [], name
+            assert run.aware.min_distance is not None and run.aware.min_distance >= 0.01, name
+            reached = run.scene.robot.fk(run.aware.q)
+            np.testing.assert_allclose(reached[:3, 3], run.scene.target[:3, 3], atol=1e-5)
+            np.testing.assert_allclose(reached[:3, 2], run.scene.target[:3, 2], atol=1e-5)  # yaw may be free
+            assert run.scene.costmap.is_free(run.aware.q[0], run.aware.q[1]), name
+        if not run.colliding(run.unaware):
+            # A free answer is the answer: the scene changes nothing.
+            assert np.array_equal(run.aware.q, run.unaware.q), name
+    colliding = [n for n, r in runs.items() if r.colliding(r.unaware)]
+    assert colliding, "no scene shows an unaware answer in collision"
+    assert all(runs[n].aware.converged for n in colliding)
 
 
 def test_the_paper_preset_removes_the_free_row(results) -> None:
@@ -126,7 +148,7 @@ def test_the_paper_preset_removes_the_free_row(results) -> None:
     assert not np.array_equal(paper.trace["q"][1:], twist.trace["q"][1:])
 
 
-@pytest.mark.parametrize("scene", ["table", "corner", "sweep", "initial"])
+@pytest.mark.parametrize("scene", ["table", "corner", "sweep", "initial", "deep_table"])
 def test_demo_writes_its_figure(scene, tmp_path, capsys) -> None:
     pytest.importorskip("matplotlib")
     figure = tmp_path / f"{scene}.png"

@@ -145,7 +145,9 @@ def test_min_distance_and_closest_pair_are_the_nearest_checked_pair(scene_amigo:
         solution = basepose.solve(robot, robot.fk(robot.random_configuration(rng)), scene=scene)
         pairs = [c for c in robot.collisions(solution.q, scene, margin=100.0) if (c.a, c.b) not in constant]
         nearest = min(pairs, key=lambda c: c.distance)
-        assert solution.min_distance == nearest.distance
+        # GJK starts from the direction its last query of the pair ended with: the same distance
+        # to rounding.
+        assert solution.min_distance == pytest.approx(nearest.distance, abs=1e-12)
         assert solution.closest_pair == (nearest.a, nearest.b)
 
 

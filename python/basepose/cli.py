@@ -1,6 +1,8 @@
 """The ``basepose`` command line.
 
   basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
+  basepose demo desk|shelf|deep_table|corner_table [--plot FILE]
+                                                           a collision scene, unaware vs aware
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
                  [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
@@ -29,6 +31,8 @@ import numpy as np
 
 import basepose
 from basepose import reproduce, scenarios
+from basepose.reproduce import collisions
+from basepose.scenarios import collision as collision_scenes
 from basepose.types import Axis
 
 if TYPE_CHECKING:
@@ -74,8 +78,38 @@ def _timed(function: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> tuple
     return value, time.perf_counter() - start
 
 
-def _demo(args: argparse.Namespace) -> int:
+def _collision_demo(args: argparse.Namespace) -> int:
+    """``basepose demo`` of a collision scene: the unaware and the collision-aware answer."""
+    scene = collision_scenes.COLLISION_SCENES[args.scene]()
+    print(f"{scene.name} scene (collision-aware solve): {scene.description}")
+    run, seconds = _timed(collisions.run_collision_scene, scene)
+    for label, solution in (("unaware", run.unaware), ("aware", run.aware)):
+        print(_solution_line(label, solution))
+        hits = run.colliding(solution)
+        nearest = run.nearest(solution)
+        verdict = "in collision" if hits else "free"
+        pair = (
+            ""
+            if nearest is None
+            else f"; nearest {nearest.a} / {nearest.b} at {1e3 * nearest.distance:.1f} mm"
+        )
+        print(f"    whole body: {verdict}{pair}")
+    print(
+        f"aware: {run.aware.restarts} restarts, {run.aware.collision_queries} collision queries; "
+        f"{1e3 * seconds:.1f} ms for both solves"
+    )
+    if args.plot:
+        from basepose import plot
 
+        (figure,) = collisions.collision_figures({scene.name: run}).values()
+        path = plot.save(figure, args.plot)
+        print(f"figure written to {path.resolve()}")
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    if args.scene not in scenarios.SCENES:
+        return _collision_demo(args)
     scene = scenarios.SCENES[args.scene]()
     print(f"{scene.name} scene (paper section {scene.section}): {scene.description}")
     figure = None
@@ -421,7 +455,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     demo = commands.add_parser("demo", help="run one of the paper's scenes on AMIGO")
-    demo.add_argument("scene", choices=("table", "corner", "sweep", "initial"))
+    demo.add_argument(
+        "scene",
+        choices=(*scenarios.SCENES, *collision_scenes.COLLISION_SCENES),
+        help="a scene of the paper (table, corner, sweep, initial) or a collision scene, solved "
+        "without and with its furniture as obstacles of the whole body",
+    )
     demo.add_argument("--plot", metavar="FILE", help="write the scene's figure (PNG) to FILE")
     demo.set_defaults(run=_demo)
 

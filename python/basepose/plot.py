@@ -29,6 +29,7 @@ __all__ = [
     "chain_points",
     "choice",
     "collision_view",
+    "collision_comparison",
     "convergence",
     "costmap_poses",
     "drive",
@@ -768,31 +769,30 @@ def _outline(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-def collision_view(
+def _collision_axes(
+    side: Axes,
+    top: Axes,
     robot: basepose.Robot,
-    q: Any,
-    scene: basepose.Scene | None = None,
-    *,
-    pairs: int = 5,
-    margin: float = 0.1,
-) -> Figure:
-    """The robot's collision shapes (blue; meshes by their convex hulls) and the scene's
-    obstacles (grey) at configuration ``q``, from the side (x-z) and from above (x-y), with the
-    ``pairs`` closest checked pairs within ``margin`` marked by the segment between their witness
-    points (red where they overlap, orange otherwise) and their distance; the nearest pair is
-    marked whatever its distance."""
+    q: np.ndarray,
+    scene: basepose.Scene | None,
+    pairs: int,
+    margin: float,
+) -> basepose.Contact | None:
+    """Draws the shapes and the closest pairs of ``collision_view`` into ``side`` and ``top``;
+    returns the nearest pair."""
     from matplotlib.patches import Polygon
 
-    q = np.asarray(q, dtype=float)
-    plt = _plt()
-    figure, (side, top) = plt.subplots(1, 2, figsize=(12.0, 5.5))
     shapes = [(s, "tab:blue") for s in robot.collision_shapes(q)]
     if scene is not None:
         shapes += [(s, "0.55") for s in scene.shapes()]
-    contacts = sorted(robot.collisions(q, scene, margin=margin), key=lambda c: c.distance)[:pairs]
-    nearest = robot.min_distance(q, scene)
-    if not contacts and nearest is not None:
-        contacts = [nearest]
+    constant = {(a, b) for a, b, _ in robot.constant_collision_pairs}
+    reach = max(margin, 100.0)
+    checked = sorted(
+        (c for c in robot.collisions(q, scene, margin=reach) if (c.a, c.b) not in constant),
+        key=lambda c: c.distance,
+    )
+    nearest = checked[0] if checked else None
+    contacts = [c for c in checked if c.distance <= margin][:pairs] or checked[:1]
     everything = np.concatenate([_shape_points(s) for s, _ in shapes])
     for ax, (i, j), labels in ((side, (0, 2), ("x (m)", "z (m)")), (top, (0, 1), ("x (m)", "y (m)"))):
         for shape, color in shapes:
@@ -802,9 +802,10 @@ def collision_view(
             a, b = contact.point_a[[i, j]], contact.point_b[[i, j]]
             color = "red" if contact.distance < 0.0 else "darkorange"
             ax.plot([a[0], b[0]], [a[1], b[1]], "-o", color=color, lw=1.5, ms=3)
+            middle = (a + b) / 2
             ax.annotate(
                 f"{contact.a} / {contact.b}: {1e3 * contact.distance:.0f} mm",
-                xy=(a + b) / 2,
+                xy=(float(middle[0]), float(middle[1])),
                 fontsize=6,
                 color=color,
                 xytext=(4, 4),
@@ -818,9 +819,54 @@ def collision_view(
         ax.set_xlabel(labels[0])
         ax.set_ylabel(labels[1])
         ax.grid(True, lw=0.3, alpha=0.5)
+    return nearest
+
+
+def _nearest_text(nearest: basepose.Contact | None) -> str:
+    return "" if nearest is None else f"nearest: {nearest.a} / {nearest.b} at {1e3 * nearest.distance:.0f} mm"
+
+
+def collision_view(
+    robot: basepose.Robot,
+    q: Any,
+    scene: basepose.Scene | None = None,
+    *,
+    pairs: int = 5,
+    margin: float = 0.1,
+) -> Figure:
+    """The robot's collision shapes (blue; meshes by their convex hulls) and the scene's
+    obstacles (grey) at configuration ``q``, from the side (x-z) and from above (x-y), with the
+    ``pairs`` closest checked pairs within ``margin`` marked by the segment between their witness
+    points (red where they overlap, orange otherwise) and their distance; the nearest pair is
+    marked whatever its distance. Pairs whose distance no configuration changes
+    (``Robot.constant_collision_pairs``) are left out, as ``Solution.min_distance`` leaves them."""
+    q = np.asarray(q, dtype=float)
+    figure, (side, top) = _plt().subplots(1, 2, figsize=(12.0, 5.5))
+    nearest = _collision_axes(side, top, robot, q, scene, pairs, margin)
     side.set_title(f"{robot.name} from the side", fontsize=9)
-    where = (
-        "" if nearest is None else f"; nearest: {nearest.a} / {nearest.b} at {1e3 * nearest.distance:.0f} mm"
-    )
-    top.set_title(f"{robot.name} from above{where}", fontsize=9)
+    where = _nearest_text(nearest)
+    top.set_title(f"{robot.name} from above" + (f"; {where}" if where else ""), fontsize=9)
+    return figure
+
+
+def collision_comparison(
+    robot: basepose.Robot,
+    answers: Sequence[tuple[str, Any]],
+    scene: basepose.Scene,
+    *,
+    title: str = "",
+    pairs: int = 3,
+    margin: float = 0.05,
+) -> Figure:
+    """``collision_view`` of several answers, one row each (side view left, top view right):
+    ``answers`` are ``(label, q)``, such as the collision-unaware and the collision-aware answer
+    to one grasp."""
+    figure, axes = _plt().subplots(len(answers), 2, figsize=(12.0, 5.0 * len(answers)), squeeze=False)
+    for (label, q), (side, top) in zip(answers, axes, strict=True):
+        nearest = _collision_axes(side, top, robot, np.asarray(q, dtype=float), scene, pairs, margin)
+        side.set_title(f"{label}: from the side", fontsize=9)
+        top.set_title(f"{label}: from above; {_nearest_text(nearest)}", fontsize=9)
+    if title:
+        figure.suptitle(title, fontsize=10)
+    figure.tight_layout()
     return figure

@@ -1,7 +1,8 @@
 """Run the paper's experiments (:mod:`basepose.scenarios`), check its claims, draw its figures.
 
 ``python -m basepose.reproduce [--out DIR]`` (or ``basepose reproduce``) prints the tables of
-REPRODUCTION.md (the claims, the one-call choice of III-C, then the ablations) and writes every figure to DIR (default
+REPRODUCTION.md (the claims, the one-call choice of III-C, the ablations, then the collision
+scenes) and writes every figure to DIR (default
 ``docs/figures``). Every number in the tables is a count (iterations, solves, converged runs), so
 they are the same on every machine; times are printed by ``basepose demo`` only.
 """
@@ -13,6 +14,12 @@ from pathlib import Path
 
 from basepose.reproduce import ablations
 from basepose.reproduce.claims import Claim, by_hand, choice_markdown, claims, table_markdown
+from basepose.reproduce.collisions import (
+    CollisionRun,
+    collision_markdown,
+    run_collision_scene,
+    run_collision_scenes,
+)
 from basepose.reproduce.figures import FIGURES, write_figures
 from basepose.reproduce.runs import (
     PRESETS,
@@ -37,6 +44,7 @@ __all__ = [
     "BaselineRun",
     "ChoiceRun",
     "Claim",
+    "CollisionRun",
     "InitialComparison",
     "Results",
     "Run",
@@ -44,9 +52,12 @@ __all__ = [
     "by_hand",
     "choice_markdown",
     "claims",
+    "collision_markdown",
     "collect",
     "reproduce",
     "run_choice",
+    "run_collision_scene",
+    "run_collision_scenes",
     "run_corner",
     "run_initial",
     "run_sweep",
@@ -75,9 +86,11 @@ def reproduce(out: Path, figures: bool = True) -> int:
     results = collect()
     print(table_markdown(claims(results)))
     print(choice_markdown(results))
-    print(ablation_markdown(), end="")
+    print(ablation_markdown())
+    collision_runs = run_collision_scenes()
+    print(collision_markdown(collision_runs), end="")
     if figures:
-        for path in write_figures(results, out):
+        for path in write_figures(results, collision_runs, out):
             print(f"wrote {path}")
     return 0
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from basepose import scenarios
+from basepose.reproduce.collisions import CollisionRun, collision_figures
 from basepose.reproduce.runs import PRESETS, Results
 
 #: What the presets are called in titles.
@@ -26,10 +27,14 @@ FIGURES = {
     "sweep_joints.png": "Fig. 15: joint positions for the gains of Fig. 14 (default)",
     "sweep_joints_paper.png": "Fig. 15 with the paper preset",
     "initial_samples.png": "Fig. 16: circle samples (red: collision, yellow: feasible, green: chosen)",
+    "collision_desk.png": "table scene with the desk as a box: unaware and collision-aware answer, side and top",
+    "collision_shelf.png": "can on the middle board of a bookcase: unaware and collision-aware answer",
+    "collision_deep_table.png": "can 0.40 m in on a table: unaware and collision-aware answer",
+    "collision_corner_table.png": "corner scene with the side table as a box: unaware and collision-aware answer",
 }
 
 
-def write_figures(results: Results, out: Path) -> list[Path]:
+def write_figures(results: Results, collision_runs: dict[str, CollisionRun], out: Path) -> list[Path]:
     """Draws every figure of ``FIGURES`` into ``out``."""
     from basepose import plot
 
@@ -79,4 +84,5 @@ def write_figures(results: Results, out: Path) -> list[Path]:
             labels=gain_labels,
             title=f"joint-limit gain sweep (III-D), {name}",
         )
+    figures.update(collision_figures(collision_runs))
     return [plot.save(figure, out / file) for file, figure in figures.items()]
