@@ -420,3 +420,32 @@ def test_solve_best_with_a_scene_solves_each_candidate_as_solve_does(scene_amigo
     bare = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", collision=False)
     with pytest.raises(basepose.UrdfError, match='robot "amigo" has no collision model'):
         basepose.solve_best([basepose.Candidate(bare, above)], scene=scene)
+
+
+def test_solve_shared_base_with_a_scene_converges_only_collision_free(scene_amigo: basepose.Robot) -> None:
+    robot, scene = scene_amigo, table()
+    first = grasp_over_the_table()
+    second = first.copy()
+    second[1, 3] = -0.15
+    margin = basepose.SolverOptions().collision_margin
+    unaware = basepose.solve_shared_base(robot, [first, second])
+    assert unaware.converged and unaware.min_distance is None and unaware.closest_pair is None
+    assert unaware.collision_queries == 0
+    assert any(contacts_within(robot, q, scene, margin) for q in unaware.q)  # the base drove into the table
+    aware = basepose.solve_shared_base(robot, [first, second], scene=scene)
+    assert aware.converged and aware.status == "converged", aware.message
+    for q in aware.q:
+        assert contacts_within(robot, q, scene, margin) == []
+    assert aware.min_distance is not None and aware.min_distance >= margin
+    assert aware.closest_pair is not None and aware.collision_queries > 0
+    inside = first.copy()
+    inside[2, 3] = 0.5  # 20 cm below the table top
+    blocked = basepose.solve_shared_base(robot, [first, inside], scene=scene)
+    assert not blocked.converged and blocked.status != "converged"
+    if blocked.reached.all():
+        assert blocked.status == "in_collision" and "table" in (blocked.closest_pair or ())
+        assert blocked.min_distance is not None and blocked.min_distance < margin
+        assert "table" in blocked.message
+    bare = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", collision=False)
+    with pytest.raises(basepose.UrdfError, match='robot "amigo" has no collision model'):
+        basepose.solve_shared_base(bare, [first, second], scene=scene)

@@ -1540,6 +1540,12 @@ class SharedBaseSolution:
     def costmap_queries(self) -> int:
         """Costmap queries the solve made."""
     @property
+    def min_distance(self) -> float | None: ...
+    @property
+    def closest_pair(self) -> tuple[str, str] | None: ...
+    @property
+    def collision_queries(self) -> int: ...
+    @property
     def joint_names(self) -> list[str]:
         """The DoFs of the whole solve: the base, then every joint by name (``simultaneous``) or
         every target's joints as ``targets[t]/name``.
@@ -1556,6 +1562,7 @@ def solve_shared_base(
     simultaneous: bool = False,
     costmap: Costmap | None = None,
     reachable_from: _ArrayLike | None = None,
+    scene: Scene | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
     q0: Sequence[_ArrayLike] | None = None,

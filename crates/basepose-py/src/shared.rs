@@ -13,6 +13,7 @@ use crate::errors::{guarded, input_error};
 use crate::interrupt::Pending;
 use crate::region::RegionArgs;
 use crate::robot::PyRobot;
+use crate::scene::PyScene;
 use crate::solve::{options_argument, FreeAxes};
 
 /// `robots=`: one Robot for every target, or a sequence of one Robot per target.
@@ -57,7 +58,10 @@ fn robots_argument(robots: &Bound<'_, PyAny>, count: usize) -> PyResult<Vec<Arc<
 /// are one IK problem: the stacked task of every target, one Jacobian column per DoF of the union,
 /// the loop of ``solve`` (the weighted pseudo-inverse with the joint-limit term in its nullspace,
 /// clamping, the costmap's truncation of the base step, restarts) and a final check by FK of every
-/// target. A target that no common base pose reaches is reported in ``reached``, with
+/// target. With ``scene``, every target's configuration must be clear of it and of its robot's
+/// own links: an attempt that reaches the targets in collision gives way to the next start (the
+/// stacked loop does not repair it), and the solve converges only collision-free. A target that
+/// no common base pose reaches is reported in ``reached``, with
 /// ``reachable_alone`` telling whether a solve of its own reaches it. The GIL is released while it
 /// solves; Ctrl-C stops it.
 ///
@@ -69,6 +73,8 @@ fn robots_argument(robots: &Bound<'_, PyAny>, count: usize) -> PyResult<Vec<Arc<
 ///     costmap: Keeps the base centre where this (inflated) costmap is free.
 ///     reachable_from: The robot's position (x, y): the base is kept where it can drive from
 ///         there. Needs ``costmap``.
+///     scene: Obstacles every target's configuration keeps clear of (with the margins of
+///         ``solve``); every robot needs a collision model.
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
 ///     q0: One start configuration per target, each (dof,) in its robot's joint order (the
@@ -82,17 +88,18 @@ fn robots_argument(robots: &Bound<'_, PyAny>, count: usize) -> PyResult<Vec<Arc<
 ///
 /// Raises:
 ///     InputError: Bad robots (another URDF root, a fixed base, a joint name that means another
-///         joint), targets, free axes, q0 or options.
+///         joint), targets, free axes, q0, scene or options.
+///     UrdfError: A scene is given, but a robot has no collision model.
 ///     StartPoseError: q0 puts the base outside the region, or ``reachable_from`` is not free.
 ///     NoFreePoseError: On a costmap without q0, no circle sample around the targets is free.
 ///     KeyboardInterrupt: Ctrl-C while solving.
 #[pyfunction]
 #[pyo3(
     signature = (
-        robots, targets, *, simultaneous = false, costmap = None, reachable_from = None, free = None,
-        free_frame = "world", q0 = None, options = None
+        robots, targets, *, simultaneous = false, costmap = None, reachable_from = None, scene = None,
+        free = None, free_frame = "world", q0 = None, options = None
     ),
-    text_signature = "(robots, targets, *, simultaneous=False, costmap=None, reachable_from=None, free=(), free_frame='world', q0=None, options=None)"
+    text_signature = "(robots, targets, *, simultaneous=False, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', q0=None, options=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_shared_base(
@@ -102,6 +109,7 @@ pub fn solve_shared_base(
     simultaneous: bool,
     costmap: Option<&Bound<'_, PyAny>>,
     reachable_from: Option<&Bound<'_, PyAny>>,
+    scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     q0: Option<&Bound<'_, PyAny>>,
@@ -150,6 +158,7 @@ pub fn solve_shared_base(
     };
     let options = options_argument(options)?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
+    let scene = PyScene::argument(scene)?;
     let sharing = if simultaneous {
         Sharing::Simultaneous
     } else {
@@ -161,9 +170,12 @@ pub fn solve_shared_base(
         guarded(|| {
             let reachable = region.resolve()?;
             let refs: Vec<&basepose::Robot> = robots.iter().map(|r| r.as_ref()).collect();
-            let shared = SharedBase::new(&refs, &tasks, sharing, options)?
+            let mut shared = SharedBase::new(&refs, &tasks, sharing, options)?
                 .within(region.within(reachable.as_ref()))
                 .with_interrupt(&ctrl_c);
+            if let Some(scene) = scene.as_deref() {
+                shared = shared.with_scene(scene)?;
+            }
             let start = match &starts {
                 Some(configurations) => shared.merge(configurations)?,
                 None => shared.default_start()?,
@@ -208,7 +220,7 @@ impl PySharedBaseSolution {
     }
 
     /// True only after the final check: every target within tolerance by FK, every joint within
-    /// its limits, the base free.
+    /// its limits, the base free, and with a scene every configuration clear of it.
     #[getter]
     fn converged(&self) -> bool {
         self.inner.converged
@@ -286,6 +298,26 @@ impl PySharedBaseSolution {
     #[getter]
     fn costmap_queries(&self) -> usize {
         self.inner.costmap_queries
+    }
+
+    /// With a scene: the smallest distance of a checked pair over every target's configuration
+    /// (m; negative for a penetration), the colliding pair's when there is one; None without a
+    /// scene.
+    #[getter]
+    fn min_distance(&self) -> Option<f64> {
+        self.inner.min_distance
+    }
+
+    /// The names of that pair (a link, and a link or an obstacle); None without a scene.
+    #[getter]
+    fn closest_pair(&self) -> Option<(String, String)> {
+        self.inner.closest_pair.clone()
+    }
+
+    /// Collision queries the solve made (0 without a scene).
+    #[getter]
+    fn collision_queries(&self) -> usize {
+        self.inner.collision_queries
     }
 
     /// The DoFs of the whole solve: the base, then every joint by name (``simultaneous``) or

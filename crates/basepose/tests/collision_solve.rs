@@ -5,8 +5,8 @@
 mod common;
 
 use basepose::{
-    default_start, Base, CollisionQuery, Costmap, Error, Frame, Margins, Partner, Robot, Scene, Solver,
-    SolverOptions, Status, Task,
+    default_start, Base, CollisionQuery, Costmap, Error, Frame, Margins, Partner, Robot, Scene, SharedBase,
+    Sharing, Solver, SolverOptions, Status, Task,
 };
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
@@ -282,4 +282,65 @@ fn a_scene_needs_a_collision_model_and_sane_options() {
         let err = Solver::new(&robot, options).unwrap_err();
         assert!(err.to_string().contains(says), "{err}");
     }
+}
+
+/// One base pose for two grasps over a desk: with the scene every target's configuration is free
+/// (checked here independently), without it the stacked answer collides; a target inside the desk
+/// is never converged; a robot without a collision model is refused.
+#[test]
+fn a_shared_base_with_a_scene_converges_only_collision_free() {
+    let (robot, options) = amigo_scene_only();
+    let scene = table([1.5, 0.0], 0.8, 1.2, 0.75);
+    let mut query = CollisionQuery::new(&robot).unwrap();
+    let grasp = |y: f64, z: f64| {
+        Task::new(Frame {
+            rotation: Matrix3::identity(),
+            translation: Vector3::new(1.4, y, z),
+        })
+        .unwrap()
+    };
+    let tasks = [grasp(-0.1, 0.85), grasp(0.1, 0.85)];
+    let robots = [&robot, &robot];
+    let unaware = SharedBase::new(&robots, &tasks, Sharing::Sequential, options.clone()).unwrap();
+    let start = unaware.default_start().unwrap();
+    let before = unaware.solve(&start).unwrap();
+    assert!(before.converged && before.min_distance.is_none() && before.collision_queries == 0);
+    assert!(before
+        .configurations
+        .iter()
+        .any(|q| collides(&mut query, q.as_slice(), &scene, 0.01, false)));
+    let aware = unaware.clone().with_scene(&scene).unwrap();
+    let after = aware.solve(&start).unwrap();
+    assert!(after.converged, "{}", after.description());
+    for q in &after.configurations {
+        assert!(!collides(&mut query, q.as_slice(), &scene, 0.01, false));
+    }
+    assert!(after.min_distance.is_some_and(|d| d >= 0.01));
+    assert!(after.collision_queries > 0);
+
+    let inside = [grasp(-0.1, 0.85), grasp(0.0, 0.5)];
+    let blocked = SharedBase::new(&robots, &inside, Sharing::Sequential, options.clone())
+        .unwrap()
+        .with_scene(&scene)
+        .unwrap();
+    let result = blocked.solve(&start).unwrap();
+    assert!(!result.converged);
+    if result.reached.iter().all(|&r| r) {
+        assert_eq!(result.status, Status::InCollision);
+        assert!(result.min_distance.is_some_and(|d| d < 0.01));
+        assert!(result.description().contains("table"), "{}", result.description());
+    }
+
+    let bare = Robot::from_urdf_str(
+        r#"<robot name="bare"><link name="a"/><link name="b"/>
+          <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#,
+        "b",
+        Base::Planar,
+    )
+    .unwrap();
+    let err = SharedBase::new(&[&bare], &[grasp(0.0, 0.0)], Sharing::Sequential, options)
+        .unwrap()
+        .with_scene(&scene)
+        .unwrap_err();
+    assert!(matches!(err, Error::NoCollisionModel { .. }), "{err}");
 }

@@ -35,6 +35,7 @@ mod linalg;
 mod options;
 mod search;
 mod shared;
+mod shared_collision;
 mod shared_search;
 mod solution;
 mod stacked;

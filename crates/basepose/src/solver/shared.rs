@@ -9,7 +9,9 @@
 //! that of a single solve: the weighted pseudo-inverse with the joint-limit term in its
 //! nullspace, joint locking and clamping, the costmap's truncation of the base step by bisection
 //! with sliding, restarts from base poses around the targets, and a final check by FK of every
-//! target.
+//! target. With a scene ([`SharedBase::with_scene`]) an attempt that reaches the targets with a
+//! configuration in collision gives way to the next start, and the final check also needs every
+//! configuration clear of the scene and of its robot's own links.
 
 use nalgebra::{DVector, Vector2};
 
@@ -18,6 +20,7 @@ use super::{Interrupt, Solver, SolverOptions, Status};
 use crate::error::{Error, Result};
 use crate::region::BaseRegion;
 use crate::robot::{Base, Robot};
+use crate::scene::Scene;
 use crate::task::Task;
 
 /// Which DoFs the targets of a [`SharedBase`] share.
@@ -41,7 +44,8 @@ pub struct SharedBaseSolution {
     /// Each target's robot configuration, in that robot's joint order (base first).
     pub configurations: Vec<DVector<f64>>,
     /// True only when the final check passed for every target: each within tolerance by FK, every
-    /// joint within its limits, the base free.
+    /// joint within its limits, the base free, and with a scene every configuration clear of it
+    /// (by [`SolverOptions::collision_margin`]) and of its robot's links.
     pub converged: bool,
     /// How the solve ended (as for a single solve; [`Status::OutOfReach`] when a target's height
     /// is out of its robot's reach from any base pose).
@@ -68,6 +72,13 @@ pub struct SharedBaseSolution {
     pub costmap_queries: usize,
     /// The joint-limit cost H (k_i = 1) over the union of DoFs at `q`.
     pub cost: f64,
+    /// With a scene: the smallest distance of a checked pair over every target's configuration
+    /// (m; negative for a penetration), as [`Solution::min_distance`](super::Solution::min_distance).
+    pub min_distance: Option<f64>,
+    /// With a scene: the names of that pair (a link and a link or an obstacle).
+    pub closest_pair: Option<(String, String)>,
+    /// The collision queries of the solve (0 without a scene).
+    pub collision_queries: usize,
 }
 
 impl SharedBaseSolution {
@@ -84,6 +95,11 @@ impl SharedBaseSolution {
     /// What the result means, in a sentence: which targets are not reached, and whether each of
     /// them is reached alone.
     pub fn description(&self) -> String {
+        if let (Status::InCollision, Some((a, b)), Some(d)) =
+            (self.status, &self.closest_pair, self.min_distance)
+        {
+            return format!("{}: {a} / {b} at {:.1} mm", self.status.description(), 1e3 * d);
+        }
         if self.converged || self.unreached().is_empty() {
             return self.status.description().to_string();
         }
@@ -138,6 +154,7 @@ pub struct SharedBase<'a> {
     sharing: Sharing,
     pub(super) options: SolverOptions,
     pub(super) region: BaseRegion<'a>,
+    pub(super) scene: Option<&'a Scene>,
     pub(super) interrupt: Option<&'a dyn Interrupt>,
     /// For each target, the union index of each of its robot's DoFs.
     pub(super) columns: Vec<Vec<usize>>,
@@ -155,6 +172,7 @@ impl std::fmt::Debug for SharedBase<'_> {
             .field("joint_names", &self.names)
             .field("options", &self.options)
             .field("region", &self.region)
+            .field("scene", &self.scene.map(Scene::len))
             .field("interrupt", &self.interrupt.is_some())
             .finish()
     }
@@ -285,6 +303,7 @@ impl<'a> SharedBase<'a> {
             sharing,
             options,
             region: BaseRegion::Anywhere,
+            scene: None,
             interrupt: None,
             columns,
             names,
@@ -297,6 +316,19 @@ impl<'a> SharedBase<'a> {
     pub fn within(mut self, region: BaseRegion<'a>) -> Self {
         self.region = region;
         self
+    }
+
+    /// Keeps every target's configuration clear of `scene` and of its robot's own links (with
+    /// the margins of [`Solver::with_scene`]): an attempt that reaches the targets in collision
+    /// gives way to the next start, and the solve converges only collision-free
+    /// ([`Status::InCollision`] otherwise).
+    ///
+    /// # Errors
+    /// [`Error::NoCollisionModel`] when a robot has no collision model.
+    pub fn with_scene(mut self, scene: &'a Scene) -> Result<Self> {
+        super::shared_collision::check_models(&self.robots)?;
+        self.scene = Some(scene);
+        Ok(self)
     }
 
     /// Asks `interrupt` every [`INTERRUPT_CHECK_INTERVAL`](crate::INTERRUPT_CHECK_INTERVAL)

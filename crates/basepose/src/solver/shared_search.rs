@@ -6,6 +6,7 @@ use nalgebra::{DMatrix, DVector, Matrix6xX, Vector2};
 
 use super::search::{Recent, RESTART_SPRING_DECAY, STALL_WINDOW};
 use super::shared::{SharedBase, SharedBaseSolution};
+use super::shared_collision::SceneCheck;
 use super::stacked::{Stacked, StackedScratch};
 use super::step::BaseMotion;
 use super::{Solver, Status, INTERRUPT_CHECK_INTERVAL};
@@ -52,24 +53,59 @@ impl SharedBase<'_> {
             start[0] = x;
             start[1] = y;
         }
+        let mut check = self
+            .scene
+            .map(|scene| SceneCheck::new(&self.robots, scene, &self.options))
+            .transpose()?;
         let mut search = StackedSearch::new(self, space);
         let first = start.clone();
         let restarts: Vec<DVector<f64>> = self.restarts(&first, space);
         let count = 1 + restarts.len();
+        // The first configuration that reached every target in collision, with its error.
+        let mut reached_in_collision: Option<(DVector<f64>, f64)> = None;
         for (attempt, start) in std::iter::once(first).chain(restarts).enumerate() {
             if search.interrupted || search.iterations >= self.options.max_iterations {
                 break;
             }
             search.restarts = attempt;
             if search.run(attempt, start, attempt + 1 < count) {
-                break;
+                let Some(check) = check.as_mut() else {
+                    break;
+                };
+                if check.free(&self.split(&search.best))? {
+                    break;
+                }
+                // Reached in collision: the next start looks for a free answer.
+                if reached_in_collision.is_none() {
+                    reached_in_collision = Some((search.best.clone(), search.best_error));
+                }
+                search.best_error = f64::INFINITY;
             }
         }
         if search.interrupted {
             return Err(Error::Interrupted);
         }
+        if let Some((q, error)) = reached_in_collision {
+            // No later attempt reached the targets: report the one that did, in collision.
+            if search.best_error >= self.options.tolerance.max(error) {
+                search.best.copy_from(&q);
+                search.best_error = error;
+            }
+        }
         let mut solution = search.finish();
         solution.costmap_queries = counted.as_ref().map_or(0, |c| c.queries());
+        if let Some(check) = check.as_mut() {
+            let verdict = check.verdict(&solution.configurations)?;
+            if solution.converged && verdict.colliding.is_some() {
+                solution.converged = false;
+                solution.status = Status::InCollision;
+            }
+            // The pair reported is the colliding one when there is one.
+            let reported = verdict.colliding.or(verdict.closest);
+            solution.min_distance = reported.as_ref().map(|(d, _)| *d);
+            solution.closest_pair = reported.map(|(_, names)| names);
+            solution.collision_queries = check.count;
+        }
         if !solution.converged {
             solution.reachable_alone = self.reachable_alone(&solution)?;
         }
@@ -403,6 +439,9 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
             damped_iterations: self.damped,
             truncated_iterations: self.truncated,
             costmap_queries: 0,
+            min_distance: None,
+            closest_pair: None,
+            collision_queries: 0,
         }
     }
 }
