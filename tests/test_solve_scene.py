@@ -426,13 +426,16 @@ def test_solve_shared_base_with_a_scene_converges_only_collision_free(scene_amig
     robot, scene = scene_amigo, table()
     first = grasp_over_the_table()
     second = first.copy()
-    second[1, 3] = -0.15
+    second[1, 3] = 0.0
     margin = basepose.SolverOptions().collision_margin
     unaware = basepose.solve_shared_base(robot, [first, second])
     assert unaware.converged and unaware.min_distance is None and unaware.closest_pair is None
     assert unaware.collision_queries == 0
     assert any(contacts_within(robot, q, scene, margin) for q in unaware.q)  # the base drove into the table
-    aware = basepose.solve_shared_base(robot, [first, second], scene=scene)
+    # The stacked loop does not repair a pose reached in collision: the floor map keeps the base
+    # out of the table, the scene the arms.
+    costmap = scene.to_costmap(0.05, z_range=(0.0, 2.0)).inflate(robot, 0.05)
+    aware = basepose.solve_shared_base(robot, [first, second], costmap=costmap, scene=scene)
     assert aware.converged and aware.status == "converged", aware.message
     for q in aware.q:
         assert contacts_within(robot, q, scene, margin) == []
@@ -440,7 +443,7 @@ def test_solve_shared_base_with_a_scene_converges_only_collision_free(scene_amig
     assert aware.closest_pair is not None and aware.collision_queries > 0
     inside = first.copy()
     inside[2, 3] = 0.5  # 20 cm below the table top
-    blocked = basepose.solve_shared_base(robot, [first, inside], scene=scene)
+    blocked = basepose.solve_shared_base(robot, [first, inside], costmap=costmap, scene=scene)
     assert not blocked.converged and blocked.status != "converged"
     if blocked.reached.all():
         assert blocked.status == "in_collision" and "table" in (blocked.closest_pair or ())

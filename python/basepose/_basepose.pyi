@@ -1497,7 +1497,7 @@ class SharedBaseSolution:
     @property
     def converged(self) -> bool:
         """True only after the final check: every target within tolerance by FK, every joint within
-        its limits, the base free.
+        its limits, the base free, and with a scene every configuration clear of it.
         """
     @property
     def status(self) -> _Status:
@@ -1540,11 +1540,17 @@ class SharedBaseSolution:
     def costmap_queries(self) -> int:
         """Costmap queries the solve made."""
     @property
-    def min_distance(self) -> float | None: ...
+    def min_distance(self) -> float | None:
+        """With a scene: the smallest distance of a checked pair over every target's configuration
+        (m; negative for a penetration), the colliding pair's when there is one; None without a
+        scene.
+        """
     @property
-    def closest_pair(self) -> tuple[str, str] | None: ...
+    def closest_pair(self) -> tuple[str, str] | None:
+        """The names of that pair (a link, and a link or an obstacle); None without a scene."""
     @property
-    def collision_queries(self) -> int: ...
+    def collision_queries(self) -> int:
+        """Collision queries the solve made (0 without a scene)."""
     @property
     def joint_names(self) -> list[str]:
         """The DoFs of the whole solve: the base, then every joint by name (``simultaneous``) or
@@ -1578,7 +1584,10 @@ def solve_shared_base(
     are one IK problem: the stacked task of every target, one Jacobian column per DoF of the union,
     the loop of ``solve`` (the weighted pseudo-inverse with the joint-limit term in its nullspace,
     clamping, the costmap's truncation of the base step, restarts) and a final check by FK of every
-    target. A target that no common base pose reaches is reported in ``reached``, with
+    target. With ``scene``, every target's configuration must be clear of it and of its robot's
+    own links: an attempt that reaches the targets in collision gives way to the next start (the
+    stacked loop does not repair it), and the solve converges only collision-free. A target that
+    no common base pose reaches is reported in ``reached``, with
     ``reachable_alone`` telling whether a solve of its own reaches it. The GIL is released while it
     solves; Ctrl-C stops it.
 
@@ -1590,6 +1599,10 @@ def solve_shared_base(
         costmap: Keeps the base centre where this (inflated) costmap is free.
         reachable_from: The robot's position (x, y): the base is kept where it can drive from
             there. Needs ``costmap``.
+        scene: Obstacles every target's configuration keeps clear of (with the margins of
+            ``solve``); every robot needs a collision model. Pass the scene's floor map
+            (``Scene.to_costmap``, inflated) as ``costmap`` too: it keeps the base out of the
+            furniture, which restarts alone rarely do.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         q0: One start configuration per target, each (dof,) in its robot's joint order (the
@@ -1603,7 +1616,8 @@ def solve_shared_base(
 
     Raises:
         InputError: Bad robots (another URDF root, a fixed base, a joint name that means another
-            joint), targets, free axes, q0 or options.
+            joint), targets, free axes, q0, scene or options.
+        UrdfError: A scene is given, but a robot has no collision model.
         StartPoseError: q0 puts the base outside the region, or ``reachable_from`` is not free.
         NoFreePoseError: On a costmap without q0, no circle sample around the targets is free.
         KeyboardInterrupt: Ctrl-C while solving.

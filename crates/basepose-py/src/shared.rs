@@ -74,7 +74,9 @@ fn robots_argument(robots: &Bound<'_, PyAny>, count: usize) -> PyResult<Vec<Arc<
 ///     reachable_from: The robot's position (x, y): the base is kept where it can drive from
 ///         there. Needs ``costmap``.
 ///     scene: Obstacles every target's configuration keeps clear of (with the margins of
-///         ``solve``); every robot needs a collision model.
+///         ``solve``); every robot needs a collision model. Pass the scene's floor map
+///         (``Scene.to_costmap``, inflated) as ``costmap`` too: it keeps the base out of the
+///         furniture, which restarts alone rarely do.
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
 ///     q0: One start configuration per target, each (dof,) in its robot's joint order (the
