@@ -98,6 +98,8 @@ __all__ = [
     "shipped_map",
     "SHIPPED_ROBOTS",
     "SHIPPED_MAPS",
+    "View",
+    "view",
 ]
 
 _DATA = Path(__file__).parent / "data"
@@ -125,3 +127,7 @@ def shipped_map(name: str) -> Path:
     if name not in SHIPPED_MAPS:
         raise InputError(f"no shipped map named {name!r}; shipped maps: {', '.join(SHIPPED_MAPS)}")
     return _DATA / f"{name}.yaml"
+
+
+# The 3D view (basepose.viewer); meshcat is imported when a view is drawn, not here.
+from basepose.viewer import View, view  # noqa: E402

@@ -1,10 +1,10 @@
 """The ``basepose`` command line.
 
-  basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
+  basepose demo table|corner|sweep|initial [--plot FILE] [--view FILE.html]   run one of the paper's scenes
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
                  [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
-                 [--margin M] [--json]    one solve, or the best of every tip x target
+                 [--margin M] [--json] [--view FILE.html]    one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
                  [--spacing M] [--plot FILE] [--ray [ADDRESS]]   base poses along every wall of a map
@@ -73,9 +73,37 @@ def _timed(function: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> tuple
     return value, time.perf_counter() - start
 
 
-def _demo(args: argparse.Namespace) -> int:
+def _view_path(value: str | None) -> Path | None:
+    """``--view FILE``, checked before solving: its folder must exist."""
+    if value is None:
+        return None
+    path = Path(value)
+    if not path.parent.is_dir():
+        raise UsageError(f"--view {value}: the folder {path.parent} does not exist")
+    return path
 
+
+def _write_view(
+    path: Path,
+    robot: basepose.Robot,
+    solution: basepose.Solution | basepose.Choice,
+    *,
+    scene: basepose.Scene | None = None,
+    costmap: basepose.Costmap | None = None,
+    target: np.ndarray | None = None,
+    candidates: list[basepose.Candidate] | None = None,
+    json_output: bool = False,
+) -> None:
+    """Writes the 3D view and says where (on stderr when stdout carries JSON)."""
+    view = basepose.view(robot, solution, scene=scene, costmap=costmap, target=target, candidates=candidates)
+    written = view.save_html(path).resolve()
+    print(f"3D view written to {written}", file=sys.stderr if json_output else sys.stdout)
+
+
+def _demo(args: argparse.Namespace) -> int:
+    view_path = _view_path(args.view)
     scene = scenarios.SCENES[args.scene]()
+    shown: reproduce.Run | None = None
     print(f"{scene.name} scene (paper section {scene.section}): {scene.description}")
     figure = None
     if args.scene == "table":
@@ -90,6 +118,7 @@ def _demo(args: argparse.Namespace) -> int:
         )
         if args.plot:
             figure = _table_figure(scene, runs)
+        shown = runs[0]
     elif args.scene == "corner":
         runs, seconds = _timed(reproduce.run_corner, scene=scene)
         for run in runs:
@@ -100,6 +129,7 @@ def _demo(args: argparse.Namespace) -> int:
             f"4 fixed grasp vectors: 4 solves, {fixed} iterations; yaw free: 1 solve, {free} iterations "
             f"(paper: 89); {1e3 * seconds:.1f} ms for all {len(runs)} solves"
         )
+        shown = next(run for run in runs if run.label == "yaw free")
         if args.plot:
             from basepose import plot
 
@@ -112,6 +142,8 @@ def _demo(args: argparse.Namespace) -> int:
         for gain, run in zip(gains, runs, strict=True):
             print(_solution_line(f"gain {gain:g}", run.solution))
         print(f"{1e3 * seconds:.1f} ms for all {len(runs)} solves")
+        default_gain = basepose.SolverOptions().joint_limit_gain
+        shown = runs[list(gains).index(default_gain)] if default_gain in gains else runs[-1]
         if args.plot:
             from basepose import plot
 
@@ -131,6 +163,7 @@ def _demo(args: argparse.Namespace) -> int:
             f"  random starts    median {np.median(its):g}, max {max(its)} iterations over {len(its)} starts "
             f"({sum(run.solution.converged for run in comparison.random)} converged); {1e3 * seconds:.1f} ms"
         )
+        shown = comparison.circle
         if args.plot:
             from basepose import plot
 
@@ -140,6 +173,15 @@ def _demo(args: argparse.Namespace) -> int:
 
         path = plot.save(figure, args.plot)
         print(f"figure written to {path.resolve()}")
+    if view_path is not None and shown is not None:
+        _write_view(
+            view_path,
+            scene.robot,
+            shown.solution,
+            scene=scene.solids,
+            costmap=scene.costmap,
+            target=scene.targets[shown.label],
+        )
     return 0
 
 
@@ -203,6 +245,7 @@ def _footprint(args: argparse.Namespace, robot: basepose.Robot) -> basepose.Robo
 
 
 def _solve(args: argparse.Namespace) -> int:
+    view_path = _view_path(args.view)
     targets = [_target(values) for values in args.target]
     tips = list(dict.fromkeys(args.tip))
     if args.footprint is not None and args.radius is not None:
@@ -222,11 +265,21 @@ def _solve(args: argparse.Namespace) -> int:
     reachable_from = None if args.start is None or costmap is None else tuple(args.start)
     free = sorted(set(args.free), key=AXES.index)
     if len(robots) * len(targets) > 1 or args.rank != "joint_limit_cost":
-        return _solve_best(args, robots, targets, costmap, free, reachable_from)
+        return _solve_best(args, robots, targets, costmap, free, reachable_from, view_path)
     target = targets[0]
+    # The view draws the base's path, which a recorded solve keeps.
+    options = basepose.SolverOptions(record=view_path is not None)
     solution, seconds = _timed(
-        basepose.solve, robot, target, costmap=costmap, reachable_from=reachable_from, free=free
+        basepose.solve,
+        robot,
+        target,
+        costmap=costmap,
+        reachable_from=reachable_from,
+        free=free,
+        options=options,
     )
+    if view_path is not None:
+        _write_view(view_path, robot, solution, costmap=costmap, target=target, json_output=args.json)
     if args.json:
         print(
             json.dumps(
@@ -265,9 +318,10 @@ def _solve_best(
     costmap: basepose.Costmap | None,
     free: list[Axis],
     reachable_from: tuple[float, ...] | None,
+    view_path: Path | None,
 ) -> int:
     """``basepose solve`` with several tips or targets: every tip x target a candidate, the best
-    by ``--rank`` (``--json``: every candidate)."""
+    by ``--rank`` (``--json``: every candidate; ``--view``: every candidate's base pose in 3D)."""
     pairs = [(robot, t) for robot in robots for t in range(len(targets))]
     candidates = [basepose.Candidate(robot, targets[t], free=free) for robot, t in pairs]
     choice, seconds = _timed(
@@ -278,6 +332,10 @@ def _solve_best(
         rank=args.rank,
         current_base=None if args.start is None else tuple(args.start),
     )
+    if view_path is not None:
+        _write_view(
+            view_path, robots[0], choice, costmap=costmap, candidates=candidates, json_output=args.json
+        )
     if args.json:
         rows = []
         for i, ((robot, t), solution) in enumerate(zip(pairs, choice.solutions, strict=True)):
@@ -405,6 +463,9 @@ def _parser() -> argparse.ArgumentParser:
     demo = commands.add_parser("demo", help="run one of the paper's scenes on AMIGO")
     demo.add_argument("scene", choices=("table", "corner", "sweep", "initial"))
     demo.add_argument("--plot", metavar="FILE", help="write the scene's figure (PNG) to FILE")
+    demo.add_argument(
+        "--view", metavar="FILE", help="write a 3D view of the answer (one self-contained HTML file) to FILE"
+    )
     demo.set_defaults(run=_demo)
 
     solve = commands.add_parser("solve", help="solve one base-pose problem")
@@ -485,6 +546,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     solve.add_argument(
         "--json", action="store_true", help="print the solution (several candidates: every one) as JSON"
+    )
+    solve.add_argument(
+        "--view", metavar="FILE", help="write a 3D view of the answer (one self-contained HTML file) to FILE"
     )
     solve.set_defaults(run=_solve)
 

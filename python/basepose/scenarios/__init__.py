@@ -35,6 +35,7 @@ __all__ = [
     "amigo",
     "grasp",
     "front_starts",
+    "solid",
     "room",
     "table",
     "corner",
@@ -54,6 +55,8 @@ WALL = 0.1
 #: The can: radius and height (m); it is grasped at half its height.
 CAN_RADIUS = 0.033
 CAN_HEIGHT = 0.12
+#: The thickness of the desk's top (m).
+DESK_TOP = 0.03
 
 
 @dataclass(frozen=True)
@@ -100,6 +103,9 @@ class Scene:
     furniture: list[Rect] = field(default_factory=list)
     #: Experiment parameters (joint-limit gains, circle offsets, ...).
     parameters: dict[str, Any] = field(default_factory=dict)
+    #: The furniture in 3D (boxes), for the 3D view (:func:`basepose.view`) and collision checks;
+    #: the paper's solves see only the costmap.
+    solids: basepose.Scene | None = None
 
     def q0(self, index: int = 0) -> np.ndarray:
         """The start configuration for initial pose ``index``: that base pose, the arm at mid-range."""
@@ -137,6 +143,13 @@ def room(width: float, depth: float, obstacles: list[Rect]) -> basepose.Costmap:
         rws = (ys >= rect.y0) & (ys <= rect.y1)
         grid[np.ix_(rws, cols)] = True
     return basepose.Costmap.from_array(grid, RESOLUTION, origin=(0.0, 0.0))
+
+
+def solid(scene: basepose.Scene, rect: Rect, bottom: float, top: float, name: str) -> None:
+    """Adds ``rect`` as a box from height ``bottom`` to ``top`` (m) to ``scene``."""
+    pose = np.eye(4)
+    pose[:3, 3] = ((rect.x0 + rect.x1) / 2, (rect.y0 + rect.y1) / 2, (bottom + top) / 2)
+    scene.add_box(name, (rect.width, rect.height, top - bottom), pose)
 
 
 def front_starts(
@@ -187,6 +200,10 @@ def table() -> Scene:
     starts = front_starts(
         (can[0], can[1]), (1.6, 2.0, 2.4), (-30.0, -10.0, 10.0, 30.0), (-25.0, 10.0, 25.0, -10.0)
     )
+    solids = basepose.Scene()
+    solid(solids, desk, top - DESK_TOP, top, "desk top")
+    for i, rect in enumerate(legs):
+        solid(solids, rect, 0.0, top - DESK_TOP, f"desk leg {i}")
     scene = Scene(
         name="table",
         section="III-A",
@@ -199,6 +216,7 @@ def table() -> Scene:
         object_xyz=can,
         furniture=[desk, *legs],
         parameters={"iteration_claim": 80},
+        solids=solids,
     )
     return _check_starts(scene)
 
@@ -223,6 +241,8 @@ def corner() -> Scene:
     targets = {f"yaw {yaw:.0f}": grasp(tuple(can), np.radians(yaw)) for yaw in CORNER_GRASP_YAWS}
     targets["yaw free"] = grasp(tuple(can), np.radians(90.0))
     starts = front_starts((can[0], can[1]), (1.6, 2.0, 2.4), (100.0, 115.0, 130.0), (-20.0, 15.0, 25.0))
+    solids = basepose.Scene()
+    solid(solids, side_table, 0.0, top, "side table")
     scene = Scene(
         name="corner",
         section="III-C",
@@ -236,6 +256,7 @@ def corner() -> Scene:
         free={"yaw free": ("yaw",)},
         furniture=[side_table],
         parameters={"paper_free_yaw_iterations": 89, "grasp_yaws_deg": CORNER_GRASP_YAWS},
+        solids=solids,
     )
     return _check_starts(scene)
 
