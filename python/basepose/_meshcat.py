@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import html
 import io
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -28,10 +29,15 @@ _NEAREST = 1003
 
 
 def meshcat() -> Any:
-    """The ``meshcat`` package, or ImportError naming the ``view`` extra."""
+    """The ``meshcat`` package, or ImportError naming the ``view`` extra. Importing it imports its
+    ZMQ server too, which basepose does not use: pyzmq's warning that its event loop is deprecated
+    is silenced."""
     try:
-        import meshcat  # type: ignore[import-untyped]
-        import meshcat.geometry  # type: ignore[import-untyped]
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", category=DeprecationWarning, module=r"zmq\..*")
+            warnings.filterwarnings("ignore", category=DeprecationWarning, message=r"zmq\.eventloop")
+            import meshcat  # type: ignore[import-untyped]
+            import meshcat.geometry  # type: ignore[import-untyped]
     except ImportError as error:
         raise ImportError(MISSING) from error
     return meshcat

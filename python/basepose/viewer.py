@@ -25,7 +25,7 @@ import numpy as np
 import basepose
 from basepose import _meshcat
 
-__all__ = ["COLOURS", "FLOOR_COLOURS", "View", "view"]
+__all__ = ["BACKGROUND", "COLOURS", "FLOOR_COLOURS", "View", "view"]
 
 #: The colours (0xRRGGBB) of what a view draws.
 COLOURS: dict[str, int] = {
@@ -40,6 +40,8 @@ COLOURS: dict[str, int] = {
 }
 #: The floor image's colours (R, G, B): free, inflated (the base centre may not be there), occupied.
 FLOOR_COLOURS = ((226, 234, 242), (244, 190, 170), (60, 60, 60))
+#: The background, a vertical gradient (R, G, B): top, bottom.
+BACKGROUND = ((250, 250, 250), (196, 200, 206))
 #: The opacity of the robot at the start configuration.
 START_OPACITY = 0.25
 #: Closest pairs drawn: at most this many, within this distance (m); the nearest is drawn anyway.
@@ -84,6 +86,7 @@ class View:
         direction = np.array([np.cos(azimuth), np.sin(azimuth), 0.6])
         self.eye = self.focus + radius / np.sin(np.radians(FOV / 2)) * direction / np.linalg.norm(direction)
         self._server: http.server.ThreadingHTTPServer | None = None
+        self._page: tuple[tuple[float, ...], str] | None = None
 
     def set_camera(self, eye: Sequence[float], focus: Sequence[float] | None = None) -> View:
         """Puts the camera at ``eye`` looking at ``focus`` (both (3,), map frame; ``focus``
@@ -117,11 +120,16 @@ class View:
         camera.property(where, "far", 50.0 * float(np.linalg.norm(offset)), absolute=True)
         camera.property("/Axes", "visible", False, absolute=True)
         camera.property("/Grid", "visible", False, absolute=True)
+        camera.property("/Background", "top_color", [c / 255 for c in BACKGROUND[0]], absolute=True)
+        camera.property("/Background", "bottom_color", [c / 255 for c in BACKGROUND[1]], absolute=True)
         return self._drawing.messages + camera.messages
 
     def html(self) -> str:
         """The view as one self-contained HTML page (meshcat's viewer and the drawing inlined)."""
-        return _meshcat.page(self.title, self._legend, self._messages())
+        camera = (*self.eye, *self.focus)
+        if self._page is None or self._page[0] != camera:
+            self._page = (camera, _meshcat.page(self.title, self._legend, self._messages()))
+        return self._page[1]
 
     def save_html(self, path: str | Path) -> Path:
         """Writes :meth:`html` to ``path`` and returns the path; it opens in any browser, offline.

@@ -1,0 +1,165 @@
+"""basepose.view: what the page holds (self-contained, every part drawn), the server of show(), the
+CLI's --view, and the errors of bad input. tests/test_viewer_browser.py renders pages in Chromium."""
+
+from __future__ import annotations
+
+import base64
+import re
+import sys
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import basepose
+from basepose import cli, reproduce, scenarios
+
+umsgpack = pytest.importorskip("umsgpack")
+
+TIP = "amigo/grippoint_left"
+
+
+def messages(view: basepose.View | str) -> list[dict]:
+    """The meshcat messages a view's page (or a page's text) replays, decoded."""
+    page = view.html() if isinstance(view, basepose.View) else view
+    block = page[
+        page.index("var basepose_messages = [") : page.index("];", page.index("var basepose_messages"))
+    ]
+    return [umsgpack.unpackb(base64.b64decode(m)) for m in re.findall(r'"([A-Za-z0-9+/=]+)"', block)]
+
+
+def paths(view: basepose.View | str) -> set[str]:
+    return {m["path"] for m in messages(view) if m["type"] == "set_object"}
+
+
+@pytest.fixture(scope="module")
+def table() -> tuple[scenarios.Scene, reproduce.Run]:
+    scene = scenarios.table()
+    return scene, reproduce.solve_scene(scene, "perpendicular", 0)
+
+
+def test_page_is_self_contained(table: tuple[scenarios.Scene, reproduce.Run]) -> None:
+    scene, run = table
+    page = basepose.view(scene.robot, run.solution, scene=scene.solids, costmap=scene.costmap).html()
+    # The only URL is the XHTML namespace inside three.js (a name, never fetched).
+    assert set(re.findall(r"https?://[^\s\"'<>)]+", page)) == {"http://www.w3.org/1999/xhtml"}
+    assert not re.search(r"<(script|link|img|iframe)[^>]+(src|href)=", page)
+    assert "MeshCat.Viewer" in page and "handle_command_bytearray" in page
+
+
+def test_every_part_is_drawn(table: tuple[scenarios.Scene, reproduce.Run]) -> None:
+    scene, run = table
+    target = scene.targets["perpendicular"]
+    view = basepose.view(scene.robot, run.solution, scene=scene.solids, costmap=scene.costmap, target=target)
+    drawn = paths(view)
+    robot_links = {p.split("/")[4] for p in drawn if p.startswith("/meshcat/basepose/robot/")}
+    assert robot_links == {link.replace("/", "|") for link in scene.robot.collision_links}
+    start_links = {p.split("/")[4] for p in drawn if p.startswith("/meshcat/basepose/start/")}
+    assert start_links == robot_links  # the solve was recorded: the start is drawn too
+    obstacles = {p.split("/")[4] for p in drawn if p.startswith("/meshcat/basepose/obstacles/")}
+    assert scene.solids is not None and obstacles == set(scene.solids.names)
+    for part in ("floor", "target/x", "target/y", "target/z", "path/0", "pairs/0/segment", "pairs/0/label"):
+        assert f"/meshcat/basepose/{part}" in drawn, part
+    # The robot is drawn at the answer: the base link's disc sits at the solution's base pose.
+    sent = messages(view)
+    base = scene.robot.collision_shapes(run.solution.q)[0]
+    path = f"/meshcat/basepose/robot/{base.name.replace('/', '|')}/0"
+    matrix = next(m["matrix"] for m in sent if m["type"] == "set_transform" and m["path"] == path)
+    placed = np.array(matrix, dtype=float).reshape(4, 4).T  # column-major, as three.js takes it
+    np.testing.assert_allclose(placed[:2, 3], np.asarray(base.pose)[:2, 3], atol=1e-9)
+
+
+def test_floor_has_three_kinds_of_cell(table: tuple[scenarios.Scene, reproduce.Run]) -> None:
+    from basepose.viewer import FLOOR_COLOURS, _floor
+
+    scene, _ = table
+    image = _floor(scene.costmap)
+    assert image.shape == (scene.costmap.height, scene.costmap.width, 3)
+    colours = {tuple(int(v) for v in c) for c in image.reshape(-1, 3)}
+    assert colours == set(FLOOR_COLOURS)
+    # Row 0 of the image is the highest y: the wall along the top edge is occupied there.
+    assert tuple(image[0, image.shape[1] // 2]) == FLOOR_COLOURS[2]
+    centre = scene.costmap.height // 2
+    free_x = (np.arange(scene.costmap.width) + 0.5) * scene.costmap.resolution
+    y = (scene.costmap.height - 1 - centre + 0.5) * scene.costmap.resolution
+    free = scene.costmap.is_free(free_x, np.full_like(free_x, y))
+    assert [tuple(c) == FLOOR_COLOURS[0] for c in image[centre]] == list(free)
+
+
+def test_choice_marks_every_candidate() -> None:
+    urdf = basepose.shipped_urdf("amigo")
+    robots = [basepose.Robot.from_urdf(urdf, tip) for tip in basepose.SHIPPED_ROBOTS["amigo"]]
+    target = scenarios.grasp((2.0, 1.0, 0.8), 0.0)
+    candidates = [basepose.Candidate(robot, target) for robot in robots]
+    choice = basepose.solve_best(candidates)
+    assert choice.best is not None
+    view = basepose.view(robots[0], choice, candidates=candidates)
+    drawn = paths(view)
+    for i in range(len(candidates)):
+        assert f"/meshcat/basepose/candidates/{i}/base/disc" in drawn
+    chosen = next(
+        m
+        for m in messages(view)
+        if m["type"] == "set_object" and m["path"] == f"/meshcat/basepose/candidates/{choice.best}/base/disc"
+    )
+    assert chosen["object"]["materials"][0]["color"] == basepose.viewer.COLOURS["chosen"]
+    with pytest.raises(basepose.InputError, match="needs those candidates"):
+        basepose.view(robots[0], choice)
+    with pytest.raises(basepose.InputError, match="pass solution=choice"):
+        basepose.view(robots[0], candidates=candidates)
+
+
+def test_bad_input_is_named(table: tuple[scenarios.Scene, reproduce.Run], tmp_path: Path) -> None:
+    scene, run = table
+    pr2 = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame", base="fixed")
+    with pytest.raises(basepose.InputError, match=r"has 11 joint values but pr2 .* has 8 .*another robot"):
+        basepose.view(pr2, run.solution)
+    with pytest.raises(basepose.InputError, match="the scene has no obstacles"):
+        basepose.view(scene.robot, run.solution, scene=basepose.Scene())
+    with pytest.raises(basepose.InputError, match=r"target must be a finite \(4, 4\) pose"):
+        basepose.view(scene.robot, run.solution, target=np.eye(3))
+    with pytest.raises(basepose.InputError, match="solution must be"):
+        basepose.view(scene.robot, "q")  # type: ignore[arg-type]
+    view = basepose.view(scene.robot, run.solution)
+    missing = tmp_path / "no such folder" / "view.html"
+    with pytest.raises(FileNotFoundError, match="the folder .*no such folder does not exist"):
+        view.save_html(missing)
+    with pytest.raises(basepose.InputError, match="straight above its focus"):
+        view.set_camera(view.focus + [0.0, 0.0, 2.0])
+
+
+def test_missing_meshcat_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), TIP)
+    monkeypatch.setitem(sys.modules, "meshcat", None)
+    with pytest.raises(ImportError, match=r"pip install 'basepose\[view\]'"):
+        basepose.view(robot)
+
+
+def test_show_serves_the_page() -> None:
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), TIP)
+    view = basepose.view(robot)
+    url = view.show()
+    try:
+        assert url.startswith("http://127.0.0.1:")
+        with urllib.request.urlopen(url, timeout=10) as response:
+            assert response.read().decode("utf-8") == view.html()
+    finally:
+        view.close()
+
+
+def test_cli_writes_views(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "table.html"
+    assert cli.main(["demo", "table", "--view", str(out)]) == 0
+    assert "3D view written to" in capsys.readouterr().out
+    drawn = paths(out.read_text())
+    assert "/meshcat/basepose/obstacles/desk top/0" in drawn and "/meshcat/basepose/path/0" in drawn
+    answer = tmp_path / "answer.html"
+    urdf = str(basepose.shipped_urdf("amigo"))
+    argv = ["solve", "--urdf", urdf, "--tip", TIP, "--target", "2", "1", "0.8", "0", "0", "0", "1"]
+    assert cli.main([*argv, "--view", str(answer), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert '"converged": true' in captured.out and "3D view written to" in captured.err
+    assert "/meshcat/basepose/target/x" in paths(answer.read_text())
+    assert cli.main([*argv, "--view", str(tmp_path / "missing" / "a.html")]) == 2
+    assert "the folder" in capsys.readouterr().err
