@@ -439,8 +439,9 @@ def _pairs(
     labels: list[tuple[str, str, np.ndarray]],
 ) -> None:
     """The closest checked pairs at ``q`` as segments between their witness points, with their
-    distance (red where they overlap; the labels are drawn by the view, facing its camera); the
-    nearest pair is drawn whatever its distance."""
+    distance in the legend (red where they overlap) and, for the nearest pair and those with an
+    obstacle, beside the segment (drawn by the view, facing its camera); the nearest pair is drawn
+    whatever its distance."""
     contacts = sorted(robot.collisions(q, scene, margin=PAIR_MARGIN), key=lambda c: c.distance)[:PAIRS]
     nearest = robot.min_distance(q, scene)
     if not contacts and nearest is not None:
@@ -454,7 +455,8 @@ def _pairs(
         drawing.ball(f"basepose/pairs/{i}/b", b, 0.012, material)
         text = f"{1e3 * contact.distance:.0f} mm"
         middle = (np.asarray(a) + np.asarray(b)) / 2 + [0.0, 0.0, 0.05]
-        labels.append((f"basepose/pairs/{i}/label", text, middle))
+        if i == 0 or contact.obstacle:
+            labels.append((f"basepose/pairs/{i}/label", text, middle))
         lines.append(
             f'<span class="swatch" style="background:{_hex(colour)}"></span>'
             f"{html.escape(contact.a)} / {html.escape(contact.b)}: {text}"

@@ -1,0 +1,90 @@
+"""Writes the 3D pictures of README.md and REPRODUCTION.md into docs/views: the paper's scenes
+drawn by ``basepose.view`` (the robot at the answer, faded at the start, the furniture, the
+inflated costmap, the base's path and the closest collision pairs), saved as HTML and photographed
+by headless Chromium (Debian's ``chromium``, which ``make test`` installs).
+
+Run: ``.venv/bin/python tools/make_views.py [--out DIR] [--keep-html]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import basepose
+from basepose import reproduce, scenarios
+
+OUT = Path(__file__).resolve().parents[1] / "docs" / "views"
+SIZE = (1000, 700)
+
+
+def screenshot(page: Path, png: Path, size: tuple[int, int] = SIZE) -> Path:
+    """``page`` rendered by headless Chromium at ``size`` (pixels) into ``png``, offline."""
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        raise SystemExit("make_views: needs Debian's chromium on PATH (apt-get install chromium)")
+    with tempfile.TemporaryDirectory() as profile:
+        command = [
+            chromium,
+            "--headless=new",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            f"--user-data-dir={profile}",
+            "--host-resolver-rules=MAP * ~NOTFOUND",
+            f"--window-size={size[0]},{size[1]}",
+            "--virtual-time-budget=8000",
+            "--hide-scrollbars",
+            f"--screenshot={png}",
+            page.as_uri(),
+        ]
+        subprocess.run(command, check=True, capture_output=True, timeout=300)
+    return png
+
+
+def table() -> basepose.View:
+    """III-A from start 0: AMIGO reaching over the desk (top 0.74 m) for the can."""
+    scene = scenarios.table()
+    run = reproduce.solve_scene(scene, "perpendicular", 0)
+    view = basepose.view(
+        scene.robot,
+        run.solution,
+        scene=scene.solids,
+        costmap=scene.costmap,
+        target=scene.targets["perpendicular"],
+    )
+    return view.set_camera(np.array([2.4, 5.2, 2.7]), np.array([2.9, 2.2, 0.5]))
+
+
+def corner() -> basepose.View:
+    """III-C, yaw free: AMIGO at the side table in the corner of the room."""
+    scene = scenarios.corner()
+    run = reproduce.solve_scene(scene, "yaw free", 0)
+    view = basepose.view(
+        scene.robot, run.solution, scene=scene.solids, costmap=scene.costmap, target=scene.targets["yaw free"]
+    )
+    return view.set_camera(np.array([2.9, 1.0, 2.2]), np.array([0.9, 2.6, 0.5]))
+
+
+VIEWS = {"table_view": table, "corner_view": corner}
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=OUT, help=f"the folder of the PNGs (default {OUT})")
+    parser.add_argument("--keep-html", action="store_true", help="keep each view's HTML beside its PNG")
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as folder:
+        for name, make in VIEWS.items():
+            page = make().save_html((args.out if args.keep_html else Path(folder)) / f"{name}.html")
+            print(f"wrote {screenshot(page, args.out / f'{name}.png')}")
+
+
+if __name__ == "__main__":
+    main()
