@@ -89,17 +89,53 @@ def solution_fields(solution: basepose.Solution) -> dict[str, Any]:
         "position_error": np.float64(solution.position_error).tobytes(),
         "rotation_error": np.float64(solution.rotation_error).tobytes(),
         "joint_limit_cost": np.float64(solution.joint_limit_cost).tobytes(),
+        "min_distance": None
+        if solution.min_distance is None
+        else np.float64(solution.min_distance).tobytes(),
+        "closest_pair": solution.closest_pair,
+        "collision_queries": solution.collision_queries,
         "trace": None if trace is None else {k: v.tobytes() for k, v in trace.items()},
     }
 
 
 def assert_same_batch(a: basepose.BatchSolution, b: basepose.BatchSolution) -> None:
     assert len(a) == len(b)
-    for name in ("q", "converged", "iterations", "restarts", "costmap_queries"):
+    for name in ("q", "converged", "iterations", "restarts", "costmap_queries", "collision_queries"):
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
-    for name in ("position_error", "rotation_error", "joint_limit_cost"):
+    for name in ("position_error", "rotation_error", "joint_limit_cost", "min_distance"):
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
     assert (a.base_pose is None) == (b.base_pose is None)
     assert a.status == b.status
+    assert a.closest_pair == b.closest_pair
     for i in range(len(a)):
         assert solution_fields(a[i]) == solution_fields(b[i]), i
+
+
+def amigo_for_scenes(seed: int = 0) -> basepose.Robot:
+    """The shipped AMIGO (left tip) for solves with a scene
+    (:func:`basepose.scenarios.collision.amigo_for_scenes`)."""
+    from basepose.scenarios.collision import amigo_for_scenes as for_scenes
+
+    return for_scenes(seed)
+
+
+def random_table(rng: np.random.Generator) -> basepose.Scene:
+    """A box from the floor to a table top 0.5-0.9 m high, 0.8-1.6 m ahead of the origin."""
+    depth, width, top = rng.uniform(0.4, 1.0), rng.uniform(0.6, 1.6), rng.uniform(0.5, 0.9)
+    pose = np.eye(4)
+    pose[:3, 3] = [rng.uniform(0.8, 1.6), rng.uniform(-0.5, 0.5), top / 2]
+    scene = basepose.Scene()
+    scene.add_box("table", [depth, width, top], pose)
+    return scene
+
+
+def contacts_within(
+    robot: basepose.Robot, q: np.ndarray, scene: basepose.Scene, margin: float
+) -> list[tuple[str, str, float]]:
+    """What the final check of a scene solve must refuse, found by ``Robot.collisions``: a link
+    closer than ``margin`` to an obstacle, or two links of the robot closer than 0 (touching)."""
+    return [
+        (c.a, c.b, c.distance)
+        for c in robot.collisions(q, scene, margin=margin)
+        if c.distance < (margin if c.obstacle else 0.0)
+    ]

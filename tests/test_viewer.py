@@ -163,3 +163,15 @@ def test_cli_writes_views(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert "/meshcat/basepose/target/x" in paths(answer.read_text())
     assert cli.main([*argv, "--view", str(tmp_path / "missing" / "a.html")]) == 2
     assert "the folder" in capsys.readouterr().err
+
+
+def test_a_collision_demo_draws_the_aware_answer_in_its_scene(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "deep.html"
+    assert cli.main(["demo", "deep_table", "--view", str(out)]) == 0
+    assert "3D view written to" in capsys.readouterr().out
+    drawn = paths(out.read_text())
+    assert "/meshcat/basepose/obstacles/table top/0" in drawn
+    assert "/meshcat/basepose/target/x" in drawn
+    assert cli.main(["demo", "deep_table", "--view", str(tmp_path / "missing" / "a.html")]) == 2

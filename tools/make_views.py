@@ -18,6 +18,8 @@ import numpy as np
 
 import basepose
 from basepose import reproduce, scenarios
+from basepose.reproduce import collisions
+from basepose.scenarios import collision as collision_scenes
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "views"
 SIZE = (1000, 700)
@@ -71,7 +73,36 @@ def corner() -> basepose.View:
     return view.set_camera(np.array([2.9, 1.0, 2.2]), np.array([0.9, 2.6, 0.5]))
 
 
-VIEWS = {"table_view": table, "corner_view": corner}
+def _collision_view(name: str, aware: bool, eye: list[float], focus: list[float]) -> basepose.View:
+    scene = collision_scenes.COLLISION_SCENES[name]()
+    run = collisions.run_collision_scene(scene)
+    solution = run.aware if aware else run.unaware
+    view = basepose.view(scene.robot, solution, scene=scene.scene, costmap=scene.costmap, target=scene.target)
+    return view.set_camera(np.array(eye), np.array(focus))
+
+
+def deep_table_unaware() -> basepose.View:
+    """The can 0.40 m in on a table, solved without the scene: the elbow in the table top."""
+    return _collision_view("deep_table", False, [2.6, -2.4, 1.7], [2.5, 0.1, 0.6])
+
+
+def deep_table_aware() -> basepose.View:
+    """The same grasp solved with the scene: the arm above the table top, the base at its end."""
+    return _collision_view("deep_table", True, [2.0, -2.4, 1.7], [2.1, 0.1, 0.6])
+
+
+def shelf_aware() -> basepose.View:
+    """The can on the middle board of a bookcase, solved with the scene."""
+    return _collision_view("shelf", True, [1.2, -2.0, 1.5], [1.9, 0.0, 0.8])
+
+
+VIEWS = {
+    "table_view": table,
+    "corner_view": corner,
+    "deep_table_unaware_view": deep_table_unaware,
+    "deep_table_view": deep_table_aware,
+    "shelf_view": shelf_aware,
+}
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -678,6 +678,24 @@ class SolverOptions:
         record: Keep |e|, H and q of every iteration in ``Solution.trace``.
         move_out_of_obstacle: Move a base that starts in an obstacle to the nearest free position
             instead of raising ``StartPoseError``.
+        activation_distance: With a scene (``solve(..., scene=...)``): pairs closer than this
+            distance d_B (m) are pushed apart (eq. 9); must exceed ``collision_margin``.
+        collision_gain: The gain s of the collision cost ``g = s (d - d_B)^2`` of eq. (9), summed
+            over the pairs within d_B (eq. 10) and descended in the nullspace (>= 0; 0: off).
+        collision_margin: A link closer than this (m, >= 0) to an obstacle is a collision: the
+            final check refuses it and the steps keep every link this far from the scene. Two
+            links of the robot collide when they touch.
+        self_collision: Check the robot's links against each other (the pairs its collision
+            model keeps), not only against the scene.
+        collision_damper: The velocity damper on each pair within d_B, in [0, 1]: one step may
+            close a pair's gap to the margin by at most this fraction (0: off, the paper's
+            eq. 9 alone); a step that still ends closer than the margin is halved.
+        collisions_from_start: Evaluate the collision terms in every iteration, as the paper's
+            loop does; False checks collisions once the pose is reached and then repairs a pose
+            reached in collision while the task holds it.
+        collision_restarts: With a scene, the most restarts (in place of max_restarts); they
+            also start the arm from a seeded random posture and move a base that starts in an
+            obstacle to the nearest free position.
 
     Raises:
         InputError: An option of the wrong type or out of its range, or an unknown option.
@@ -703,12 +721,20 @@ class SolverOptions:
         slide_along_obstacles: bool = ...,
         record: bool = ...,
         move_out_of_obstacle: bool = ...,
+        activation_distance: float = ...,
+        collision_gain: float = ...,
+        collision_margin: float = ...,
+        self_collision: bool = ...,
+        collision_damper: float = ...,
+        collisions_from_start: bool = ...,
+        collision_restarts: int = ...,
     ) -> SolverOptions: ...
     @staticmethod
     def paper() -> SolverOptions:
         """The loop exactly as the paper publishes it (eqs. 4-8): plain clamping, plain truncation
         of blocked base steps, the full error in every step, no step scaling, no fading of the
-        joint-limit term, no restarts.
+        joint-limit term, no restarts; with a scene, collisions only through the nullspace cost
+        of eqs. (9)-(10) in every iteration (no velocity damper).
 
         Returns:
             SolverOptions: The paper's preset; change options with ``replace``.
@@ -734,6 +760,13 @@ class SolverOptions:
         slide_along_obstacles: bool = ...,
         record: bool = ...,
         move_out_of_obstacle: bool = ...,
+        activation_distance: float = ...,
+        collision_gain: float = ...,
+        collision_margin: float = ...,
+        self_collision: bool = ...,
+        collision_damper: float = ...,
+        collisions_from_start: bool = ...,
+        collision_restarts: int = ...,
     ) -> SolverOptions:
         """A copy with the given options changed (the same keywords as the constructor).
 
@@ -799,6 +832,29 @@ class SolverOptions:
     @property
     def move_out_of_obstacle(self) -> bool:
         """Whether a base starting in an obstacle is moved out first."""
+    @property
+    def activation_distance(self) -> float:
+        """With a scene: the distance d_B (m) within which a pair is pushed apart (eq. 9)."""
+    @property
+    def collision_gain(self) -> float:
+        """With a scene: the gain s of the collision cost ``s (d - d_B)^2`` (eq. 9; 0: off)."""
+    @property
+    def collision_margin(self) -> float:
+        """With a scene: a link closer than this (m) to an obstacle is a collision."""
+    @property
+    def self_collision(self) -> bool:
+        """With a scene: whether the robot's links are checked against each other too."""
+    @property
+    def collision_damper(self) -> float:
+        """With a scene: the fraction of a pair's gap to the margin one step may close (0: off)."""
+    @property
+    def collisions_from_start(self) -> bool:
+        """With a scene: whether the collision terms act in every iteration (the paper's loop)
+        rather than once the pose is reached.
+        """
+    @property
+    def collision_restarts(self) -> int:
+        """With a scene: the most restarts (in place of ``max_restarts``)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
@@ -821,15 +877,18 @@ class Solution:
     @property
     def converged(self) -> bool:
         """True only after the final check: the error meets the tolerance, every joint is within
-        its limits and the base is free on the costmap.
+        its limits, the base is free on the costmap and, with a scene, no checked pair is closer
+        than ``SolverOptions.collision_margin`` (two links of the robot: touching).
         """
     @property
     def status(self) -> _Status:
         """How the solve ended: ``"converged"``, or why not: ``"max_iterations"`` (still improving
         when the budget ran out), ``"out_of_reach"`` (the target's height is beyond the tip from
         any base pose), ``"base_blocked"`` (the costmap stopped the base), ``"joint_limits"``
-        (joints held at their limits), ``"stalled"`` (a local minimum), ``"outside_limits"`` or
-        ``"base_not_free"`` (the best configuration failed the final check).
+        (joints held at their limits), ``"stalled"`` (a local minimum), ``"collision_blocked"``
+        (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
+        ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
+        a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin).
         """
     @property
     def message(self) -> str:
@@ -849,6 +908,23 @@ class Solution:
     @property
     def costmap_queries(self) -> int:
         """Costmap queries the solve made (0 without a costmap)."""
+    @property
+    def min_distance(self) -> float | None:
+        """With a scene: the smallest signed distance (m) over the checked pairs at ``q`` (links
+        against obstacles, and links against each other with ``SolverOptions.self_collision``,
+        but for ``Robot.constant_collision_pairs``, whose distance no configuration changes),
+        negative for a penetration; None without a scene, or when nothing is checked.
+        """
+    @property
+    def closest_pair(self) -> tuple[str, str] | None:
+        """The pair at ``min_distance``: ``(link, obstacle)`` or ``(link, link)``; None when
+        ``min_distance`` is None.
+        """
+    @property
+    def collision_queries(self) -> int:
+        """Collision queries the solve made, each of the whole robot at one configuration, the final
+        check included (0 without a scene).
+        """
     @property
     def position_error(self) -> float:
         """Norm of the constrained position error at ``q`` (m)."""
@@ -874,6 +950,7 @@ def solve(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
+    scene: Scene | None = None,
     reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
@@ -896,6 +973,12 @@ def solve(
         reachable_from: The robot's position (x, y): the base is kept in the part of the
             costmap's free space connected to it (a base pose the robot cannot drive to is
             refused), and starts there. Needs ``costmap``; computed once per costmap.
+        scene: Keeps the whole body clear of these obstacles (in the map frame, as the costmap),
+            and of itself with ``SolverOptions.self_collision``: the pose is repaired while the
+            task holds it when it is reached in collision, and ``converged`` needs every link at
+            least ``SolverOptions.collision_margin`` from every obstacle and no two checked links
+            touching (``Solution.min_distance`` and ``closest_pair`` report the nearest pair). The
+            robot needs a collision model. An empty ``Scene()`` checks self-collision alone.
         free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
             ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
         free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
@@ -905,7 +988,8 @@ def solve(
         Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 
     Raises:
-        InputError: A bad target, q0, free axis or option (for this robot).
+        InputError: A bad target, q0, free axis, scene or option (for this robot).
+        UrdfError: A scene is given, but the robot has no collision model.
         StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
             ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
         NoFreePoseError: On a costmap without q0, no circle sample around the target is free (and
@@ -937,6 +1021,17 @@ class BatchSolution:
     def costmap_queries(self) -> npt.NDArray[np.int64]:
         """Costmap queries of each solve, (N,) int64."""
     @property
+    def collision_queries(self) -> npt.NDArray[np.int64]:
+        """Collision queries of each solve, (N,) int64 (0 without a scene)."""
+    @property
+    def min_distance(self) -> _Array:
+        """The smallest signed distance over the checked pairs of each solution (m), (N,); NaN
+        where ``Solution.min_distance`` is None (no scene).
+        """
+    @property
+    def closest_pair(self) -> list[tuple[str, str] | None]:
+        """The pair at each ``min_distance``, one entry per target: ``(a, b)`` or None."""
+    @property
     def position_error(self) -> _Array:
         """Constrained position error norms (m), (N,)."""
     @property
@@ -960,6 +1055,7 @@ def solve_many(
     q0: _ArrayLike | None = None,
     *,
     costmap: Costmap | None = None,
+    scene: Scene | None = None,
     reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
@@ -981,6 +1077,7 @@ def solve_many(
         costmap: Keeps the base centre where this (inflated) costmap is free.
         reachable_from: The robot's position (x, y): every base is kept where it can drive from
             there (as in ``solve``). Needs ``costmap``.
+        scene: Keeps the whole body clear of these obstacles, as in ``solve``.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         options: How the solver is tuned; None for ``SolverOptions()``.
@@ -992,8 +1089,9 @@ def solve_many(
         BatchSolution: The results as arrays, one row per target.
 
     Raises:
-        InputError: Bad targets, starts, free axes, options or threads; a target's own error
-            names its index (``targets[3]: ...``).
+        InputError: Bad targets, starts, free axes, scene, options or threads; a target's own
+            error names its index (``targets[3]: ...``).
+        UrdfError: A scene is given, but the robot has no collision model.
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
     """
 
@@ -1328,6 +1426,7 @@ def solve_best(
     *,
     costmap: Costmap | None = None,
     reachable_from: _ArrayLike | None = None,
+    scene: Scene | None = None,
     rank: _Rank | dict[_Rank, float] = "joint_limit_cost",
     current_base: _ArrayLike | None = None,
     options: SolverOptions | None = None,
@@ -1354,6 +1453,9 @@ def solve_best(
             measured on it.
         reachable_from: The robot's position (x, y): every base is kept where it can drive from
             there. Needs ``costmap``.
+        scene: Keeps every candidate's whole body clear of these obstacles and of itself, as in
+            ``solve``; a candidate converges only collision-free. Every robot needs a collision
+            model.
         rank: ``"joint_limit_cost"`` (the paper's criterion, section III-C), ``"travel"`` (the
             shortest drive from ``current_base``), ``"clearance"`` (the largest clearance from
             obstacles), or a dict of non-negative weights by those names (a weighted sum).
@@ -1373,6 +1475,7 @@ def solve_best(
     Raises:
         InputError: No candidates, a bad rank or weight, a ranking by travel without
             ``current_base`` or by clearance without ``costmap``, bad options or threads.
+        UrdfError: A scene is given, but a candidate's robot has no collision model.
         StartPoseError: ``reachable_from`` or ``current_base`` is not free on the costmap.
         KeyboardInterrupt: Ctrl-C while solving.
     """
@@ -1394,7 +1497,7 @@ class SharedBaseSolution:
     @property
     def converged(self) -> bool:
         """True only after the final check: every target within tolerance by FK, every joint within
-        its limits, the base free.
+        its limits, the base free, and with a scene every configuration clear of it.
         """
     @property
     def status(self) -> _Status:
@@ -1437,6 +1540,18 @@ class SharedBaseSolution:
     def costmap_queries(self) -> int:
         """Costmap queries the solve made."""
     @property
+    def min_distance(self) -> float | None:
+        """With a scene: the smallest distance of a checked pair over every target's configuration
+        (m; negative for a penetration), the colliding pair's when there is one; None without a
+        scene.
+        """
+    @property
+    def closest_pair(self) -> tuple[str, str] | None:
+        """The names of that pair (a link, and a link or an obstacle); None without a scene."""
+    @property
+    def collision_queries(self) -> int:
+        """Collision queries the solve made (0 without a scene)."""
+    @property
     def joint_names(self) -> list[str]:
         """The DoFs of the whole solve: the base, then every joint by name (``simultaneous``) or
         every target's joints as ``targets[t]/name``.
@@ -1453,6 +1568,7 @@ def solve_shared_base(
     simultaneous: bool = False,
     costmap: Costmap | None = None,
     reachable_from: _ArrayLike | None = None,
+    scene: Scene | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
     q0: Sequence[_ArrayLike] | None = None,
@@ -1468,7 +1584,10 @@ def solve_shared_base(
     are one IK problem: the stacked task of every target, one Jacobian column per DoF of the union,
     the loop of ``solve`` (the weighted pseudo-inverse with the joint-limit term in its nullspace,
     clamping, the costmap's truncation of the base step, restarts) and a final check by FK of every
-    target. A target that no common base pose reaches is reported in ``reached``, with
+    target. With ``scene``, every target's configuration must be clear of it and of its robot's
+    own links: an attempt that reaches the targets in collision gives way to the next start (the
+    stacked loop does not repair it), and the solve converges only collision-free. A target that
+    no common base pose reaches is reported in ``reached``, with
     ``reachable_alone`` telling whether a solve of its own reaches it. The GIL is released while it
     solves; Ctrl-C stops it.
 
@@ -1480,6 +1599,10 @@ def solve_shared_base(
         costmap: Keeps the base centre where this (inflated) costmap is free.
         reachable_from: The robot's position (x, y): the base is kept where it can drive from
             there. Needs ``costmap``.
+        scene: Obstacles every target's configuration keeps clear of (with the margins of
+            ``solve``); every robot needs a collision model. Pass the scene's floor map
+            (``Scene.to_costmap``, inflated) as ``costmap`` too: it keeps the base out of the
+            furniture, which restarts alone rarely do.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         q0: One start configuration per target, each (dof,) in its robot's joint order (the
@@ -1493,7 +1616,8 @@ def solve_shared_base(
 
     Raises:
         InputError: Bad robots (another URDF root, a fixed base, a joint name that means another
-            joint), targets, free axes, q0 or options.
+            joint), targets, free axes, q0, scene or options.
+        UrdfError: A scene is given, but a robot has no collision model.
         StartPoseError: q0 puts the base outside the region, or ``reachable_from`` is not free.
         NoFreePoseError: On a costmap without q0, no circle sample around the targets is free.
         KeyboardInterrupt: Ctrl-C while solving.

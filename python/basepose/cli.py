@@ -1,10 +1,13 @@
 """The ``basepose`` command line.
 
   basepose demo table|corner|sweep|initial [--plot FILE] [--view FILE.html]   run one of the paper's scenes
+  basepose demo desk|shelf|deep_table|corner_table [--plot FILE] [--view FILE.html]
+                                                           a collision scene, unaware vs aware
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
                  [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
-                 [--margin M] [--json] [--view FILE.html]    one solve, or the best of every tip x target
+                 [--margin M] [--scene YAML] [--json] [--view FILE.html]
+                 one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
                  [--spacing M] [--plot FILE] [--ray [ADDRESS]]   base poses along every wall of a map
@@ -28,6 +31,8 @@ import numpy as np
 
 import basepose
 from basepose import reproduce, scenarios
+from basepose.reproduce import collisions
+from basepose.scenarios import collision as collision_scenes
 from basepose.types import Axis
 
 if TYPE_CHECKING:
@@ -100,7 +105,43 @@ def _write_view(
     print(f"3D view written to {written}", file=sys.stderr if json_output else sys.stdout)
 
 
+def _collision_demo(args: argparse.Namespace) -> int:
+    """``basepose demo`` of a collision scene: the unaware and the collision-aware answer."""
+    view_path = _view_path(args.view)
+    scene = collision_scenes.COLLISION_SCENES[args.scene]()
+    print(f"{scene.name} scene (collision-aware solve): {scene.description}")
+    run, seconds = _timed(collisions.run_collision_scene, scene)
+    for label, solution in (("unaware", run.unaware), ("aware", run.aware)):
+        print(_solution_line(label, solution))
+        hits = run.colliding(solution)
+        nearest = run.nearest(solution)
+        verdict = "in collision" if hits else "free"
+        pair = (
+            ""
+            if nearest is None
+            else f"; nearest {nearest.a} / {nearest.b} at {1e3 * nearest.distance:.1f} mm"
+        )
+        print(f"    whole body: {verdict}{pair}")
+    print(
+        f"aware: {run.aware.restarts} restarts, {run.aware.collision_queries} collision queries; "
+        f"{1e3 * seconds:.1f} ms for both solves"
+    )
+    if view_path is not None:
+        _write_view(
+            view_path, scene.robot, run.aware, scene=scene.scene, costmap=scene.costmap, target=scene.target
+        )
+    if args.plot:
+        from basepose import plot
+
+        (figure,) = collisions.collision_figures({scene.name: run}).values()
+        path = plot.save(figure, args.plot)
+        print(f"figure written to {path.resolve()}")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
+    if args.scene not in scenarios.SCENES:
+        return _collision_demo(args)
     view_path = _view_path(args.view)
     scene = scenarios.SCENES[args.scene]()
     shown: reproduce.Run | None = None
@@ -217,6 +258,14 @@ def _target(values: list[float]) -> np.ndarray:
     return target
 
 
+def _closest_text(solution: basepose.Solution) -> str | None:
+    """The nearest pair of a solve with a scene, for the text output; None without a scene."""
+    if solution.min_distance is None or solution.closest_pair is None:
+        return None
+    a, b = solution.closest_pair
+    return f"  closest pair     {a} - {b} at {solution.min_distance:.4f} m ({solution.collision_queries} collision queries)"
+
+
 def _footprint_points(values: list[str]) -> np.ndarray:
     """``--footprint`` as an (N, 2) polygon: N >= 3 points written ``x,y`` (metres, base frame), in
     one or more arguments separated by spaces or semicolons."""
@@ -254,6 +303,7 @@ def _solve(args: argparse.Namespace) -> int:
     package_dirs = [Path(d) for d in args.package_dir]
     robots = [basepose.Robot.from_urdf(Path(args.urdf), tip, package_dirs=package_dirs) for tip in tips]
     robot = robots[0]
+    scene = None if args.scene is None else basepose.Scene.from_file(Path(args.scene))
     costmap = None
     if args.map is not None:
         inflate_by = footprint if footprint is not None else _footprint(args, robot)
@@ -265,7 +315,7 @@ def _solve(args: argparse.Namespace) -> int:
     reachable_from = None if args.start is None or costmap is None else tuple(args.start)
     free = sorted(set(args.free), key=AXES.index)
     if len(robots) * len(targets) > 1 or args.rank != "joint_limit_cost":
-        return _solve_best(args, robots, targets, costmap, free, reachable_from, view_path)
+        return _solve_best(args, robots, targets, costmap, scene, free, reachable_from, view_path)
     target = targets[0]
     # The view draws the base's path, which a recorded solve keeps.
     options = basepose.SolverOptions(record=view_path is not None)
@@ -275,11 +325,14 @@ def _solve(args: argparse.Namespace) -> int:
         target,
         costmap=costmap,
         reachable_from=reachable_from,
+        scene=scene,
         free=free,
         options=options,
     )
     if view_path is not None:
-        _write_view(view_path, robot, solution, costmap=costmap, target=target, json_output=args.json)
+        _write_view(
+            view_path, robot, solution, scene=scene, costmap=costmap, target=target, json_output=args.json
+        )
     if args.json:
         print(
             json.dumps(
@@ -297,6 +350,9 @@ def _solve(args: argparse.Namespace) -> int:
                     "joint_limit_cost": solution.joint_limit_cost,
                     "costmap_queries": solution.costmap_queries,
                     "inflation_radius": None if costmap is None else costmap.inflation_radius,
+                    "min_distance": solution.min_distance,
+                    "closest_pair": None if solution.closest_pair is None else list(solution.closest_pair),
+                    "collision_queries": solution.collision_queries,
                     "seconds": seconds,
                 },
                 indent=2,
@@ -304,6 +360,9 @@ def _solve(args: argparse.Namespace) -> int:
         )
     else:
         print(_solution_line(robot.tip_link, solution, seconds))
+        closest = _closest_text(solution)
+        if closest is not None:
+            print(closest)
         if not solution.converged:
             print(f"  NOT a solution: {solution.message}; the closest configuration found:")
         for name, value in zip(robot.joint_names, solution.q, strict=True):
@@ -316,6 +375,7 @@ def _solve_best(
     robots: list[basepose.Robot],
     targets: list[np.ndarray],
     costmap: basepose.Costmap | None,
+    scene: basepose.Scene | None,
     free: list[Axis],
     reachable_from: tuple[float, ...] | None,
     view_path: Path | None,
@@ -329,12 +389,19 @@ def _solve_best(
         candidates,
         costmap=costmap,
         reachable_from=reachable_from,
+        scene=scene,
         rank=args.rank,
         current_base=None if args.start is None else tuple(args.start),
     )
     if view_path is not None:
         _write_view(
-            view_path, robots[0], choice, costmap=costmap, candidates=candidates, json_output=args.json
+            view_path,
+            robots[0],
+            choice,
+            scene=scene,
+            costmap=costmap,
+            candidates=candidates,
+            json_output=args.json,
         )
     if args.json:
         rows = []
@@ -461,7 +528,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     demo = commands.add_parser("demo", help="run one of the paper's scenes on AMIGO")
-    demo.add_argument("scene", choices=("table", "corner", "sweep", "initial"))
+    demo.add_argument(
+        "scene",
+        choices=(*scenarios.SCENES, *collision_scenes.COLLISION_SCENES),
+        help="a scene of the paper (table, corner, sweep, initial) or a collision scene, solved "
+        "without and with its furniture as obstacles of the whole body",
+    )
     demo.add_argument("--plot", metavar="FILE", help="write the scene's figure (PNG) to FILE")
     demo.add_argument(
         "--view", metavar="FILE", help="write a 3D view of the answer (one self-contained HTML file) to FILE"
@@ -519,6 +591,11 @@ def _parser() -> argparse.ArgumentParser:
         default=0.05,
         metavar="M",
         help="the safety margin added to the footprint's circumscribed radius (m, default 0.05)",
+    )
+    solve.add_argument(
+        "--scene",
+        metavar="YAML",
+        help="obstacles the whole body keeps clear of (a scene file, see basepose.Scene.from_file)",
     )
     solve.add_argument(
         "--free",

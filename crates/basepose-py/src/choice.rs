@@ -15,6 +15,7 @@ use crate::errors::{guarded, input_error};
 use crate::interrupt::{run_batch, Pending};
 use crate::region::RegionArgs;
 use crate::robot::PyRobot;
+use crate::scene::PyScene;
 use crate::solution::PySolution;
 use crate::solve::{options_argument, FreeAxes};
 
@@ -241,6 +242,9 @@ struct Entry {
 ///         measured on it.
 ///     reachable_from: The robot's position (x, y): every base is kept where it can drive from
 ///         there. Needs ``costmap``.
+///     scene: Keeps every candidate's whole body clear of these obstacles and of itself, as in
+///         ``solve``; a candidate converges only collision-free. Every robot needs a collision
+///         model.
 ///     rank: ``"joint_limit_cost"`` (the paper's criterion, section III-C), ``"travel"`` (the
 ///         shortest drive from ``current_base``), ``"clearance"`` (the largest clearance from
 ///         obstacles), or a dict of non-negative weights by those names (a weighted sum).
@@ -260,15 +264,16 @@ struct Entry {
 /// Raises:
 ///     InputError: No candidates, a bad rank or weight, a ranking by travel without
 ///         ``current_base`` or by clearance without ``costmap``, bad options or threads.
+///     UrdfError: A scene is given, but a candidate's robot has no collision model.
 ///     StartPoseError: ``reachable_from`` or ``current_base`` is not free on the costmap.
 ///     KeyboardInterrupt: Ctrl-C while solving.
 #[pyfunction]
 #[pyo3(
     signature = (
-        candidates, *, costmap = None, reachable_from = None, rank = None, current_base = None,
-        options = None, threads = None, early_exit = false
+        candidates, *, costmap = None, reachable_from = None, scene = None, rank = None,
+        current_base = None, options = None, threads = None, early_exit = false
     ),
-    text_signature = "(candidates, *, costmap=None, reachable_from=None, rank='joint_limit_cost', current_base=None, options=None, threads=None, early_exit=False)"
+    text_signature = "(candidates, *, costmap=None, reachable_from=None, scene=None, rank='joint_limit_cost', current_base=None, options=None, threads=None, early_exit=False)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_best(
@@ -276,6 +281,7 @@ pub fn solve_best(
     candidates: &Bound<'_, PyAny>,
     costmap: Option<&Bound<'_, PyAny>>,
     reachable_from: Option<&Bound<'_, PyAny>>,
+    scene: Option<&Bound<'_, PyAny>>,
     rank: Option<&Bound<'_, PyAny>>,
     current_base: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
@@ -301,6 +307,7 @@ pub fn solve_best(
     let options = options_argument(options)?;
     let threads = threads.map(|n| count(n, "threads", 1, MAX_THREADS)).transpose()?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
+    let scene = PyScene::argument(scene)?;
     let candidates: Vec<Candidate<'_>> = parts
         .iter()
         .map(|(robot, task)| Candidate {
@@ -318,6 +325,9 @@ pub fn solve_best(
                 .with_interrupt(stop);
             if let Some(position) = current_base {
                 best_of = best_of.current_base(position);
+            }
+            if let Some(scene) = scene.as_deref() {
+                best_of = best_of.with_scene(scene);
             }
             best_of.solve(threads, None)
         })

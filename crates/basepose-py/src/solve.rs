@@ -11,6 +11,7 @@ use crate::interrupt::{run_batch, InlineProgress, Pending, Progress};
 use crate::options::PySolverOptions;
 use crate::region::RegionArgs;
 use crate::robot::PyRobot;
+use crate::scene::PyScene;
 use crate::solution::{PyBatchSolution, PySolution};
 
 /// Batches of at most this many tasks are solved on the calling thread: starting the worker
@@ -59,17 +60,23 @@ impl FreeAxes {
     }
 }
 
-/// A solver for `robot`, keeping the base in `region`.
+/// A solver for `robot`, keeping the base in `region` and the body clear of `scene` when it is
+/// given.
 pub fn solver_for<'a>(
     robot: &'a basepose::Robot,
     options: basepose::SolverOptions,
     region: basepose::BaseRegion<'a>,
+    scene: Option<&'a basepose::Scene>,
 ) -> basepose::Result<basepose::Solver<'a>> {
     let solver = basepose::Solver::new(robot, options)?;
-    Ok(match region.free_space() {
+    let solver = match region.free_space() {
         Some(space) => solver.with_free_space(space),
         None => solver,
-    })
+    };
+    match scene {
+        Some(scene) => solver.with_scene(scene),
+        None => Ok(solver),
+    }
 }
 
 /// Solves the whole-body IK for one target: where to park the base and how to hold the arm.
@@ -89,6 +96,12 @@ pub fn solver_for<'a>(
 ///     reachable_from: The robot's position (x, y): the base is kept in the part of the
 ///         costmap's free space connected to it (a base pose the robot cannot drive to is
 ///         refused), and starts there. Needs ``costmap``; computed once per costmap.
+///     scene: Keeps the whole body clear of these obstacles (in the map frame, as the costmap),
+///         and of itself with ``SolverOptions.self_collision``: the pose is repaired while the
+///         task holds it when it is reached in collision, and ``converged`` needs every link at
+///         least ``SolverOptions.collision_margin`` from every obstacle and no two checked links
+///         touching (``Solution.min_distance`` and ``closest_pair`` report the nearest pair). The
+///         robot needs a collision model. An empty ``Scene()`` checks self-collision alone.
 ///     free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
 ///         ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
 ///     free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
@@ -98,7 +111,8 @@ pub fn solver_for<'a>(
 ///     Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 ///
 /// Raises:
-///     InputError: A bad target, q0, free axis or option (for this robot).
+///     InputError: A bad target, q0, free axis, scene or option (for this robot).
+///     UrdfError: A scene is given, but the robot has no collision model.
 ///     StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
 ///         ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
 ///     NoFreePoseError: On a costmap without q0, no circle sample around the target is free (and
@@ -107,10 +121,10 @@ pub fn solver_for<'a>(
 #[pyfunction]
 #[pyo3(
     signature = (
-        robot, target, q0 = None, *, costmap = None, reachable_from = None, free = None,
-        free_frame = "world", options = None
+        robot, target, q0 = None, *, costmap = None, reachable_from = None, scene = None,
+        free = None, free_frame = "world", options = None
     ),
-    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, free=(), free_frame='world', options=None)"
+    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
@@ -120,6 +134,7 @@ pub fn solve(
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<&Bound<'_, PyAny>>,
     reachable_from: Option<&Bound<'_, PyAny>>,
+    scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     options: Option<&Bound<'_, PyAny>>,
@@ -131,13 +146,14 @@ pub fn solve(
     let task = guarded(|| free.task(target))?;
     let q0 = q0.map(|q0| finite_vector(q0, "q0", robot.dof())).transpose()?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
+    let scene = PyScene::argument(scene)?;
     let pending = Pending::default();
     let ctrl_c = || pending.signalled();
     let solution = py.detach(|| {
         guarded(|| {
             let reachable = region.resolve()?;
             let within = region.within(reachable.as_ref());
-            let solver = solver_for(&robot, options, within)?.with_interrupt(&ctrl_c);
+            let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(&ctrl_c);
             let start = match &q0 {
                 Some(q0) => DVector::from_column_slice(q0),
                 None => within.default_start(&robot, &task)?,
@@ -165,6 +181,7 @@ pub fn solve(
 ///     costmap: Keeps the base centre where this (inflated) costmap is free.
 ///     reachable_from: The robot's position (x, y): every base is kept where it can drive from
 ///         there (as in ``solve``). Needs ``costmap``.
+///     scene: Keeps the whole body clear of these obstacles, as in ``solve``.
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
@@ -176,16 +193,17 @@ pub fn solve(
 ///     BatchSolution: The results as arrays, one row per target.
 ///
 /// Raises:
-///     InputError: Bad targets, starts, free axes, options or threads; a target's own error
-///         names its index (``targets[3]: ...``).
+///     InputError: Bad targets, starts, free axes, scene, options or threads; a target's own
+///         error names its index (``targets[3]: ...``).
+///     UrdfError: A scene is given, but the robot has no collision model.
 ///     KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
 #[pyfunction]
 #[pyo3(
     signature = (
-        robot, targets, q0 = None, *, costmap = None, reachable_from = None, free = None,
-        free_frame = "world", options = None, threads = None, progress = None
+        robot, targets, q0 = None, *, costmap = None, reachable_from = None, scene = None,
+        free = None, free_frame = "world", options = None, threads = None, progress = None
     ),
-    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
+    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_many(
@@ -195,6 +213,7 @@ pub fn solve_many(
     q0: Option<&Bound<'_, PyAny>>,
     costmap: Option<&Bound<'_, PyAny>>,
     reachable_from: Option<&Bound<'_, PyAny>>,
+    scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     options: Option<&Bound<'_, PyAny>>,
@@ -213,6 +232,7 @@ pub fn solve_many(
         .collect::<PyResult<Vec<_>>>()?;
     let given_starts = batch_starts(&robot, q0, tasks.len())?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
+    let scene = PyScene::argument(scene)?;
     let reachable = py.detach(|| guarded(|| region.resolve()))?;
     let within = region.within(reachable.as_ref());
     let starts = |tasks: &[Task]| match &given_starts {
@@ -226,7 +246,8 @@ pub fn solve_many(
         let pending = Pending::default();
         let ctrl_c = || pending.signalled();
         let mut reporter = InlineProgress::new(progress.as_ref(), tasks.len());
-        let solver = guarded(|| solver_for(&robot, options, within))?.with_interrupt(&ctrl_c);
+        let solver =
+            guarded(|| solver_for(&robot, options, within, scene.as_deref()))?.with_interrupt(&ctrl_c);
         let starts = guarded(|| starts(&tasks))?;
         let mut results = Vec::with_capacity(tasks.len());
         for (i, task) in tasks.iter().enumerate() {
@@ -243,7 +264,7 @@ pub fn solve_many(
         py.detach(|| {
             run_batch(tasks.len(), progress.as_ref(), |stop, done| {
                 guarded(|| {
-                    let solver = solver_for(&robot, options, within)?.with_interrupt(stop);
+                    let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(stop);
                     solver.solve_many(&tasks, &starts(&tasks)?, threads, Some(done))
                 })
             })

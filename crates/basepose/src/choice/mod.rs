@@ -15,6 +15,7 @@ mod score;
 use crate::error::{Error, Result};
 use crate::region::BaseRegion;
 use crate::robot::Robot;
+use crate::scene::Scene;
 use crate::solver::{in_turns, thread_pool, Interrupt, Solution, Solver, SolverOptions};
 use crate::task::Task;
 use score::Scorer;
@@ -168,6 +169,7 @@ pub struct BestOf<'a> {
     candidates: &'a [Candidate<'a>],
     options: SolverOptions,
     region: BaseRegion<'a>,
+    scene: Option<&'a Scene>,
     rank: Rank,
     current_base: Option<[f64; 2]>,
     early_exit: bool,
@@ -180,6 +182,7 @@ impl std::fmt::Debug for BestOf<'_> {
             .field("candidates", &self.candidates.len())
             .field("options", &self.options)
             .field("region", &self.region)
+            .field("scene", &self.scene.map(Scene::len))
             .field("rank", &self.rank)
             .field("current_base", &self.current_base)
             .field("early_exit", &self.early_exit)
@@ -196,6 +199,7 @@ impl<'a> BestOf<'a> {
             candidates,
             options,
             region: BaseRegion::Anywhere,
+            scene: None,
             rank: Rank::default(),
             current_base: None,
             early_exit: false,
@@ -207,6 +211,14 @@ impl<'a> BestOf<'a> {
     /// clearance are measured on.
     pub fn within(mut self, region: BaseRegion<'a>) -> Self {
         self.region = region;
+        self
+    }
+
+    /// Keeps every candidate's whole body clear of `scene` and of itself, as
+    /// [`Solver::with_scene`] does (each candidate's robot needs a collision model: the solve
+    /// fails with [`Error::NoCollisionModel`] otherwise).
+    pub fn with_scene(mut self, scene: &'a Scene) -> Self {
+        self.scene = Some(scene);
         self
     }
 
@@ -245,6 +257,9 @@ impl<'a> BestOf<'a> {
         let mut solver = Solver::new(robot, self.options.clone())?;
         if let Some(space) = self.region.free_space() {
             solver = solver.with_free_space(space);
+        }
+        if let Some(scene) = self.scene {
+            solver = solver.with_scene(scene)?;
         }
         if let Some(stop) = self.interrupt {
             solver = solver.with_interrupt(stop);
