@@ -1,12 +1,12 @@
 """The ``basepose`` command line.
 
-  basepose demo table|corner|sweep|initial [--plot FILE]   run one of the paper's scenes
-  basepose demo desk|shelf|deep_table|corner_table [--plot FILE]
+  basepose demo table|corner|sweep|initial [--plot FILE] [--view FILE.html]   run one of the paper's scenes
+  basepose demo desk|shelf|deep_table|corner_table [--plot FILE] [--view FILE.html]
                                                            a collision scene, unaware vs aware
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
                  [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
-                 [--margin M] [--scene YAML] [--json]
+                 [--margin M] [--scene YAML] [--json] [--view FILE.html]
                  one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
@@ -78,8 +78,36 @@ def _timed(function: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> tuple
     return value, time.perf_counter() - start
 
 
+def _view_path(value: str | None) -> Path | None:
+    """``--view FILE``, checked before solving: its folder must exist."""
+    if value is None:
+        return None
+    path = Path(value)
+    if not path.parent.is_dir():
+        raise UsageError(f"--view {value}: the folder {path.parent} does not exist")
+    return path
+
+
+def _write_view(
+    path: Path,
+    robot: basepose.Robot,
+    solution: basepose.Solution | basepose.Choice,
+    *,
+    scene: basepose.Scene | None = None,
+    costmap: basepose.Costmap | None = None,
+    target: np.ndarray | None = None,
+    candidates: list[basepose.Candidate] | None = None,
+    json_output: bool = False,
+) -> None:
+    """Writes the 3D view and says where (on stderr when stdout carries JSON)."""
+    view = basepose.view(robot, solution, scene=scene, costmap=costmap, target=target, candidates=candidates)
+    written = view.save_html(path).resolve()
+    print(f"3D view written to {written}", file=sys.stderr if json_output else sys.stdout)
+
+
 def _collision_demo(args: argparse.Namespace) -> int:
     """``basepose demo`` of a collision scene: the unaware and the collision-aware answer."""
+    view_path = _view_path(args.view)
     scene = collision_scenes.COLLISION_SCENES[args.scene]()
     print(f"{scene.name} scene (collision-aware solve): {scene.description}")
     run, seconds = _timed(collisions.run_collision_scene, scene)
@@ -98,6 +126,10 @@ def _collision_demo(args: argparse.Namespace) -> int:
         f"aware: {run.aware.restarts} restarts, {run.aware.collision_queries} collision queries; "
         f"{1e3 * seconds:.1f} ms for both solves"
     )
+    if view_path is not None:
+        _write_view(
+            view_path, scene.robot, run.aware, scene=scene.scene, costmap=scene.costmap, target=scene.target
+        )
     if args.plot:
         from basepose import plot
 
@@ -110,7 +142,9 @@ def _collision_demo(args: argparse.Namespace) -> int:
 def _demo(args: argparse.Namespace) -> int:
     if args.scene not in scenarios.SCENES:
         return _collision_demo(args)
+    view_path = _view_path(args.view)
     scene = scenarios.SCENES[args.scene]()
+    shown: reproduce.Run | None = None
     print(f"{scene.name} scene (paper section {scene.section}): {scene.description}")
     figure = None
     if args.scene == "table":
@@ -125,6 +159,7 @@ def _demo(args: argparse.Namespace) -> int:
         )
         if args.plot:
             figure = _table_figure(scene, runs)
+        shown = runs[0]
     elif args.scene == "corner":
         runs, seconds = _timed(reproduce.run_corner, scene=scene)
         for run in runs:
@@ -135,6 +170,7 @@ def _demo(args: argparse.Namespace) -> int:
             f"4 fixed grasp vectors: 4 solves, {fixed} iterations; yaw free: 1 solve, {free} iterations "
             f"(paper: 89); {1e3 * seconds:.1f} ms for all {len(runs)} solves"
         )
+        shown = next(run for run in runs if run.label == "yaw free")
         if args.plot:
             from basepose import plot
 
@@ -147,6 +183,8 @@ def _demo(args: argparse.Namespace) -> int:
         for gain, run in zip(gains, runs, strict=True):
             print(_solution_line(f"gain {gain:g}", run.solution))
         print(f"{1e3 * seconds:.1f} ms for all {len(runs)} solves")
+        default_gain = basepose.SolverOptions().joint_limit_gain
+        shown = runs[list(gains).index(default_gain)] if default_gain in gains else runs[-1]
         if args.plot:
             from basepose import plot
 
@@ -166,6 +204,7 @@ def _demo(args: argparse.Namespace) -> int:
             f"  random starts    median {np.median(its):g}, max {max(its)} iterations over {len(its)} starts "
             f"({sum(run.solution.converged for run in comparison.random)} converged); {1e3 * seconds:.1f} ms"
         )
+        shown = comparison.circle
         if args.plot:
             from basepose import plot
 
@@ -175,6 +214,15 @@ def _demo(args: argparse.Namespace) -> int:
 
         path = plot.save(figure, args.plot)
         print(f"figure written to {path.resolve()}")
+    if view_path is not None and shown is not None:
+        _write_view(
+            view_path,
+            scene.robot,
+            shown.solution,
+            scene=scene.solids,
+            costmap=scene.costmap,
+            target=scene.targets[shown.label],
+        )
     return 0
 
 
@@ -246,6 +294,7 @@ def _footprint(args: argparse.Namespace, robot: basepose.Robot) -> basepose.Robo
 
 
 def _solve(args: argparse.Namespace) -> int:
+    view_path = _view_path(args.view)
     targets = [_target(values) for values in args.target]
     tips = list(dict.fromkeys(args.tip))
     if args.footprint is not None and args.radius is not None:
@@ -266,11 +315,24 @@ def _solve(args: argparse.Namespace) -> int:
     reachable_from = None if args.start is None or costmap is None else tuple(args.start)
     free = sorted(set(args.free), key=AXES.index)
     if len(robots) * len(targets) > 1 or args.rank != "joint_limit_cost":
-        return _solve_best(args, robots, targets, costmap, scene, free, reachable_from)
+        return _solve_best(args, robots, targets, costmap, scene, free, reachable_from, view_path)
     target = targets[0]
+    # The view draws the base's path, which a recorded solve keeps.
+    options = basepose.SolverOptions(record=view_path is not None)
     solution, seconds = _timed(
-        basepose.solve, robot, target, costmap=costmap, reachable_from=reachable_from, scene=scene, free=free
+        basepose.solve,
+        robot,
+        target,
+        costmap=costmap,
+        reachable_from=reachable_from,
+        scene=scene,
+        free=free,
+        options=options,
     )
+    if view_path is not None:
+        _write_view(
+            view_path, robot, solution, scene=scene, costmap=costmap, target=target, json_output=args.json
+        )
     if args.json:
         print(
             json.dumps(
@@ -316,9 +378,10 @@ def _solve_best(
     scene: basepose.Scene | None,
     free: list[Axis],
     reachable_from: tuple[float, ...] | None,
+    view_path: Path | None,
 ) -> int:
     """``basepose solve`` with several tips or targets: every tip x target a candidate, the best
-    by ``--rank`` (``--json``: every candidate)."""
+    by ``--rank`` (``--json``: every candidate; ``--view``: every candidate's base pose in 3D)."""
     pairs = [(robot, t) for robot in robots for t in range(len(targets))]
     candidates = [basepose.Candidate(robot, targets[t], free=free) for robot, t in pairs]
     choice, seconds = _timed(
@@ -330,6 +393,16 @@ def _solve_best(
         rank=args.rank,
         current_base=None if args.start is None else tuple(args.start),
     )
+    if view_path is not None:
+        _write_view(
+            view_path,
+            robots[0],
+            choice,
+            scene=scene,
+            costmap=costmap,
+            candidates=candidates,
+            json_output=args.json,
+        )
     if args.json:
         rows = []
         for i, ((robot, t), solution) in enumerate(zip(pairs, choice.solutions, strict=True)):
@@ -462,6 +535,9 @@ def _parser() -> argparse.ArgumentParser:
         "without and with its furniture as obstacles of the whole body",
     )
     demo.add_argument("--plot", metavar="FILE", help="write the scene's figure (PNG) to FILE")
+    demo.add_argument(
+        "--view", metavar="FILE", help="write a 3D view of the answer (one self-contained HTML file) to FILE"
+    )
     demo.set_defaults(run=_demo)
 
     solve = commands.add_parser("solve", help="solve one base-pose problem")
@@ -547,6 +623,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     solve.add_argument(
         "--json", action="store_true", help="print the solution (several candidates: every one) as JSON"
+    )
+    solve.add_argument(
+        "--view", metavar="FILE", help="write a 3D view of the answer (one self-contained HTML file) to FILE"
     )
     solve.set_defaults(run=_solve)
 
