@@ -3,7 +3,8 @@
 
 use nalgebra::{Matrix3xX, Point3, Vector3};
 
-use super::query::{CollisionQuery, PairContact, Partner};
+use super::contact::{PairContact, Partner};
+use super::query::CollisionQuery;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::robot::{Base, Robot};

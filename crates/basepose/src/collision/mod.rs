@@ -22,10 +22,12 @@
 
 mod bounds;
 mod build;
+mod contact;
 mod epa;
 mod gradient;
 mod model;
 mod narrow;
+mod nearest;
 mod pairs;
 mod query;
 mod robot;
@@ -33,8 +35,9 @@ mod sampling;
 mod srdf;
 
 pub(crate) use build::{build_model, ModelInputs};
+pub use contact::{Margins, PairContact, Partner};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
 pub(crate) use narrow::Narrow;
-pub use query::{CollisionQuery, Margins, PairContact, Partner};
+pub use query::CollisionQuery;
 pub use sampling::{SampledPairs, MAX_COLLISION_SAMPLES};
 pub use srdf::{read_srdf_file, read_srdf_pairs, SrdfPair};

@@ -1,5 +1,6 @@
 //! Collision queries at a configuration: which checked pairs are within a margin, whether any
-//! is, and the nearest pair; reusable working memory so that a solver's loop allocates nothing.
+//! is, and (`nearest.rs`) the nearest pair; reusable working memory so that a solver's loop
+//! allocates nothing.
 //!
 //! # How a query runs
 //! 1. One pass over the chain gives every body's frame ([`Robot::body_frames_into`]); each shape's
@@ -15,66 +16,25 @@
 //! Pairs of links on the same body were computed when the model was built and are only moved
 //! into the world frame.
 
-use nalgebra::{Point3, Unit};
 use parry3d_f64::math::{Pose, Vector};
 
 use super::bounds::{pose_of_frame, Bounds, Obb};
+use super::contact::{moved, Margins, PairContact, Partner};
 use super::model::CollisionModel;
 use super::narrow::Narrow;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::geometry::Contact;
 use crate::robot::Robot;
 use crate::scene::Scene;
 
-/// The second member of a pair: another link of the robot or an obstacle of the scene.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Partner {
-    /// A link: its index in [`CollisionModel::links`].
-    Link(usize),
-    /// An obstacle: its index in [`Scene::obstacles`].
-    Obstacle(usize),
-}
-
-/// The signed distance of a checked pair at a configuration, in the world (map) frame: the
-/// minimum over the shapes of both members.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PairContact {
-    /// The link (index in [`CollisionModel::links`]); for a pair of links, the one earlier in
-    /// the URDF.
-    pub a: usize,
-    /// The other link, or the obstacle.
-    pub b: Partner,
-    /// The shape of `a` where the minimum is attained (index in [`CollisionModel::shapes`]).
-    pub shape_a: usize,
-    /// The shape of `b` where it is attained: an index in [`CollisionModel::shapes`] for a link,
-    /// the part's index in [`crate::Obstacle::parts`] for an obstacle.
-    pub shape_b: usize,
-    /// The distance, the witness points and the normal from `a` to `b` (see [`Contact`]).
-    pub contact: Contact,
-}
-
-impl PairContact {
-    /// The names of both members: link names, or the obstacle's name from `scene`.
-    pub fn names<'a>(&self, model: &'a CollisionModel, scene: Option<&'a Scene>) -> (&'a str, &'a str) {
-        let b = match self.b {
-            Partner::Link(link) => model.links[link].name.as_str(),
-            Partner::Obstacle(o) => scene
-                .and_then(|s| s.obstacles().get(o))
-                .map_or("<obstacle>", |o| o.name()),
-        };
-        (model.links[self.a].name.as_str(), b)
-    }
-}
-
 /// One part of an obstacle, posed for the query.
 #[derive(Clone, Copy, Debug)]
-struct PartEntry {
-    obstacle: u32,
-    part: u32,
-    pose: Pose,
-    bounds: Bounds,
-    obb: Obb,
+pub(super) struct PartEntry {
+    pub(super) obstacle: u32,
+    pub(super) part: u32,
+    pub(super) pose: Pose,
+    pub(super) bounds: Bounds,
+    pub(super) obb: Obb,
 }
 
 /// A collision query for one robot: the working memory of every query, reused from call to
@@ -112,21 +72,21 @@ pub struct CollisionQuery<'r> {
     pub(super) robot: &'r Robot,
     pub(super) model: &'r CollisionModel,
     pub(super) frames: Vec<Frame>,
-    body_poses: Vec<Pose>,
-    shape_poses: Vec<Pose>,
-    shape_bounds: Vec<Bounds>,
-    shape_obbs: Vec<Obb>,
-    link_bounds: Vec<Bounds>,
-    robot_bounds: Bounds,
-    parts: Vec<PartEntry>,
-    contacts: Vec<PairContact>,
-    candidates: Vec<(f64, u32, u32)>,
+    pub(super) body_poses: Vec<Pose>,
+    pub(super) shape_poses: Vec<Pose>,
+    pub(super) shape_bounds: Vec<Bounds>,
+    pub(super) shape_obbs: Vec<Obb>,
+    pub(super) link_bounds: Vec<Bounds>,
+    pub(super) robot_bounds: Bounds,
+    pub(super) parts: Vec<PartEntry>,
+    pub(super) contacts: Vec<PairContact>,
+    pub(super) candidates: Vec<(f64, u32, u32)>,
     /// For each pair of shapes of a moving pair of links, the direction GJK ended with last
     /// time (zero before the first): where it starts next time.
-    directions: Vec<Vector>,
+    pub(super) directions: Vec<Vector>,
     /// Where each moving pair's shape pairs start in `directions`.
-    slots: Vec<u32>,
-    narrow: Narrow,
+    pub(super) slots: Vec<u32>,
+    pub(super) narrow: Narrow,
 }
 
 impl<'r> CollisionQuery<'r> {
@@ -379,86 +339,8 @@ impl<'r> CollisionQuery<'r> {
         Ok(false)
     }
 
-    /// The nearest checked pair at `q`, however far (`None` when nothing is checked: a single
-    /// collision link and no obstacle). Pairs are visited nearest box first and the search stops
-    /// at the first whose boxes are farther than the nearest distance found.
-    ///
-    /// # Errors
-    /// As [`CollisionQuery::collisions`].
-    pub fn min_distance(&mut self, q: &[f64], scene: Option<&Scene>) -> Result<Option<PairContact>> {
-        self.min_distance_among(q, scene, true, true)
-    }
-
-    /// [`CollisionQuery::min_distance`] over the robot's own pairs only when `self_pairs`, and
-    /// among them the pairs on one body only when `constant_pairs`.
-    ///
-    /// # Errors
-    /// As [`CollisionQuery::collisions`].
-    pub fn min_distance_among(
-        &mut self,
-        q: &[f64],
-        scene: Option<&Scene>,
-        self_pairs: bool,
-        constant_pairs: bool,
-    ) -> Result<Option<PairContact>> {
-        self.update(q)?;
-        let model = self.model;
-        let constant = if self_pairs && constant_pairs {
-            model.constant.first()
-        } else {
-            None
-        };
-        let mut best: Option<PairContact> = constant.map(|pair| PairContact {
-            a: pair.a as usize,
-            b: Partner::Link(pair.b as usize),
-            shape_a: pair.shape_a as usize,
-            shape_b: pair.shape_b as usize,
-            contact: moved(&pair.contact, &self.frames[pair.body as usize]),
-        });
-        // Candidates: (box distance, link, pair index) for moving pairs (link = u32::MAX), and
-        // (box distance, link, part) for obstacle parts.
-        self.candidates.clear();
-        let moving = if self_pairs { model.moving.as_slice() } else { &[] };
-        for (k, &[a, b]) in moving.iter().enumerate() {
-            let d = self.link_bounds[a as usize].distance(&self.link_bounds[b as usize]);
-            self.candidates.push((d, u32::MAX, k as u32));
-        }
-        if let Some(scene) = scene {
-            self.prepare_scene(scene, f64::INFINITY);
-            for (p, part) in self.parts.iter().enumerate() {
-                for l in 0..model.links.len() {
-                    let d = self.link_bounds[l].distance(&part.bounds);
-                    self.candidates.push((d, l as u32, p as u32));
-                }
-            }
-        }
-        self.candidates.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-        for k in 0..self.candidates.len() {
-            let (bound, link, index) = self.candidates[k];
-            let limit = best.map_or(f64::INFINITY, |b| b.contact.distance);
-            // Boxes that touch may hide a deeper overlap than the deepest found so far.
-            if bound > limit.max(0.0) {
-                break;
-            }
-            let found = if link == u32::MAX {
-                self.link_pair(index as usize, limit)?
-            } else if let Some(scene) = scene {
-                let p = index as usize;
-                self.obstacle_pair(scene, link as usize, p..p + 1, limit)?
-            } else {
-                None
-            };
-            if let Some(found) = found {
-                if best.map_or(true, |b| found.contact.distance < b.contact.distance) {
-                    best = Some(found);
-                }
-            }
-        }
-        Ok(best)
-    }
-
     /// The nearest pair of shapes of the moving pair of links `k` within `limit`.
-    fn link_pair(&mut self, k: usize, limit: f64) -> Result<Option<PairContact>> {
+    pub(super) fn link_pair(&mut self, k: usize, limit: f64) -> Result<Option<PairContact>> {
         let model = self.model;
         let [a, b] = model.moving[k].map(|l| l as usize);
         let mut best: Option<PairContact> = None;
@@ -502,7 +384,7 @@ impl<'r> CollisionQuery<'r> {
 
     /// The nearest pair of a shape of `link` and one of the parts `parts` (of one obstacle)
     /// within `limit`.
-    fn obstacle_pair(
+    pub(super) fn obstacle_pair(
         &mut self,
         scene: &Scene,
         link: usize,
@@ -573,7 +455,7 @@ impl<'r> CollisionQuery<'r> {
 
     /// Poses the scene's parts that lie within `margin` of the robot's box (all of them for an
     /// infinite margin), in obstacle order.
-    fn prepare_scene(&mut self, scene: &Scene, margin: f64) {
+    pub(super) fn prepare_scene(&mut self, scene: &Scene, margin: f64) {
         self.parts.clear();
         for (o, obstacle) in scene.obstacles().iter().enumerate() {
             for (p, part) in obstacle.parts().iter().enumerate() {
@@ -599,58 +481,4 @@ impl<'r> CollisionQuery<'r> {
 fn part_shape<'s>(scene: &'s Scene, part: &PartEntry) -> (&'s crate::geometry::Shape, usize) {
     let obstacle = &scene.obstacles()[part.obstacle as usize];
     (obstacle.parts()[part.part as usize].shape(), part.part as usize)
-}
-
-/// A contact in a body's frame, moved into the world by the body's frame.
-fn moved(contact: &Contact, frame: &Frame) -> Contact {
-    let point = |p: &Point3<f64>| Point3::from(frame.rotation * p.coords + frame.translation);
-    Contact {
-        distance: contact.distance,
-        point_a: point(&contact.point_a),
-        point_b: point(&contact.point_b),
-        normal: Unit::new_unchecked(frame.rotation * contact.normal.into_inner()),
-    }
-}
-
-/// The margins of [`CollisionQuery::collisions_within`] and
-/// [`CollisionQuery::in_collision_within`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Margins {
-    /// The margin of the robot's own pairs; `None` skips them.
-    pub self_pairs: Option<f64>,
-    /// Whether the robot's own pairs include those whose distance cannot change (links on one
-    /// body, see [`CollisionModel::constant_pairs`]).
-    pub constant_pairs: bool,
-    /// The margin of the pairs of a link and an obstacle.
-    pub obstacles: f64,
-}
-
-impl Margins {
-    /// The same margin for every pair.
-    pub fn same(margin: f64) -> Self {
-        Margins {
-            self_pairs: Some(margin),
-            constant_pairs: true,
-            obstacles: margin,
-        }
-    }
-
-    fn check(&self) -> Result<()> {
-        if let Some(margin) = self.self_pairs {
-            check_margin(margin)?;
-        }
-        check_margin(self.obstacles)
-    }
-}
-
-fn check_margin(margin: f64) -> Result<()> {
-    if margin.is_finite() && margin >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            "margin",
-            margin,
-            "must be finite and >= 0 (metres)",
-        ))
-    }
 }

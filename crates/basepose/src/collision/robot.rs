@@ -5,10 +5,11 @@ use std::sync::Arc;
 
 use nalgebra::Isometry3;
 
+use super::contact::PairContact;
 use super::model::DisabledReason;
 use super::narrow::Narrow;
 use super::pairs::disable;
-use super::query::{CollisionQuery, PairContact};
+use super::query::CollisionQuery;
 use super::sampling::SampledPairs;
 use crate::error::{Error, Result};
 use crate::robot::Robot;
