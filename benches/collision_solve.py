@@ -143,9 +143,6 @@ class Region:
     low: np.ndarray
     high: np.ndarray
 
-    def contains(self, p: np.ndarray) -> bool:
-        return bool(np.all(p >= self.low) and np.all(p < self.high))
-
 
 def table(rng: np.random.Generator) -> tuple[list[Box], Region]:
     """A random table in front of the origin, and the region above its top."""
@@ -359,8 +356,14 @@ class Task:
 def make_tasks(
     robot: basepose.Robot, check: CoalCheck, kind: str, count: int, seed: int, max_draws: int = 2_000_000
 ) -> list[Task]:
-    """``count`` tasks of one scene kind, seeded."""
+    """``count`` tasks of one scene kind, seeded. The configurations are drawn as
+    ``Robot.random_configuration`` draws them (every joint uniform within its limits, unbounded
+    ones in [-pi, pi]), the base in a box before the region facing it within 1 rad, in batches."""
     rng = np.random.default_rng(seed)
+    low, high = robot.lower.copy(), robot.upper.copy()
+    unbounded = ~(np.isfinite(low) & np.isfinite(high))
+    low[unbounded], high[unbounded] = -math.pi, math.pi
+    low[2], high[2] = -1.0, 1.0
     tasks = []
     while len(tasks) < count:
         boxes, region = SCENES[kind](rng)
@@ -369,19 +372,25 @@ def make_tasks(
             scene.add_box(name, size, placement)
         costmap = scene.to_costmap(0.05, z_range=(0.0, 2.0)).inflate(robot, 0.05)
         check.set_scene(boxes)
-        base_x = (region.low[0] - 1.4, region.low[0] - 0.1)
-        base_y = (region.low[1] - 0.5, region.high[1] + 0.5)
-        for _ in range(max_draws):
-            q = robot.random_configuration(rng, base_x=base_x, base_y=base_y)
-            q[2] = rng.uniform(-1.0, 1.0)
-            if not region.contains(robot.fk(q)[:3, 3]) or not costmap.is_free(q[0], q[1]):
-                continue
-            if basepose_collides(robot, q, scene, MARGIN + 0.005) or check.collision(q):
-                continue
-            target = robot.fk(q)
-            start = basepose.default_start(robot, target, costmap=costmap)
-            tasks.append(Task(boxes, scene, costmap, target, start, q))
-            break
+        low[0], high[0] = region.low[0] - 1.4, region.low[0] - 0.1
+        low[1], high[1] = region.low[1] - 0.5, region.high[1] + 0.5
+        (x0, y0, z0), (x1, y1, z1) = region.low.tolist(), region.high.tolist()
+        for _ in range(0, max_draws, 1024):
+            found = None
+            for q in rng.uniform(low, high, size=(1024, robot.dof)):
+                tip = robot.fk(q)
+                x, y, z = tip[0, 3], tip[1, 3], tip[2, 3]
+                if not (x0 <= x < x1 and y0 <= y < y1 and z0 <= z < z1) or not costmap.is_free(q[0], q[1]):
+                    continue
+                if basepose_collides(robot, q, scene, MARGIN + 0.005) or check.collision(q):
+                    continue
+                found = q
+                break
+            if found is not None:
+                target = robot.fk(found)
+                start = basepose.default_start(robot, target, costmap=costmap)
+                tasks.append(Task(boxes, scene, costmap, target, start, found))
+                break
         else:
             raise RuntimeError(f"no collision-free configuration reaching the {kind} in {max_draws} draws")
     return tasks
@@ -568,26 +577,53 @@ def load() -> str:
 
 def row(robot: str, kind: str, run: Run, aware: Run) -> str:
     if run.error:
-        return f"| {robot} | {kind} | {run.solver} | could not run: `{run.error}` | | | | | | | |"
+        return f"| {robot} | {kind} | {run.solver} | could not run: `{run.error}` | | | | | | | | |"
     times = np.array(run.times) * 1e6
     checks = np.array(run.checks)
-    successes = max(1, int(np.sum(run.verified)))
-    per_success = checks.sum() / successes
-    aware_per_success = np.sum(aware.checks) / max(1, int(np.sum(aware.verified)))
-    ratio = "1" if run is aware else f"{per_success / aware_per_success:.2f}x"
-    iterations = f"{np.median(run.iterations):.0f}" if any(run.iterations) else "not reported"
     failures = ", ".join(f"{k} {v}" for k, v in sorted(run.failures.items()))
+    iterations = f"{np.median(run.iterations):.0f}" if any(run.iterations) else "not reported"
+    if checks.sum() == 0:
+        check_cells = "none | none | none | "
+    else:
+        per_success = checks.sum() / max(1, int(np.sum(run.verified)))
+        aware_per_success = np.sum(aware.checks) / max(1, int(np.sum(aware.verified)))
+        ratio = "1" if run is aware else f"{per_success / aware_per_success:.2f}"
+        check_cells = f"{np.median(checks):.0f} | {np.mean(checks):.1f} | {per_success:.1f} | {ratio}"
     return (
         f"| {robot} | {kind} | {run.solver} | {100 * run.success:.1f}% | {run.false_claims}"
         f"{f' ({failures})' if failures else ''} | {np.median(times):.0f} | {np.percentile(times, 90):.0f} "
-        f"| {iterations} | {np.median(checks):.0f} | {np.mean(checks):.1f} | {per_success:.1f} | {ratio} |"
+        f"| {iterations} | {check_cells} |"
     )
+
+
+def summary(robot: str, kind: str, runs: list[Run]) -> str:
+    """The key figures of one robot and scene kind in a sentence."""
+    aware, unaware = runs[0], runs[1]
+    converged = int(np.sum(unaware.claimed))
+    colliding = unaware.failures.get("collision_free", 0)
+    text = (
+        f"- {robot} {kind}: collision-aware {100 * aware.success:.1f}% verified, {aware.false_claims} false converged, "
+        f"median {np.median(aware.times) * 1e6:.0f} µs, {np.median(aware.iterations):.0f} iterations, "
+        f"{np.median(aware.checks):.0f} collision queries (mean {np.mean(aware.checks):.1f}); "
+        f"unaware: {colliding} of its {converged} converged answers collide ({100 * colliding / max(1, converged):.1f}%)"
+    )
+    per_success = np.sum(aware.checks) / max(1, int(np.sum(aware.verified)))
+    for run in runs[2:]:
+        if run.error:
+            continue
+        theirs = np.sum(run.checks) / max(1, int(np.sum(run.verified)))
+        text += (
+            f"; {run.solver.split(' ', 1)[0]} {100 * run.success:.1f}%, median {np.median(run.times) * 1e6:.0f} µs, "
+            f"{theirs:.2f} checks per success against the aware solve's {per_success:.2f} "
+            f"(the aware solve needs {per_success / theirs:.1f}x as many)"
+        )
+    return text + "."
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--tasks", type=int, default=1000, help="tasks per robot and scene kind (default 1000)"
+        "--tasks", type=int, default=500, help="tasks per robot and scene kind (default 500: about 5 minutes)"
     )
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--robots", nargs="+", default=["pr2", "amigo", "tiago"], choices=list(ROBOTS))
@@ -607,11 +643,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     lines = [
         "| robot | scene | solver | verified success | false converged (failing: count) | median time (µs) "
-        "| p90 time (µs) | median iterations | collision queries per task (median) | mean | per verified success "
-        "| checks per success vs collision-aware |",
+        "| p90 time (µs) | median iterations | collision queries per task: median | mean | per verified success "
+        "| per success, relative to the collision-aware solve |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     notes: list[str] = []
+    summaries: list[str] = []
     for name in args.robots:
         try:
             robot = load_robot(name)
@@ -636,6 +673,7 @@ def main(argv: list[str] | None = None) -> int:
             if "tracik" not in args.skip:
                 runs.append(run_tracik(robot, tasks, seed + 7))
             verify_runs(check, tasks, runs)
+            summaries.append(summary(name, kind, runs))
             for run in runs:
                 lines.append(row(name, kind, run, aware))
                 print(lines[-1], flush=True)
@@ -646,6 +684,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  ({time.time() - t0:.0f} s, load {load()})", flush=True)
     print()
     print("\n".join(lines))
+    print()
+    print("\n".join(summaries))
     if notes:
         print()
         print("\n".join(notes))
