@@ -583,7 +583,7 @@ def row(robot: str, kind: str, run: Run, aware: Run) -> str:
     failures = ", ".join(f"{k} {v}" for k, v in sorted(run.failures.items()))
     iterations = f"{np.median(run.iterations):.0f}" if any(run.iterations) else "not reported"
     if checks.sum() == 0:
-        check_cells = "none | none | none | "
+        check_cells = "none | none | none | none"
     else:
         per_success = checks.sum() / max(1, int(np.sum(run.verified)))
         aware_per_success = np.sum(aware.checks) / max(1, int(np.sum(aware.verified)))
