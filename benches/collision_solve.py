@@ -623,7 +623,10 @@ def summary(robot: str, kind: str, runs: list[Run]) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--tasks", type=int, default=500, help="tasks per robot and scene kind (default 500: about 5 minutes)"
+        "--tasks",
+        type=int,
+        default=1000,
+        help="tasks per robot and scene kind (default 1000: about 5 minutes)",
     )
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--robots", nargs="+", default=["pr2", "amigo", "tiago"], choices=list(ROBOTS))
