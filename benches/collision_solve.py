@@ -3,6 +3,10 @@ against the collision-unaware solve and the usual rejection loops.
 
     .venv/bin/python benches/collision_solve.py [--tasks 1000] [--robots pr2 amigo tiago]
 
+After ``make build``; TRAC-IK needs ``.venv/bin/pip install pytracik`` (pyproject's ``bench``
+extra), without it its rows say why. The default 1000 tasks per robot and scene kind take about
+5 minutes on 2 cores. BENCHMARKS.md, "Collision-aware solve", has the figures.
+
 Robots: the published PR2 (tip ``l_gripper_tool_frame``, its SRDF, the right arm at the SRDF's
 ``tuck_right_arm`` state), AMIGO (tip ``amigo/grippoint_left``, the right arm lowered beside the
 body; its SRDF disables every pair, so its collision matrix is sampled with
@@ -322,7 +326,8 @@ class CoalCheck:
         return ""
 
     def pose_error(self, q: np.ndarray, target: np.ndarray) -> float:
-        """|e| of the tip by pinocchio's FK (run by the last ``collision``, or here)."""
+        """|e| of the tip at ``q`` by pinocchio's FK: the position difference and the rotation
+        vector of R_d R^T."""
         pin.framesForwardKinematics(self.model, self.data, self.pinocchio_q(q))
         tip = self.data.oMf[self.tip]
         dp = target[:3, 3] - tip.translation
