@@ -229,8 +229,9 @@ def _demo(args: argparse.Namespace) -> int:
 def _table_figure(scene: scenarios.Scene, runs: list[reproduce.Run]) -> Figure:
     """The table demo's figure: Fig. 4 (costmap and base poses) beside the top view of AMIGO."""
     from basepose import plot
+    from basepose.plot._base import _plt
 
-    plt = plot._plt()
+    plt = _plt()
     figure, (left, right) = plt.subplots(1, 2, figsize=(12.0, 5.0))
     plot.costmap_poses(scene, runs, ax=left)
     left.set_title("initial (red) and optimised (green) base poses", fontsize=9)

@@ -225,9 +225,9 @@ def _floor(costmap: basepose.Costmap) -> np.ndarray:
 
 
 def _points(shapes: list[basepose.PosedShape]) -> np.ndarray:
-    from basepose.plot import _shape_points
+    from basepose.plot.collision import shape_points
 
-    return np.concatenate([_shape_points(s) for s in shapes]) if shapes else np.zeros((0, 3))
+    return np.concatenate([shape_points(s) for s in shapes]) if shapes else np.zeros((0, 3))
 
 
 def _base_marker(

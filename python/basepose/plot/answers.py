@@ -1,0 +1,324 @@
+"""Any robot's answers from above: one solution, a placement map of a batch, a choice among
+candidates, and the drive to a base pose.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+import basepose
+from basepose.plot._base import _approach, _arrow, _axes, _footprint, _grid, _plt, _zoom, chain_points
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+
+def solution(
+    robot: basepose.Robot,
+    result: basepose.Solution,
+    *,
+    costmap: basepose.Costmap | None = None,
+    target: np.ndarray | None = None,
+    start: np.ndarray | None = None,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """Any robot's solution from above: its base footprint and heading at the solved base pose,
+    its chain from the root to the tip, the tip's approach direction, the target's (given), the
+    start's base pose (given, or the first row of a recorded trace), on the costmap (given),
+    zoomed to the robot and the target, with a legend and axes in metres.
+
+    Args:
+        robot: The robot that was solved.
+        result: Its ``Solution``.
+        costmap: The (inflated) costmap of the solve, drawn free / inflated / obstacle.
+        target: The 4x4 target pose.
+        start: The start configuration or base pose; None uses the trace when recorded.
+        ax: Axes to draw into; None makes a figure.
+        title: The title; None names the robot, its tip and the status.
+
+    Returns:
+        matplotlib.figure.Figure: The figure.
+
+    Raises:
+        InputError: A solution of another robot (wrong number of joints) or a fixed-base robot.
+    """
+    if len(result.q) != robot.dof:
+        raise basepose.InputError(
+            f"the solution has {len(result.q)} joints, but {robot.name} has {robot.dof}: a solution of another robot"
+        )
+    if result.base_pose is None:
+        raise basepose.InputError("plot.solution draws a planar-base robot; this one has a fixed base")
+    figure, ax = _axes(ax)
+    if costmap is not None:
+        _grid(ax, costmap)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    base = result.base_pose
+    _footprint(ax, robot, base)
+    _arrow(ax, base, "limegreen", ec="darkgreen", lw=0.5)
+    ax.plot([], [], color="limegreen", lw=3, label="base heading (solution)")
+    if start is None and result.trace is not None:
+        start = result.trace["q"][0]
+    if start is not None:
+        start = np.asarray(start, dtype=float)
+        _arrow(ax, start[:3], "red", alpha=0.8)
+        ax.plot([], [], color="red", lw=3, label="base heading (start)")
+    points = chain_points(robot, result.q)
+    ax.plot(points[:, 0], points[:, 1], "-o", color="navy", lw=2.0, ms=3, label="chain, root to tip")
+    tip = robot.fk(result.q)
+    _approach(ax, tip, "limegreen", "approach (tip)")
+    shown = [points[:, :2], base[None, :2]]
+    if target is not None:
+        target = np.asarray(target, dtype=float)
+        ax.plot(target[0, 3], target[1, 3], "x", color="darkred", ms=9, mew=2, label="target")
+        _approach(ax, target, "gold", "approach (target)")
+        shown.append(target[None, :2, 3])
+    if start is not None:
+        shown.append(start[None, :2])
+    corners = np.vstack(shown)
+    pad = 0.8
+    ax.set_xlim(corners[:, 0].min() - pad, corners[:, 0].max() + pad)
+    ax.set_ylim(corners[:, 1].min() - pad, corners[:, 1].max() + pad)
+    state = "converged" if result.converged else f"not converged: {result.status}"
+    ax.set_title(title or f"{robot.name} ({robot.tip_link}): {state}", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return figure
+
+
+def placement_map(
+    costmap: basepose.Costmap, columns: dict[str, np.ndarray], title: str = "base placement"
+) -> Figure:
+    """The base-placement map of ``basepose batch``: one panel per target height, the map in grey
+    (obstacles black, unknown mid-grey), each wall target a dot coloured by the joint-limit cost
+    of its solution where it converged, a red cross where it did not.
+
+    Args:
+        costmap: The map the targets were made from.
+        columns: What :func:`basepose.placement.solve_targets` returns (``target_x``,
+            ``target_y``, ``target_z``, ``converged``, ``joint_limit_cost``).
+        title: The figure's title (e.g. the map's name).
+
+    Returns:
+        Figure: The figure.
+    """
+    from matplotlib.colors import ListedColormap
+
+    plt = _plt()
+    heights = np.unique(columns["target_z"])
+    extent = costmap.extent
+    aspect = (extent[3] - extent[2]) / max(extent[1] - extent[0], 1e-9)
+    width = 5.0
+    figure, axes = plt.subplots(
+        1,
+        max(len(heights), 1),
+        figsize=(width * max(len(heights), 1) + 1.5, width * aspect + 0.8),
+        squeeze=False,
+        layout="constrained",
+    )
+    occupancy = costmap.occupancy
+    image = np.where(occupancy < 0, 1, np.where(occupancy >= 65, 2, 0))
+    converged = columns["converged"]
+    cost = columns["joint_limit_cost"]
+    solved_cost = cost[converged]
+    vmax = float(solved_cost.max()) if solved_cost.size else 1.0
+    scatter = None
+    for ax, height in zip(axes[0], heights, strict=True):
+        ax.imshow(
+            image,
+            origin="lower",
+            extent=extent,
+            cmap=ListedColormap(["white", "0.75", "black"]),
+            vmin=0,
+            vmax=2,
+            interpolation="nearest",
+        )
+        level = columns["target_z"] == height
+        good, bad = level & converged, level & ~converged
+        size = max(2.0, 2000.0 / max(int(level.sum()), 1))
+        scatter = ax.scatter(
+            columns["target_x"][good],
+            columns["target_y"][good],
+            c=cost[good],
+            s=size,
+            cmap="viridis",
+            vmin=0.0,
+            vmax=vmax,
+            linewidths=0,
+        )
+        ax.scatter(
+            columns["target_x"][bad], columns["target_y"][bad], s=size * 2, c="red", marker="x", lw=0.8
+        )
+        ax.set_title(f"height {height:.2f} m: {int(good.sum())}/{int(level.sum())} reachable", fontsize=10)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    if scatter is not None:
+        figure.colorbar(scatter, ax=list(axes[0]), label="joint-limit cost H (converged)", shrink=0.8)
+    figure.suptitle(f"{title}: converged (coloured by joint-limit cost) and not (red x)", fontsize=11)
+    return figure
+
+
+def choice(
+    candidates: Sequence[basepose.Candidate],
+    result: basepose.Choice,
+    *,
+    costmap: basepose.Costmap | None = None,
+    labels: Sequence[str] | None = None,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """The candidates of ``solve_best`` from above: every candidate's base pose (gold where it
+    converged, numbered by its rank; a red cross where it did not), each candidate's target and
+    approach, and the chosen one marked: its base footprint, heading (green) and chain.
+
+    Args:
+        candidates: The candidates given to ``solve_best``.
+        result: The ``Choice`` it returned.
+        costmap: The (inflated) costmap of the call, drawn free / inflated / obstacle.
+        labels: A label per candidate for the legend of the chosen one; None numbers them.
+        ax: Axes to draw into; None makes a figure.
+        title: The title; None says which candidate was chosen.
+
+    Returns:
+        matplotlib.figure.Figure: The figure.
+
+    Raises:
+        InputError: ``result`` holds another number of candidates.
+    """
+    if len(result) != len(candidates):
+        raise basepose.InputError(
+            f"the choice holds {len(result)} candidates, but {len(candidates)} candidates were given"
+        )
+    figure, ax = _axes(ax, (7.0, 5.5))
+    if costmap is not None:
+        _grid(ax, costmap)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    names = list(labels) if labels is not None else [f"candidate {i}" for i in range(len(candidates))]
+    rank = {index: place for place, index in enumerate(result.ranking)}
+    best = result.best_solution
+    if result.best is not None and best is not None and best.base_pose is not None:
+        _footprint(ax, candidates[result.best].robot, best.base_pose)
+    shown = []
+    for i, (candidate, solution) in enumerate(zip(candidates, result.solutions, strict=True)):
+        target = candidate.target
+        _approach(ax, target, "gold", "")
+        shown.append(target[:2, 3])
+        if solution is None or solution.base_pose is None:
+            continue
+        pose = solution.base_pose
+        shown.append(pose[:2])
+        if i == result.best:
+            continue
+        if i in rank:
+            _arrow(ax, pose, "gold", ec="0.3", lw=0.4)
+            ax.annotate(
+                str(rank[i] + 1), (pose[0], pose[1]), fontsize=7, xytext=(3, 3), textcoords="offset points"
+            )
+        else:
+            ax.plot(*pose[:2], "x", color="red", ms=7, mew=1.5)
+    ax.plot([], [], color="gold", lw=3, label="converged candidates (rank)")
+    ax.plot([], [], "x", color="red", label="not converged")
+    if result.best is not None and best is not None and best.base_pose is not None:
+        robot = candidates[result.best].robot
+        _arrow(ax, best.base_pose, "limegreen", ec="darkgreen", lw=0.5)
+        points = chain_points(robot, best.q)
+        ax.plot(points[:, 0], points[:, 1], "-o", color="navy", lw=2.0, ms=3, label="chosen: chain")
+        ax.plot([], [], color="limegreen", lw=3, label=f"chosen: {names[result.best]}")
+        _approach(ax, robot.fk(best.q), "limegreen", "")
+    _zoom(ax, costmap, np.vstack(shown), 0.8)
+    heading = "no candidate converged" if result.best is None else f"chosen: {names[result.best]}"
+    ax.set_title(
+        title or f"{len(candidates)} candidates, {len(result.ranking)} ranked; {heading}", fontsize=9
+    )
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return figure
+
+
+def drive(
+    costmap: basepose.Costmap,
+    current_base: Sequence[float] | np.ndarray,
+    base_pose: Sequence[float] | np.ndarray,
+    *,
+    robot: basepose.Robot | None = None,
+    target: np.ndarray | None = None,
+    refused: Sequence[Sequence[float] | np.ndarray] = (),
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """Where the robot can drive: the map, the free space the robot cannot reach from where it
+    stands (orange), the robot's start, the chosen base pose (green, with the footprint), the
+    drive between them (``TravelField.path``) and its length, and base poses that were refused
+    (grey crosses, e.g. the answer without ``reachable_from``).
+
+    Args:
+        costmap: The (inflated) costmap.
+        current_base: Where the base stands, (x, y) or (x, y, theta).
+        base_pose: The chosen base pose (x, y, theta).
+        robot: Draws its footprint at the chosen pose.
+        target: The 4x4 target pose, drawn with its approach.
+        refused: Base poses (x, y[, theta]) to mark as refused.
+        ax: Axes to draw into; None makes a figure.
+        title: The title; None gives the drive's length.
+
+    Returns:
+        matplotlib.figure.Figure: The figure.
+
+    Raises:
+        StartPoseError: ``current_base`` is not free on the costmap.
+    """
+    from matplotlib.colors import ListedColormap
+
+    start = np.asarray(current_base, dtype=float)
+    pose = np.asarray(base_pose, dtype=float)
+    field = basepose.TravelField(costmap, start)
+    figure, ax = _axes(ax, (7.0, 5.5))
+    _grid(ax, costmap)
+    res = costmap.resolution
+    x0, y0 = costmap.origin
+    gx, gy = np.meshgrid(
+        x0 + (np.arange(costmap.width) + 0.5) * res, y0 + (np.arange(costmap.height) + 0.5) * res
+    )
+    pocket = costmap.is_free(gx, gy) & ~field.reachable
+    ax.imshow(
+        np.where(pocket, 1.0, np.nan),
+        origin="lower",
+        extent=costmap.extent,
+        cmap=ListedColormap(["orange"]),
+        interpolation="nearest",
+    )
+    ax.fill([], [], color="orange", label="free, not reachable")
+    path = field.path(float(pose[0]), float(pose[1]))
+    if path is not None:
+        ax.plot(path[:, 0], path[:, 1], "-", color="navy", lw=1.8, label="drive")
+    if robot is not None:
+        _footprint(ax, robot, pose)
+    _arrow(ax, pose, "limegreen", ec="darkgreen", lw=0.5)
+    ax.plot([], [], color="limegreen", lw=3, label="chosen base pose")
+    if start.shape == (3,):
+        _arrow(ax, start, "red", alpha=0.8)
+    ax.plot(*start[:2], "o", color="red", ms=6, mec="white", label="robot (start)")
+    for other in refused:
+        ax.plot(other[0], other[1], "X", color="0.35", ms=9, mec="white")
+    if len(refused):
+        ax.plot([], [], "X", color="0.35", ms=9, label="refused (not reachable)")
+    if target is not None:
+        target = np.asarray(target, dtype=float)
+        ax.plot(target[0, 3], target[1, 3], "x", color="darkred", ms=9, mew=2, label="target")
+        _approach(ax, target, "gold", "")
+    shown = [start[None, :2], pose[None, :2]] + [np.asarray(o, dtype=float)[None, :2] for o in refused]
+    if path is not None:
+        shown.append(path)
+    _zoom(ax, costmap, np.vstack(shown), 1.0)
+    length = field.distance(float(pose[0]), float(pose[1]))
+    drive_text = f"drive {length:.2f} m" if np.isfinite(length) else "no drive leads there"
+    ax.set_title(title or f"from ({start[0]:.2f}, {start[1]:.2f}): {drive_text}", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return figure
