@@ -21,6 +21,7 @@ from helpers import assert_same_batch, contacts_within, random_table, solution_f
 import basepose
 import basepose.types
 from basepose import cli
+from basepose.cli import solve as cli_solve
 
 #: The gripper pointing down (its x axis along the world's -z).
 DOWN = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
@@ -332,7 +333,7 @@ def test_the_solve_command_reports_the_closest_pair_of_its_scene(tmp_path: Path,
     code = cli.main(solve_argv(scene_file, "--json"))
     result = json.loads(capsys.readouterr().out)
     robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
-    target = cli._target([float(v) for v in CLI_TARGET])
+    target = cli_solve._target([float(v) for v in CLI_TARGET])
     np.testing.assert_allclose(target, grasp_over_the_table(), atol=1e-12)
     expected = basepose.solve(robot, target, scene=basepose.Scene.from_file(scene_file))
     assert expected.closest_pair is not None and expected.collision_queries > 0

@@ -1,0 +1,83 @@
+"""What the commands share: the usage error, one-line summaries of a solve, timing, and the 3D
+view's file.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, ParamSpec, TypeVar
+
+import numpy as np
+
+import basepose
+
+if TYPE_CHECKING:
+    pass
+
+
+P = ParamSpec("P")
+
+
+T = TypeVar("T")
+
+
+AXES = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+class UsageError(Exception):
+    """A bad command line: printed as ``basepose: <message>``, exit status 2."""
+
+
+def _pose_text(pose: np.ndarray) -> str:
+    return f"x {pose[0]:.3f} m, y {pose[1]:.3f} m, theta {np.degrees(pose[2]):.1f} deg"
+
+
+def _solution_line(label: str, solution: basepose.Solution, seconds: float | None = None) -> str:
+    state = "converged" if solution.converged else f"NOT converged ({solution.status})"
+    base = "" if solution.base_pose is None else f", base {_pose_text(solution.base_pose)}"
+    if base and not solution.converged:
+        base += " (not a solution)"
+    line = (
+        f"  {label:16s} {state}, {solution.iterations:3d} iterations{base}, "
+        f"|e_pos| {solution.position_error:.1e} m, |e_rot| {solution.rotation_error:.1e} rad, "
+        f"H {solution.joint_limit_cost:.3f}"
+    )
+    if seconds is not None:
+        line += f", {1e3 * seconds:.2f} ms"
+    return line
+
+
+def _timed(function: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> tuple[T, float]:
+    start = time.perf_counter()
+    value = function(*args, **kwargs)
+    return value, time.perf_counter() - start
+
+
+def _view_path(value: str | None) -> Path | None:
+    """``--view FILE``, checked before solving: its folder must exist."""
+    if value is None:
+        return None
+    path = Path(value)
+    if not path.parent.is_dir():
+        raise UsageError(f"--view {value}: the folder {path.parent} does not exist")
+    return path
+
+
+def _write_view(
+    path: Path,
+    robot: basepose.Robot,
+    solution: basepose.Solution | basepose.Choice,
+    *,
+    scene: basepose.Scene | None = None,
+    costmap: basepose.Costmap | None = None,
+    target: np.ndarray | None = None,
+    candidates: list[basepose.Candidate] | None = None,
+    json_output: bool = False,
+) -> None:
+    """Writes the 3D view and says where (on stderr when stdout carries JSON)."""
+    view = basepose.view(robot, solution, scene=scene, costmap=costmap, target=target, candidates=candidates)
+    written = view.save_html(path).resolve()
+    print(f"3D view written to {written}", file=sys.stderr if json_output else sys.stdout)
