@@ -165,3 +165,32 @@ def test_free_yaw_converges_by_a_wall_where_a_bad_grasp_yaw_takes_far_longer(cap
 def yaw_rotation(angle: float) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_restarts_in_an_obstacle_cost_a_query_each_not_an_escape_search() -> None:
+    """Without a scene a restart whose base pose is blocked is skipped: looking at it costs one
+    costmap query, not a search for the nearest free position. A solve that converges on its
+    first attempt makes at most one query per restart more than the same solve without
+    restarts."""
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+    rng = np.random.default_rng(3)
+    default, none = basepose.SolverOptions(), basepose.SolverOptions(max_restarts=0)
+    checked = 0
+    for _ in range(30):
+        scene = basepose.Scene()
+        top, depth, width = rng.uniform(0.6, 0.9), rng.uniform(0.5, 1.0), rng.uniform(0.8, 1.6)
+        x, y = rng.uniform(1.0, 1.6), rng.uniform(-0.3, 0.3)
+        pose = np.eye(4)
+        pose[:3, 3] = [x, y, top / 2]
+        scene.add_box("table", [depth, width, top], pose)
+        costmap = scene.to_costmap(RESOLUTION, z_range=(0.0, 2.0)).inflate(robot, 0.05)
+        target = robot.fk(robot.random_configuration(rng))
+        target[:3, 3] = [x - depth / 2 + rng.uniform(0.05, 0.3), y, top + rng.uniform(0.05, 0.3)]
+        with_restarts = basepose.solve(robot, target, costmap=costmap, options=default)
+        if not (with_restarts.converged and with_restarts.restarts == 0):
+            continue
+        without = basepose.solve(robot, target, costmap=costmap, options=none)
+        assert without.iterations == with_restarts.iterations
+        assert with_restarts.costmap_queries <= without.costmap_queries + default.max_restarts
+        checked += 1
+    assert checked >= 20

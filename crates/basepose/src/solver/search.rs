@@ -547,7 +547,10 @@ fn restarts<'s>(
             // With a scene (whose furniture covers much of the circle) a restart in an obstacle
             // moves to the nearest free position; without one it is skipped.
             Some(space) if !space.is_free(q[0], q[1]) => {
-                let [x, y] = nearest_free(space, [q[0], q[1]]).filter(|_| moves_out)?;
+                if !moves_out {
+                    return None;
+                }
+                let [x, y] = nearest_free(space, [q[0], q[1]])?;
                 q[0] = x;
                 q[1] = y;
                 Some(q)
