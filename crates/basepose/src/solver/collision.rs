@@ -11,6 +11,9 @@ use crate::error::Result;
 use crate::robot::Robot;
 use crate::scene::Scene;
 
+/// How far beyond its margin (m) the velocity damper holds a pair.
+const DAMPER_CLEARANCE: f64 = 1e-3;
+
 /// The collision state of one solve: a query with its working memory, and the pairs near the
 /// configuration last observed. A pair of the robot's own links collides when it touches; a link
 /// and an obstacle when they are closer than the collision margin. Pairs of links on one body,
@@ -32,8 +35,6 @@ pub(super) struct Collisions<'a> {
     dof: usize,
     /// The whole-robot queries made.
     pub(super) queries: usize,
-    /// The smallest gap beyond its margin among the near pairs (infinite when none is near).
-    pub(super) slack: f64,
 }
 
 /// The verdict on a configuration: the first pair closer than the margin, and the closest pair.
@@ -64,7 +65,6 @@ impl<'a> Collisions<'a> {
             gradients: Vec::with_capacity(pairs * robot.dof()),
             dof: robot.dof(),
             queries: 0,
-            slack: f64::INFINITY,
         })
     }
 
@@ -106,7 +106,6 @@ impl<'a> Collisions<'a> {
     pub(super) fn observe(&mut self, q: &[f64]) -> Result<bool> {
         self.queries += 1;
         self.near.clear();
-        self.slack = f64::INFINITY;
         let within = self.within(self.activation);
         if !self.query.in_collision_within(q, Some(self.scene), within)? {
             return Ok(true);
@@ -119,7 +118,6 @@ impl<'a> Collisions<'a> {
         for (k, contact) in self.near.iter().enumerate() {
             let gap = contact.contact.distance - self.margin_of(contact);
             free &= gap >= 0.0;
-            self.slack = self.slack.min(gap);
             let row = &mut self.gradients[k * self.dof..(k + 1) * self.dof];
             self.query.distance_gradient(contact, row)?;
         }
@@ -145,11 +143,13 @@ impl<'a> Collisions<'a> {
     }
 
     /// The slowest rate (per unit `dt`) at which pair `k`'s distance may fall: the damper lets
-    /// one step of `dt` close `damper` of its gap to the margin (and pushes a pair inside the
-    /// margin out by that fraction of its depth).
+    /// one step of `dt` close `damper` of its gap to the margin plus [`DAMPER_CLEARANCE`] (and
+    /// pushes a pair inside that out by the same fraction of its depth). Aimed at the margin
+    /// itself, a pair pushed out from inside would approach it geometrically from below and
+    /// never pass the final check; aimed a little beyond, it crosses the margin in a few steps.
     fn allowed_rate(&self, k: usize, dt: f64) -> f64 {
         let contact = &self.near[k];
-        -self.damper * (contact.contact.distance - self.margin_of(contact)) / dt
+        -self.damper * (contact.contact.distance - self.margin_of(contact) - DAMPER_CLEARANCE) / dt
     }
 
     /// The near pair whose damper `qdot` breaks the most, not yet among `active`, with the rate

@@ -87,15 +87,16 @@ pub struct SolverOptions {
     /// only against the scene.
     pub self_collision: bool,
     /// The velocity damper on each pair within d_B, a constraint of higher priority than the
-    /// task: one step may close a pair's gap to the margin by at most this fraction,
-    /// `d(next) - margin >= (1 - damper) (d - margin)` to first order; a pair already closer
-    /// than the margin is pushed out by the same fraction of its depth. 0 turns it off (the
+    /// task: one step may close a pair's gap to 1 mm beyond the margin by at most this
+    /// fraction, `d(next) - c >= (1 - damper) (d - c)` to first order with `c = margin + 1 mm`;
+    /// a pair already closer than `c` is pushed out by the same fraction of its depth below `c`
+    /// (so that a pair pushed out of a collision crosses the margin). 0 turns it off (the
     /// paper's eq. 9 alone, a nullspace term that the task can override). With it on, a step
     /// that still brings a pair closer than the margin is halved until none is.
     pub collision_damper: f64,
     /// Evaluate the collision terms in every iteration, as the paper's eqs. (9)-(10) do. `false`
     /// (the default) checks collisions only once the pose is reached: a pose reached in collision
-    /// is then repaired, the cost, dampers and a smaller step pushing the colliding links out
+    /// is then repaired, the cost and dampers pushing the colliding links out
     /// while the task holds the pose (an IK answer's path need not be free of collision, and
     /// obstacles met on the way trap the arm in front of them), and a repair that does not free
     /// the pose within a few dozen iterations gives way to the next start.

@@ -28,10 +28,6 @@ const COLLISION_HALVINGS: usize = 6;
 /// The iterations an attempt may spend repairing a pose reached in collision before it gives way
 /// to the next start.
 const REPAIR_ITERATIONS: usize = 30;
-/// The largest step near an obstacle is never capped below this (rad or m).
-const MIN_STEP_NEAR_OBSTACLES: f64 = 0.01;
-/// Near an obstacle no DoF moves more than this times the smallest gap (rad or m per m).
-const STEP_PER_GAP: f64 = 2.0;
 
 /// What happened in an attempt's last [`RECENT_ITERATIONS`] iterations, one bit per iteration
 /// (the newest lowest), for the diagnosis of a solve that did not converge.
@@ -88,8 +84,8 @@ pub(super) struct Search<'s, 'a> {
     free: bool,
     /// Whether the dampers or the collision truncation held back the last step.
     held: bool,
-    /// Whether the attempt is repairing a pose reached in collision: the dampers, the collision
-    /// truncation and the smaller steps near obstacles act only then (or from the start with
+    /// Whether the attempt is repairing a pose reached in collision: the dampers and the
+    /// collision truncation act only then (or from the start with
     /// [`SolverOptions::collisions_from_start`](super::SolverOptions::collisions_from_start)).
     repairing: bool,
     /// Whether this attempt evaluates the collision terms from its first iteration.
@@ -202,9 +198,17 @@ impl<'s, 'a> Search<'s, 'a> {
         let mut since_window = 0;
         let mut found_best = false;
         // Diagnoses the attempt, when it found the best configuration, and returns `converged`.
-        let end = |search: &mut Self, found_best: bool, converged: bool, best: f64, window_start: f64| {
+        // A repair holds the pose while the dampers push the pairs apart: it is never counted
+        // as improving on the error.
+        let end = |search: &mut Self,
+                   found_best: bool,
+                   converged: bool,
+                   best: f64,
+                   window_start: f64,
+                   repairing: bool| {
             if found_best {
-                let improving = !(window_start.is_finite() && best > 0.5 * window_start);
+                let stalled = window_start.is_finite() && best > 0.5 * window_start;
+                let improving = !(repairing || stalled);
                 search.diagnosis = search.recent.diagnose(improving);
             }
             converged
@@ -253,14 +257,21 @@ impl<'s, 'a> Search<'s, 'a> {
                 found_best = true;
             }
             if norm < options.tolerance && self.free {
-                return Ok(end(self, found_best, true, attempt_best, window_start));
+                return Ok(end(self, found_best, true, attempt_best, window_start, false));
             }
             if norm < options.tolerance && self.collisions.is_some() && repair.is_none() {
                 repair = Some(0);
                 self.repairing = !self.from_start;
             }
             if self.iterations >= options.max_iterations {
-                return Ok(end(self, found_best, false, attempt_best, window_start));
+                return Ok(end(
+                    self,
+                    found_best,
+                    false,
+                    attempt_best,
+                    window_start,
+                    repair.is_some(),
+                ));
             }
             if self.iterations % INTERRUPT_CHECK_INTERVAL == INTERRUPT_CHECK_INTERVAL - 1
                 && solver.interrupt.is_some_and(|stop| stop.interrupted())
@@ -272,7 +283,14 @@ impl<'s, 'a> Search<'s, 'a> {
             if let Some(spent) = repair {
                 // A repair that has not freed the pose gives way to the next start.
                 if spent >= REPAIR_ITERATIONS && another_start {
-                    return Ok(end(self, found_best, false, attempt_best, window_start));
+                    return Ok(end(
+                        self,
+                        found_best,
+                        false,
+                        attempt_best,
+                        window_start,
+                        repair.is_some(),
+                    ));
                 }
                 repair = Some(spent + 1);
                 since_window = 0;
@@ -281,7 +299,14 @@ impl<'s, 'a> Search<'s, 'a> {
             if since_window == STALL_WINDOW {
                 // A stalled attempt gives way to the next start, if any is left.
                 if attempt_best > 0.5 * window_start && another_start {
-                    return Ok(end(self, found_best, false, attempt_best, window_start));
+                    return Ok(end(
+                        self,
+                        found_best,
+                        false,
+                        attempt_best,
+                        window_start,
+                        repair.is_some(),
+                    ));
                 }
                 window_start = attempt_best;
                 since_window = 0;
@@ -399,15 +424,7 @@ impl<'s, 'a> Search<'s, 'a> {
         let solver = self.solver;
         let options = &solver.options;
         let largest = self.scratch.qdot.amax() * options.dt;
-        let max_step = match &self.collisions {
-            // Near an obstacle a step is trusted only as far as its linearisation: no DoF moves
-            // more than twice the smallest gap (rad or m), so that a link half a metre out swings
-            // by no more than that gap.
-            Some(collisions) if (self.repairing || self.from_start) && collisions.damps() => options
-                .max_joint_step
-                .min((collisions.slack * STEP_PER_GAP).max(MIN_STEP_NEAR_OBSTACLES)),
-            _ => options.max_joint_step,
-        };
+        let max_step = options.max_joint_step;
         let scale = if largest > max_step {
             max_step / largest
         } else {
