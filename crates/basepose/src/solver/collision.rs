@@ -35,6 +35,9 @@ pub(super) struct Collisions<'a> {
     dof: usize,
     /// The whole-robot queries made.
     pub(super) queries: usize,
+    /// The smallest gap beyond the margin between a link and an obstacle at the last observed
+    /// configuration (negative: the deepest penetration; infinite when no obstacle is near).
+    pub(super) deepest: f64,
 }
 
 /// The verdict on a configuration: the first pair closer than the margin, and the closest pair.
@@ -65,6 +68,7 @@ impl<'a> Collisions<'a> {
             gradients: Vec::with_capacity(pairs * robot.dof()),
             dof: robot.dof(),
             queries: 0,
+            deepest: f64::INFINITY,
         })
     }
 
@@ -106,6 +110,7 @@ impl<'a> Collisions<'a> {
     pub(super) fn observe(&mut self, q: &[f64]) -> Result<bool> {
         self.queries += 1;
         self.near.clear();
+        self.deepest = f64::INFINITY;
         let within = self.within(self.activation);
         if !self.query.in_collision_within(q, Some(self.scene), within)? {
             return Ok(true);
@@ -118,6 +123,9 @@ impl<'a> Collisions<'a> {
         for (k, contact) in self.near.iter().enumerate() {
             let gap = contact.contact.distance - self.margin_of(contact);
             free &= gap >= 0.0;
+            if let Partner::Obstacle(_) = contact.b {
+                self.deepest = self.deepest.min(gap);
+            }
             let row = &mut self.gradients[k * self.dof..(k + 1) * self.dof];
             self.query.distance_gradient(contact, row)?;
         }

@@ -98,8 +98,9 @@ pub struct SolverOptions {
     /// (the default) checks collisions only once the pose is reached: a pose reached in collision
     /// is then repaired, the cost and dampers pushing the colliding links out
     /// while the task holds the pose (an IK answer's path need not be free of collision, and
-    /// obstacles met on the way trap the arm in front of them), and a repair that does not free
-    /// the pose within a few dozen iterations gives way to the next start.
+    /// obstacles met on the way trap the arm in front of them); a repair that does not free
+    /// the pose within a few dozen iterations gives way to the next start, and a pose reached
+    /// with a link more than 5 cm inside an obstacle gives way to it at once.
     pub collisions_from_start: bool,
     /// The most restarts of a solve with a scene (in place of `max_restarts`): furniture traps
     /// more attempts than an open floor does. Its restarts also start the arm from a seeded
@@ -174,7 +175,7 @@ impl Default for SolverOptions {
             self_collision: true,
             collision_damper: 0.5,
             collisions_from_start: false,
-            collision_restarts: 24,
+            collision_restarts: 48,
         }
     }
 }

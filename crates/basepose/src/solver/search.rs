@@ -28,6 +28,10 @@ const COLLISION_HALVINGS: usize = 6;
 /// The iterations an attempt may spend repairing a pose reached in collision before it gives way
 /// to the next start.
 const REPAIR_ITERATIONS: usize = 30;
+/// A pose reached with a link deeper than this (m) inside an obstacle is not repaired: the
+/// dampers push such a link out through the nearer face, which for a thin board or wall is
+/// mostly the far side of the target, and the attempt gives way to the next start at once.
+const DEEPEST_REPAIRED: f64 = 0.05;
 
 /// What happened in an attempt's last [`RECENT_ITERATIONS`] iterations, one bit per iteration
 /// (the newest lowest), for the diagnosis of a solve that did not converge.
@@ -259,9 +263,14 @@ impl<'s, 'a> Search<'s, 'a> {
             if norm < options.tolerance && self.free {
                 return Ok(end(self, found_best, true, attempt_best, window_start, false));
             }
-            if norm < options.tolerance && self.collisions.is_some() && repair.is_none() {
-                repair = Some(0);
-                self.repairing = !self.from_start;
+            if norm < options.tolerance && repair.is_none() {
+                if let Some(collisions) = &self.collisions {
+                    repair = Some(0);
+                    self.repairing = !self.from_start;
+                    if collisions.deepest < -DEEPEST_REPAIRED && another_start {
+                        return Ok(end(self, found_best, false, attempt_best, window_start, true));
+                    }
+                }
             }
             if self.iterations >= options.max_iterations {
                 return Ok(end(
