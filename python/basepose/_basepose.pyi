@@ -688,8 +688,8 @@ class SolverOptions:
         self_collision: Check the robot's links against each other (the pairs its collision
             model keeps), not only against the scene.
         collision_damper: The velocity damper on each pair within d_B, in [0, 1]: one step may
-            close a pair's gap to the margin by at most this fraction (0: off, the paper's
-            eq. 9 alone); a step that still ends closer than the margin is halved.
+            close a pair's gap to 1 mm beyond the margin by at most this fraction (0: off, the
+            paper's eq. 9 alone); a step that still ends closer than the margin is halved.
         collisions_from_start: Evaluate the collision terms in every iteration, as the paper's
             loop does; False checks collisions once the pose is reached and then repairs a pose
             reached in collision while the task holds it.
