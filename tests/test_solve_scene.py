@@ -159,7 +159,11 @@ def test_a_target_inside_the_table_is_never_converged(scene_amigo: basepose.Robo
     assert not solution.converged
     assert solution.status in ("in_collision", "collision_blocked")
     assert "collision" in solution.message
-    assert solution.min_distance is not None and solution.min_distance < 0.01
+    assert solution.min_distance is not None
+    if solution.status == "in_collision":
+        assert solution.min_distance < 0.01
+    else:  # held by the dampers against the table, within the activation distance
+        assert solution.min_distance < 0.1
     assert solution.closest_pair is not None and "table" in solution.closest_pair
 
 
