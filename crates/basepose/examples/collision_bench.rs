@@ -39,7 +39,7 @@ fn robot(name: &str) -> Robot {
     let tip = match name {
         "pr2" => "l_gripper_tool_frame",
         "amigo" => "amigo/grippoint_left",
-        "tiago" => "gripper_grasping_frame",
+        "tiago" => "hand_grasping_frame",
         other => panic!("unknown robot {other:?}: pr2, amigo or tiago"),
     };
     let builder = RobotBuilder::from_file(robots.join(format!("{name}.urdf")), tip)
