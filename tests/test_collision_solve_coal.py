@@ -31,8 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benches"))
 #: Tasks per scene kind (tables, bookcases).
 TASKS = 500
 #: The lowest share of tasks whose answer converges (and passes the check), per scene kind;
-#: measured when this was written: tables 98.8% (494 of 500), bookcases 95.4% (477 of 500).
-CONVERGED_FLOOR = {"table": 0.98, "shelf": 0.945}
+#: measured: tables 99.8% (499 of 500), bookcases 99.8% (499 of 500), at the 99% target.
+CONVERGED_FLOOR = {"table": 0.99, "shelf": 0.99}
 #: Tasks per kind on which ``scene=None`` is compared with no ``scene`` keyword.
 NO_SCENE_TASKS = 50
 
