@@ -3,7 +3,9 @@
 //! to a neighbour further along the direction while there is one. On a convex polytope a vertex
 //! no neighbour improves on is the support point, so the answer is exact whatever the start; it
 //! visits a few vertices where a scan visits them all (GJK asks for two support points per
-//! iteration).
+//! iteration). The climb starts from the better (further along the direction) of that point and
+//! the support point of the direction's cell on a cube map, computed once per hull, so that a
+//! direction far from the last one (the first of a new pair's GJK) starts near its answer too.
 
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -17,6 +19,9 @@ pub(crate) struct HullSupport {
     /// `neighbors[offsets[i]..offsets[i + 1]]` are the vertices sharing an edge with vertex `i`.
     offsets: Vec<u32>,
     neighbors: Vec<u32>,
+    /// The support point of the centre direction of each of the cube map's cells
+    /// ([`cell`]).
+    cells: Vec<u32>,
     /// Where the next climb starts: the last support point found. Threads sharing the hull may
     /// overwrite each other's, which costs steps, never exactness.
     hint: AtomicU32,
@@ -28,6 +33,7 @@ impl Clone for HullSupport {
             points: self.points.clone(),
             offsets: self.offsets.clone(),
             neighbors: self.neighbors.clone(),
+            cells: self.cells.clone(),
             hint: AtomicU32::new(self.hint.load(Ordering::Relaxed)),
         }
     }
@@ -52,19 +58,27 @@ impl HullSupport {
             offsets[i + 1] += offsets[i];
         }
         let neighbors = edges.iter().map(|&(_, b)| b).collect();
-        HullSupport {
+        let mut support = HullSupport {
             points: points.to_vec(),
             offsets,
             neighbors,
+            cells: Vec::new(),
             hint: AtomicU32::new(0),
-        }
+        };
+        let mut start = 0;
+        support.cells = (0..CELLS as u32 * CELLS as u32 * 6)
+            .map(|c| {
+                start = support.climb(start, cell_centre(c));
+                start as u32
+            })
+            .collect();
+        support
     }
-}
 
-impl SupportMap for HullSupport {
+    /// The support point along `dir` by hill climbing from vertex `start`.
     #[inline]
-    fn local_support_point(&self, dir: Vector) -> Vector {
-        let mut best = (self.hint.load(Ordering::Relaxed) as usize).min(self.points.len() - 1);
+    fn climb(&self, start: usize, dir: Vector) -> usize {
+        let mut best = start;
         let mut best_dot = self.points[best].dot(dir);
         loop {
             let mut improved = false;
@@ -78,10 +92,61 @@ impl SupportMap for HullSupport {
                 }
             }
             if !improved {
-                self.hint.store(best as u32, Ordering::Relaxed);
-                return self.points[best];
+                return best;
             }
         }
+    }
+}
+
+/// Cells per edge of each of the cube map's 6 faces.
+const CELLS: usize = 8;
+
+/// The cube map's cell of a direction: the face of its largest component (by axis and sign),
+/// then the other two components over it, each cut into [`CELLS`] intervals.
+#[inline]
+fn cell(dir: Vector) -> usize {
+    let a = dir.abs();
+    let (axis, major, u, v) = if a.x >= a.y && a.x >= a.z {
+        (0, dir.x, dir.y, dir.z)
+    } else if a.y >= a.z {
+        (1, dir.y, dir.z, dir.x)
+    } else {
+        (2, dir.z, dir.x, dir.y)
+    };
+    let face = 2 * axis + usize::from(major < 0.0);
+    let scale = 0.5 * CELLS as f64 / major.abs();
+    // `as` saturates (NaN to 0), and the clamp keeps the boundary of the face in its last cell.
+    let index = |w: f64| ((w * scale + 0.5 * CELLS as f64) as usize).min(CELLS - 1);
+    (face * CELLS + index(u)) * CELLS + index(v)
+}
+
+/// The centre direction of cell `c` (the inverse of [`cell`] at the cell's middle).
+fn cell_centre(c: u32) -> Vector {
+    let c = c as usize;
+    let (face, u, v) = (c / (CELLS * CELLS), (c / CELLS) % CELLS, c % CELLS);
+    let at = |i: usize| (i as f64 + 0.5) * 2.0 / CELLS as f64 - 1.0;
+    let major = if face % 2 == 0 { 1.0 } else { -1.0 };
+    let (u, v) = (at(u), at(v));
+    match face / 2 {
+        0 => Vector::new(major, u, v),
+        1 => Vector::new(v, major, u),
+        _ => Vector::new(u, v, major),
+    }
+}
+
+impl SupportMap for HullSupport {
+    #[inline]
+    fn local_support_point(&self, dir: Vector) -> Vector {
+        let last = (self.hint.load(Ordering::Relaxed) as usize).min(self.points.len() - 1);
+        let mapped = self.cells[cell(dir)] as usize;
+        let start = if self.points[mapped].dot(dir) > self.points[last].dot(dir) {
+            mapped
+        } else {
+            last
+        };
+        let best = self.climb(start, dir);
+        self.hint.store(best as u32, Ordering::Relaxed);
+        self.points[best]
     }
 }
 
@@ -89,6 +154,33 @@ impl SupportMap for HullSupport {
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn every_direction_falls_in_the_cell_whose_centre_maps_back_to_it() {
+        for c in 0..(6 * CELLS * CELLS) as u32 {
+            let centre = cell_centre(c);
+            assert_eq!(cell(centre), c as usize);
+            assert_eq!(cell(centre * 7.5), c as usize);
+        }
+        let mut rng = rand::rngs::SmallRng::seed_from_u64(4);
+        for _ in 0..10_000 {
+            let dir = Vector::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let c = cell(dir);
+            assert!(c < 6 * CELLS * CELLS);
+            // The direction and its cell's centre lie on the same face, within half a cell.
+            let (d, centre) = (dir / dir.abs().max_element(), cell_centre(c as u32));
+            assert!(
+                (d - centre).abs().max_element() <= 1.0 / CELLS as f64 + 1e-12,
+                "{dir:?} in cell {c}"
+            );
+        }
+        assert!(cell(Vector::ZERO) < 6 * CELLS * CELLS);
+        assert!(cell(Vector::splat(f64::NAN)) < 6 * CELLS * CELLS);
+    }
 
     #[test]
     fn hill_climbing_finds_the_same_support_as_a_scan() {
