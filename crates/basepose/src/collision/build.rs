@@ -129,11 +129,13 @@ pub(crate) fn build_model(
         status,
         moving: Vec::new(),
         constant: Vec::new(),
+        one_joint: Vec::new(),
+        one_joint_of: Vec::new(),
         ignored_srdf: ignored,
         tree: Arc::new(tree),
         bodies: robot.body_count(),
     };
-    model.split_pairs(&mut Narrow::default())?;
+    model.split_pairs(robot, &mut Narrow::default())?;
     Ok(Some(model))
 }
 

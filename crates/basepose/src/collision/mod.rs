@@ -25,6 +25,7 @@ mod build;
 mod contact;
 mod epa;
 mod gradient;
+mod joint;
 mod model;
 mod narrow;
 mod nearest;

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use nalgebra::Isometry3;
 use parry3d_f64::math::{Pose, Vector};
 
+use super::joint::OneJoint;
 use super::pairs::{ConstantPair, PairStatus};
 use crate::geometry::{Contact, Shape};
 use crate::robot::Placement;
@@ -156,6 +157,11 @@ pub struct CollisionModel {
     pub(crate) moving: Vec<[u32; 2]>,
     /// The checked pairs of links on the same body, with their distance, nearest first.
     pub(crate) constant: Vec<ConstantPair>,
+    /// The moving pairs of links on consecutive bodies, with bounds on their shapes' distance
+    /// over the joint's range.
+    pub(crate) one_joint: Vec<OneJoint>,
+    /// For each moving pair, its index in `one_joint` (`u32::MAX` for none).
+    pub(crate) one_joint_of: Vec<u32>,
     pub(crate) ignored_srdf: Vec<[String; 2]>,
     pub(crate) tree: Arc<TreeData>,
     pub(crate) bodies: usize,

@@ -5,10 +5,12 @@
 
 use std::collections::HashSet;
 
+use super::joint::one_joint;
 use super::model::{CollisionModel, DisabledReason, TreeData};
 use super::narrow::Narrow;
 use crate::error::Result;
 use crate::geometry::Contact;
+use crate::robot::Robot;
 use crate::urdf::UrdfLinks;
 use parry3d_f64::math::Vector;
 
@@ -89,12 +91,13 @@ pub(crate) fn disable(status: &mut [PairStatus], n: usize, a: usize, b: usize, r
 
 impl CollisionModel {
     /// Splits the checked pairs into moving pairs and constant ones, computing the distance of
-    /// each constant pair (over all their shapes) in the frame of their common body. Constant
+    /// each constant pair (over all their shapes) in the frame of their common body, and the
+    /// bounds of the moving pairs one joint of `robot` moves ([`super::joint`]). Constant
     /// pairs computed before for a pair still checked are kept rather than computed again.
     ///
     /// # Errors
     /// [`crate::Error::GeometryQuery`] when a query fails on a pair of shapes.
-    pub(crate) fn split_pairs(&mut self, narrow: &mut Narrow) -> Result<()> {
+    pub(crate) fn split_pairs(&mut self, robot: &Robot, narrow: &mut Narrow) -> Result<()> {
         let n = self.links.len();
         let old = std::mem::take(&mut self.constant);
         let mut moving = Vec::new();
@@ -159,6 +162,17 @@ impl CollisionModel {
             );
         }
         constant.retain(|c| c.contact.distance >= 0.0);
+        self.one_joint.clear();
+        self.one_joint_of.clear();
+        for &pair in &moving {
+            match one_joint(self, robot, narrow, pair) {
+                Some(bounds) => {
+                    self.one_joint_of.push(self.one_joint.len() as u32);
+                    self.one_joint.push(bounds);
+                }
+                None => self.one_joint_of.push(u32::MAX),
+            }
+        }
         self.moving = moving;
         self.constant = constant;
         Ok(())

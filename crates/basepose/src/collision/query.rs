@@ -86,6 +86,9 @@ pub struct CollisionQuery<'r> {
     pub(super) directions: Vec<Vector>,
     /// Where each moving pair's shape pairs start in `directions`.
     pub(super) slots: Vec<u32>,
+    /// For each of the model's pairs of links one joint moves, the cell of that joint's value
+    /// at the last configuration (`u32::MAX` outside its range).
+    pub(super) joint_cells: Vec<u32>,
     pub(super) narrow: Narrow,
 }
 
@@ -122,6 +125,7 @@ impl<'r> CollisionQuery<'r> {
             candidates: Vec::with_capacity(model.moving.len()),
             directions: vec![Vector::ZERO; slots.last().copied().unwrap_or(0) as usize],
             slots,
+            joint_cells: vec![u32::MAX; model.one_joint.len()],
             narrow: Narrow::default(),
         })
     }
@@ -172,6 +176,9 @@ impl<'r> CollisionQuery<'r> {
             }
             self.link_bounds[l] = bounds;
             self.robot_bounds.merge(&bounds);
+        }
+        for (cell, bounds) in self.joint_cells.iter_mut().zip(&self.model.one_joint) {
+            *cell = bounds.cell(q).map_or(u32::MAX, |c| c as u32);
         }
         Ok(())
     }
@@ -289,10 +296,12 @@ impl<'r> CollisionQuery<'r> {
                 if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
                     continue;
                 }
-                let mut slot = self.slots[k] as usize;
+                let first = self.slots[k] as usize;
+                let mut slot = first;
                 for i in model.links[a].shapes.clone() {
                     for j in model.links[b].shapes.clone() {
-                        if self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
+                        if self.one_joint_lower(k, slot - first) <= margin
+                            && self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
                             && !self.shape_obbs[i].apart(&self.shape_obbs[j], margin)
                             && self.shapes_within(i, j, slot, margin)?
                         {
@@ -344,13 +353,16 @@ impl<'r> CollisionQuery<'r> {
         let model = self.model;
         let [a, b] = model.moving[k].map(|l| l as usize);
         let mut best: Option<PairContact> = None;
-        let mut slot = self.slots[k] as usize;
+        let first = self.slots[k] as usize;
+        let mut slot = first;
         for i in model.links[a].shapes.clone() {
             for j in model.links[b].shapes.clone() {
                 slot += 1;
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
                 let reach = bound.max(0.0);
-                if self.shape_bounds[i].distance(&self.shape_bounds[j]) > reach
+                // Farther than `reach`, so than `bound`: GJK would find nothing within it.
+                if self.one_joint_lower(k, slot - 1 - first) > reach
+                    || self.shape_bounds[i].distance(&self.shape_bounds[j]) > reach
                     || self.shape_obbs[i].apart(&self.shape_obbs[j], reach)
                 {
                     continue;
@@ -442,6 +454,20 @@ impl<'r> CollisionQuery<'r> {
         );
         self.directions[slot] = toward;
         within
+    }
+
+    /// A lower bound on the distance of the `pair`-th pair of shapes of the moving pair of links
+    /// `k` ([`super::joint`]), `-inf` when there is none.
+    #[inline]
+    fn one_joint_lower(&self, k: usize, pair: usize) -> f64 {
+        let t = self.model.one_joint_of[k];
+        if t == u32::MAX {
+            return f64::NEG_INFINITY;
+        }
+        match self.joint_cells[t as usize] {
+            u32::MAX => f64::NEG_INFINITY,
+            cell => self.model.one_joint[t as usize].lower(pair, cell as usize),
+        }
     }
 
     /// Where GJK starts on shapes `i` and `j` (direction slot `slot`): where it ended last time,

@@ -61,7 +61,7 @@ impl Robot {
                 disable(&mut model.status, n, a, b, DisabledReason::User);
             }
         }
-        model.split_pairs(&mut Narrow::default())?;
+        model.split_pairs(self, &mut Narrow::default())?;
         let mut robot = self.clone();
         robot.collision = Some(Arc::new(model));
         Ok(robot)
