@@ -17,10 +17,10 @@ use crate::robot::Robot;
 
 /// The most a shape may move within one cell, as the cells are cut (less when the joint's range
 /// would need more than [`MAX_CELLS`]).
-const CELL_MOTION: f64 = 0.01;
+const CELL_MOTION: f64 = 0.02;
 
 /// The most cells per joint.
-const MAX_CELLS: usize = 64;
+const MAX_CELLS: usize = 32;
 
 /// Room left below each computed distance for GJK's tolerance (relative, about 1.5e-8) and the
 /// rounding of poses composed in another order at query time.
@@ -62,6 +62,28 @@ impl OneJoint {
     }
 }
 
+/// How far any point of shape `s` (on the far body) moves per unit of joint value, at most: 1
+/// for a prismatic joint, the greatest distance of its box's corners from the axis for a
+/// revolute one.
+fn lever(model: &CollisionModel, rotational: bool, s: usize) -> f64 {
+    if !rotational {
+        return 1.0;
+    }
+    let shape = &model.shapes[s];
+    let (c, h) = (shape.local_center, shape.local_half);
+    (0..8)
+        .map(|k| {
+            let corner = Vector::new(
+                if k & 1 == 0 { -h.x } else { h.x },
+                if k & 2 == 0 { -h.y } else { h.y },
+                if k & 4 == 0 { -h.z } else { h.z },
+            );
+            let p = shape.in_body.transform_point(c + corner);
+            (p.x * p.x + p.y * p.y).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// The bounds of the moving pair of links `pair` when they sit on consecutive bodies and the
 /// joint between them has a finite range; `None` otherwise.
 pub(crate) fn one_joint(
@@ -89,25 +111,7 @@ pub(crate) fn one_joint(
     if !(low.is_finite() && high.is_finite()) || high <= low {
         return None;
     }
-    // How far each shape of the far link moves per unit of joint value (a bound).
-    let lever = |s: usize| -> f64 {
-        if !segment.rotational {
-            return 1.0;
-        }
-        let shape = &model.shapes[s];
-        let (c, h) = (shape.local_center, shape.local_half);
-        (0..8)
-            .map(|k| {
-                let corner = Vector::new(
-                    if k & 1 == 0 { -h.x } else { h.x },
-                    if k & 2 == 0 { -h.y } else { h.y },
-                    if k & 4 == 0 { -h.z } else { h.z },
-                );
-                let p = shape.in_body.transform_point(c + corner);
-                (p.x * p.x + p.y * p.y).sqrt()
-            })
-            .fold(0.0, f64::max)
-    };
+    let lever = |s: usize| lever(model, segment.rotational, s);
     let most = far.shapes.clone().map(lever).fold(0.0, f64::max);
     let cells = ((high - low) * most / CELL_MOTION)
         .ceil()
@@ -123,6 +127,8 @@ pub(crate) fn one_joint(
                 (j, i)
             };
             let motion = lever(f) * width / 2.0;
+            // GJK starts each cell where it ended in the one before.
+            let mut toward = Vector::ZERO;
             for cell in 0..cells {
                 let v = low + (cell as f64 + 0.5) * width;
                 let joint = if segment.rotational {
@@ -131,7 +137,6 @@ pub(crate) fn one_joint(
                     Pose::from_translation(Vector::new(0.0, 0.0, v))
                 };
                 let far_pose = before * joint * model.shapes[f].in_body;
-                let mut toward = Vector::ZERO;
                 let contact = narrow.contact(
                     &model.shapes[n].shape,
                     &model.shapes[n].in_body,
@@ -156,4 +161,124 @@ pub(crate) fn one_joint(
         cells,
         lower,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builder::RobotBuilder;
+    use rand::{Rng, SeedableRng};
+
+    /// A base with a mast on a prismatic joint and an elbow on a revolute one (the chain), an
+    /// arm off the chain on the base (so on the base's body) and a cap off the chain on the mast
+    /// (on the mast's body). One joint apart: the arm and the mast, the cap and the base, the cap
+    /// and the arm (the lift), the cap and the elbow (the bend); the arm and the elbow are two.
+    const URDF: &str = r#"<robot name="r">
+      <link name="base"><collision><geometry><box size="0.6 0.6 0.2"/></geometry></collision></link>
+      <link name="mast"><collision><origin xyz="0 0 0.4"/><geometry><box size="0.1 0.1 0.6"/></geometry></collision>
+        <collision><origin xyz="0.15 0 0.7"/><geometry><sphere radius="0.06"/></geometry></collision></link>
+      <link name="arm"><collision><origin xyz="0.25 0 0.3"/><geometry><cylinder radius="0.05" length="0.3"/></geometry></collision></link>
+      <link name="elbow"><collision><origin xyz="0.3 0 0"/><geometry><box size="0.4 0.05 0.05"/></geometry></collision></link>
+      <link name="cap"><collision><origin xyz="0 0.1 0"/><geometry><box size="0.08 0.08 0.08"/></geometry></collision></link>
+      <link name="tip"/>
+      <joint name="lift" type="prismatic"><parent link="base"/><child link="mast"/><origin xyz="0 0 0.1"/>
+        <axis xyz="0 0 1"/><limit lower="0" upper="0.5" effort="1" velocity="1"/></joint>
+      <joint name="side" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0.1 0.2 0.1"/>
+        <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="bend" type="revolute"><parent link="mast"/><child link="elbow"/><origin xyz="0 0 0.8"/>
+        <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+      <joint name="turn" type="revolute"><parent link="mast"/><child link="cap"/><origin xyz="0.05 0.05 0.75"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="end" type="fixed"><parent link="elbow"/><child link="tip"/><origin xyz="0.5 0 0"/></joint>
+    </robot>"#;
+
+    #[test]
+    fn bounds_are_below_the_distance_at_every_joint_value_and_close_to_it() {
+        let robot = RobotBuilder::from_str(URDF, "tip").build().unwrap();
+        let model = robot.collision_model().unwrap();
+        let mut narrow = Narrow::default();
+        let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
+        let (mut checked, mut close, mut pairs, mut rotational) = (0, 0, 0, 0);
+        for (k, &pair) in model.moving.iter().enumerate() {
+            let [a, b] = pair.map(|l| &model.links[l as usize]);
+            let consecutive = a.placement.body.abs_diff(b.placement.body) == 1;
+            let t = model.one_joint_of[k];
+            assert_eq!(t != u32::MAX, consecutive, "{} {}", a.name, b.name);
+            if !consecutive {
+                continue;
+            }
+            pairs += 1;
+            let bounds = &model.one_joint[t as usize];
+            let (near, far) = if a.placement.body < b.placement.body {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let segment = &robot.segments[far.placement.body - 1];
+            for _ in 0..2000 {
+                let mut q = vec![0.0; robot.dof()];
+                let value = rng.random_range(robot.lower()[segment.dof]..=robot.upper()[segment.dof]);
+                q[segment.dof] = value;
+                let cell = bounds.cell(&q).unwrap();
+                let mut index = 0;
+                for i in a.shapes.clone() {
+                    for j in b.shapes.clone() {
+                        let (n, f) = if near.placement.body == a.placement.body {
+                            (i, j)
+                        } else {
+                            (j, i)
+                        };
+                        let joint = if segment.rotational {
+                            Pose::from_rotation(Rot3::from_rotation_z(value))
+                        } else {
+                            Pose::from_translation(Vector::new(0.0, 0.0, value))
+                        };
+                        let far_pose = pose_of_frame(&segment.before) * joint * model.shapes[f].in_body;
+                        let distance = narrow
+                            .contact(
+                                &model.shapes[n].shape,
+                                &model.shapes[n].in_body,
+                                &model.shapes[f].shape,
+                                &far_pose,
+                                f64::INFINITY,
+                                &mut Vector::ZERO,
+                            )
+                            .unwrap()
+                            .unwrap()
+                            .distance;
+                        let lower = bounds.lower(index, cell);
+                        assert!(
+                            lower <= distance,
+                            "{} {}: {lower} above {distance}",
+                            a.name,
+                            b.name
+                        );
+                        // Within the most the far shape moves across a cell.
+                        let motion = lever(model, segment.rotational, f) * bounds.width;
+                        if distance - lower <= motion + 1e-6 {
+                            close += 1;
+                        }
+                        rotational += usize::from(segment.rotational);
+                        checked += 1;
+                        index += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(pairs, 4);
+        // The mast has two shapes: 5 pairs of shapes, one of them across the bend.
+        assert_eq!(checked, 10_000);
+        assert_eq!(rotational, 2000);
+        assert_eq!(
+            close, checked,
+            "every bound within a cell's motion of the distance"
+        );
+        // Outside the joint's range there is no cell.
+        let mut q = vec![0.0; robot.dof()];
+        let bounds = &model.one_joint[0];
+        q[bounds.dof] = 0.6;
+        assert_eq!(bounds.cell(&q), None);
+        q[bounds.dof] = 0.5;
+        assert_eq!(bounds.cell(&q), Some(bounds.cells - 1));
+    }
 }
