@@ -26,6 +26,14 @@ impl Bounds {
         gap.length()
     }
 
+    /// Whether the gap between the boxes is above `margin`: `self.distance(other) > margin`,
+    /// deciding on one axis alone when its gap already is.
+    #[inline]
+    pub(crate) fn farther(&self, other: &Bounds, margin: f64) -> bool {
+        let gap = (other.min - self.max).max(self.min - other.max);
+        gap.max_element() > margin || gap.max(Vector::ZERO).length() > margin
+    }
+
     #[inline]
     pub(crate) fn merge(&mut self, other: &Bounds) {
         self.min = self.min.min(other.min);
@@ -187,6 +195,7 @@ mod tests {
             } else {
                 kept += 1;
             }
+            assert_eq!(ba.farther(&bb, margin), ba.distance(&bb) > margin);
             assert!(
                 ba.distance(&bb) <= distance.max(0.0) + 1e-12,
                 "the axis-aligned boxes undercut the distance"

@@ -86,9 +86,8 @@ pub struct CollisionQuery<'r> {
     pub(super) directions: Vec<Vector>,
     /// Where each moving pair's shape pairs start in `directions`.
     pub(super) slots: Vec<u32>,
-    /// For each of the model's pairs of links one joint moves, the cell of that joint's value
-    /// at the last configuration (`u32::MAX` outside its range).
-    pub(super) joint_cells: Vec<u32>,
+    /// The last configuration queried.
+    pub(super) q: Vec<f64>,
     pub(super) narrow: Narrow,
 }
 
@@ -125,7 +124,7 @@ impl<'r> CollisionQuery<'r> {
             candidates: Vec::with_capacity(model.moving.len()),
             directions: vec![Vector::ZERO; slots.last().copied().unwrap_or(0) as usize],
             slots,
-            joint_cells: vec![u32::MAX; model.one_joint.len()],
+            q: vec![0.0; robot.dof()],
             narrow: Narrow::default(),
         })
     }
@@ -177,9 +176,7 @@ impl<'r> CollisionQuery<'r> {
             self.link_bounds[l] = bounds;
             self.robot_bounds.merge(&bounds);
         }
-        for (cell, bounds) in self.joint_cells.iter_mut().zip(&self.model.one_joint) {
-            *cell = bounds.cell(q).map_or(u32::MAX, |c| c as u32);
-        }
+        self.q.copy_from_slice(q);
         Ok(())
     }
 
@@ -214,7 +211,7 @@ impl<'r> CollisionQuery<'r> {
         if let Some(margin) = margins.self_pairs {
             for (k, &[a, b]) in model.moving.iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
-                if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                if self.link_bounds[a].farther(&self.link_bounds[b], margin) {
                     continue;
                 }
                 if let Some(found) = self.link_pair(k, margin)? {
@@ -293,7 +290,7 @@ impl<'r> CollisionQuery<'r> {
             }
             for (k, &[a, b]) in model.moving.iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
-                if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                if self.link_bounds[a].farther(&self.link_bounds[b], margin) {
                     continue;
                 }
                 let first = self.slots[k] as usize;
@@ -301,7 +298,7 @@ impl<'r> CollisionQuery<'r> {
                 for i in model.links[a].shapes.clone() {
                     for j in model.links[b].shapes.clone() {
                         if self.one_joint_lower(k, slot - first) <= margin
-                            && self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
+                            && !self.shape_bounds[i].farther(&self.shape_bounds[j], margin)
                             && !self.shape_obbs[i].apart(&self.shape_obbs[j], margin)
                             && self.shapes_within(i, j, slot, margin)?
                         {
@@ -319,11 +316,11 @@ impl<'r> CollisionQuery<'r> {
                 let part = self.parts[p];
                 let (shape, _) = part_shape(scene, &part);
                 for (l, link) in model.links.iter().enumerate() {
-                    if self.link_bounds[l].distance(&part.bounds) > margin {
+                    if self.link_bounds[l].farther(&part.bounds, margin) {
                         continue;
                     }
                     for i in link.shapes.clone() {
-                        if self.shape_bounds[i].distance(&part.bounds) > margin
+                        if self.shape_bounds[i].farther(&part.bounds, margin)
                             || self.shape_obbs[i].apart(&part.obb, margin)
                         {
                             continue;
@@ -362,7 +359,7 @@ impl<'r> CollisionQuery<'r> {
                 let reach = bound.max(0.0);
                 // Farther than `reach`, so than `bound`: GJK would find nothing within it.
                 if self.one_joint_lower(k, slot - 1 - first) > reach
-                    || self.shape_bounds[i].distance(&self.shape_bounds[j]) > reach
+                    || self.shape_bounds[i].farther(&self.shape_bounds[j], reach)
                     || self.shape_obbs[i].apart(&self.shape_obbs[j], reach)
                 {
                     continue;
@@ -407,14 +404,14 @@ impl<'r> CollisionQuery<'r> {
         let mut best: Option<PairContact> = None;
         for p in parts {
             let part = self.parts[p];
-            if self.link_bounds[link].distance(&part.bounds) > limit.max(0.0) {
+            if self.link_bounds[link].farther(&part.bounds, limit.max(0.0)) {
                 continue;
             }
             let (shape, _) = part_shape(scene, &part);
             for i in model.links[link].shapes.clone() {
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
                 let reach = bound.max(0.0);
-                if self.shape_bounds[i].distance(&part.bounds) > reach
+                if self.shape_bounds[i].farther(&part.bounds, reach)
                     || self.shape_obbs[i].apart(&part.obb, reach)
                 {
                     continue;
@@ -464,10 +461,10 @@ impl<'r> CollisionQuery<'r> {
         if t == u32::MAX {
             return f64::NEG_INFINITY;
         }
-        match self.joint_cells[t as usize] {
-            u32::MAX => f64::NEG_INFINITY,
-            cell => self.model.one_joint[t as usize].lower(pair, cell as usize),
-        }
+        let bounds = &self.model.one_joint[t as usize];
+        bounds
+            .cell(&self.q)
+            .map_or(f64::NEG_INFINITY, |cell| bounds.lower(pair, cell))
     }
 
     /// Where GJK starts on shapes `i` and `j` (direction slot `slot`): where it ended last time,
@@ -486,7 +483,7 @@ impl<'r> CollisionQuery<'r> {
         for (o, obstacle) in scene.obstacles().iter().enumerate() {
             for (p, part) in obstacle.parts().iter().enumerate() {
                 let bounds = Bounds::from_aabb(&part.aabb());
-                if margin.is_finite() && self.robot_bounds.distance(&bounds) > margin {
+                if margin.is_finite() && self.robot_bounds.farther(&bounds, margin) {
                     continue;
                 }
                 let pose = part.shape().parry_pose(part.pose());
