@@ -43,6 +43,11 @@ pub(crate) struct OneJoint {
     /// (in the order of the query's loops: the first link's shapes, then the second's) while the
     /// joint value is in the cell; `-inf` where the centre's distance could not be computed.
     lower: Vec<f64>,
+    /// The direction GJK ended with at the cell's centre, in the frame of the first link's
+    /// body, from the first link's shape towards the second's: a start near the answer.
+    directions: Vec<Vector>,
+    /// The body of the pair's first link.
+    body: usize,
 }
 
 impl OneJoint {
@@ -59,6 +64,19 @@ impl OneJoint {
     #[inline]
     pub(crate) fn lower(&self, pair: usize, cell: usize) -> f64 {
         self.lower[pair * self.cells + cell]
+    }
+
+    /// The direction GJK ended with at the centre of cell `cell` for pair of shapes `pair`, in
+    /// the frame of [`OneJoint::body`].
+    #[inline]
+    pub(crate) fn direction(&self, pair: usize, cell: usize) -> Vector {
+        self.directions[pair * self.cells + cell]
+    }
+
+    /// The body of the first link of the pair, the frame of [`OneJoint::direction`].
+    #[inline]
+    pub(crate) fn body(&self) -> usize {
+        self.body
     }
 }
 
@@ -119,6 +137,7 @@ pub(crate) fn one_joint(
     let width = (high - low) / cells as f64;
     let before = pose_of_frame(&segment.before);
     let mut lower = Vec::with_capacity(a.shapes.len() * b.shapes.len() * cells);
+    let mut directions = Vec::with_capacity(lower.capacity());
     for i in a.shapes.clone() {
         for j in b.shapes.clone() {
             let (n, f) = if near.placement.body == a.placement.body {
@@ -149,6 +168,13 @@ pub(crate) fn one_joint(
                     Ok(Some(c)) => c.distance - motion - slack(c.distance),
                     _ => f64::NEG_INFINITY,
                 });
+                // `toward` runs from the near shape to the far one; the first link's frame is
+                // the near body's or, one joint further, the far body's.
+                directions.push(if n == i {
+                    toward
+                } else {
+                    (before * joint).rotation.inverse() * -toward
+                });
             }
         }
     }
@@ -160,6 +186,8 @@ pub(crate) fn one_joint(
         width,
         cells,
         lower,
+        directions,
+        body: a.placement.body,
     })
 }
 

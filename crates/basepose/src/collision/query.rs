@@ -300,7 +300,7 @@ impl<'r> CollisionQuery<'r> {
                         if self.one_joint_lower(k, slot - first) <= margin
                             && !self.shape_bounds[i].farther(&self.shape_bounds[j], margin)
                             && !self.shape_obbs[i].apart(&self.shape_obbs[j], margin)
-                            && self.shapes_within(i, j, slot, margin)?
+                            && self.shapes_within([k, slot - first, slot], i, j, margin)?
                         {
                             return Ok(true);
                         }
@@ -365,7 +365,7 @@ impl<'r> CollisionQuery<'r> {
                     continue;
                 }
                 let (s, t) = (&model.shapes[i].shape, &model.shapes[j].shape);
-                let mut toward = self.start_direction(slot - 1, i, j);
+                let mut toward = self.start_direction(k, slot - 1 - first, slot - 1, i, j);
                 let contact = self.narrow.contact(
                     s,
                     &self.shape_poses[i],
@@ -437,10 +437,17 @@ impl<'r> CollisionQuery<'r> {
         Ok(best)
     }
 
-    /// Whether shapes `i` and `j` (direction slot `slot`) are within `margin`.
-    fn shapes_within(&mut self, i: usize, j: usize, slot: usize, margin: f64) -> Result<bool> {
+    /// Whether shapes `i` and `j` (direction slot `slot`, the `pair`-th of the moving pair of
+    /// links `k`) are within `margin`.
+    fn shapes_within(
+        &mut self,
+        [k, pair, slot]: [usize; 3],
+        i: usize,
+        j: usize,
+        margin: f64,
+    ) -> Result<bool> {
         let (s, t) = (&self.model.shapes[i].shape, &self.model.shapes[j].shape);
-        let mut toward = self.start_direction(slot, i, j);
+        let mut toward = self.start_direction(k, pair, slot, i, j);
         let within = self.narrow.within(
             s,
             &self.shape_poses[i],
@@ -467,9 +474,18 @@ impl<'r> CollisionQuery<'r> {
             .map_or(f64::NEG_INFINITY, |cell| bounds.lower(pair, cell))
     }
 
-    /// Where GJK starts on shapes `i` and `j` (direction slot `slot`): where it ended last time,
-    /// or along the line between their boxes' centres the first time.
-    fn start_direction(&self, slot: usize, i: usize, j: usize) -> Vector {
+    /// Where GJK starts on shapes `i` and `j` (direction slot `slot`, the `pair`-th of the
+    /// moving pair of links `k`): where it ended at the centre of the joint's cell for a pair
+    /// one joint moves ([`super::joint`]), else where it ended last time, or along the line
+    /// between their boxes' centres the first time.
+    fn start_direction(&self, k: usize, pair: usize, slot: usize, i: usize, j: usize) -> Vector {
+        let t = self.model.one_joint_of[k];
+        if t != u32::MAX {
+            let bounds = &self.model.one_joint[t as usize];
+            if let Some(cell) = bounds.cell(&self.q) {
+                return self.body_poses[bounds.body()].rotation * bounds.direction(pair, cell);
+            }
+        }
         match self.directions[slot] {
             Vector::ZERO => self.shape_obbs[j].center - self.shape_obbs[i].center,
             direction => direction,
