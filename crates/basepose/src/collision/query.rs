@@ -313,8 +313,8 @@ impl<'r> CollisionQuery<'r> {
             let margin = margins.obstacles;
             self.prepare_scene(scene, margin);
             for p in 0..self.parts.len() {
-                let part = self.parts[p];
-                let (shape, _) = part_shape(scene, &part);
+                let part = &self.parts[p];
+                let (shape, _) = part_shape(scene, part);
                 for (l, link) in model.links.iter().enumerate() {
                     if self.link_bounds[l].farther(&part.bounds, margin) {
                         continue;
@@ -403,11 +403,11 @@ impl<'r> CollisionQuery<'r> {
         let model = self.model;
         let mut best: Option<PairContact> = None;
         for p in parts {
-            let part = self.parts[p];
+            let part = &self.parts[p];
             if self.link_bounds[link].farther(&part.bounds, limit.max(0.0)) {
                 continue;
             }
-            let (shape, _) = part_shape(scene, &part);
+            let (shape, _) = part_shape(scene, part);
             for i in model.links[link].shapes.clone() {
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
                 let reach = bound.max(0.0);
