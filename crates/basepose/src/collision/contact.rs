@@ -60,8 +60,9 @@ pub(super) fn moved(contact: &Contact, frame: &Frame) -> Contact {
     }
 }
 
-/// The margins of [`CollisionQuery::collisions_within`] and
-/// [`CollisionQuery::in_collision_within`].
+/// The margins of
+/// [`CollisionQuery::collisions_within`](super::CollisionQuery::collisions_within) and
+/// [`CollisionQuery::in_collision_within`](super::CollisionQuery::in_collision_within).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Margins {
     /// The margin of the robot's own pairs; `None` skips them.

@@ -262,6 +262,7 @@ mod tests {
                             Pose::from_translation(Vector::new(0.0, 0.0, value))
                         };
                         let far_pose = pose_of_frame(&segment.before) * joint * model.shapes[f].in_body;
+                        let mut toward = Vector::ZERO;
                         let distance = narrow
                             .contact(
                                 &model.shapes[n].shape,
@@ -269,7 +270,7 @@ mod tests {
                                 &model.shapes[f].shape,
                                 &far_pose,
                                 f64::INFINITY,
-                                &mut Vector::ZERO,
+                                &mut toward,
                             )
                             .unwrap()
                             .unwrap()

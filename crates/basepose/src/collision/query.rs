@@ -9,9 +9,12 @@
 //! 2. Broad phase: a pair of links is looked at only when their boxes (the union of their
 //!    shapes' boxes) are within the margin, and then only the pairs of shapes whose boxes are;
 //!    an obstacle part only when it is within the margin of the box around the whole robot. Far
-//!    pairs cost a box test and nothing else.
+//!    pairs cost a box test and nothing else. A pair of links on consecutive bodies (one joint
+//!    between them) skips the pairs of shapes whose distance bound for the joint's value, computed
+//!    with the model ([`super::joint`]), is above the margin.
 //! 3. Narrow phase: GJK (EPA when the shapes overlap) on the pairs left, with one pair of
-//!    working sets kept in the query.
+//!    working sets kept in the query; GJK starts from the direction it ended with at the centre
+//!    of the joint's cell for a pair one joint moves, else from the one it ended with last time.
 //!
 //! Pairs of links on the same body were computed when the model was built and are only moved
 //! into the world frame.
