@@ -9,9 +9,12 @@
 //! 2. Broad phase: a pair of links is looked at only when their boxes (the union of their
 //!    shapes' boxes) are within the margin, and then only the pairs of shapes whose boxes are;
 //!    an obstacle part only when it is within the margin of the box around the whole robot. Far
-//!    pairs cost a box test and nothing else.
+//!    pairs cost a box test and nothing else. A pair of links on consecutive bodies (one joint
+//!    between them) skips the pairs of shapes whose distance bound for the joint's value, computed
+//!    with the model ([`super::joint`]), is above the margin.
 //! 3. Narrow phase: GJK (EPA when the shapes overlap) on the pairs left, with one pair of
-//!    working sets kept in the query.
+//!    working sets kept in the query; GJK starts from the direction it ended with at the centre
+//!    of the joint's cell for a pair one joint moves, else from the one it ended with last time.
 //!
 //! Pairs of links on the same body were computed when the model was built and are only moved
 //! into the world frame.
@@ -86,6 +89,8 @@ pub struct CollisionQuery<'r> {
     pub(super) directions: Vec<Vector>,
     /// Where each moving pair's shape pairs start in `directions`.
     pub(super) slots: Vec<u32>,
+    /// The last configuration queried.
+    pub(super) q: Vec<f64>,
     pub(super) narrow: Narrow,
 }
 
@@ -122,6 +127,7 @@ impl<'r> CollisionQuery<'r> {
             candidates: Vec::with_capacity(model.moving.len()),
             directions: vec![Vector::ZERO; slots.last().copied().unwrap_or(0) as usize],
             slots,
+            q: vec![0.0; robot.dof()],
             narrow: Narrow::default(),
         })
     }
@@ -173,6 +179,7 @@ impl<'r> CollisionQuery<'r> {
             self.link_bounds[l] = bounds;
             self.robot_bounds.merge(&bounds);
         }
+        self.q.copy_from_slice(q);
         Ok(())
     }
 
@@ -207,7 +214,7 @@ impl<'r> CollisionQuery<'r> {
         if let Some(margin) = margins.self_pairs {
             for (k, &[a, b]) in model.moving.iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
-                if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                if self.link_bounds[a].farther(&self.link_bounds[b], margin) {
                     continue;
                 }
                 if let Some(found) = self.link_pair(k, margin)? {
@@ -286,15 +293,17 @@ impl<'r> CollisionQuery<'r> {
             }
             for (k, &[a, b]) in model.moving.iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
-                if self.link_bounds[a].distance(&self.link_bounds[b]) > margin {
+                if self.link_bounds[a].farther(&self.link_bounds[b], margin) {
                     continue;
                 }
-                let mut slot = self.slots[k] as usize;
+                let first = self.slots[k] as usize;
+                let mut slot = first;
                 for i in model.links[a].shapes.clone() {
                     for j in model.links[b].shapes.clone() {
-                        if self.shape_bounds[i].distance(&self.shape_bounds[j]) <= margin
+                        if self.one_joint_lower(k, slot - first) <= margin
+                            && !self.shape_bounds[i].farther(&self.shape_bounds[j], margin)
                             && !self.shape_obbs[i].apart(&self.shape_obbs[j], margin)
-                            && self.shapes_within(i, j, slot, margin)?
+                            && self.shapes_within([k, slot - first, slot], i, j, margin)?
                         {
                             return Ok(true);
                         }
@@ -307,14 +316,14 @@ impl<'r> CollisionQuery<'r> {
             let margin = margins.obstacles;
             self.prepare_scene(scene, margin);
             for p in 0..self.parts.len() {
-                let part = self.parts[p];
-                let (shape, _) = part_shape(scene, &part);
+                let part = &self.parts[p];
+                let (shape, _) = part_shape(scene, part);
                 for (l, link) in model.links.iter().enumerate() {
-                    if self.link_bounds[l].distance(&part.bounds) > margin {
+                    if self.link_bounds[l].farther(&part.bounds, margin) {
                         continue;
                     }
                     for i in link.shapes.clone() {
-                        if self.shape_bounds[i].distance(&part.bounds) > margin
+                        if self.shape_bounds[i].farther(&part.bounds, margin)
                             || self.shape_obbs[i].apart(&part.obb, margin)
                         {
                             continue;
@@ -344,19 +353,22 @@ impl<'r> CollisionQuery<'r> {
         let model = self.model;
         let [a, b] = model.moving[k].map(|l| l as usize);
         let mut best: Option<PairContact> = None;
-        let mut slot = self.slots[k] as usize;
+        let first = self.slots[k] as usize;
+        let mut slot = first;
         for i in model.links[a].shapes.clone() {
             for j in model.links[b].shapes.clone() {
                 slot += 1;
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
                 let reach = bound.max(0.0);
-                if self.shape_bounds[i].distance(&self.shape_bounds[j]) > reach
+                // Farther than `reach`, so than `bound`: GJK would find nothing within it.
+                if self.one_joint_lower(k, slot - 1 - first) > reach
+                    || self.shape_bounds[i].farther(&self.shape_bounds[j], reach)
                     || self.shape_obbs[i].apart(&self.shape_obbs[j], reach)
                 {
                     continue;
                 }
                 let (s, t) = (&model.shapes[i].shape, &model.shapes[j].shape);
-                let mut toward = self.start_direction(slot - 1, i, j);
+                let mut toward = self.start_direction(k, slot - 1 - first, slot - 1, i, j);
                 let contact = self.narrow.contact(
                     s,
                     &self.shape_poses[i],
@@ -394,15 +406,15 @@ impl<'r> CollisionQuery<'r> {
         let model = self.model;
         let mut best: Option<PairContact> = None;
         for p in parts {
-            let part = self.parts[p];
-            if self.link_bounds[link].distance(&part.bounds) > limit.max(0.0) {
+            let part = &self.parts[p];
+            if self.link_bounds[link].farther(&part.bounds, limit.max(0.0)) {
                 continue;
             }
-            let (shape, _) = part_shape(scene, &part);
+            let (shape, _) = part_shape(scene, part);
             for i in model.links[link].shapes.clone() {
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
                 let reach = bound.max(0.0);
-                if self.shape_bounds[i].distance(&part.bounds) > reach
+                if self.shape_bounds[i].farther(&part.bounds, reach)
                     || self.shape_obbs[i].apart(&part.obb, reach)
                 {
                     continue;
@@ -428,10 +440,17 @@ impl<'r> CollisionQuery<'r> {
         Ok(best)
     }
 
-    /// Whether shapes `i` and `j` (direction slot `slot`) are within `margin`.
-    fn shapes_within(&mut self, i: usize, j: usize, slot: usize, margin: f64) -> Result<bool> {
+    /// Whether shapes `i` and `j` (direction slot `slot`, the `pair`-th of the moving pair of
+    /// links `k`) are within `margin`.
+    fn shapes_within(
+        &mut self,
+        [k, pair, slot]: [usize; 3],
+        i: usize,
+        j: usize,
+        margin: f64,
+    ) -> Result<bool> {
         let (s, t) = (&self.model.shapes[i].shape, &self.model.shapes[j].shape);
-        let mut toward = self.start_direction(slot, i, j);
+        let mut toward = self.start_direction(k, pair, slot, i, j);
         let within = self.narrow.within(
             s,
             &self.shape_poses[i],
@@ -444,9 +463,32 @@ impl<'r> CollisionQuery<'r> {
         within
     }
 
-    /// Where GJK starts on shapes `i` and `j` (direction slot `slot`): where it ended last time,
-    /// or along the line between their boxes' centres the first time.
-    fn start_direction(&self, slot: usize, i: usize, j: usize) -> Vector {
+    /// A lower bound on the distance of the `pair`-th pair of shapes of the moving pair of links
+    /// `k` ([`super::joint`]), `-inf` when there is none.
+    #[inline]
+    fn one_joint_lower(&self, k: usize, pair: usize) -> f64 {
+        let t = self.model.one_joint_of[k];
+        if t == u32::MAX {
+            return f64::NEG_INFINITY;
+        }
+        let bounds = &self.model.one_joint[t as usize];
+        bounds
+            .cell(&self.q)
+            .map_or(f64::NEG_INFINITY, |cell| bounds.lower(pair, cell))
+    }
+
+    /// Where GJK starts on shapes `i` and `j` (direction slot `slot`, the `pair`-th of the
+    /// moving pair of links `k`): where it ended at the centre of the joint's cell for a pair
+    /// one joint moves ([`super::joint`]), else where it ended last time, or along the line
+    /// between their boxes' centres the first time.
+    fn start_direction(&self, k: usize, pair: usize, slot: usize, i: usize, j: usize) -> Vector {
+        let t = self.model.one_joint_of[k];
+        if t != u32::MAX {
+            let bounds = &self.model.one_joint[t as usize];
+            if let Some(cell) = bounds.cell(&self.q) {
+                return self.body_poses[bounds.body()].rotation * bounds.direction(pair, cell);
+            }
+        }
         match self.directions[slot] {
             Vector::ZERO => self.shape_obbs[j].center - self.shape_obbs[i].center,
             direction => direction,
@@ -460,7 +502,7 @@ impl<'r> CollisionQuery<'r> {
         for (o, obstacle) in scene.obstacles().iter().enumerate() {
             for (p, part) in obstacle.parts().iter().enumerate() {
                 let bounds = Bounds::from_aabb(&part.aabb());
-                if margin.is_finite() && self.robot_bounds.distance(&bounds) > margin {
+                if margin.is_finite() && self.robot_bounds.farther(&bounds, margin) {
                     continue;
                 }
                 let pose = part.shape().parry_pose(part.pose());
