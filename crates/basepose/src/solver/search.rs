@@ -137,7 +137,7 @@ impl<'s, 'a> Search<'s, 'a> {
             from_start: false,
             jacobian: Matrix6xX::zeros(n),
             restricted: Matrix6xX::zeros(n),
-            scratch: Scratch::new(n),
+            scratch: Scratch::new(n, solver.scene.is_some()),
             iterations: 0,
             restarts: 0,
             damped: 0,

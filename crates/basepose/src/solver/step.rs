@@ -52,8 +52,10 @@ pub(super) struct Scratch {
 }
 
 impl Scratch {
-    /// Buffers for a robot of `n` DoFs.
-    pub(super) fn new(n: usize) -> Self {
+    /// Buffers for a robot of `n` DoFs; the collision terms' only `with_collisions` (a solve
+    /// without a scene allocates none of them).
+    pub(super) fn new(n: usize, with_collisions: bool) -> Self {
+        let m = if with_collisions { n } else { 0 };
         Scratch {
             spring: 1.0,
             active: DVector::zeros(n),
@@ -66,10 +68,10 @@ impl Scratch {
             gradient: DVector::zeros(n),
             qdot: DVector::zeros(n),
             next: DVector::zeros(n),
-            collision_gradient: DVector::zeros(n),
+            collision_gradient: DVector::zeros(m),
             collision_pull: false,
             collision_fade: 1.0,
-            constraints: Constraints::new(n),
+            constraints: Constraints::new(m),
         }
     }
 }
@@ -198,37 +200,22 @@ impl Solver<'_> {
         constrained: [bool; 6],
         scratch: &mut Scratch,
     ) -> bool {
-        let inverse_weights = &scratch.active;
         let mut pulling = false;
         for i in 0..q.len() {
             scratch.gradient[i] = null_space_scale
-                * inverse_weights[i]
+                * scratch.active[i]
                 * self.limit_gradient_scale[i]
                 * (q[i] - self.centres[i]);
             pulling |= scratch.gradient[i] != 0.0;
         }
         if scratch.collision_pull {
-            let fade = scratch.collision_fade;
-            for i in 0..q.len() {
-                scratch.gradient[i] += fade * inverse_weights[i] * scratch.collision_gradient[i];
-            }
+            add_collision_pull(scratch);
             pulling = true;
         }
         if !scratch.constraints.is_empty() {
-            let (multipliers, damped) = scratch.constraints.step(
-                &scratch.active,
-                jacobian,
-                task,
-                constrained,
-                &scratch.gradient,
-                &mut scratch.qdot,
-            );
-            scratch.multipliers = multipliers;
-            scratch.null_multipliers = Vector6::zeros();
-            scratch.metric_used = false;
-            scratch.null_space_scale = null_space_scale;
-            return damped;
+            return constrained_step(task, null_space_scale, jacobian, constrained, scratch);
         }
+        let inverse_weights = &scratch.active;
         let metric = self.null_space_metric.as_ref().filter(|_| pulling);
         // A = J W^-1 J^T (and A' = J P W^-1 J^T); a free row has 1 on the diagonal so that A
         // stays invertible and its multiplier comes out 0.
@@ -324,4 +311,41 @@ impl Solver<'_> {
         }
         out
     }
+}
+
+/// Adds the collision cost's pull (times W^-1, faded) to the nullspace gradient: only with a
+/// scene, so out of the line of the plain step.
+#[cold]
+#[inline(never)]
+fn add_collision_pull(scratch: &mut Scratch) {
+    let fade = scratch.collision_fade;
+    for i in 0..scratch.gradient.len() {
+        scratch.gradient[i] += fade * scratch.active[i] * scratch.collision_gradient[i];
+    }
+}
+
+/// The step with the velocity dampers of `scratch.constraints` as constraints above the task
+/// (only with a scene, so out of the line of the plain step); returns whether a level was damped.
+#[cold]
+#[inline(never)]
+fn constrained_step(
+    task: &Vector6<f64>,
+    null_space_scale: f64,
+    jacobian: &Matrix6xX<f64>,
+    constrained: [bool; 6],
+    scratch: &mut Scratch,
+) -> bool {
+    let (multipliers, damped) = scratch.constraints.step(
+        &scratch.active,
+        jacobian,
+        task,
+        constrained,
+        &scratch.gradient,
+        &mut scratch.qdot,
+    );
+    scratch.multipliers = multipliers;
+    scratch.null_multipliers = Vector6::zeros();
+    scratch.metric_used = false;
+    scratch.null_space_scale = null_space_scale;
+    damped
 }
