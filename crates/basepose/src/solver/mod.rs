@@ -33,6 +33,8 @@ mod constrained;
 mod interrupt;
 mod linalg;
 mod options;
+mod recent;
+mod restarts;
 mod search;
 mod shared;
 mod shared_collision;

@@ -3,15 +3,15 @@
 //! check.
 
 use nalgebra::{DVector, Matrix6xX, Vector2, Vector6};
-use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
 
 use super::collision::Collisions;
+use super::recent::Recent;
+use super::restarts::restarts;
 use super::step::{BaseMotion, Scratch};
-use super::{Solution, Solver, Status, TraceRow, INTERRUPT_CHECK_INTERVAL, RECENT_ITERATIONS};
+use super::{Solution, Solver, Status, TraceRow, INTERRUPT_CHECK_INTERVAL};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::free_space::{nearest_free, FreeSpace};
+use crate::free_space::FreeSpace;
 use crate::task::Task;
 
 /// The trace rows reserved before a recorded solve (beyond this, the trace grows as it must).
@@ -32,48 +32,6 @@ const REPAIR_ITERATIONS: usize = 30;
 /// dampers push such a link out through the nearer face, which for a thin board or wall is
 /// mostly the far side of the target, and the attempt gives way to the next start at once.
 const DEEPEST_REPAIRED: f64 = 0.05;
-
-/// What happened in an attempt's last [`RECENT_ITERATIONS`] iterations, one bit per iteration
-/// (the newest lowest), for the diagnosis of a solve that did not converge.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Recent {
-    /// The costmap truncated the base step.
-    truncated: u32,
-    /// A collision damper or the collision truncation held the step back.
-    held: u32,
-    /// A bounded joint sat at a limit after the step.
-    at_limit: u32,
-    /// Iterations recorded, up to [`RECENT_ITERATIONS`].
-    count: usize,
-}
-
-impl Recent {
-    const MASK: u32 = (1 << RECENT_ITERATIONS) - 1;
-
-    pub(super) fn push(&mut self, truncated: bool, held: bool, at_limit: bool) {
-        let shift = |bits: u32, flag: bool| ((bits << 1) | u32::from(flag)) & Self::MASK;
-        self.truncated = shift(self.truncated, truncated);
-        self.held = shift(self.held, held);
-        self.at_limit = shift(self.at_limit, at_limit);
-        self.count = (self.count + 1).min(RECENT_ITERATIONS);
-    }
-
-    /// Why an attempt ended short of the tolerance.
-    pub(super) fn diagnose(&self, improving: bool) -> Status {
-        let most = |bits: u32| self.count > 0 && 2 * bits.count_ones() as usize >= self.count;
-        if improving {
-            Status::MaxIterations
-        } else if most(self.truncated) {
-            Status::BaseBlocked
-        } else if most(self.held) {
-            Status::CollisionBlocked
-        } else if most(self.at_limit) {
-            Status::JointLimits
-        } else {
-            Status::Stalled
-        }
-    }
-}
 
 /// The state of one solve over its attempts.
 pub(super) struct Search<'s, 'a> {
@@ -517,71 +475,4 @@ impl<'s, 'a> Search<'s, 'a> {
             trace: self.trace,
         })
     }
-}
-
-/// The restarts after `first`: base poses on a circle around the target, each with the
-/// target where the arm reaches best (the tip's planar offset at mid-range), arm at mid-range,
-/// skipping those whose base is not free. With a scene there are
-/// [`SolverOptions::collision_restarts`](super::SolverOptions::collision_restarts) of them, a
-/// restart in an obstacle moves to the nearest free position, and the arm starts from a seeded
-/// random posture.
-fn restarts<'s>(
-    solver: &'s Solver<'_>,
-    task: &'s Task,
-    first: &DVector<f64>,
-    free_space: Option<&'s dyn FreeSpace>,
-) -> impl Iterator<Item = DVector<f64>> + 's {
-    let planar = solver.robot.base() == crate::robot::Base::Planar;
-    let reach = solver.reach;
-    let target = task.target().translation;
-    let toward = (target.y - first[1]).atan2(target.x - first[0]) - reach.y.atan2(reach.x);
-    let mid = &solver.centres;
-    let moves_out = solver.scene.is_some();
-    let count = if moves_out {
-        solver.options.collision_restarts
-    } else {
-        solver.options.max_restarts
-    };
-    (1..=count).filter_map(move |k| {
-        if !planar {
-            return None;
-        }
-        // Alternate around the heading that faces the target from the first start.
-        let turn = k.div_ceil(2) as f64 * std::f64::consts::PI / 4.0 * if k % 2 == 1 { 1.0 } else { -1.0 };
-        let heading = toward + turn;
-        let (s, c) = heading.sin_cos();
-        let mut q = mid.clone();
-        if moves_out {
-            // With a scene, the arm starts half-way from mid-range to a configuration drawn at
-            // random (the same for every solve): a restart should not bring the arm back into
-            // the posture whose answer collided.
-            let mut rng = SmallRng::seed_from_u64(k as u64);
-            for (i, dof) in solver.robot.dofs().iter().enumerate().skip(3) {
-                let (low, high) = if dof.is_bounded() {
-                    (dof.lower, dof.upper)
-                } else {
-                    (-std::f64::consts::PI, std::f64::consts::PI)
-                };
-                let drawn = low + rng.random_range(0.0..1.0) * (high - low);
-                q[i] = 0.5 * (mid[i] + drawn);
-            }
-        }
-        q[0] = target.x - (c * reach.x - s * reach.y);
-        q[1] = target.y - (s * reach.x + c * reach.y);
-        q[2] = heading;
-        match free_space {
-            // With a scene (whose furniture covers much of the circle) a restart in an obstacle
-            // moves to the nearest free position; without one it is skipped.
-            Some(space) if !space.is_free(q[0], q[1]) => {
-                if !moves_out {
-                    return None;
-                }
-                let [x, y] = nearest_free(space, [q[0], q[1]])?;
-                q[0] = x;
-                q[1] = y;
-                Some(q)
-            }
-            _ => Some(q),
-        }
-    })
 }

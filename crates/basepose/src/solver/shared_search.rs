@@ -4,7 +4,8 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector2};
 
-use super::search::{Recent, RESTART_SPRING_DECAY, STALL_WINDOW};
+use super::recent::Recent;
+use super::search::{RESTART_SPRING_DECAY, STALL_WINDOW};
 use super::shared::{SharedBase, SharedBaseSolution};
 use super::shared_collision::SceneCheck;
 use super::stacked::{Stacked, StackedScratch};
