@@ -12,80 +12,23 @@
 
 use std::hint::black_box;
 
-use basepose::{clear_hull_cache, BaseBox, CollisionQuery, RobotBuilder, Scene};
+use basepose::{clear_hull_cache, CollisionQuery, RobotBuilder};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use nalgebra::{DVector, Isometry3, Vector3};
-use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
 
 #[path = "../crates/basepose/tests/common/mod.rs"]
 mod common;
-
-/// The SRDF's `tuck_right_arm` group state.
-const TUCK_RIGHT_ARM: [(&str, f64); 7] = [
-    ("r_elbow_flex_joint", -2.12441),
-    ("r_forearm_roll_joint", -1.4175),
-    ("r_shoulder_lift_joint", 1.10728),
-    ("r_shoulder_pan_joint", -0.023593),
-    ("r_upper_arm_roll_joint", -1.55669),
-    ("r_wrist_flex_joint", -1.8417),
-    ("r_wrist_roll_joint", 0.21436),
-];
-
-/// A table 1 m ahead and 10 boxes within 2 m of the base, seeded.
-fn table_and_boxes() -> Scene {
-    let mut rng = SmallRng::seed_from_u64(7);
-    let mut scene = Scene::new();
-    scene
-        .add_box("table", [0.8, 1.2, 0.04], Isometry3::translation(1.0, 0.0, 0.72))
-        .unwrap();
-    for k in 0..10 {
-        let size = [
-            rng.random_range(0.1..0.4),
-            rng.random_range(0.1..0.4),
-            rng.random_range(0.1..0.4),
-        ];
-        let (r, a) = (rng.random_range(0.8..2.0), rng.random_range(-3.1..3.1));
-        let pose = Isometry3::new(
-            Vector3::new(r * f64::cos(a), r * f64::sin(a), rng.random_range(0.0..1.5)),
-            Vector3::new(0.0, 0.0, rng.random_range(-3.1..3.1)),
-        );
-        scene.add_box(&format!("box{k}"), size, pose).unwrap();
-    }
-    scene
-}
+mod pr2_scene;
 
 fn collision(c: &mut Criterion) {
     let Some(root) = common::shared_file("robots") else {
         return;
     };
-    let builder = RobotBuilder::from_file(root.join("pr2.urdf"), "l_gripper_tool_frame")
-        .package_dirs([root.join("packages")])
-        .srdf_file(root.join("srdf/pr2.srdf"))
-        .joint_positions(TUCK_RIGHT_ARM);
+    let builder = pr2_scene::pr2_builder(&root);
     let robot = builder.build().unwrap();
-    let scene = table_and_boxes();
+    let scene = pr2_scene::table_and_boxes();
     let mut query = CollisionQuery::new(&robot).unwrap();
-    let mut rng = SmallRng::seed_from_u64(1);
-    let near = BaseBox {
-        x: [-0.3, 0.3],
-        y: [-0.3, 0.3],
-    };
-    let random: Vec<DVector<f64>> = (0..64)
-        .map(|_| robot.random_configuration(&mut rng, &near).unwrap())
-        .collect();
-    let mut free = Vec::new();
-    while free.len() < 64 {
-        let q = robot.random_configuration(&mut rng, &near).unwrap();
-        if !query.in_collision(q.as_slice(), Some(&scene), 0.0).unwrap() {
-            free.push(q);
-        }
-    }
+    let [free, random, path] = pr2_scene::configurations(&robot, &mut query, &scene);
     let mut gradient = vec![0.0; robot.dof()];
-    // 64 steps of 1/640 of the way from one collision-free configuration to another.
-    let path: Vec<DVector<f64>> = (0..64)
-        .map(|k| &free[0] + (&free[1] - &free[0]) * (k as f64 / 640.0))
-        .collect();
 
     let mut group = c.benchmark_group("pr2_table_10_boxes");
     for (label, set) in [("free", &free), ("random", &random), ("path", &path)] {

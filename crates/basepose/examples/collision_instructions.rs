@@ -10,20 +10,11 @@
 //! count per call is callgrind's total over 64 times `passes`). Needs the shared data folder, as
 //! `collision_time` does.
 
-use basepose::{BaseBox, CollisionQuery, RobotBuilder, Scene};
-use nalgebra::{DVector, Isometry3, Vector3};
-use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
+use basepose::{CollisionQuery, Scene};
+use nalgebra::DVector;
 
-const TUCK_RIGHT_ARM: [(&str, f64); 7] = [
-    ("r_elbow_flex_joint", -2.12441),
-    ("r_forearm_roll_joint", -1.4175),
-    ("r_shoulder_lift_joint", 1.10728),
-    ("r_shoulder_pan_joint", -0.023593),
-    ("r_upper_arm_roll_joint", -1.55669),
-    ("r_wrist_flex_joint", -1.8417),
-    ("r_wrist_roll_joint", 0.21436),
-];
+#[path = "../../../benches/pr2_scene.rs"]
+mod pr2_scene;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -43,53 +34,12 @@ fn main() {
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
     let root = shared.join("robots");
-    let robot = RobotBuilder::from_file(root.join("pr2.urdf"), "l_gripper_tool_frame")
-        .package_dirs([root.join("packages")])
-        .srdf_file(root.join("srdf/pr2.srdf"))
-        .joint_positions(TUCK_RIGHT_ARM)
+    let robot = pr2_scene::pr2_builder(&root)
         .build()
         .expect("PR2 loads (is the shared data folder there?)");
-    // The scene of benches/collision.rs.
-    let mut rng = SmallRng::seed_from_u64(7);
-    let mut scene = Scene::new();
-    scene
-        .add_box("table", [0.8, 1.2, 0.04], Isometry3::translation(1.0, 0.0, 0.72))
-        .expect("a box");
-    for k in 0..10 {
-        let size = [
-            rng.random_range(0.1..0.4),
-            rng.random_range(0.1..0.4),
-            rng.random_range(0.1..0.4),
-        ];
-        let (r, a) = (rng.random_range(0.8..2.0), rng.random_range(-3.1..3.1));
-        let pose = Isometry3::new(
-            Vector3::new(r * f64::cos(a), r * f64::sin(a), rng.random_range(0.0..1.5)),
-            Vector3::new(0.0, 0.0, rng.random_range(-3.1..3.1)),
-        );
-        scene.add_box(&format!("box{k}"), size, pose).expect("a box");
-    }
+    let scene = pr2_scene::table_and_boxes();
     let mut query = CollisionQuery::new(&robot).expect("a collision model");
-    let mut rng = SmallRng::seed_from_u64(1);
-    let near = BaseBox {
-        x: [-0.3, 0.3],
-        y: [-0.3, 0.3],
-    };
-    let random: Vec<DVector<f64>> = (0..64)
-        .map(|_| robot.random_configuration(&mut rng, &near).expect("a box"))
-        .collect();
-    let mut free = Vec::new();
-    while free.len() < 64 {
-        let q = robot.random_configuration(&mut rng, &near).expect("a box");
-        if !query
-            .in_collision(q.as_slice(), Some(&scene), 0.0)
-            .expect("a query")
-        {
-            free.push(q);
-        }
-    }
-    let path: Vec<DVector<f64>> = (0..64)
-        .map(|k| &free[0] + (&free[1] - &free[0]) * (k as f64 / 640.0))
-        .collect();
+    let [free, random, path] = pr2_scene::configurations(&robot, &mut query, &scene);
     let set = match set.as_str() {
         "free" => &free,
         "random" => &random,
