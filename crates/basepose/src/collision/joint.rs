@@ -6,13 +6,15 @@
 //! lowered by the most any point of the shape on the far body can move within the cell (the
 //! half width for a prismatic joint, times the point's distance from the axis for a revolute
 //! one). A query whose joint value lies in a cell whose bound is above its margin skips the
-//! pair of shapes: their distance is above the bound, so no GJK is needed to say so.
+//! pair of shapes: their distance is above the bound, so no GJK is needed to say so. A pair
+//! within the margin starts GJK from the simplex it ended with at the cell's centre: the closest
+//! features there, which a small motion within the cell rarely changes.
 
 use parry3d_f64::math::{Pose, Rot3, Vector};
 
 use super::bounds::pose_of_frame;
 use super::model::CollisionModel;
-use super::narrow::Narrow;
+use super::narrow::{Narrow, Simplex, Start};
 use crate::robot::Robot;
 
 /// The most a shape may move within one cell, as the cells are cut (less when the joint's range
@@ -46,6 +48,10 @@ pub(crate) struct OneJoint {
     /// The direction GJK ended with at the cell's centre, in the frame of the first link's
     /// body, from the first link's shape towards the second's: a start near the answer.
     directions: Vec<Vector>,
+    /// The simplex GJK ended with at the cell's centre, the first link's shape first (empty
+    /// where the shapes overlap there): a start next to the answer for the pairs that need an
+    /// exact distance in every configuration.
+    simplices: Vec<Simplex>,
     /// The body of the pair's first link.
     body: usize,
 }
@@ -71,6 +77,12 @@ impl OneJoint {
     #[inline]
     pub(crate) fn direction(&self, pair: usize, cell: usize) -> Vector {
         self.directions[pair * self.cells + cell]
+    }
+
+    /// The simplex GJK ended with at the centre of cell `cell` for pair of shapes `pair`.
+    #[inline]
+    pub(crate) fn simplex(&self, pair: usize, cell: usize) -> &Simplex {
+        &self.simplices[pair * self.cells + cell]
     }
 
     /// The body of the first link of the pair, the frame of [`OneJoint::direction`].
@@ -138,6 +150,7 @@ pub(crate) fn one_joint(
     let before = pose_of_frame(&segment.before);
     let mut lower = Vec::with_capacity(a.shapes.len() * b.shapes.len() * cells);
     let mut directions = Vec::with_capacity(lower.capacity());
+    let mut simplices = Vec::with_capacity(lower.capacity());
     for i in a.shapes.clone() {
         for j in b.shapes.clone() {
             let (n, f) = if near.placement.body == a.placement.body {
@@ -162,8 +175,12 @@ pub(crate) fn one_joint(
                     &model.shapes[f].shape,
                     &far_pose,
                     f64::INFINITY,
-                    &mut toward,
+                    Start::along(&mut toward),
                 );
+                let simplex = narrow
+                    .last_simplex(&model.shapes[n].in_body, &far_pose)
+                    .unwrap_or_default();
+                simplices.push(if n == i { simplex } else { simplex.swapped() });
                 lower.push(match contact {
                     Ok(Some(c)) => c.distance - motion - slack(c.distance),
                     _ => f64::NEG_INFINITY,
@@ -187,6 +204,7 @@ pub(crate) fn one_joint(
         cells,
         lower,
         directions,
+        simplices,
         body: a.placement.body,
     })
 }
@@ -226,7 +244,7 @@ mod tests {
         let model = robot.collision_model().unwrap();
         let mut narrow = Narrow::default();
         let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
-        let (mut checked, mut close, mut pairs, mut rotational) = (0, 0, 0, 0);
+        let (mut checked, mut close, mut pairs, mut rotational, mut warmed) = (0, 0, 0, 0, 0);
         for (k, &pair) in model.moving.iter().enumerate() {
             let [a, b] = pair.map(|l| &model.links[l as usize]);
             let consecutive = a.placement.body.abs_diff(b.placement.body) == 1;
@@ -262,19 +280,40 @@ mod tests {
                             Pose::from_translation(Vector::new(0.0, 0.0, value))
                         };
                         let far_pose = pose_of_frame(&segment.before) * joint * model.shapes[f].in_body;
-                        let mut toward = Vector::ZERO;
-                        let distance = narrow
-                            .contact(
-                                &model.shapes[n].shape,
-                                &model.shapes[n].in_body,
-                                &model.shapes[f].shape,
-                                &far_pose,
-                                f64::INFINITY,
-                                &mut toward,
-                            )
-                            .unwrap()
-                            .unwrap()
-                            .distance;
+                        let toward = Vector::ZERO;
+                        let contact = |narrow: &mut Narrow, warm: Option<&Simplex>| {
+                            narrow
+                                .contact(
+                                    &model.shapes[n].shape,
+                                    &model.shapes[n].in_body,
+                                    &model.shapes[f].shape,
+                                    &far_pose,
+                                    f64::INFINITY,
+                                    Start {
+                                        toward: &mut toward.clone(),
+                                        simplex: warm,
+                                    },
+                                )
+                                .unwrap()
+                                .unwrap()
+                        };
+                        let cold = contact(&mut narrow, None);
+                        let distance = cold.distance;
+                        // From the cell's simplex, GJK reaches the same answer (to its
+                        // tolerance: a curved side may end a little nearer the true distance).
+                        let simplex = bounds.simplex(index, cell);
+                        let warm = contact(
+                            &mut narrow,
+                            Some(&if n == i { *simplex } else { simplex.swapped() }),
+                        );
+                        assert!(
+                            (warm.distance - distance).abs() <= slack(distance),
+                            "{} {}: {} from the cell's simplex, {distance} from cold",
+                            a.name,
+                            b.name,
+                            warm.distance
+                        );
+                        warmed += usize::from(simplex.len > 0);
                         let lower = bounds.lower(index, cell);
                         assert!(
                             lower <= distance,
@@ -298,6 +337,10 @@ mod tests {
         // The mast has two shapes: 5 pairs of shapes, one of them across the bend.
         assert_eq!(checked, 10_000);
         assert_eq!(rotational, 2000);
+        assert!(
+            warmed > checked / 2,
+            "{warmed} of {checked} started from a cell's simplex"
+        );
         assert_eq!(
             close, checked,
             "every bound within a cell's motion of the distance"

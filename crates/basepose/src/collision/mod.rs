@@ -38,7 +38,7 @@ mod srdf;
 pub(crate) use build::{build_model, ModelInputs};
 pub use contact::{Margins, PairContact, Partner};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
-pub(crate) use narrow::Narrow;
+pub(crate) use narrow::{Narrow, Start};
 pub use query::CollisionQuery;
 pub use sampling::{SampledPairs, MAX_COLLISION_SAMPLES};
 pub use srdf::{read_srdf_file, read_srdf_pairs, SrdfPair};

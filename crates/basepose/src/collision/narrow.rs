@@ -19,6 +19,48 @@ use crate::geometry::{Contact, Shape};
 pub(crate) struct Narrow {
     simplex: VoronoiSimplex,
     epa: Epa,
+    /// Whether the last [`Narrow::contact`] ended with GJK's closest points, so that its
+    /// simplex holds the closest features ([`Narrow::last_simplex`]).
+    separated: bool,
+}
+
+/// The simplex a GJK run on two separated shapes ended with, as pairs of points of the two
+/// shapes, each in its own shape's frame: a start next to the answer for a relative pose near
+/// the one it came from (GJK then needs about one support point to confirm it).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Simplex {
+    pub(super) len: u8,
+    a: [Vector; 3],
+    b: [Vector; 3],
+}
+
+/// Where GJK starts: along `toward` (world frame, from the first shape towards the second; zero
+/// for the line between the shapes' origins), or from `simplex` when there is one. `toward` is
+/// set to the direction GJK ends with: a warm start for the next query.
+pub(crate) struct Start<'a> {
+    pub(crate) toward: &'a mut Vector,
+    pub(crate) simplex: Option<&'a Simplex>,
+}
+
+impl<'a> Start<'a> {
+    /// A start along `toward`.
+    pub(crate) fn along(toward: &'a mut Vector) -> Self {
+        Start {
+            toward,
+            simplex: None,
+        }
+    }
+}
+
+impl Simplex {
+    /// The same simplex with the shapes' roles exchanged.
+    pub(crate) fn swapped(self) -> Simplex {
+        Simplex {
+            len: self.len,
+            a: self.b,
+            b: self.a,
+        }
+    }
 }
 
 impl std::fmt::Debug for Narrow {
@@ -32,6 +74,7 @@ impl Default for Narrow {
         Narrow {
             simplex: VoronoiSimplex::new(),
             epa: Epa::default(),
+            separated: false,
         }
     }
 }
@@ -39,10 +82,9 @@ impl Default for Narrow {
 impl Narrow {
     /// The contact of `a` at `pose1` and `b` at `pose2` (parry poses of their parry shapes,
     /// [`Shape::parry_pose`]) in the world frame if their signed distance is at most
-    /// `prediction` (`f64::INFINITY` for any distance), else `None`. GJK starts along `toward`
-    /// (world frame, from a towards b; zero for the line between the shapes' origins), such as
-    /// the line between their boxes' centres or the direction this pair ended with last time,
-    /// and `toward` is set to the direction it ends with (a warm start for the next query).
+    /// `prediction` (`f64::INFINITY` for any distance), else `None`. GJK starts as `start`
+    /// says ([`Start`]): along the line between the shapes' boxes' centres, the direction this
+    /// pair ended with last time, or from a simplex near the answer.
     ///
     /// # Errors
     /// [`Error::GeometryQuery`] when the shapes overlap and EPA finds no penetration depth (a
@@ -54,8 +96,10 @@ impl Narrow {
         b: &Shape,
         pose2: &Pose,
         prediction: f64,
-        toward: &mut Vector,
+        start: Start<'_>,
     ) -> Result<Option<Contact>> {
+        let Start { toward, simplex } = start;
+        self.separated = false;
         let kinds = (a.type_name(), b.type_name());
         let (g1, g2) = (a.parry_shape().as_ref(), b.parry_shape().as_ref());
         let pos12 = pose1.inv_mul(pose2);
@@ -67,13 +111,26 @@ impl Narrow {
                 let (Some(s1), Some(s2)) = (a.support_map(), b.support_map()) else {
                     return Err(failed(kinds, "a shape is not convex"));
                 };
-                let dir = start(pose1, &pos12, *toward);
-                let first = CsoPoint::from_shapes(&pos12, s1, s2, dir);
-                if -first.point.dot(dir) > prediction {
-                    // Apart by more than `prediction` along the start direction.
-                    return Ok(None);
+                match simplex.filter(|w| w.len > 0) {
+                    Some(w) => {
+                        // GJK's first support point says whether they are apart by more than
+                        // `prediction`, as the check below does.
+                        let point = |k: usize| CsoPoint::new(w.a[k], pos12.transform_point(w.b[k]));
+                        self.simplex.reset(point(0));
+                        for k in 1..w.len as usize {
+                            self.simplex.add_point(point(k));
+                        }
+                    }
+                    None => {
+                        let dir = start_direction(pose1, &pos12, *toward);
+                        let first = CsoPoint::from_shapes(&pos12, s1, s2, dir);
+                        if -first.point.dot(dir) > prediction {
+                            // Apart by more than `prediction` along the start direction.
+                            return Ok(None);
+                        }
+                        self.simplex.reset(first);
+                    }
                 }
-                self.simplex.reset(first);
                 let max = if prediction.is_finite() {
                     prediction
                 } else {
@@ -82,6 +139,7 @@ impl Narrow {
                 match gjk::closest_points(&pos12, s1, s2, max, true, &mut self.simplex) {
                     GJKResult::ClosestPoints(p1, p2, n) => {
                         *toward = pose1.rotation * n;
+                        self.separated = true;
                         Some(local_contact(&pos12, p1, p2, n))
                     }
                     GJKResult::Intersection => {
@@ -120,6 +178,23 @@ impl Narrow {
         }))
     }
 
+    /// The simplex of the last [`Narrow::contact`], called with these poses, when it found the
+    /// shapes separated (see [`Simplex`]).
+    pub(crate) fn last_simplex(&self, pose1: &Pose, pose2: &Pose) -> Option<Simplex> {
+        if !self.separated {
+            return None;
+        }
+        let pos12 = pose1.inv_mul(pose2);
+        let mut simplex = Simplex::default();
+        for k in 0..=self.simplex.dimension().min(2) {
+            let p = self.simplex.point(k);
+            simplex.a[k] = p.orig1;
+            simplex.b[k] = pos12.inverse_transform_point(p.orig2);
+            simplex.len += 1;
+        }
+        Some(simplex)
+    }
+
     /// Whether the shapes are at most `margin` apart (`margin` >= 0; 0 asks whether they
     /// intersect or touch). Cheaper than [`Narrow::contact`]: GJK stops as soon as it knows.
     ///
@@ -142,7 +217,7 @@ impl Narrow {
         let (Some(s1), Some(s2)) = (a.support_map(), b.support_map()) else {
             return Err(failed(kinds, "a shape is not convex"));
         };
-        let dir = start(pose1, &pos12, *toward);
+        let dir = start_direction(pose1, &pos12, *toward);
         // The start direction separates the shapes by more than the margin (as the last one
         // found usually does while the configuration changes little): no GJK needed.
         let first = CsoPoint::from_shapes(&pos12, s1, s2, dir);
@@ -170,7 +245,7 @@ impl Narrow {
 
 /// GJK's first direction in shape 1's frame: `toward` turned into it, or the line between the
 /// shapes' origins when `toward` is zero.
-fn start(pose1: &Pose, pos12: &Pose, toward: Vector) -> Vector {
+fn start_direction(pose1: &Pose, pos12: &Pose, toward: Vector) -> Vector {
     (pose1.rotation.inverse() * toward)
         .try_normalize()
         .or_else(|| pos12.translation.try_normalize())

@@ -7,7 +7,7 @@ use std::collections::HashSet;
 
 use super::joint::one_joint;
 use super::model::{CollisionModel, DisabledReason, TreeData};
-use super::narrow::Narrow;
+use super::narrow::{Narrow, Start};
 use crate::error::Result;
 use crate::geometry::Contact;
 use crate::robot::Robot;
@@ -127,7 +127,7 @@ impl CollisionModel {
                             &t.shape,
                             &t.in_body,
                             f64::INFINITY,
-                            &mut toward,
+                            Start::along(&mut toward),
                         )?;
                         let Some(contact) = contact else { continue };
                         if best

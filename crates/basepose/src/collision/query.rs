@@ -13,8 +13,10 @@
 //!    between them) skips the pairs of shapes whose distance bound for the joint's value, computed
 //!    with the model ([`super::joint`]), is above the margin.
 //! 3. Narrow phase: GJK (EPA when the shapes overlap) on the pairs left, with one pair of
-//!    working sets kept in the query; GJK starts from the direction it ended with at the centre
-//!    of the joint's cell for a pair one joint moves, else from the one it ended with last time.
+//!    working sets kept in the query. For a pair one joint moves, GJK starts from the simplex it
+//!    ended with at the centre of the joint's cell (the closest features there, so that about
+//!    one more support point confirms the answer), else from the direction it ended with last
+//!    time.
 //!
 //! Pairs of links on the same body were computed when the model was built and are only moved
 //! into the world frame.
@@ -24,7 +26,7 @@ use parry3d_f64::math::{Pose, Vector};
 use super::bounds::{pose_of_frame, Bounds, Obb};
 use super::contact::{moved, Margins, PairContact, Partner};
 use super::model::CollisionModel;
-use super::narrow::Narrow;
+use super::narrow::{Narrow, Simplex, Start};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::robot::Robot;
@@ -369,13 +371,17 @@ impl<'r> CollisionQuery<'r> {
                 }
                 let (s, t) = (&model.shapes[i].shape, &model.shapes[j].shape);
                 let mut toward = self.start_direction(k, slot - 1 - first, slot - 1, i, j);
+                let warm = self.one_joint_simplex(k, slot - 1 - first);
                 let contact = self.narrow.contact(
                     s,
                     &self.shape_poses[i],
                     t,
                     &self.shape_poses[j],
                     bound,
-                    &mut toward,
+                    Start {
+                        toward: &mut toward,
+                        simplex: warm,
+                    },
                 )?;
                 self.directions[slot - 1] = toward;
                 if let Some(contact) = contact {
@@ -421,9 +427,14 @@ impl<'r> CollisionQuery<'r> {
                 }
                 let s = &model.shapes[i].shape;
                 let mut toward = part.obb.center - self.shape_obbs[i].center;
-                let contact =
-                    self.narrow
-                        .contact(s, &self.shape_poses[i], shape, &part.pose, bound, &mut toward)?;
+                let contact = self.narrow.contact(
+                    s,
+                    &self.shape_poses[i],
+                    shape,
+                    &part.pose,
+                    bound,
+                    Start::along(&mut toward),
+                )?;
                 if let Some(contact) = contact {
                     if best.map_or(true, |c| contact.distance < c.contact.distance) {
                         best = Some(PairContact {
@@ -475,6 +486,18 @@ impl<'r> CollisionQuery<'r> {
         bounds
             .cell(&self.q)
             .map_or(f64::NEG_INFINITY, |cell| bounds.lower(pair, cell))
+    }
+
+    /// The simplex GJK ended with at the centre of the joint's cell for the `pair`-th pair of
+    /// shapes of the moving pair of links `k`, when one joint moves it ([`super::joint`]).
+    #[inline]
+    fn one_joint_simplex(&self, k: usize, pair: usize) -> Option<&'r Simplex> {
+        let t = self.model.one_joint_of[k];
+        if t == u32::MAX {
+            return None;
+        }
+        let bounds = &self.model.one_joint[t as usize];
+        bounds.cell(&self.q).map(|cell| bounds.simplex(pair, cell))
     }
 
     /// Where GJK starts on shapes `i` and `j` (direction slot `slot`, the `pair`-th of the

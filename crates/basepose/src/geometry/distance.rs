@@ -126,7 +126,7 @@ fn query_contact(
         b,
         &b.parry_pose(pose_b),
         prediction,
-        &mut toward,
+        crate::collision::Start::along(&mut toward),
     )
 }
 
