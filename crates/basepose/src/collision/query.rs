@@ -25,8 +25,9 @@ use parry3d_f64::math::{Pose, Vector};
 
 use super::bounds::{pose_of_frame, Bounds, Obb};
 use super::contact::{moved, Margins, PairContact, Partner};
+use super::joint::OneJoint;
 use super::model::CollisionModel;
-use super::narrow::{Narrow, Simplex, Start};
+use super::narrow::{Narrow, Start};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::robot::Robot;
@@ -300,12 +301,13 @@ impl<'r> CollisionQuery<'r> {
                 }
                 let first = self.slots[k] as usize;
                 let mut slot = first;
+                let cell = self.joint_cell(k);
                 for i in model.links[a].shapes.clone() {
                     for j in model.links[b].shapes.clone() {
-                        if self.one_joint_lower(k, slot - first) <= margin
+                        if lower(cell, slot - first) <= margin
                             && !self.shape_bounds[i].farther(&self.shape_bounds[j], margin)
                             && !self.shape_obbs[i].apart(&self.shape_obbs[j], margin)
-                            && self.shapes_within([k, slot - first, slot], i, j, margin)?
+                            && self.shapes_within(cell, [slot - first, slot], i, j, margin)?
                         {
                             return Ok(true);
                         }
@@ -357,21 +359,23 @@ impl<'r> CollisionQuery<'r> {
         let mut best: Option<PairContact> = None;
         let first = self.slots[k] as usize;
         let mut slot = first;
+        let cell = self.joint_cell(k);
         for i in model.links[a].shapes.clone() {
             for j in model.links[b].shapes.clone() {
                 slot += 1;
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
                 let reach = bound.max(0.0);
                 // Farther than `reach`, so than `bound`: GJK would find nothing within it.
-                if self.one_joint_lower(k, slot - 1 - first) > reach
+                let pair = slot - 1 - first;
+                if lower(cell, pair) > reach
                     || self.shape_bounds[i].farther(&self.shape_bounds[j], reach)
                     || self.shape_obbs[i].apart(&self.shape_obbs[j], reach)
                 {
                     continue;
                 }
                 let (s, t) = (&model.shapes[i].shape, &model.shapes[j].shape);
-                let mut toward = self.start_direction(k, slot - 1 - first, slot - 1, i, j);
-                let warm = self.one_joint_simplex(k, slot - 1 - first);
+                let mut toward = self.start_direction(cell, pair, slot - 1, i, j);
+                let warm = cell.map(|(bounds, cell)| bounds.simplex(pair, cell));
                 let contact = self.narrow.contact(
                     s,
                     &self.shape_poses[i],
@@ -451,17 +455,18 @@ impl<'r> CollisionQuery<'r> {
         Ok(best)
     }
 
-    /// Whether shapes `i` and `j` (direction slot `slot`, the `pair`-th of the moving pair of
-    /// links `k`) are within `margin`.
+    /// Whether shapes `i` and `j` (direction slot `slot`, the `pair`-th of their pair of links,
+    /// whose joint cell is `cell`) are within `margin`.
     fn shapes_within(
         &mut self,
-        [k, pair, slot]: [usize; 3],
+        cell: JointCell<'r>,
+        [pair, slot]: [usize; 2],
         i: usize,
         j: usize,
         margin: f64,
     ) -> Result<bool> {
         let (s, t) = (&self.model.shapes[i].shape, &self.model.shapes[j].shape);
-        let mut toward = self.start_direction(k, pair, slot, i, j);
+        let mut toward = self.start_direction(cell, pair, slot, i, j);
         let within = self.narrow.within(
             s,
             &self.shape_poses[i],
@@ -474,43 +479,27 @@ impl<'r> CollisionQuery<'r> {
         within
     }
 
-    /// A lower bound on the distance of the `pair`-th pair of shapes of the moving pair of links
-    /// `k` ([`super::joint`]), `-inf` when there is none.
+    /// The one-joint bounds of the moving pair of links `k` and the cell of the joint's value at
+    /// the last configuration, when one joint moves the pair ([`super::joint`]) and its value is
+    /// within the joint's range.
     #[inline]
-    fn one_joint_lower(&self, k: usize, pair: usize) -> f64 {
-        let t = self.model.one_joint_of[k];
-        if t == u32::MAX {
-            return f64::NEG_INFINITY;
-        }
-        let bounds = &self.model.one_joint[t as usize];
-        bounds
-            .cell(&self.q)
-            .map_or(f64::NEG_INFINITY, |cell| bounds.lower(pair, cell))
-    }
-
-    /// The simplex GJK ended with at the centre of the joint's cell for the `pair`-th pair of
-    /// shapes of the moving pair of links `k`, when one joint moves it ([`super::joint`]).
-    #[inline]
-    fn one_joint_simplex(&self, k: usize, pair: usize) -> Option<&'r Simplex> {
-        let t = self.model.one_joint_of[k];
+    fn joint_cell(&self, k: usize) -> JointCell<'r> {
+        let model = self.model;
+        let t = model.one_joint_of[k];
         if t == u32::MAX {
             return None;
         }
-        let bounds = &self.model.one_joint[t as usize];
-        bounds.cell(&self.q).map(|cell| bounds.simplex(pair, cell))
+        let bounds = &model.one_joint[t as usize];
+        bounds.cell(&self.q).map(|cell| (bounds, cell))
     }
 
-    /// Where GJK starts on shapes `i` and `j` (direction slot `slot`, the `pair`-th of the
-    /// moving pair of links `k`): where it ended at the centre of the joint's cell for a pair
-    /// one joint moves ([`super::joint`]), else where it ended last time, or along the line
-    /// between their boxes' centres the first time.
-    fn start_direction(&self, k: usize, pair: usize, slot: usize, i: usize, j: usize) -> Vector {
-        let t = self.model.one_joint_of[k];
-        if t != u32::MAX {
-            let bounds = &self.model.one_joint[t as usize];
-            if let Some(cell) = bounds.cell(&self.q) {
-                return self.body_poses[bounds.body()].rotation * bounds.direction(pair, cell);
-            }
+    /// Where GJK starts on shapes `i` and `j` (direction slot `slot`, the `pair`-th of their
+    /// pair of links, whose joint cell is `cell`): where it ended at the centre of the joint's
+    /// cell for a pair one joint moves, else where it ended last time, or along the line between
+    /// their boxes' centres the first time.
+    fn start_direction(&self, cell: JointCell<'r>, pair: usize, slot: usize, i: usize, j: usize) -> Vector {
+        if let Some((bounds, cell)) = cell {
+            return self.body_poses[bounds.body()].rotation * bounds.direction(pair, cell);
         }
         match self.directions[slot] {
             Vector::ZERO => self.shape_obbs[j].center - self.shape_obbs[i].center,
@@ -541,6 +530,15 @@ impl<'r> CollisionQuery<'r> {
             }
         }
     }
+}
+
+/// A moving pair of links' one-joint bounds and the cell of the joint's value, if any.
+type JointCell<'r> = Option<(&'r OneJoint, usize)>;
+
+/// The lower bound of the `pair`-th pair of shapes in `cell`, `-inf` without one.
+#[inline]
+fn lower(cell: JointCell<'_>, pair: usize) -> f64 {
+    cell.map_or(f64::NEG_INFINITY, |(bounds, cell)| bounds.lower(pair, cell))
 }
 
 fn part_shape<'s>(scene: &'s Scene, part: &PartEntry) -> (&'s crate::geometry::Shape, usize) {
