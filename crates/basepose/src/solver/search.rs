@@ -39,8 +39,8 @@ pub(super) struct Search<'s, 'a> {
     task: &'s Task,
     /// Where the base must stay: the solver's free space, seen through the solve's counter.
     free_space: Option<&'s dyn FreeSpace>,
-    /// With a scene: the collision state.
-    collisions: Option<Collisions<'s>>,
+    /// With a scene: the collision state (boxed: a solve without a scene moves no room for it).
+    collisions: Option<Box<Collisions<'s>>>,
     /// Whether no checked pair is closer than the margin at the configuration being stepped
     /// from (always true without a scene).
     free: bool,
@@ -81,7 +81,7 @@ impl<'s, 'a> Search<'s, 'a> {
     ) -> Result<Self> {
         let n = solver.robot.dof();
         let collisions = match solver.scene {
-            Some(scene) => Some(Collisions::new(solver.robot, scene, &solver.options)?),
+            Some(scene) => Some(Box::new(Collisions::new(solver.robot, scene, &solver.options)?)),
             None => None,
         };
         Ok(Search {
