@@ -403,7 +403,9 @@ fn an_interrupt_stops_a_long_solve_within_one_check_interval() {
 fn an_interrupted_batch_reports_the_tasks_it_did_not_start() {
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
     let robot = common::amigo();
-    let tasks = common::reachable_tasks(&robot, 200, 5);
+    // Enough tasks (about 0.1 s on two threads) that the batch is still running when this
+    // thread, competing with both workers for the cores, gets to set the flag.
+    let tasks = common::reachable_tasks(&robot, 20_000, 5);
     let stop = AtomicBool::new(false);
     let solver = Solver::new(&robot, SolverOptions::default())
         .unwrap()
@@ -421,7 +423,7 @@ fn an_interrupted_batch_reports_the_tasks_it_did_not_start() {
         stop.store(true, Ordering::Relaxed);
         let results = batch.join().unwrap();
         let solved = results.iter().filter(|r| r.is_ok()).count();
-        assert!((20..200).contains(&solved), "{solved} solved");
+        assert!((20..tasks.len()).contains(&solved), "{solved} solved");
         assert!(results
             .iter()
             .all(|r| matches!(r, Ok(s) if s.converged) || matches!(r, Err(Error::Interrupted))));
