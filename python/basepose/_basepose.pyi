@@ -545,7 +545,8 @@ class Scene:
 
         Raises:
             InputError: A name already taken, a size that is not positive and finite, or a pose
-                that is not a finite rigid transform (the message names the obstacle).
+                that is not a finite rigid transform within 1e6 m of the origin (the message names
+                the obstacle).
         """
     def add_cylinder(self, name: str, radius: float, length: float, pose: _ArrayLike) -> None:
         """Adds a cylinder of ``radius`` and full ``length`` (m) along its pose's z axis.

@@ -72,7 +72,8 @@ impl PyScene {
     ///
     /// Raises:
     ///     InputError: A name already taken, a size that is not positive and finite, or a pose
-    ///         that is not a finite rigid transform (the message names the obstacle).
+    ///         that is not a finite rigid transform within 1e6 m of the origin (the message names
+    ///         the obstacle).
     fn add_box(&mut self, name: &str, size: &Bound<'_, PyAny>, pose: &Bound<'_, PyAny>) -> PyResult<()> {
         let size = vector(size, "size", 3)?;
         let pose = obstacle_pose(pose, name)?;

@@ -45,6 +45,8 @@
 //!   (default `map`): there is no transform tree to move objects between frames. `operation`
 //!   must be `ADD` (or 0) if present; `type`, `subframe_names` and `subframe_poses` are accepted
 //!   and ignored; `planes` must be empty (a plane is unbounded). Any other key is an error.
+//! - Every part's pose (the object's `pose` times the part's) must lie within
+//!   [`MAX_COORDINATE`] (1e6 m) of the origin.
 //! - Orientations are normalised if their norm is within 1e-3 of 1; all zeros means identity
 //!   (as MoveIt reads it); anything else is an error.
 //! - YAML anchors and aliases (`&a`, `*a`) are refused, since they allow a small file to expand
@@ -62,8 +64,8 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Isometry3;
 
-use crate::error::{Error, Result};
-use crate::geometry::{Aabb, IntoPose, Shape, UriResolver};
+use crate::error::{Error, Num, Result};
+use crate::geometry::{Aabb, IntoPose, Shape, UriResolver, MAX_COORDINATE};
 
 pub use costmap::{MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 
@@ -77,16 +79,17 @@ pub struct Part {
 }
 
 impl Part {
-    /// A part; the pose is checked (see [`IntoPose`]).
+    /// A part; the pose is checked (see [`IntoPose`]) and must lie within [`MAX_COORDINATE`] of
+    /// the map's origin, as a mesh's vertices must (beyond it the distances the queries compute
+    /// have lost their precision, and a costmap cannot reach it).
     ///
     /// # Errors
-    /// [`Error::InvalidPose`] for a pose that is not a finite rigid transform.
+    /// [`Error::InvalidPose`] for a pose that is not a finite rigid transform;
+    /// [`Error::InvalidValue`] for one farther than [`MAX_COORDINATE`] from the origin.
     pub fn new(shape: Shape, pose: impl IntoPose) -> Result<Self> {
-        Ok(Part {
-            shape,
-            pose: pose.into_pose()?,
-            uri: None,
-        })
+        let pose = pose.into_pose()?;
+        check_position(&pose)?;
+        Ok(Part { shape, pose, uri: None })
     }
 
     /// The shape.
@@ -402,6 +405,26 @@ impl Scene {
             source,
         })
     }
+}
+
+/// Refuses a pose whose origin lies farther than [`MAX_COORDINATE`] from the map's origin.
+fn check_position(pose: &Isometry3<f64>) -> Result<()> {
+    let t = &pose.translation.vector;
+    // hypot does not overflow where the sum of squares would.
+    let distance = t.x.hypot(t.y).hypot(t.z);
+    if distance <= MAX_COORDINATE {
+        return Ok(());
+    }
+    Err(Error::InvalidValue {
+        what: format!(
+            "the distance of its position [{}, {}, {}] from the origin",
+            Num(t.x),
+            Num(t.y),
+            Num(t.z)
+        ),
+        value: distance,
+        requirement: format!("must be at most {MAX_COORDINATE:e} m (express the scene in a local frame)"),
+    })
 }
 
 /// `error` about the obstacle `name`.

@@ -141,11 +141,8 @@ fn read_object(object: &Yaml, at: &At, frame: &str, resolver: &UriResolver) -> R
     let primitive_poses = poses(keys, "primitive_poses", primitives.len(), at)?;
     for (i, (primitive, pose)) in primitives.iter().zip(primitive_poses).enumerate() {
         let shape = read_primitive(primitive, &at.join("primitives").index(i))?;
-        parts.push(Part {
-            shape,
-            pose: object_pose * pose,
-            uri: None,
-        });
+        let pose_at = at.join("primitive_poses").index(i);
+        parts.push(Part::new(shape, object_pose * pose).map_err(|e| pose_at.error(e))?);
     }
     let meshes = optional_list(keys, "meshes", at)?;
     let mesh_poses = poses(keys, "mesh_poses", meshes.len(), at)?;
@@ -169,11 +166,10 @@ fn read_object(object: &Yaml, at: &At, frame: &str, resolver: &UriResolver) -> R
             .resolve(resource)
             .and_then(|path| Shape::mesh_file(path, scale))
             .map_err(|e| obstacle_error(&name, e))?;
-        parts.push(Part {
-            shape,
-            pose: object_pose * pose,
-            uri: resource.starts_with("package://").then(|| resource.to_string()),
-        });
+        let pose_at = at.join("mesh_poses").index(i);
+        let mut part = Part::new(shape, object_pose * pose).map_err(|e| pose_at.error(e))?;
+        part.uri = resource.starts_with("package://").then(|| resource.to_string());
+        parts.push(part);
     }
     if parts.is_empty() {
         return Err(at.error("the object has no primitives and no meshes"));

@@ -1,0 +1,47 @@
+"""Hostile input to the collision model and the scene: each case was once accepted and gave a
+wrong answer, an unreadable file or a misleading error; now it is refused naming the bad value."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import basepose
+
+
+def at(x: float, y: float, z: float) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, 3] = [x, y, z]
+    return pose
+
+
+@pytest.fixture(scope="module")
+def pr2() -> basepose.Robot:
+    return basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+
+
+def box_yaml(object_position: float, part_position: float) -> str:
+    return (
+        f"objects: [{{id: far, pose: {{position: [{object_position}, 0, 0]}}, "
+        "primitives: [{type: box, dimensions: [1, 1, 1]}], "
+        f"primitive_poses: [{{position: [{part_position}, 0, 0]}}]}}]"
+    )
+
+
+def test_obstacles_beyond_a_million_metres_are_refused_naming_the_position() -> None:
+    scene = basepose.Scene()
+    with pytest.raises(basepose.InputError, match=r'obstacle "far": the distance of its position \[1e300, 0, 0\]'):
+        scene.add_box("far", (1, 1, 1), at(1e300, 0, 0))
+    with pytest.raises(basepose.InputError, match=r'obstacle "ball".*at most 1e6 m'):
+        scene.add_sphere("ball", 0.1, at(0, 2e6, 0))
+    scene.add_box("edge", (1, 1, 1), at(1e6, 0, 0))
+    assert scene.names == ["edge"]
+    # Two finite poses whose product is infinite: the part's pose is checked, not only its factors.
+    with pytest.raises(basepose.InputError, match=r"primitive_poses\[0\].*NaN or infinity"):
+        basepose.Scene.from_yaml(box_yaml(1.7e308, 1.7e308))
+    with pytest.raises(basepose.InputError, match=r"primitive_poses\[0\].*\[2e6, 0, 0\]"):
+        basepose.Scene.from_yaml(box_yaml(1e6, 1e6))
+    scene = basepose.Scene.from_yaml(box_yaml(0.5e6, 0.5e6))
+    assert pickle.loads(pickle.dumps(scene)).shapes()[0].pose[0, 3] == 1e6
