@@ -45,3 +45,25 @@ def test_obstacles_beyond_a_million_metres_are_refused_naming_the_position() -> 
         basepose.Scene.from_yaml(box_yaml(1e6, 1e6))
     scene = basepose.Scene.from_yaml(box_yaml(0.5e6, 0.5e6))
     assert pickle.loads(pickle.dumps(scene)).shapes()[0].pose[0, 3] == 1e6
+
+
+def test_collision_queries_refuse_a_base_too_far_for_their_precision(pr2: basepose.Robot) -> None:
+    q = pr2.mid_configuration()
+    near = {(c.a, c.b) for c in pr2.collisions(q, margin=0.01)}
+    q[0] = 1e6
+    assert {(c.a, c.b) for c in pr2.collisions(q, margin=0.01)} == near  # the same robot, moved
+    q[0] = 1e20  # the link positions' differences lose all precision here
+    for query in (
+        lambda: pr2.collisions(q, margin=0.01),
+        lambda: pr2.in_collision(q),
+        lambda: pr2.min_distance(q),
+    ):
+        with pytest.raises(basepose.InputError, match=r"q\[0\] \(base_x\) is 1e20, but must be within \+-1e6 m"):
+            query()
+    q[0] = 0.0
+    q[3] = 1e20  # torso_lift_joint, prismatic
+    with pytest.raises(basepose.InputError, match=r"q\[3\] \(torso_lift_joint\)"):
+        pr2.min_distance(q)
+    q[3] = 0.1
+    q[5] = 1e20  # a revolute angle stays exact: any angle is a valid one
+    assert pr2.min_distance(q) is not None

@@ -348,8 +348,8 @@ class Robot:
 
         Raises:
             UrdfError: The robot has no collision model.
-            InputError: q of the wrong shape or not finite, a negative margin, or scene not a
-                Scene.
+            InputError: q of the wrong shape or not finite, a base position or prismatic joint
+                beyond 1e6 m, a negative margin, or scene not a Scene.
         """
     def in_collision(self, q: _ArrayLike, scene: Scene | None = None, *, margin: float = 0.0) -> bool:
         """Whether some checked pair is closer than ``margin`` at ``q``: the pairs of

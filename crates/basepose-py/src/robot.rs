@@ -496,8 +496,8 @@ impl PyRobot {
     ///
     /// Raises:
     ///     UrdfError: The robot has no collision model.
-    ///     InputError: q of the wrong shape or not finite, a negative margin, or scene not a
-    ///         Scene.
+    ///     InputError: q of the wrong shape or not finite, a base position or prismatic joint
+    ///         beyond 1e6 m, a negative margin, or scene not a Scene.
     #[pyo3(signature = (q, scene = None, *, margin = 0.0))]
     fn collisions(
         &self,

@@ -30,7 +30,7 @@ use super::model::CollisionModel;
 use super::narrow::{Narrow, Start};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::robot::Robot;
+use crate::robot::{DofKind, Robot};
 use crate::scene::Scene;
 
 /// One part of an obstacle, posed for the query.
@@ -158,10 +158,27 @@ impl<'r> CollisionQuery<'r> {
 
     /// Poses every body and shape at `q` (checked) and their boxes; the queries call it.
     ///
+    /// The base position and every prismatic joint must be within
+    /// [`MAX_TARGET_DISTANCE`](crate::MAX_TARGET_DISTANCE) (as a solve's start must): farther
+    /// out, the differences of link positions that the distances are made of have lost their
+    /// precision.
+    ///
     /// # Errors
-    /// The errors of [`Robot::check_configuration`].
+    /// The errors of [`Robot::check_configuration`]; [`Error::InvalidValue`] for a translation
+    /// beyond that bound.
     pub fn update(&mut self, q: &[f64]) -> Result<()> {
         self.robot.check_configuration(q)?;
+        let limit = crate::task::MAX_TARGET_DISTANCE;
+        let far = self.robot.dofs().iter().zip(q).position(|(dof, v)| {
+            matches!(dof.kind, DofKind::BaseX | DofKind::BaseY | DofKind::Prismatic) && v.abs() > limit
+        });
+        if let Some(index) = far {
+            return Err(Error::InvalidValue {
+                what: format!("q[{index}] ({})", self.robot.dofs()[index].name),
+                value: q[index],
+                requirement: format!("must be within +-{limit:.0e} m for a collision query"),
+            });
+        }
         self.robot.body_frames_into(q, &mut self.frames);
         for (pose, frame) in self.body_poses.iter_mut().zip(&self.frames) {
             *pose = pose_of_frame(frame);
