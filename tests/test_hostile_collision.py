@@ -67,3 +67,36 @@ def test_collision_queries_refuse_a_base_too_far_for_their_precision(pr2: basepo
     q[3] = 0.1
     q[5] = 1e20  # a revolute angle stays exact: any angle is a valid one
     assert pr2.min_distance(q) is not None
+
+
+def two_links(geometry: str, origin: str = "") -> str:
+    return f"""<robot name="t">
+  <link name="root"><collision><origin {origin}/><geometry>{geometry}</geometry></collision></link>
+  <link name="mid"/>
+  <link name="tip"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j" type="revolute"><parent link="root"/><child link="mid"/><origin xyz="0 0 1"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="k" type="revolute"><parent link="mid"/><child link="tip"/><origin xyz="0.5 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"""
+
+
+def test_collision_elements_beyond_a_million_metres_are_refused_naming_the_bound() -> None:
+    """An origin at 1e300 m made min_distance say that no pair was checked; a box of 1e7 m was
+    refused as if 1e7 were not "finite and >= 0"."""
+    sphere = '<sphere radius="0.1"/>'
+    robot = basepose.Robot.from_urdf(two_links(sphere, 'xyz="1e6 0 0"'), "tip")
+    contact = robot.min_distance(np.zeros(robot.dof))
+    assert contact is not None and contact.distance == pytest.approx(1e6 - 0.15 - 0.5, rel=1e-9)
+    with pytest.raises(
+        basepose.UrdfError,
+        match=r'link "root" has a collision origin of 1e300, but it must be finite and within 1e6 m',
+    ):
+        basepose.Robot.from_urdf(two_links(sphere, 'xyz="0 1e300 0"'), "tip")
+    with pytest.raises(
+        basepose.UrdfError,
+        match=r'link "root" has a collision box size of 1e7, but it must be finite, >= 0 and at most 1e6 m',
+    ):
+        basepose.Robot.from_urdf(two_links('<box size="1e7 1 1"/>'), "tip")
+    with pytest.raises(basepose.UrdfError, match=r"collision origin of NaN, but it must be finite"):
+        basepose.Robot.from_urdf(two_links(sphere, 'rpy="nan 0 0"'), "tip")

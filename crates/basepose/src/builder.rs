@@ -173,8 +173,8 @@ impl RobotBuilder {
     ///
     /// # Errors
     /// The errors of reading a file; those of [`Robot::from_urdf_str`] for the chain;
-    /// [`Error::InvalidCollisionShape`] for a collision size or origin that is negative or not
-    /// finite; [`Error::LinkMesh`] for a mesh that cannot be found or read (naming the link, the
+    /// [`Error::InvalidCollisionShape`] for a collision size that is negative, not finite or
+    /// above 1e6 m, or an origin that is not finite or farther than 1e6 m; [`Error::LinkMesh`] for a mesh that cannot be found or read (naming the link, the
     /// URI and every place tried); [`Error::SrdfParse`] for a malformed SRDF;
     /// [`Error::JointNotFound`], [`Error::InvalidJointPosition`] and [`Error::OffChainMimic`] for
     /// joints off the chain that cannot be placed.

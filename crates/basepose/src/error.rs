@@ -244,9 +244,10 @@ pub enum Error {
         radius: f64,
     },
 
-    /// A collision shape of the base (or of a link fixed to it) has a size that is negative or
-    /// not finite, or a non-finite origin.
-    #[error("link {link:?} has a collision {field} of {}, but it must be finite{}", Num(*.value), if *.field == "origin" { "" } else { " and >= 0" })]
+    /// A collision shape has a size that is negative, not finite or larger than
+    /// [`MAX_SHAPE_SIZE`](crate::MAX_SHAPE_SIZE), or an origin that is not finite or farther than
+    /// [`MAX_COORDINATE`](crate::MAX_COORDINATE) from its link's frame.
+    #[error("link {link:?} has a collision {field} of {}, but it must be {}", Num(*.value), if *.field == "origin" { "finite and within 1e6 m of the link's frame" } else { "finite, >= 0 and at most 1e6 m" })]
     InvalidCollisionShape {
         /// The link the shape belongs to.
         link: String,

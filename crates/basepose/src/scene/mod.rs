@@ -89,7 +89,11 @@ impl Part {
     pub fn new(shape: Shape, pose: impl IntoPose) -> Result<Self> {
         let pose = pose.into_pose()?;
         check_position(&pose)?;
-        Ok(Part { shape, pose, uri: None })
+        Ok(Part {
+            shape,
+            pose,
+            uri: None,
+        })
     }
 
     /// The shape.

@@ -4,7 +4,7 @@
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::{joint_origin, mimic_of, pose_of, JointKind, Mimic};
+use super::{bad_origin, joint_origin, mimic_of, pose_of, JointKind, Mimic};
 use crate::error::{Error, Result};
 
 /// The size used for a primitive's side, radius or length written as 0: parry's shapes need a
@@ -83,8 +83,8 @@ impl UrdfLinks {
     ///
     /// # Errors
     /// [`Error::NonFiniteUrdfValue`] for a joint origin or mimic number that is not finite,
-    /// [`Error::InvalidCollisionShape`] for a collision size or origin that is negative or not
-    /// finite.
+    /// [`Error::InvalidCollisionShape`] for a collision size that is negative, not finite or
+    /// above 1e6 m, or an origin that is not finite or farther than 1e6 m.
     pub(crate) fn read(robot: &urdf_rs::Robot) -> Result<Self> {
         let index: std::collections::HashMap<&str, usize> = robot
             .links
@@ -178,7 +178,7 @@ fn collision_of(link: &str, collision: &urdf_rs::Collision) -> Result<UrdfCollis
         value,
     };
     let size = |field: &'static str, value: f64| -> Result<f64> {
-        if !(value.is_finite() && value >= 0.0) {
+        if !(0.0..=crate::geometry::MAX_SHAPE_SIZE).contains(&value) {
             return Err(invalid(field, value));
         }
         Ok(if value == 0.0 { ZERO_SIZE } else { value })
@@ -216,12 +216,7 @@ fn collision_of(link: &str, collision: &urdf_rs::Collision) -> Result<UrdfCollis
         }
     };
     let origin = &collision.origin;
-    if let Some(&value) = origin
-        .xyz
-        .iter()
-        .chain(origin.rpy.iter())
-        .find(|v| !v.is_finite())
-    {
+    if let Some(value) = bad_origin(origin) {
         return Err(invalid("origin", value));
     }
     Ok(UrdfCollision {

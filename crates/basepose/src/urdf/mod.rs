@@ -283,18 +283,24 @@ fn check_collision_shape(link: &str, geometry: &BaseGeometry, origin: &urdf_rs::
         field,
         value,
     };
-    if let Some(&(field, value)) = sizes.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+    let max = crate::geometry::MAX_SHAPE_SIZE;
+    if let Some(&(field, value)) = sizes.iter().find(|(_, v)| !(0.0..=max).contains(v)) {
         return Err(invalid(field, value));
     }
-    match origin
-        .xyz
-        .iter()
-        .chain(origin.rpy.iter())
-        .find(|v| !v.is_finite())
-    {
-        Some(&value) => Err(invalid("origin", value)),
+    match bad_origin(origin) {
+        Some(value) => Err(invalid("origin", value)),
         None => Ok(()),
     }
+}
+
+/// The first number of a collision origin that is not finite, or (of its translation) farther
+/// than [`MAX_COORDINATE`](crate::MAX_COORDINATE) from the link's frame: beyond it the
+/// distances the queries compute have lost their precision.
+pub(crate) fn bad_origin(origin: &urdf_rs::Pose) -> Option<f64> {
+    let far = |v: &f64| v.abs() > crate::geometry::MAX_COORDINATE;
+    let bad = origin.xyz.iter().find(|v| !v.is_finite() || far(v));
+    bad.or_else(|| origin.rpy.iter().find(|v| !v.is_finite()))
+        .copied()
 }
 
 pub(crate) fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {
