@@ -100,3 +100,27 @@ def test_collision_elements_beyond_a_million_metres_are_refused_naming_the_bound
         basepose.Robot.from_urdf(two_links('<box size="1e7 1 1"/>'), "tip")
     with pytest.raises(basepose.UrdfError, match=r"collision origin of NaN, but it must be finite"):
         basepose.Robot.from_urdf(two_links(sphere, 'rpy="nan 0 0"'), "tip")
+
+
+def test_adding_many_obstacles_takes_linear_time_and_names_stay_indexed() -> None:
+    """Each add copied the whole scene and scanned its names: 20,000 spheres took half a minute."""
+    import time
+
+    scene = basepose.Scene()
+    pose = np.eye(4)
+    start = time.perf_counter()
+    for i in range(20_000):
+        pose[0, 3] = i * 0.01
+        scene.add_sphere(f"s{i}", 0.1, pose)
+    assert time.perf_counter() - start < 3.0
+    assert len(scene) == 20_000
+    for name in ("s0", "s7", "s19999"):
+        assert scene.remove(name)
+    assert not scene.remove("s7") and "s7" not in scene and "s8" in scene
+    assert scene["s8"][0].pose[0, 3] == pytest.approx(0.08)
+    assert scene["s19998"][0].pose[0, 3] == pytest.approx(199.98)
+    with pytest.raises(basepose.InputError, match='named "s8"'):
+        scene.add_box("s8", (1, 1, 1), np.eye(4))
+    scene.add_box("s7", (1, 1, 1), np.eye(4))
+    assert scene.names[-1] == "s7" and scene["s7"][0].kind == "box"
+    assert len(scene) == 19_998

@@ -38,12 +38,11 @@ impl PyScene {
         }
     }
 
+    /// Runs `f` on the scene, copying it first only if a query still holds it (copy-on-write:
+    /// the query keeps the old one); `f` changes nothing when it fails.
     fn add(&mut self, f: impl FnOnce(&mut Scene) -> basepose::Result<()>) -> PyResult<()> {
-        // Copy-on-write: a query holding the old scene keeps it.
-        let mut scene = (*self.inner).clone();
-        guarded(|| f(&mut scene))?;
-        self.inner = Arc::new(scene);
-        Ok(())
+        let scene = Arc::make_mut(&mut self.inner);
+        guarded(|| f(scene))
     }
 }
 
@@ -138,10 +137,8 @@ impl PyScene {
             None => [1.0; 3],
         };
         let pose = obstacle_pose(pose, name)?;
-        let mut scene = (*self.inner).clone();
-        py.detach(|| guarded(|| scene.add_mesh(name, &path, pose, scale)))?;
-        self.inner = Arc::new(scene);
-        Ok(())
+        let scene = Arc::make_mut(&mut self.inner);
+        py.detach(|| guarded(|| scene.add_mesh(name, &path, pose, scale)))
     }
 
     /// Removes the obstacle ``name``; returns whether there was one.
@@ -149,9 +146,7 @@ impl PyScene {
         if self.inner.get(name).is_none() {
             return false;
         }
-        let mut scene = (*self.inner).clone();
-        scene.remove(name);
-        self.inner = Arc::new(scene);
+        Arc::make_mut(&mut self.inner).remove(name);
         true
     }
 

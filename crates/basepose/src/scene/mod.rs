@@ -60,6 +60,7 @@ mod costmap;
 mod read;
 mod write;
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Isometry3;
@@ -169,6 +170,8 @@ impl Obstacle {
 pub struct Scene {
     frame_id: String,
     obstacles: Vec<Obstacle>,
+    /// The index in `obstacles` of each name, so that adding many obstacles takes linear time.
+    index: HashMap<String, usize>,
 }
 
 impl Default for Scene {
@@ -176,6 +179,7 @@ impl Default for Scene {
         Scene {
             frame_id: "map".to_string(),
             obstacles: Vec::new(),
+            index: HashMap::new(),
         }
     }
 }
@@ -219,6 +223,7 @@ impl Scene {
                 }),
             });
         }
+        self.index.insert(name.to_string(), self.obstacles.len());
         self.obstacles.push(Obstacle {
             name: name.to_string(),
             parts,
@@ -292,13 +297,16 @@ impl Scene {
 
     /// Removes the obstacle named `name` and returns it.
     pub fn remove(&mut self, name: &str) -> Option<Obstacle> {
-        let index = self.obstacles.iter().position(|o| o.name == name)?;
+        let index = self.index.remove(name)?;
+        for later in self.index.values_mut().filter(|i| **i > index) {
+            *later -= 1;
+        }
         Some(self.obstacles.remove(index))
     }
 
     /// The obstacle named `name`.
     pub fn get(&self, name: &str) -> Option<&Obstacle> {
-        self.obstacles.iter().find(|o| o.name == name)
+        self.index.get(name).map(|&i| &self.obstacles[i])
     }
 
     /// The obstacles, in the order they were added.
