@@ -4,6 +4,9 @@ wrong answer, an unreadable file or a misleading error; now it is refused naming
 from __future__ import annotations
 
 import pickle
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -124,3 +127,25 @@ def test_adding_many_obstacles_takes_linear_time_and_names_stay_indexed() -> Non
     scene.add_box("s7", (1, 1, 1), np.eye(4))
     assert scene.names[-1] == "s7" and scene["s7"][0].kind == "box"
     assert len(scene) == 19_998
+
+
+def test_ctrl_c_stops_sampling_ten_million_configurations_promptly() -> None:
+    """The sampling ignored Ctrl-C: 10^7 samples of the PR2 ran their 70 s to the end."""
+    code = textwrap.dedent(
+        """
+        import os, signal, threading, time
+        import basepose
+        robot = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+        start = time.perf_counter()
+        try:
+            robot.sample_collision_pairs(10_000_000)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted after", round(time.perf_counter() - start, 1), "s")
+        """
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith("interrupted after"), result.stdout
+    assert float(result.stdout.split()[-2]) < 20.0, result.stdout

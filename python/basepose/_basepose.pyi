@@ -416,6 +416,7 @@ class Robot:
         """Samples the whole tree as MoveIt's setup assistant does, for robots that come without an
         SRDF: every movable joint uniformly within its limits (continuous ones in [-pi, pi]),
         every pair of links neither rigidly connected nor adjacent tested for intersection.
+        Ctrl-C stops it.
 
         Args:
             samples: How many configurations (>= 1); more make a "never" pair rarer to miss.

@@ -641,6 +641,7 @@ impl PyRobot {
     /// Samples the whole tree as MoveIt's setup assistant does, for robots that come without an
     /// SRDF: every movable joint uniformly within its limits (continuous ones in [-pi, pi]),
     /// every pair of links neither rigidly connected nor adjacent tested for intersection.
+    /// Ctrl-C stops it.
     ///
     /// Args:
     ///     samples: How many configurations (>= 1); more make a "never" pair rarer to miss.
@@ -670,7 +671,11 @@ impl PyRobot {
             None => 0,
         };
         let robot = Arc::clone(&self.inner);
-        let inner = py.detach(|| guarded(|| robot.sample_collision_pairs(samples, seed)))?;
+        let inner = py.detach(|| {
+            crate::interrupt::run_batch(samples, None, |stop, _| {
+                guarded(|| robot.sample_collision_pairs_until(samples, seed, Some(stop)))
+            })
+        })??;
         Ok(PySampledPairs { inner })
     }
 

@@ -117,8 +117,22 @@ impl Robot {
     /// # Errors
     /// [`Error::NoCollisionModel`], and the errors of [`crate::CollisionModel::sample_pairs`].
     pub fn sample_collision_pairs(&self, samples: usize, seed: u64) -> Result<SampledPairs> {
+        self.sample_collision_pairs_until(samples, seed, None)
+    }
+
+    /// [`Robot::sample_collision_pairs`] that stops when `interrupt` asks it to (see
+    /// [`crate::CollisionModel::sample_pairs_until`]).
+    ///
+    /// # Errors
+    /// As [`Robot::sample_collision_pairs`]; [`Error::Interrupted`] when `interrupt` asked to stop.
+    pub fn sample_collision_pairs_until(
+        &self,
+        samples: usize,
+        seed: u64,
+        interrupt: Option<&dyn crate::Interrupt>,
+    ) -> Result<SampledPairs> {
         let model = self.collision.as_deref().ok_or_else(|| self.no_model())?;
-        model.sample_pairs(samples, seed)
+        model.sample_pairs_until(samples, seed, interrupt)
     }
 
     fn no_model(&self) -> Error {

@@ -21,6 +21,7 @@ use super::narrow::Narrow;
 use super::pairs::{tree_status, PairStatus};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
+use crate::solver::Interrupt;
 use crate::urdf::{JointKind, TreeJointKind};
 use parry3d_f64::math::Pose;
 
@@ -68,6 +69,21 @@ impl CollisionModel {
     /// [`Error::InvalidValue`] for `samples` outside `1..=`[`MAX_COLLISION_SAMPLES`];
     /// [`Error::GeometryQuery`] when a test fails.
     pub fn sample_pairs(&self, samples: usize, seed: u64) -> Result<SampledPairs> {
+        self.sample_pairs_until(samples, seed, None)
+    }
+
+    /// [`CollisionModel::sample_pairs`] that asks `interrupt` before each batch of 256 samples
+    /// whether to stop (10 million samples of a robot with many meshes take minutes).
+    ///
+    /// # Errors
+    /// As [`CollisionModel::sample_pairs`]; [`Error::Interrupted`] when `interrupt` asked to
+    /// stop.
+    pub fn sample_pairs_until(
+        &self,
+        samples: usize,
+        seed: u64,
+        interrupt: Option<&dyn Interrupt>,
+    ) -> Result<SampledPairs> {
         if !(1..=MAX_COLLISION_SAMPLES).contains(&samples) {
             return Err(Error::invalid(
                 "samples",
@@ -90,6 +106,9 @@ impl CollisionModel {
         let counts = (0..chunks)
             .into_par_iter()
             .map(|chunk| {
+                if interrupt.is_some_and(|i| i.interrupted()) {
+                    return Err(Error::Interrupted);
+                }
                 let mut rng =
                     SmallRng::seed_from_u64(seed ^ (chunk as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
                 let mut scratch = Scratch::new(self);
