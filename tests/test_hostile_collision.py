@@ -7,6 +7,7 @@ import pickle
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -149,3 +150,13 @@ def test_ctrl_c_stops_sampling_ten_million_configurations_promptly() -> None:
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith("interrupted after"), result.stdout
     assert float(result.stdout.split()[-2]) < 20.0, result.stdout
+
+
+def test_a_scene_that_cannot_be_written_says_so(tmp_path: Path) -> None:
+    """The message said "cannot read" the file that to_file was writing."""
+    scene = basepose.Scene()
+    scene.add_box("b", (1, 1, 1), np.eye(4))
+    with pytest.raises(basepose.FileReadError, match=f"^cannot write {tmp_path}: "):
+        scene.to_file(tmp_path)
+    with pytest.raises(basepose.FileReadError, match="^cannot write .*missing/scene.yaml: "):
+        scene.to_file(tmp_path / "missing" / "scene.yaml")

@@ -153,7 +153,9 @@ impl Class {
     /// The class of a basepose error.
     pub fn of(err: &Error) -> Class {
         match err {
-            Error::Io { .. } | Error::NotAFile { .. } | Error::FileTooLarge { .. } => Class::FileReadError,
+            Error::Io { .. } | Error::Write { .. } | Error::NotAFile { .. } | Error::FileTooLarge { .. } => {
+                Class::FileReadError
+            }
             Error::LinkNotFound { .. } => Class::LinkNotFoundError,
             Error::UrdfParse { .. }
             | Error::UrdfTree { .. }

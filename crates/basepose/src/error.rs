@@ -26,6 +26,16 @@ pub enum Error {
         source: std::io::Error,
     },
 
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file that was to be written.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+
     /// A path names something that is not a regular file (a directory, a FIFO, a device).
     #[error("cannot read {path}: it is {kind}, not a regular file")]
     NotAFile {

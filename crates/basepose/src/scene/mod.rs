@@ -404,7 +404,7 @@ impl Scene {
     /// Writes the scene to `path`, mesh paths relative to its folder when beneath it.
     ///
     /// # Errors
-    /// [`Error::Io`] when the file cannot be written.
+    /// [`Error::Write`] when the file cannot be written.
     pub fn to_file(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
@@ -412,7 +412,7 @@ impl Scene {
             Some(f) => std::fs::canonicalize(f).ok(),
             None => std::env::current_dir().ok(),
         };
-        std::fs::write(path, write::write(self, folder.as_deref())).map_err(|source| Error::Io {
+        std::fs::write(path, write::write(self, folder.as_deref())).map_err(|source| Error::Write {
             path: path.to_path_buf(),
             source,
         })
