@@ -160,3 +160,21 @@ def test_a_scene_that_cannot_be_written_says_so(tmp_path: Path) -> None:
         scene.to_file(tmp_path)
     with pytest.raises(basepose.FileReadError, match="^cannot write .*missing/scene.yaml: "):
         scene.to_file(tmp_path / "missing" / "scene.yaml")
+
+
+def test_mimic_joints_in_a_cycle_are_refused_not_placed_by_pass_count() -> None:
+    """Two off-chain joints mimicking each other were placed wherever the passes stopped (85 and
+    170 m)."""
+    slider = """<link name="{link}"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>
+      <joint name="{joint}" type="prismatic"><parent link="root"/><child link="{link}"/>
+        <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>{mimic}</joint>"""
+    cycle = slider.format(link="a", joint="ja", mimic='<mimic joint="jb" multiplier="2" offset="1"/>')
+    cycle += slider.format(link="b", joint="jb", mimic='<mimic joint="ja" multiplier="2"/>')
+    urdf = two_links('<sphere radius="0.1"/>').replace("</robot>", cycle + "</robot>")
+    with pytest.raises(basepose.UrdfError, match=r'joint "j[ab]" mimics "j[ab]": the mimic joints form a cycle'):
+        basepose.Robot.from_urdf(urdf, "tip")
+    # A cycle whose positions agree (each the other's) is a consistent placement.
+    agreeing = slider.format(link="a", joint="ja", mimic='<mimic joint="jb"/>')
+    agreeing += slider.format(link="b", joint="jb", mimic='<mimic joint="ja"/>')
+    robot = basepose.Robot.from_urdf(two_links('<sphere radius="0.1"/>').replace("</robot>", agreeing + "</robot>"), "tip")
+    assert [s.pose[0, 3] for s in robot.collision_shapes(np.zeros(robot.dof))[-2:]] == [0.0, 0.0]

@@ -328,7 +328,8 @@ pub enum Error {
         message: String,
     },
 
-    /// A joint off the chain mimics a joint that cannot be followed (missing, or on the chain).
+    /// A joint off the chain mimics a joint that cannot be followed (missing, or on the chain),
+    /// its position overflows, or mimic joints form a cycle whose positions never agree.
     #[error("joint {joint:?} mimics {master:?}: {message}")]
     OffChainMimic {
         /// The mimic joint.

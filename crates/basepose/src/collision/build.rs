@@ -33,8 +33,8 @@ pub(crate) struct ModelInputs<'a> {
 /// # Errors
 /// [`Error::JointNotFound`] and [`Error::InvalidJointPosition`] for a bad `joint_positions`
 /// entry, [`Error::OffChainMimic`] for a joint off the chain that mimics one that cannot be
-/// followed, [`Error::InvalidAxis`] for a joint moved about an axis that cannot be normalised,
-/// [`Error::LinkMesh`] for a mesh that cannot be found or read, and [`Error::GeometryQuery`]
+/// followed (or a cycle of mimics), [`Error::InvalidAxis`] for a joint moved about an axis that
+/// cannot be normalised, [`Error::LinkMesh`] for a mesh that cannot be found or read, and [`Error::GeometryQuery`]
 /// when the distance of a constant pair cannot be computed.
 pub(crate) fn build_model(
     robot: &Robot,
@@ -381,37 +381,52 @@ fn joint_values(
         }
         values[j] = *value;
     }
-    // Mimic joints follow their masters (a chain of mimics is followed to its end).
-    for _ in 0..urdf.joints.len() {
-        let mut changed = false;
+    // Mimic joints follow their masters (a chain of mimics is followed to its end: at most one
+    // pass per joint; values still changing after that go round a cycle of mimics).
+    let mut changed = None;
+    for _ in 0..=urdf.joints.len() {
+        changed = None;
         for (j, joint) in urdf.joints.iter().enumerate() {
             let Some(mimic) = &joint.mimic else { continue };
             if chain.contains_key(joint.name.as_str()) {
                 continue;
             }
+            let bad = |message: String| Error::OffChainMimic {
+                joint: joint.name.clone(),
+                master: mimic.master.clone(),
+                message,
+            };
             let Some(&master) = index.get(mimic.master.as_str()) else {
-                return Err(Error::OffChainMimic {
-                    joint: joint.name.clone(),
-                    master: mimic.master.clone(),
-                    message: "the URDF has no joint of that name".to_string(),
-                });
+                return Err(bad("the URDF has no joint of that name".to_string()));
             };
             if chain.contains_key(mimic.master.as_str()) {
-                return Err(Error::OffChainMimic {
-                    joint: joint.name.clone(),
-                    master: mimic.master.clone(),
-                    message: "the master is on the chain, so the links of the mimic joint would move with q, which basepose does not model for links off the chain".to_string(),
-                });
+                return Err(bad("the master is on the chain, so the links of the mimic joint would move with q, which basepose does not model for links off the chain".to_string()));
             }
             let value = mimic.multiplier * values[master] + mimic.offset;
+            if !value.is_finite() {
+                return Err(bad(format!(
+                    "its position (the master's {} times {} plus {}) is {value}",
+                    Num(values[master]),
+                    Num(mimic.multiplier),
+                    Num(mimic.offset)
+                )));
+            }
             if value != values[j] {
                 values[j] = value;
-                changed = true;
+                changed = Some(j);
             }
         }
-        if !changed {
+        if changed.is_none() {
             break;
         }
+    }
+    if let Some(j) = changed {
+        let joint = &urdf.joints[j];
+        return Err(Error::OffChainMimic {
+            joint: joint.name.clone(),
+            master: joint.mimic.as_ref().map(|m| m.master.clone()).unwrap_or_default(),
+            message: "the mimic joints form a cycle whose positions never agree".to_string(),
+        });
     }
     Ok(values)
 }
