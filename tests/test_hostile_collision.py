@@ -178,3 +178,23 @@ def test_mimic_joints_in_a_cycle_are_refused_not_placed_by_pass_count() -> None:
     agreeing += slider.format(link="b", joint="jb", mimic='<mimic joint="ja"/>')
     robot = basepose.Robot.from_urdf(two_links('<sphere radius="0.1"/>').replace("</robot>", agreeing + "</robot>"), "tip")
     assert [s.pose[0, 3] for s in robot.collision_shapes(np.zeros(robot.dof))[-2:]] == [0.0, 0.0]
+
+
+def test_costmaps_too_fine_for_their_extent_are_costmap_errors_with_short_numbers() -> None:
+    """A resolution of 5e-324 m was blamed on an extent of [-inf, ..] the caller never gave; the
+    cell count was an InputError printed with 300 digits (the docs promise a CostmapError); and
+    with ``costmap=`` a NaN resolution passed unnoticed."""
+    scene = basepose.Scene()
+    scene.add_box("b", (1, 1, 1), at(2, 0, 0.5))
+    with pytest.raises(basepose.CostmapError, match=r"resolution 4.94066e-324 m over \[-0.5, 4.5, -2.5, 2.5\] would have inf x inf cells"):
+        scene.to_costmap(5e-324)
+    with pytest.raises(basepose.CostmapError, match=r"would have 5e300 x 5e300 cells, more than the 16777216") as info:
+        scene.to_costmap(1e-300)
+    assert len(str(info.value)) < 200, str(info.value)
+    with pytest.raises(basepose.CostmapError, match=r"would have 4e301 x 40 cells"):
+        scene.to_costmap(0.05, extent=(-1e300, 1e300, -1, 1))
+    room = basepose.Costmap.from_array(np.zeros((10, 10), dtype=bool), 0.1)
+    for resolution in (float("nan"), 0.0, -1.0):
+        with pytest.raises(basepose.CostmapError, match="resolution"):
+            scene.to_costmap(resolution, costmap=room)
+    assert scene.to_costmap(0.05, costmap=room).resolution == 0.1  # the map's own grid

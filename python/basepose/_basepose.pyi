@@ -625,7 +625,8 @@ class Scene:
         blocks a base.
 
         Raises:
-            CostmapError: A bad resolution, or too many cells.
+            CostmapError: A bad resolution (also with ``costmap``, whose own grid is used), or
+                too many cells.
             InputError: A reversed or NaN ``z_range``, a bad extent, or an empty scene without an
                 extent.
         """

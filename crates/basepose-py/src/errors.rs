@@ -194,6 +194,7 @@ impl Class {
             }
             Error::EmptyCostmap { .. }
             | Error::CostmapTooLarge { .. }
+            | Error::SceneCostmapTooLarge { .. }
             | Error::InvalidResolution { .. }
             | Error::NonFiniteOrigin { .. }
             | Error::CostmapDataLength { .. }

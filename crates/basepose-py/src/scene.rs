@@ -213,7 +213,8 @@ impl PyScene {
     /// blocks a base.
     ///
     /// Raises:
-    ///     CostmapError: A bad resolution, or too many cells.
+    ///     CostmapError: A bad resolution (also with ``costmap``, whose own grid is used), or
+    ///         too many cells.
     ///     InputError: A reversed or NaN ``z_range``, a bad extent, or an empty scene without an
     ///         extent.
     #[pyo3(
@@ -246,6 +247,10 @@ impl PyScene {
         let scene = Arc::clone(&self.inner);
         let map = py.detach(|| {
             guarded(|| match (base, extent) {
+                // The map's own grid is used, but a resolution that is no resolution is refused.
+                (Some(_), _) if !(resolution.is_finite() && resolution > 0.0) => {
+                    Err(basepose::Error::InvalidResolution { resolution })
+                }
                 (Some(map), _) => scene.combine(&map, z),
                 (None, Some(extent)) => scene.to_costmap_in(extent, resolution, z),
                 (None, None) => scene.to_costmap(resolution, z),

@@ -370,6 +370,23 @@ pub enum Error {
         limit: usize,
     },
 
+    /// A costmap made from a scene would have more cells than
+    /// [`MAX_SCENE_COSTMAP_CELLS`](crate::MAX_SCENE_COSTMAP_CELLS): its resolution is too fine
+    /// for its extent.
+    #[error("a costmap of resolution {} m over [{}] would have {} x {} cells, more than the {limit} basepose makes from a scene", Num(*.resolution), .extent.map(|v| Num(v).to_string()).join(", "), Num(*.width), Num(*.height))]
+    SceneCostmapTooLarge {
+        /// The resolution asked for (m/cell).
+        resolution: f64,
+        /// The extent `[xmin, xmax, ymin, ymax]` (m).
+        extent: [f64; 4],
+        /// Cells per row (may be infinite).
+        width: f64,
+        /// Rows (may be infinite).
+        height: f64,
+        /// The most cells made.
+        limit: usize,
+    },
+
     /// Memory for a large buffer could not be had.
     #[error("out of memory: {what} needs {bytes} bytes")]
     OutOfMemory {

@@ -35,10 +35,12 @@ impl Scene {
         let bounds = self.aabb().ok_or(Error::EmptyScene { what: "the costmap" })?;
         check_resolution(resolution)?;
         let m = SCENE_COSTMAP_MARGIN;
+        let (x1, y1) = (bounds.max.x + m, bounds.max.y + m);
+        // The cells are counted before the origin is snapped to them: a resolution so fine that
+        // `v / resolution` overflows would make the snapped origin infinite.
+        check_cells([bounds.min.x - m, x1, bounds.min.y - m, y1], resolution)?;
         let snap = |v: f64| (v / resolution).floor() * resolution;
         let (x0, y0) = (snap(bounds.min.x - m), snap(bounds.min.y - m));
-        let x1 = bounds.max.x + m;
-        let y1 = bounds.max.y + m;
         self.to_costmap_in([x0, x1, y0, y1], resolution, z_range)
     }
 
@@ -47,8 +49,9 @@ impl Scene {
     /// `(xmin, ymin)`).
     ///
     /// # Errors
-    /// [`Error::InvalidValue`] for a resolution that is not positive and finite, a `z_range`
-    /// with NaN or its ends reversed, an extent with NaN or `max < min`, or a map of more than
+    /// [`Error::InvalidResolution`] for a resolution that is not positive and finite;
+    /// [`Error::InvalidValue`] for a `z_range` with NaN or its ends reversed or an extent with
+    /// NaN or `max < min`; [`Error::SceneCostmapTooLarge`] for a map of more than
     /// [`MAX_SCENE_COSTMAP_CELLS`]; the errors of [`Costmap::from_bools`].
     pub fn to_costmap_in(&self, extent: [f64; 4], resolution: f64, z_range: (f64, f64)) -> Result<Costmap> {
         check_resolution(resolution)?;
@@ -60,19 +63,7 @@ impl Scene {
                 requirement: "must be finite, with xmin < xmax and ymin < ymax".to_string(),
             });
         }
-        let width = ((x1 - x0) / resolution).ceil().max(1.0);
-        let height = ((y1 - y0) / resolution).ceil().max(1.0);
-        let cells = width * height;
-        if cells > MAX_SCENE_COSTMAP_CELLS as f64 {
-            return Err(Error::InvalidValue {
-                what: "costmap resolution".to_string(),
-                value: resolution,
-                requirement: format!(
-                    "would make {width} x {height} cells over {extent:?}, more than {MAX_SCENE_COSTMAP_CELLS}"
-                ),
-            });
-        }
-        let (width, height) = (width as usize, height as usize);
+        let (width, height) = check_cells(extent, resolution)?;
         let mut obstacles = vec![false; width * height];
         self.mark(&mut obstacles, width, height, resolution, [x0, y0], z_range)?;
         Costmap::from_bools(width, height, resolution, [x0, y0], &obstacles)
@@ -127,6 +118,24 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// The width and height in cells of a map over `extent`, at most [`MAX_SCENE_COSTMAP_CELLS`]
+/// in all.
+fn check_cells(extent: [f64; 4], resolution: f64) -> Result<(usize, usize)> {
+    let [x0, x1, y0, y1] = extent;
+    let width = ((x1 - x0) / resolution).ceil().max(1.0);
+    let height = ((y1 - y0) / resolution).ceil().max(1.0);
+    if width * height > MAX_SCENE_COSTMAP_CELLS as f64 {
+        return Err(Error::SceneCostmapTooLarge {
+            resolution,
+            extent,
+            width,
+            height,
+            limit: MAX_SCENE_COSTMAP_CELLS,
+        });
+    }
+    Ok((width as usize, height as usize))
 }
 
 fn check_resolution(resolution: f64) -> Result<()> {
