@@ -214,7 +214,19 @@ fn local_transform(node: Node) -> Result<Matrix4<f64>, String> {
             }
         };
         let step = match name {
-            "matrix" => Matrix4::from_row_slice(&numbers(16)?),
+            "matrix" => {
+                let v = numbers(16)?;
+                // Only the affine part moves a vertex: a projective last row would be dropped.
+                let last = [v[12], v[13], v[14], v[15]];
+                let affine = [0.0, 0.0, 0.0, 1.0];
+                if last.iter().zip(affine).any(|(a, b)| (a - b).abs() > 1e-6) {
+                    return Err(format!(
+                        "{} has the last row {last:?}, but a node transform's is [0, 0, 0, 1]",
+                        describe(item)
+                    ));
+                }
+                Matrix4::from_row_slice(&v)
+            }
             "translate" => {
                 let v = numbers(3)?;
                 Matrix4::new_translation(&Vector3::new(v[0], v[1], v[2]))
@@ -254,6 +266,17 @@ fn local_transform(node: Node) -> Result<Matrix4<f64>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_projective_node_matrix_is_refused() {
+        let text = r#"<node><matrix>1 0 0 0  0 1 0 0  0 0 1 0  1 1 1 0</matrix></node>"#;
+        let doc = Document::parse(text).unwrap();
+        let err = local_transform(doc.root_element()).unwrap_err();
+        assert!(err.contains("last row [1.0, 1.0, 1.0, 0.0]"), "{err}");
+        let text = r#"<node><matrix>1 0 0 2  0 1 0 0  0 0 1 0  0 0 0 1</matrix></node>"#;
+        let doc = Document::parse(text).unwrap();
+        assert_eq!(local_transform(doc.root_element()).unwrap()[(0, 3)], 2.0);
+    }
 
     const CUBE_POSITIONS: &str = "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1";
 
