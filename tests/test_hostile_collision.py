@@ -198,3 +198,16 @@ def test_costmaps_too_fine_for_their_extent_are_costmap_errors_with_short_number
         with pytest.raises(basepose.CostmapError, match="resolution"):
             scene.to_costmap(resolution, costmap=room)
     assert scene.to_costmap(0.05, costmap=room).resolution == 0.1  # the map's own grid
+
+
+def test_a_mesh_path_that_is_a_folder_or_device_says_what_it_is(tmp_path: Path) -> None:
+    """A mesh resource naming a folder or /dev/zero was reported as "not found"."""
+    for resource, kind in ((str(tmp_path), "a directory"), ("/dev/zero", "a device")):
+        text = f"objects: [{{id: a, meshes: [{{resource: {resource}}}], mesh_poses: [{{}}]}}]"
+        with pytest.raises(basepose.FileReadError, match=f'obstacle "a": cannot read {resource}: it is {kind}'):
+            basepose.Scene.from_yaml(text)
+    urdf = two_links(f'<mesh filename="file://{tmp_path}"/>')
+    with pytest.raises(basepose.FileReadError, match=f"link \"root\".*cannot read {tmp_path}: it is a directory"):
+        basepose.Robot.from_urdf(urdf, "tip")
+    with pytest.raises(basepose.FileReadError, match="not found; tried"):
+        basepose.Robot.from_urdf(two_links(f'<mesh filename="{tmp_path}/none.stl"/>'), "tip")

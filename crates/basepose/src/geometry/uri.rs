@@ -84,12 +84,22 @@ impl UriResolver {
     ///
     /// # Errors
     /// [`Error::InvalidUri`] for a scheme other than `package://` and `file://`, or a
-    /// `package://` URI without a package or a path in it; [`Error::MeshNotFound`] listing every
-    /// path tried when none is a regular file.
+    /// `package://` URI without a package or a path in it; [`Error::NotAFile`] when none of the
+    /// paths tried is a regular file but one is something else (a directory, a device);
+    /// [`Error::MeshNotFound`] listing every path tried when none exists.
     pub fn resolve(&self, uri: &str) -> Result<PathBuf> {
         let candidates = self.candidates(uri)?;
-        match candidates.iter().find(|p| p.is_file()) {
-            Some(found) => Ok(found.clone()),
+        if let Some(found) = candidates.iter().find(|p| p.is_file()) {
+            return Ok(found.clone());
+        }
+        let other = candidates
+            .iter()
+            .find_map(|p| std::fs::metadata(p).ok().map(|m| (p, m.file_type())));
+        match other {
+            Some((path, kind)) => Err(Error::NotAFile {
+                path: path.clone(),
+                kind: crate::file::file_kind(&kind),
+            }),
             None => Err(Error::MeshNotFound {
                 uri: uri.to_string(),
                 tried: candidates,
