@@ -211,3 +211,11 @@ def test_a_mesh_path_that_is_a_folder_or_device_says_what_it_is(tmp_path: Path) 
         basepose.Robot.from_urdf(urdf, "tip")
     with pytest.raises(basepose.FileReadError, match="not found; tried"):
         basepose.Robot.from_urdf(two_links(f'<mesh filename="{tmp_path}/none.stl"/>'), "tip")
+
+
+def test_membership_of_anything_but_a_name_is_false() -> None:
+    """``5 in scene`` raised TypeError, though the stub takes any object."""
+    scene = basepose.Scene()
+    scene.add_box("a", (1, 1, 1), np.eye(4))
+    assert "a" in scene and "b" not in scene
+    assert 5 not in scene and None not in scene and b"a" not in scene

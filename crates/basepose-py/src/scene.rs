@@ -296,8 +296,10 @@ impl PyScene {
             .collect())
     }
 
-    fn __contains__(&self, name: &str) -> bool {
-        self.inner.get(name).is_some()
+    /// Whether an obstacle is named ``name`` (False for anything but a str).
+    fn __contains__(&self, name: &Bound<'_, PyAny>) -> bool {
+        name.extract::<&str>()
+            .is_ok_and(|name| self.inner.get(name).is_some())
     }
 
     fn __len__(&self) -> usize {
