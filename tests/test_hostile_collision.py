@@ -219,3 +219,13 @@ def test_membership_of_anything_but_a_name_is_false() -> None:
     scene.add_box("a", (1, 1, 1), np.eye(4))
     assert "a" in scene and "b" not in scene
     assert 5 not in scene and None not in scene and b"a" not in scene
+
+
+def test_a_huge_quaternion_in_a_scene_file_is_named_shortly() -> None:
+    text = (
+        "objects: [{id: a, primitives: [{type: box, dimensions: [1, 1, 1]}], "
+        "primitive_poses: [{orientation: [1e300, 1e300, 0, 0]}]}]"
+    )
+    with pytest.raises(basepose.InputError, match=r"orientation: \[1e300, 1e300, 0, 0\] has norm inf, but") as info:
+        basepose.Scene.from_yaml(text)
+    assert len(str(info.value)) < 200, str(info.value)

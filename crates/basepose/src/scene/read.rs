@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use yaml_rust2::Yaml;
 
 use super::{obstacle_error, Part, Scene};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::geometry::{Shape, UriResolver};
 use crate::yaml::describe;
 
@@ -264,7 +264,12 @@ fn read_pose(pose: &Yaml, at: &At) -> Result<Isometry3<f64>> {
                 UnitQuaternion::from_quaternion(q)
             } else {
                 return Err(oat.error(format!(
-                    "[{qx}, {qy}, {qz}, {qw}] has norm {norm}, but a rotation quaternion has norm 1"
+                    "[{}, {}, {}, {}] has norm {}, but a rotation quaternion has norm 1",
+                    Num(qx),
+                    Num(qy),
+                    Num(qz),
+                    Num(qw),
+                    Num(norm)
                 )));
             }
         }
