@@ -36,7 +36,9 @@ def box_yaml(object_position: float, part_position: float) -> str:
 
 def test_obstacles_beyond_a_million_metres_are_refused_naming_the_position() -> None:
     scene = basepose.Scene()
-    with pytest.raises(basepose.InputError, match=r'obstacle "far": the distance of its position \[1e300, 0, 0\]'):
+    with pytest.raises(
+        basepose.InputError, match=r'obstacle "far": the distance of its position \[1e300, 0, 0\]'
+    ):
         scene.add_box("far", (1, 1, 1), at(1e300, 0, 0))
     with pytest.raises(basepose.InputError, match=r'obstacle "ball".*at most 1e6 m'):
         scene.add_sphere("ball", 0.1, at(0, 2e6, 0))
@@ -62,7 +64,9 @@ def test_collision_queries_refuse_a_base_too_far_for_their_precision(pr2: basepo
         lambda: pr2.in_collision(q),
         lambda: pr2.min_distance(q),
     ):
-        with pytest.raises(basepose.InputError, match=r"q\[0\] \(base_x\) is 1e20, but must be within \+-1e6 m"):
+        with pytest.raises(
+            basepose.InputError, match=r"q\[0\] \(base_x\) is 1e20, but must be within \+-1e6 m"
+        ):
             query()
     q[0] = 0.0
     q[3] = 1e20  # torso_lift_joint, prismatic
@@ -171,12 +175,16 @@ def test_mimic_joints_in_a_cycle_are_refused_not_placed_by_pass_count() -> None:
     cycle = slider.format(link="a", joint="ja", mimic='<mimic joint="jb" multiplier="2" offset="1"/>')
     cycle += slider.format(link="b", joint="jb", mimic='<mimic joint="ja" multiplier="2"/>')
     urdf = two_links('<sphere radius="0.1"/>').replace("</robot>", cycle + "</robot>")
-    with pytest.raises(basepose.UrdfError, match=r'joint "j[ab]" mimics "j[ab]": the mimic joints form a cycle'):
+    with pytest.raises(
+        basepose.UrdfError, match=r'joint "j[ab]" mimics "j[ab]": the mimic joints form a cycle'
+    ):
         basepose.Robot.from_urdf(urdf, "tip")
     # A cycle whose positions agree (each the other's) is a consistent placement.
     agreeing = slider.format(link="a", joint="ja", mimic='<mimic joint="jb"/>')
     agreeing += slider.format(link="b", joint="jb", mimic='<mimic joint="ja"/>')
-    robot = basepose.Robot.from_urdf(two_links('<sphere radius="0.1"/>').replace("</robot>", agreeing + "</robot>"), "tip")
+    robot = basepose.Robot.from_urdf(
+        two_links('<sphere radius="0.1"/>').replace("</robot>", agreeing + "</robot>"), "tip"
+    )
     assert [s.pose[0, 3] for s in robot.collision_shapes(np.zeros(robot.dof))[-2:]] == [0.0, 0.0]
 
 
@@ -186,9 +194,14 @@ def test_costmaps_too_fine_for_their_extent_are_costmap_errors_with_short_number
     with ``costmap=`` a NaN resolution passed unnoticed."""
     scene = basepose.Scene()
     scene.add_box("b", (1, 1, 1), at(2, 0, 0.5))
-    with pytest.raises(basepose.CostmapError, match=r"resolution 4.94066e-324 m over \[-0.5, 4.5, -2.5, 2.5\] would have inf x inf cells"):
+    with pytest.raises(
+        basepose.CostmapError,
+        match=r"resolution 4.94066e-324 m over \[-0.5, 4.5, -2.5, 2.5\] would have inf x inf cells",
+    ):
         scene.to_costmap(5e-324)
-    with pytest.raises(basepose.CostmapError, match=r"would have 5e300 x 5e300 cells, more than the 16777216") as info:
+    with pytest.raises(
+        basepose.CostmapError, match=r"would have 5e300 x 5e300 cells, more than the 16777216"
+    ) as info:
         scene.to_costmap(1e-300)
     assert len(str(info.value)) < 200, str(info.value)
     with pytest.raises(basepose.CostmapError, match=r"would have 4e301 x 40 cells"):
@@ -204,10 +217,14 @@ def test_a_mesh_path_that_is_a_folder_or_device_says_what_it_is(tmp_path: Path) 
     """A mesh resource naming a folder or /dev/zero was reported as "not found"."""
     for resource, kind in ((str(tmp_path), "a directory"), ("/dev/zero", "a device")):
         text = f"objects: [{{id: a, meshes: [{{resource: {resource}}}], mesh_poses: [{{}}]}}]"
-        with pytest.raises(basepose.FileReadError, match=f'obstacle "a": cannot read {resource}: it is {kind}'):
+        with pytest.raises(
+            basepose.FileReadError, match=f'obstacle "a": cannot read {resource}: it is {kind}'
+        ):
             basepose.Scene.from_yaml(text)
     urdf = two_links(f'<mesh filename="file://{tmp_path}"/>')
-    with pytest.raises(basepose.FileReadError, match=f"link \"root\".*cannot read {tmp_path}: it is a directory"):
+    with pytest.raises(
+        basepose.FileReadError, match=f'link "root".*cannot read {tmp_path}: it is a directory'
+    ):
         basepose.Robot.from_urdf(urdf, "tip")
     with pytest.raises(basepose.FileReadError, match="not found; tried"):
         basepose.Robot.from_urdf(two_links(f'<mesh filename="{tmp_path}/none.stl"/>'), "tip")
@@ -226,6 +243,8 @@ def test_a_huge_quaternion_in_a_scene_file_is_named_shortly() -> None:
         "objects: [{id: a, primitives: [{type: box, dimensions: [1, 1, 1]}], "
         "primitive_poses: [{orientation: [1e300, 1e300, 0, 0]}]}]"
     )
-    with pytest.raises(basepose.InputError, match=r"orientation: \[1e300, 1e300, 0, 0\] has norm inf, but") as info:
+    with pytest.raises(
+        basepose.InputError, match=r"orientation: \[1e300, 1e300, 0, 0\] has norm inf, but"
+    ) as info:
         basepose.Scene.from_yaml(text)
     assert len(str(info.value)) < 200, str(info.value)

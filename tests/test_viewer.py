@@ -119,6 +119,10 @@ def test_bad_input_is_named(table: tuple[scenarios.Scene, reproduce.Run], tmp_pa
         basepose.view(scene.robot, run.solution, scene=basepose.Scene())
     with pytest.raises(basepose.InputError, match=r"target must be a finite \(4, 4\) pose"):
         basepose.view(scene.robot, run.solution, target=np.eye(3))
+    with pytest.raises(basepose.InputError, match=r"target must be a \(4, 4\) array of numbers, got 'eye'"):
+        basepose.view(scene.robot, run.solution, target="eye")
+    with pytest.raises(basepose.InputError, match=r"finite \(4, 4\) pose, but it holds NaN"):
+        basepose.view(scene.robot, run.solution, target=np.full((4, 4), np.nan))
     with pytest.raises(basepose.InputError, match="solution must be"):
         basepose.view(scene.robot, "q")  # type: ignore[arg-type]
     view = basepose.view(scene.robot, run.solution)

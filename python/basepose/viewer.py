@@ -299,9 +299,16 @@ def view(
         raise basepose.InputError(f"costmap must be a basepose.Costmap or None, got {type(costmap).__name__}")
     goal = None
     if target is not None:
-        goal = np.asarray(target, dtype=float)
-        if goal.shape != (4, 4) or not np.all(np.isfinite(goal)):
+        try:
+            goal = np.asarray(target, dtype=float)
+        except (TypeError, ValueError) as error:
+            raise basepose.InputError(
+                f"target must be a (4, 4) array of numbers, got {target!r:.80}"
+            ) from error
+        if goal.shape != (4, 4):
             raise basepose.InputError(f"target must be a finite (4, 4) pose, got shape {goal.shape}")
+        if not np.all(np.isfinite(goal)):
+            raise basepose.InputError("target must be a finite (4, 4) pose, but it holds NaN or infinity")
 
     lines: list[str] = []
     labels: list[tuple[str, str, np.ndarray]] = []
