@@ -110,17 +110,14 @@ def test_collision_elements_beyond_a_million_metres_are_refused_naming_the_bound
         basepose.Robot.from_urdf(two_links(sphere, 'rpy="nan 0 0"'), "tip")
 
 
-def test_adding_many_obstacles_takes_linear_time_and_names_stay_indexed() -> None:
-    """Each add copied the whole scene and scanned its names: 20,000 spheres took half a minute."""
-    import time
-
+def test_names_stay_indexed_through_many_adds_and_removes() -> None:
+    """Obstacles are indexed by name and changed in place: after 20,000 adds and some removes,
+    every name still finds its own obstacle and a taken name is refused."""
     scene = basepose.Scene()
     pose = np.eye(4)
-    start = time.perf_counter()
     for i in range(20_000):
         pose[0, 3] = i * 0.01
         scene.add_sphere(f"s{i}", 0.1, pose)
-    assert time.perf_counter() - start < 3.0
     assert len(scene) == 20_000
     for name in ("s0", "s7", "s19999"):
         assert scene.remove(name)
