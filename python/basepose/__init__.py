@@ -95,6 +95,7 @@ __all__ = [
     "solve_shared_base",
     "default_start",
     "shipped_urdf",
+    "shipped_srdf",
     "shipped_map",
     "SHIPPED_ROBOTS",
     "SHIPPED_MAPS",
@@ -116,6 +117,18 @@ def shipped_urdf(name: str) -> Path:
     if name not in SHIPPED_ROBOTS:
         raise InputError(f"no shipped robot named {name!r}; shipped robots: {', '.join(SHIPPED_ROBOTS)}")
     return _DATA / f"{name}.urdf"
+
+
+def shipped_srdf(name: str) -> Path:
+    """The path of the self-collision matrix (a MoveIt SRDF of ``<disable_collisions>`` pairs) of
+    a robot model that ships with basepose, sampled from the model by ``tools/make_srdf.py``:
+    pass it as ``Robot.from_urdf(shipped_urdf(name), tip, srdf=shipped_srdf(name))`` before
+    solving with a scene, so that pairs the primitive shapes keep in collision (or never bring
+    into it) are not checked.
+    """
+    if name not in SHIPPED_ROBOTS:
+        raise InputError(f"no shipped robot named {name!r}; shipped robots: {', '.join(SHIPPED_ROBOTS)}")
+    return _DATA / f"{name}.srdf"
 
 
 #: The example maps that ship with basepose (map_server YAML + PGM, made by tools/make_map.py).
