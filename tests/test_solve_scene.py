@@ -351,6 +351,31 @@ def test_the_solve_command_reports_the_closest_pair_of_its_scene(tmp_path: Path,
     assert f"closest pair     {a} - {b} at {expected.min_distance:.4f} m" in capsys.readouterr().out
 
 
+def test_the_solve_command_reads_the_srdf_of_its_robot(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """With ``--srdf`` the SRDF's pairs are not checked: the shipped PR2 reaches over a table clear
+    of it, where without its matrix the primitive forearm and palm keep the answer in collision."""
+    scene_file = tmp_path / "table.yaml"
+    scene = basepose.Scene()
+    pose = np.eye(4)
+    pose[:3, 3] = (1.3, 0.0, 0.36)
+    scene.add_box("table", (0.6, 1.0, 0.72), pose)
+    scene.to_file(scene_file)
+    argv = ["solve", "--urdf", str(basepose.shipped_urdf("pr2")), "--tip", "l_gripper_tool_frame"]
+    argv += ["--target", "1.15", "0.1", "0.85", "0", "0", "0", "1", "--scene", str(scene_file), "--json"]
+    assert cli.main(argv) == 1
+    assert json.loads(capsys.readouterr().out)["status"] == "in_collision"
+    assert cli.main([*argv, "--srdf", str(basepose.shipped_srdf("pr2"))]) == 0
+    result = json.loads(capsys.readouterr().out)
+    robot = basepose.Robot.from_urdf(
+        basepose.shipped_urdf("pr2"), "l_gripper_tool_frame", srdf=basepose.shipped_srdf("pr2")
+    )
+    assert result["status"] == "converged"
+    assert result["min_distance"] >= basepose.SolverOptions().collision_margin
+    assert not robot.in_collision(np.asarray(result["q"]))
+    assert cli.main([*argv, "--srdf", str(tmp_path / "missing.srdf")]) == 2
+    assert "missing.srdf" in capsys.readouterr().err
+
+
 @shipped_amigo_warns
 def test_the_solve_command_without_a_scene_reports_no_pair(capsys) -> None:  # type: ignore[no-untyped-def]
     assert cli.main(solve_argv(None, "--json")) == 0

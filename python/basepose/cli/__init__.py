@@ -6,7 +6,7 @@
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
                  [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
-                 [--margin M] [--scene YAML] [--json] [--view FILE.html]
+                 [--margin M] [--scene YAML] [--srdf FILE] [--json] [--view FILE.html]
                  one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
@@ -93,6 +93,12 @@ def _parser() -> argparse.ArgumentParser:
         default=[],
         metavar="DIR",
         help="a folder of ROS packages where package:// mesh URIs are looked for (repeatable), before ROS_PACKAGE_PATH",
+    )
+    solve.add_argument(
+        "--srdf",
+        metavar="FILE",
+        help="the robot's MoveIt SRDF: its <disable_collisions> pairs are not checked against each "
+        "other with --scene (for the shipped models: basepose.shipped_srdf)",
     )
     solve.add_argument(
         "--footprint",

@@ -82,7 +82,10 @@ def _solve(args: argparse.Namespace) -> int:
         raise UsageError("give the footprint as --footprint or as --radius, not both")
     footprint = None if args.footprint is None else _footprint_points(args.footprint)
     package_dirs = [Path(d) for d in args.package_dir]
-    robots = [basepose.Robot.from_urdf(Path(args.urdf), tip, package_dirs=package_dirs) for tip in tips]
+    srdf = None if args.srdf is None else Path(args.srdf)
+    robots = [
+        basepose.Robot.from_urdf(Path(args.urdf), tip, package_dirs=package_dirs, srdf=srdf) for tip in tips
+    ]
     robot = robots[0]
     scene = None if args.scene is None else basepose.Scene.from_file(Path(args.scene))
     costmap = None
