@@ -13,6 +13,13 @@ import numpy as np
 import basepose
 
 
+def translation(x: float, y: float, z: float) -> np.ndarray:
+    """The 4x4 pose of a pure translation."""
+    pose = np.eye(4)
+    pose[:3, 3] = [x, y, z]
+    return pose
+
+
 def rotation_log(r: np.ndarray) -> np.ndarray:
     """The rotation vector of a rotation matrix (small and moderate angles)."""
     skew = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import translation
 
 import basepose
 
@@ -33,12 +34,6 @@ ARM = """<robot name="arm">
   <joint name="pan" type="revolute"><parent link="base"/><child link="head"/><origin xyz="0 0 1.5"/>
     <axis xyz="0 0 1"/><limit lower="0.2" upper="1" effort="1" velocity="1"/></joint>
 </robot>"""
-
-
-def translation(x: float, y: float, z: float) -> np.ndarray:
-    pose = np.eye(4)
-    pose[:3, 3] = [x, y, z]
-    return pose
 
 
 @pytest.fixture(scope="module")

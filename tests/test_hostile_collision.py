@@ -11,14 +11,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import translation
 
 import basepose
-
-
-def at(x: float, y: float, z: float) -> np.ndarray:
-    pose = np.eye(4)
-    pose[:3, 3] = [x, y, z]
-    return pose
 
 
 @pytest.fixture(scope="module")
@@ -39,10 +34,10 @@ def test_obstacles_beyond_a_million_metres_are_refused_naming_the_position() -> 
     with pytest.raises(
         basepose.InputError, match=r'obstacle "far": the distance of its position \[1e300, 0, 0\]'
     ):
-        scene.add_box("far", (1, 1, 1), at(1e300, 0, 0))
+        scene.add_box("far", (1, 1, 1), translation(1e300, 0, 0))
     with pytest.raises(basepose.InputError, match=r'obstacle "ball".*at most 1e6 m'):
-        scene.add_sphere("ball", 0.1, at(0, 2e6, 0))
-    scene.add_box("edge", (1, 1, 1), at(1e6, 0, 0))
+        scene.add_sphere("ball", 0.1, translation(0, 2e6, 0))
+    scene.add_box("edge", (1, 1, 1), translation(1e6, 0, 0))
     assert scene.names == ["edge"]
     # Two finite poses whose product is infinite: the part's pose is checked, not only its factors.
     with pytest.raises(basepose.InputError, match=r"primitive_poses\[0\].*NaN or infinity"):
@@ -190,7 +185,7 @@ def test_costmaps_too_fine_for_their_extent_are_costmap_errors_with_short_number
     cell count was an InputError printed with 300 digits (the docs promise a CostmapError); and
     with ``costmap=`` a NaN resolution passed unnoticed."""
     scene = basepose.Scene()
-    scene.add_box("b", (1, 1, 1), at(2, 0, 0.5))
+    scene.add_box("b", (1, 1, 1), translation(2, 0, 0.5))
     with pytest.raises(
         basepose.CostmapError,
         match=r"resolution 4.94066e-324 m over \[-0.5, 4.5, -2.5, 2.5\] would have inf x inf cells",
