@@ -129,8 +129,8 @@ pub enum ShapeKind {
 pub struct Shape {
     kind: ShapeKind,
     parry: SharedShape,
-    /// A hull's support function, one per shape (not shared with the other shapes of the same
-    /// file), so that its hill climbing starts where this shape's last one ended.
+    /// A hull's support function (hill climbing from a cube map; it holds no state between
+    /// calls, so shapes shared between threads answer alike).
     support: Option<Box<HullSupport>>,
 }
 

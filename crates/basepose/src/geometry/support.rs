@@ -1,19 +1,19 @@
 //! The support function of a convex hull by hill climbing on its vertex graph: from the support
-//! point of the previous call (GJK's directions change little from one iteration to the next),
-//! to a neighbour further along the direction while there is one. On a convex polytope a vertex
-//! no neighbour improves on is the support point, so the answer is exact whatever the start; it
-//! visits a few vertices where a scan visits them all (GJK asks for two support points per
-//! iteration). The climb starts from the better (further along the direction) of that point and
-//! the support point of the direction's cell on a cube map, computed once per hull, so that a
-//! direction far from the last one (the first of a new pair's GJK) starts near its answer too.
-
-use std::sync::atomic::{AtomicU32, Ordering};
+//! point of the direction's cell on a cube map (computed once per hull) to a neighbour further
+//! along the direction while there is one. On a convex polytope a vertex no neighbour improves
+//! on is the support point, so the answer is exact whatever the start; it visits a few vertices
+//! where a scan visits them all (GJK asks for two support points per iteration).
+//!
+//! The start depends on the direction alone, never on earlier calls: where several vertices are
+//! equally far along a direction (a face or an edge facing it), which one is returned, and so
+//! the bits of every GJK answer, must not depend on what the hull was asked before, nor on which
+//! thread asked it.
 
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::SupportMap;
 
 /// A hull's vertices and their neighbours (compressed rows), for [`SupportMap`].
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct HullSupport {
     points: Vec<Vector>,
     /// `neighbors[offsets[i]..offsets[i + 1]]` are the vertices sharing an edge with vertex `i`.
@@ -22,21 +22,6 @@ pub(crate) struct HullSupport {
     /// The support point of the centre direction of each of the cube map's cells
     /// ([`cell`]).
     cells: Vec<u32>,
-    /// Where the next climb starts: the last support point found. Threads sharing the hull may
-    /// overwrite each other's, which costs steps, never exactness.
-    hint: AtomicU32,
-}
-
-impl Clone for HullSupport {
-    fn clone(&self) -> Self {
-        HullSupport {
-            points: self.points.clone(),
-            offsets: self.offsets.clone(),
-            neighbors: self.neighbors.clone(),
-            cells: self.cells.clone(),
-            hint: AtomicU32::new(self.hint.load(Ordering::Relaxed)),
-        }
-    }
 }
 
 impl HullSupport {
@@ -63,7 +48,6 @@ impl HullSupport {
             offsets,
             neighbors,
             cells: Vec::new(),
-            hint: AtomicU32::new(0),
         };
         let mut start = 0;
         support.cells = (0..CELLS as u32 * CELLS as u32 * 6)
@@ -137,16 +121,7 @@ fn cell_centre(c: u32) -> Vector {
 impl SupportMap for HullSupport {
     #[inline]
     fn local_support_point(&self, dir: Vector) -> Vector {
-        let last = (self.hint.load(Ordering::Relaxed) as usize).min(self.points.len() - 1);
-        let mapped = self.cells[cell(dir)] as usize;
-        let start = if self.points[mapped].dot(dir) > self.points[last].dot(dir) {
-            mapped
-        } else {
-            last
-        };
-        let best = self.climb(start, dir);
-        self.hint.store(best as u32, Ordering::Relaxed);
-        self.points[best]
+        self.points[self.climb(self.cells[cell(dir)] as usize, dir)]
     }
 }
 
