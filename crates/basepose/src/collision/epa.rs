@@ -144,8 +144,27 @@ impl Epa {
     }
 
     /// The penetration of `g1` and `g2` (`g2` at `pos12` in `g1`'s frame) from a GJK simplex
-    /// that encloses the origin; `None` when the simplex is degenerate beyond repair.
+    /// that encloses the origin. When the simplex is degenerate beyond repair (shapes that
+    /// touch along a face, rounding), the depth is [`support_bound`]'s: never smaller than the
+    /// true depth, so that an overlap is never reported shallower than it is.
     pub(crate) fn penetration<G1, G2>(
+        &mut self,
+        pos12: &Pose,
+        g1: &G1,
+        g2: &G2,
+        simplex: &VoronoiSimplex,
+    ) -> Penetration
+    where
+        G1: ?Sized + SupportMap,
+        G2: ?Sized + SupportMap,
+    {
+        self.expand(pos12, g1, g2, simplex)
+            .filter(|p| p.depth.is_finite() && p.depth < f64::MAX)
+            .unwrap_or_else(|| support_bound(pos12, g1, g2))
+    }
+
+    /// The expansion itself; `None` when the simplex is degenerate beyond repair.
+    fn expand<G1, G2>(
         &mut self,
         pos12: &Pose,
         g1: &G1,
@@ -341,6 +360,42 @@ impl Epa {
     }
 }
 
+/// An upper bound on the penetration depth of `g1` and `g2` without EPA: for any unit direction
+/// `d`, moving `g2` by the support of their Minkowski difference along `d` separates them, so
+/// the smallest such support over the 26 directions of a cube's faces, edges and corners bounds
+/// the depth from above (0 when one of them already separates: touching shapes).
+pub(crate) fn support_bound<G1, G2>(pos12: &Pose, g1: &G1, g2: &G2) -> Penetration
+where
+    G1: ?Sized + SupportMap,
+    G2: ?Sized + SupportMap,
+{
+    let directions = (0..27)
+        .map(|k| {
+            Vector::new(
+                (k % 3) as f64 - 1.0,
+                ((k / 3) % 3) as f64 - 1.0,
+                (k / 9) as f64 - 1.0,
+            )
+        })
+        .filter(|d| *d != Vector::ZERO)
+        .map(Vector::normalize);
+    let (mut support, mut normal) = (f64::INFINITY, Vector::Z);
+    let mut point = CsoPoint::from_shapes(pos12, g1, g2, normal);
+    for dir in directions {
+        let candidate = CsoPoint::from_shapes(pos12, g1, g2, dir);
+        if candidate.point.dot(dir) < support {
+            (support, normal, point) = (candidate.point.dot(dir), dir, candidate);
+        }
+    }
+    let depth = support.max(0.0);
+    Penetration {
+        point1: point.orig1,
+        point2: point.orig1 - normal * depth,
+        normal,
+        depth,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -483,7 +538,7 @@ mod tests {
             if gjk::closest_points(&pos12, ga, gb, 0.0, true, &mut simplex) != gjk::GJKResult::Intersection {
                 continue;
             }
-            let p = epa.penetration(&pos12, ga, gb, &simplex).unwrap();
+            let p = epa.penetration(&pos12, ga, gb, &simplex);
             let (va, fa, ea) = polytope(&a, &pa);
             let (vb, fb, eb) = polytope(&b, &pb);
             let exact = separating_axis_depth(&va, &fa, &ea, &vb, &fb, &eb);
@@ -493,6 +548,14 @@ mod tests {
                 p.depth
             );
             worst = worst.max(p.depth - exact);
+            // The bound a degenerate expansion falls back to is never below the depth either.
+            let bound = support_bound(&pos12, ga, gb);
+            assert!(
+                bound.depth >= exact - 1e-12 && bound.depth >= p.depth - 1e-9,
+                "case {k}: the support bound {} is below the exact {exact}",
+                bound.depth
+            );
+            assert!((bound.point1 - bound.point2 - bound.normal * bound.depth).length() < 1e-12);
             assert!(
                 p.depth <= exact + 1e-8,
                 "case {k}: EPA's depth {} vs the exact {exact}",

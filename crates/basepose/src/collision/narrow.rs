@@ -87,8 +87,7 @@ impl Narrow {
     /// pair ended with last time, or from a simplex near the answer.
     ///
     /// # Errors
-    /// [`Error::GeometryQuery`] when the shapes overlap and EPA finds no penetration depth (a
-    /// numerically degenerate overlap), or a shape is not convex.
+    /// [`Error::GeometryQuery`] when a shape is not convex.
     pub(crate) fn contact(
         &mut self,
         a: &Shape,
@@ -143,12 +142,7 @@ impl Narrow {
                         Some(local_contact(&pos12, p1, p2, n))
                     }
                     GJKResult::Intersection => {
-                        let p = self
-                            .epa
-                            .penetration(&pos12, s1, s2, &self.simplex)
-                            .ok_or_else(|| {
-                                failed(kinds, "the shapes overlap but EPA found no penetration depth")
-                            })?;
+                        let p = self.epa.penetration(&pos12, s1, s2, &self.simplex);
                         let normal2 = pos12.rotation.inverse() * -p.normal;
                         let point2 = pos12.inverse_transform_point(p.point2);
                         Some(ParryContact::new(p.point1, point2, p.normal, normal2, -p.depth))
