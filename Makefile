@@ -20,12 +20,6 @@ $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet "maturin>=1.7,<2" $(call pyproject_requirements,test)
 	touch $@
 
-# The browser of tests/test_viewer_browser.py: Debian's chromium, installed once when not on PATH.
-CHROMIUM := $(VENV)/.chromium-installed
-$(CHROMIUM): | $(PY)
-	command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium)
-	touch $@
-
 build: $(STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH maturin develop --release --quiet
 
@@ -42,7 +36,7 @@ rust-checks:
 	cargo test --workspace
 	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
-python-checks: build $(CHROMIUM)
+python-checks: build
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
 	$(PY) -m mypy

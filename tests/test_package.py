@@ -74,3 +74,28 @@ def test_help_documents_every_argument_of_solve() -> None:
         assert f"{name}:" in doc, name
     for section in ("Args:", "Returns:", "Raises:"):
         assert section in doc
+
+
+def test_the_readme_commands_install_no_system_packages() -> None:
+    """`make demo` and `make test` run as a normal user: what they run, as `make -n` prints it,
+    calls neither a system package manager nor sudo (CI's .ci/run installs the browser)."""
+    import re
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    import pytest
+
+    make = shutil.which("make")
+    if make is None:
+        pytest.skip("needs make on PATH")
+    root = Path(__file__).resolve().parent.parent
+    forbidden = re.compile(r"\b(apt-get|apt|dnf|yum|sudo)\b")
+    for target in ("demo", "test"):
+        # -B: every recipe, as on a fresh clone; -n: printed, not run.
+        dry = subprocess.run(
+            [make, "-n", "-B", target], cwd=root, capture_output=True, text=True, check=True
+        ).stdout
+        assert "pytest" in dry or target == "demo", dry[-2000:]
+        offending = [line for line in dry.splitlines() if forbidden.search(line)]
+        assert not offending, (target, offending)

@@ -1,5 +1,5 @@
 """basepose.view in a real browser: a saved page, alone in an empty folder, rendered by headless
-Chromium (Debian's ``chromium``; ``make test`` installs it) with every network request refused.
+Chromium (Debian's ``chromium``; CI's ``.ci/run`` installs it) with every network request refused.
 The screenshot must show the robot and the obstacle where a pinhole camera of the view's eye,
 focus and field of view projects them, in their colours, and the floor in its colour.
 
@@ -32,7 +32,7 @@ CRATE = np.array([0.1, 1.3, 0.25])  # the obstacle's centre; it is 0.5 m a side
 def chromium() -> str:
     path = shutil.which("chromium")
     if path is None:
-        message = "needs Debian's chromium on PATH (the Makefile's test set-up installs it)"
+        message = "needs Debian's chromium on PATH (`apt-get install chromium`; CI's .ci/run installs it)"
         if os.environ.get("BASEPOSE_REQUIRE_SHARED"):
             pytest.fail(f"{message}, and BASEPOSE_REQUIRE_SHARED is set")
         pytest.skip(message)
