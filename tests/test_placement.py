@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -139,6 +140,45 @@ def test_npz_and_parquet_keep_every_column(tmp_path: Path) -> None:
     assert table.schema.metadata[b"heights"] == b"0.4 1.2"
 
 
+@pytest.mark.parametrize("name", ["RESULT.NPZ", "out.Npz", "RESULT.PARQUET", "out.parquet"])
+def test_the_file_written_is_the_path_named_and_replaces_an_older_one(tmp_path: Path, name: str) -> None:
+    # numpy's savez adds ".npz" to a name that does not end in it: RESULT.NPZ became
+    # RESULT.NPZ.npz, beside an older RESULT.NPZ that was left as it was.
+    out = tmp_path / name
+    out.write_bytes(b"an older result")
+    assert placement.write_columns(out, sample_columns(), {"robot": "amigo"}) == out
+    assert sorted(p.name for p in tmp_path.iterdir()) == [name]  # no other file, no temporary
+    if name.lower().endswith(".npz"):
+        with np.load(out) as npz:
+            assert npz["iterations"].tolist() == [12, 0] and str(npz["meta_robot"]) == "amigo"
+    else:
+        import pyarrow.parquet as pq  # type: ignore[import-untyped]
+
+        assert pq.read_table(out).column("iterations").to_pylist() == [12, 0]
+
+
+@pytest.mark.parametrize("name", ["out.npz", "out.parquet"])
+def test_a_failed_write_leaves_the_older_file_and_no_temporary(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str
+) -> None:
+    def half_written(where: Any, *args: Any, **kwargs: Any) -> None:
+        if isinstance(where, (str, Path)):
+            Path(where).write_bytes(b"PK half a file")
+        else:
+            where.write(b"PK half a file")
+        raise OSError("No space left on device")
+
+    import pyarrow.parquet as pq  # type: ignore[import-untyped]
+
+    monkeypatch.setattr(np, "savez_compressed", half_written)
+    monkeypatch.setattr(pq, "write_table", lambda table, where, **kwargs: half_written(where))
+    out = tmp_path / name
+    out.write_bytes(b"an older result")
+    with pytest.raises(OSError, match="No space left"):
+        placement.write_columns(out, sample_columns(), {})
+    assert [p.name for p in tmp_path.iterdir()] == [name] and out.read_bytes() == b"an older result"
+
+
 def test_other_suffixes_and_missing_pyarrow_are_errors(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -171,6 +211,20 @@ def test_cli_batch_on_the_shipped_room(tmp_path: Path, capsys: pytest.CaptureFix
         assert len(npz["target_x"]) == len(npz["q_base_x"]) > 50
         assert sorted(set(npz["target_z"].tolist())) == [0.4, 1.2]
     assert figure.stat().st_size > 10_000
+
+
+def test_cli_batch_writes_exactly_the_out_it_reports(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "RESULT.NPZ"
+    out.write_bytes(b"an older result")
+    urdf = str(basepose.shipped_urdf("amigo"))
+    argv = ["batch", "--urdf", urdf, "--tip", "amigo/grippoint_left", "--spacing", "1", "--heights", "0.8"]
+    assert cli.main([*argv, "--out", str(out)]) == 0
+    assert f"wrote {out} (" in capsys.readouterr().out
+    assert [p.name for p in tmp_path.iterdir()] == ["RESULT.NPZ"]
+    with np.load(out) as npz:
+        assert len(npz["target_x"]) > 0
 
 
 @pytest.mark.parametrize(

@@ -11,10 +11,12 @@ target to ``.npz`` or ``.parquet``, and :func:`basepose.plot.placement_map` draw
 
 from __future__ import annotations
 
+import os
+import secrets
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -230,6 +232,10 @@ def solve_targets(
 def write_columns(path: str | Path, columns: dict[str, np.ndarray], metadata: dict[str, str]) -> Path:
     """Writes columns of equal length to a columnar file: ``.npz`` (numpy) or ``.parquet`` (pyarrow).
 
+    The file is written exactly at ``path`` (any case of its suffix: numpy's own ``savez`` would
+    add ``.npz`` to ``out.NPZ``) and atomically: to a new file in the same folder, which then
+    replaces ``path``, so a reader never sees half a file and a failed write leaves the old one.
+
     Args:
         path: The file; its suffix picks the format. Its folder is created.
         columns: 1-D arrays of one length (strings as ``str`` arrays).
@@ -237,7 +243,7 @@ def write_columns(path: str | Path, columns: dict[str, np.ndarray], metadata: di
             arrays named ``meta_<key>``, in the ``.parquet`` as the schema's key-value metadata.
 
     Returns:
-        Path: The file written.
+        Path: The file written, ``path``.
 
     Raises:
         InputError: A suffix other than ``.npz`` or ``.parquet``.
@@ -257,11 +263,33 @@ def write_columns(path: str | Path, columns: dict[str, np.ndarray], metadata: di
             ) from error
         table = pa.table({name: pa.array(values) for name, values in columns.items()})
         table = table.replace_schema_metadata({k.encode(): v.encode() for k, v in metadata.items()})
-        path.parent.mkdir(parents=True, exist_ok=True)
-        pq.write_table(table, path)
+        _replace(path, lambda file: pq.write_table(table, file))
     else:
-        path.parent.mkdir(parents=True, exist_ok=True)
         arrays: dict[str, Any] = dict(columns)
         arrays.update({f"meta_{key}": np.array(value) for key, value in metadata.items()})
-        np.savez_compressed(path, **arrays)
+        # A file object: given a name, numpy appends ".npz" to any name not ending in it.
+        _replace(path, lambda file: np.savez_compressed(file, **arrays))
     return path
+
+
+def _replace(path: Path, write: Callable[[BinaryIO], object]) -> None:
+    """Calls ``write`` with a new file in the folder of ``path`` (created), then moves that file
+    onto ``path`` (``os.replace``: atomic); on any error the new file is removed."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    while True:
+        temporary = path.parent / f".{secrets.token_hex(8)}.basepose.tmp"
+        try:
+            # Mode 0o666 less the umask, as a file the caller opened itself.
+            descriptor = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        break
+    try:
+        with os.fdopen(descriptor, "wb") as file:
+            write(file)
+            file.flush()
+            os.fsync(file.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
