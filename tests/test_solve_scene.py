@@ -386,6 +386,35 @@ def test_the_solve_command_without_a_scene_reports_no_pair(capsys) -> None:  # t
     assert "closest pair" not in capsys.readouterr().out
 
 
+@shipped_amigo_warns
+def test_the_solve_command_finds_the_package_meshes_of_its_scene_in_package_dir(
+    tmp_path: Path, capsys
+) -> None:  # type: ignore[no-untyped-def]
+    """``--package-dir`` is where the ``package://`` meshes of ``--scene`` are looked for too, not
+    only those of the URDF."""
+    meshes = tmp_path / "packages" / "world" / "meshes"
+    meshes.mkdir(parents=True)
+    (meshes / "crate.obj").write_text(
+        "v 0 0 0\nv 0.3 0 0\nv 0 0.3 0\nv 0 0 0.3\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    )
+    scene_file = tmp_path / "scene.yaml"
+    scene_file.write_text(
+        "objects:\n  - id: crate\n    meshes: [{resource: package://world/meshes/crate.obj}]\n"
+        "    mesh_poses: [{position: [-2, 2, 0], orientation: [0, 0, 0, 1]}]\n"
+    )
+    assert cli.main(solve_argv(scene_file, "--json")) == 2
+    assert "package://world/meshes/crate.obj" in capsys.readouterr().err
+    code = cli.main(solve_argv(scene_file, "--json", "--package-dir", str(tmp_path / "packages")))
+    captured = capsys.readouterr()
+    scene = basepose.Scene.from_file(scene_file, package_dirs=[tmp_path / "packages"])
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    target = cli_solve._target([float(v) for v in CLI_TARGET])
+    expected = basepose.solve(robot, target, scene=scene)
+    assert captured.err == "" and code == (0 if expected.converged else 1)
+    result = json.loads(captured.out)
+    assert result["q"] == expected.q.tolist() and result["collision_queries"] == expected.collision_queries
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [

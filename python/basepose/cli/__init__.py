@@ -92,7 +92,8 @@ def _parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="DIR",
-        help="a folder of ROS packages where package:// mesh URIs are looked for (repeatable), before ROS_PACKAGE_PATH",
+        help="a folder of ROS packages where the package:// mesh URIs of the URDF and of --scene are "
+        "looked for (repeatable), before ROS_PACKAGE_PATH",
     )
     solve.add_argument(
         "--srdf",

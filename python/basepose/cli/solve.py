@@ -87,7 +87,9 @@ def _solve(args: argparse.Namespace) -> int:
         basepose.Robot.from_urdf(Path(args.urdf), tip, package_dirs=package_dirs, srdf=srdf) for tip in tips
     ]
     robot = robots[0]
-    scene = None if args.scene is None else basepose.Scene.from_file(Path(args.scene))
+    scene = (
+        None if args.scene is None else basepose.Scene.from_file(Path(args.scene), package_dirs=package_dirs)
+    )
     costmap = None
     if args.map is not None:
         inflate_by = footprint if footprint is not None else _footprint(args, robot)
