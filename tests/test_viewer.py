@@ -6,11 +6,13 @@ from __future__ import annotations
 import base64
 import re
 import sys
+import types
 import urllib.request
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import translation
 
 import basepose
 from basepose import cli, reproduce, scenarios
@@ -108,6 +110,44 @@ def test_choice_marks_every_candidate() -> None:
         basepose.view(robots[0], choice)
     with pytest.raises(basepose.InputError, match="pass solution=choice"):
         basepose.view(robots[0], candidates=candidates)
+
+
+#: Names that are members of every JavaScript object (Object.prototype's).
+PROTOTYPE_NAMES = ("constructor", "__proto__", "toString", "hasOwnProperty")
+
+
+def test_names_of_javascript_members_are_drawn_as_any_other() -> None:
+    """meshcat's viewer keys each scene node's children, and dat.gui each folder's subfolders, by
+    the drawing's path parts, which are link and obstacle names: in plain objects an obstacle named
+    ``constructor`` found ``Object.prototype.constructor`` there, the replay stopped, and the
+    obstacles and the target were not drawn. The page's viewer makes both without a prototype, and
+    no name reaches the page's own script but inside the encoded messages."""
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), TIP)
+    scene = basepose.Scene()
+    for i, name in enumerate(PROTOTYPE_NAMES):
+        scene.add_box(name, (0.3, 0.3, 0.3), translation(1.0 + i, 1.0, 0.15))
+    page = basepose.view(robot, scene=scene, target=translation(1.5, 0.0, 0.8)).html()
+    viewer, own = page[: page.index("var basepose_messages")], page[page.index("var basepose_messages") :]
+    for plain in ("this.children={}", "this.__folders={}"):
+        assert plain not in viewer
+        assert viewer.count(plain.replace("{}", "Object.create(null)")) == 1
+    drawn = paths(page)
+    for i, name in enumerate(PROTOTYPE_NAMES):
+        assert f"/meshcat/basepose/obstacles/{name}/{i}" in drawn
+        assert name not in own
+    assert "/meshcat/basepose/target/z" in drawn
+
+
+def test_a_meshcat_viewer_of_another_make_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from basepose import _meshcat
+
+    dist = tmp_path / "meshcat" / "viewer" / "dist"
+    dist.mkdir(parents=True)
+    (dist / "main.min.js").write_text("class SceneNode{constructor(){this.children=new Map}}")
+    fake = types.SimpleNamespace(__file__=str(tmp_path / "meshcat" / "__init__.py"))
+    monkeypatch.setattr(_meshcat, "meshcat", lambda: fake)
+    with pytest.raises(ImportError, match=r"does not make `this.children=\{\}` once"):
+        _meshcat.viewer_script()
 
 
 def test_bad_input_is_named(table: tuple[scenarios.Scene, reproduce.Run], tmp_path: Path) -> None:

@@ -95,12 +95,14 @@ def patch(image: np.ndarray, pixel: tuple[int, int], half: int = 2) -> np.ndarra
     return np.median(image[v - half : v + half + 1, u - half : u + half + 1].reshape(-1, 3), axis=0)
 
 
-def test_saved_view_renders_offline(chromium: str, tmp_path: Path) -> None:
+# An obstacle named after a member of every JavaScript object is drawn as any other.
+@pytest.mark.parametrize("name", ["crate", "constructor", "__proto__"])
+def test_saved_view_renders_offline(chromium: str, tmp_path: Path, name: str) -> None:
     robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
     scene = basepose.Scene()
     pose = np.eye(4)
     pose[:3, 3] = CRATE
-    scene.add_box("crate", (0.5, 0.5, 0.5), pose)
+    scene.add_box(name, (0.5, 0.5, 0.5), pose)
     floor = basepose.Costmap.from_array(np.zeros((80, 80), dtype=bool), 0.05, origin=(-2.0, -2.0))
     view = basepose.view(robot, scene=scene, costmap=floor).set_camera(EYE, FOCUS)
     folder = tmp_path / "alone"
@@ -122,13 +124,13 @@ def test_saved_view_renders_offline(chromium: str, tmp_path: Path) -> None:
     # The robot's base link and the obstacle are where the camera projects them.
     base = robot.collision_shapes(robot.mid_configuration())[0]
     base_centre = np.asarray(base.pose)[:3, 3]
-    for name, point, colour in (
+    for part, point, colour in (
         ("base link", base_centre, COLOURS["robot"]),
-        ("crate", CRATE, COLOURS["obstacle"]),
+        (name, CRATE, COLOURS["obstacle"]),
     ):
         seen = patch(image, project(point))
         np.testing.assert_allclose(
-            chroma(seen), chroma(rgb(colour)), atol=0.1, err_msg=f"{name} at {project(point)}: {seen}"
+            chroma(seen), chroma(rgb(colour)), atol=0.1, err_msg=f"{part} at {project(point)}: {seen}"
         )
     # The floor (unlit) in its colour beside the robot; the background above the horizon.
     floor_point = np.array([1.0, 0.3, 0.0])

@@ -180,10 +180,36 @@ class Drawing:
         self.put(path, self.g.Box([xmax - xmin, ymax - ymin, 0.001]), material, _translation(centre))
 
 
+#: The viewer keeps a scene node's children (``SceneNode``) and a control folder's subfolders
+#: (dat.gui's ``GUI``) in plain objects keyed by the parts of the drawing's paths, which hold link
+#: and obstacle names: a name such as ``constructor`` or ``toString`` found ``Object.prototype``'s
+#: member there (dat.gui then threw "You already have a folder", which ended the replay: nothing
+#: after that part was drawn) and ``__proto__`` replaced the object's prototype. The page's copy of
+#: the viewer makes both objects without a prototype, so any name is only ever an own key.
+_NO_PROTOTYPE = (
+    ("this.children={}", "this.children=Object.create(null)"),
+    ("this.__folders={}", "this.__folders=Object.create(null)"),
+)
+
+
 def viewer_script() -> str:
-    """meshcat's browser viewer (three.js, its controls and msgpack), as shipped in its wheel."""
-    root = Path(meshcat().__file__).parent / "viewer" / "dist" / "main.min.js"
-    return root.read_text(encoding="utf-8")
+    """meshcat's browser viewer (three.js, its controls and msgpack), as shipped in its wheel, its
+    tables of names made without a prototype (``_NO_PROTOTYPE``).
+
+    Raises:
+        ImportError: A meshcat whose viewer does not make those tables as basepose expects.
+    """
+    package = meshcat()
+    root = Path(package.__file__).parent / "viewer" / "dist" / "main.min.js"
+    script = root.read_text(encoding="utf-8")
+    for plain, bare in _NO_PROTOTYPE:
+        if script.count(plain) != 1:
+            raise ImportError(
+                f"the 3D view cannot use the viewer of this meshcat ({root}): it does not make "
+                f"`{plain}` once, where basepose gives it no prototype; pip install 'meshcat==0.3.2'"
+            )
+        script = script.replace(plain, bare)
+    return script
 
 
 def page(title: str, legend: str, messages: Sequence[bytes]) -> str:

@@ -125,7 +125,12 @@ class View:
         return self._drawing.messages + camera.messages
 
     def html(self) -> str:
-        """The view as one self-contained HTML page (meshcat's viewer and the drawing inlined)."""
+        """The view as one self-contained HTML page (meshcat's viewer and the drawing inlined).
+
+        Raises:
+            ImportError: A meshcat whose viewer basepose cannot keep link and obstacle names apart
+                from JavaScript's own members (see ``_meshcat._NO_PROTOTYPE``).
+        """
         camera = (*self.eye, *self.focus)
         if self._page is None or self._page[0] != camera:
             self._page = (camera, _meshcat.page(self.title, self._legend, self._messages()))
