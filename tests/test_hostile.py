@@ -229,6 +229,66 @@ def test_huge_numbers_are_named_shortly(amigo) -> None:
     assert "1e300" in str(info.value) and len(str(info.value)) < 200, str(info.value)
 
 
+#: Characters a terminal acts on: clear the screen, set the window title, carriage return, the
+#: C1 control sequence introducer, next line, and the right-to-left override.
+TERMINAL_CONTROLS = "\x1b[2J\x1b]0;owned\x07\r\x9b31m\x85\u202e"
+
+
+def assert_no_controls(text: str) -> None:
+    raw = sorted({c for c in text if not c.isprintable() and c != "\n"})
+    assert not raw, f"raw {raw} in {text!r}"
+
+
+@pytest.mark.filterwarnings("ignore:.*overlap whatever the chain does:basepose.BaseposeWarning")
+def test_the_cli_prints_the_control_characters_of_user_given_text_escaped(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Link, joint and obstacle names from files, and paths, are printed with their control and
+    format characters written as a repr writes them (``\\x1b``), in results and in errors."""
+    from basepose import cli
+
+    # XML allows C1 controls and format characters in names, not C0 ones.
+    tip, joint = "amigo/grip\x9b2J\u202epoint", "torso\x85joint"
+    text = basepose.shipped_urdf("amigo").read_text(encoding="utf-8")
+    urdf = tmp_path / "amigo.urdf"
+    urdf.write_text(text.replace("amigo/grippoint_left", tip).replace("torso_joint", joint), encoding="utf-8")
+    obstacle = "table" + TERMINAL_CONTROLS
+    scene = basepose.Scene()
+    pose = np.eye(4)
+    pose[:3, 3] = [1.0, 0.0, 0.35]
+    scene.add_box(obstacle, [0.6, 1.2, 0.7], pose)
+    scene_file = tmp_path / "table.yaml"
+    scene.to_file(scene_file)
+    target = ["0.95", "0.1", "0.8", "0", "0.70710678118654752", "0", "0.70710678118654752"]
+    argv = ["solve", "--urdf", str(urdf), "--tip", tip, "--target", *target, "--scene", str(scene_file)]
+    assert cli.main(argv) in (0, 1)
+    out = capsys.readouterr().out
+    assert_no_controls(out)
+    assert "  amigo/grip\\x9b2J\\u202epoint " in out and "    torso\\x85joint " in out
+    assert "table\\x1b[2J\\x1b]0;owned\\x07\\r\\x9b31m\\x85\\u202e" in out  # the closest pair
+    assert cli.main([*argv, "--target", *target]) in (0, 1)  # two candidates
+    out = capsys.readouterr().out
+    assert_no_controls(out)
+    assert "amigo/grip\\x9b2J\\u202epoint / target 1" in out
+    # Errors that quote a path.
+    folder = tmp_path / ("views" + TERMINAL_CONTROLS)
+    assert cli.main([*argv, "--view", str(folder / "v.html")]) == 2
+    err = capsys.readouterr().err
+    assert_no_controls(err)
+    assert err.startswith("basepose: --view ") and "views\\x1b[2J" in err
+    assert cli.main([*argv[:-1], str(folder / "missing.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert_no_controls(err)
+    assert "views\\x1b[2J" in err
+    # basepose batch's report of its map and its file.
+    out_file = tmp_path / ("r" + TERMINAL_CONTROLS + ".npz")
+    batch = ["batch", "--urdf", str(urdf), "--tip", tip, "--spacing", "1", "--heights", "0.8"]
+    assert cli.main([*batch, "--out", str(out_file)]) == 0
+    out = capsys.readouterr().out
+    assert_no_controls(out)
+    assert "r\\x1b[2J" in out and out_file.is_file()
+
+
 def run_cli(*args: str, stdin: int | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "basepose.cli", *args], capture_output=True, text=True, timeout=120

@@ -26,7 +26,7 @@ from typing import NoReturn
 
 import basepose
 from basepose import reproduce, scenarios
-from basepose.cli._common import AXES, UsageError
+from basepose.cli._common import AXES, UsageError, _printable
 from basepose.cli.batch import _batch
 from basepose.cli.demo import _demo
 from basepose.cli.solve import _solve
@@ -228,10 +228,10 @@ def main(argv: list[str] | None = None) -> int:
         print("basepose: the output pipe was closed before all output was written", file=sys.stderr)
         return 2
     except (UsageError, basepose.BaseposeError) as error:
-        print(f"basepose: {error}", file=sys.stderr)
+        print(f"basepose: {_printable(error)}", file=sys.stderr)
         return 2
     except (OSError, ImportError) as error:
-        print(f"basepose: {error}", file=sys.stderr)
+        print(f"basepose: {_printable(error)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("basepose: interrupted", file=sys.stderr)

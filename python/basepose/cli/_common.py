@@ -1,5 +1,5 @@
-"""What the commands share: the usage error, one-line summaries of a solve, timing, and the 3D
-view's file.
+"""What the commands share: the usage error, user-given text made safe to print, one-line
+summaries of a solve, timing, and the 3D view's file.
 """
 
 from __future__ import annotations
@@ -31,6 +31,18 @@ class UsageError(Exception):
     """A bad command line: printed as ``basepose: <message>``, exit status 2."""
 
 
+def _printable(text: object) -> str:
+    """``text`` safe to print on a terminal: each character that is not printable (escape, carriage
+    return, newline, backspace, other control and format characters, such as U+202E, which turns
+    the rest of a line around) written as a Python repr writes it, ``\\x1b``, ``\\r``, ``\\n``,
+    ``\\u202e``, without the quotes. For every user-given text the commands print: link, joint
+    and obstacle names, paths, and messages that quote them."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def _pose_text(pose: np.ndarray) -> str:
     return f"x {pose[0]:.3f} m, y {pose[1]:.3f} m, theta {np.degrees(pose[2]):.1f} deg"
 
@@ -41,7 +53,7 @@ def _solution_line(label: str, solution: basepose.Solution, seconds: float | Non
     if base and not solution.converged:
         base += " (not a solution)"
     line = (
-        f"  {label:16s} {state}, {solution.iterations:3d} iterations{base}, "
+        f"  {_printable(label):16s} {state}, {solution.iterations:3d} iterations{base}, "
         f"|e_pos| {solution.position_error:.1e} m, |e_rot| {solution.rotation_error:.1e} rad, "
         f"H {solution.joint_limit_cost:.3f}"
     )
@@ -80,4 +92,4 @@ def _write_view(
     """Writes the 3D view and says where (on stderr when stdout carries JSON)."""
     view = basepose.view(robot, solution, scene=scene, costmap=costmap, target=target, candidates=candidates)
     written = view.save_html(path).resolve()
-    print(f"3D view written to {written}", file=sys.stderr if json_output else sys.stdout)
+    print(f"3D view written to {_printable(written)}", file=sys.stderr if json_output else sys.stdout)

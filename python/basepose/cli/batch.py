@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import basepose
-from basepose.cli._common import UsageError, _timed
+from basepose.cli._common import UsageError, _printable, _timed
 
 if TYPE_CHECKING:
     pass
@@ -37,7 +37,7 @@ def _batch(args: argparse.Namespace) -> int:
     costmap = basepose.Costmap.from_ros_map(map_path).inflate(robot, args.margin)
     walls = placement.wall_targets(costmap, args.heights, offset=args.offset, spacing=args.spacing)
     print(
-        f"{map_path.name}: {len(walls) // len(walls.heights)} wall faces x {len(walls.heights)} heights "
+        f"{_printable(map_path.name)}: {len(walls) // len(walls.heights)} wall faces x {len(walls.heights)} heights "
         f"({', '.join(f'{h:g}' for h in walls.heights)} m) = {len(walls)} targets, yaw free"
     )
     keywords: dict[str, object] = {"progress": sys.stderr.isatty()}
@@ -67,10 +67,10 @@ def _batch(args: argparse.Namespace) -> int:
         "joint_names": " ".join(robot.joint_names),
     }
     written = placement.write_columns(out, columns, metadata)
-    print(f"wrote {written} ({len(walls)} rows, {len(columns)} columns)")
+    print(f"wrote {_printable(written)} ({len(walls)} rows, {len(columns)} columns)")
     if args.plot:
         from basepose import plot
 
         figure = plot.placement_map(costmap, columns, title=f"{robot.name} on {map_path.name}")
-        print(f"wrote {plot.save(figure, args.plot)}")
+        print(f"wrote {_printable(plot.save(figure, args.plot))}")
     return 0

@@ -11,7 +11,7 @@ import numpy as np
 
 import basepose
 from basepose import reproduce, scenarios
-from basepose.cli._common import _pose_text, _solution_line, _timed, _view_path, _write_view
+from basepose.cli._common import _pose_text, _printable, _solution_line, _timed, _view_path, _write_view
 from basepose.reproduce import collisions
 from basepose.scenarios import collision as collision_scenes
 
@@ -33,7 +33,7 @@ def _collision_demo(args: argparse.Namespace) -> int:
         pair = (
             ""
             if nearest is None
-            else f"; nearest {nearest.a} / {nearest.b} at {1e3 * nearest.distance:.1f} mm"
+            else f"; nearest {_printable(nearest.a)} / {_printable(nearest.b)} at {1e3 * nearest.distance:.1f} mm"
         )
         print(f"    whole body: {verdict}{pair}")
     print(
@@ -49,7 +49,7 @@ def _collision_demo(args: argparse.Namespace) -> int:
 
         (figure,) = collisions.collision_figures({scene.name: run}).values()
         path = plot.save(figure, args.plot)
-        print(f"figure written to {path.resolve()}")
+        print(f"figure written to {_printable(path.resolve())}")
     return 0
 
 
@@ -127,7 +127,7 @@ def _demo(args: argparse.Namespace) -> int:
         from basepose import plot
 
         path = plot.save(figure, args.plot)
-        print(f"figure written to {path.resolve()}")
+        print(f"figure written to {_printable(path.resolve())}")
     if view_path is not None and shown is not None:
         _write_view(
             view_path,

@@ -12,7 +12,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import basepose
-from basepose.cli._common import AXES, UsageError, _solution_line, _timed, _view_path, _write_view
+from basepose.cli._common import (
+    AXES,
+    UsageError,
+    _printable,
+    _solution_line,
+    _timed,
+    _view_path,
+    _write_view,
+)
 from basepose.types import Axis
 
 if TYPE_CHECKING:
@@ -44,7 +52,10 @@ def _closest_text(solution: basepose.Solution) -> str | None:
     if solution.min_distance is None or solution.closest_pair is None:
         return None
     a, b = solution.closest_pair
-    return f"  closest pair     {a} - {b} at {solution.min_distance:.4f} m ({solution.collision_queries} collision queries)"
+    return (
+        f"  closest pair     {_printable(a)} - {_printable(b)} at {solution.min_distance:.4f} m "
+        f"({solution.collision_queries} collision queries)"
+    )
 
 
 def _footprint_points(values: list[str]) -> np.ndarray:
@@ -150,9 +161,9 @@ def _solve(args: argparse.Namespace) -> int:
         if closest is not None:
             print(closest)
         if not solution.converged:
-            print(f"  NOT a solution: {solution.message}; the closest configuration found:")
+            print(f"  NOT a solution: {_printable(solution.message)}; the closest configuration found:")
         for name, value in zip(robot.joint_names, solution.q, strict=True):
-            print(f"    {name:28s} {value: .4f}")
+            print(f"    {_printable(name):28s} {value: .4f}")
     return 0 if solution.converged else 1
 
 
@@ -222,7 +233,7 @@ def _solve_best(
     for i, ((robot, t), solution) in enumerate(zip(pairs, choice.solutions, strict=True)):
         label = f"{robot.tip_link} / target {t}"
         if solution is None:
-            print(f"  {label}: {choice.status[i]}: {choice.messages[i]}")
+            print(f"  {_printable(label)}: {choice.status[i]}: {_printable(choice.messages[i])}")
             continue
         score = f", score {choice.scores[i]:.4g}" if np.isfinite(choice.scores[i]) else ""
         print(_solution_line(label, solution) + score)
@@ -233,9 +244,9 @@ def _solve_best(
         return 1
     robot, t = pairs[choice.best]
     print(
-        f"chosen: {robot.tip_link} / target {t} ({total} iterations in all, {1e3 * seconds:.2f} ms); "
+        f"chosen: {_printable(robot.tip_link)} / target {t} ({total} iterations in all, {1e3 * seconds:.2f} ms); "
         "its configuration:"
     )
     for name, value in zip(robot.joint_names, best.q, strict=True):
-        print(f"    {name:28s} {value: .4f}")
+        print(f"    {_printable(name):28s} {value: .4f}")
     return 0
