@@ -12,6 +12,7 @@ import pickle
 import subprocess
 import sys
 import typing
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -374,6 +375,28 @@ def test_the_solve_command_reads_the_srdf_of_its_robot(tmp_path: Path, capsys) -
     assert not robot.in_collision(np.asarray(result["q"]))
     assert cli.main([*argv, "--srdf", str(tmp_path / "missing.srdf")]) == 2
     assert "missing.srdf" in capsys.readouterr().err
+
+
+@pytest.mark.filterwarnings("always::basepose.BaseposeWarning")
+def test_the_solve_command_prints_warnings_as_it_prints_errors(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """A warning while the command runs is ``basepose: warning: <message>``, not Python's file,
+    line and source text; the command leaves Python's ``showwarning`` as it found it."""
+    srdf = tmp_path / "amigo.srdf"
+    srdf.write_text(
+        '<robot name="amigo">\n'
+        '  <disable_collisions link1="no_such_link" link2="amigo/base" reason="Never"/>\n'
+        "</robot>\n"
+    )
+    shown = warnings.showwarning
+    assert cli.main([*solve_argv(None), "--srdf", str(srdf)]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("basepose: warning: the SRDF disables 1 pair(s) naming links the URDF does not")
+    assert "(no_such_link)" in err and err.count("\n") == 1 and err.endswith("\n"), err
+    assert warnings.showwarning is shown
+    assert cli.main([*solve_argv(None), "--srdf", str(srdf), "--scene", str(tmp_path / "missing.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("basepose: warning: the SRDF disables") and "\nbasepose: cannot read " in err
+    assert warnings.showwarning is shown
 
 
 @shipped_amigo_warns

@@ -12,8 +12,9 @@
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
                  [--spacing M] [--plot FILE] [--ray [ADDRESS]]   base poses along every wall of a map
 
-Errors print ``basepose: <message>`` and exit with status 2 (never a traceback); a solve that does
-not converge exits 1 and says why; Ctrl-C exits 130.
+Errors print ``basepose: <message>`` and exit with status 2 (never a traceback), warnings
+``basepose: warning: <message>``; a solve that does not converge exits 1 and says why; Ctrl-C
+exits 130.
 """
 
 from __future__ import annotations
@@ -21,8 +22,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from pathlib import Path
-from typing import NoReturn
+from typing import NoReturn, TextIO
 
 import basepose
 from basepose import reproduce, scenarios
@@ -214,7 +216,33 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """``warnings.showwarning`` while :func:`main` runs: ``basepose: warning: <message>`` on
+    stderr, like the errors, instead of the source file and line that raised it."""
+    stream = sys.stderr if file is None else file
+    try:
+        stream.write(f"basepose: warning: {_printable(message)}\n")
+    except (OSError, ValueError):
+        pass  # no stderr, or a closed one: the warning is lost, as Python's own would be
+
+
 def main(argv: list[str] | None = None) -> int:
+    shown = warnings.showwarning
+    warnings.showwarning = _show_warning
+    try:
+        return _main(argv)
+    finally:
+        warnings.showwarning = shown
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         args = _parser().parse_args(argv)
         code = int(args.run(args))
