@@ -12,6 +12,7 @@ import pickle
 import subprocess
 import sys
 import typing
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -376,6 +377,28 @@ def test_the_solve_command_reads_the_srdf_of_its_robot(tmp_path: Path, capsys) -
     assert "missing.srdf" in capsys.readouterr().err
 
 
+@pytest.mark.filterwarnings("always::basepose.BaseposeWarning")
+def test_the_solve_command_prints_warnings_as_it_prints_errors(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """A warning while the command runs is ``basepose: warning: <message>``, not Python's file,
+    line and source text; the command leaves Python's ``showwarning`` as it found it."""
+    srdf = tmp_path / "amigo.srdf"
+    srdf.write_text(
+        '<robot name="amigo">\n'
+        '  <disable_collisions link1="no_such_link" link2="amigo/base" reason="Never"/>\n'
+        "</robot>\n"
+    )
+    shown = warnings.showwarning
+    assert cli.main([*solve_argv(None), "--srdf", str(srdf)]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("basepose: warning: the SRDF disables 1 pair(s) naming links the URDF does not")
+    assert "(no_such_link)" in err and err.count("\n") == 1 and err.endswith("\n"), err
+    assert warnings.showwarning is shown
+    assert cli.main([*solve_argv(None), "--srdf", str(srdf), "--scene", str(tmp_path / "missing.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("basepose: warning: the SRDF disables") and "\nbasepose: cannot read " in err
+    assert warnings.showwarning is shown
+
+
 @shipped_amigo_warns
 def test_the_solve_command_without_a_scene_reports_no_pair(capsys) -> None:  # type: ignore[no-untyped-def]
     assert cli.main(solve_argv(None, "--json")) == 0
@@ -384,6 +407,35 @@ def test_the_solve_command_without_a_scene_reports_no_pair(capsys) -> None:  # t
     assert result["collision_queries"] == 0
     assert cli.main(solve_argv(None)) == 0
     assert "closest pair" not in capsys.readouterr().out
+
+
+@shipped_amigo_warns
+def test_the_solve_command_finds_the_package_meshes_of_its_scene_in_package_dir(
+    tmp_path: Path, capsys
+) -> None:  # type: ignore[no-untyped-def]
+    """``--package-dir`` is where the ``package://`` meshes of ``--scene`` are looked for too, not
+    only those of the URDF."""
+    meshes = tmp_path / "packages" / "world" / "meshes"
+    meshes.mkdir(parents=True)
+    (meshes / "crate.obj").write_text(
+        "v 0 0 0\nv 0.3 0 0\nv 0 0.3 0\nv 0 0 0.3\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    )
+    scene_file = tmp_path / "scene.yaml"
+    scene_file.write_text(
+        "objects:\n  - id: crate\n    meshes: [{resource: package://world/meshes/crate.obj}]\n"
+        "    mesh_poses: [{position: [-2, 2, 0], orientation: [0, 0, 0, 1]}]\n"
+    )
+    assert cli.main(solve_argv(scene_file, "--json")) == 2
+    assert "package://world/meshes/crate.obj" in capsys.readouterr().err
+    code = cli.main(solve_argv(scene_file, "--json", "--package-dir", str(tmp_path / "packages")))
+    captured = capsys.readouterr()
+    scene = basepose.Scene.from_file(scene_file, package_dirs=[tmp_path / "packages"])
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    target = cli_solve._target([float(v) for v in CLI_TARGET])
+    expected = basepose.solve(robot, target, scene=scene)
+    assert captured.err == "" and code == (0 if expected.converged else 1)
+    result = json.loads(captured.out)
+    assert result["q"] == expected.q.tolist() and result["collision_queries"] == expected.collision_queries
 
 
 @pytest.mark.parametrize(

@@ -12,8 +12,9 @@
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
                  [--spacing M] [--plot FILE] [--ray [ADDRESS]]   base poses along every wall of a map
 
-Errors print ``basepose: <message>`` and exit with status 2 (never a traceback); a solve that does
-not converge exits 1 and says why; Ctrl-C exits 130.
+Errors print ``basepose: <message>`` and exit with status 2 (never a traceback), warnings
+``basepose: warning: <message>``; a solve that does not converge exits 1 and says why; Ctrl-C
+exits 130.
 """
 
 from __future__ import annotations
@@ -21,12 +22,13 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from pathlib import Path
-from typing import NoReturn
+from typing import NoReturn, TextIO
 
 import basepose
 from basepose import reproduce, scenarios
-from basepose.cli._common import AXES, UsageError
+from basepose.cli._common import AXES, UsageError, _printable
 from basepose.cli.batch import _batch
 from basepose.cli.demo import _demo
 from basepose.cli.solve import _solve
@@ -92,7 +94,8 @@ def _parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="DIR",
-        help="a folder of ROS packages where package:// mesh URIs are looked for (repeatable), before ROS_PACKAGE_PATH",
+        help="a folder of ROS packages where the package:// mesh URIs of the URDF and of --scene are "
+        "looked for (repeatable), before ROS_PACKAGE_PATH",
     )
     solve.add_argument(
         "--srdf",
@@ -213,7 +216,33 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """``warnings.showwarning`` while :func:`main` runs: ``basepose: warning: <message>`` on
+    stderr, like the errors, instead of the source file and line that raised it."""
+    stream = sys.stderr if file is None else file
+    try:
+        stream.write(f"basepose: warning: {_printable(message)}\n")
+    except (OSError, ValueError):
+        pass  # no stderr, or a closed one: the warning is lost, as Python's own would be
+
+
 def main(argv: list[str] | None = None) -> int:
+    shown = warnings.showwarning
+    warnings.showwarning = _show_warning
+    try:
+        return _main(argv)
+    finally:
+        warnings.showwarning = shown
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         args = _parser().parse_args(argv)
         code = int(args.run(args))
@@ -227,10 +256,10 @@ def main(argv: list[str] | None = None) -> int:
         print("basepose: the output pipe was closed before all output was written", file=sys.stderr)
         return 2
     except (UsageError, basepose.BaseposeError) as error:
-        print(f"basepose: {error}", file=sys.stderr)
+        print(f"basepose: {_printable(error)}", file=sys.stderr)
         return 2
     except (OSError, ImportError) as error:
-        print(f"basepose: {error}", file=sys.stderr)
+        print(f"basepose: {_printable(error)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("basepose: interrupted", file=sys.stderr)
