@@ -339,17 +339,29 @@ def test_the_collision_figure_draws_every_shape_and_the_nearest_pairs(
 def test_amigo_needs_a_sampled_matrix(published, robots_dir: Path) -> None:
     """AMIGO's SRDF disables every pair of its links; the sampled matrix leaves the pairs whose
     collision depends on the joints."""
-    right_arm = {"shoulder_pitch_joint_right": -0.6, "elbow_pitch_joint_right": 1.8}
+    right_arm = {"shoulder_pitch_joint_right": -0.6, "elbow_pitch_joint_right": 1.5}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", basepose.BaseposeWarning)
         with_srdf = published("amigo.urdf", "amigo/grippoint_left", srdf=robots_dir / "srdf" / "amigo.srdf")
         robot = published("amigo.urdf", "amigo/grippoint_left", joint_positions=right_arm)
+        # At an elbow of 1.8 the forearm meets the elbow block, which it does not at the
+        # default: every configuration would be in collision, and loading says so.
+        with pytest.raises(basepose.InputError, match="amigo/elbow_extra_block2_right.*default positions"):
+            published(
+                "amigo.urdf",
+                "amigo/grippoint_left",
+                joint_positions={**right_arm, "elbow_pitch_joint_right": 1.8},
+            )
     assert with_srdf.checked_collision_pairs == []
     sampled = robot.sample_collision_pairs(2000, seed=1)
-    # Pairs on one body that overlap are disabled when the model is built ("overlapping"); the
-    # sampling tests every pair that is neither rigid nor adjacent.
+    # Pairs on one body that overlap are disabled when the model is built ("overlapping"), and
+    # loading warns of them; the sampling tests every pair that is neither rigid nor adjacent.
     overlapping = [(a, b) for a, b, reason in robot.disabled_collision_pairs if reason == "overlapping"]
-    assert ("amigo/fore_arm_right", "amigo/elbow_extra_block2_right") in overlapping
+    assert ("amigo/elbow_extra_block2_right", "amigo/fore_arm_top_right") in overlapping
+    with pytest.warns(
+        basepose.BaseposeWarning, match=r"overlap at the model's joint positions .*fore_arm_top_right by"
+    ):
+        published("amigo.urdf", "amigo/grippoint_left", joint_positions=right_arm)
     assert sampled.tested == len(robot.checked_collision_pairs) + len(overlapping)
     assert len(sampled.never) > 1000 and sampled.tested - len(sampled.disabled) > 50
     matrix = robot.with_disabled_collisions(sampled.disabled)

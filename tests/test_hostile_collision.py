@@ -240,3 +240,32 @@ def test_a_huge_quaternion_in_a_scene_file_is_named_shortly() -> None:
     ) as info:
         basepose.Scene.from_yaml(text)
     assert len(str(info.value)) < 200, str(info.value)
+
+
+def test_a_malformed_srdf_file_is_named_by_its_path(tmp_path: Path) -> None:
+    srdf = tmp_path / "broken.srdf"
+    srdf.write_text('<robot name="pr2"><disable_collisions link1="torso_lift_link"/></robot>')
+    with pytest.raises(basepose.UrdfError, match=rf"malformed SRDF \({srdf}\).*has no link2"):
+        basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame", srdf=srdf)
+
+
+def test_another_robots_srdf_is_refused_in_one_line(tmp_path: Path) -> None:
+    """An SRDF none of whose links the URDF has is another robot's: refused, not a warning of
+    thousands of characters."""
+    amigo = basepose.shipped_srdf("amigo")
+    with pytest.raises(
+        basepose.UrdfError, match=r"none naming a link of robot .*another robot's SRDF"
+    ) as caught:
+        basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame", srdf=amigo)
+    message = str(caught.value)
+    assert str(amigo) in message and len(message) < 400 and "\n" not in message
+
+
+def test_the_warning_of_srdf_pairs_naming_missing_links_is_one_short_line(
+    robots_dir: Path, published
+) -> None:  # type: ignore[no-untyped-def]
+    with pytest.warns(basepose.BaseposeWarning) as caught:
+        published("pr2.urdf", "l_gripper_tool_frame", srdf=robots_dir / "srdf" / "pr2.srdf")
+    (message,) = [str(w.message) for w in caught if "the SRDF disables" in str(w.message)]
+    assert "naming 4 link(s) the URDF does not have" in message and "head_mount_link" in message
+    assert len(message) < 300 and "\n" not in message, message

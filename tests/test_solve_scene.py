@@ -389,13 +389,18 @@ def test_the_solve_command_prints_warnings_as_it_prints_errors(tmp_path: Path, c
     )
     shown = warnings.showwarning
     assert cli.main([*solve_argv(None), "--srdf", str(srdf)]) == 0
-    err = capsys.readouterr().err
-    assert err.startswith("basepose: warning: the SRDF disables 1 pair(s) naming links the URDF does not")
-    assert "(no_such_link)" in err and err.count("\n") == 1 and err.endswith("\n"), err
+    lines = capsys.readouterr().err.splitlines()
+    # The shipped AMIGO's off-chain arm overlaps its torso (a second warning, of its own line).
+    assert all(line.startswith("basepose: warning: ") for line in lines), lines
+    (ours,) = [line for line in lines if "the SRDF disables" in line]
+    assert ours.startswith(
+        "basepose: warning: the SRDF disables 1 pair(s) naming 1 link(s) the URDF does not"
+    )
+    assert "(no_such_link)" in ours and len(lines) == 2, lines
     assert warnings.showwarning is shown
     assert cli.main([*solve_argv(None), "--srdf", str(srdf), "--scene", str(tmp_path / "missing.yaml")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("basepose: warning: the SRDF disables") and "\nbasepose: cannot read " in err
+    assert "basepose: warning: the SRDF disables" in err and "\nbasepose: cannot read " in err
     assert warnings.showwarning is shown
 
 
@@ -473,7 +478,9 @@ def test_a_bad_scene_file_never_shows_a_traceback(tmp_path: Path) -> None:
         timeout=120,
     )
     assert done.returncode == 2 and done.stdout == ""
-    assert done.stderr.startswith(f"basepose: malformed scene {scene_file}"), done.stderr
+    # Loading the shipped AMIGO warns first (its off-chain arm overlaps the torso).
+    last = done.stderr.splitlines()[-1]
+    assert last.startswith(f"basepose: malformed scene {scene_file}"), done.stderr
     assert "Traceback" not in done.stderr
 
 

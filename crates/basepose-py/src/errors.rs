@@ -172,11 +172,14 @@ impl Class {
             | Error::InvalidCollisionShape { .. }
             | Error::NoCollisionModel { .. }
             | Error::OffChainMimic { .. }
-            | Error::SrdfParse { .. } => Class::UrdfError,
+            | Error::SrdfParse { .. }
+            | Error::SrdfMismatch { .. } => Class::UrdfError,
             // Every mesh of a robot that cannot be found or read, whatever the cause; the
             // message names the link, the URI and the file (or every place tried).
             Error::LinkMesh { .. } => Class::FileReadError,
-            Error::JointNotFound { .. } | Error::InvalidJointPosition { .. } => Class::InputError,
+            Error::JointNotFound { .. }
+            | Error::InvalidJointPosition { .. }
+            | Error::OffChainOverlap { .. } => Class::InputError,
             Error::Shape { .. }
             | Error::NonFinite { .. }
             | Error::InvalidValue { .. }

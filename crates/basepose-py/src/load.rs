@@ -49,8 +49,8 @@ impl LoadState {
                 if let Some(dir) = &self.base_dir {
                     builder = builder.base_dir(dir);
                 }
-                if let Some((text, _)) = &self.srdf {
-                    builder = builder.srdf_str(text);
+                if let Some((text, origin)) = &self.srdf {
+                    builder = builder.srdf_text(text, origin);
                 }
                 let robot = builder.build()?;
                 if self.disabled.is_empty() {

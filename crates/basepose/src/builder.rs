@@ -140,10 +140,15 @@ impl RobotBuilder {
     }
 
     /// Disables the `<disable_collisions>` pairs of an SRDF given as text.
-    pub fn srdf_str(mut self, text: &str) -> Self {
+    pub fn srdf_str(self, text: &str) -> Self {
+        self.srdf_text(text, "<string>")
+    }
+
+    /// [`RobotBuilder::srdf_str`] for text read from `origin` (a path), which errors name.
+    pub fn srdf_text(mut self, text: &str, origin: &str) -> Self {
         self.srdf = Some(Source::Text {
             text: text.to_string(),
-            origin: "<string>".to_string(),
+            origin: origin.to_string(),
         });
         self
     }
@@ -175,7 +180,8 @@ impl RobotBuilder {
     /// The errors of reading a file; those of [`Robot::from_urdf_str`] for the chain;
     /// [`Error::InvalidCollisionShape`] for a collision size that is negative, not finite or
     /// above 1e6 m, or an origin that is not finite or farther than 1e6 m; [`Error::LinkMesh`] for a mesh that cannot be found or read (naming the link, the
-    /// URI and every place tried); [`Error::SrdfParse`] for a malformed SRDF;
+    /// URI and every place tried); [`Error::SrdfParse`] for a malformed SRDF and
+    /// [`Error::SrdfMismatch`] for one that names none of the URDF's links;
     /// [`Error::JointNotFound`], [`Error::InvalidJointPosition`] and [`Error::OffChainMimic`] for
     /// joints off the chain that cannot be placed.
     pub fn build(&self) -> Result<Robot> {
@@ -208,6 +214,18 @@ impl RobotBuilder {
                 resolver = resolver.with_base_dir(dir);
             }
             let srdf = self.srdf_pairs()?;
+            if let Some((pairs, origin)) = &srdf {
+                let known = |name: &String| links.link_index(name).is_some();
+                if !pairs.is_empty() && !pairs.iter().any(|p| known(&p.a) || known(&p.b)) {
+                    return Err(Error::SrdfMismatch {
+                        origin: origin.clone(),
+                        robot: robot.name().to_string(),
+                        pairs: pairs.len(),
+                        example: pairs[0].a.clone(),
+                    });
+                }
+            }
+            let srdf = srdf.map(|(pairs, _)| pairs);
             let inputs = ModelInputs {
                 resolver: &resolver,
                 joint_positions: &self.joint_positions,
@@ -218,11 +236,16 @@ impl RobotBuilder {
         Ok(robot)
     }
 
-    fn srdf_pairs(&self) -> Result<Option<Vec<SrdfPair>>> {
+    /// The SRDF's pairs and where it came from.
+    fn srdf_pairs(&self) -> Result<Option<(Vec<SrdfPair>, String)>> {
         match &self.srdf {
             None => Ok(None),
-            Some(Source::Text { text, origin }) => read_srdf_pairs(text, origin).map(Some),
-            Some(Source::File(path)) => read_srdf_file(path).map(Some),
+            Some(Source::Text { text, origin }) => {
+                read_srdf_pairs(text, origin).map(|pairs| Some((pairs, origin.clone())))
+            }
+            Some(Source::File(path)) => {
+                read_srdf_file(path).map(|pairs| Some((pairs, path.display().to_string())))
+            }
         }
     }
 }

@@ -340,6 +340,21 @@ pub enum Error {
         message: String,
     },
 
+    /// The positions given to joints off the chain put two links of one body into each other
+    /// that do not overlap at the model's default positions: every configuration would be in
+    /// collision, and the pair is not dropped silently.
+    #[error("joint_positions ({joints}) put links {a:?} and {b:?} {} m into each other, which do not overlap at the joints' default positions; both stay on one body, so every configuration would be in self-collision: move those joints elsewhere, or disable the pair in an SRDF", Num(*depth))]
+    OffChainOverlap {
+        /// One link.
+        a: String,
+        /// The other.
+        b: String,
+        /// How deep their shapes overlap (m).
+        depth: f64,
+        /// The joints given positions.
+        joints: String,
+    },
+
     /// An SRDF that is not XML basepose reads.
     #[error("malformed SRDF ({origin}): {message}")]
     SrdfParse {
@@ -347,6 +362,20 @@ pub enum Error {
         origin: String,
         /// What is wrong, with the line.
         message: String,
+    },
+
+    /// An SRDF none of whose `<disable_collisions>` pairs names a link of the URDF: another
+    /// robot's.
+    #[error("the SRDF ({origin}) disables {pairs} pair(s), none naming a link of robot {robot:?} (it names {example:?}, ...): it is another robot's SRDF")]
+    SrdfMismatch {
+        /// Where the SRDF came from: a file path, or `<string>`.
+        origin: String,
+        /// The URDF's robot name.
+        robot: String,
+        /// How many pairs it disables.
+        pairs: usize,
+        /// One link it names.
+        example: String,
     },
 
     // --- Costmaps, ROS map files, footprints and the initial base pose. ---

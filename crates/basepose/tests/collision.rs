@@ -215,6 +215,76 @@ fn links_off_the_chain_hang_at_their_joint_positions() {
 }
 
 #[test]
+fn another_robots_srdf_is_refused_and_its_origin_named() {
+    let srdf = r#"<robot name="other"><disable_collisions link1="x" link2="y"/><disable_collisions link1="y" link2="z"/></robot>"#;
+    let err = RobotBuilder::from_str(TREE, "tip")
+        .srdf_text(srdf, "other.srdf")
+        .build()
+        .unwrap_err();
+    assert!(
+        matches!(&err, Error::SrdfMismatch { origin, robot, pairs: 2, .. } if origin == "other.srdf" && robot == "tree"),
+        "{err}"
+    );
+    let err = RobotBuilder::from_str(TREE, "tip")
+        .srdf_text("<robot><disable_collisions link1='root'/></robot>", "broken.srdf")
+        .build()
+        .unwrap_err();
+    assert!(
+        matches!(&err, Error::SrdfParse { origin, .. } if origin == "broken.srdf"),
+        "{err}"
+    );
+}
+
+#[test]
+fn pairs_overlapping_on_one_body_are_dropped_loudly_or_refused() {
+    // The fingers ride on `fore`, 0.1 m apart at their default 0; at finger_joint = -1 (its
+    // mimic at +1) they cross each other.
+    let crossed = RobotBuilder::from_str(TREE, "tip")
+        .joint_position("finger_joint", -1.0)
+        .build()
+        .unwrap_err();
+    assert!(
+        matches!(&crossed, Error::OffChainOverlap { a, b, depth, joints }
+            if a == "finger" && b == "finger2" && *depth > 0.0 && joints == "finger_joint"),
+        "{crossed}"
+    );
+    assert!(crossed
+        .to_string()
+        .contains("do not overlap at the joints' default positions"));
+    let apart = RobotBuilder::from_str(TREE, "tip")
+        .joint_position("finger_joint", 0.5)
+        .build()
+        .unwrap();
+    assert!(apart.warnings().is_empty(), "{:?}", apart.warnings());
+    assert_eq!(reason(&apart, "finger", "finger2"), None);
+    // Both fingers on one joint: they overlap at the default too, so the pair is dropped, with a
+    // warning naming it and its depth, whatever joint_positions say.
+    let stacked = TREE.replace(r#"<origin xyz="0.3 -0.05 0"/>"#, r#"<origin xyz="0.3 0.05 0"/>"#);
+    for positions in [vec![], vec![("finger_joint", 0.5)]] {
+        let robot = RobotBuilder::from_str(&stacked, "tip")
+            .joint_positions(positions)
+            .build()
+            .unwrap();
+        assert_eq!(
+            reason(&robot, "finger", "finger2"),
+            Some(DisabledReason::Overlapping)
+        );
+        let model = robot.collision_model().unwrap();
+        let (a, b, depth) = model.overlapping_pairs().next().unwrap();
+        assert_eq!(
+            (model.links()[a].name(), model.links()[b].name()),
+            ("finger", "finger2")
+        );
+        assert!(depth > 0.01, "{depth}");
+        let warnings = robot.warnings();
+        assert!(
+            warnings.len() == 1 && warnings[0].contains("finger - finger2 by") && warnings[0].len() < 300,
+            "{warnings:?}"
+        );
+    }
+}
+
+#[test]
 fn bad_joint_positions_are_refused_by_name() {
     let build = |name: &str, value: f64| {
         RobotBuilder::from_str(TREE, "tip")

@@ -49,7 +49,7 @@ pub(crate) fn build_model(
         .collect();
     let values = joint_values(robot, &urdf, &chain, inputs.joint_positions)?;
     let order = topological_order(&urdf);
-    let placements = placements(robot, &urdf, &order, &values)?;
+    let placed = placements(robot, &urdf, &order, &values)?;
     let group = rigid_groups(&urdf);
     let mut hulls = read_meshes(&urdf, inputs.resolver)?.into_iter();
 
@@ -66,7 +66,7 @@ pub(crate) fn build_model(
         if link.collisions.is_empty() {
             continue;
         }
-        let placement = placements[index];
+        let placement = placed[index];
         let first = shapes.len();
         for collision in &link.collisions {
             let (shape, uri) = match &collision.geometry {
@@ -132,17 +132,95 @@ pub(crate) fn build_model(
         one_joint: Vec::new(),
         one_joint_of: Vec::new(),
         ignored_srdf: ignored,
+        overlapping: Vec::new(),
         tree: Arc::new(tree),
         bodies: robot.body_count(),
     };
-    model.split_pairs(robot, &mut Narrow::default())?;
+    let mut narrow = Narrow::default();
+    model.split_pairs(robot, &mut narrow)?;
+    if !inputs.joint_positions.is_empty() && !model.overlapping.is_empty() {
+        let defaults = joint_values(robot, &model.tree.urdf, &chain, &[])?;
+        let at_defaults = placements(robot, &model.tree.urdf, &model.tree.order, &defaults)?;
+        for &(a, b, depth) in &model.overlapping {
+            if !overlap_at(&model, &urdf_of, &at_defaults, [a, b], &mut narrow)? {
+                return Err(Error::OffChainOverlap {
+                    a: model.links[a as usize].name.clone(),
+                    b: model.links[b as usize].name.clone(),
+                    depth,
+                    joints: inputs
+                        .joint_positions
+                        .iter()
+                        .map(|(name, _)| name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            }
+        }
+    }
     Ok(Some(model))
 }
 
+/// Whether the shapes of links `a` and `b` (on one body) overlap with the links placed as
+/// `placements` (indexed by URDF link; `urdf_of` maps the model's links to it).
+fn overlap_at(
+    model: &CollisionModel,
+    urdf_of: &[usize],
+    placements: &[Placement],
+    [a, b]: [u32; 2],
+    narrow: &mut Narrow,
+) -> Result<bool> {
+    let in_body = |k: usize| {
+        let shape = &model.shapes[k];
+        let offset = placements[urdf_of[shape.link]].offset.to_isometry();
+        shape.shape.parry_pose(&(offset * shape.origin))
+    };
+    for i in model.links[a as usize].shapes.clone() {
+        for j in model.links[b as usize].shapes.clone() {
+            let (pose_i, pose_j) = (in_body(i), in_body(j));
+            let mut toward = parry3d_f64::math::Vector::ZERO;
+            let start = super::narrow::Start::along(&mut toward);
+            let contact = narrow.contact(
+                &model.shapes[i].shape,
+                &pose_i,
+                &model.shapes[j].shape,
+                &pose_j,
+                0.0,
+                start,
+            )?;
+            if contact.is_some_and(|c| c.distance < 0.0) {
+                return Ok(true);
+            }
+        }
+    }
+    Ok(false)
+}
+
 impl CollisionModel {
-    /// What building the model found questionable: SRDF pairs naming links the URDF lacks.
+    /// What building the model found questionable: pairs disabled because they overlap on one
+    /// body, and SRDF pairs naming links the URDF lacks.
     pub(crate) fn warnings(&self) -> Vec<String> {
         let mut warnings = Vec::new();
+        if !self.overlapping.is_empty() {
+            let mut deepest = self.overlapping.clone();
+            deepest.sort_by(|x, y| y.2.total_cmp(&x.2));
+            let shown: Vec<String> = deepest
+                .iter()
+                .take(4)
+                .map(|&(a, b, depth)| {
+                    let name = |k: u32| self.links[k as usize].name.as_str();
+                    format!("{} - {} by {:.1} mm", name(a), name(b), depth * 1e3)
+                })
+                .collect();
+            let more = match deepest.len().saturating_sub(4) {
+                0 => String::new(),
+                n => format!(" and {n} more"),
+            };
+            warnings.push(format!(
+                "{} pair(s) of links overlap at the model's joint positions on one body whatever the chain does, and are not checked ({}{more}); an SRDF that disables them silences this",
+                deepest.len(),
+                shown.join(", ")
+            ));
+        }
         if !self.ignored_srdf.is_empty() {
             let mut missing: Vec<&str> = self
                 .ignored_srdf
@@ -153,10 +231,16 @@ impl CollisionModel {
                 .collect();
             missing.sort_unstable();
             missing.dedup();
+            let shown = missing.len().min(4);
+            let more = match missing.len() - shown {
+                0 => String::new(),
+                n => format!(" and {n} more"),
+            };
             warnings.push(format!(
-                "the SRDF disables {} pair(s) naming links the URDF does not have ({}), which are ignored as MoveIt ignores them",
+                "the SRDF disables {} pair(s) naming {} link(s) the URDF does not have ({}{more}), which are ignored as MoveIt ignores them",
                 self.ignored_srdf.len(),
-                missing.join(", ")
+                missing.len(),
+                missing[..shown].join(", ")
             ));
         }
         warnings

@@ -163,6 +163,9 @@ pub struct CollisionModel {
     /// For each moving pair, its index in `one_joint` (`u32::MAX` for none).
     pub(crate) one_joint_of: Vec<u32>,
     pub(crate) ignored_srdf: Vec<[String; 2]>,
+    /// The pairs disabled as [`DisabledReason::Overlapping`], `(a, b, depth)`: how deep (m, > 0)
+    /// their shapes overlap on their common body.
+    pub(crate) overlapping: Vec<(u32, u32, f64)>,
     pub(crate) tree: Arc<TreeData>,
     pub(crate) bodies: usize,
 }
@@ -221,6 +224,15 @@ impl CollisionModel {
     /// as MoveIt ignores them (with a warning).
     pub fn ignored_srdf_pairs(&self) -> &[[String; 2]] {
         &self.ignored_srdf
+    }
+
+    /// The pairs disabled because they overlap on one body whatever the chain does
+    /// ([`DisabledReason::Overlapping`]): `(a, b, depth)`, link indices and how deep (m) their
+    /// shapes overlap.
+    pub fn overlapping_pairs(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.overlapping
+            .iter()
+            .map(|&(a, b, depth)| (a as usize, b as usize, depth))
     }
 
     /// The checked pairs whose distance cannot change during a solve (both links on the same

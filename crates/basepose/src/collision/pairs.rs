@@ -153,6 +153,7 @@ impl CollisionModel {
         // configuration can tell it apart, so it is disabled, as MoveIt's setup assistant
         // disables the pairs it finds always in collision.
         for pair in constant.iter().filter(|c| c.contact.distance < 0.0) {
+            self.overlapping.push((pair.a, pair.b, -pair.contact.distance));
             disable(
                 &mut self.status,
                 n,
