@@ -144,8 +144,9 @@ impl Class {
                 "No sampled base pose is free on the costmap (and reachable from the robot's position)."
             }
             Class::BaseposeWarning => {
-                "What loading a robot found questionable but not wrong: SRDF pairs naming links the URDF \
-                 lacks (also in Robot.warnings)."
+                "What loading a robot found questionable but not wrong: pairs of links that overlap on \
+                 one body whatever the chain does (not checked), SRDF pairs naming links the URDF lacks \
+                 (also in Robot.warnings)."
             }
         }
     }

@@ -112,9 +112,12 @@ impl PyRobot {
     /// the head, fingers) hang rigidly from the chain link they descend from, their own joints at
     /// ``joint_positions`` or 0 clamped into their limits. Meshes are their convex hulls.
     ///
-    /// What loading finds questionable (no base footprint, SRDF pairs naming links the URDF
-    /// lacks) is a ``BaseposeWarning`` and in
-    /// ``Robot.warnings``.
+    /// What loading finds questionable (no base footprint, pairs of links that overlap on one
+    /// body whatever the chain does and so are not checked, SRDF pairs naming links the URDF
+    /// lacks) is a ``BaseposeWarning`` and in ``Robot.warnings``. ``joint_positions`` that put two
+    /// links of one body into each other where the default positions do not are an
+    /// ``InputError``, and an SRDF naming none of the URDF's links (another robot's) a
+    /// ``UrdfError``.
     ///
     /// Args:
     ///     path_or_xml: A URDF file (str or os.PathLike), or URDF XML text (a str starting with
