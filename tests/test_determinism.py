@@ -9,6 +9,7 @@ bits (AMIGO's solve_many on 2 threads differed from its lone solves in 10 of 24 
 
 from __future__ import annotations
 
+import pickle
 import threading
 from collections.abc import Callable
 from pathlib import Path
@@ -121,3 +122,38 @@ def test_solves_on_two_python_threads_equal_the_lone_solves(robot: basepose.Robo
     for worker in workers:
         worker.join()
     assert [results[i] for i in range(len(goals))] == lone
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    x, y, z, w = (q := rng.normal(size=4)) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def test_a_scene_round_trips_to_the_bit(tmp_path: Path, robot: basepose.Robot) -> None:
+    """Pickle, to_yaml and to_file give back the same poses, bit for bit, and so the same answers
+    (a normalised quaternion normalised again moved its last bits in 18 of 40 poses)."""
+    rng = np.random.default_rng(8)
+    scene = shelf()
+    for i in range(40):
+        pose = np.eye(4)
+        pose[:3, :3] = random_rotation(rng)
+        pose[:3, 3] = [rng.uniform(0.5, 1.5), rng.uniform(-1.0, 1.0), rng.uniform(0.0, 1.5)]
+        scene.add_box(f"crate{i}", rng.uniform(0.02, 0.1, size=3), pose)
+    scene.to_file(tmp_path / "scene.yaml")
+    copies = {
+        "pickle": pickle.loads(pickle.dumps(scene)),
+        "to_yaml": basepose.Scene.from_yaml(scene.to_yaml()),
+        "to_file": basepose.Scene.from_file(tmp_path / "scene.yaml"),
+    }
+    given = [shape.pose.tobytes() for shape in scene.shapes()]
+    goals = targets(robot, 6, seed=9)
+    answers = [fields(basepose.solve(robot, goal, scene=scene)) for goal in goals]
+    for how, copy in copies.items():
+        assert [shape.pose.tobytes() for shape in copy.shapes()] == given, how
+        assert [fields(basepose.solve(robot, goal, scene=copy)) for goal in goals] == answers, how

@@ -47,7 +47,9 @@
 //!   and ignored; `planes` must be empty (a plane is unbounded). Any other key is an error.
 //! - Every part's pose (the object's `pose` times the part's) must lie within
 //!   [`MAX_COORDINATE`] (1e6 m) of the origin.
-//! - Orientations are normalised if their norm is within 1e-3 of 1; all zeros means identity
+//! - Orientations are taken as written when their norm is within 4 ulps of 1 (so that a file
+//!   [`Scene::to_file`] wrote reads back to the same bits), normalised if it is within 1e-3 of 1;
+//!   all zeros means identity
 //!   (as MoveIt reads it); anything else is an error.
 //! - YAML anchors and aliases (`&a`, `*a`) are refused, since they allow a small file to expand
 //!   exponentially, and so is nesting deeper than 64 levels.

@@ -8,6 +8,11 @@ use crate::error::{Error, Num, Result};
 use crate::geometry::{Shape, UriResolver};
 use crate::yaml::describe;
 
+/// How far from 1 the norm of a quaternion that was normalised before may be: within it the
+/// quaternion is taken as written, so that a scene written and read back is the same scene to
+/// the bit.
+const ROUND_TRIP_TOLERANCE: f64 = 4.0 * f64::EPSILON;
+
 /// How far from 1 an orientation's norm may be before it is an error rather than rounding.
 const QUATERNION_TOLERANCE: f64 = 1e-3;
 
@@ -260,6 +265,10 @@ fn read_pose(pose: &Yaml, at: &At) -> Result<Isometry3<f64>> {
             let norm = q.norm();
             if norm == 0.0 {
                 UnitQuaternion::identity()
+            } else if (norm - 1.0).abs() <= ROUND_TRIP_TOLERANCE {
+                // A unit quaternion as written (by `to_file`, or a pickle): normalising it again
+                // would move its last bits, and with them the answers of every solve.
+                UnitQuaternion::new_unchecked(q)
             } else if (norm - 1.0).abs() <= QUATERNION_TOLERANCE {
                 UnitQuaternion::from_quaternion(q)
             } else {
