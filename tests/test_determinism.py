@@ -157,3 +157,37 @@ def test_a_scene_round_trips_to_the_bit(tmp_path: Path, robot: basepose.Robot) -
     for how, copy in copies.items():
         assert [shape.pose.tobytes() for shape in copy.shapes()] == given, how
         assert [fields(basepose.solve(robot, goal, scene=copy)) for goal in goals] == answers, how
+
+
+def test_a_pickled_robot_carries_its_meshes_hulls(tmp_path: Path, robots_dir: Path) -> None:
+    """Unpickled elsewhere or later, a robot has the geometry it was pickled with: its meshes'
+    hulls travel in the pickle, and the files are not read again (here they are gone)."""
+    import shutil
+
+    packages = tmp_path / "packages"
+    shutil.copytree(robots_dir / "packages" / "pr2_description", packages / "pr2_description")
+    srdf = robots_dir / "srdf" / "pr2.srdf"
+    robot = basepose.Robot.from_urdf(
+        robots_dir / "pr2.urdf", "l_gripper_tool_frame", package_dirs=[packages], srdf=srdf
+    )
+    data = pickle.dumps(robot)
+    shutil.rmtree(packages)
+    copy = pickle.loads(data)
+    scene = shelf()
+    rng = np.random.default_rng(10)
+    for _ in range(20):
+        q = robot.random_configuration(rng)
+        assert copy.min_distance(q, scene).distance == robot.min_distance(q, scene).distance
+    goals = targets(robot, 6, seed=11)
+    assert [fields(basepose.solve(copy, g, scene=scene)) for g in goals] == [
+        fields(basepose.solve(robot, g, scene=scene)) for g in goals
+    ]
+    # Pickled again, the copy still carries them.
+    again = pickle.loads(pickle.dumps(copy))
+    assert again.min_distance(q, scene).distance == robot.min_distance(q, scene).distance
+    # A tampered hull is refused by name, not built.
+    restore, (state,) = robot.__reduce__()
+    uri, source, scale, vertices, triangles = state[11][0]
+    for bad in [(uri, source, scale, vertices[:-1], triangles), (uri, source, scale, vertices, b"\xff" * 12)]:
+        with pytest.raises(basepose.InputError, match=Path(uri).name):
+            restore((*state[:11], [bad]))

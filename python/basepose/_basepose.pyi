@@ -113,8 +113,9 @@ class Robot:
     With the URDF's ``<collision>`` elements it also holds the collision model of every link:
     ``collisions``, ``in_collision`` and ``min_distance`` against itself and a ``Scene``.
 
-    Immutable and thread-safe; picklable (through its URDF and SRDF text and its options). Build
-    one with ``Robot.from_urdf``.
+    Immutable and thread-safe; picklable (through its URDF and SRDF text, its options and its
+    meshes' convex hulls, so that it unpickles with the geometry it had, without its mesh files).
+    Build one with ``Robot.from_urdf``.
     """
     @staticmethod
     def from_urdf(

@@ -2,10 +2,13 @@
 //! folders and the joint positions; and the state a robot pickles with.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
-use basepose::{Base, LimitSource, RobotBuilder};
+use nalgebra::Point3;
+
+use basepose::{Base, ConvexHull, LimitSource, RobotBuilder};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString, PyTuple};
+use pyo3::types::{PyBytes, PyDict, PyList, PyString, PyTuple};
 
 use crate::convert::repr;
 use crate::errors::{guarded, input_error};
@@ -28,6 +31,9 @@ pub struct LoadState {
     pub joint_positions: Vec<(String, f64)>,
     /// Pairs disabled with `with_disabled_collisions`, in order.
     pub disabled: Vec<(String, String)>,
+    /// The meshes' hulls by URI, taken instead of the files (a robot rebuilt from a pickle has
+    /// the geometry it had, not what the files hold now, or nothing where they are absent).
+    pub hulls: Vec<(String, Arc<ConvexHull>)>,
 }
 
 impl LoadState {
@@ -45,7 +51,8 @@ impl LoadState {
                     .limits(limits)
                     .collision(self.collision)
                     .package_dirs(self.package_dirs.iter())
-                    .joint_positions(self.joint_positions.iter().map(|(n, v)| (n.as_str(), *v)));
+                    .joint_positions(self.joint_positions.iter().map(|(n, v)| (n.as_str(), *v)))
+                    .mesh_hulls(self.hulls.iter().cloned());
                 if let Some(dir) = &self.base_dir {
                     builder = builder.base_dir(dir);
                 }
@@ -62,8 +69,8 @@ impl LoadState {
         })
     }
 
-    /// The state as a Python tuple (for `__reduce__`).
-    pub fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+    /// The state as a Python tuple (for `__reduce__`), with the hulls of `robot`'s meshes.
+    pub fn to_py<'py>(&self, py: Python<'py>, robot: &basepose::Robot) -> PyResult<Bound<'py, PyTuple>> {
         let base = match self.base {
             Base::Planar => "planar",
             Base::Fixed => "fixed",
@@ -89,6 +96,7 @@ impl LoadState {
             self.srdf.clone().into_pyobject(py)?.into_any(),
             self.joint_positions.clone().into_pyobject(py)?.into_any(),
             self.disabled.clone().into_pyobject(py)?.into_any(),
+            hulls_to_py(py, robot)?.into_any(),
         ];
         PyTuple::new(py, items)
     }
@@ -97,7 +105,7 @@ impl LoadState {
     pub fn from_py(state: &Bound<'_, PyTuple>) -> PyResult<Self> {
         let bad = |e: PyErr| input_error(format!("not a pickled basepose.Robot state: {e}"));
         #[allow(clippy::type_complexity)]
-        let (urdf, origin, base_dir, tip, base, soft_limits, collision, dirs, srdf, joints, disabled): (
+        let (urdf, origin, base_dir, tip, base, soft_limits, collision, dirs, srdf, joints, disabled, hulls): (
             String,
             String,
             Option<String>,
@@ -109,7 +117,12 @@ impl LoadState {
             Option<(String, String)>,
             Vec<(String, f64)>,
             Vec<(String, String)>,
+            Vec<PickledHull>,
         ) = state.extract().map_err(bad)?;
+        let hulls = hulls
+            .into_iter()
+            .map(hull_from_py)
+            .collect::<PyResult<Vec<_>>>()?;
         Ok(LoadState {
             urdf,
             origin,
@@ -126,8 +139,69 @@ impl LoadState {
             srdf,
             joint_positions: joints,
             disabled,
+            hulls,
         })
     }
+}
+
+/// A hull as a robot pickles it: the URI, the file it was read from, the scale, and the
+/// vertices (f64) and triangles (u32) as little-endian bytes.
+type PickledHull = (String, String, [f64; 3], Vec<u8>, Vec<u8>);
+
+fn hulls_to_py<'py>(py: Python<'py>, robot: &basepose::Robot) -> PyResult<Bound<'py, PyList>> {
+    let hulls = robot
+        .collision_model()
+        .map(|m| m.mesh_hulls())
+        .unwrap_or_default();
+    let items = hulls.iter().map(|(uri, hull)| {
+        let vertices: Vec<u8> = hull
+            .vertices()
+            .iter()
+            .flat_map(|p| p.iter().flat_map(|c| c.to_le_bytes()))
+            .collect();
+        let triangles: Vec<u8> = hull
+            .triangles()
+            .iter()
+            .flatten()
+            .flat_map(|i| i.to_le_bytes())
+            .collect();
+        (
+            uri.clone(),
+            hull.source().display().to_string(),
+            hull.scale(),
+            PyBytes::new(py, &vertices),
+            PyBytes::new(py, &triangles),
+        )
+    });
+    PyList::new(py, items)
+}
+
+fn hull_from_py(
+    (uri, source, scale, vertices, triangles): PickledHull,
+) -> PyResult<(String, Arc<ConvexHull>)> {
+    let bad = |what: &str| {
+        input_error(format!(
+            "not a pickled basepose.Robot state: the hull of {uri:?} has {what}"
+        ))
+    };
+    if vertices.len() % 24 != 0 || triangles.len() % 12 != 0 {
+        return Err(bad("a truncated vertex or triangle list"));
+    }
+    let vertices = vertices
+        .chunks_exact(24)
+        .map(|v| {
+            let c = |k: usize| f64::from_le_bytes(v[8 * k..8 * k + 8].try_into().unwrap_or_default());
+            Point3::new(c(0), c(1), c(2))
+        })
+        .collect();
+    let triangles = triangles
+        .chunks_exact(12)
+        .map(|t| {
+            std::array::from_fn(|k| u32::from_le_bytes(t[4 * k..4 * k + 4].try_into().unwrap_or_default()))
+        })
+        .collect();
+    let hull = guarded(|| ConvexHull::from_parts(vertices, triangles, std::path::Path::new(&source), scale))?;
+    Ok((uri, Arc::new(hull)))
 }
 
 /// An XML document given as text (a str starting with `<`) or as a path whose file is read:

@@ -21,8 +21,9 @@ const BASES: &[(&str, Base)] = &[("planar", Base::Planar), ("fixed", Base::Fixed
 /// With the URDF's ``<collision>`` elements it also holds the collision model of every link:
 /// ``collisions``, ``in_collision`` and ``min_distance`` against itself and a ``Scene``.
 ///
-/// Immutable and thread-safe; picklable (through its URDF and SRDF text and its options). Build
-/// one with ``Robot.from_urdf``.
+/// Immutable and thread-safe; picklable (through its URDF and SRDF text, its options and its
+/// meshes' convex hulls, so that it unpickles with the geometry it had, without its mesh files).
+/// Build one with ``Robot.from_urdf``.
 #[pyclass(frozen, module = "basepose", name = "Robot")]
 #[derive(Debug)]
 pub struct PyRobot {
@@ -189,6 +190,7 @@ impl PyRobot {
             srdf,
             joint_positions: self::joint_positions(joint_positions)?,
             disabled: Vec::new(),
+            hulls: Vec::new(),
         };
         let robot = state.build(py)?;
         let warn = py.import("warnings")?.getattr("warn")?;
@@ -692,7 +694,8 @@ impl PyRobot {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
         let py = slf.py();
         let restore = py.import("basepose._basepose")?.getattr("_robot_from_state")?;
-        Ok((restore, (slf.get().state.to_py(py)?.into_any(),)))
+        let me = slf.get();
+        Ok((restore, (me.state.to_py(py, &me.inner)?.into_any(),)))
     }
 
     fn __repr__(&self) -> String {

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use crate::collision::{build_model, read_srdf_file, read_srdf_pairs, ModelInputs, SrdfPair};
 use crate::error::{Error, Result};
-use crate::geometry::UriResolver;
+use crate::geometry::{ConvexHull, UriResolver};
 use crate::robot::{Base, Robot};
 use crate::urdf::LimitSource;
 
@@ -60,6 +60,7 @@ pub struct RobotBuilder {
     ros_package_path: Option<Option<OsString>>,
     srdf: Option<Source>,
     joint_positions: Vec<(String, f64)>,
+    hulls: Vec<(String, Arc<ConvexHull>)>,
 }
 
 impl RobotBuilder {
@@ -75,6 +76,7 @@ impl RobotBuilder {
             ros_package_path: None,
             srdf: None,
             joint_positions: Vec::new(),
+            hulls: Vec::new(),
         }
     }
 
@@ -173,6 +175,15 @@ impl RobotBuilder {
         self
     }
 
+    /// Takes these hulls for the meshes the URDF names by these URIs (at the hull's scale)
+    /// instead of reading the files: a robot rebuilt from
+    /// [`CollisionModel::mesh_hulls`](crate::CollisionModel::mesh_hulls) has the geometry it
+    /// had, wherever and whenever it is rebuilt.
+    pub fn mesh_hulls(mut self, hulls: impl IntoIterator<Item = (String, Arc<ConvexHull>)>) -> Self {
+        self.hulls.extend(hulls);
+        self
+    }
+
     /// Reads the URDF (and the SRDF and meshes) and builds the robot. The meshes are read in
     /// parallel and their hulls cached, so a second robot from the same files is quick.
     ///
@@ -228,6 +239,7 @@ impl RobotBuilder {
             let srdf = srdf.map(|(pairs, _)| pairs);
             let inputs = ModelInputs {
                 resolver: &resolver,
+                hulls: &self.hulls,
                 joint_positions: &self.joint_positions,
                 srdf: srdf.as_deref(),
             };

@@ -23,6 +23,8 @@ use crate::urdf::{nearest_names, JointKind, TreeJointKind, UrdfGeometry, UrdfJoi
 #[derive(Debug)]
 pub(crate) struct ModelInputs<'a> {
     pub(crate) resolver: &'a UriResolver,
+    /// Hulls to take instead of reading their mesh files, by URI (and the hull's scale).
+    pub(crate) hulls: &'a [(String, Arc<ConvexHull>)],
     pub(crate) joint_positions: &'a [(String, f64)],
     pub(crate) srdf: Option<&'a [SrdfPair]>,
 }
@@ -51,7 +53,7 @@ pub(crate) fn build_model(
     let order = topological_order(&urdf);
     let placed = placements(robot, &urdf, &order, &values)?;
     let group = rigid_groups(&urdf);
-    let mut hulls = read_meshes(&urdf, inputs.resolver)?.into_iter();
+    let mut hulls = read_meshes(&urdf, inputs.resolver, inputs.hulls)?.into_iter();
 
     let on_chain: std::collections::HashSet<&str> = robot
         .chain_links()
@@ -292,20 +294,34 @@ fn link_shape_error(link: &str, error: Error) -> Error {
 /// The convex hull of every mesh of the tree, link by link and element by element in URDF
 /// order: resolved in order, then read and hulled in parallel (the hull cache shares repeated
 /// files).
-fn read_meshes(urdf: &UrdfLinks, resolver: &UriResolver) -> Result<Vec<Arc<ConvexHull>>> {
-    let mut jobs: Vec<(&str, &str, PathBuf, [f64; 3])> = Vec::new();
+fn read_meshes(
+    urdf: &UrdfLinks,
+    resolver: &UriResolver,
+    given: &[(String, Arc<ConvexHull>)],
+) -> Result<Vec<Arc<ConvexHull>>> {
+    enum Job<'u> {
+        Given(Arc<ConvexHull>),
+        Read(&'u str, &'u str, PathBuf, [f64; 3]),
+    }
+    let mut jobs: Vec<Job> = Vec::new();
     for link in &urdf.links {
         for collision in &link.collisions {
             if let UrdfGeometry::Mesh { uri, scale } = &collision.geometry {
+                let known = given.iter().find(|(u, hull)| u == uri && hull.scale() == *scale);
+                if let Some((_, hull)) = known {
+                    jobs.push(Job::Given(Arc::clone(hull)));
+                    continue;
+                }
                 let path = resolver
                     .resolve(uri)
                     .map_err(|e| mesh_error(&link.name, uri, e))?;
-                jobs.push((&link.name, uri, path, *scale));
+                jobs.push(Job::Read(&link.name, uri, path, *scale));
             }
         }
     }
-    let read = |(link, uri, path, scale): (&str, &str, PathBuf, [f64; 3])| {
-        convex_hull(&path, scale).map_err(|e| mesh_error(link, uri, e))
+    let read = |job: Job| match job {
+        Job::Given(hull) => Ok(hull),
+        Job::Read(link, uri, path, scale) => convex_hull(&path, scale).map_err(|e| mesh_error(link, uri, e)),
     };
     // A robot without meshes does not start rayon's threads.
     if jobs.len() < 2 {

@@ -9,7 +9,7 @@ use parry3d_f64::math::{Pose, Vector};
 
 use super::joint::OneJoint;
 use super::pairs::{ConstantPair, PairStatus};
-use crate::geometry::{Contact, Shape};
+use crate::geometry::{Contact, ConvexHull, Shape, ShapeKind};
 use crate::robot::Placement;
 use crate::urdf::UrdfLinks;
 
@@ -224,6 +224,22 @@ impl CollisionModel {
     /// as MoveIt ignores them (with a warning).
     pub fn ignored_srdf_pairs(&self) -> &[[String; 2]] {
         &self.ignored_srdf
+    }
+
+    /// The hull of every mesh the model holds, by the URI the URDF names it with (once per URI
+    /// and scale), so that [`RobotBuilder::mesh_hulls`](crate::RobotBuilder::mesh_hulls) can
+    /// build the same robot without reading the files again.
+    pub fn mesh_hulls(&self) -> Vec<(String, Arc<ConvexHull>)> {
+        let mut hulls: Vec<(String, Arc<ConvexHull>)> = Vec::new();
+        for shape in &self.shapes {
+            let (Some(uri), ShapeKind::ConvexMesh { hull }) = (&shape.uri, shape.shape.kind()) else {
+                continue;
+            };
+            if !hulls.iter().any(|(u, h)| u == uri && h.scale() == hull.scale()) {
+                hulls.push((uri.clone(), Arc::clone(hull)));
+            }
+        }
+        hulls
     }
 
     /// The pairs disabled because they overlap on one body whatever the chain does

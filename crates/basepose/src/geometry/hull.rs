@@ -111,6 +111,61 @@ impl ConvexHull {
         })
     }
 
+    /// A hull from its vertices and surface triangles as [`ConvexHull::vertices`] and
+    /// [`ConvexHull::triangles`] gave them, as they are (not hulled again): the same hull, to the
+    /// bit, as the one they came from (for a robot rebuilt from a pickle, elsewhere or later,
+    /// without its mesh files).
+    ///
+    /// # Errors
+    /// [`Error::DegenerateMesh`] when a vertex is not finite, a triangle indexes past the
+    /// vertices, or parry cannot make a convex polyhedron of them.
+    pub fn from_parts(
+        vertices: Vec<Point3<f64>>,
+        triangles: Vec<[u32; 3]>,
+        source: &Path,
+        scale: [f64; 3],
+    ) -> Result<Self> {
+        let degenerate = |message: String| Error::DegenerateMesh {
+            path: source.to_path_buf(),
+            message,
+        };
+        if let Some(p) = vertices.iter().find(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(degenerate(format!(
+                "vertex {:?} is not finite",
+                p.coords.as_slice()
+            )));
+        }
+        if let Some(t) = triangles
+            .iter()
+            .find(|t| t.iter().any(|&i| i as usize >= vertices.len()))
+        {
+            return Err(degenerate(format!(
+                "triangle {t:?} indexes past its {} vertices",
+                vertices.len()
+            )));
+        }
+        let points: Vec<Vector> = vertices.iter().map(|v| Vector::new(v.x, v.y, v.z)).collect();
+        let polyhedron = std::panic::catch_unwind(|| ConvexPolyhedron::from_convex_mesh(points, &triangles))
+            .ok()
+            .flatten()
+            .ok_or_else(|| {
+                degenerate(format!(
+                    "parry could not make a convex polyhedron of its {} vertices and {} triangles",
+                    vertices.len(),
+                    triangles.len()
+                ))
+            })?;
+        let planes = planes(&vertices, &triangles);
+        Ok(ConvexHull {
+            source: source.to_path_buf(),
+            scale,
+            vertices,
+            triangles,
+            planes,
+            shape: SharedShape::new(polyhedron),
+        })
+    }
+
     /// The mesh file (or label) the hull was made from.
     pub fn source(&self) -> &Path {
         &self.source
