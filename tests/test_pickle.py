@@ -214,3 +214,24 @@ def test_columns_in_any_memory_layout_read_back_the_same(amigo: basepose.Robot, 
 def test_exceptions_pickle() -> None:
     error = roundtrip(basepose.InputError("targets[3]: bad"))
     assert type(error) is basepose.InputError and str(error) == "targets[3]: bad"
+
+
+def test_a_forged_batch_pickle_cannot_claim_a_converged_nan(amigo: basepose.Robot) -> None:
+    """The columns a BatchSolution unpickles from are checked: no converged row of NaN, no
+    ``converged`` that the status contradicts."""
+
+    rng = np.random.default_rng(3)
+    targets = np.stack([amigo.fk(amigo.random_configuration(rng)) for _ in range(3)])
+    batch = basepose.solve_many(amigo, targets)
+    restore, (dof, base, columns) = batch.__reduce__()
+    assert pickle.loads(pickle.dumps(batch)).q.tobytes() == batch.q.tobytes()
+    forged = dict(columns, q=np.where(np.arange(dof) == 4, np.nan, columns["q"]))
+    with pytest.raises(basepose.InputError, match=r"row 0: q\[4\] is NaN"):
+        restore(dof, base, forged)
+    flipped = dict(columns, converged=~columns["converged"])
+    with pytest.raises(basepose.InputError, match=r"row 0: \"converged\" is"):
+        restore(dof, base, flipped)
+    for name in ("position_error", "joint_limit_cost"):
+        bad = dict(columns, **{name: np.full_like(columns[name], np.inf)})
+        with pytest.raises(basepose.InputError, match=name):
+            restore(dof, base, bad)

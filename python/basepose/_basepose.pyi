@@ -1008,6 +1008,10 @@ def solve(
 class BatchSolution:
     """The results of ``solve_many`` as arrays, one row per target; ``batch[i]`` is the
     ``Solution`` of target i.
+
+    Picklable, as numpy columns that are checked when unpickled (finite numbers, ``converged``
+    exactly where the status is ``"converged"``). As with any pickle, never unpickle data from a
+    source you do not trust: a pickle can run code.
     """
     @property
     def q(self) -> _Array:

@@ -186,6 +186,34 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
              needs its pair (NaN with None)"
         )));
     }
+    // What a solve can return: finite numbers, and `converged` exactly when the status says so
+    // (a forged pickle must not make a converged row of NaN).
+    for i in 0..n {
+        let row_q = &q[i * dof..(i + 1) * dof];
+        let bad = |what: String| Err(input_error(format!("solution columns, row {i}: {what}")));
+        if converged[i] != (status[i] == Status::Converged) {
+            return bad(format!(
+                "\"converged\" is {} but the status is {:?}",
+                if converged[i] { "True" } else { "False" },
+                status[i].name()
+            ));
+        }
+        if let Some(k) = row_q.iter().position(|v| !v.is_finite()) {
+            return bad(format!("q[{k}] is {}, not a finite number", row_q[k]));
+        }
+        for (name, value) in [
+            ("position_error", position_error[i]),
+            ("rotation_error", rotation_error[i]),
+            ("joint_limit_cost", cost[i]),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return bad(format!("{name} is {value}, not a finite number >= 0"));
+            }
+        }
+        if min_distance[i].is_infinite() {
+            return bad(format!("min_distance is {}", min_distance[i]));
+        }
+    }
     let lengths = count_column(columns, "trace_length", n)?;
     let rows: usize = lengths.iter().sum();
     let attempts = count_column(columns, "trace_attempt", rows)?;
@@ -431,6 +459,10 @@ impl PySolution {
 
 /// The results of ``solve_many`` as arrays, one row per target; ``batch[i]`` is the
 /// ``Solution`` of target i.
+///
+/// Picklable, as numpy columns that are checked when unpickled (finite numbers, ``converged``
+/// exactly where the status is ``"converged"``). As with any pickle, never unpickle data from a
+/// source you do not trust: a pickle can run code.
 #[derive(Debug)]
 #[pyclass(frozen, module = "basepose", name = "BatchSolution")]
 pub struct PyBatchSolution {
