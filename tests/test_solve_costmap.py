@@ -3,6 +3,8 @@ generating base pose is free converge."""
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pytest
 
@@ -194,3 +196,30 @@ def test_restarts_in_an_obstacle_cost_a_query_each_not_an_escape_search() -> Non
         assert with_restarts.costmap_queries <= without.costmap_queries + default.max_restarts
         checked += 1
     assert checked >= 20
+
+
+@pytest.mark.parametrize("count", [3, 12], ids=["inline", "threaded"])
+def test_a_target_without_a_free_start_is_a_row_of_its_own(count: int) -> None:
+    """A target in the middle of a large obstacle has no free start around it: its row says
+    ``no_free_start`` and the other rows are solved as ``solve`` solves them."""
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+    grid = np.zeros((160, 160), dtype=bool)
+    grid[:, 100:] = True  # everything beyond x = 1 m is blocked
+    costmap = basepose.Costmap.from_array(grid, RESOLUTION, origin=(-4.0, -4.0)).inflate(robot, 0.05)
+    targets = np.stack(free_targets(robot, costmap, np.random.default_rng(12), count))
+    walled = targets[1].copy()
+    walled[:3, 3] = [3.5, 0.0, 0.8]  # 2.5 m into the blocked half
+    targets[1] = walled
+    with pytest.raises(basepose.NoFreePoseError):
+        basepose.solve(robot, walled, costmap=costmap)
+    batch = basepose.solve_many(robot, targets, costmap=costmap, threads=2)
+    assert batch.status[1] == "no_free_start" and not batch.converged[1] and batch.iterations[1] == 0
+    assert batch[1].message and np.isfinite(batch.q[1]).all()
+    for i in [0, *range(2, count)]:
+        np.testing.assert_array_equal(batch.q[i], basepose.solve(robot, targets[i], costmap=costmap).q)
+    # A start given in the obstacle is such a row too.
+    q0 = np.tile(robot.mid_configuration(), (count, 1))
+    q0[0, :2] = [3.0, 0.0]
+    given = basepose.solve_many(robot, targets, q0, costmap=costmap)
+    assert given.status[0] == "no_free_start" and given.q[0, 0] == 3.0
+    assert pickle.loads(pickle.dumps(batch)).status == batch.status

@@ -895,7 +895,9 @@ class Solution:
         (joints held at their limits), ``"stalled"`` (a local minimum), ``"collision_blocked"``
         (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
         ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
-        a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin).
+        a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
+        in a ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
+        ``q`` is where the solve would have started).
         """
     @property
     def message(self) -> str:
@@ -1097,7 +1099,9 @@ def solve_many(
             called about every 0.2 s and at the end; None or False for neither.
 
     Returns:
-        BatchSolution: The results as arrays, one row per target.
+        BatchSolution: The results as arrays, one row per target. A target with no free start
+            (no free circle sample around it on the costmap, or a start whose base is in an
+            obstacle) is a row of status ``"no_free_start"``, not the batch's failure.
 
     Raises:
         InputError: Bad targets, starts, free axes, scene, options or threads; a target's own

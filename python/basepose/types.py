@@ -26,6 +26,7 @@ Status = Literal[
     "base_not_free",
     "collision_blocked",
     "in_collision",
+    "no_free_start",
 ]
 
 #: What a baseline search maximises.

@@ -313,7 +313,9 @@ impl PySolution {
     /// (joints held at their limits), ``"stalled"`` (a local minimum), ``"collision_blocked"``
     /// (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
     /// ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
-    /// a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin).
+    /// a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
+    /// in a ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
+    /// ``q`` is where the solve would have started).
     #[getter]
     fn status(&self) -> &'static str {
         self.inner.status.name()

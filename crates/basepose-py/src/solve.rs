@@ -190,7 +190,9 @@ pub fn solve(
 ///         called about every 0.2 s and at the end; None or False for neither.
 ///
 /// Returns:
-///     BatchSolution: The results as arrays, one row per target.
+///     BatchSolution: The results as arrays, one row per target. A target with no free start
+///         (no free circle sample around it on the costmap, or a start whose base is in an
+///         obstacle) is a row of status ``"no_free_start"``, not the batch's failure.
 ///
 /// Raises:
 ///     InputError: Bad targets, starts, free axes, scene, options or threads; a target's own
@@ -235,24 +237,39 @@ pub fn solve_many(
     let scene = PyScene::argument(scene)?;
     let reachable = py.detach(|| guarded(|| region.resolve()))?;
     let within = region.within(reachable.as_ref());
-    let starts = |tasks: &[Task]| match &given_starts {
-        Some(starts) => Ok(starts.clone()),
-        None => tasks
-            .iter()
-            .map(|task| within.default_start(&robot, task))
-            .collect::<basepose::Result<Vec<_>>>(),
-    };
+    // Each task's start, or why it has none (a row of its own, not the batch's failure).
+    let (starts, mut start_errors): (Vec<Option<DVector<f64>>>, Vec<Option<basepose::Error>>) =
+        match &given_starts {
+            Some(starts) => (0..tasks.len())
+                .map(|i| (Some(starts[if starts.len() == 1 { 0 } else { i }].clone()), None))
+                .unzip(),
+            None => py
+                .detach(|| {
+                    tasks
+                        .iter()
+                        .map(|task| guarded(|| Ok(within.default_start(&robot, task))))
+                        .collect::<PyResult<Vec<_>>>()
+                })?
+                .into_iter()
+                .map(|start| match start {
+                    Ok(start) => (Some(start), None),
+                    Err(err) => (None, Some(err)),
+                })
+                .unzip(),
+        };
+    let finish_options = options.clone();
     let results = if tasks.len() <= INLINE_BATCH {
         let pending = Pending::default();
         let ctrl_c = || pending.signalled();
         let mut reporter = InlineProgress::new(progress.as_ref(), tasks.len());
         let solver =
             guarded(|| solver_for(&robot, options, within, scene.as_deref()))?.with_interrupt(&ctrl_c);
-        let starts = guarded(|| starts(&tasks))?;
         let mut results = Vec::with_capacity(tasks.len());
-        for (i, task) in tasks.iter().enumerate() {
-            let start = &starts[if starts.len() == 1 { 0 } else { i }];
-            let result = py.detach(|| guarded(|| Ok(solver.solve(task, start.as_slice()))))?;
+        for (i, (task, start)) in tasks.iter().zip(&starts).enumerate() {
+            let result = match start {
+                Some(start) => Some(py.detach(|| guarded(|| Ok(solver.solve(task, start.as_slice()))))?),
+                None => None,
+            };
             if let Some(interrupt) = pending.take() {
                 return Err(interrupt);
             }
@@ -265,15 +282,51 @@ pub fn solve_many(
             run_batch(tasks.len(), progress.as_ref(), |stop, done| {
                 guarded(|| {
                     let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(stop);
-                    solver.solve_many(&tasks, &starts(&tasks)?, threads, Some(done))
+                    // The tasks with a start are solved together; the others are rows of their own.
+                    let started: Vec<usize> = (0..tasks.len()).filter(|&i| starts[i].is_some()).collect();
+                    let some_tasks: Vec<Task> = started.iter().map(|&i| tasks[i].clone()).collect();
+                    let some_starts: Vec<DVector<f64>> =
+                        started.iter().filter_map(|&i| starts[i].clone()).collect();
+                    done.fetch_add(tasks.len() - started.len(), std::sync::atomic::Ordering::Relaxed);
+                    let mut solved = solver
+                        .solve_many(&some_tasks, &some_starts, threads, Some(done))?
+                        .into_iter();
+                    Ok(starts
+                        .iter()
+                        .map(|start| start.as_ref().and_then(|_| solved.next()))
+                        .collect::<Vec<_>>())
                 })
             })
         })??
     };
+    // Only a batch with rows that did not start needs a solver here (for their errors).
+    let solver = if results.iter().any(|r| !matches!(r, Some(Ok(_)))) {
+        Some(guarded(|| {
+            solver_for(&robot, finish_options, within, scene.as_deref())
+        })?)
+    } else {
+        None
+    };
+    let unstarted = robot.mid_configuration();
     let solutions = results
         .into_iter()
         .enumerate()
-        .map(|(i, result)| result.map_err(|err| in_batch(i, err)))
+        .map(|(i, result)| {
+            let result = match result {
+                Some(result) => result,
+                None => Err(start_errors[i].take().unwrap_or(basepose::Error::Interrupted)),
+            };
+            match result {
+                Err(err) if err.is_no_free_start() => {
+                    let q = starts[i].as_ref().unwrap_or(&unstarted);
+                    match &solver {
+                        Some(solver) => Ok(solver.unstarted(&tasks[i], q.as_slice())),
+                        None => Err(in_batch(i, err)),
+                    }
+                }
+                result => result.map_err(|err| in_batch(i, err)),
+            }
+        })
         .collect::<PyResult<Vec<_>>>()?;
     Ok(PyBatchSolution {
         solutions,

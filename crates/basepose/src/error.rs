@@ -693,6 +693,19 @@ pub enum Error {
 }
 
 impl Error {
+    /// Whether the error says that a solve had no free start: no base pose around the target
+    /// is free (or reachable), or the start's base is in an obstacle and cannot be moved out. A
+    /// batch reports such a task as a [`Status::NoFreeStart`](crate::Status::NoFreeStart) row.
+    pub fn is_no_free_start(&self) -> bool {
+        matches!(
+            self,
+            Error::NoFreeInitialPose { .. }
+                | Error::NoReachableInitialPose { .. }
+                | Error::StartInObstacle { .. }
+                | Error::NoFreeSpace { .. }
+        )
+    }
+
     /// An [`Error::InvalidValue`]: `what` is `value`, but `requirement`.
     pub(crate) fn invalid(what: impl Into<String>, value: f64, requirement: impl Into<String>) -> Self {
         Error::InvalidValue {

@@ -221,6 +221,37 @@ impl<'a> Solver<'a> {
             .sum()
     }
 
+    /// The solution of a task that could not start from `q`: [`Status::NoFreeStart`], `q` as
+    /// given (its base angle wrapped), its errors and cost, and no iterations. What a batch
+    /// reports for a row whose start failed, so that the other rows are kept.
+    pub fn unstarted(&self, task: &Task, q: &[f64]) -> Solution {
+        let mut q = DVector::from_column_slice(q);
+        if self.robot.base() == crate::robot::Base::Planar && q.len() > 2 {
+            q[2] = crate::check::wrap_angle(q[2]);
+        }
+        let tip = self.robot.fk_unchecked(q.as_slice());
+        let twist_swing = self.options.twist_swing_error;
+        let (position_error, rotation_error) = task.error_norms_with(&tip, twist_swing);
+        Solution {
+            cost: self.joint_limit_cost(q.as_slice()),
+            q,
+            base: self.robot.base(),
+            converged: false,
+            status: Status::NoFreeStart,
+            iterations: 0,
+            restarts: 0,
+            damped_iterations: 0,
+            truncated_iterations: 0,
+            costmap_queries: 0,
+            position_error,
+            rotation_error,
+            min_distance: None,
+            closest_pair: None,
+            collision_queries: 0,
+            trace: Vec::new(),
+        }
+    }
+
     /// Solves `task` from the start configuration `q0`. Pure: changes nothing but its result.
     ///
     /// # Errors

@@ -37,6 +37,10 @@ pub enum Status {
     /// The best configuration has a pair closer than the collision margin (see
     /// [`Solution::closest_pair`]).
     InCollision,
+    /// No start was free: no base pose around the target is free on the costmap (or reachable),
+    /// or the given start's base is in an obstacle. Nothing was solved; `q` is where the solve
+    /// would have started ([`Solver::unstarted`](crate::Solver::unstarted)).
+    NoFreeStart,
 }
 
 /// How many of an attempt's last iterations [`Status`] is diagnosed from.
@@ -57,11 +61,12 @@ impl Status {
             Status::BaseNotFree => "base_not_free",
             Status::CollisionBlocked => "collision_blocked",
             Status::InCollision => "in_collision",
+            Status::NoFreeStart => "no_free_start",
         }
     }
 
     /// Every status, in declaration order.
-    pub const ALL: [Status; 10] = [
+    pub const ALL: [Status; 11] = [
         Status::Converged,
         Status::MaxIterations,
         Status::OutOfReach,
@@ -72,6 +77,7 @@ impl Status {
         Status::BaseNotFree,
         Status::CollisionBlocked,
         Status::InCollision,
+        Status::NoFreeStart,
     ];
 
     /// What the status means, in a sentence for a person.
@@ -87,6 +93,7 @@ impl Status {
             Status::BaseNotFree => "the best configuration puts the base where the costmap does not allow it",
             Status::CollisionBlocked => "obstacles or the robot's own links held the step back: no collision-free way to the target was found",
             Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
+            Status::NoFreeStart => "no start was free: no base pose around the target is free on the costmap, or the given start's base is in an obstacle (nothing was solved)",
         }
     }
 }
