@@ -146,3 +146,26 @@ def contacts_within(
         for c in robot.collisions(q, scene, margin=margin)
         if c.distance < (margin if c.obstacle else 0.0)
     ]
+
+
+def saved_extents(figure: Any, path: Any, artists: list[Any]) -> tuple[Any, list[Any]]:
+    """Saves ``figure`` with a plain ``figure.savefig(path)`` (the default bounding box, as a
+    user would) and returns the figure's window extent and each artist's, as that save drew
+    them (a text with a box: its box)."""
+    figure.savefig(path)
+    renderer = figure.canvas.get_renderer()
+    extents = []
+    for artist in artists:
+        box = getattr(artist, "get_bbox_patch", lambda: None)()
+        extents.append((box if box is not None else artist).get_window_extent(renderer))
+    return figure.bbox, extents
+
+
+def assert_inside(outer: Any, inner: Any, what: str) -> None:
+    """``inner`` (a matplotlib Bbox) lies within ``outer`` (to a pixel)."""
+    assert (
+        inner.x0 >= outer.x0 - 1
+        and inner.y0 >= outer.y0 - 1
+        and inner.x1 <= outer.x1 + 1
+        and inner.y1 <= outer.y1 + 1
+    ), f"{what} at {inner.bounds} is not inside {outer.bounds}"

@@ -331,9 +331,53 @@ def test_the_collision_figure_draws_every_shape_and_the_nearest_pairs(
     assert len(side.patches) == len(top.patches) == shapes
     nearest = sorted(arm.collisions(q, room, margin=0.1), key=lambda c: c.distance)[:3]
     assert nearest and len(side.lines) == len(nearest)
-    assert any(f"{nearest[0].a} / {nearest[0].b}" in t.get_text() for t in top.texts)
+    legend = top.get_legend()
+    assert legend is not None
+    assert [t.get_text() for t in legend.get_texts()] == [
+        f"{1e3 * c.distance:.1f} mm: {c.a} / {c.b}" for c in nearest
+    ]
     path = plot.save(figure, tmp_path / "collisions.png")
     assert path.stat().st_size > 10_000
+
+
+def test_the_collision_figure_labels_the_nearest_pairs_apart_and_lists_the_others(tmp_path: Path) -> None:
+    """At the shelf the three nearest pairs of the collision-unaware answer all end at the
+    gripper: their distances are written in one column, no label over another, and the pairs
+    beyond them are named in the legend only; the furniture is drawn under the robot."""
+    from itertools import combinations
+
+    from helpers import assert_inside, saved_extents
+
+    from basepose import plot
+    from basepose.plot.collision import LABELLED
+    from basepose.reproduce import collisions
+    from basepose.scenarios import collision as collision_scenes
+
+    scene = collision_scenes.shelf()
+    q = collisions.run_collision_scene(scene).unaware.q
+    figure = plot.collision_view(scene.robot, q, scene.scene, pairs=5)
+    side, top = figure.axes
+    legend = top.get_legend()
+    assert legend is not None
+    named = [t.get_text() for t in legend.get_texts()]
+    assert len(named) == 5  # every pair drawn, the nearest first
+    bounds, boxes = saved_extents(figure, tmp_path / "shelf.png", [*side.texts, *top.texts, legend])
+    for ax in (side, top):
+        labels = list(ax.texts)
+        assert [t.get_text() for t in labels] == [n.split(":")[0] for n in named[:LABELLED]]
+    for k, box in enumerate(boxes):
+        assert_inside(bounds, box, f"artist {k}")
+    for extents in (boxes[:LABELLED], boxes[LABELLED : 2 * LABELLED]):
+        for a, b in combinations(extents, 2):
+            assert not a.overlaps(b), (a.bounds, b.bounds)
+            assert abs(a.y0 - b.y0) >= a.height
+    # The bookcase under the arm: every robot shape is drawn over every piece of furniture.
+    furniture = len(scene.scene.shapes())
+    for ax in (side, top):
+        assert max(p.get_zorder() for p in ax.patches[:furniture]) < min(
+            p.get_zorder() for p in ax.patches[furniture:]
+        )
+        assert all(p.get_alpha() <= 0.2 for p in ax.patches[:furniture])
 
 
 def test_amigo_needs_a_sampled_matrix(published, robots_dir: Path) -> None:
