@@ -112,6 +112,48 @@ def test_choice_marks_every_candidate() -> None:
         basepose.view(robots[0], candidates=candidates)
 
 
+def test_the_nearest_pairs_distances_are_written_apart_and_every_pair_is_in_the_legend() -> None:
+    """At the shelf three close pairs end at the gripper: the 3 nearest get a label with their
+    distance, a label near another raised clear of it (with a leader down to its segment), each
+    drawn on its front alone over what stands before it (meshcat draws both sides of a shape, and
+    the back added the text mirrored); the legend names every pair drawn."""
+    from itertools import combinations
+
+    from basepose.reproduce import collisions
+    from basepose.scenarios import collision as collision_scenes
+    from basepose.viewer import LABEL_SIZE, LABEL_STEP, LABELLED, PAIR_MARGIN, PAIRS
+
+    scene = collision_scenes.shelf()
+    solution = collisions.run_collision_scene(scene).aware
+    view = basepose.view(scene.robot, solution, scene=scene.scene)
+    pairs = sorted(
+        scene.robot.collisions(solution.q, scene.scene, margin=PAIR_MARGIN), key=lambda c: c.distance
+    )
+    pairs = pairs[:PAIRS]
+    assert len(pairs) > LABELLED
+    assert [text for _, text, _ in view._labels] == [f"{1e3 * c.distance:.1f} mm" for c in pairs[:LABELLED]]
+    for (_, _, a), (_, _, b) in combinations(view._labels, 2):
+        if np.hypot(*(a - b)[:2]) < LABEL_SIZE:
+            assert abs(a[2] - b[2]) >= LABEL_STEP - 1e-9, (a, b)
+    raised = [
+        i
+        for i, (_, _, centre) in enumerate(view._labels)
+        if centre[2] > 0.06 + (pairs[i].point_a[2] + pairs[i].point_b[2]) / 2
+    ]
+    assert raised, "no label had to be raised at the shelf"
+    sent = messages(view)
+    drawn = {m["path"] for m in sent if m["type"] == "set_object"}
+    for i in raised:
+        assert f"/meshcat/basepose/pairs/{i}/leader" in drawn
+    for c in pairs:
+        assert f"{c.a} / {c.b}: {1e3 * c.distance:.1f} mm" in view._legend
+    labels = [m for m in sent if m["type"] == "set_object" and m["path"].endswith("/label")]
+    assert len(labels) == LABELLED
+    for m in labels:
+        (material,) = m["object"]["materials"]
+        assert material["side"] == 0 and material["depthTest"] is False
+
+
 #: Names that are members of every JavaScript object (Object.prototype's).
 PROTOTYPE_NAMES = ("constructor", "__proto__", "toString", "hasOwnProperty")
 

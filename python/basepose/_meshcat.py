@@ -156,7 +156,11 @@ class Drawing:
         texture = self.g.GenericTexture(
             {"type": "_text", "text": text, "font_size": 96, "font_face": "sans-serif"}
         )
-        material = self.g.MeshBasicMaterial(map=texture, transparent=True, depthWrite=False)
+        # Its front alone (meshcat draws both sides: the back would add the text mirrored) and over
+        # whatever stands before it.
+        material = self.g.MeshBasicMaterial(
+            map=texture, transparent=True, depthWrite=False, depthTest=False, side=0
+        )
         c, s = np.cos(yaw), np.sin(yaw)
         pose = np.eye(4)
         # The square's x along the text, its y up, its z towards the reader.

@@ -46,6 +46,12 @@ BACKGROUND = ((250, 250, 250), (196, 200, 206))
 START_OPACITY = 0.25
 #: Closest pairs drawn: at most this many, within this distance (m); the nearest is drawn anyway.
 PAIRS, PAIR_MARGIN = 5, 0.1
+#: The closest pairs whose distance is written beside them (the nearest first); the legend names
+#: every pair drawn.
+LABELLED = 3
+#: A distance label's square (m; its text, about 0.05 m high, sits just above the centre) and the
+#: height (m) by which a label is raised above another that is closer than the square's side.
+LABEL_SIZE, LABEL_STEP = 0.2, 0.09
 #: The vertical field of view of the camera (deg).
 FOV = 45.0
 
@@ -111,7 +117,7 @@ class View:
         camera = _meshcat.Drawing()
         for path, text, centre in self._labels:
             towards = self.eye - centre
-            camera.label(path, text, centre, 0.2, float(np.arctan2(towards[1], towards[0])))
+            camera.label(path, text, centre, LABEL_SIZE, float(np.arctan2(towards[1], towards[0])))
         camera.transform("basepose", _shift(-self.focus))
         offset = self.eye - self.focus
         where = "/Cameras/default/rotated/<object>"
@@ -450,14 +456,16 @@ def _pairs(
     lines: list[str],
     labels: list[tuple[str, str, np.ndarray]],
 ) -> None:
-    """The closest checked pairs at ``q`` as segments between their witness points, with their
-    distance in the legend (red where they overlap) and, for the nearest pair and those with an
-    obstacle, beside the segment (drawn by the view, facing its camera); the nearest pair is drawn
-    whatever its distance."""
+    """The closest checked pairs at ``q`` as segments between their witness points, each named
+    with its distance in the legend (red where they overlap); the distance of the ``LABELLED``
+    nearest is also written above its segment (drawn by the view, facing its camera), a label
+    raised above another that would cover it, with a leader down to its segment. The nearest pair
+    is drawn whatever its distance."""
     contacts = sorted(robot.collisions(q, scene, margin=PAIR_MARGIN), key=lambda c: c.distance)[:PAIRS]
     nearest = robot.min_distance(q, scene)
     if not contacts and nearest is not None:
         contacts = [nearest]
+    placed: list[np.ndarray] = []
     for i, contact in enumerate(contacts):
         colour = COLOURS["overlap" if contact.distance < 0 else "near"]
         material = drawing.material(colour, lit=False)
@@ -465,11 +473,30 @@ def _pairs(
         drawing.rod(f"basepose/pairs/{i}/segment", a, b, 0.004, material)
         drawing.ball(f"basepose/pairs/{i}/a", a, 0.012, material)
         drawing.ball(f"basepose/pairs/{i}/b", b, 0.012, material)
-        text = f"{1e3 * contact.distance:.0f} mm"
-        middle = (np.asarray(a) + np.asarray(b)) / 2 + [0.0, 0.0, 0.05]
-        if i == 0 or contact.obstacle:
-            labels.append((f"basepose/pairs/{i}/label", text, middle))
+        text = f"{1e3 * contact.distance:.1f} mm"
+        if i < LABELLED:
+            middle = (np.asarray(a) + np.asarray(b)) / 2
+            centre = _label_place(middle + [0.0, 0.0, 0.05], placed)
+            placed.append(centre)
+            labels.append((f"basepose/pairs/{i}/label", text, centre))
+            if centre[2] - middle[2] > 0.06:
+                drawing.rod(f"basepose/pairs/{i}/leader", middle, centre - [0.0, 0.0, 0.01], 0.002, material)
         lines.append(
             f'<span class="swatch" style="background:{_hex(colour)}"></span>'
             f"{html.escape(contact.a)} / {html.escape(contact.b)}: {text}"
         )
+
+
+def _label_place(centre: np.ndarray, placed: list[np.ndarray]) -> np.ndarray:
+    """``centre`` raised until it is ``LABEL_STEP`` above or below every label in ``placed`` closer
+    than ``LABEL_SIZE`` to it in the ground plane, so that no label covers another."""
+    centre = centre.copy()
+    moved = True
+    while moved:
+        moved = False
+        for other in placed:
+            near = np.hypot(*(centre - other)[:2]) < LABEL_SIZE
+            if near and abs(centre[2] - other[2]) < LABEL_STEP - 1e-9:
+                centre[2] = other[2] + LABEL_STEP
+                moved = True
+    return centre
