@@ -160,5 +160,10 @@ def test_the_drive_figure_draws(amigo, tmp_path) -> None:
         refused=[anywhere.base_pose],
     )
     assert "drive" in figure.axes[0].get_title()
+    # A plain savefig (the default bounding box) holds the legend.
+    from helpers import assert_inside, saved_extents
+
+    bounds, (box,) = saved_extents(figure, tmp_path / "plain.png", [figure.axes[0].get_legend()])
+    assert_inside(bounds, box, "the legend")
     path = plot.save(figure, tmp_path / "drive.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

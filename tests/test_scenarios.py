@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import assert_inside, saved_extents
 
 import basepose
 from basepose import cli, reproduce, scenarios
@@ -356,6 +357,9 @@ def test_plot_solution_draws_any_robot_and_refuses_another_robots_solution(tmp_p
         np.testing.assert_allclose(points[0][:2], solution.base_pose[:2], atol=1e-12)  # from the base on
         assert len(points) >= 8
         figure = plot.solution(robot, solution, costmap=costmap, target=target)
+        # A plain savefig (the default bounding box) holds the legend.
+        bounds, (box,) = saved_extents(figure, tmp_path / f"{name}_plain.png", [figure.axes[0].get_legend()])
+        assert_inside(bounds, box, "the legend")
         path = plot.save(figure, tmp_path / f"{name}.png")
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         plot.save(plot.costmap_poses(costmap, [solution]), tmp_path / f"{name}_poses.png")

@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -122,6 +122,39 @@ def _axes(ax: Axes | None, size: tuple[float, float] = (6.0, 5.0)) -> tuple[Figu
         return ax.figure, ax  # type: ignore[return-value]
     figure, ax = _plt().subplots(figsize=size)
     return figure, ax
+
+
+def _fit(figure: Figure, pad: float = 0.1) -> None:
+    """Resizes ``figure`` to the bounding box of what it draws (plus ``pad`` inches), each axes kept
+    at its place and size in inches: a plain ``figure.savefig(path)`` then holds everything
+    (a legend beside the axes too), as ``savefig(..., bbox_inches="tight")`` would."""
+    box = figure.get_tightbbox(figure.canvas.get_renderer())  # type: ignore[attr-defined]  # inches
+    width, height = figure.get_size_inches()
+    new_width, new_height = box.width + 2 * pad, box.height + 2 * pad
+    for ax in figure.axes:
+        place = ax.get_position(original=True)  # fractions of the figure
+        ax.set_position(
+            (
+                (place.x0 * width - box.x0 + pad) / new_width,
+                (place.y0 * height - box.y0 + pad) / new_height,
+                place.width * width / new_width,
+                place.height * height / new_height,
+            )
+        )
+    figure.set_size_inches(new_width, new_height)
+
+
+def _legend(ax: Axes, own: bool) -> None:
+    """The legend: right of the axes in a figure made here (``own``), the figure then fitted to
+    what it draws (:func:`_fit`) so that a plain ``savefig`` shows the legend; in the axes'
+    emptiest corner in axes given by the caller, whose figure is theirs to lay out."""
+    if own:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        figure = ax.get_figure()
+        assert figure is not None
+        _fit(cast("Figure", figure))
+    else:
+        ax.legend(fontsize=7, loc="best", framealpha=0.85)
 
 
 def _styles(

@@ -10,7 +10,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import basepose
-from basepose.plot._base import _approach, _arrow, _axes, _footprint, _grid, _plt, _zoom, chain_points
+from basepose.plot._base import (
+    _approach,
+    _arrow,
+    _axes,
+    _footprint,
+    _grid,
+    _legend,
+    _plt,
+    _zoom,
+    chain_points,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -53,7 +63,8 @@ def solution(
         )
     if result.base_pose is None:
         raise basepose.InputError("plot.solution draws a planar-base robot; this one has a fixed base")
-    figure, ax = _axes(ax)
+    own = ax is None
+    figure, ax = _axes(ax, (7.0, 5.0))
     if costmap is not None:
         _grid(ax, costmap)
     ax.set_aspect("equal")
@@ -87,7 +98,7 @@ def solution(
     ax.set_ylim(corners[:, 1].min() - pad, corners[:, 1].max() + pad)
     state = "converged" if result.converged else f"not converged: {result.status}"
     ax.set_title(title or f"{robot.name} ({robot.tip_link}): {state}", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    _legend(ax, own)
     return figure
 
 
@@ -195,6 +206,7 @@ def choice(
         raise basepose.InputError(
             f"the choice holds {len(result)} candidates, but {len(candidates)} candidates were given"
         )
+    own = ax is None
     figure, ax = _axes(ax, (7.0, 5.5))
     if costmap is not None:
         _grid(ax, costmap)
@@ -238,7 +250,7 @@ def choice(
     ax.set_title(
         title or f"{len(candidates)} candidates, {len(result.ranking)} ranked; {heading}", fontsize=9
     )
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    _legend(ax, own)
     return figure
 
 
@@ -279,6 +291,7 @@ def drive(
     start = np.asarray(current_base, dtype=float)
     pose = np.asarray(base_pose, dtype=float)
     field = basepose.TravelField(costmap, start)
+    own = ax is None
     figure, ax = _axes(ax, (7.0, 5.5))
     _grid(ax, costmap)
     res = costmap.resolution
@@ -320,5 +333,5 @@ def drive(
     length = field.distance(float(pose[0]), float(pose[1]))
     drive_text = f"drive {length:.2f} m" if np.isfinite(length) else "no drive leads there"
     ax.set_title(title or f"from ({start[0]:.2f}, {start[1]:.2f}): {drive_text}", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    _legend(ax, own)
     return figure
