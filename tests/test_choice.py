@@ -194,6 +194,49 @@ def test_the_choice_figure_marks_every_candidate_and_the_chosen_one(corner, arms
         plot.choice(candidates[:3], choice)
 
 
+def test_the_choice_figure_numbers_each_base_pose_by_the_index_its_title_names(
+    corner, arms, tmp_path
+) -> None:
+    """The numbers beside the base poses are the candidates' indices, the ones the title (and
+    ``Choice.best``) name, not 1-based ranks; none is written over another, and a plain
+    ``savefig`` holds the legend."""
+    pytest.importorskip("matplotlib")
+    from itertools import combinations
+
+    from helpers import assert_inside, saved_extents
+
+    from basepose import plot
+
+    candidates = corner_candidates(corner, arms)
+    choice = basepose.solve_best(candidates, costmap=corner.costmap)
+    assert choice.best is not None and choice.ranking[0] == choice.best
+    figure = plot.choice(candidates, choice, costmap=corner.costmap)
+    (ax,) = figure.axes
+    assert f"chosen: candidate {choice.best}" in ax.get_title()
+    numbers = [t for t in ax.texts if t.get_text()]
+    with_pose = [i for i, s in enumerate(choice.solutions) if s is not None and s.base_pose is not None]
+    assert sorted(int(t.get_text()) for t in numbers) == with_pose
+    for t in numbers:  # each number at its candidate's base pose
+        np.testing.assert_allclose(t.xy, choice.solutions[int(t.get_text())].base_pose[:2])
+    (chosen,) = [t for t in numbers if t.get_color() == "darkgreen"]
+    assert chosen.get_text() == str(choice.best)
+    legend = ax.get_legend()
+    assert legend is not None
+    assert f"chosen: candidate {choice.best}" in [t.get_text() for t in legend.get_texts()]
+    bounds, boxes = saved_extents(figure, tmp_path / "plain.png", [legend, *numbers])
+    assert_inside(bounds, boxes[0], "the legend")
+    for a, b in combinations(boxes[1:], 2):
+        assert not a.overlaps(b), (a.bounds, b.bounds)
+    # Into axes of the caller's own: the legend inside them.
+    import matplotlib.pyplot as plt
+
+    own, into = plt.subplots(figsize=(6.0, 5.0))
+    assert plot.choice(candidates, choice, costmap=corner.costmap, ax=into) is own
+    bounds, (box,) = saved_extents(own, tmp_path / "into.png", [into.get_legend()])
+    assert_inside(into.get_window_extent(), box, "the legend")
+    plt.close("all")
+
+
 @pytest.mark.parametrize("count", [3, 6])
 def test_ctrl_c_stops_a_long_call(arms, count) -> None:
     """A call whose candidates would take minutes each (a tolerance no configuration meets, 10^8

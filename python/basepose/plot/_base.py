@@ -144,6 +144,37 @@ def _fit(figure: Figure, pad: float = 0.1) -> None:
     figure.set_size_inches(new_width, new_height)
 
 
+def _apart(
+    ax: Axes, anchors: np.ndarray, texts: Sequence[str], away: Sequence[float], fontsize: float
+) -> list[tuple[float, float]]:
+    """Offsets (points) from ``anchors`` (N, 2, data) at which ``texts`` of ``fontsize`` do not
+    overlap each other: each the first free place on rings around its anchor, starting in the
+    direction ``away[k]`` (rad). Call after the limits are set; the offsets hold in any layout
+    that keeps the axes' size."""
+    ax.apply_aspect()
+    figure = cast("Figure", ax.figure)
+    points = ax.transData.transform(np.asarray(anchors, dtype=float)) * 72.0 / figure.dpi
+    height = 1.3 * fontsize
+    placed: list[tuple[float, float, float]] = []  # centre x, centre y, width
+    offsets = []
+    for point, text, angle in zip(points, texts, away, strict=True):
+        width = 0.65 * fontsize * len(text) + 2.0
+        rings = [
+            (radius * np.cos(angle + turn), radius * np.sin(angle + turn))
+            for radius in (9.0, 15.0, 22.0, 30.0)
+            for turn in np.radians([0, 45, -45, 90, -90, 135, -135, 180])
+        ]
+        chosen = rings[-1]
+        for dx, dy in rings:
+            x, y = point[0] + dx, point[1] + dy
+            if all(abs(x - px) >= (width + pw) / 2 or abs(y - py) >= height for px, py, pw in placed):
+                chosen = (dx, dy)
+                break
+        placed.append((point[0] + chosen[0], point[1] + chosen[1], width))
+        offsets.append((float(chosen[0]), float(chosen[1])))
+    return offsets
+
+
 def _legend(ax: Axes, own: bool) -> None:
     """The legend: right of the axes in a figure made here (``own``), the figure then fitted to
     what it draws (:func:`_fit`) so that a plain ``savefig`` shows the legend; in the axes'

@@ -11,6 +11,7 @@ import numpy as np
 
 import basepose
 from basepose.plot._base import (
+    _apart,
     _approach,
     _arrow,
     _axes,
@@ -185,14 +186,16 @@ def choice(
     title: str | None = None,
 ) -> Figure:
     """The candidates of ``solve_best`` from above: every candidate's base pose (gold where it
-    converged, numbered by its rank; a red cross where it did not), each candidate's target and
-    approach, and the chosen one marked: its base footprint, heading (green) and chain.
+    converged, a red cross where it did not), numbered by its index in ``candidates`` (as
+    ``Choice.best`` and ``Choice.ranking`` number them, and the title and legend name the chosen
+    one), each candidate's target and approach, and the chosen one marked: its base footprint,
+    heading (green) and chain.
 
     Args:
         candidates: The candidates given to ``solve_best``.
         result: The ``Choice`` it returned.
         costmap: The (inflated) costmap of the call, drawn free / inflated / obstacle.
-        labels: A label per candidate for the legend of the chosen one; None numbers them.
+        labels: A label per candidate, named after its index for the chosen one.
         ax: Axes to draw into; None makes a figure.
         title: The title; None says which candidate was chosen.
 
@@ -213,12 +216,15 @@ def choice(
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    names = list(labels) if labels is not None else [f"candidate {i}" for i in range(len(candidates))]
-    rank = {index: place for place, index in enumerate(result.ranking)}
+    names = [
+        f"candidate {i}" if labels is None else f"candidate {i} ({labels[i]})" for i in range(len(candidates))
+    ]
+    ranked = set(result.ranking)
     best = result.best_solution
     if result.best is not None and best is not None and best.base_pose is not None:
         _footprint(ax, candidates[result.best].robot, best.base_pose)
     shown = []
+    numbered: list[tuple[int, np.ndarray, str]] = []  # index, base pose, colour
     for i, (candidate, solution) in enumerate(zip(candidates, result.solutions, strict=True)):
         target = candidate.target
         _approach(ax, target, "gold", "")
@@ -228,15 +234,15 @@ def choice(
         pose = solution.base_pose
         shown.append(pose[:2])
         if i == result.best:
-            continue
-        if i in rank:
+            colour = "darkgreen"
+        elif i in ranked:
             _arrow(ax, pose, "gold", ec="0.3", lw=0.4)
-            ax.annotate(
-                str(rank[i] + 1), (pose[0], pose[1]), fontsize=7, xytext=(3, 3), textcoords="offset points"
-            )
+            colour = "black"
         else:
             ax.plot(*pose[:2], "x", color="red", ms=7, mew=1.5)
-    ax.plot([], [], color="gold", lw=3, label="converged candidates (rank)")
+            colour = "red"
+        numbered.append((i, pose, colour))
+    ax.plot([], [], color="gold", lw=3, label="converged (numbered by candidate index)")
     ax.plot([], [], "x", color="red", label="not converged")
     if result.best is not None and best is not None and best.base_pose is not None:
         robot = candidates[result.best].robot
@@ -246,6 +252,23 @@ def choice(
         ax.plot([], [], color="limegreen", lw=3, label=f"chosen: {names[result.best]}")
         _approach(ax, robot.fk(best.q), "limegreen", "")
     _zoom(ax, costmap, np.vstack(shown), 0.8)
+    # Each base pose's index behind it (against its heading), no number over another.
+    if numbered:
+        poses = np.array([pose for _, pose, _ in numbered])
+        texts = [str(i) for i, _, _ in numbered]
+        offsets = _apart(ax, poses[:, :2], texts, list(poses[:, 2] + np.pi), 7.0)
+        for text, pose, (_, _, colour), offset in zip(texts, poses, numbered, offsets, strict=True):
+            ax.annotate(
+                text,
+                (pose[0], pose[1]),
+                xytext=offset,
+                textcoords="offset points",
+                ha="center",
+                va="center",
+                fontsize=7,
+                color=colour,
+                zorder=6,
+            )
     heading = "no candidate converged" if result.best is None else f"chosen: {names[result.best]}"
     ax.set_title(
         title or f"{len(candidates)} candidates, {len(result.ranking)} ranked; {heading}", fontsize=9
