@@ -116,6 +116,44 @@ def test_targets_without_a_free_start_are_marked_not_solved(
     assert placement.free_starts(amigo, room, shifted.targets).tolist() == [False] + [True] * (len(walls) - 1)
 
 
+def test_the_placement_map_zooms_to_its_targets_with_dots_as_wide_as_they_are_apart() -> None:
+    """A 3 x 3 m room in a 20 x 20 m map of unknown cells: the panels show the room and a margin,
+    not the map, and the dots are large enough to see (neighbours 0.1 m apart nearly touch)."""
+    pytest.importorskip("matplotlib")
+    from basepose import plot
+    from basepose.plot.answers import PLACEMENT_MARGIN
+
+    data = np.full((200, 200), -1, dtype=np.int8)
+    data[100:130, 100:130] = 100
+    data[101:129, 101:129] = 0
+    costmap = basepose.Costmap.from_array(data, 0.1, origin=(-10.0, -10.0))
+    walls = placement.wall_targets(costmap, heights=(0.8,))
+    n = len(walls)
+    columns = {
+        "target_x": walls.targets[:, 0, 3],
+        "target_y": walls.targets[:, 1, 3],
+        "target_z": walls.height,
+        "converged": np.arange(n) % 5 != 0,
+        "joint_limit_cost": np.linspace(0.0, 0.5, n),
+    }
+    figure = plot.placement_map(costmap, columns)
+    ax = figure.axes[0]
+    low = np.array([columns["target_x"].min(), columns["target_y"].min()])
+    high = np.array([columns["target_x"].max(), columns["target_y"].max()])
+    assert np.all(high - low < 3.0)
+    pad = max(PLACEMENT_MARGIN, 0.05 * float(np.max(high - low)))
+    np.testing.assert_allclose(ax.get_xlim(), (low[0] - pad, high[0] + pad))
+    np.testing.assert_allclose(ax.get_ylim(), (low[1] - pad, high[1] + pad))
+    dots, crosses = ax.collections[:2]
+    assert len(dots.get_offsets()) + len(crosses.get_offsets()) == n
+    # Neighbours are 0.1 m apart: a dot is most of that wide, as drawn (and at least 3 pt).
+    figure.canvas.draw()
+    per_metre = ax.get_window_extent().width * 72.0 / figure.dpi / float(np.ptp(ax.get_xlim()))
+    diameter = float(np.sqrt(dots.get_sizes()[0]))
+    assert max(3.0, 0.6 * 0.1 * per_metre) <= diameter <= 0.1 * per_metre
+    assert crosses.get_sizes()[0] > dots.get_sizes()[0]
+
+
 def sample_columns() -> dict[str, np.ndarray]:
     return {
         "target_x": np.array([0.5, 1.5]),

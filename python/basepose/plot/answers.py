@@ -103,12 +103,30 @@ def solution(
     return figure
 
 
+#: The margin (m) around the targets of ``placement_map``: at least this, or 5 % of their span.
+PLACEMENT_MARGIN = 0.5
+
+
+def _spacing(points: np.ndarray, sample: int = 400) -> float:
+    """The median distance (m) from a point of ``points`` (N, 2) to its nearest other point, over
+    at most ``sample`` of them (spread evenly); inf for fewer than 2 points."""
+    unique = np.unique(points, axis=0)
+    if len(unique) < 2:
+        return float("inf")
+    picked = unique[np.linspace(0, len(unique) - 1, min(sample, len(unique))).astype(int)]
+    distances = np.hypot(*(picked[:, None, :] - unique[None, :, :]).transpose(2, 0, 1))
+    distances[distances == 0.0] = np.inf
+    return float(np.median(distances.min(axis=1)))
+
+
 def placement_map(
     costmap: basepose.Costmap, columns: dict[str, np.ndarray], title: str = "base placement"
 ) -> Figure:
     """The base-placement map of ``basepose batch``: one panel per target height, the map in grey
     (obstacles black, unknown mid-grey), each wall target a dot coloured by the joint-limit cost
-    of its solution where it converged, a red cross where it did not.
+    of its solution where it converged, a red cross where it did not; zoomed to the targets (a
+    margin of ``PLACEMENT_MARGIN`` or 5 % of their span), the dots as wide as the targets are
+    apart (neighbours just touch).
 
     Args:
         costmap: The map the targets were made from.
@@ -124,7 +142,15 @@ def placement_map(
     plt = _plt()
     heights = np.unique(columns["target_z"])
     extent = costmap.extent
-    aspect = (extent[3] - extent[2]) / max(extent[1] - extent[0], 1e-9)
+    xy = np.column_stack([columns["target_x"], columns["target_y"]])
+    if len(xy):
+        low, high = xy.min(axis=0), xy.max(axis=0)
+        pad = max(PLACEMENT_MARGIN, 0.05 * float(np.max(high - low)))
+        x0, x1 = max(extent[0], low[0] - pad), min(extent[1], high[0] + pad)
+        y0, y1 = max(extent[2], low[1] - pad), min(extent[3], high[1] + pad)
+    else:
+        x0, x1, y0, y1 = extent
+    aspect = (y1 - y0) / max(x1 - x0, 1e-9)
     width = 5.0
     figure, axes = plt.subplots(
         1,
@@ -139,6 +165,8 @@ def placement_map(
     cost = columns["joint_limit_cost"]
     solved_cost = cost[converged]
     vmax = float(solved_cost.max()) if solved_cost.size else 1.0
+    # Points per metre on a panel (about 85 % of its width is the axes).
+    scale = 0.85 * width * 72.0 / max(x1 - x0, 1e-9)
     scatter = None
     for ax, height in zip(axes[0], heights, strict=True):
         ax.imshow(
@@ -152,7 +180,8 @@ def placement_map(
         )
         level = columns["target_z"] == height
         good, bad = level & converged, level & ~converged
-        size = max(2.0, 2000.0 / max(int(level.sum()), 1))
+        # A dot's area (pt^2): as wide as its neighbours are apart, at least 3 pt, at most 9 pt.
+        size = float(np.clip((0.9 * _spacing(xy[level]) * scale) ** 2, 9.0, 81.0))
         scatter = ax.scatter(
             columns["target_x"][good],
             columns["target_y"][good],
@@ -164,8 +193,10 @@ def placement_map(
             linewidths=0,
         )
         ax.scatter(
-            columns["target_x"][bad], columns["target_y"][bad], s=size * 2, c="red", marker="x", lw=0.8
+            columns["target_x"][bad], columns["target_y"][bad], s=size * 1.5, c="red", marker="x", lw=1.0
         )
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
         ax.set_title(f"height {height:.2f} m: {int(good.sum())}/{int(level.sum())} reachable", fontsize=10)
         ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
