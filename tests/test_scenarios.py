@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 import re
 from pathlib import Path
@@ -367,6 +368,34 @@ def test_plot_solution_draws_any_robot_and_refuses_another_robots_solution(tmp_p
     wrong = basepose.solve(pr2, pr2.fk(pr2.mid_configuration()))
     with pytest.raises(basepose.InputError, match="a solution of another robot"):
         plot.solution(basepose.Robot.from_urdf(long_chain_urdf(3), "l3"), wrong)
+
+
+def test_plot_solution_draws_the_scene_it_is_given(tmp_path) -> None:
+    """The deep table's top is no obstacle of the floor map (the base may go under it): with
+    ``scene=`` it is drawn, under the robot's footprint, with a legend entry."""
+    pytest.importorskip("matplotlib")
+    from basepose import plot
+    from basepose.scenarios import collision as collision_scenes
+
+    scene = collision_scenes.deep_table()
+    solution = basepose.solve(
+        scene.robot, scene.target, costmap=scene.costmap, scene=scene.scene, free=scene.free
+    )
+    assert "scene" in inspect.signature(plot.solution).parameters
+    alone = plot.solution(scene.robot, solution, costmap=scene.costmap, target=scene.target).axes[0]
+    figure = plot.solution(
+        scene.robot, solution, costmap=scene.costmap, scene=scene.scene, target=scene.target
+    )
+    ax = figure.axes[0]
+    obstacles = len(scene.scene.shapes())
+    assert len(ax.patches) == len(alone.patches) + obstacles + 1  # and the legend's swatch
+    legend = ax.get_legend()
+    assert legend is not None and "obstacles (scene)" in [t.get_text() for t in legend.get_texts()]
+    drawn = [p for p in ax.patches if p.get_zorder() == 0.5]
+    assert len(drawn) == obstacles
+    footprint = next(p for p in ax.patches if p.get_label() == "base footprint")
+    assert footprint.get_zorder() > 0.5
+    plot.save(figure, tmp_path / "deep_table.png")
 
 
 def long_chain_urdf(links: int) -> str:

@@ -33,6 +33,7 @@ def solution(
     result: basepose.Solution,
     *,
     costmap: basepose.Costmap | None = None,
+    scene: basepose.Scene | None = None,
     target: np.ndarray | None = None,
     start: np.ndarray | None = None,
     ax: Axes | None = None,
@@ -40,13 +41,17 @@ def solution(
 ) -> Figure:
     """Any robot's solution from above: its base footprint and heading at the solved base pose,
     its chain from the root to the tip, the tip's approach direction, the target's (given), the
-    start's base pose (given, or the first row of a recorded trace), on the costmap (given),
-    zoomed to the robot and the target, with a legend and axes in metres.
+    start's base pose (given, or the first row of a recorded trace), on the costmap and among the
+    scene's obstacles (given), zoomed to the robot and the target, with a legend and axes in
+    metres.
 
     Args:
         robot: The robot that was solved.
         result: Its ``Solution``.
         costmap: The (inflated) costmap of the solve, drawn free / inflated / obstacle.
+        scene: The obstacles of the solve (``solve(..., scene=...)``), drawn by their outlines
+            from above, grey, under the robot: furniture that a floor map leaves out (a table
+            top the base may go under) too.
         target: The 4x4 target pose.
         start: The start configuration or base pose; None uses the trace when recorded.
         ax: Axes to draw into; None makes a figure.
@@ -68,6 +73,8 @@ def solution(
     figure, ax = _axes(ax, (7.0, 5.0))
     if costmap is not None:
         _grid(ax, costmap)
+    if scene is not None:
+        _obstacles(ax, scene)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -101,6 +108,19 @@ def solution(
     ax.set_title(title or f"{robot.name} ({robot.tip_link}): {state}", fontsize=9)
     _legend(ax, own)
     return figure
+
+
+def _obstacles(ax: Axes, scene: basepose.Scene) -> None:
+    """The scene's obstacles from above: each shape's outline, grey and translucent, under the
+    robot, with one legend entry."""
+    from matplotlib.patches import Polygon
+
+    from basepose.plot.collision import _outline, shape_points
+
+    for shape in scene.shapes():
+        outline = _outline(shape_points(shape)[:, :2])
+        ax.add_patch(Polygon(outline, closed=True, fc="0.45", ec="0.15", lw=0.6, alpha=0.35, zorder=0.5))
+    ax.fill([], [], fc="0.45", ec="0.15", alpha=0.35, label="obstacles (scene)")
 
 
 #: The margin (m) around the targets of ``placement_map``: at least this, or 5 % of their span.
