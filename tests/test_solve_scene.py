@@ -438,6 +438,93 @@ def test_the_solve_command_finds_the_package_meshes_of_its_scene_in_package_dir(
     assert result["q"] == expected.q.tolist() and result["collision_queries"] == expected.collision_queries
 
 
+@shipped_amigo_warns
+def test_the_solve_command_words_the_collision_margin(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """A converged scene solve is "collision-free" and its closest pair clears the margin; one
+    that ends ``in_collision`` names the pair the final check refused and the margin it is inside
+    (AMIGO without its SRDF: its base in the table), or two of the robot's links overlapping (the
+    PR2 without its SRDF)."""
+    from helpers import contacts_within
+
+    scene_file = tmp_path / "table.yaml"
+    table().to_file(scene_file)
+    scene = basepose.Scene.from_file(scene_file)
+    target = cli_solve._target([float(v) for v in CLI_TARGET])
+    margin = basepose.SolverOptions().collision_margin
+    srdf = basepose.shipped_srdf("amigo")
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", srdf=srdf)
+    expected = basepose.solve(robot, target, scene=scene)
+    assert expected.converged and expected.min_distance is not None and expected.closest_pair is not None
+    assert expected.min_distance >= margin
+    assert cli.main(solve_argv(scene_file, "--srdf", str(srdf))) == 0
+    out = capsys.readouterr().out
+    a, b = expected.closest_pair
+    assert "  amigo/grippoint_left converged, collision-free, " in out
+    assert (
+        f"closest pair     {a} - {b} at {expected.min_distance:.4f} m, clear of the 10 mm collision margin"
+        in out
+    )
+
+    bare = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
+    failed = basepose.solve(bare, target, scene=scene)
+    assert failed.status == "in_collision"
+    a, b, d = min(contacts_within(bare, failed.q, scene, margin), key=lambda c: c[2])
+    assert b in scene
+    assert cli.main(solve_argv(scene_file)) == 1
+    out = capsys.readouterr().out
+    assert "NOT converged (in_collision)" in out and "collision-free" not in out
+    assert f"  NOT a solution: in collision: {a} / {b} at {1e3 * d:.1f} mm, inside the 10 mm margin; " in out
+
+    pr2_table = tmp_path / "pr2_table.yaml"
+    crate = basepose.Scene()
+    crate.add_box(
+        "table", (0.6, 1.0, 0.72), np.array([[1, 0, 0, 1.3], [0, 1, 0, 0], [0, 0, 1, 0.36], [0, 0, 0, 1.0]])
+    )
+    crate.to_file(pr2_table)
+    argv = ["solve", "--urdf", str(basepose.shipped_urdf("pr2")), "--tip", "l_gripper_tool_frame"]
+    argv += ["--target", "1.15", "0.1", "0.85", "0", "0", "0", "1", "--scene", str(pr2_table)]
+    pr2 = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+    failed = basepose.solve(pr2, cli_solve._target([1.15, 0.1, 0.85, 0, 0, 0, 1]), scene=crate)
+    assert failed.status == "in_collision"
+    a, b, d = min(contacts_within(pr2, failed.q, crate, margin), key=lambda c: c[2])
+    assert b not in crate
+    assert cli.main(argv) == 1
+    out = capsys.readouterr().out
+    assert (
+        f"  NOT a solution: in collision: {a} / {b} at {1e3 * d:.1f} mm, two links of the robot overlapping; "
+        in out
+    )
+
+
+@pytest.mark.parametrize("name", ["shelf", "deep_table"])
+def test_the_collision_demo_words_the_margin_of_each_answer(name: str, capsys) -> None:  # type: ignore[no-untyped-def]
+    """The collision-unaware answer at the shelf converges with the forearm 7.5 mm from a board:
+    within the 10 mm margin, not "in collision"; at the deep table the elbow is 1.2 mm inside the
+    table top: in collision, inside the margin. The aware answer is collision-free, its nearest
+    pair clear of the margin."""
+    from basepose.reproduce import collisions
+    from basepose.scenarios import collision as collision_scenes
+
+    run = collisions.run_collision_scene(collision_scenes.COLLISION_SCENES[name]())
+    assert cli.main(["demo", name]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    unaware = next(i for i, line in enumerate(lines) if line.startswith("  unaware "))
+    aware = next(i for i, line in enumerate(lines) if line.startswith("  aware "))
+    assert " converged, " in lines[unaware] and "collision-free" not in lines[unaware]
+    near = run.nearest(run.unaware)
+    assert near is not None and near.obstacle and near.distance < 0.01
+    pair = f"{near.a} / {near.b} at {1e3 * near.distance:.1f} mm"
+    if near.distance >= 0.0:
+        assert lines[unaware + 1] == f"    whole body: within the 10 mm margin: {pair}"
+    else:
+        assert lines[unaware + 1] == f"    whole body: in collision: {pair}, inside the 10 mm margin"
+    assert " converged, collision-free, " in lines[aware]
+    near = run.nearest(run.aware)
+    assert near is not None
+    pair = f"{near.a} / {near.b} at {1e3 * near.distance:.1f} mm"
+    assert lines[aware + 1] == f"    whole body: collision-free: nearest {pair}, clear of the 10 mm margin"
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [

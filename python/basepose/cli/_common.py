@@ -47,8 +47,15 @@ def _pose_text(pose: np.ndarray) -> str:
     return f"x {pose[0]:.3f} m, y {pose[1]:.3f} m, theta {np.degrees(pose[2]):.1f} deg"
 
 
-def _solution_line(label: str, solution: basepose.Solution, seconds: float | None = None) -> str:
-    state = "converged" if solution.converged else f"NOT converged ({solution.status})"
+def _solution_line(
+    label: str, solution: basepose.Solution, seconds: float | None = None, *, scene: bool = False
+) -> str:
+    """One solve in a line; ``scene``: it was solved with a scene, so a converged one is
+    collision-free (every link clear of the obstacles by the collision margin, no two touching)."""
+    if solution.converged:
+        state = "converged, collision-free" if scene else "converged"
+    else:
+        state = f"NOT converged ({solution.status})"
     base = "" if solution.base_pose is None else f", base {_pose_text(solution.base_pose)}"
     if base and not solution.converged:
         base += " (not a solution)"
@@ -60,6 +67,53 @@ def _solution_line(label: str, solution: basepose.Solution, seconds: float | Non
     if seconds is not None:
         line += f", {1e3 * seconds:.2f} ms"
     return line
+
+
+def _mm(distance: float) -> str:
+    return f"{1e3 * distance:.1f} mm"
+
+
+def _refused(
+    robot: basepose.Robot, q: np.ndarray, scene: basepose.Scene | None, margin: float
+) -> list[basepose.Contact]:
+    """The pairs that the final check of a scene solve refuses at ``q``, the deepest first: a link
+    closer than ``margin`` to an obstacle, or two links of the robot touching."""
+    hits = [
+        c for c in robot.collisions(q, scene, margin=margin) if c.distance < (margin if c.obstacle else 0.0)
+    ]
+    return sorted(hits, key=lambda c: c.distance)
+
+
+def _collision_text(
+    refused: list[basepose.Contact],
+    nearest: basepose.Contact | None,
+    margin: float,
+    *,
+    solver: bool = False,
+) -> str:
+    """The whole body against the collision margin, in words: the deepest pair of ``refused``
+    (what :func:`_refused` gives) or, with none, the nearest pair and that it clears the margin.
+    ``solver``: the solve itself refused the pose (status ``in_collision``), so a link inside the
+    margin is "in collision" even where it does not touch; otherwise it is "within the margin".
+
+    ``in collision: a / b at -1.2 mm, inside the 10 mm margin``,
+    ``within the 10 mm margin: a / b at 7.5 mm``,
+    ``collision-free: nearest a / b at 27.6 mm, clear of the 10 mm margin``."""
+    limit = f"{1e3 * margin:g} mm margin"
+    if refused:
+        worst = refused[0]
+        pair = f"{_printable(worst.a)} / {_printable(worst.b)} at {_mm(worst.distance)}"
+        if not worst.obstacle:
+            return f"in collision: {pair}, two links of the robot overlapping"
+        if worst.distance < 0.0 or solver:
+            return f"in collision: {pair}, inside the {limit}"
+        return f"within the {limit}: {pair}"
+    if nearest is None:
+        return "collision-free: no pair in reach"
+    pair = f"{_printable(nearest.a)} / {_printable(nearest.b)} at {_mm(nearest.distance)}"
+    if nearest.obstacle or nearest.distance >= margin:
+        return f"collision-free: nearest {pair}, clear of the {limit}"
+    return f"collision-free: nearest {pair} (two links of the robot, not touching)"
 
 
 def _timed(function: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> tuple[T, float]:

@@ -11,7 +11,15 @@ import numpy as np
 
 import basepose
 from basepose import reproduce, scenarios
-from basepose.cli._common import _pose_text, _printable, _solution_line, _timed, _view_path, _write_view
+from basepose.cli._common import (
+    _collision_text,
+    _pose_text,
+    _printable,
+    _solution_line,
+    _timed,
+    _view_path,
+    _write_view,
+)
 from basepose.reproduce import collisions
 from basepose.scenarios import collision as collision_scenes
 
@@ -25,17 +33,12 @@ def _collision_demo(args: argparse.Namespace) -> int:
     scene = collision_scenes.COLLISION_SCENES[args.scene]()
     print(f"{scene.name} scene (collision-aware solve): {scene.description}")
     run, seconds = _timed(collisions.run_collision_scene, scene)
-    for label, solution in (("unaware", run.unaware), ("aware", run.aware)):
-        print(_solution_line(label, solution))
-        hits = run.colliding(solution)
-        nearest = run.nearest(solution)
-        verdict = "in collision" if hits else "free"
-        pair = (
-            ""
-            if nearest is None
-            else f"; nearest {_printable(nearest.a)} / {_printable(nearest.b)} at {1e3 * nearest.distance:.1f} mm"
-        )
-        print(f"    whole body: {verdict}{pair}")
+    margin = basepose.SolverOptions().collision_margin
+    for label, solution, checked in (("unaware", run.unaware, False), ("aware", run.aware, True)):
+        print(_solution_line(label, solution, scene=checked))
+        refused = run.colliding(solution)
+        text = _collision_text(refused, run.nearest(solution), margin, solver=checked)
+        print(f"    whole body: {text}")
     print(
         f"aware: {run.aware.restarts} restarts, {run.aware.collision_queries} collision queries; "
         f"{1e3 * seconds:.1f} ms for both solves"

@@ -15,7 +15,9 @@ import basepose
 from basepose.cli._common import (
     AXES,
     UsageError,
+    _collision_text,
     _printable,
+    _refused,
     _solution_line,
     _timed,
     _view_path,
@@ -47,15 +49,35 @@ def _target(values: list[float]) -> np.ndarray:
     return target
 
 
-def _closest_text(solution: basepose.Solution) -> str | None:
-    """The nearest pair of a solve with a scene, for the text output; None without a scene."""
-    if solution.min_distance is None or solution.closest_pair is None:
+def _closest_text(solution: basepose.Solution, scene: basepose.Scene | None, margin: float) -> str | None:
+    """The nearest pair of a solve with a scene, for the text output, and, converged, that it
+    clears the collision margin (an obstacle) or does not touch (two links of the robot); None
+    without a scene."""
+    if scene is None or solution.min_distance is None or solution.closest_pair is None:
         return None
     a, b = solution.closest_pair
+    clearance = ""
+    if solution.converged:
+        if b in scene or solution.min_distance >= margin:
+            clearance = f", clear of the {1e3 * margin:g} mm collision margin"
+        else:
+            clearance = ", two links of the robot, not touching"
     return (
-        f"  closest pair     {_printable(a)} - {_printable(b)} at {solution.min_distance:.4f} m "
+        f"  closest pair     {_printable(a)} - {_printable(b)} at {solution.min_distance:.4f} m{clearance} "
         f"({solution.collision_queries} collision queries)"
     )
+
+
+def _failure_text(
+    robot: basepose.Robot, solution: basepose.Solution, scene: basepose.Scene | None, margin: float
+) -> str:
+    """Why a solve is not a solution: its message, or for ``in_collision`` the pair the final
+    check refused, ``in collision: a / b at 7.5 mm, inside the 10 mm margin``."""
+    if solution.status == "in_collision" and scene is not None:
+        refused = _refused(robot, solution.q, scene, margin)
+        if refused:
+            return _collision_text(refused, None, margin, solver=True)
+    return _printable(solution.message)
 
 
 def _footprint_points(values: list[str]) -> np.ndarray:
@@ -156,12 +178,13 @@ def _solve(args: argparse.Namespace) -> int:
             )
         )
     else:
-        print(_solution_line(robot.tip_link, solution, seconds))
-        closest = _closest_text(solution)
+        print(_solution_line(robot.tip_link, solution, seconds, scene=scene is not None))
+        closest = _closest_text(solution, scene, options.collision_margin)
         if closest is not None:
             print(closest)
         if not solution.converged:
-            print(f"  NOT a solution: {_printable(solution.message)}; the closest configuration found:")
+            reason = _failure_text(robot, solution, scene, options.collision_margin)
+            print(f"  NOT a solution: {reason}; the closest configuration found:")
         for name, value in zip(robot.joint_names, solution.q, strict=True):
             print(f"    {_printable(name):28s} {value: .4f}")
     return 0 if solution.converged else 1
@@ -236,7 +259,7 @@ def _solve_best(
             print(f"  {_printable(label)}: {choice.status[i]}: {_printable(choice.messages[i])}")
             continue
         score = f", score {choice.scores[i]:.4g}" if np.isfinite(choice.scores[i]) else ""
-        print(_solution_line(label, solution) + score)
+        print(_solution_line(label, solution, scene=scene is not None) + score)
     total = sum(s.iterations for s in choice.solutions if s is not None)
     best = choice.best_solution
     if choice.best is None or best is None:
