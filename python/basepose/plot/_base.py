@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -122,6 +122,70 @@ def _axes(ax: Axes | None, size: tuple[float, float] = (6.0, 5.0)) -> tuple[Figu
         return ax.figure, ax  # type: ignore[return-value]
     figure, ax = _plt().subplots(figsize=size)
     return figure, ax
+
+
+def _fit(figure: Figure, pad: float = 0.1) -> None:
+    """Resizes ``figure`` to the bounding box of what it draws (plus ``pad`` inches), each axes kept
+    at its place and size in inches: a plain ``figure.savefig(path)`` then holds everything
+    (a legend beside the axes too), as ``savefig(..., bbox_inches="tight")`` would."""
+    box = figure.get_tightbbox(figure.canvas.get_renderer())  # type: ignore[attr-defined]  # inches
+    width, height = figure.get_size_inches()
+    new_width, new_height = box.width + 2 * pad, box.height + 2 * pad
+    for ax in figure.axes:
+        place = ax.get_position(original=True)  # fractions of the figure
+        ax.set_position(
+            (
+                (place.x0 * width - box.x0 + pad) / new_width,
+                (place.y0 * height - box.y0 + pad) / new_height,
+                place.width * width / new_width,
+                place.height * height / new_height,
+            )
+        )
+    figure.set_size_inches(new_width, new_height)
+
+
+def _apart(
+    ax: Axes, anchors: np.ndarray, texts: Sequence[str], away: Sequence[float], fontsize: float
+) -> list[tuple[float, float]]:
+    """Offsets (points) from ``anchors`` (N, 2, data) at which ``texts`` of ``fontsize`` do not
+    overlap each other: each the first free place on rings around its anchor, starting in the
+    direction ``away[k]`` (rad). Call after the limits are set; the offsets hold in any layout
+    that keeps the axes' size."""
+    ax.apply_aspect()
+    figure = cast("Figure", ax.figure)
+    points = ax.transData.transform(np.asarray(anchors, dtype=float)) * 72.0 / figure.dpi
+    height = 1.3 * fontsize
+    placed: list[tuple[float, float, float]] = []  # centre x, centre y, width
+    offsets = []
+    for point, text, angle in zip(points, texts, away, strict=True):
+        width = 0.65 * fontsize * len(text) + 2.0
+        rings = [
+            (radius * np.cos(angle + turn), radius * np.sin(angle + turn))
+            for radius in (9.0, 15.0, 22.0, 30.0)
+            for turn in np.radians([0, 45, -45, 90, -90, 135, -135, 180])
+        ]
+        chosen = rings[-1]
+        for dx, dy in rings:
+            x, y = point[0] + dx, point[1] + dy
+            if all(abs(x - px) >= (width + pw) / 2 or abs(y - py) >= height for px, py, pw in placed):
+                chosen = (dx, dy)
+                break
+        placed.append((point[0] + chosen[0], point[1] + chosen[1], width))
+        offsets.append((float(chosen[0]), float(chosen[1])))
+    return offsets
+
+
+def _legend(ax: Axes, own: bool) -> None:
+    """The legend: right of the axes in a figure made here (``own``), the figure then fitted to
+    what it draws (:func:`_fit`) so that a plain ``savefig`` shows the legend; in the axes'
+    emptiest corner in axes given by the caller, whose figure is theirs to lay out."""
+    if own:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        figure = ax.get_figure()
+        assert figure is not None
+        _fit(cast("Figure", figure))
+    else:
+        ax.legend(fontsize=7, loc="best", framealpha=0.85)
 
 
 def _styles(
