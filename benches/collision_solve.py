@@ -90,7 +90,7 @@ ROBOTS = {
     "tiago": ("tiago.urdf", "hand_grasping_frame", "tiago.srdf"),
 }
 #: AMIGO's right arm, lowered beside the body (at 0 it hangs into the base covers).
-AMIGO_RIGHT_ARM = {"shoulder_pitch_joint_right": -0.6, "elbow_pitch_joint_right": 1.8}
+AMIGO_RIGHT_ARM = {"shoulder_pitch_joint_right": -0.6, "elbow_pitch_joint_right": 1.5}
 
 Box = tuple[str, np.ndarray, np.ndarray]  # name, size, pose
 

@@ -31,11 +31,12 @@ fn typical_grasp() -> Task {
     .expect("a valid target")
 }
 
-/// A target 4 m up: unreachable, so a solve runs exactly `max_iterations` iterations.
+/// A target 1.9 m up: above the arm's reach, though within the tip's height bounds (1.93 m, so
+/// not refused before the first iteration), so a solve runs exactly `max_iterations` iterations.
 fn unreachable() -> Task {
     Task::new(Frame {
         rotation: Matrix3::identity(),
-        translation: Vector3::new(2.0, 0.0, 4.0),
+        translation: Vector3::new(2.0, 0.0, 1.9),
     })
     .expect("a valid target")
 }

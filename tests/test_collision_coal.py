@@ -37,7 +37,7 @@ ROBOTS = {
     "pr2": ("pr2.urdf", "l_gripper_tool_frame", "pr2.srdf", "tuck_right_arm"),
     "amigo": ("amigo.urdf", "amigo/grippoint_left", None, None),
 }
-AMIGO_RIGHT_ARM = {"shoulder_pitch_joint_right": -0.6, "elbow_pitch_joint_right": 1.8}
+AMIGO_RIGHT_ARM = {"shoulder_pitch_joint_right": -0.6, "elbow_pitch_joint_right": 1.5}
 
 
 @dataclass

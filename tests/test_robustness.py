@@ -66,7 +66,7 @@ def test_many_threads_calling_solve_and_solve_many_agree_with_serial_calls(amigo
             np.testing.assert_array_equal(q, reference)
 
 
-def test_a_target_out_of_reach_ends_within_its_budget_not_converged_with_the_best_pose(amigo) -> None:
+def test_a_far_target_is_reached_and_one_out_of_reach_ends_at_once(amigo) -> None:
     target = np.eye(4)
     target[:3, 3] = [50.0, -20.0, 0.8]  # 54 m away: the base drives, the arm cannot help
     solution = basepose.solve(amigo, target, options=basepose.SolverOptions(max_iterations=300))
@@ -74,8 +74,8 @@ def test_a_target_out_of_reach_ends_within_its_budget_not_converged_with_the_bes
     high = target.copy()
     high[2, 3] = 3.0  # 3 m up is beyond AMIGO's reach anywhere
     solution = basepose.solve(amigo, high, options=basepose.SolverOptions(max_iterations=300))
-    assert not solution.converged and solution.iterations <= 300
-    assert np.all(np.isfinite(solution.q)) and solution.position_error < 3.0
+    assert not solution.converged and solution.status == "out_of_reach" and solution.iterations == 0
+    assert np.all(np.isfinite(solution.q)) and np.isfinite(solution.position_error)
 
 
 def test_a_target_at_a_singularity_gives_finite_results(amigo) -> None:

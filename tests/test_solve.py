@@ -92,18 +92,21 @@ def test_solution_fields_agree_with_fk() -> None:
     assert solution.joint_limit_cost == pytest.approx(np.sum(((solution.q - centre) / span) ** 2))
 
 
-def test_an_unreachable_target_returns_the_best_pose_not_converged() -> None:
+def test_a_target_above_every_reachable_height_is_out_of_reach_at_once() -> None:
     robot = load("amigo", "amigo/grippoint_left")
     target = np.eye(4)
     target[:3, 3] = [3.0, 0.0, 4.0]  # 4 m up: out of reach wherever the base goes
     solution = basepose.solve(robot, target, options=basepose.SolverOptions(max_iterations=200))
     assert not solution.converged and solution.status == "out_of_reach"
     assert "height" in solution.message
-    assert solution.iterations <= 200
+    # Known before the first iteration: no base pose brings the tip that high.
+    assert solution.iterations == 0 and solution.restarts == 0
     assert np.all(np.isfinite(solution.q)) and robot.within_limits(solution.q)
-    # The best pose is as close as the arm gets: right under the target, reaching up.
-    assert np.hypot(solution.q[0] - 3.0, solution.q[1]) < 1.0
-    assert solution.position_error < 4.0
+    np.testing.assert_array_equal(solution.q, robot.mid_configuration())
+    # With the height free, the same target is no longer out of reach.
+    free = basepose.solve(robot, target, free="z", options=basepose.SolverOptions(max_iterations=200))
+    assert free.status != "out_of_reach" and free.iterations > 0
+    assert solution.position_error == pytest.approx(np.linalg.norm(target[:3, 3] - robot.fk(solution.q)[:3, 3]))
 
 
 def test_free_axes_in_the_target_frame_leave_the_tool_axis_rotation_free() -> None:

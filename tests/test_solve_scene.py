@@ -628,3 +628,34 @@ def test_solve_shared_base_with_a_scene_converges_only_collision_free(scene_amig
     bare = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left", collision=False)
     with pytest.raises(basepose.UrdfError, match='robot "amigo" has no collision model'):
         basepose.solve_shared_base(bare, [first, second], scene=scene)
+
+
+def test_a_time_limit_stops_a_solve_with_its_best_attempt(scene_amigo: basepose.Robot) -> None:
+    """A solve past its ``time_limit`` returns its best attempt so far with ``time_limit``; each
+    task of a batch has its own limit. (How soon it stops is the benchmarks' business; here the
+    limit is shorter than one collision-aware iteration.)"""
+    target = np.eye(4)
+    target[:3, 3] = [1.0, 0.0, 0.5]  # 20 cm below the table top: every restart is tried
+    unlimited = basepose.solve(scene_amigo, target, scene=table())
+    assert unlimited.status in ("in_collision", "collision_blocked") and unlimited.iterations > 100
+    hurried = basepose.SolverOptions(time_limit=1e-9)
+    stopped = basepose.solve(scene_amigo, target, scene=table(), options=hurried)
+    assert stopped.status == "time_limit" and not stopped.converged
+    assert stopped.iterations <= 2 and stopped.restarts == 0 and "time limit" in stopped.message
+    assert np.isfinite(stopped.q).all() and stopped.min_distance is not None
+    batch = basepose.solve_many(
+        scene_amigo, np.stack([target] * 6), scene=table(), options=hurried, threads=2
+    )
+    assert set(batch.status) == {"time_limit"} and batch.iterations.max() <= 2
+    # A generous limit changes nothing for a solve that ends well within it.
+    above = grasp_over_the_table()
+    relaxed = basepose.SolverOptions(time_limit=60.0)
+    assert solution_fields(
+        basepose.solve(scene_amigo, above, scene=table(), options=relaxed)
+    ) == solution_fields(basepose.solve(scene_amigo, above, scene=table()))
+    assert relaxed.time_limit == 60.0 and basepose.SolverOptions().time_limit is None
+    assert pickle.loads(pickle.dumps(relaxed)) == relaxed
+    assert relaxed.replace(time_limit=None) == basepose.SolverOptions()
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(basepose.InputError, match="time_limit"):
+            basepose.SolverOptions(time_limit=bad)

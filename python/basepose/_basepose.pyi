@@ -703,6 +703,11 @@ class SolverOptions:
         collision_restarts: With a scene, the most restarts (in place of max_restarts); they
             also start the arm from a seeded random posture and move a base that starts in an
             obstacle to the nearest free position.
+        time_limit: The most seconds one solve may take (None: no limit): it then returns its
+            best attempt so far, within the limit plus one iteration, with status
+            ``"time_limit"`` unless that attempt passed the final check. ``solve_many``,
+            ``solve_best`` and the Ray batch apply it to each task. An answer stopped by the
+            clock depends on the machine's speed: not reproducible to the bit as others are.
 
     Raises:
         InputError: An option of the wrong type or out of its range, or an unknown option.
@@ -735,6 +740,7 @@ class SolverOptions:
         collision_damper: float = ...,
         collisions_from_start: bool = ...,
         collision_restarts: int = ...,
+        time_limit: float | None = ...,
     ) -> SolverOptions: ...
     @staticmethod
     def paper() -> SolverOptions:
@@ -774,6 +780,7 @@ class SolverOptions:
         collision_damper: float = ...,
         collisions_from_start: bool = ...,
         collision_restarts: int = ...,
+        time_limit: float | None = ...,
     ) -> SolverOptions:
         """A copy with the given options changed (the same keywords as the constructor).
 
@@ -862,6 +869,9 @@ class SolverOptions:
     @property
     def collision_restarts(self) -> int:
         """With a scene: the most restarts (in place of ``max_restarts``)."""
+    @property
+    def time_limit(self) -> float | None:
+        """The most seconds one solve may take (None: no limit)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
@@ -896,7 +906,8 @@ class Solution:
         (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
         ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
         a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
-        in a ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
+        ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far); in a
+        ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
         ``q`` is where the solve would have started).
         """
     @property

@@ -27,6 +27,7 @@ Status = Literal[
     "collision_blocked",
     "in_collision",
     "no_free_start",
+    "time_limit",
 ]
 
 #: What a baseline search maximises.
@@ -45,7 +46,10 @@ CandidateStatus = Literal[
     "stalled",
     "outside_limits",
     "base_not_free",
+    "collision_blocked",
+    "in_collision",
     "no_free_start",
+    "time_limit",
     "skipped",
 ]
 

@@ -135,6 +135,7 @@ const SOLVER_FIELDS: &[&str] = &[
     "collision_damper",
     "collisions_from_start",
     "collision_restarts",
+    "time_limit",
 ];
 
 /// Sets one field of `SolverOptions` from Python.
@@ -199,6 +200,7 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
         "collision_damper" => o.collision_damper = number(v, name)?,
         "collisions_from_start" => o.collisions_from_start = flag(v, name)?,
         "collision_restarts" => o.collision_restarts = count(v, name, 0, 1000)?,
+        "time_limit" => o.time_limit = if v.is_none() { None } else { Some(number(v, name)?) },
         _ => unreachable!("names are checked against SOLVER_FIELDS"),
     }
     Ok(())
@@ -257,6 +259,11 @@ fn set_solver_field(o: &mut SolverOptions, name: &str, v: &Bound<'_, PyAny>) -> 
 ///     collision_restarts: With a scene, the most restarts (in place of max_restarts); they
 ///         also start the arm from a seeded random posture and move a base that starts in an
 ///         obstacle to the nearest free position.
+///     time_limit: The most seconds one solve may take (None: no limit): it then returns its
+///         best attempt so far, within the limit plus one iteration, with status
+///         ``"time_limit"`` unless that attempt passed the final check. ``solve_many``,
+///         ``solve_best`` and the Ray batch apply it to each task. An answer stopped by the
+///         clock depends on the machine's speed: not reproducible to the bit as others are.
 ///
 /// Raises:
 ///     InputError: An option of the wrong type or out of its range, or an unknown option.
@@ -320,6 +327,7 @@ impl PySolverOptions {
             "collision_damper" => o.collision_damper.into_bound_py_any(py),
             "collisions_from_start" => o.collisions_from_start.into_bound_py_any(py),
             "collision_restarts" => o.collision_restarts.into_bound_py_any(py),
+            "time_limit" => o.time_limit.into_bound_py_any(py),
             _ => unreachable!("names come from SOLVER_FIELDS"),
         }
     }
@@ -328,7 +336,7 @@ impl PySolverOptions {
 #[pymethods]
 impl PySolverOptions {
     #[new]
-    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=..., collision_restarts=...)")]
+    #[pyo3(signature = (**options), text_signature = "(*, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=..., collision_restarts=..., time_limit=...)")]
     fn new(options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = SolverOptions::default();
         apply(
@@ -362,7 +370,7 @@ impl PySolverOptions {
     ///
     /// Raises:
     ///     InputError: An option of the wrong type or out of its range, or an unknown option.
-    #[pyo3(signature = (**changes), text_signature = "(self, /, *, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=..., collision_restarts=...)")]
+    #[pyo3(signature = (**changes), text_signature = "(self, /, *, weights=..., task_gain=..., dt=..., joint_limit_gain=..., tolerance=..., bisection_tolerance=..., max_iterations=..., max_restarts=..., max_linear_error=..., max_angular_error=..., max_joint_step=..., null_space_fade=..., literal_joint_limit_term=..., twist_swing_error=..., lock_joints_at_limits=..., slide_along_obstacles=..., record=..., move_out_of_obstacle=..., activation_distance=..., collision_gain=..., collision_margin=..., self_collision=..., collision_damper=..., collisions_from_start=..., collision_restarts=..., time_limit=...)")]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = self.inner.clone();
         apply(
@@ -529,6 +537,12 @@ impl PySolverOptions {
     #[getter]
     fn collision_restarts(&self) -> usize {
         self.inner.collision_restarts
+    }
+
+    /// The most seconds one solve may take (None: no limit).
+    #[getter]
+    fn time_limit(&self) -> Option<f64> {
+        self.inner.time_limit
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {

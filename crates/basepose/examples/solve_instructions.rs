@@ -1,6 +1,6 @@
 //! Solves of the solver bench without a scene for an instruction count: the typical AMIGO grasp
 //! (a can 1.5 m ahead at table height, from mid-range, default options) or 100 iterations on an
-//! unreachable target 4 m up (no restarts), `solves` times in [`measured`], the function to
+//! unreachable target 1.9 m up (above the arm's reach, within the tip's height bounds; no restarts), `solves` times in [`measured`], the function to
 //! count, after one solve outside it. It prints the iterations of one solve and of all the
 //! measured ones, to compare two builds by (the same counts mean the same iterations).
 //!
@@ -26,7 +26,7 @@ fn main() {
     let robot = Robot::from_urdf_file(urdf, "amigo/grippoint_left", Base::Planar).expect("AMIGO loads");
     let mut target = Frame::identity();
     target.translation = if unreachable {
-        nalgebra::Vector3::new(2.0, 0.0, 4.0)
+        nalgebra::Vector3::new(2.0, 0.0, 1.9)
     } else {
         nalgebra::Vector3::new(1.5, 0.0, 0.8)
     };

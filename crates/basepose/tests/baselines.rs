@@ -325,7 +325,7 @@ fn random_reachable_targets_on_an_open_floor() {
 }
 
 #[test]
-fn an_unreachable_target_gives_no_base_pose_and_every_call_runs_its_budget() {
+fn an_unreachable_target_gives_no_base_pose_and_every_call_ends_at_once() {
     let robot = common::amigo();
     let task = Task::new(Frame {
         rotation: Matrix3::identity(),
@@ -357,10 +357,9 @@ fn an_unreachable_target_gives_no_base_pose_and_every_call_runs_its_budget() {
         assert!(result.q.is_empty() && result.arm_q.is_empty());
         assert_eq!(result.score, f64::NEG_INFINITY);
         assert_eq!(result.converged_ik_calls, 0);
-        assert_eq!(
-            result.ik_iterations,
-            result.ik_calls * baseline_ik_options().max_iterations
-        );
+        // Above every height the tip reaches: each arm solve ends before its first iteration.
+        assert_eq!(result.ik_iterations, 0);
+        assert!(result.ik_calls > 0);
     }
     // A start cell and its 8 neighbours, all invalid: each climb stops at once. The two random
     // start cells may share neighbours (counted once, thanks to the cache).

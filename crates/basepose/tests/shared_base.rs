@@ -267,3 +267,28 @@ fn robots_that_cannot_share_a_base_are_refused_by_name() {
     let err = SharedBase::new(&[], &[], Sharing::Sequential, SolverOptions::default()).unwrap_err();
     assert!(matches!(err, Error::Shape { what: "targets", .. }), "{err:?}");
 }
+
+#[test]
+fn a_time_limit_stops_a_shared_base_solve_with_its_best_attempt() {
+    let robot = amigo();
+    let unreachable = |x: f64| Frame {
+        translation: Vector3::new(x, 0.0, 1.9), // above the arm's reach, within its height bounds
+        ..robot.fk(robot.mid_configuration().as_slice()).unwrap()
+    };
+    let tasks = [
+        Task::new(unreachable(1.0)).unwrap(),
+        Task::new(unreachable(-1.0)).unwrap(),
+    ];
+    let options = SolverOptions {
+        time_limit: Some(1e-9),
+        ..SolverOptions::default()
+    };
+    let shared = SharedBase::new(&[&robot, &robot], &tasks, Sharing::Sequential, options).unwrap();
+    let solution = shared.solve(&shared.default_start().unwrap()).unwrap();
+    assert_eq!(solution.status, basepose::Status::TimeLimit);
+    assert!(
+        solution.iterations <= 1 && solution.restarts == 0,
+        "{}",
+        solution.iterations
+    );
+}

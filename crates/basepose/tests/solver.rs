@@ -429,3 +429,40 @@ fn an_interrupted_batch_reports_the_tasks_it_did_not_start() {
             .all(|r| matches!(r, Ok(s) if s.converged) || matches!(r, Err(Error::Interrupted))));
     });
 }
+
+#[test]
+fn a_time_limit_stops_a_solve_and_a_target_above_every_height_ends_at_once() {
+    let robot = common::amigo();
+    let at = |z: f64| {
+        Task::new(basepose::Frame {
+            rotation: nalgebra::Matrix3::identity(),
+            translation: nalgebra::Vector3::new(2.0, 0.0, z),
+        })
+        .unwrap()
+    };
+    let q0 = robot.mid_configuration();
+    let hurried = SolverOptions {
+        time_limit: Some(1e-9),
+        ..SolverOptions::default()
+    };
+    let stopped = Solver::new(&robot, hurried)
+        .unwrap()
+        .solve(&at(1.9), q0.as_slice())
+        .unwrap();
+    assert_eq!(stopped.status, Status::TimeLimit);
+    assert!(stopped.iterations <= 1 && !stopped.converged);
+    let plain = Solver::new(&robot, SolverOptions::default()).unwrap();
+    assert!(plain.solve(&at(1.9), q0.as_slice()).unwrap().iterations > 100);
+    let high = plain.solve(&at(4.0), q0.as_slice()).unwrap();
+    assert_eq!(
+        (high.status, high.iterations, high.restarts),
+        (Status::OutOfReach, 0, 0)
+    );
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let options = SolverOptions {
+            time_limit: Some(bad),
+            ..SolverOptions::default()
+        };
+        assert!(Solver::new(&robot, options).is_err(), "{bad}");
+    }
+}

@@ -28,10 +28,11 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn allocations_of_a_solve(iterations: usize, free: &[TaskAxis], frame: AxesFrame) -> (usize, usize) {
     let robot = common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar);
-    // 4 m up: unreachable, so the solve runs its whole budget.
+    // 1.9 m up: above the arm's reach but within the tip's height bounds, so the solve runs its
+    // whole budget.
     let target = Frame {
         rotation: Matrix3::identity(),
-        translation: Vector3::new(2.0, 0.0, 4.0),
+        translation: Vector3::new(2.0, 0.0, 1.9),
     };
     let task = Task::new(target).unwrap().with_free(free, frame).unwrap();
     let options = SolverOptions {

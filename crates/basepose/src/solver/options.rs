@@ -106,6 +106,12 @@ pub struct SolverOptions {
     /// more attempts than an open floor does. Its restarts also start the arm from a seeded
     /// random posture, and one in an obstacle moves to the nearest free base position.
     pub collision_restarts: usize,
+    /// The most time one solve may take, in seconds (`None`: no limit). When it runs out, the
+    /// solve returns its best attempt so far (within the limit plus the cost of one iteration),
+    /// with [`Status::TimeLimit`](crate::Status::TimeLimit) unless that attempt passed the final
+    /// check. A solve that stops on its time depends on the machine's speed, so its answer is
+    /// not reproducible to the bit as every other is; leave it `None` where that matters.
+    pub time_limit: Option<f64>,
 }
 
 impl SolverOptions {
@@ -176,6 +182,7 @@ impl Default for SolverOptions {
             collision_damper: 0.5,
             collisions_from_start: false,
             collision_restarts: 48,
+            time_limit: None,
         }
     }
 }
@@ -227,6 +234,15 @@ impl SolverOptions {
             ));
         }
         crate::check::non_negative(&name("collision_gain"), self.collision_gain)?;
+        if let Some(limit) = self.time_limit {
+            if !(limit.is_finite() && limit > 0.0) {
+                return Err(Error::invalid(
+                    name("time_limit"),
+                    limit,
+                    "must be a positive number of seconds (None: no limit)",
+                ));
+            }
+        }
         if !(0.0..=1.0).contains(&self.collision_damper) {
             return Err(Error::invalid(
                 name("collision_damper"),

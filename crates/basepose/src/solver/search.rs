@@ -62,6 +62,10 @@ pub(super) struct Search<'s, 'a> {
     truncated: usize,
     /// Set when the solver's [`Interrupt`] asked to stop.
     interrupted: bool,
+    /// When [`SolverOptions::time_limit`](crate::SolverOptions::time_limit) runs out, and
+    /// whether it has.
+    deadline: Option<std::time::Instant>,
+    timed_out: bool,
     best: DVector<f64>,
     best_error: f64,
     /// Whether `best` is free of collision (preferred over a smaller error in collision).
@@ -101,6 +105,10 @@ impl<'s, 'a> Search<'s, 'a> {
             damped: 0,
             truncated: 0,
             interrupted: false,
+            deadline: solver.options.time_limit.and_then(|limit| {
+                std::time::Instant::now().checked_add(std::time::Duration::from_secs_f64(limit))
+            }),
+            timed_out: false,
             best: DVector::zeros(n),
             best_error: f64::INFINITY,
             best_free: false,
@@ -128,10 +136,16 @@ impl<'s, 'a> Search<'s, 'a> {
     /// error.
     pub(super) fn over_starts(mut self, first: DVector<f64>) -> Result<Solution> {
         let solver = self.solver;
+        if self.out_of_reach() {
+            // No base pose brings the tip to that height: nothing to iterate.
+            self.best = first;
+            self.diagnosis = Status::OutOfReach;
+            return self.finish();
+        }
         let restarts = restarts(solver, self.task, &first, self.free_space);
         let mut starts = std::iter::once(first).chain(restarts).enumerate().peekable();
         while let Some((attempt, start)) = starts.next() {
-            if self.interrupted || self.iterations >= solver.options.max_iterations {
+            if self.interrupted || self.timed_out || self.iterations >= solver.options.max_iterations {
                 break;
             }
             self.restarts = attempt;
@@ -245,6 +259,20 @@ impl<'s, 'a> Search<'s, 'a> {
             {
                 self.interrupted = true;
                 return Ok(false);
+            }
+            if self
+                .deadline
+                .is_some_and(|deadline| std::time::Instant::now() >= deadline)
+            {
+                self.timed_out = true;
+                return Ok(end(
+                    self,
+                    found_best,
+                    false,
+                    attempt_best,
+                    window_start,
+                    repair.is_some(),
+                ));
             }
             attempt_best = attempt_best.min(norm);
             if let Some(spent) = repair {
@@ -413,11 +441,30 @@ impl<'s, 'a> Search<'s, 'a> {
         blocked
     }
 
+    /// Whether the target's height is outside every height the tip reaches
+    /// ([`Robot::tip_height_bounds`](crate::Robot::tip_height_bounds)), with the task's world z
+    /// row constrained.
+    fn out_of_reach(&self) -> bool {
+        let constrained = self.task.constrained();
+        let z_fixed = match self.task.axes_frame() {
+            crate::task::AxesFrame::World => constrained[2],
+            crate::task::AxesFrame::Target => constrained[..3].iter().all(|&c| c),
+        };
+        let z = self.task.target().translation.z;
+        z_fixed
+            && self
+                .solver
+                .robot
+                .tip_height_bounds()
+                .is_some_and(|[low, high]| !(low..=high).contains(&z))
+    }
+
     /// The final check: `converged` only when FK of the best q meets the tolerance, every joint
     /// is within its limits, the base is free and (with a scene) no checked pair is closer than
     /// the collision margin.
     fn finish(mut self) -> Result<Solution> {
         let solver = self.solver;
+        let out_of_reach = self.out_of_reach();
         let mut q = self.best;
         if solver.robot.base() == crate::robot::Base::Planar {
             q[2] = crate::check::wrap_angle(q[2]);
@@ -437,11 +484,12 @@ impl<'s, 'a> Search<'s, 'a> {
         };
         let colliding = verdict.as_ref().is_some_and(|v| v.colliding.is_some());
         let status = if !met_tolerance {
-            match solver.robot.tip_height_bounds() {
-                Some([low, high]) if !(low..=high).contains(&self.task.target().translation.z) => {
-                    Status::OutOfReach
-                }
-                _ => self.diagnosis,
+            if out_of_reach {
+                Status::OutOfReach
+            } else if self.timed_out {
+                Status::TimeLimit
+            } else {
+                self.diagnosis
             }
         } else if !solver.robot.within_limits(q.as_slice()) {
             Status::OutsideLimits

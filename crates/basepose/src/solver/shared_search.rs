@@ -65,7 +65,7 @@ impl SharedBase<'_> {
         // The first configuration that reached every target in collision, with its error.
         let mut reached_in_collision: Option<(DVector<f64>, f64)> = None;
         for (attempt, start) in std::iter::once(first).chain(restarts).enumerate() {
-            if search.interrupted || search.iterations >= self.options.max_iterations {
+            if search.interrupted || search.timed_out || search.iterations >= self.options.max_iterations {
                 break;
             }
             search.restarts = attempt;
@@ -202,6 +202,10 @@ struct StackedSearch<'s, 'a> {
     damped: usize,
     truncated: usize,
     interrupted: bool,
+    /// When [`SolverOptions::time_limit`](crate::SolverOptions::time_limit) runs out, and
+    /// whether it has.
+    deadline: Option<std::time::Instant>,
+    timed_out: bool,
     best: DVector<f64>,
     best_error: f64,
     diagnosis: Status,
@@ -232,6 +236,10 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
             damped: 0,
             truncated: 0,
             interrupted: false,
+            deadline: shared.options.time_limit.and_then(|limit| {
+                std::time::Instant::now().checked_add(std::time::Duration::from_secs_f64(limit))
+            }),
+            timed_out: false,
             best: DVector::zeros(n),
             best_error: f64::INFINITY,
             diagnosis: Status::MaxIterations,
@@ -298,6 +306,13 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
             {
                 self.interrupted = true;
                 return false;
+            }
+            if self
+                .deadline
+                .is_some_and(|deadline| std::time::Instant::now() >= deadline)
+            {
+                self.timed_out = true;
+                return end(self, found_best, false, attempt_best, window_start);
             }
             attempt_best = attempt_best.min(norm);
             since_window += 1;
@@ -415,6 +430,8 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
         let status = if !reached.iter().all(|&r| r) {
             if out_of_reach {
                 Status::OutOfReach
+            } else if self.timed_out {
+                Status::TimeLimit
             } else {
                 self.diagnosis
             }

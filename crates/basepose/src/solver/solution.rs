@@ -41,6 +41,9 @@ pub enum Status {
     /// or the given start's base is in an obstacle. Nothing was solved; `q` is where the solve
     /// would have started ([`Solver::unstarted`](crate::Solver::unstarted)).
     NoFreeStart,
+    /// [`SolverOptions::time_limit`](crate::SolverOptions::time_limit) ran out before the pose
+    /// was reached: the best attempt so far.
+    TimeLimit,
 }
 
 /// How many of an attempt's last iterations [`Status`] is diagnosed from.
@@ -62,11 +65,12 @@ impl Status {
             Status::CollisionBlocked => "collision_blocked",
             Status::InCollision => "in_collision",
             Status::NoFreeStart => "no_free_start",
+            Status::TimeLimit => "time_limit",
         }
     }
 
     /// Every status, in declaration order.
-    pub const ALL: [Status; 11] = [
+    pub const ALL: [Status; 12] = [
         Status::Converged,
         Status::MaxIterations,
         Status::OutOfReach,
@@ -78,6 +82,7 @@ impl Status {
         Status::CollisionBlocked,
         Status::InCollision,
         Status::NoFreeStart,
+        Status::TimeLimit,
     ];
 
     /// What the status means, in a sentence for a person.
@@ -93,6 +98,7 @@ impl Status {
             Status::BaseNotFree => "the best configuration puts the base where the costmap does not allow it",
             Status::CollisionBlocked => "obstacles or the robot's own links held the step back: no collision-free way to the target was found",
             Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
+            Status::TimeLimit => "the time limit ran out before the pose was reached (the best attempt so far)",
             Status::NoFreeStart => "no start was free: no base pose around the target is free on the costmap, or the given start's base is in an obstacle (nothing was solved)",
         }
     }
