@@ -78,7 +78,7 @@ def test_files_and_pickles_round_trip(scene: basepose.Scene, tmp_path: Path) -> 
     (tmp_path / "cube.obj").write_text(CUBE_OBJ)
     assert basepose.Scene.from_yaml(relative, base_dir=tmp_path).names == ["box"]
     with pytest.raises(basepose.InputError, match="malformed scene"):
-        basepose.Scene.from_yaml("objects: [{id: x, primitives: [{type: cone, dimensions: [1, 1]}]}]")
+        basepose.Scene.from_yaml("objects: [{id: x, primitives: [{type: torus, dimensions: [1, 1]}]}]")
 
 
 def test_the_costmap_is_the_floor_footprint_and_combines_with_a_map(scene: basepose.Scene) -> None:

@@ -4,7 +4,7 @@ The docstrings here are those of the native objects (``help()`` shows the same t
 written by ``tools/stub_docs.py`` from the Rust doc comments and a test checks that they agree.
 """
 
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from os import PathLike
 from typing import Any, Literal, final, overload
 
@@ -584,20 +584,41 @@ class Scene:
     def remove(self, name: str) -> bool:
         """Removes the obstacle ``name``; returns whether there was one."""
     @staticmethod
-    def from_file(path: _Path, *, package_dirs: Sequence[_Path] | None = ()) -> Scene:
+    def from_file(
+        path: _Path,
+        *,
+        package_dirs: Sequence[_Path] | None = (),
+        frames: Mapping[str, _ArrayLike] | None = None,
+    ) -> Scene:
         """Reads a scene file: YAML after ``moveit_msgs/CollisionObject`` (``frame_id`` and
         ``objects``, each with ``id``, ``primitives`` and ``primitive_poses``, ``meshes`` and
         ``mesh_poses``; see the Rust docs of ``basepose::Scene``). Mesh paths are relative to
         the file's folder; ``package://`` URIs are looked for in ``package_dirs``, then
         ``ROS_PACKAGE_PATH``.
 
+        A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too: the
+        ``world.collision_objects`` (primitives including cones, meshes by ``resource`` or inline
+        ``vertices`` and ``triangles``), placed in their ``header.frame_id`` through
+        ``fixed_frame_transforms``; the robot state, the allowed collision matrix and the octomap
+        are not read.
+
+        ``frames`` maps a frame's name to its 4x4 pose in the map frame: objects in that frame
+        are placed by it, and the scene is then in ``map``. An object in a frame that is neither
+        the scene's nor known is an ``InputError`` naming the frame, and a solve with a costmap
+        refuses a scene in another frame than ``map``.
+
         Raises:
             FileReadError: The file or a mesh is missing or unreadable.
-            InputError: Text that does not follow the format, or a bad obstacle (named).
+            InputError: Text that does not follow the format, a bad obstacle (named), or an
+                object in an unknown frame.
         """
     @staticmethod
     def from_yaml(
-        text: str, *, base_dir: _Path | None = None, package_dirs: Sequence[_Path] | None = ()
+        text: str,
+        *,
+        base_dir: _Path | None = None,
+        package_dirs: Sequence[_Path] | None = (),
+        frames: Mapping[str, _ArrayLike] | None = None,
     ) -> Scene:
         """A scene from YAML text (the format of ``Scene.from_file``); relative mesh paths are
         taken from ``base_dir`` (default: the working directory).

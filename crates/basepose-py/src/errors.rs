@@ -180,7 +180,8 @@ impl Class {
             Error::LinkMesh { .. } => Class::FileReadError,
             Error::JointNotFound { .. }
             | Error::InvalidJointPosition { .. }
-            | Error::OffChainOverlap { .. } => Class::InputError,
+            | Error::OffChainOverlap { .. }
+            | Error::SceneFrame { .. } => Class::InputError,
             Error::Shape { .. }
             | Error::NonFinite { .. }
             | Error::InvalidValue { .. }

@@ -50,6 +50,31 @@ fn obstacle_pose(value: &Bound<'_, PyAny>, name: &str) -> PyResult<nalgebra::Iso
     Ok(pose(value, &format!("the pose of obstacle {name:?}"))?.to_isometry())
 }
 
+/// `frames=`: a dict of frame names to 4x4 poses in the map frame.
+fn frame_poses(frames: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, nalgebra::Isometry3<f64>)>> {
+    let Some(frames) = frames.filter(|f| !f.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let dict = frames.cast::<pyo3::types::PyDict>().map_err(|_| {
+        crate::errors::input_error(format!(
+            "frames must be a dict of frame names to 4x4 poses, got {}",
+            crate::convert::repr(frames)
+        ))
+    })?;
+    dict.iter()
+        .map(|(name, value)| {
+            let name: String = name.extract().map_err(|_| {
+                crate::errors::input_error(format!(
+                    "frames' keys must be frame names (str), got {}",
+                    crate::convert::repr(&name)
+                ))
+            })?;
+            let at = pose(&value, &format!("frames[{name:?}]"))?.to_isometry();
+            Ok((name, at))
+        })
+        .collect()
+}
+
 fn resolver(package_dirs: Option<&Bound<'_, PyAny>>) -> PyResult<UriResolver> {
     Ok(UriResolver::new().with_package_dirs(folders(package_dirs, "package_dirs")?))
 }
@@ -156,14 +181,32 @@ impl PyScene {
     /// the file's folder; ``package://`` URIs are looked for in ``package_dirs``, then
     /// ``ROS_PACKAGE_PATH``.
     ///
+    /// A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too: the
+    /// ``world.collision_objects`` (primitives including cones, meshes by ``resource`` or inline
+    /// ``vertices`` and ``triangles``), placed in their ``header.frame_id`` through
+    /// ``fixed_frame_transforms``; the robot state, the allowed collision matrix and the octomap
+    /// are not read.
+    ///
+    /// ``frames`` maps a frame's name to its 4x4 pose in the map frame: objects in that frame
+    /// are placed by it, and the scene is then in ``map``. An object in a frame that is neither
+    /// the scene's nor known is an ``InputError`` naming the frame, and a solve with a costmap
+    /// refuses a scene in another frame than ``map``.
+    ///
     /// Raises:
     ///     FileReadError: The file or a mesh is missing or unreadable.
-    ///     InputError: Text that does not follow the format, or a bad obstacle (named).
+    ///     InputError: Text that does not follow the format, a bad obstacle (named), or an
+    ///         object in an unknown frame.
     #[staticmethod]
-    #[pyo3(signature = (path, *, package_dirs = None), text_signature = "(path, *, package_dirs=())")]
-    fn from_file(py: Python<'_>, path: PathBuf, package_dirs: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    #[pyo3(signature = (path, *, package_dirs = None, frames = None), text_signature = "(path, *, package_dirs=(), frames=None)")]
+    fn from_file(
+        py: Python<'_>,
+        path: PathBuf,
+        package_dirs: Option<&Bound<'_, PyAny>>,
+        frames: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let resolver = resolver(package_dirs)?;
-        let scene = py.detach(|| guarded(|| Scene::from_file_with(&path, resolver)))?;
+        let frames = frame_poses(frames)?;
+        let scene = py.detach(|| guarded(|| Scene::from_file_in_frames(&path, resolver, &frames)))?;
         Ok(PyScene {
             inner: Arc::new(scene),
         })
@@ -176,18 +219,20 @@ impl PyScene {
     ///     FileReadError: A mesh is missing or unreadable.
     ///     InputError: As ``Scene.from_file``.
     #[staticmethod]
-    #[pyo3(signature = (text, *, base_dir = None, package_dirs = None), text_signature = "(text, *, base_dir=None, package_dirs=())")]
+    #[pyo3(signature = (text, *, base_dir = None, package_dirs = None, frames = None), text_signature = "(text, *, base_dir=None, package_dirs=(), frames=None)")]
     fn from_yaml(
         py: Python<'_>,
         text: &str,
         base_dir: Option<PathBuf>,
         package_dirs: Option<&Bound<'_, PyAny>>,
+        frames: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut resolver = resolver(package_dirs)?;
         if let Some(dir) = base_dir {
             resolver = resolver.with_base_dir(dir);
         }
-        let scene = py.detach(|| guarded(|| Scene::from_yaml_str(text, &resolver)))?;
+        let frames = frame_poses(frames)?;
+        let scene = py.detach(|| guarded(|| Scene::from_yaml_str_in_frames(text, &resolver, &frames)))?;
         Ok(PyScene {
             inner: Arc::new(scene),
         })

@@ -340,6 +340,14 @@ pub enum Error {
         message: String,
     },
 
+    /// A scene in another frame than the costmap's (`map`) given to one solve: its poses would
+    /// be taken as map poses.
+    #[error("the scene is in frame {frame:?}, but the costmap (and the base pose) is in \"map\"; place its objects in the map frame when reading it (frames={{{frame:?}: pose of {frame} in map}})")]
+    SceneFrame {
+        /// The scene's frame.
+        frame: String,
+    },
+
     /// The positions given to joints off the chain put two links of one body into each other
     /// that do not overlap at the model's default positions: every configuration would be in
     /// collision, and the pair is not dropped silently.

@@ -36,15 +36,37 @@
 //!
 //! The mapping onto the message, and where it differs:
 //! - `dimensions` follow `shape_msgs/SolidPrimitive`: box `[x, y, z]`, sphere `[radius]`, cylinder
-//!   `[height, radius]`. `capsule` is not in the message; it takes `[height, radius]` like the
-//!   cylinder, `height` being its cylindrical part. Cones are refused (basepose has no cone).
+//!   and cone `[height, radius]` (a cone's box centred on its frame, its tip up +z). `capsule` is
+//!   not in the message; it takes `[height, radius]` like the cylinder, `height` being its
+//!   cylindrical part. A cone is held as the convex hull of its tip and a 32-sided polygon around
+//!   its base (never smaller than the cone).
 //! - A mesh names a file (`resource`, as a URDF `<mesh filename>`: a path, `package://` or
-//!   `file://`, see [`UriResolver`]) and a `scale`, instead of `shape_msgs/Mesh`'s inline
-//!   triangles; the obstacle is the mesh's convex hull.
-//! - `header: {frame_id: ..}` may be given per object but must name the file's `frame_id`
-//!   (default `map`): there is no transform tree to move objects between frames. `operation`
-//!   must be `ADD` (or 0) if present; `type`, `subframe_names` and `subframe_poses` are accepted
-//!   and ignored; `planes` must be empty (a plane is unbounded). Any other key is an error.
+//!   `file://`, see [`UriResolver`]) and a `scale`, or is given inline as `shape_msgs/Mesh` is
+//!   (`vertices: [{x, y, z}, ...]` and `triangles: [{vertex_indices: [a, b, c]}, ...]`, or plain
+//!   lists); the obstacle is the mesh's convex hull.
+//! - `operation` must be `ADD` (or 0) if present; `type`, `subframe_names` and `subframe_poses`
+//!   are accepted and ignored; `planes` must be empty (a plane is unbounded). Any other key is an
+//!   error.
+//!
+//! # PlanningScene files and frames
+//!
+//! A `moveit_msgs/PlanningScene` as MoveIt writes it (a document with `world`, `name`,
+//! `robot_state`, `fixed_frame_transforms`, `is_diff`, ...) is read too: its
+//! `world.collision_objects` are the objects; `fixed_frame_transforms` (`header.frame_id`, the
+//! parent, `child_frame_id` and `transform: {translation, rotation}`) place frames in others;
+//! `robot_state`, `allowed_collision_matrix`, `link_padding`, `link_scale`, `object_colors` and
+//! `world.octomap` are accepted and not read.
+//!
+//! Each object is in its `header.frame_id` (default: the file's `frame_id`, else `map`). The
+//! scene's frame is the file's `frame_id` (default `map`); with `frames`
+//! ([`Scene::from_file_in_frames`]: each frame's name and its pose in the map frame) it is `map`,
+//! and objects in a given frame are placed by its pose. An object in a frame that is neither the
+//! scene's, nor given, nor reached from those through `fixed_frame_transforms`, is an error
+//! naming the frame. A solve with a costmap refuses a scene in another frame than `map`
+//! ([`Error::SceneFrame`](crate::Error::SceneFrame)).
+//!
+//! # Limits
+//!
 //! - Every part's pose (the object's `pose` times the part's) must lie within
 //!   [`MAX_COORDINATE`] (1e6 m) of the origin.
 //! - Orientations are taken as written when their norm is within 4 ulps of 1 (so that a file
@@ -54,9 +76,10 @@
 //! - YAML anchors and aliases (`&a`, `*a`) are refused, since they allow a small file to expand
 //!   exponentially, and so is nesting deeper than 64 levels.
 //!
-//! [`Scene::to_file`] writes the same format back: one object per obstacle, primitives before
-//! meshes, `package://` resources as they were given and other mesh paths relative to the
-//! written file's folder when beneath it (absolute otherwise).
+//! [`Scene::to_file`] writes the first format back, in the scene's frame: one object per obstacle,
+//! primitives before meshes, cones and inline meshes as they were given, `package://` resources
+//! as they were given and other mesh paths relative to the written file's folder when beneath it
+//! (absolute otherwise).
 
 mod costmap;
 mod read;
@@ -79,6 +102,21 @@ pub struct Part {
     pose: Isometry3<f64>,
     /// The `package://` URI a mesh was named by, written back as it was.
     uri: Option<String>,
+    /// What the file gave where the shape is a hull made of it (a cone, an inline mesh), so
+    /// that it is written back as it was.
+    given: Option<std::sync::Arc<Given>>,
+}
+
+/// A part's shape as a scene file gave it, where basepose holds a convex hull made from it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Given {
+    /// A `cone` primitive: its height and base radius.
+    Cone { height: f64, radius: f64 },
+    /// A `shape_msgs/Mesh` written inline: its vertices and triangles.
+    Mesh {
+        vertices: Vec<[f64; 3]>,
+        triangles: Vec<[u32; 3]>,
+    },
 }
 
 impl Part {
@@ -96,6 +134,7 @@ impl Part {
             shape,
             pose,
             uri: None,
+            given: None,
         })
     }
 
@@ -378,6 +417,21 @@ impl Scene {
     /// # Errors
     /// As [`Scene::from_file`].
     pub fn from_file_with(path: impl AsRef<Path>, resolver: UriResolver) -> Result<Self> {
+        Self::from_file_in_frames(path, resolver, &[])
+    }
+
+    /// [`Scene::from_file_with`], placing the objects given in other frames by `frames`: each
+    /// a frame's name and its pose in the map frame (see "Frames" in the module docs). With
+    /// `frames`, the scene is in the map frame.
+    ///
+    /// # Errors
+    /// As [`Scene::from_file`]; [`Error::SceneFile`] for an object in a frame that is neither
+    /// the scene's nor in `frames` or the file's `fixed_frame_transforms`.
+    pub fn from_file_in_frames(
+        path: impl AsRef<Path>,
+        resolver: UriResolver,
+        frames: &[(String, Isometry3<f64>)],
+    ) -> Result<Self> {
         let path = path.as_ref();
         let text = crate::file::read_text(path, crate::file::MAX_YAML_BYTES)?;
         let folder = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
@@ -385,6 +439,7 @@ impl Scene {
             &text,
             &path.display().to_string(),
             &resolver.with_base_dir(folder),
+            frames,
         )
     }
 
@@ -394,7 +449,19 @@ impl Scene {
     /// # Errors
     /// As [`Scene::from_file`], the origin in messages being `<string>`.
     pub fn from_yaml_str(text: &str, resolver: &UriResolver) -> Result<Self> {
-        read::read(text, "<string>", resolver)
+        read::read(text, "<string>", resolver, &[])
+    }
+
+    /// [`Scene::from_yaml_str`] with `frames`, as [`Scene::from_file_in_frames`].
+    ///
+    /// # Errors
+    /// As [`Scene::from_file_in_frames`].
+    pub fn from_yaml_str_in_frames(
+        text: &str,
+        resolver: &UriResolver,
+        frames: &[(String, Isometry3<f64>)],
+    ) -> Result<Self> {
+        read::read(text, "<string>", resolver, frames)
     }
 
     /// The scene as YAML in the format of the module docs, mesh paths absolute (or as the

@@ -1,11 +1,11 @@
 //! Reading scene files (the format is in the module docs of `scene`).
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
 use yaml_rust2::Yaml;
 
-use super::{obstacle_error, Part, Scene};
+use super::{obstacle_error, Given, Part, Scene};
 use crate::error::{Error, Num, Result};
-use crate::geometry::{Shape, UriResolver};
+use crate::geometry::{ConvexHull, Shape, UriResolver};
 use crate::yaml::describe;
 
 /// How far from 1 the norm of a quaternion that was normalised before may be: within it the
@@ -56,7 +56,27 @@ impl<'a> At<'a> {
     }
 }
 
-pub(super) fn read(text: &str, origin: &str, resolver: &UriResolver) -> Result<Scene> {
+/// The top-level keys of a `moveit_msgs/PlanningScene` (any of them but `frame_id` and
+/// `objects` makes the document one).
+const PLANNING_SCENE_KEYS: &[&str] = &[
+    "name",
+    "robot_state",
+    "robot_model_name",
+    "fixed_frame_transforms",
+    "allowed_collision_matrix",
+    "link_padding",
+    "link_scale",
+    "object_colors",
+    "world",
+    "is_diff",
+];
+
+pub(super) fn read(
+    text: &str,
+    origin: &str,
+    resolver: &UriResolver,
+    frames: &[(String, Isometry3<f64>)],
+) -> Result<Scene> {
     let at = At {
         origin,
         path: String::new(),
@@ -68,21 +88,117 @@ pub(super) fn read(text: &str, origin: &str, resolver: &UriResolver) -> Result<S
         [doc] => doc,
         _ => return Err(at.error(format!("it holds {} YAML documents, not one", docs.len()))),
     };
-    let top = mapping(doc, &at, &["frame_id", "objects"])?;
-    if let Some(value) = get(top, "frame_id") {
-        scene.set_frame_id(string(value, &at.join("frame_id"))?);
-    }
-    let frame = scene.frame_id().to_string();
-    let objects = match get(top, "objects") {
-        None => return Ok(scene),
-        Some(value) => list(value, &at.join("objects"))?,
+    let planning_scene =
+        matches!(doc, Yaml::Hash(map) if PLANNING_SCENE_KEYS.iter().any(|k| get(map, k).is_some()));
+    let (file_frame, objects, objects_at, transforms) = if planning_scene {
+        let top = mapping(doc, &at, PLANNING_SCENE_KEYS)?;
+        let world_at = at.join("world");
+        let objects = match get(top, "world") {
+            Some(world) => optional_list(
+                mapping(world, &world_at, &["collision_objects", "octomap"])?,
+                "collision_objects",
+                &world_at,
+            )?,
+            None => &[],
+        };
+        let transforms_at = at.join("fixed_frame_transforms");
+        let transforms = optional_list(top, "fixed_frame_transforms", &at)?
+            .iter()
+            .enumerate()
+            .map(|(i, t)| read_transform(t, &transforms_at.index(i)))
+            .collect::<Result<Vec<_>>>()?;
+        (None, objects, world_at.join("collision_objects"), transforms)
+    } else {
+        let top = mapping(doc, &at, &["frame_id", "objects"])?;
+        let file_frame = match get(top, "frame_id") {
+            Some(value) => Some(string(value, &at.join("frame_id"))?.to_string()),
+            None => None,
+        };
+        let objects = match get(top, "objects") {
+            None => &[][..],
+            Some(value) => list(value, &at.join("objects"))?,
+        };
+        (file_frame, objects, at.join("objects"), Vec::new())
     };
+    // With frames, everything is placed in the map frame; without, the file's frame is the
+    // scene's.
+    let scene_frame = match (&file_frame, frames.is_empty()) {
+        (Some(frame), true) => frame.clone(),
+        _ => "map".to_string(),
+    };
+    scene.set_frame_id(&scene_frame);
+    let known = known_frames(&scene_frame, frames, &transforms);
+    let default_frame = file_frame.unwrap_or_else(|| scene_frame.clone());
     for (i, object) in objects.iter().enumerate() {
-        let at = at.join("objects").index(i);
-        let (name, parts) = read_object(object, &at, &frame, resolver)?;
+        let at = objects_at.index(i);
+        let (name, parts) = read_object(object, &at, &default_frame, &known, resolver)?;
         scene.add_obstacle(&name, parts)?;
     }
     Ok(scene)
+}
+
+/// Every frame whose pose in the scene's frame is known: the scene's own, those given, and
+/// those the file's fixed transforms reach from them (a frame given wins over a transform).
+fn known_frames(
+    scene: &str,
+    given: &[(String, Isometry3<f64>)],
+    transforms: &[(String, String, Isometry3<f64>)],
+) -> Vec<(String, Isometry3<f64>)> {
+    let mut known: Vec<(String, Isometry3<f64>)> = vec![(scene.to_string(), Isometry3::identity())];
+    for (name, pose) in given {
+        if !known.iter().any(|(k, _)| k == name) {
+            known.push((name.clone(), *pose));
+        }
+    }
+    loop {
+        let before = known.len();
+        for (parent, child, transform) in transforms {
+            let parent_pose = known.iter().find(|(k, _)| k == parent).map(|(_, p)| *p);
+            if let Some(pose) = parent_pose.filter(|_| !known.iter().any(|(k, _)| k == child)) {
+                known.push((child.clone(), pose * transform));
+            }
+        }
+        if known.len() == before {
+            return known;
+        }
+    }
+}
+
+/// A `geometry_msgs/TransformStamped`: (parent frame, child frame, the child's pose in the
+/// parent).
+fn read_transform(value: &Yaml, at: &At) -> Result<(String, String, Isometry3<f64>)> {
+    let fields = mapping(value, at, &["header", "child_frame_id", "transform"])?;
+    let parent = match get(fields, "header") {
+        Some(header) => {
+            let header_at = at.join("header");
+            let header = mapping(header, &header_at, &["frame_id", "stamp", "seq"])?;
+            match get(header, "frame_id") {
+                Some(id) => string(id, &header_at.join("frame_id"))?.to_string(),
+                None => return Err(header_at.error("the transform's header has no frame_id")),
+            }
+        }
+        None => return Err(at.error("the transform has no header (its parent frame)")),
+    };
+    let child = match get(fields, "child_frame_id") {
+        Some(id) => string(id, &at.join("child_frame_id"))?.to_string(),
+        None => return Err(at.error("the transform has no child_frame_id")),
+    };
+    let transform_at = at.join("transform");
+    let pose = match get(fields, "transform") {
+        Some(t) => {
+            let t = mapping(t, &transform_at, &["translation", "rotation"])?;
+            let mut as_pose = yaml_rust2::yaml::Hash::new();
+            if let Some(v) = get(t, "translation") {
+                as_pose.insert(Yaml::String("position".into()), v.clone());
+            }
+            if let Some(v) = get(t, "rotation") {
+                as_pose.insert(Yaml::String("orientation".into()), v.clone());
+            }
+            read_pose(&Yaml::Hash(as_pose), &transform_at)?
+        }
+        None => Isometry3::identity(),
+    };
+    Ok((parent, child, pose))
 }
 
 const OBJECT_KEYS: &[&str] = &[
@@ -101,7 +217,13 @@ const OBJECT_KEYS: &[&str] = &[
     "subframe_poses",
 ];
 
-fn read_object(object: &Yaml, at: &At, frame: &str, resolver: &UriResolver) -> Result<(String, Vec<Part>)> {
+fn read_object(
+    object: &Yaml,
+    at: &At,
+    frame: &str,
+    known: &[(String, Isometry3<f64>)],
+    resolver: &UriResolver,
+) -> Result<(String, Vec<Part>)> {
     let keys = mapping(object, at, OBJECT_KEYS)?;
     let name = match get(keys, "id") {
         Some(id) => string(id, &at.join("id"))?.to_string(),
@@ -111,18 +233,28 @@ fn read_object(object: &Yaml, at: &At, frame: &str, resolver: &UriResolver) -> R
         origin: at.origin,
         path: format!("{} (id {name:?})", at.path),
     };
+    let mut object_frame = frame.to_string();
+    let header_at = at.join("header");
     if let Some(header) = get(keys, "header") {
-        let header_at = at.join("header");
         let fields = mapping(header, &header_at, &["frame_id", "stamp", "seq"])?;
         if let Some(id) = get(fields, "frame_id") {
             let id = string(id, &header_at.join("frame_id"))?;
-            if id != frame && !id.is_empty() {
-                return Err(header_at.error(format!(
-                    "frame_id is {id:?}, but the scene is in {frame:?}; basepose does not transform between frames"
-                )));
+            if !id.is_empty() {
+                object_frame = id.to_string();
             }
         }
     }
+    let Some(in_scene) = known
+        .iter()
+        .find(|(k, _)| *k == object_frame)
+        .map(|(_, pose)| *pose)
+    else {
+        let names: Vec<String> = known.iter().map(|(k, _)| format!("{k:?}")).collect();
+        return Err(header_at.join("frame_id").error(format!(
+            "{object_frame:?} is not a frame whose pose is known (known: {}); give its pose in the map frame with frames= (Scene.from_file(path, frames={{{object_frame:?}: pose}}))",
+            names.join(", ")
+        )));
+    };
     if let Some(operation) = get(keys, "operation") {
         let add = matches!(operation, Yaml::Integer(0))
             || matches!(operation.as_str(), Some("ADD" | "add" | "0" | "b'\\x00'"));
@@ -138,16 +270,18 @@ fn read_object(object: &Yaml, at: &At, frame: &str, resolver: &UriResolver) -> R
         }
     }
     let object_pose = match get(keys, "pose") {
-        Some(pose) => read_pose(pose, &at.join("pose"))?,
-        None => Isometry3::identity(),
+        Some(pose) => in_scene * read_pose(pose, &at.join("pose"))?,
+        None => in_scene,
     };
     let mut parts = Vec::new();
     let primitives = optional_list(keys, "primitives", at)?;
     let primitive_poses = poses(keys, "primitive_poses", primitives.len(), at)?;
     for (i, (primitive, pose)) in primitives.iter().zip(primitive_poses).enumerate() {
-        let shape = read_primitive(primitive, &at.join("primitives").index(i))?;
+        let (shape, given) = read_primitive(primitive, &at.join("primitives").index(i))?;
         let pose_at = at.join("primitive_poses").index(i);
-        parts.push(Part::new(shape, object_pose * pose).map_err(|e| pose_at.error(e))?);
+        let mut part = Part::new(shape, object_pose * pose).map_err(|e| pose_at.error(e))?;
+        part.given = given.map(std::sync::Arc::new);
+        parts.push(part);
     }
     let meshes = optional_list(keys, "meshes", at)?;
     let mesh_poses = poses(keys, "mesh_poses", meshes.len(), at)?;
@@ -155,9 +289,17 @@ fn read_object(object: &Yaml, at: &At, frame: &str, resolver: &UriResolver) -> R
         let mesh_at = at.join("meshes").index(i);
         let fields = mapping(mesh, &mesh_at, &["resource", "scale", "vertices", "triangles"])?;
         if get(fields, "vertices").is_some() || get(fields, "triangles").is_some() {
-            return Err(
-                mesh_at.error("inline mesh triangles are not read; name a mesh file with \"resource\"")
-            );
+            if get(fields, "resource").is_some() {
+                return Err(
+                    mesh_at.error("a mesh is a \"resource\" file or inline vertices and triangles, not both")
+                );
+            }
+            let (shape, given) = inline_mesh(fields, &mesh_at, &name)?;
+            let pose_at = at.join("mesh_poses").index(i);
+            let mut part = Part::new(shape, object_pose * pose).map_err(|e| pose_at.error(e))?;
+            part.given = Some(std::sync::Arc::new(given));
+            parts.push(part);
+            continue;
         }
         let resource = match get(fields, "resource") {
             Some(r) => string(r, &mesh_at.join("resource"))?,
@@ -182,7 +324,95 @@ fn read_object(object: &Yaml, at: &At, frame: &str, resolver: &UriResolver) -> R
     Ok((name, parts))
 }
 
-fn read_primitive(primitive: &Yaml, at: &At) -> Result<Shape> {
+/// The sides of the polygon around a cone's base: its hull holds the cone (the polygon's
+/// inscribed circle is the base), never less.
+const CONE_SIDES: usize = 32;
+
+/// A cone of MoveIt's `[height, radius]` (its box centred, the tip up +z) as the convex hull of
+/// its tip and a polygon around its base.
+fn cone(height: f64, radius: f64) -> Result<Shape> {
+    if !(height > 0.0 && radius > 0.0) {
+        return Err(Error::invalid(
+            "cone size",
+            height.min(radius),
+            "must be positive",
+        ));
+    }
+    let outer = radius / (std::f64::consts::PI / CONE_SIDES as f64).cos();
+    let mut points: Vec<Point3<f64>> = (0..CONE_SIDES)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / CONE_SIDES as f64;
+            Point3::new(outer * a.cos(), outer * a.sin(), -height / 2.0)
+        })
+        .collect();
+    points.push(Point3::new(0.0, 0.0, height / 2.0));
+    let hull = ConvexHull::from_points(&points, std::path::Path::new("<cone>"), [1.0; 3])?;
+    Ok(Shape::convex_mesh(std::sync::Arc::new(hull)))
+}
+
+/// A `shape_msgs/Mesh` given inline: its vertices (`{x, y, z}` or `[x, y, z]`) and triangles
+/// (`{vertex_indices: [a, b, c]}` or `[a, b, c]`), as the convex hull of the vertices the
+/// triangles use.
+fn inline_mesh(fields: &yaml_rust2::yaml::Hash, at: &At, name: &str) -> Result<(Shape, Given)> {
+    let vertices_at = at.join("vertices");
+    let vertices = optional_list(fields, "vertices", at)?
+        .iter()
+        .enumerate()
+        .map(|(i, v)| components(v, &vertices_at.index(i), ["x", "y", "z"]))
+        .collect::<Result<Vec<[f64; 3]>>>()?;
+    let triangles_at = at.join("triangles");
+    let triangles = optional_list(fields, "triangles", at)?
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let t_at = triangles_at.index(i);
+            let indices = match t {
+                Yaml::Hash(_) => {
+                    let f = mapping(t, &t_at, &["vertex_indices"])?;
+                    get(f, "vertex_indices")
+                        .ok_or_else(|| t_at.error("the triangle has no vertex_indices"))?
+                }
+                other => other,
+            };
+            let [a, b, c] = numbers::<3>(indices, &t_at)?;
+            let index = |v: f64| -> Result<u32> {
+                if v.fract() == 0.0 && v >= 0.0 && (v as usize) < vertices.len() {
+                    Ok(v as u32)
+                } else {
+                    Err(t_at.error(format!(
+                        "{v} is not the index of one of the {} vertices",
+                        vertices.len()
+                    )))
+                }
+            };
+            Ok([index(a)?, index(b)?, index(c)?])
+        })
+        .collect::<Result<Vec<[u32; 3]>>>()?;
+    if triangles.is_empty() {
+        return Err(at.error("the inline mesh has no triangles"));
+    }
+    let mut used: Vec<bool> = vec![false; vertices.len()];
+    for t in &triangles {
+        for &i in t {
+            used[i as usize] = true;
+        }
+    }
+    let points: Vec<Point3<f64>> = vertices
+        .iter()
+        .zip(&used)
+        .filter(|(_, &u)| u)
+        .map(|(v, _)| Point3::new(v[0], v[1], v[2]))
+        .collect();
+    let label = format!("<inline mesh of {name:?}>");
+    let hull = ConvexHull::from_points(&points, std::path::Path::new(&label), [1.0; 3])
+        .map_err(|e| obstacle_error(name, e))?;
+    Ok((
+        Shape::convex_mesh(std::sync::Arc::new(hull)),
+        Given::Mesh { vertices, triangles },
+    ))
+}
+
+fn read_primitive(primitive: &Yaml, at: &At) -> Result<(Shape, Option<Given>)> {
     let fields = mapping(primitive, at, &["type", "dimensions"])?;
     let kind = match get(fields, "type") {
         Some(Yaml::Integer(n)) => match n {
@@ -193,7 +423,7 @@ fn read_primitive(primitive: &Yaml, at: &At) -> Result<Shape> {
             _ => {
                 return Err(at
                     .join("type")
-                    .error(format!("{n} is not a SolidPrimitive type (1 to 3)")))
+                    .error(format!("{n} is not a SolidPrimitive type (1 to 4)")))
             }
         },
         Some(Yaml::String(s)) => match s.to_ascii_lowercase().as_str() {
@@ -203,9 +433,9 @@ fn read_primitive(primitive: &Yaml, at: &At) -> Result<Shape> {
             "capsule" => "capsule",
             "cone" => "cone",
             _ => {
-                return Err(at
-                    .join("type")
-                    .error(format!("{s:?} is not one of box, sphere, cylinder, capsule")))
+                return Err(at.join("type").error(format!(
+                    "{s:?} is not one of box, sphere, cylinder, cone, capsule"
+                )))
             }
         },
         Some(other) => {
@@ -218,6 +448,7 @@ fn read_primitive(primitive: &Yaml, at: &At) -> Result<Shape> {
     let dims = at.join("dimensions");
     let dimensions =
         get(fields, "dimensions").ok_or_else(|| at.error("the primitive has no \"dimensions\""))?;
+    let mut given = None;
     let shape = match kind {
         "box" => Shape::cuboid(numbers::<3>(dimensions, &dims)?),
         "sphere" => Shape::sphere(numbers::<1>(dimensions, &dims)?[0]),
@@ -229,9 +460,13 @@ fn read_primitive(primitive: &Yaml, at: &At) -> Result<Shape> {
             let [height, radius] = numbers::<2>(dimensions, &dims)?;
             Shape::capsule(radius, height)
         }
-        _ => return Err(at.join("type").error("cones are not supported")),
+        _ => {
+            let [height, radius] = numbers::<2>(dimensions, &dims)?;
+            given = Some(Given::Cone { height, radius });
+            cone(height, radius)
+        }
     };
-    shape.map_err(|e| dims.error(e))
+    shape.map(|shape| (shape, given)).map_err(|e| dims.error(e))
 }
 
 /// The `count` poses under `key`, which must be as many as the shapes they pose.

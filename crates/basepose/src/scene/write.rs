@@ -3,7 +3,7 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use super::{Part, Scene};
+use super::{Given, Part, Scene};
 use crate::geometry::ShapeKind;
 
 /// The scene as YAML; mesh paths beneath `folder` are written relative to it.
@@ -17,19 +17,21 @@ pub(super) fn write(scene: &Scene, folder: Option<&Path>) -> String {
     out.push_str("objects:\n");
     for obstacle in scene.obstacles() {
         let _ = writeln!(out, "  - id: {}", quote(obstacle.name()));
+        let is_cone = |p: &Part| matches!(p.given.as_deref(), Some(Given::Cone { .. }));
         let (meshes, primitives): (Vec<&Part>, Vec<&Part>) = obstacle
             .parts()
             .iter()
-            .partition(|p| matches!(p.shape.kind(), ShapeKind::ConvexMesh { .. }));
+            .partition(|p| matches!(p.shape.kind(), ShapeKind::ConvexMesh { .. }) && !is_cone(p));
         if !primitives.is_empty() {
             out.push_str("    primitives:\n");
             for part in &primitives {
-                let (kind, dimensions) = match *part.shape.kind() {
-                    ShapeKind::Box { size } => ("box", size.to_vec()),
-                    ShapeKind::Sphere { radius } => ("sphere", vec![radius]),
-                    ShapeKind::Cylinder { radius, length } => ("cylinder", vec![length, radius]),
-                    ShapeKind::Capsule { radius, length } => ("capsule", vec![length, radius]),
-                    ShapeKind::ConvexMesh { .. } => continue,
+                let (kind, dimensions) = match (part.shape.kind(), part.given.as_deref()) {
+                    (_, Some(&Given::Cone { height, radius })) => ("cone", vec![height, radius]),
+                    (&ShapeKind::Box { size }, _) => ("box", size.to_vec()),
+                    (&ShapeKind::Sphere { radius }, _) => ("sphere", vec![radius]),
+                    (&ShapeKind::Cylinder { radius, length }, _) => ("cylinder", vec![length, radius]),
+                    (&ShapeKind::Capsule { radius, length }, _) => ("capsule", vec![length, radius]),
+                    (ShapeKind::ConvexMesh { .. }, _) => continue,
                 };
                 let _ = writeln!(
                     out,
@@ -42,6 +44,20 @@ pub(super) fn write(scene: &Scene, folder: Option<&Path>) -> String {
         if !meshes.is_empty() {
             out.push_str("    meshes:\n");
             for part in &meshes {
+                if let Some(Given::Mesh { vertices, triangles }) = part.given.as_deref() {
+                    let vertices: Vec<String> = vertices.iter().map(|v| numbers_text(v)).collect();
+                    let triangles: Vec<String> = triangles
+                        .iter()
+                        .map(|t| format!("[{}, {}, {}]", t[0], t[1], t[2]))
+                        .collect();
+                    let _ = writeln!(
+                        out,
+                        "      - {{vertices: [{}], triangles: [{}]}}",
+                        vertices.join(", "),
+                        triangles.join(", ")
+                    );
+                    continue;
+                }
                 let ShapeKind::ConvexMesh { hull } = part.shape.kind() else {
                     continue;
                 };

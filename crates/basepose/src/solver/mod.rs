@@ -181,14 +181,21 @@ impl<'a> Solver<'a> {
     /// [`SolverOptions::activation_distance`] are pushed apart by the cost of eqs. (9)-(10) in the
     /// nullspace and held apart by velocity dampers ([`SolverOptions::collision_damper`]), and
     /// `converged` needs every checked pair at least [`SolverOptions::collision_margin`] apart.
-    /// Give an empty scene for self-collision alone. Scene and map share one frame.
+    /// Give an empty scene for self-collision alone. Scene and map share one frame: with a
+    /// costmap ([`Solver::with_free_space`], given first), the scene must be in `map`.
     ///
     /// # Errors
-    /// [`Error::NoCollisionModel`] when the robot has no collision model.
+    /// [`Error::NoCollisionModel`] when the robot has no collision model;
+    /// [`Error::SceneFrame`] for a scene in another frame than the costmap's `map`.
     pub fn with_scene(mut self, scene: &'a Scene) -> Result<Self> {
         if self.robot.collision_model().is_none() {
             return Err(Error::NoCollisionModel {
                 robot: self.robot.name().to_string(),
+            });
+        }
+        if self.free_space.is_some() && scene.frame_id() != "map" {
+            return Err(Error::SceneFrame {
+                frame: scene.frame_id().to_string(),
             });
         }
         self.scene = Some(scene);
