@@ -106,7 +106,9 @@ def test_a_target_above_every_reachable_height_is_out_of_reach_at_once() -> None
     # With the height free, the same target is no longer out of reach.
     free = basepose.solve(robot, target, free="z", options=basepose.SolverOptions(max_iterations=200))
     assert free.status != "out_of_reach" and free.iterations > 0
-    assert solution.position_error == pytest.approx(np.linalg.norm(target[:3, 3] - robot.fk(solution.q)[:3, 3]))
+    assert solution.position_error == pytest.approx(
+        np.linalg.norm(target[:3, 3] - robot.fk(solution.q)[:3, 3])
+    )
 
 
 def test_free_axes_in_the_target_frame_leave_the_tool_axis_rotation_free() -> None:
