@@ -4,8 +4,10 @@
 SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
-STAMP := $(VENV)/.deps-installed
+DEMO_STAMP := $(VENV)/.demo-deps
+TEST_STAMP := $(VENV)/.test-deps
 PY_SOURCES := python tests tools benches
+PIP := $(PY) -m pip install --quiet --disable-pip-version-check
 
 # The package's dependencies and one of its extras, read from pyproject.toml (one list to keep).
 pyproject_requirements = $$($(PY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(' '.join(p['dependencies'] + p['optional-dependencies']['$(1)']))")
@@ -15,13 +17,20 @@ pyproject_requirements = $$($(PY) -c "import tomllib; p = tomllib.load(open('pyp
 $(PY):
 	python3 -m venv $(VENV)
 
-$(STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" $(call pyproject_requirements,test)
+# What the demo needs: the build tool, numpy and the figures' matplotlib.
+$(DEMO_STAMP): pyproject.toml | $(PY)
+	$(PIP) "maturin>=1.7,<2" $(call pyproject_requirements,plot)
 	touch $@
 
-build: $(STAMP)
-	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH maturin develop --release --quiet
+# What the tests need besides: the oracles (pinocchio, coal), the linters, Ray, pyarrow, meshcat.
+$(TEST_STAMP): pyproject.toml $(DEMO_STAMP)
+	$(PIP) $(call pyproject_requirements,test)
+	touch $@
+
+# pip's "Ignoring <package>: markers ..." lines for the extras not installed are dropped.
+build: $(DEMO_STAMP)
+	set -o pipefail; VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
+		maturin develop --release --quiet 2>&1 | { grep -v '^Ignoring ' || true; }
 
 demo: build
 	@mkdir -p out
@@ -36,7 +45,7 @@ rust-checks:
 	cargo test --workspace
 	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
-python-checks: build
+python-checks: build $(TEST_STAMP)
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
 	$(PY) -m mypy
@@ -51,13 +60,13 @@ bench:
 # The peer benchmark (BENCHMARKS.md, "Peers"): installs pyproject's `bench` extra into
 # .venv, then runs benches/peers.py (COUNT tasks per robot, default 1000).
 COUNT ?= 1000
-peers: build
-	$(PY) -m pip install --quiet $(call pyproject_requirements,bench)
+peers: build $(TEST_STAMP)
+	$(PIP) $(call pyproject_requirements,bench)
 	$(PY) benches/peers.py --count $(COUNT)
 
 # The long fuzz run (the short run is part of `make test`): CASES cases per property.
 CASES ?= 20000
-fuzz: build
+fuzz: build $(TEST_STAMP)
 	BASEPOSE_FUZZ_CASES=$(CASES) cargo test --release -p basepose --test fuzz
 	BASEPOSE_FUZZ_CASES=$(CASES) $(PY) -m pytest -q tests/test_robustness.py tests/test_errors.py tests/test_fuzz.py
 
