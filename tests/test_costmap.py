@@ -418,3 +418,21 @@ def test_a_bool_is_not_a_radius_and_an_initial_pose_counts_its_samples() -> None
         costmap.inflate(True)
     pose = basepose.initial_pose(costmap.inflate(0.3), (3.0, 3.0), samples=24)
     assert len(pose.samples) == 24 and "samples=24" in repr(pose)
+
+
+def test_a_map_image_given_for_its_yaml_says_what_is_expected(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    pgm = tmp_path / "room.pgm"
+    pgm.write_bytes(b"P5\n4 4\n255\n" + bytes(range(200, 216)))
+    with pytest.raises(
+        basepose.MapFileError,
+        match=r"room\.pgm.*PGM image, not a YAML file.*map_server map is read from its YAML",
+    ):
+        basepose.Costmap.from_ros_map(pgm)
+    png = tmp_path / "room.png"
+    png.write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(32))
+    with pytest.raises(basepose.MapFileError, match="PNG image"):
+        basepose.Costmap.from_ros_map(png)
+    binary = tmp_path / "room.yaml"
+    binary.write_bytes(b"image: \xff\xfe\n")
+    with pytest.raises(basepose.MapFileError, match=r"not text \(UTF-8\)"):
+        basepose.Costmap.from_ros_map(binary)

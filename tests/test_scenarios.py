@@ -212,6 +212,8 @@ def test_solve_command_on_a_map_starts_at_the_initial_pose_and_stays_free(capsys
     assert costmap.distance(x, y) > costmap.inflation_radius - 0.01
 
 
+# A footprint asked for that is smaller than the robot's own is warned of (and used).
+@pytest.mark.filterwarnings("ignore:the costmap is inflated by:basepose.BaseposeWarning")
 def test_solve_command_inflates_the_map_by_the_footprint_asked_for(capsys, robots_dir) -> None:
     yaml = str(basepose.shipped_map("room"))
     target = ["1.55", "0.1", "0.8", "0", "0", "0", "1"]

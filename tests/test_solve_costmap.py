@@ -223,3 +223,19 @@ def test_a_target_without_a_free_start_is_a_row_of_its_own(count: int) -> None:
     given = basepose.solve_many(robot, targets, q0, costmap=costmap)
     assert given.status[0] == "no_free_start" and given.q[0, 0] == 3.0
     assert pickle.loads(pickle.dumps(batch)).status == batch.status
+
+
+def test_a_costmap_inflated_by_less_than_the_footprint_is_warned_of() -> None:
+    """A map read and not inflated lets the base centre come as close to a wall as it likes:
+    the solve says so (the footprint's radius, the inflation) instead of parking in the wall."""
+    robot = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame")
+    raw = room_with_boxes(3)
+    target = free_targets(robot, raw.inflate(robot, 0.05), np.random.default_rng(4), 1)[0]
+    with pytest.warns(
+        basepose.BaseposeWarning,
+        match=r"inflated by 0\.000 m, less than the 0\.\d+ m radius of \"pr2\"'s base",
+    ):
+        basepose.solve(robot, target, costmap=raw)
+    with pytest.warns(basepose.BaseposeWarning, match="costmap.inflate"):
+        basepose.solve_many(robot, np.stack([target]), costmap=raw)
+    basepose.solve(robot, target, costmap=raw.inflate(robot, 0.0))  # no warning (an error here)

@@ -36,6 +36,31 @@ impl RegionArgs {
         Ok(RegionArgs { costmap, from })
     }
 
+    /// Warns (``BaseposeWarning``) when the costmap is inflated by less than the radius of the
+    /// circle around `robot`'s base footprint: the base may then come closer to an obstacle than
+    /// its own footprint reaches (a map read with ``from_ros_map`` and not inflated, say).
+    pub fn warn_if_not_inflated_for(&self, py: Python<'_>, robot: &basepose::Robot) -> PyResult<()> {
+        let Some(costmap) = &self.costmap else {
+            return Ok(());
+        };
+        let Ok(footprint) = robot.base_footprint() else {
+            return Ok(());
+        };
+        let (inflation, radius) = (costmap.inflation_radius(), footprint.circumscribed_radius());
+        if inflation + 1e-9 >= radius {
+            return Ok(());
+        }
+        let message = format!(
+            "the costmap is inflated by {inflation:.3} m, less than the {radius:.3} m radius of {:?}'s base              footprint, so the base may come closer to an obstacle than its footprint reaches; solve on              costmap.inflate(robot, margin)",
+            robot.name()
+        );
+        let category = crate::errors::class_type(py, crate::errors::Class::BaseposeWarning)?;
+        py.import("warnings")?
+            .getattr("warn")?
+            .call1((message, category, 2))?;
+        Ok(())
+    }
+
     /// The region reachable from `reachable_from`, when given (its labelling runs the first time
     /// for a costmap: call with the GIL released).
     pub fn resolve(&self) -> basepose::Result<Option<ReachableSpace>> {

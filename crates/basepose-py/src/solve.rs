@@ -146,6 +146,7 @@ pub fn solve(
     let task = guarded(|| free.task(target))?;
     let q0 = q0.map(|q0| finite_vector(q0, "q0", robot.dof())).transpose()?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
+    region.warn_if_not_inflated_for(py, &robot)?;
     let scene = PyScene::argument(scene)?;
     let pending = Pending::default();
     let ctrl_c = || pending.signalled();
@@ -234,6 +235,7 @@ pub fn solve_many(
         .collect::<PyResult<Vec<_>>>()?;
     let given_starts = batch_starts(&robot, q0, tasks.len())?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
+    region.warn_if_not_inflated_for(py, &robot)?;
     let scene = PyScene::argument(scene)?;
     let reachable = py.detach(|| guarded(|| region.resolve()))?;
     let within = region.within(reachable.as_ref());

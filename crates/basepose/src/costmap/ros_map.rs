@@ -72,11 +72,36 @@ pub(crate) fn load(yaml_path: &Path) -> Result<RosMap> {
     })
 }
 
+/// What image format the file at `path` begins as (`PGM`, `PNG`), if any: a map's image given
+/// where its YAML is expected.
+fn image_format(path: &Path) -> Option<&'static str> {
+    use std::io::Read;
+    let mut head = [0u8; 8];
+    let read = std::fs::File::open(path).ok()?.read(&mut head).ok()?;
+    match &head[..read] {
+        [b'P', b'2' | b'5', ..] => Some("PGM"),
+        [0x89, b'P', b'N', b'G', ..] => Some("PNG"),
+        _ => None,
+    }
+}
+
 fn read_yaml(path: &Path) -> Result<Params> {
-    let text = crate::file::read_text(path, crate::file::MAX_YAML_BYTES)?;
     let malformed = |message: String| Error::MapYaml {
         path: path.to_path_buf(),
         message,
+    };
+    let expected = "a map_server map is read from its YAML file, which names the image \
+                    (image: ..., resolution: ..., origin: [x, y, yaw])";
+    if let Some(format) = image_format(path) {
+        return Err(malformed(format!(
+            "this is a {format} image, not a YAML file: {expected}"
+        )));
+    }
+    let text = match crate::file::read_text(path, crate::file::MAX_YAML_BYTES) {
+        Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::InvalidData => {
+            return Err(malformed(format!("this is not text (UTF-8): {expected}")));
+        }
+        text => text?,
     };
     let docs = crate::yaml::load(&text).map_err(malformed)?;
     let doc = match docs.first() {
