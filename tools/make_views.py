@@ -1,7 +1,9 @@
-"""Writes the 3D pictures of README.md and REPRODUCTION.md into docs/views: the paper's scenes
-drawn by ``basepose.view`` (the robot at the answer, faded at the start, the furniture, the
-inflated costmap, the base's path and the closest collision pairs), saved as HTML and photographed
-by headless Chromium (Debian's ``chromium``, which ``make test`` installs).
+"""Writes the 3D pictures of the docs into docs/views: the paper's scenes drawn by
+``basepose.view`` (the robot at the answer, faded at the start, the furniture, the inflated
+costmap, the base's path and the closest collision pairs), saved as HTML and photographed by
+headless Chromium (Debian's ``chromium``, which ``.ci/run`` installs). The table and corner views
+draw AMIGO with its self-collision matrix (``basepose.shipped_srdf``); the collision scenes' views
+draw the robot each scene was solved with.
 
 Run: ``.venv/bin/python tools/make_views.py [--out DIR] [--keep-html]``.
 """
@@ -23,6 +25,15 @@ from basepose.scenarios import collision as collision_scenes
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "views"
 SIZE = (1000, 700)
+
+
+def amigo() -> basepose.Robot:
+    """The scenes' AMIGO with its self-collision matrix (``basepose.shipped_srdf``), so that the
+    pairs a view marks are those that count: without it the primitive shapes of its shoulder and
+    its off-chain arm overlap at every configuration."""
+    return basepose.Robot.from_urdf(
+        basepose.shipped_urdf("amigo"), scenarios.TIP, srdf=basepose.shipped_srdf("amigo")
+    )
 
 
 def screenshot(page: Path, png: Path, size: tuple[int, int] = SIZE) -> Path:
@@ -54,7 +65,7 @@ def table() -> basepose.View:
     scene = scenarios.table()
     run = reproduce.solve_scene(scene, "perpendicular", 0)
     view = basepose.view(
-        scene.robot,
+        amigo(),
         run.solution,
         scene=scene.solids,
         costmap=scene.costmap,
@@ -68,7 +79,7 @@ def corner() -> basepose.View:
     scene = scenarios.corner()
     run = reproduce.solve_scene(scene, "yaw free", 0)
     view = basepose.view(
-        scene.robot, run.solution, scene=scene.solids, costmap=scene.costmap, target=scene.targets["yaw free"]
+        amigo(), run.solution, scene=scene.solids, costmap=scene.costmap, target=scene.targets["yaw free"]
     )
     return view.set_camera(np.array([2.9, 1.0, 2.2]), np.array([0.9, 2.6, 0.5]))
 
