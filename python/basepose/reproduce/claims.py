@@ -261,14 +261,16 @@ def _choice(results: Results) -> Claim:
 
 
 def choice_markdown(results: Results) -> str:
-    """REPRODUCTION.md's table of the one-call choice: every candidate, for both presets."""
+    """REPRODUCTION.md's table of the one-call choice: every candidate, for both presets; ``#`` is
+    its index in the candidates, the number that ``docs/figures/corner_choice.png`` writes beside
+    its base pose."""
     lines = [
-        "| candidate | default: status | iterations | H | rank | paper preset: status | iterations | H | rank |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| # | candidate | default: status | iterations | H | rank | paper preset: status | iterations | H | rank |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     runs = [results.choice[p] for p in PRESETS]
     for i, label in enumerate(runs[0].labels):
-        cells = [label]
+        cells = [str(i), label]
         for run in runs:
             solution = run.choice.solutions[i]
             place = run.choice.ranking.index(i) + 1 if i in run.choice.ranking else None

@@ -72,16 +72,25 @@ def run_collision_scenes() -> dict[str, CollisionRun]:
 def _pair(contact: basepose.Contact | None) -> str:
     if contact is None:
         return ""
-    return f"{contact.a} / {contact.b}: {1e3 * contact.distance:.0f} mm"
+    return f"{contact.a} / {contact.b}: {1e3 * contact.distance:.1f} mm"
 
 
 def _verdict(run: CollisionRun, solution: basepose.Solution) -> str:
-    """``free`` or the deepest pair that the final check refuses (for any answer, converged or
-    not)."""
+    """The whole body against the collision margin, in the words of ``basepose demo``: the
+    deepest pair that the final check refuses, or ``collision-free``. A link inside the margin is "in
+    collision" where it touches the furniture, or where the solve itself refused the pose (status
+    ``in_collision``); otherwise it is "within the margin". Two links of the robot are refused
+    only where they touch."""
     hits = run.colliding(solution)
-    if hits:
-        return f"**in collision**: {_pair(min(hits, key=lambda c: c.distance))}"
-    return "free"
+    if not hits:
+        return "collision-free"
+    worst = min(hits, key=lambda c: c.distance)
+    limit = f"{1e3 * basepose.SolverOptions().collision_margin:g} mm margin"
+    if not worst.obstacle:
+        return f"**in collision**: {_pair(worst)}, two links of the robot overlapping"
+    if worst.distance < 0.0 or solution.status == "in_collision":
+        return f"**in collision**: {_pair(worst)}, inside the {limit}"
+    return f"within the {limit}: {_pair(worst)}"
 
 
 def collision_markdown(runs: dict[str, CollisionRun]) -> str:
