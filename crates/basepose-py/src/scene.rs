@@ -150,15 +150,71 @@ impl PyScene {
         true
     }
 
-    /// Reads a scene file: YAML after ``moveit_msgs/CollisionObject`` (``frame_id`` and
-    /// ``objects``, each with ``id``, ``primitives`` and ``primitive_poses``, ``meshes`` and
-    /// ``mesh_poses``; see the Rust docs of ``basepose::Scene``). Mesh paths are relative to
-    /// the file's folder; ``package://`` URIs are looked for in ``package_dirs``, then
-    /// ``ROS_PACKAGE_PATH``.
+    /// Reads a scene file: YAML after ``moveit_msgs/CollisionObject``, so that a ROS user can write
+    /// one from a message dump. Mesh paths are relative to the file's folder; ``package://`` URIs
+    /// are looked for in ``package_dirs`` (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
+    ///
+    /// A file with every key of the format::
+    ///
+    ///     frame_id: map                # optional (default map): the one frame every object is in
+    ///     objects:
+    ///       - id: table                # the obstacle's name, unique
+    ///         pose:                    # optional: the object's pose, which the poses below are
+    ///           position: [2.0, 0.5, 0.0]  # relative to (default: identity)
+    ///           orientation: [0, 0, 0, 1]  # quaternion x, y, z, w
+    ///         primitives:
+    ///           - type: box            # box, sphere, cylinder, capsule (or 1, 2, 3 as in the message)
+    ///             dimensions: [1.2, 0.8, 0.05]
+    ///           - type: cylinder
+    ///             dimensions: [0.7, 0.03]    # [height, radius], MoveIt's order
+    ///         primitive_poses:         # one per primitive
+    ///           - position: [0.0, 0.0, 0.725]
+    ///             orientation: [0, 0, 0, 1]
+    ///           - position: {x: 0.55, y: 0.35, z: 0.35}          # the message's mapping form also works
+    ///             orientation: {x: 0, y: 0, z: 0, w: 1}
+    ///       - id: shelf
+    ///         header: {frame_id: map}  # optional: must name the file's frame_id
+    ///         operation: ADD           # optional: must be ADD (or 0)
+    ///         meshes:
+    ///           - resource: package://my_world/meshes/shelf.stl  # or a path, relative to this file
+    ///             scale: [1, 1, 1]     # optional
+    ///         mesh_poses: [{position: [0, 1, 0], orientation: [0, 0, 0, 1]}]
+    ///
+    /// The mapping onto the message, and where it differs:
+    ///
+    /// - ``dimensions`` follow ``shape_msgs/SolidPrimitive``: box ``[x, y, z]``, sphere
+    ///   ``[radius]``, cylinder ``[height, radius]``. ``capsule`` is not in the message; it takes
+    ///   ``[height, radius]`` like the cylinder, ``height`` being its cylindrical part. Cones are
+    ///   refused (basepose has no cone).
+    /// - A mesh names a file (``resource``, as a URDF ``<mesh filename>``: a path, ``package://``
+    ///   or ``file://``) and a ``scale``, instead of ``shape_msgs/Mesh``'s inline triangles; the
+    ///   obstacle is the mesh's convex hull (STL, COLLADA or OBJ).
+    /// - ``header: {frame_id: ...}`` may be given per object but must name the file's ``frame_id``
+    ///   (default ``map``): there is no transform tree to move objects between frames.
+    ///   ``operation`` must be ``ADD`` (or 0) if present; ``type``, ``subframe_names`` and
+    ///   ``subframe_poses`` are accepted and ignored; ``planes`` must be empty (a plane is
+    ///   unbounded). Any other key is an error.
+    /// - A pose is a ``position`` and an ``orientation``, each optional (the origin, the identity),
+    ///   each a list or a mapping. An object has at least one primitive or mesh, and as many poses
+    ///   as it has of each.
+    /// - Every part's pose (the object's ``pose`` times the part's) must lie within 1e6 m of the
+    ///   origin.
+    /// - Orientations are taken as written when their norm is within 4 ulps of 1 (so that a file
+    ///   ``Scene.to_file`` wrote reads back to the same bits), normalised if it is within 1e-3 of
+    ///   1; all zeros means identity (as MoveIt reads it); anything else is an error.
+    /// - YAML anchors and aliases (``&a``, ``*a``) are refused, since they allow a small file to
+    ///   expand exponentially, and so is nesting deeper than 64 levels. An empty file is an empty
+    ///   scene.
+    ///
+    /// ``Scene.to_file`` writes the same format back: one object per obstacle, primitives before
+    /// meshes, ``package://`` resources as they were given and other mesh paths relative to the
+    /// written file's folder when beneath it (absolute otherwise).
     ///
     /// Raises:
     ///     FileReadError: The file or a mesh is missing or unreadable.
-    ///     InputError: Text that does not follow the format, or a bad obstacle (named).
+    ///     InputError: Text that does not follow the format (the message names the file and the
+    ///         place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``), or a bad
+    ///         obstacle (named).
     #[staticmethod]
     #[pyo3(signature = (path, *, package_dirs = None), text_signature = "(path, *, package_dirs=())")]
     fn from_file(py: Python<'_>, path: PathBuf, package_dirs: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
