@@ -1,16 +1,18 @@
 # The two commands of the README's Quick start: `make demo` and `make test`.
 # Each creates .venv, installs what it needs and builds the extension in release mode.
+# `make docs` builds the documentation site (docs/) into docs/_build/html; `make test` builds it too.
 
 SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-installed
-PY_SOURCES := python tests tools benches
+DOCS_STAMP := $(VENV)/.docs-deps-installed
+PY_SOURCES := python tests tools benches docs/conf.py
 
 # The package's dependencies and one of its extras, read from pyproject.toml (one list to keep).
 pyproject_requirements = $$($(PY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(' '.join(p['dependencies'] + p['optional-dependencies']['$(1)']))")
 
-.PHONY: demo reproduce test build rust-checks python-checks bench peers fuzz clean
+.PHONY: demo reproduce test build rust-checks python-checks docs bench peers fuzz clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -18,6 +20,11 @@ $(PY):
 $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet "maturin>=1.7,<2" $(call pyproject_requirements,test)
+	touch $@
+
+# pyproject's `docs` extra (Sphinx, MyST), beside the test extra.
+$(DOCS_STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet $(call pyproject_requirements,docs)
 	touch $@
 
 build: $(STAMP)
@@ -43,7 +50,12 @@ python-checks: build
 	$(PY) -m mypy.stubtest basepose._basepose
 	$(PY) -m pytest
 
-test: rust-checks python-checks
+# The documentation site: the guide pages and the API reference, which autodoc reads from the
+# built package; warnings are errors. tests/test_docs.py runs the pages' examples.
+docs: build $(DOCS_STAMP)
+	$(VENV)/bin/sphinx-build -q -W --keep-going -b html docs docs/_build/html
+
+test: rust-checks python-checks docs
 
 bench:
 	cargo bench -p basepose
@@ -62,4 +74,4 @@ fuzz: build
 	BASEPOSE_FUZZ_CASES=$(CASES) $(PY) -m pytest -q tests/test_robustness.py tests/test_errors.py tests/test_fuzz.py
 
 clean:
-	rm -rf $(VENV) target
+	rm -rf $(VENV) target docs/_build

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import documented_scene_file, write_shelf_mesh
 
 import basepose
 
@@ -162,42 +163,6 @@ def test_a_query_keeps_the_scene_it_was_given(scene: basepose.Scene) -> None:
     copy.remove("table")
     assert [(c.a, c.b) for c in robot.collisions(q, scene, margin=0.2)] == before
     assert not any(b == "table" for _, b in [(c.a, c.b) for c in robot.collisions(q, copy, margin=0.2)])
-
-
-def documented_scene_file() -> str:
-    """The example file of ``Scene.from_file``'s docstring (in the stub, which carries the native
-    docstring that ``help()`` shows): the literal block after "A file with every key of the
-    format::"."""
-    import ast
-    import textwrap
-
-    stub = Path(basepose.__file__).parent / "_basepose.pyi"
-    tree = ast.parse(stub.read_text())
-    scene = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Scene")
-    from_file = next(n for n in scene.body if isinstance(n, ast.FunctionDef) and n.name == "from_file")
-    doc = ast.get_docstring(from_file) or ""
-    _, marker, rest = doc.partition("A file with every key of the format::\n\n")
-    assert marker, "Scene.from_file's docstring has no example file"
-    block = []
-    for line in rest.splitlines():
-        if line and not line.startswith("    "):
-            break
-        block.append(line)
-    return textwrap.dedent("\n".join(block)).strip() + "\n"
-
-
-def write_shelf_mesh(package_dir: Path) -> None:
-    """``package://my_world/meshes/shelf.stl`` of the documented example: a unit tetrahedron."""
-    corners = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
-    facets = "".join(
-        "facet normal 0 0 0\nouter loop\n"
-        + "".join("vertex {} {} {}\n".format(*corners[i]) for i in face)
-        + "endloop\nendfacet\n"
-        for face in [(0, 1, 2), (0, 2, 3), (0, 3, 1), (1, 2, 3)]
-    )
-    mesh = package_dir / "my_world" / "meshes" / "shelf.stl"
-    mesh.parent.mkdir(parents=True)
-    mesh.write_text(f"solid shelf\n{facets}endsolid shelf\n")
 
 
 def test_the_documented_scene_file_is_a_valid_scene_file(tmp_path: Path) -> None:
