@@ -1,18 +1,20 @@
 # The two commands of the README's Quick start: `make demo` and `make test`.
 # Each creates .venv, installs what it needs and builds the extension in release mode.
+# `make docs` builds the documentation site (docs/) into docs/_build/html; `make test` builds it too.
 
 SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
 DEMO_STAMP := $(VENV)/.demo-deps
 TEST_STAMP := $(VENV)/.test-deps
-PY_SOURCES := python tests tools benches
+DOCS_STAMP := $(VENV)/.docs-deps
+PY_SOURCES := python tests tools benches docs/conf.py
 PIP := $(PY) -m pip install --quiet --disable-pip-version-check
 
 # The package's dependencies and one of its extras, read from pyproject.toml (one list to keep).
 pyproject_requirements = $$($(PY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(' '.join(p['dependencies'] + p['optional-dependencies']['$(1)']))")
 
-.PHONY: demo reproduce test build rust-checks python-checks bench peers fuzz clean
+.PHONY: demo reproduce test build rust-checks python-checks docs bench peers fuzz clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -25,6 +27,11 @@ $(DEMO_STAMP): pyproject.toml | $(PY)
 # What the tests need besides: the oracles (pinocchio, coal), the linters, Ray, pyarrow, meshcat.
 $(TEST_STAMP): pyproject.toml $(DEMO_STAMP)
 	$(PIP) $(call pyproject_requirements,test)
+	touch $@
+
+# pyproject's `docs` extra (Sphinx, MyST).
+$(DOCS_STAMP): pyproject.toml $(DEMO_STAMP)
+	$(PIP) $(call pyproject_requirements,docs)
 	touch $@
 
 # pip's "Ignoring <package>: markers ..." lines for the extras not installed are dropped.
@@ -52,7 +59,12 @@ python-checks: build $(TEST_STAMP)
 	$(PY) -m mypy.stubtest basepose._basepose
 	$(PY) -m pytest
 
-test: rust-checks python-checks
+# The documentation site: the guide pages and the API reference, which autodoc reads from the
+# built package; warnings are errors. tests/test_docs.py runs the pages' examples.
+docs: build $(DOCS_STAMP)
+	$(VENV)/bin/sphinx-build -q -W --keep-going -b html docs docs/_build/html
+
+test: rust-checks python-checks docs
 
 bench:
 	cargo bench -p basepose
@@ -71,4 +83,4 @@ fuzz: build $(TEST_STAMP)
 	BASEPOSE_FUZZ_CASES=$(CASES) $(PY) -m pytest -q tests/test_robustness.py tests/test_errors.py tests/test_fuzz.py
 
 clean:
-	rm -rf $(VENV) target
+	rm -rf $(VENV) target docs/_build

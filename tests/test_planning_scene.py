@@ -141,7 +141,9 @@ def test_a_solve_on_a_costmap_refuses_a_scene_in_another_frame() -> None:
     robot = basepose.Robot.from_urdf(
         basepose.shipped_urdf("pr2"), "l_gripper_tool_frame", srdf=basepose.shipped_srdf("pr2")
     )
-    costmap = basepose.Costmap.from_array(np.zeros((100, 100), dtype=bool), 0.05, origin=(-2.5, -2.5))
+    costmap = basepose.Costmap.from_array(
+        np.zeros((100, 100), dtype=bool), 0.05, origin=(-2.5, -2.5)
+    ).inflate(robot, 0.05)
     odom = basepose.Scene.from_yaml(
         "frame_id: odom\nobjects: [{id: box, primitives: [{type: box, dimensions: [0.2, 0.2, 0.2]}], primitive_poses: [{position: [2, 0, 0.1]}]}]"
     )

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import documented_scene_file, write_shelf_mesh
 
 import basepose
 
@@ -162,3 +163,23 @@ def test_a_query_keeps_the_scene_it_was_given(scene: basepose.Scene) -> None:
     copy.remove("table")
     assert [(c.a, c.b) for c in robot.collisions(q, scene, margin=0.2)] == before
     assert not any(b == "table" for _, b in [(c.a, c.b) for c in robot.collisions(q, copy, margin=0.2)])
+
+
+def test_the_documented_scene_file_is_a_valid_scene_file(tmp_path: Path) -> None:
+    """The example that ``help(basepose.Scene.from_file)`` shows loads, and means what its
+    comments say: the object's pose times each part's, MoveIt's cylinder order."""
+    text = documented_scene_file()
+    write_shelf_mesh(tmp_path)
+    scene = basepose.Scene.from_yaml(text, package_dirs=[tmp_path])
+    assert scene.frame_id == "map" and scene.names == ["table", "shelf"]
+    top, leg = scene["table"]
+    assert top.kind == "box" and top.dimensions == pytest.approx([1.2, 0.8, 0.05])
+    np.testing.assert_allclose(top.pose[:3, 3], [2.0, 0.5, 0.725])
+    assert leg.kind == "cylinder" and leg.dimensions == pytest.approx([0.03, 0.7])  # radius, length
+    np.testing.assert_allclose(leg.pose[:3, 3], [2.55, 0.85, 0.35])
+    (shelf,) = scene["shelf"]
+    assert shelf.kind == "mesh" and shelf.mesh_path == str(tmp_path / "my_world" / "meshes" / "shelf.stl")
+    np.testing.assert_allclose(shelf.pose[:3, 3], [0.0, 1.0, 0.0])
+    path = tmp_path / "example.yaml"
+    path.write_text(text)
+    assert basepose.Scene.from_file(path, package_dirs=[tmp_path]).to_yaml() == scene.to_yaml()

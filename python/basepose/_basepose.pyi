@@ -590,17 +590,74 @@ class Scene:
         package_dirs: Sequence[_Path] | None = (),
         frames: Mapping[str, _ArrayLike] | None = None,
     ) -> Scene:
-        """Reads a scene file: YAML after ``moveit_msgs/CollisionObject`` (``frame_id`` and
-        ``objects``, each with ``id``, ``primitives`` and ``primitive_poses``, ``meshes`` and
-        ``mesh_poses``; see the Rust docs of ``basepose::Scene``). Mesh paths are relative to
-        the file's folder; ``package://`` URIs are looked for in ``package_dirs``, then
-        ``ROS_PACKAGE_PATH``.
+        """Reads a scene file: YAML after ``moveit_msgs/CollisionObject``, so that a ROS user can write
+        one from a message dump. Mesh paths are relative to the file's folder; ``package://`` URIs
+        are looked for in ``package_dirs`` (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
 
-        A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too: the
-        ``world.collision_objects`` (primitives including cones, meshes by ``resource`` or inline
-        ``vertices`` and ``triangles``), placed in their ``header.frame_id`` through
-        ``fixed_frame_transforms``; the robot state, the allowed collision matrix and the octomap
-        are not read.
+        A file with every key of the format::
+
+            frame_id: map                # optional (default map): the one frame every object is in
+            objects:
+              - id: table                # the obstacle's name, unique
+                pose:                    # optional: the object's pose, which the poses below are
+                  position: [2.0, 0.5, 0.0]  # relative to (default: identity)
+                  orientation: [0, 0, 0, 1]  # quaternion x, y, z, w
+                primitives:
+                  - type: box            # box, sphere, cylinder, cone, capsule (or 1 to 4 as in the message)
+                    dimensions: [1.2, 0.8, 0.05]
+                  - type: cylinder
+                    dimensions: [0.7, 0.03]    # [height, radius], MoveIt's order
+                primitive_poses:         # one per primitive
+                  - position: [0.0, 0.0, 0.725]
+                    orientation: [0, 0, 0, 1]
+                  - position: {x: 0.55, y: 0.35, z: 0.35}          # the message's mapping form also works
+                    orientation: {x: 0, y: 0, z: 0, w: 1}
+              - id: shelf
+                header: {frame_id: map}  # optional: a frame whose pose is known (see below)
+                operation: ADD           # optional: must be ADD (or 0)
+                meshes:
+                  - resource: package://my_world/meshes/shelf.stl  # or a path, relative to this file
+                    scale: [1, 1, 1]     # optional
+                mesh_poses: [{position: [0, 1, 0], orientation: [0, 0, 0, 1]}]
+
+        The mapping onto the message, and where it differs:
+
+        - ``dimensions`` follow ``shape_msgs/SolidPrimitive``: box ``[x, y, z]``, sphere
+          ``[radius]``, cylinder and cone ``[height, radius]`` (a cone's box centred, its tip up
+          +z; it is held as the hull of its tip and a 32-sided polygon around its base, never
+          smaller). ``capsule`` is not in the message; it takes ``[height, radius]`` like the
+          cylinder, ``height`` being its cylindrical part.
+        - A mesh names a file (``resource``, as a URDF ``<mesh filename>``: a path, ``package://``
+          or ``file://``) and a ``scale``, or is given inline as ``shape_msgs/Mesh`` is
+          (``vertices: [{x: .., y: .., z: ..}, ...]``, ``triangles: [{vertex_indices: [a, b, c]},
+          ...]``, or plain lists); the obstacle is the mesh's convex hull (STL, COLLADA or OBJ).
+        - ``header: {frame_id: ...}`` names the object's frame (default: the file's ``frame_id``).
+          ``operation`` must be ``ADD`` (or 0) if present; ``type``, ``subframe_names`` and
+          ``subframe_poses`` are accepted and ignored; ``planes`` must be empty (a plane is
+          unbounded). Any other key is an error.
+        - A pose is a ``position`` and an ``orientation``, each optional (the origin, the identity),
+          each a list or a mapping. An object has at least one primitive or mesh, and as many poses
+          as it has of each.
+        - Every part's pose (the object's ``pose`` times the part's) must lie within 1e6 m of the
+          origin.
+        - Orientations are taken as written when their norm is within 4 ulps of 1 (so that a file
+          ``Scene.to_file`` wrote reads back to the same bits), normalised if it is within 1e-3 of
+          1; all zeros means identity (as MoveIt reads it); anything else is an error.
+        - YAML anchors and aliases (``&a``, ``*a``) are refused, since they allow a small file to
+          expand exponentially, and so is nesting deeper than 64 levels. An empty file is an empty
+          scene.
+
+        ``Scene.to_file`` writes the same format back, in the scene's frame: one object per
+        obstacle, primitives before meshes, cones and inline meshes as given, ``package://``
+        resources as they were given and other mesh paths relative to the written file's folder
+        when beneath it (absolute otherwise).
+
+        A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too (a document with ``world``,
+        ``name``, ``robot_state``, ``fixed_frame_transforms``, ``is_diff``, ...): the
+        ``world.collision_objects`` as above, placed in their ``header.frame_id`` through
+        ``fixed_frame_transforms`` (``header.frame_id`` the parent, ``child_frame_id``,
+        ``transform: {translation, rotation}``); the robot state, the allowed collision matrix and
+        the octomap are not read.
 
         ``frames`` maps a frame's name to its 4x4 pose in the map frame: objects in that frame
         are placed by it, and the scene is then in ``map``. An object in a frame that is neither
@@ -609,8 +666,9 @@ class Scene:
 
         Raises:
             FileReadError: The file or a mesh is missing or unreadable.
-            InputError: Text that does not follow the format, a bad obstacle (named), or an
-                object in an unknown frame.
+            InputError: Text that does not follow the format (the message names the file and the
+                place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``), a bad
+                obstacle (named), or an object in an unknown frame.
         """
     @staticmethod
     def from_yaml(

@@ -51,7 +51,7 @@ impl RegionArgs {
             return Ok(());
         }
         let message = format!(
-            "the costmap is inflated by {inflation:.3} m, less than the {radius:.3} m radius of {:?}'s base              footprint, so the base may come closer to an obstacle than its footprint reaches; solve on              costmap.inflate(robot, margin)",
+            "the costmap is inflated by {inflation:.3} m, less than the {radius:.3} m radius of {:?}'s base footprint, so the base may come closer to an obstacle than its footprint reaches; solve on costmap.inflate(robot, margin)",
             robot.name()
         );
         let category = crate::errors::class_type(py, crate::errors::Class::BaseposeWarning)?;
