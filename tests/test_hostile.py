@@ -142,7 +142,7 @@ def test_ctrl_c_stops_a_long_batch_and_a_long_solve_promptly() -> None:
         import os, signal, threading, time
         robot = basepose.Robot.from_urdf(basepose.shipped_urdf("amigo"), "amigo/grippoint_left")
         high = np.eye(4)
-        high[:3, 3] = [0.5, 0.0, 5.0]  # out of reach from any base pose
+        high[:3, 3] = [0.5, 0.0, 1.9]  # above the arm's reach, within its height bounds: never converges
         calls = {
             "batch": lambda: basepose.solve_many(robot, np.repeat(high[None], 200_000, axis=0), threads=2),
             "solve": lambda: basepose.solve(

@@ -659,3 +659,37 @@ def test_a_time_limit_stops_a_solve_with_its_best_attempt(scene_amigo: basepose.
     for bad in (0.0, -1.0, float("nan"), float("inf")):
         with pytest.raises(basepose.InputError, match="time_limit"):
             basepose.SolverOptions(time_limit=bad)
+
+
+@pytest.mark.filterwarnings("ignore::basepose.BaseposeWarning")
+def test_the_nearest_obstacle_and_the_nearest_own_pair_are_reported_apart(published, robots_dir) -> None:  # type: ignore[no-untyped-def]
+    """On TIAGo two arm links sit 6 mm apart in every configuration, so the closest pair is always
+    theirs; the clearance to the table, which is what a user asks about, is reported apart."""
+    robot = published("tiago.urdf", "hand_grasping_frame", srdf=robots_dir / "srdf" / "tiago.srdf")
+    scene = table()
+    rng = np.random.default_rng(21)
+    targets = np.stack([robot.fk(robot.random_configuration(rng)) for _ in range(6)])
+    batch = basepose.solve_many(robot, targets, scene=scene, threads=2)
+    for i in range(len(targets)):
+        solution = batch[i]
+        assert solution.obstacle_pair is not None and solution.obstacle_pair[1] == "table"
+        assert solution.self_pair is not None and "table" not in solution.self_pair
+        assert solution.min_distance == min(solution.obstacle_distance, solution.self_distance)
+        assert solution.closest_pair in (solution.obstacle_pair, solution.self_pair)
+        assert batch.obstacle_distance[i] == solution.obstacle_distance
+        assert batch.self_pair[i] == solution.self_pair
+        contacts = {
+            (c.a, c.b): c.distance for c in robot.collisions(solution.q, scene, margin=10.0) if c.b == "table"
+        }
+        assert solution.obstacle_distance == pytest.approx(min(contacts.values()), abs=1e-9)
+    again = pickle.loads(pickle.dumps(batch))
+    assert (
+        again.obstacle_pair == batch.obstacle_pair
+        and again.self_distance.tobytes() == batch.self_distance.tobytes()
+    )
+    unaware = basepose.solve(robot, targets[0])
+    assert unaware.obstacle_distance is None and unaware.self_pair is None
+    alone = basepose.solve(
+        robot, targets[0], scene=scene, options=basepose.SolverOptions(self_collision=False)
+    )
+    assert alone.self_distance is None and alone.obstacle_distance is not None

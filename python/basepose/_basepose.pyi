@@ -1020,6 +1020,23 @@ class Solution:
         ``min_distance`` is None.
         """
     @property
+    def obstacle_distance(self) -> float | None:
+        """With a scene: the distance (m) from the nearest obstacle to the nearest link at ``q``
+        (negative for a penetration); None without a scene or for an empty one. The clearance to
+        the furniture, apart from the robot's own pairs.
+        """
+    @property
+    def obstacle_pair(self) -> tuple[str, str] | None:
+        """The pair at ``obstacle_distance``: ``(link, obstacle)``; None when it is None."""
+    @property
+    def self_distance(self) -> float | None:
+        """With a scene and ``SolverOptions.self_collision``: the distance (m) between the nearest
+        two checked links of the robot at ``q``; None otherwise.
+        """
+    @property
+    def self_pair(self) -> tuple[str, str] | None:
+        """The pair at ``self_distance``: ``(link, link)``; None when it is None."""
+    @property
     def collision_queries(self) -> int:
         """Collision queries the solve made, each of the whole robot at one configuration, the final
         check included (0 without a scene).
@@ -1134,6 +1151,18 @@ class BatchSolution:
     @property
     def closest_pair(self) -> list[tuple[str, str] | None]:
         """The pair at each ``min_distance``, one entry per target: ``(a, b)`` or None."""
+    @property
+    def obstacle_distance(self) -> _Array:
+        """Each solution's ``Solution.obstacle_distance`` (m), (N,); NaN where it is None."""
+    @property
+    def obstacle_pair(self) -> list[tuple[str, str] | None]:
+        """Each solution's ``Solution.obstacle_pair``: ``(link, obstacle)`` or None."""
+    @property
+    def self_distance(self) -> _Array:
+        """Each solution's ``Solution.self_distance`` (m), (N,); NaN where it is None."""
+    @property
+    def self_pair(self) -> list[tuple[str, str] | None]:
+        """Each solution's ``Solution.self_pair``: ``(link, link)`` or None."""
     @property
     def position_error(self) -> _Array:
         """Constrained position error norms (m), (N,)."""

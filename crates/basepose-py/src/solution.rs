@@ -27,8 +27,8 @@ type Field<T> = (&'static str, fn(&Solution) -> T);
 
 /// The columns that solutions pickle as: numpy arrays with one row per solution (``q`` (N, dof),
 /// the flags, counts and errors (N,), ``status`` as indices into ``status_names``,
-/// ``min_distance`` with NaN where a solve had no scene), ``closest_pair`` as a list of name
-/// pairs or None, and the recorded traces concatenated, with ``trace_length`` rows per solution.
+/// ``min_distance``, ``obstacle_distance`` and ``self_distance`` with NaN where there is none),
+/// ``closest_pair``, ``obstacle_pair`` and ``self_pair`` as lists of name pairs or None, and the recorded traces concatenated, with ``trace_length`` rows per solution.
 fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let columns = PyDict::new(py);
     let n = solutions.len();
@@ -55,18 +55,33 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
         let values: Vec<i64> = solutions.iter().map(|s| value(s) as i64).collect();
         columns.set_item(name, PyArray1::from_vec(py, values))?;
     }
-    let reals: [Field<f64>; 4] = [
+    let reals: [Field<f64>; 6] = [
         ("position_error", |s| s.position_error),
         ("rotation_error", |s| s.rotation_error),
         ("joint_limit_cost", |s| s.cost),
         ("min_distance", |s| s.min_distance.unwrap_or(f64::NAN)),
+        ("obstacle_distance", |s| {
+            s.nearest_obstacle.as_ref().map_or(f64::NAN, |n| n.0)
+        }),
+        ("self_distance", |s| {
+            s.nearest_self.as_ref().map_or(f64::NAN, |n| n.0)
+        }),
     ];
     for (name, value) in reals {
         let values: Vec<f64> = solutions.iter().map(value).collect();
         columns.set_item(name, PyArray1::from_vec(py, values))?;
     }
-    let pairs: Vec<Option<(String, String)>> = solutions.iter().map(|s| s.closest_pair.clone()).collect();
-    columns.set_item("closest_pair", pyo3::types::PyList::new(py, pairs)?)?;
+    let pairs: [Field<Option<(String, String)>>; 3] = [
+        ("closest_pair", |s| s.closest_pair.clone()),
+        ("obstacle_pair", |s| {
+            s.nearest_obstacle.as_ref().map(|n| n.1.clone())
+        }),
+        ("self_pair", |s| s.nearest_self.as_ref().map(|n| n.1.clone())),
+    ];
+    for (name, value) in pairs {
+        let values: Vec<Option<(String, String)>> = solutions.iter().map(value).collect();
+        columns.set_item(name, pyo3::types::PyList::new(py, values)?)?;
+    }
     let lengths: Vec<i64> = solutions.iter().map(|s| s.trace.len() as i64).collect();
     columns.set_item("trace_length", PyArray1::from_vec(py, lengths))?;
     let rows: Vec<&TraceRow> = solutions.iter().flat_map(|s| &s.trace).collect();
@@ -119,18 +134,27 @@ fn count_column(columns: &Bound<'_, PyDict>, name: &str, n: usize) -> PyResult<V
         .collect()
 }
 
-/// The `closest_pair` column: `n` pairs of names or None.
-fn pair_column(columns: &Bound<'_, PyDict>, n: usize) -> PyResult<Vec<Option<(String, String)>>> {
-    let pairs: Vec<Option<(String, String)>> = column(columns, "closest_pair")?.extract().map_err(|_| {
-        input_error("solution column \"closest_pair\" must be a list of (str, str) pairs or None".to_string())
+/// A column of pairs (`closest_pair`, ...): `n` pairs of names or None.
+fn pair_column(columns: &Bound<'_, PyDict>, name: &str, n: usize) -> PyResult<Vec<Option<(String, String)>>> {
+    let pairs: Vec<Option<(String, String)>> = column(columns, name)?.extract().map_err(|_| {
+        input_error(format!(
+            "solution column {name:?} must be a list of (str, str) pairs or None"
+        ))
     })?;
     if pairs.len() != n {
         return Err(input_error(format!(
-            "solution column \"closest_pair\" has {} rows, expected {n}",
+            "solution column {name:?} has {} rows, expected {n}",
             pairs.len()
         )));
     }
     Ok(pairs)
+}
+
+/// A distance and its pair, from their columns' row (NaN with None: none).
+fn nearest(distance: f64, pair: &Option<(String, String)>) -> Option<(f64, (String, String))> {
+    pair.clone()
+        .filter(|_| !distance.is_nan())
+        .map(|pair| (distance, pair))
 }
 
 /// The solutions of `to_columns`' dict (what unpickling reads back).
@@ -179,12 +203,26 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
     let cost = float_column(columns, "joint_limit_cost", &[n])?;
     let collision_queries = count_column(columns, "collision_queries", n)?;
     let min_distance = float_column(columns, "min_distance", &[n])?;
-    let closest_pair = pair_column(columns, n)?;
-    if let Some(i) = (0..n).find(|&i| min_distance[i].is_nan() != closest_pair[i].is_none()) {
-        return Err(input_error(format!(
-            "solution columns \"min_distance\" and \"closest_pair\" disagree in row {i}: a distance \
-             needs its pair (NaN with None)"
-        )));
+    let closest_pair = pair_column(columns, "closest_pair", n)?;
+    let obstacle_distance = float_column(columns, "obstacle_distance", &[n])?;
+    let obstacle_pair = pair_column(columns, "obstacle_pair", n)?;
+    let self_distance = float_column(columns, "self_distance", &[n])?;
+    let self_pair = pair_column(columns, "self_pair", n)?;
+    for (distances, pairs, names) in [
+        (&min_distance, &closest_pair, ("min_distance", "closest_pair")),
+        (
+            &obstacle_distance,
+            &obstacle_pair,
+            ("obstacle_distance", "obstacle_pair"),
+        ),
+        (&self_distance, &self_pair, ("self_distance", "self_pair")),
+    ] {
+        if let Some(i) = (0..n).find(|&i| distances[i].is_nan() != pairs[i].is_none()) {
+            return Err(input_error(format!(
+                "solution columns {:?} and {:?} disagree in row {i}: a distance needs its pair (NaN with None)",
+                names.0, names.1
+            )));
+        }
     }
     // What a solve can return: finite numbers, and `converged` exactly when the status says so
     // (a forged pickle must not make a converged row of NaN).
@@ -210,8 +248,14 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 return bad(format!("{name} is {value}, not a finite number >= 0"));
             }
         }
-        if min_distance[i].is_infinite() {
-            return bad(format!("min_distance is {}", min_distance[i]));
+        for (name, value) in [
+            ("min_distance", min_distance[i]),
+            ("obstacle_distance", obstacle_distance[i]),
+            ("self_distance", self_distance[i]),
+        ] {
+            if value.is_infinite() {
+                return bad(format!("{name} is {value}"));
+            }
         }
     }
     let lengths = count_column(columns, "trace_length", n)?;
@@ -247,6 +291,8 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 cost: cost[i],
                 min_distance: (!min_distance[i].is_nan()).then_some(min_distance[i]),
                 closest_pair: closest_pair[i].clone(),
+                nearest_obstacle: nearest(obstacle_distance[i], &obstacle_pair[i]),
+                nearest_self: nearest(self_distance[i], &self_pair[i]),
                 collision_queries: collision_queries[i],
                 trace,
             }
@@ -372,6 +418,33 @@ impl PySolution {
     #[getter]
     fn closest_pair(&self) -> Option<(String, String)> {
         self.inner.closest_pair.clone()
+    }
+
+    /// With a scene: the distance (m) from the nearest obstacle to the nearest link at ``q``
+    /// (negative for a penetration); None without a scene or for an empty one. The clearance to
+    /// the furniture, apart from the robot's own pairs.
+    #[getter]
+    fn obstacle_distance(&self) -> Option<f64> {
+        self.inner.nearest_obstacle.as_ref().map(|n| n.0)
+    }
+
+    /// The pair at ``obstacle_distance``: ``(link, obstacle)``; None when it is None.
+    #[getter]
+    fn obstacle_pair(&self) -> Option<(String, String)> {
+        self.inner.nearest_obstacle.as_ref().map(|n| n.1.clone())
+    }
+
+    /// With a scene and ``SolverOptions.self_collision``: the distance (m) between the nearest
+    /// two checked links of the robot at ``q``; None otherwise.
+    #[getter]
+    fn self_distance(&self) -> Option<f64> {
+        self.inner.nearest_self.as_ref().map(|n| n.0)
+    }
+
+    /// The pair at ``self_distance``: ``(link, link)``; None when it is None.
+    #[getter]
+    fn self_pair(&self) -> Option<(String, String)> {
+        self.inner.nearest_self.as_ref().map(|n| n.1.clone())
     }
 
     /// Collision queries the solve made, each of the whole robot at one configuration, the final
@@ -536,6 +609,36 @@ impl PyBatchSolution {
     #[getter]
     fn closest_pair(&self) -> Vec<Option<(String, String)>> {
         self.solutions.iter().map(|s| s.closest_pair.clone()).collect()
+    }
+
+    /// Each solution's ``Solution.obstacle_distance`` (m), (N,); NaN where it is None.
+    #[getter]
+    fn obstacle_distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.nearest_obstacle.as_ref().map_or(f64::NAN, |n| n.0))
+    }
+
+    /// Each solution's ``Solution.obstacle_pair``: ``(link, obstacle)`` or None.
+    #[getter]
+    fn obstacle_pair(&self) -> Vec<Option<(String, String)>> {
+        self.solutions
+            .iter()
+            .map(|s| s.nearest_obstacle.as_ref().map(|n| n.1.clone()))
+            .collect()
+    }
+
+    /// Each solution's ``Solution.self_distance`` (m), (N,); NaN where it is None.
+    #[getter]
+    fn self_distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.nearest_self.as_ref().map_or(f64::NAN, |n| n.0))
+    }
+
+    /// Each solution's ``Solution.self_pair``: ``(link, link)`` or None.
+    #[getter]
+    fn self_pair(&self) -> Vec<Option<(String, String)>> {
+        self.solutions
+            .iter()
+            .map(|s| s.nearest_self.as_ref().map(|n| n.1.clone()))
+            .collect()
     }
 
     /// Restarts of each solve, (N,) int64.

@@ -62,10 +62,18 @@ def _closest_text(solution: basepose.Solution, scene: basepose.Scene | None, mar
             clearance = f", clear of the {1e3 * margin:g} mm collision margin"
         else:
             clearance = ", two links of the robot, not touching"
-    return (
+    lines = [
         f"  closest pair     {_printable(a)} - {_printable(b)} at {solution.min_distance:.4f} m{clearance} "
         f"({solution.collision_queries} collision queries)"
-    )
+    ]
+    # The clearance to the furniture and the robot's own nearest pair, each on its own line.
+    for label, distance, pair in (
+        ("nearest obstacle", solution.obstacle_distance, solution.obstacle_pair),
+        ("nearest own pair", solution.self_distance, solution.self_pair),
+    ):
+        if distance is not None and pair is not None:
+            lines.append(f"  {label} {_printable(pair[0])} - {_printable(pair[1])} at {distance:.4f} m")
+    return "\n".join(lines)
 
 
 def _failure_text(
@@ -171,6 +179,10 @@ def _solve(args: argparse.Namespace) -> int:
                     "inflation_radius": None if costmap is None else costmap.inflation_radius,
                     "min_distance": solution.min_distance,
                     "closest_pair": None if solution.closest_pair is None else list(solution.closest_pair),
+                    "obstacle_distance": solution.obstacle_distance,
+                    "obstacle_pair": None if solution.obstacle_pair is None else list(solution.obstacle_pair),
+                    "self_distance": solution.self_distance,
+                    "self_pair": None if solution.self_pair is None else list(solution.self_pair),
                     "collision_queries": solution.collision_queries,
                     "seconds": seconds,
                 },

@@ -47,6 +47,10 @@ pub(super) struct Verdict {
     pub(super) colliding: Option<(PairContact, (String, String))>,
     /// The closest checked pair and its names (`None` when nothing is checked).
     pub(super) closest: Option<(f64, (String, String))>,
+    /// The closest pair of a link and an obstacle (`None` for an empty scene).
+    pub(super) obstacle: Option<(f64, (String, String))>,
+    /// The closest checked pair of two links (`None` without self-collision checks).
+    pub(super) own: Option<(f64, (String, String))>,
 }
 
 impl<'a> Collisions<'a> {
@@ -215,18 +219,33 @@ impl<'a> Collisions<'a> {
             })
             .min_by(|a, b| a.contact.distance.total_cmp(&b.contact.distance))
             .copied();
+        // The nearest obstacle and the nearest pair of the robot's own links, apart (the two
+        // halves of one whole-robot query): the closest of both is the closest pair.
         self.queries += 1;
-        let closest = self
-            .query
-            .min_distance_among(q, Some(scene), self.self_collision, false)?;
+        let obstacle = self.query.min_distance_among(q, Some(scene), false, false)?;
+        let own = match self.self_collision {
+            true => self.query.min_distance_among(q, None, true, false)?,
+            false => None,
+        };
+        let closest = match (obstacle, own) {
+            (Some(o), Some(s)) => Some(if s.contact.distance < o.contact.distance {
+                s
+            } else {
+                o
+            }),
+            (o, s) => o.or(s),
+        };
         let model = self.query.model();
         let names = |c: &PairContact| {
             let (a, b) = c.names(model, Some(scene));
             (a.to_string(), b.to_string())
         };
+        let named = |c: Option<PairContact>| c.map(|c| (c.contact.distance, names(&c)));
         Ok(Verdict {
             colliding: colliding.map(|c| (c, names(&c))),
-            closest: closest.map(|c| (c.contact.distance, names(&c))),
+            closest: named(closest),
+            obstacle: named(obstacle),
+            own: named(own),
         })
     }
 }

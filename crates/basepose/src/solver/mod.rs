@@ -254,6 +254,8 @@ impl<'a> Solver<'a> {
             rotation_error,
             min_distance: None,
             closest_pair: None,
+            nearest_obstacle: None,
+            nearest_self: None,
             collision_queries: 0,
             trace: Vec::new(),
         }

@@ -500,7 +500,11 @@ impl<'s, 'a> Search<'s, 'a> {
         } else {
             Status::Converged
         };
-        let (min_distance, closest_pair) = match verdict.and_then(|v| v.closest) {
+        let (closest, nearest_obstacle, nearest_self) = match verdict {
+            Some(v) => (v.closest, v.obstacle, v.own),
+            None => (None, None, None),
+        };
+        let (min_distance, closest_pair) = match closest {
             Some((distance, names)) => (Some(distance), Some(names)),
             None => (None, None),
         };
@@ -519,6 +523,8 @@ impl<'s, 'a> Search<'s, 'a> {
             rotation_error,
             min_distance,
             closest_pair,
+            nearest_obstacle,
+            nearest_self,
             collision_queries: self.collisions.as_ref().map_or(0, |c| c.queries),
             trace: self.trace,
         })

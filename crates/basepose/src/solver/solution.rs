@@ -159,6 +159,12 @@ pub struct Solution {
     pub min_distance: Option<f64>,
     /// The names of that pair: a link and an obstacle, or two links.
     pub closest_pair: Option<(String, String)>,
+    /// With a scene: the nearest obstacle, as the distance (m) from it to the nearest link and
+    /// their names (link, obstacle); `None` without a scene or for an empty one.
+    pub nearest_obstacle: Option<(f64, (String, String))>,
+    /// With a scene and self-collision on: the nearest pair of the robot's own checked links,
+    /// their distance (m) and names; `None` otherwise.
+    pub nearest_self: Option<(f64, (String, String))>,
     /// The collision queries the solve made (each checks the whole robot at one configuration),
     /// the final check included; 0 without a scene.
     pub collision_queries: usize,
