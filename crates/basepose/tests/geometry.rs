@@ -317,6 +317,38 @@ fn hulls_are_cached_per_file_and_scale_and_reread_when_the_file_changes() {
     );
 }
 
+/// `cp -p` and `rsync -a` replace a file keeping its length and modification time: the hull is
+/// keyed by the file's bytes, so the new geometry is read.
+#[test]
+fn a_mesh_rewritten_with_its_old_length_and_mtime_is_read_again() {
+    let dir = scratch_dir("rewrite");
+    let path = dir.join("cube.obj");
+    std::fs::write(&path, CUBE_OBJ).unwrap();
+    let before = std::fs::metadata(&path).unwrap();
+    let cube = convex_hull(&path, [1.0; 3]).unwrap();
+    assert!((cube.volume() - 1.0).abs() < 1e-12);
+    let taller = CUBE_OBJ.replace("v 1 1 1", "v 1 1 3");
+    assert_eq!(taller.len(), CUBE_OBJ.len());
+    std::fs::write(&path, &taller).unwrap();
+    std::fs::File::options()
+        .write(true)
+        .open(&path)
+        .unwrap()
+        .set_modified(before.modified().unwrap())
+        .unwrap();
+    let after = std::fs::metadata(&path).unwrap();
+    assert_eq!(
+        (after.len(), after.modified().unwrap()),
+        (before.len(), before.modified().unwrap())
+    );
+    let rewritten = convex_hull(&path, [1.0; 3]).unwrap();
+    let top = rewritten.vertices().iter().map(|v| v.z).fold(0.0, f64::max);
+    assert_eq!(top, 3.0, "the new geometry, not the cached cube");
+    assert!(rewritten.volume() > 1.5);
+    std::fs::write(&path, CUBE_OBJ).unwrap();
+    assert!(Arc::ptr_eq(&convex_hull(&path, [1.0; 3]).unwrap(), &cube));
+}
+
 #[test]
 fn bad_mesh_files_are_refused_naming_the_file() {
     let dir = scratch_dir("bad");

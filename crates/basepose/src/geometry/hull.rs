@@ -1,19 +1,19 @@
-//! Convex hulls of meshes, computed with parry once per file and scale.
+//! Convex hulls of meshes, computed with parry once per file content and scale.
 //!
 //! A hull is never smaller than its mesh: every vertex of the mesh lies inside or on it (the
 //! integration tests check this for every real mesh to 1e-9 m). It may be much larger than the
 //! mesh where the mesh is concave (an L-shaped part becomes a wedge).
 
 use std::collections::HashMap;
+use std::hash::{BuildHasher, Hasher, RandomState};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
-use std::time::SystemTime;
 
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{ConvexPolyhedron, SharedShape};
 
-use super::mesh::{affine_extent, TriangleMesh};
+use super::mesh::{affine_extent, check_scale, MeshFormat, TriangleMesh};
 use crate::error::{Error, Result};
 
 /// The convex hull of a mesh, with the file and scale it came from.
@@ -183,14 +183,30 @@ fn planes(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Vec<(Vector3<f64>
         .collect()
 }
 
-/// What identifies a cached hull: the file (canonical path, length and modification time, so
-/// that an edited file is read again) and the scale's bits.
+/// What identifies a cached hull: the file's canonical path (so that the hull names the file it
+/// was asked for), a 128-bit hash of its bytes (so that a file rewritten in place, even with its
+/// old length and modification time as `cp -p` or `rsync -a` leave them, is read again) and the
+/// scale's bits.
 #[derive(Clone, PartialEq, Eq, Hash)]
 struct Key {
     path: PathBuf,
-    length: u64,
-    modified: Option<SystemTime>,
+    content: [u64; 2],
     scale: [u64; 3],
+}
+
+/// A 128-bit hash of a file's bytes: std's SipHash-1-3 twice, with two keys drawn at random once
+/// per process. SipHash is std's (no new dependency) and fast (about 1.5 GB/s: a few milliseconds
+/// for the largest real robot mesh); 128 bits make an accidental collision among the files one
+/// process reads negligible, and the secret keys keep a crafted pair of files from colliding.
+fn content_hash(bytes: &[u8]) -> [u64; 2] {
+    static KEYS: OnceLock<[RandomState; 2]> = OnceLock::new();
+    let keys = KEYS.get_or_init(|| [RandomState::new(), RandomState::new()]);
+    keys.each_ref().map(|key| {
+        let mut hasher = key.build_hasher();
+        hasher.write_usize(bytes.len());
+        hasher.write(bytes);
+        hasher.finish()
+    })
 }
 
 fn cache() -> &'static Mutex<HashMap<Key, Arc<ConvexHull>>> {
@@ -198,34 +214,38 @@ fn cache() -> &'static Mutex<HashMap<Key, Arc<ConvexHull>>> {
     HULLS.get_or_init(Mutex::default)
 }
 
-/// The convex hull of the mesh file at `path` scaled by `scale`, computed once per file and
-/// scale and then shared (a file edited since is read again).
+/// The convex hull of the mesh file at `path` scaled by `scale`, computed once per file content
+/// and scale and then shared.
 ///
-/// The hull is built outside the cache's lock, so threads asking for different meshes build
-/// them in parallel.
+/// The file is read (and hashed) on every call, and the mesh is parsed from those same bytes when
+/// the cache has no hull of them: a file rewritten since, whatever its length and modification
+/// time, is read again. The hull is built outside the cache's lock, so threads asking for
+/// different meshes build them in parallel.
 ///
 /// # Errors
-/// [`Error::Io`] when the path does not exist, and the errors of [`TriangleMesh::from_file`] and
-/// [`ConvexHull::from_mesh`].
+/// The errors of [`TriangleMesh::from_file`] (a path that does not exist is an [`Error::Io`])
+/// and of [`ConvexHull::from_mesh`].
 pub fn convex_hull(path: impl AsRef<Path>, scale: [f64; 3]) -> Result<Arc<ConvexHull>> {
     let path = path.as_ref();
-    let io = |source| Error::Io {
+    let format = MeshFormat::from_path(path)?;
+    check_scale(path, scale)?;
+    let bytes = crate::file::read_bytes(path, crate::file::MAX_BINARY_BYTES)?;
+    let canonical = std::fs::canonicalize(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
-    };
-    let canonical = std::fs::canonicalize(path).map_err(io)?;
-    let metadata = std::fs::metadata(&canonical).map_err(io)?;
+    })?;
     let key = Key {
         path: canonical,
-        length: metadata.len(),
-        modified: metadata.modified().ok(),
+        content: content_hash(&bytes),
         scale: scale.map(|s| (s + 0.0).to_bits()),
     };
     let lock = || cache().lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     if let Some(hull) = lock().get(&key) {
         return Ok(Arc::clone(hull));
     }
-    let hull = Arc::new(ConvexHull::from_mesh(&TriangleMesh::from_file(path, scale)?)?);
+    let mesh = TriangleMesh::from_bytes(&bytes, format, scale, path)?;
+    drop(bytes);
+    let hull = Arc::new(ConvexHull::from_mesh(&mesh)?);
     Ok(Arc::clone(lock().entry(key).or_insert(hull)))
 }
 

@@ -4,7 +4,7 @@
 //!   `<mesh scale>` asks, and refuses files that are truncated, hold NaN, index out of range or
 //!   enclose no volume.
 //! - [`ConvexHull`] is a mesh's convex hull (never smaller than the mesh); [`convex_hull`]
-//!   computes it once per file and scale and shares it.
+//!   computes it once per file content and scale and shares it.
 //! - [`Shape`] is a box, cylinder, sphere, capsule or convex mesh, validated, with its parry
 //!   shape and exact bounding box ([`Aabb`]) at a pose.
 //! - [`signed_distance`] and [`contact_within`] give the signed distance between two posed
