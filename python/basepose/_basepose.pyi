@@ -59,6 +59,7 @@ __all__ = [
     "solve_best",
     "solve_shared_base",
     "default_start",
+    "clear_caches",
 ]
 
 class BaseposeError(Exception):
@@ -1940,4 +1941,10 @@ def population_search(
 
     Raises:
         InputError: Bad arguments or a fixed-base robot.
+    """
+
+def clear_caches() -> None:
+    """Empties basepose's process-wide caches: the convex hulls of mesh files, kept by file content
+    and scale (at most 256 MiB of them, the least recently used dropped first). Robots and scenes
+    keep the hulls they hold; the next load of a mesh reads and hulls it again.
     """

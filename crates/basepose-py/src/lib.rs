@@ -24,6 +24,14 @@ mod travel;
 
 use pyo3::prelude::*;
 
+/// Empties basepose's process-wide caches: the convex hulls of mesh files, kept by file content
+/// and scale (at most 256 MiB of them, the least recently used dropped first). Robots and scenes
+/// keep the hulls they hold; the next load of a mesh reads and hulls it again.
+#[pyfunction]
+fn clear_caches() {
+    basepose::clear_hull_cache();
+}
+
 #[pymodule]
 fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(module)?;
@@ -53,6 +61,7 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<shapes::PyContact>()?;
     module.add_class::<shapes::PyPosedShape>()?;
     module.add_class::<shapes::PySampledPairs>()?;
+    module.add_function(wrap_pyfunction!(clear_caches, module)?)?;
     // Set, not added: `add_*` would list it in `__all__`, and it is only for unpickling.
     module.setattr(
         "_robot_from_state",

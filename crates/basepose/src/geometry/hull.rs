@@ -4,10 +4,10 @@
 //! integration tests check this for every real mesh to 1e-9 m). It may be much larger than the
 //! mesh where the mesh is concave (an L-shaped part becomes a wedge).
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::hash::{BuildHasher, Hasher, RandomState};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Vector;
@@ -158,6 +158,18 @@ impl ConvexHull {
         &self.shape
     }
 
+    /// An estimate of the heap bytes the hull holds, from its element counts: its vertices,
+    /// triangles and planes, and parry's polyhedron of them (points, faces, edges, adjacency).
+    pub(crate) fn memory_bytes(&self) -> usize {
+        let (v, t) = (self.vertices.len(), self.triangles.len());
+        let own = v * std::mem::size_of::<Point3<f64>>()
+            + t * (std::mem::size_of::<[u32; 3]>() + std::mem::size_of::<(Vector3<f64>, f64)>());
+        // parry: 32 bytes per vertex; per triangle at most one face (32 bytes), 1.5 edges
+        // (48 bytes each) and 6 adjacency entries (4 bytes each).
+        let polyhedron = 32 * v + (32 + 72 + 24) * t;
+        std::mem::size_of::<Self>() + self.source.as_os_str().len() + own + polyhedron
+    }
+
     fn centre(&self) -> Point3<f64> {
         let sum: Vector3<f64> = self.vertices.iter().map(|v| v.coords).sum();
         Point3::from(sum / self.vertices.len().max(1) as f64)
@@ -209,13 +221,98 @@ fn content_hash(bytes: &[u8]) -> [u64; 2] {
     })
 }
 
-fn cache() -> &'static Mutex<HashMap<Key, Arc<ConvexHull>>> {
-    static HULLS: OnceLock<Mutex<HashMap<Key, Arc<ConvexHull>>>> = OnceLock::new();
-    HULLS.get_or_init(Mutex::default)
+/// The most bytes of hulls the process-wide hull cache holds (256 MiB: at some 400 bytes per hull
+/// vertex, over 600,000 hull vertices; the 44 collision meshes of AMIGO, the PR2 and TIAGo take
+/// 2.2 MiB). When a new hull would exceed it, the least recently used hulls are dropped from
+/// the cache (those still in use stay alive until their last user drops them); a hull larger than
+/// the whole bound is returned but not kept. [`clear_hull_cache`] empties the cache.
+pub const HULL_CACHE_BYTES: usize = 256 << 20;
+
+/// Hulls by [`Key`], at most `limit` bytes of them (as [`ConvexHull::memory_bytes`] counts),
+/// the least recently used dropped first.
+pub(crate) struct HullCache {
+    limit: usize,
+    bytes: usize,
+    /// Counts uses: each `get` and `insert` takes the next value.
+    clock: u64,
+    /// Each hull with its last use and its size in bytes.
+    entries: HashMap<Key, (Arc<ConvexHull>, u64, usize)>,
+    /// The keys by last use, least recent first.
+    order: BTreeMap<u64, Key>,
+}
+
+impl HullCache {
+    /// An empty cache of at most `limit` bytes of hulls.
+    pub(crate) fn with_limit(limit: usize) -> Self {
+        HullCache {
+            limit,
+            bytes: 0,
+            clock: 0,
+            entries: HashMap::new(),
+            order: BTreeMap::new(),
+        }
+    }
+
+    /// The hull of `key`, now the most recently used.
+    fn get(&mut self, key: &Key) -> Option<Arc<ConvexHull>> {
+        self.clock += 1;
+        let (hull, used, _) = self.entries.get_mut(key)?;
+        let last = std::mem::replace(used, self.clock);
+        if let Some(key) = self.order.remove(&last) {
+            self.order.insert(self.clock, key);
+        }
+        Some(Arc::clone(hull))
+    }
+
+    /// Keeps `hull` as `key`'s (unless it is larger than the limit), dropping the least recently
+    /// used hulls to make room; returns the hull cached for `key` (another thread's, if it came
+    /// first).
+    fn insert(&mut self, key: Key, hull: Arc<ConvexHull>) -> Arc<ConvexHull> {
+        if let Some(cached) = self.get(&key) {
+            return cached;
+        }
+        let size = hull.memory_bytes() + key.path.as_os_str().len() + std::mem::size_of::<Key>();
+        if size > self.limit {
+            return hull;
+        }
+        while self.bytes + size > self.limit {
+            let Some((_, oldest)) = self.order.pop_first() else {
+                break;
+            };
+            if let Some((_, _, freed)) = self.entries.remove(&oldest) {
+                self.bytes -= freed;
+            }
+        }
+        self.clock += 1;
+        self.order.insert(self.clock, key.clone());
+        self.entries.insert(key, (Arc::clone(&hull), self.clock, size));
+        self.bytes += size;
+        hull
+    }
+
+    /// How many hulls, and how many bytes of them, the cache holds.
+    #[cfg(test)]
+    fn usage(&self) -> (usize, usize) {
+        (self.entries.len(), self.bytes)
+    }
+
+    fn clear(&mut self) {
+        self.entries.clear();
+        self.order.clear();
+        self.bytes = 0;
+    }
+}
+
+fn cache() -> MutexGuard<'static, HullCache> {
+    static HULLS: OnceLock<Mutex<HullCache>> = OnceLock::new();
+    HULLS
+        .get_or_init(|| Mutex::new(HullCache::with_limit(HULL_CACHE_BYTES)))
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// The convex hull of the mesh file at `path` scaled by `scale`, computed once per file content
-/// and scale and then shared.
+/// and scale and then shared (from a cache of at most [`HULL_CACHE_BYTES`]).
 ///
 /// The file is read (and hashed) on every call, and the mesh is parsed from those same bytes when
 /// the cache has no hull of them: a file rewritten since, whatever its length and modification
@@ -239,22 +336,19 @@ pub fn convex_hull(path: impl AsRef<Path>, scale: [f64; 3]) -> Result<Arc<Convex
         content: content_hash(&bytes),
         scale: scale.map(|s| (s + 0.0).to_bits()),
     };
-    let lock = || cache().lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-    if let Some(hull) = lock().get(&key) {
-        return Ok(Arc::clone(hull));
+    if let Some(hull) = cache().get(&key) {
+        return Ok(hull);
     }
     let mesh = TriangleMesh::from_bytes(&bytes, format, scale, path)?;
     drop(bytes);
     let hull = Arc::new(ConvexHull::from_mesh(&mesh)?);
-    Ok(Arc::clone(lock().entry(key).or_insert(hull)))
+    Ok(cache().insert(key, hull))
 }
 
-/// Empties the hull cache (hulls still in use stay alive until their last user drops them).
+/// Empties the hull cache, which [`convex_hull`] fills (at most [`HULL_CACHE_BYTES`]); hulls
+/// still in use stay alive until their last user drops them.
 pub fn clear_hull_cache() {
-    cache()
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner())
-        .clear();
+    cache().clear();
 }
 
 #[cfg(test)]
@@ -291,5 +385,76 @@ mod tests {
         assert!(matches!(err, Error::DegenerateMesh { .. }) && err.to_string().contains("sq.stl"));
         let nan = [Point3::new(f64::NAN, 0.0, 0.0)];
         assert!(ConvexHull::from_points(&nan, Path::new("n"), [1.0; 3]).is_err());
+    }
+
+    fn cube(size: f64) -> Arc<ConvexHull> {
+        let points: Vec<Point3<f64>> = (0..8)
+            .map(|i| Point3::from([i & 1, (i >> 1) & 1, (i >> 2) & 1].map(|b| size * b as f64)))
+            .collect();
+        Arc::new(ConvexHull::from_points(&points, Path::new("cube"), [size; 3]).unwrap())
+    }
+
+    fn key(n: u64) -> Key {
+        Key {
+            path: PathBuf::from("cube"),
+            content: [n, 0],
+            scale: [0; 3],
+        }
+    }
+
+    #[test]
+    fn the_cache_drops_the_least_recently_used_hulls_beyond_its_bound() {
+        let one = cube(1.0).memory_bytes() + "cube".len() + std::mem::size_of::<Key>();
+        let mut cache = HullCache::with_limit(3 * one);
+        for n in 0..3 {
+            cache.insert(key(n), cube(n as f64 + 1.0));
+        }
+        assert_eq!(cache.usage(), (3, 3 * one));
+        assert!(cache.get(&key(0)).is_some(), "0 is now the most recently used");
+        let kept = cache.insert(key(3), cube(4.0));
+        assert!(Arc::ptr_eq(&kept, &cache.get(&key(3)).unwrap()));
+        assert_eq!(cache.usage(), (3, 3 * one));
+        assert!(cache.get(&key(1)).is_none(), "1 was the least recently used");
+        assert!(cache.get(&key(0)).is_some() && cache.get(&key(2)).is_some());
+        // Far more than the bound: the cache never holds more than it.
+        for n in 10..1000 {
+            cache.insert(key(n), cube(1.0));
+            assert!(cache.usage().1 <= 3 * one);
+        }
+        assert_eq!(cache.usage().0, 3);
+        assert!(cache.get(&key(999)).is_some() && cache.get(&key(996)).is_none());
+        // A hull larger than the bound is returned, not kept.
+        let mut small = HullCache::with_limit(one - 1);
+        let hull = cube(1.0);
+        assert!(Arc::ptr_eq(&small.insert(key(0), Arc::clone(&hull)), &hull));
+        assert_eq!(small.usage(), (0, 0));
+        cache.clear();
+        assert_eq!(cache.usage(), (0, 0));
+        assert!(cache.get(&key(999)).is_none());
+    }
+
+    #[test]
+    fn clear_hull_cache_empties_the_process_cache() {
+        let dir = std::env::temp_dir().join(format!("basepose-hull-clear-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("tetra.obj");
+        std::fs::write(
+            &path,
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+        )
+        .unwrap();
+        let first = convex_hull(&path, [1.0; 3]).unwrap();
+        assert!(Arc::ptr_eq(&first, &convex_hull(&path, [1.0; 3]).unwrap()));
+        clear_hull_cache();
+        let again = convex_hull(&path, [1.0; 3]).unwrap();
+        assert!(
+            !Arc::ptr_eq(&first, &again),
+            "built anew after the cache was emptied"
+        );
+        assert_eq!(
+            first.vertices(),
+            again.vertices(),
+            "and the hull in use is still whole"
+        );
     }
 }
