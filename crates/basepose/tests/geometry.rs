@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use basepose::{
     contact_within, convex_hull, signed_distance, Contact, ConvexHull, Error, MeshFormat, Shape,
-    TriangleMesh, UriResolver,
+    TriangleMesh, UriResolver, MAX_HULL_POINTS,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -273,6 +273,38 @@ fn every_real_collision_mesh_lies_inside_its_hull_at_its_urdf_scale() {
     assert_eq!(checked, 44, "9 AMIGO + 18 PR2 + 17 TiAGo collision meshes");
 }
 
+/// The real meshes with more distinct vertices than `MAX_HULL_POINTS` still get their exact hull
+/// (the vertex counts are parry's on all their vertices): few of their vertices lie outside the
+/// hull of the sampled support points.
+#[test]
+fn real_meshes_beyond_the_hull_cap_keep_their_exact_hull() {
+    let Some(root) = packages() else { return };
+    let meshes = root.join("amigo_description/media/meshes");
+    for (file, distinct, hull_vertices) in [
+        ("bottomcovers.dae", 11042, 329),
+        ("upperarmtextured.dae", 4411, 1287),
+        ("forearmtextured.dae", 2513, 367),
+    ] {
+        let mesh = TriangleMesh::from_file(meshes.join(file), [1.0; 3]).unwrap();
+        assert_eq!(distinct_used(&mesh), distinct);
+        assert!(distinct > MAX_HULL_POINTS);
+        let hull = ConvexHull::from_mesh(&mesh).unwrap();
+        assert_eq!(hull.vertices().len(), hull_vertices, "{file}");
+        let own: std::collections::HashSet<[u64; 3]> = mesh
+            .vertices()
+            .iter()
+            .map(|v| v.coords.map(f64::to_bits).into())
+            .collect();
+        assert!(
+            hull.vertices()
+                .iter()
+                .all(|v| own.contains(&<[u64; 3]>::from(v.coords.map(f64::to_bits)))),
+            "{file}: the hull's vertices are the mesh's own"
+        );
+        check_hull(&mesh, &hull);
+    }
+}
+
 #[test]
 fn pr2_hulls_build_in_well_under_a_second() {
     let Some(root) = packages() else { return };
@@ -289,6 +321,47 @@ fn pr2_hulls_build_in_well_under_a_second() {
     eprintln!("18 PR2 hulls (about 3.2k triangles) built and checked in {elapsed:.2?}");
     // Unoptimised builds on a shared machine included; an optimised build takes milliseconds.
     assert!(elapsed.as_secs_f64() < 5.0, "{elapsed:?}");
+}
+
+/// A cone of 10,000 vertices, 9,998 of them on its base circle: parry alone took 35 s and 7 GB
+/// (its time and memory grow with the square of the points on one face).
+#[test]
+fn a_finely_tessellated_cone_has_a_bounded_conservative_hull() {
+    let segments = 9_998;
+    let mut points = vec![Point3::new(0.0, 0.0, 1.0), Point3::origin()];
+    points.extend((0..segments).map(|s| {
+        let angle = std::f64::consts::TAU * s as f64 / segments as f64;
+        Point3::new(0.5 * angle.cos(), 0.5 * angle.sin(), 0.0)
+    }));
+    let mut triangles = Vec::new();
+    for s in 0..segments as u32 {
+        let next = 2 + (s + 1) % segments as u32;
+        triangles.extend([[0, 2 + s, next], [1, next, 2 + s]]);
+    }
+    let mesh = TriangleMesh::new(points, triangles, [1.0; 3], Path::new("cone")).unwrap();
+    assert_eq!(mesh.vertices().len(), 10_000);
+    let hull = ConvexHull::from_mesh(&mesh).unwrap();
+    assert!(
+        hull.vertices().len() <= MAX_HULL_POINTS,
+        "{} hull vertices",
+        hull.vertices().len()
+    );
+    let worst = mesh
+        .vertices()
+        .iter()
+        .map(|v| hull.plane_distance(v))
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(worst <= 1e-9, "a vertex is {worst:e} m outside the hull");
+    // Conservative and close: the exact hull is the cone of the 9,998-gon.
+    let exact = std::f64::consts::PI * 0.25 / 3.0;
+    assert!(
+        hull.volume() >= exact * (1.0 - 1e-6) && hull.volume() <= exact * 1.001,
+        "{} vs {exact}",
+        hull.volume()
+    );
+    let again = ConvexHull::from_mesh(&mesh).unwrap();
+    assert_eq!(again.vertices(), hull.vertices(), "the same bits every time");
+    assert_eq!(again.triangles(), hull.triangles());
 }
 
 // --- Mesh files, hulls and the cache. ---

@@ -9,7 +9,7 @@ use std::hash::{BuildHasher, Hasher, RandomState};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{ConvexPolyhedron, SharedShape};
 
@@ -62,7 +62,9 @@ impl ConvexHull {
         Self::from_points(&mesh.used_vertices(), mesh.source(), mesh.scale())
     }
 
-    /// The convex hull of points; `source` and `scale` are recorded for messages.
+    /// The convex hull of points; `source` and `scale` are recorded for messages. It has at most
+    /// [`MAX_HULL_POINTS`] vertices, and takes time linear in the number of points when there are
+    /// more than that (see there).
     ///
     /// # Errors
     /// [`Error::DegenerateMesh`] when the points are not finite, span no volume, or parry cannot
@@ -81,31 +83,34 @@ impl ConvexHull {
         affine_extent(points).map_err(degenerate)?;
         // Exact duplicates (shared corners) only slow the hull down.
         let mut seen = std::collections::HashSet::with_capacity(points.len());
-        let unique: Vec<Vector> = points
+        let unique: Vec<Point3<f64>> = points
             .iter()
             .filter(|p| seen.insert(p.coords.map(|c| (c + 0.0).to_bits())))
-            .map(|p| Vector::new(p.x, p.y, p.z))
+            .copied()
             .collect();
-        // parry's hull asserts on some numerically degenerate inputs; a panic there is turned
-        // into this error instead of unwinding through the caller.
-        let built = std::panic::catch_unwind(|| {
-            let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(&unique).ok()?;
-            let polyhedron = ConvexPolyhedron::from_convex_mesh(vertices.clone(), &triangles)?;
-            Some((vertices, triangles, polyhedron))
-        });
-        let (vertices, triangles, polyhedron) = built.ok().flatten().ok_or_else(|| {
-            degenerate(format!(
-                "parry could not build a convex polyhedron of its {} distinct vertices",
-                unique.len()
-            ))
-        })?;
-        let vertices: Vec<Point3<f64>> = vertices.iter().map(|v| Point3::new(v.x, v.y, v.z)).collect();
+        drop(seen);
+        let built = if unique.len() <= MAX_HULL_POINTS {
+            parry_hull(&unique)
+        } else {
+            bounded_hull(&unique)
+        };
+        let (vertices, triangles, polyhedron) = built
+            .and_then(|(vertices, triangles)| {
+                let polyhedron = polyhedron(&vertices, &triangles)?;
+                Some((vertices, triangles, polyhedron))
+            })
+            .ok_or_else(|| {
+                degenerate(format!(
+                    "parry could not build a convex polyhedron of its {} distinct vertices",
+                    unique.len()
+                ))
+            })?;
         let planes = planes(&vertices, &triangles);
         Ok(ConvexHull {
             source: source.to_path_buf(),
             scale,
             vertices,
-            triangles: triangles.to_vec(),
+            triangles,
             planes,
             shape: SharedShape::new(polyhedron),
         })
@@ -121,7 +126,10 @@ impl ConvexHull {
         self.scale
     }
 
-    /// The hull's vertices (a subset of the mesh's).
+    /// The hull's vertices: a subset of the mesh's, unless the mesh has more than
+    /// [`MAX_HULL_POINTS`] distinct vertices and more than that many lie outside the hull of its
+    /// support points in 1,024 directions (then they are that hull's, scaled about their centroid
+    /// to enclose every vertex of the mesh: see [`MAX_HULL_POINTS`]).
     pub fn vertices(&self) -> &[Point3<f64>] {
         &self.vertices
     }
@@ -193,6 +201,201 @@ fn planes(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Vec<(Vector3<f64>
             Some((normal, normal.dot(&a)))
         })
         .collect()
+}
+
+/// The most distinct points a hull is built of exactly, by parry's quickhull. Its time and memory
+/// grow with the square of the points that lie on one face, and it cannot be interrupted: a cone
+/// of 2,048 vertices on its base circle takes 0.5 s and 300 MB, one of 10,000 took 22 to 35 s and
+/// 7 GB, 600,000 points on a sphere 61 s.
+///
+/// A mesh of more distinct vertices is hulled from at most this many of them, in time linear in
+/// their number (0.1 s for that cone, 1.8 s for those 600,000 points). Its support points in 1,024
+/// fixed directions (the axes, and directions spread evenly in the frame of its principal axes
+/// scaled to its extents, so that a long or flat part is sampled as evenly as a ball) are hulled
+/// first, and the vertices strictly inside that hull are dropped: they cannot be vertices of the
+/// mesh's hull. If at most `MAX_HULL_POINTS` remain, their hull is the exact hull of the mesh (as
+/// for every real robot mesh tried: AMIGO's largest has 11,042 distinct vertices, 329 on its
+/// hull). Otherwise the support points' hull is scaled about its vertices' centroid `c` by the
+/// smallest factor that puts every vertex `p` inside it, the largest gauge
+/// `n · (p - c) / (d - n · c)` over its face planes `n · x = d`. The result is convex, never
+/// smaller than the mesh, has at most 1,024 vertices, and lies within `(factor - 1) r` of the exact
+/// hull (`r` the farthest hull vertex from `c`). Measured: a factor of 1.0034 to 1.0038 for points
+/// spread over a sphere or a 10:2:1 ellipsoid (volume 0.4 to 0.6 % above the exact hull's), 1.0004
+/// for a cylinder of 10,000 vertices (0.1 %), 1.00002 for the cone (0.004 %).
+pub const MAX_HULL_POINTS: usize = 2048;
+
+/// How many directions a mesh of more than [`MAX_HULL_POINTS`] distinct vertices is sampled in
+/// (see `hull_directions`).
+const HULL_DIRECTIONS: usize = 1024;
+
+/// A convex surface: vertices, and triangles indexing them.
+type Surface = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
+/// parry's hull of distinct points, or `None` where parry fails. parry asserts on some
+/// numerically degenerate inputs; a panic there is caught instead of unwinding through the caller.
+fn parry_hull(points: &[Point3<f64>]) -> Option<Surface> {
+    let input: Vec<Vector> = points.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect();
+    let hull = std::panic::catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&input).ok());
+    let (vertices, triangles) = hull.ok().flatten()?;
+    Some((
+        vertices.iter().map(|v| Point3::new(v.x, v.y, v.z)).collect(),
+        triangles,
+    ))
+}
+
+/// parry's polyhedron of a convex surface, or `None` where parry refuses it (or panics).
+fn polyhedron(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Option<ConvexPolyhedron> {
+    let points: Vec<Vector> = vertices.iter().map(|v| Vector::new(v.x, v.y, v.z)).collect();
+    std::panic::catch_unwind(|| ConvexPolyhedron::from_convex_mesh(points, triangles))
+        .ok()
+        .flatten()
+}
+
+/// The directions a point set is sampled in: the six axis directions (so that the sample's bounding
+/// box is the points'), then the six principal axis directions and a Fibonacci sphere (evenly
+/// spread unit vectors) of the rest in the frame where the points' extents along their principal
+/// axes are all 1 (so that an elongated or flat part is sampled as evenly as a ball).
+fn hull_directions(points: &[Point3<f64>]) -> Vec<Vector3<f64>> {
+    let n = points.len() as f64;
+    let mean = points.iter().map(|p| p.coords).sum::<Vector3<f64>>() / n;
+    let covariance = points
+        .iter()
+        .map(|p| (p.coords - mean) * (p.coords - mean).transpose())
+        .sum::<Matrix3<f64>>()
+        / n;
+    let axes = covariance.symmetric_eigen().eigenvectors;
+    let extents = Vector3::from_fn(|i, _| {
+        let axis = axes.column(i);
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let t = axis.dot(&(p.coords - mean));
+                (lo.min(t), hi.max(t))
+            });
+        hi - lo
+    });
+    let largest = extents.max();
+    // Directions in the unit frame are normals there; back in the points' frame they are
+    // `axes * diag(1 / extents) * u`.
+    let to_points = axes * Matrix3::from_diagonal(&extents.map(|e| 1.0 / e.max(1e-9 * largest)));
+    let signed_axes = [
+        Vector3::x(),
+        -Vector3::x(),
+        Vector3::y(),
+        -Vector3::y(),
+        Vector3::z(),
+        -Vector3::z(),
+    ];
+    let mut unit = signed_axes.to_vec();
+    let count = HULL_DIRECTIONS - 2 * unit.len();
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    unit.extend((0..count).map(|i| {
+        let z = 1.0 - (2 * i + 1) as f64 / count as f64;
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        let (sin, cos) = (golden * i as f64).sin_cos();
+        Vector3::new(r * cos, r * sin, z)
+    }));
+    signed_axes
+        .into_iter()
+        .chain(unit.iter().map(|u| to_points * u))
+        .collect()
+}
+
+/// The hull of more than [`MAX_HULL_POINTS`] distinct points, made of at most that many (see
+/// there): exact when few points lie outside the hull of the support points, else that hull
+/// scaled about its centroid to enclose every point. `None` where parry fails.
+fn bounded_hull(points: &[Point3<f64>]) -> Option<Surface> {
+    let sample: Vec<Point3<f64>> = support_points(points, &hull_directions(points))
+        .into_iter()
+        .map(|i| points[i])
+        .collect();
+    let (vertices, triangles) = parry_hull(&sample)?;
+    let gauge = Gauge::new(&vertices, &triangles);
+    let gauges: Vec<f64> = points.iter().map(|p| gauge.of(p)).collect();
+    // A point whose gauge is below 1 by more than rounding lies inside the sample's hull, so it
+    // is no vertex of the points' hull.
+    let outside: Vec<Point3<f64>> = points
+        .iter()
+        .zip(&gauges)
+        .filter(|(_, g)| **g > 1.0 - 1e-9)
+        .map(|(p, _)| *p)
+        .collect();
+    if outside.len() <= MAX_HULL_POINTS {
+        return parry_hull(&outside);
+    }
+    // The margin keeps the rounding of the scaled vertices' planes from leaving a point out.
+    let factor = gauges.iter().fold(1.0, |a: f64, &g| a.max(g)) * (1.0 + 1e-12);
+    let centre = gauge.centre;
+    let scaled = vertices.iter().map(|v| centre + (v - centre) * factor).collect();
+    Some((scaled, triangles))
+}
+
+/// The index of the support point of `points` in each direction (the first of equals), each
+/// index once, ascending.
+fn support_points(points: &[Point3<f64>], directions: &[Vector3<f64>]) -> Vec<usize> {
+    let mut best = vec![f64::NEG_INFINITY; directions.len()];
+    let mut chosen = vec![0usize; directions.len()];
+    // Points outside, directions inside: the inner loop runs over short arrays and vectorises.
+    for (i, p) in points.iter().enumerate() {
+        for ((u, best), chosen) in directions.iter().zip(&mut best).zip(&mut chosen) {
+            let height = u.x * p.x + u.y * p.y + u.z * p.z;
+            if height > *best {
+                *best = height;
+                *chosen = i;
+            }
+        }
+    }
+    chosen.sort_unstable();
+    chosen.dedup();
+    chosen
+}
+
+/// The gauge of a convex polytope about its vertices' centroid `c`: the factor by which the
+/// polytope, scaled about `c`, reaches a point `p` (at most 1 inside it), the largest
+/// `n · (p - c) / (d - n · c)` of its faces' planes `n · x = d`.
+struct Gauge {
+    centre: Point3<f64>,
+    /// The faces' `n / (d - n · c)`, in groups of [`LANES`] (the last padded with zeros, which
+    /// change no gauge: some face of a polytope around `c` has a positive one).
+    faces: Vec<[[f64; LANES]; 3]>,
+}
+
+/// How many faces [`Gauge::of`] takes at once (so that the loop vectorises).
+const LANES: usize = 8;
+
+impl Gauge {
+    fn new(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Self {
+        let sum: Vector3<f64> = vertices.iter().map(|v| v.coords).sum();
+        let centre = Point3::from(sum / vertices.len() as f64);
+        let scaled: Vec<Vector3<f64>> = planes(vertices, triangles)
+            .into_iter()
+            .map(|(n, d)| n / (d - n.dot(&centre.coords)))
+            .collect();
+        let faces = scaled
+            .chunks(LANES)
+            .map(|group| {
+                let mut lanes = [[0.0; LANES]; 3];
+                for (lane, a) in group.iter().enumerate() {
+                    for k in 0..3 {
+                        lanes[k][lane] = a[k];
+                    }
+                }
+                lanes
+            })
+            .collect();
+        Gauge { centre, faces }
+    }
+
+    fn of(&self, p: &Point3<f64>) -> f64 {
+        let o = p - self.centre;
+        let mut largest = [f64::NEG_INFINITY; LANES];
+        for [x, y, z] in &self.faces {
+            for lane in 0..LANES {
+                largest[lane] = largest[lane].max(x[lane] * o.x + y[lane] * o.y + z[lane] * o.z);
+            }
+        }
+        largest.into_iter().fold(f64::NEG_INFINITY, f64::max)
+    }
 }
 
 /// What identifies a cached hull: the file's canonical path (so that the hull names the file it
@@ -456,5 +659,63 @@ mod tests {
             again.vertices(),
             "and the hull in use is still whole"
         );
+    }
+
+    /// `n` points spread evenly over the unit sphere, stretched by `axes`.
+    fn ellipsoid(n: usize, axes: [f64; 3]) -> Vec<Point3<f64>> {
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        (0..n)
+            .map(|i| {
+                let z = 1.0 - (2 * i + 1) as f64 / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let (sin, cos) = (golden * i as f64).sin_cos();
+                Point3::new(axes[0] * r * cos, axes[1] * r * sin, axes[2] * z)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn many_points_with_few_hull_candidates_get_the_exact_hull() {
+        // 400 points on a sphere around 5,000 inside it: the hull is that of the 400.
+        let mut points = ellipsoid(400, [1.0; 3]);
+        let mut state = 12345u64;
+        let mut random = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        while points.len() < 5_400 {
+            let p = Point3::new(random(), random(), random()) * 0.9;
+            if p.coords.norm() < 0.9 {
+                points.push(p);
+            }
+        }
+        let hull = ConvexHull::from_points(&points, Path::new("ball"), [1.0; 3]).unwrap();
+        let (exact, _) = parry_hull(&points[..400]).unwrap();
+        let bits = |v: &[Point3<f64>]| {
+            let mut b: Vec<[u64; 3]> = v.iter().map(|p| p.coords.map(f64::to_bits).into()).collect();
+            b.sort_unstable();
+            b
+        };
+        assert_eq!(bits(hull.vertices()), bits(&exact));
+    }
+
+    #[test]
+    fn round_point_clouds_beyond_the_cap_get_a_close_enclosing_hull() {
+        // Every point is a hull vertex: the hull is the sampled one, scaled to enclose them all.
+        for axes in [[1.0; 3], [5.0, 1.0, 0.5]] {
+            let points = ellipsoid(5_000, axes);
+            let hull = ConvexHull::from_points(&points, Path::new("egg"), [1.0; 3]).unwrap();
+            assert!(hull.vertices().len() <= HULL_DIRECTIONS);
+            let worst = points
+                .iter()
+                .map(|p| hull.plane_distance(p))
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(worst <= 0.0, "{axes:?}: a point is {worst:e} outside");
+            let volume = 4.0 / 3.0 * std::f64::consts::PI * axes.iter().product::<f64>();
+            let ratio = hull.volume() / volume;
+            assert!((1.0..1.01).contains(&ratio), "{axes:?}: {ratio}");
+        }
     }
 }
