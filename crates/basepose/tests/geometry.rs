@@ -532,6 +532,79 @@ fn mutated_mesh_bytes_never_panic() {
     }
 }
 
+/// `BASEPOSE_FUZZ_CASES` (default 300): the crafted files below are about this many kB.
+fn fuzz_cases() -> usize {
+    std::env::var("BASEPOSE_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(300)
+}
+
+const CUBE_POSITIONS: &str = "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1";
+const CUBE_TRIANGLES: &str = "0 2 1 0 3 2 4 5 6 4 6 7 0 1 5 0 5 4 1 2 6 1 6 5 2 3 7 2 7 6 3 0 4 3 4 7";
+
+/// A `<geometry>` of the unit cube whose positions are read from the float array `array`.
+fn cube_geometry(id: &str, array: &str) -> String {
+    format!(
+        r##"<geometry id="{id}"><mesh><source id="{id}-p"><technique_common><accessor source="#{array}" count="8" stride="3"/></technique_common></source><vertices id="{id}-v"><input semantic="POSITION" source="#{id}-p"/></vertices><triangles count="12"><input semantic="VERTEX" source="#{id}-v" offset="0"/><p>{CUBE_TRIANGLES}</p></triangles></mesh></geometry>"##
+    )
+}
+
+fn collada(geometries: &str, nodes: &str, scene: &str) -> String {
+    format!(
+        r##"<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1"><library_geometries><geometry id="data"><mesh><source id="data-p"><float_array id="array">{CUBE_POSITIONS}</float_array></source></mesh></geometry>{geometries}</library_geometries><library_nodes>{nodes}</library_nodes><library_visual_scenes><visual_scene id="s">{scene}</visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>"##
+    )
+}
+
+/// Files that took time quadratic in their size (2.5 MB ones took 50 s, over 400 s and 290 s):
+/// many sources reading one large array (parsed again for each), a node of many children
+/// instanced many times (its children scanned again at each instance), and a `<lookat>` node
+/// instanced many times (its subtree searched again each time). They read in linear time now (40
+/// to 90 ms at 2.5 MB; this debug test took 208 s before); `BASEPOSE_FUZZ_CASES=20000` makes them
+/// some 20 MB.
+#[test]
+fn crafted_collada_files_that_were_quadratic_read_in_linear_time() {
+    let size = 1000 * fuzz_cases();
+    let read = |text: &str| {
+        let mesh =
+            TriangleMesh::from_bytes(text.as_bytes(), MeshFormat::Collada, [1.0; 3], Path::new("c.dae"))
+                .unwrap();
+        (mesh.vertices().len(), mesh.triangles().len())
+    };
+    // Half the file a float array, half geometries reading their 8 positions from its start.
+    let mut geometries = String::new();
+    let mut scene = String::new();
+    let mut count = 0;
+    while geometries.len() + scene.len() < size / 2 {
+        geometries += &cube_geometry(&format!("g{count}"), "array");
+        scene += &format!(r##"<node><instance_geometry url="#g{count}"/></node>"##);
+        count += 1;
+    }
+    let text = collada(&geometries, "", &scene).replacen(
+        CUBE_POSITIONS,
+        &format!("{CUBE_POSITIONS}{}", " 0.5".repeat(size / 8)),
+        1,
+    );
+    assert_eq!(read(&text), (8 * count, 12 * count));
+    // A node of many children, instanced by many nodes.
+    let junk = "<extra/>".repeat(size / 16);
+    let nodes = format!(r##"<node id="wide"><instance_geometry url="#cube"/>{junk}</node>"##);
+    let instances = r##"<instance_node url="#wide"/>"##.repeat(size / 2 / 27);
+    let text = collada(
+        &cube_geometry("cube", "array"),
+        &nodes,
+        &format!("<node>{instances}</node>"),
+    );
+    assert_eq!(read(&text), (8 * (size / 54), 12 * (size / 54)));
+    // A <lookat> node (refused only above a geometry) of a large subtree, instanced many times.
+    let nodes =
+        format!(r##"<node id="look"><lookat>0 0 1 0 0 0 0 1 0</lookat><extra>{junk}</extra></node>"##);
+    let instances = r##"<instance_node url="#look"/>"##.repeat(size / 2 / 27);
+    let scene = format!(r##"<node><instance_geometry url="#cube"/>{instances}</node>"##);
+    let text = collada(&cube_geometry("cube", "array"), &nodes, &scene);
+    assert_eq!(read(&text), (8, 12));
+}
+
 // --- Signed distances. ---
 
 fn at(x: f64, y: f64, z: f64) -> Isometry3<f64> {

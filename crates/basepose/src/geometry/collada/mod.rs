@@ -15,20 +15,25 @@
 //! `<polylist>` (with `<vcount>`), `<polygons>` (holes of `<ph>` are ignored: they do not change
 //! the hull), `<trifans>` and `<tristrips>` are read; lines are not surfaces and are skipped.
 //!
-//! Bounds: the text's nesting is checked before parsing ([`crate::xml::check_depth`]), the walk
-//! of the scene graph (which `<instance_node>` can make exponential) visits at most one node per
-//! byte of the file, and the instanced vertices and triangles may not outnumber the file's bytes.
+//! Bounds: the text's nesting, the attributes per element and the namespace declarations are
+//! checked before parsing ([`crate::xml::check_depth`], [`MAX_ATTRIBUTES`], [`MAX_NAMESPACES`]),
+//! the walk of the scene graph (which `<instance_node>` can make exponential) takes at most one
+//! step (a node or an instance) per byte of the file, and the instanced vertices and triangles may
+//! not outnumber the file's bytes. Reading is linear in the file's size: ids are looked up in an
+//! index built once, each `<float_array>` is parsed once however many sources read it, and each
+//! node's transform and children are found once however often it is instanced.
 
 use std::collections::HashMap;
+use std::rc::Rc;
 
 use nalgebra::{Matrix4, Point3, Unit, Vector3};
-use roxmltree::{Document, Node};
+use roxmltree::{Document, Node, NodeId};
 
 use crate::xml::{check_depth, MAX_XML_DEPTH};
 
 mod primitives;
 
-use primitives::{floats, read_geometry, Geometry};
+use primitives::{floats, read_geometry, Arrays, Geometry};
 
 type Parsed = (Vec<Point3<f64>>, Vec<[u32; 3]>);
 
@@ -37,6 +42,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))?;
     check_depth(text, MAX_XML_DEPTH)
         .map_err(|line| format!("elements nest more than {MAX_XML_DEPTH} levels deep (line {line})"))?;
+    check_attributes(text)?;
     let document = Document::parse(text).map_err(|e| format!("not well-formed XML: {e}"))?;
     let root = document.root_element();
     if root.tag_name().name() != "COLLADA" {
@@ -51,7 +57,9 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
         .collect();
     let mut reader = Reader {
         ids,
+        arrays: HashMap::new(),
         geometries: HashMap::new(),
+        nodes: HashMap::new(),
         out: (Vec::new(), Vec::new()),
         budget: text.len(),
         visits: text.len(),
@@ -71,6 +79,78 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
         }
     }
     Ok(reader.out)
+}
+
+/// The most attributes an element may have. roxmltree compares each attribute of an element with
+/// the element's earlier ones, so an element of 300,000 attributes (a 2.5 MB file) takes minutes;
+/// COLLADA elements have a handful.
+pub(crate) const MAX_ATTRIBUTES: usize = 256;
+
+/// The most XML namespace declarations (`xmlns`, `xmlns:prefix`) a file may have. roxmltree
+/// copies every binding in scope into each element that declares one of its own, so 60,000
+/// declarations on the root and as many elements declaring one more take a minute and gigabytes;
+/// COLLADA files declare one or two.
+pub(crate) const MAX_NAMESPACES: usize = 64;
+
+/// Refuses an element with more than [`MAX_ATTRIBUTES`] attributes and a file with more than
+/// [`MAX_NAMESPACES`] namespace declarations, before roxmltree sees the text. One pass: text,
+/// comments, CDATA and processing instructions are skipped; in a start tag, each `=` outside a
+/// quoted value is an attribute (malformed tags may be over-counted; the parser refuses them).
+fn check_attributes(text: &str) -> Result<(), String> {
+    let bytes = text.as_bytes();
+    let after = |from: usize, end: &str| {
+        text[from.min(text.len())..]
+            .find(end)
+            .map_or(text.len(), |at| from + at + end.len())
+    };
+    let line = |at: usize| 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+    let mut namespaces = 0;
+    let mut i = 0;
+    while let Some(offset) = text[i..].find('<') {
+        i += offset;
+        let rest = &bytes[i..];
+        if rest.starts_with(b"<!--") {
+            i = after(i + 4, "-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = after(i + 9, "]]>");
+        } else if rest.starts_with(b"<?") {
+            i = after(i + 2, "?>");
+        } else if rest.starts_with(b"<!") || rest.starts_with(b"</") {
+            i = after(i + 2, ">");
+        } else {
+            let start = i;
+            let (mut attributes, mut quote, mut previous) = (0usize, None, b'<');
+            i += 1;
+            while let Some(&b) = bytes.get(i) {
+                match quote {
+                    Some(q) if b == q => quote = None,
+                    Some(_) => {}
+                    None if b == b'"' || b == b'\'' => quote = Some(b),
+                    None if b == b'>' => break,
+                    None if b == b'=' => attributes += 1,
+                    None if previous.is_ascii_whitespace() && bytes[i..].starts_with(b"xmlns") => {
+                        namespaces += 1;
+                    }
+                    None => {}
+                }
+                previous = b;
+                i += 1;
+            }
+            if attributes > MAX_ATTRIBUTES {
+                return Err(format!(
+                    "the element on line {} has more than {MAX_ATTRIBUTES} attributes",
+                    line(start)
+                ));
+            }
+            if namespaces > MAX_NAMESPACES {
+                return Err(format!(
+                    "the file declares more than {MAX_NAMESPACES} XML namespaces (line {})",
+                    line(start)
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The visual scene `<scene><instance_visual_scene url>` names, else the first one.
@@ -113,11 +193,17 @@ fn describe(node: Node) -> String {
 
 struct Reader<'a> {
     ids: HashMap<&'a str, Node<'a, 'a>>,
-    geometries: HashMap<roxmltree::NodeId, Geometry>,
+    /// Each `<float_array>` read so far, parsed once however many sources read it.
+    arrays: Arrays,
+    geometries: HashMap<NodeId, Geometry>,
+    /// Each `<node>` visited so far: its own transform and the children the walk follows
+    /// (`<node>`, `<instance_node>`, `<instance_geometry>`), found once however often it is
+    /// instanced.
+    nodes: HashMap<NodeId, (Matrix4<f64>, Rc<[Node<'a, 'a>]>)>,
     out: Parsed,
     /// How many more vertices plus triangles may be instanced.
     budget: usize,
-    /// How many more scene nodes may be visited.
+    /// How many more steps the walk of the scene graph may take (a node or an instance each).
     visits: usize,
 }
 
@@ -129,12 +215,28 @@ impl<'a> Reader<'a> {
                 describe(node)
             ));
         }
-        self.visits = self.visits.checked_sub(1).ok_or_else(|| {
-            "the scene graph instances more nodes than the file has bytes (<instance_node> repeated)"
-                .to_string()
-        })?;
-        let transform = parent * local_transform(node)?;
-        for item in node.children().filter(Node::is_element) {
+        self.step()?;
+        let (local, items) = match self.nodes.get(&node.id()) {
+            Some((local, items)) => (*local, Rc::clone(items)),
+            None => {
+                let local = local_transform(node)?;
+                let items: Rc<[Node]> = node
+                    .children()
+                    .filter(|n| {
+                        n.is_element()
+                            && matches!(
+                                n.tag_name().name(),
+                                "node" | "instance_node" | "instance_geometry"
+                            )
+                    })
+                    .collect();
+                self.nodes.insert(node.id(), (local, Rc::clone(&items)));
+                (local, items)
+            }
+        };
+        let transform = parent * local;
+        for &item in items.iter() {
+            self.step()?;
             match item.tag_name().name() {
                 "node" => self.node(item, &transform, depth + 1)?,
                 "instance_node" => {
@@ -148,6 +250,15 @@ impl<'a> Reader<'a> {
                 _ => {}
             }
         }
+        Ok(())
+    }
+
+    /// Counts a step of the walk of the scene graph, which may take one per byte of the file.
+    fn step(&mut self) -> Result<(), String> {
+        self.visits = self.visits.checked_sub(1).ok_or_else(|| {
+            "the scene graph instances more nodes and geometries than the file has bytes (<instance_node> repeated)"
+                .to_string()
+        })?;
         Ok(())
     }
 
@@ -169,7 +280,7 @@ impl<'a> Reader<'a> {
     /// Appends the geometry's triangles, its positions moved by `transform`.
     fn instance(&mut self, geometry: Node<'a, 'a>, transform: &Matrix4<f64>) -> Result<(), String> {
         if !self.geometries.contains_key(&geometry.id()) {
-            let read = read_geometry(geometry, &self.ids)?;
+            let read = read_geometry(geometry, &self.ids, &mut self.arrays)?;
             self.geometries.insert(geometry.id(), read);
         }
         let Some(read) = self.geometries.get(&geometry.id()) else {
@@ -429,6 +540,47 @@ mod tests {
             1,
         );
         let err = parse(bomb.as_bytes()).unwrap_err();
-        assert!(err.contains("more nodes than the file has bytes"), "{err}");
+        assert!(
+            err.contains("more nodes and geometries than the file has bytes"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn elements_of_too_many_attributes_and_files_of_too_many_namespaces_are_refused() {
+        let scene = "<node><instance_geometry url=\"#cube\"/></node>";
+        let with = |attributes: &str| {
+            document(TRIANGLES, scene).replacen("<node>", &format!("<node {attributes}>"), 1)
+        };
+        let many = |n: usize| {
+            (0..n)
+                .map(|i| format!("a{i}='x=y'"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        assert!(parse(with(&many(MAX_ATTRIBUTES - 2)).as_bytes()).is_ok());
+        let err = parse(with(&many(MAX_ATTRIBUTES + 1)).as_bytes()).unwrap_err();
+        assert!(err.contains("line 21 has more than 256 attributes"), "{err}");
+        // 300,000 attributes took roxmltree a minute; now the scan refuses them at once.
+        assert!(parse(with(&many(300_000)).as_bytes()).is_err());
+        // Declarations in comments and text, and `=` in quoted values, do not count.
+        let quiet = format!(
+            "<!-- {} --><extra>{}</extra>",
+            many(1000),
+            "xmlns:a=\"b\" ".repeat(1000)
+        );
+        assert!(parse(document(TRIANGLES, &format!("{scene}{quiet}")).as_bytes()).is_ok());
+        let declaring = |n: usize| {
+            let elements: String = (0..n)
+                .map(|i| format!("<extra xmlns:p{i}=\"urn:{i}\"/>"))
+                .collect();
+            document(TRIANGLES, &format!("{scene}{elements}"))
+        };
+        assert!(
+            parse(declaring(MAX_NAMESPACES - 1).as_bytes()).is_ok(),
+            "the file's own and 63 more"
+        );
+        let err = parse(declaring(MAX_NAMESPACES).as_bytes()).unwrap_err();
+        assert!(err.contains("more than 64 XML namespaces"), "{err}");
     }
 }

@@ -2,9 +2,10 @@
 //! triangles (see the parent module for what is read).
 
 use std::collections::HashMap;
+use std::rc::Rc;
 
 use nalgebra::Point3;
-use roxmltree::Node;
+use roxmltree::{Node, NodeId};
 
 use super::{child, describe, LocalName};
 use crate::geometry::mesh::parse_number;
@@ -14,6 +15,9 @@ pub(super) struct Geometry {
     pub(super) positions: Vec<Point3<f64>>,
     pub(super) triangles: Vec<[u32; 3]>,
 }
+/// The numbers of each `<float_array>` read so far.
+pub(super) type Arrays = HashMap<NodeId, Rc<[f64]>>;
+
 /// The whitespace-separated finite numbers of an element's text.
 pub(super) fn floats(node: Node) -> Result<Vec<f64>, String> {
     node.text()
@@ -39,6 +43,7 @@ fn indices(node: Node) -> Result<Vec<u32>, String> {
 pub(super) fn read_geometry<'a>(
     geometry: Node<'a, 'a>,
     ids: &HashMap<&str, Node<'a, 'a>>,
+    arrays: &mut Arrays,
 ) -> Result<Geometry, String> {
     let Some(mesh) = child(geometry, "mesh") else {
         return Ok(Geometry {
@@ -85,7 +90,7 @@ pub(super) fn read_geometry<'a>(
             if positions.is_some() {
                 return Err(format!("{} uses two <vertices> elements", describe(geometry)));
             }
-            positions = Some((vertices.id(), read_positions(vertices, ids)?));
+            positions = Some((vertices.id(), read_positions(vertices, ids, arrays)?));
         }
         let count = positions.as_ref().map_or(0, |(_, p)| p.len());
         let corner = |p: &[u32], k: usize| -> Result<u32, String> {
@@ -205,10 +210,12 @@ fn lookup<'a>(
         })
 }
 
-/// The positions of a `<vertices>` element: its POSITION `<source>`, through the accessor.
+/// The positions of a `<vertices>` element: its POSITION `<source>`, through the accessor. The
+/// array is parsed once however many sources read it (each through its own accessor).
 fn read_positions<'a>(
     vertices: Node<'a, 'a>,
     ids: &HashMap<&str, Node<'a, 'a>>,
+    arrays: &mut Arrays,
 ) -> Result<Vec<Point3<f64>>, String> {
     let source = vertices
         .children()
@@ -225,7 +232,14 @@ fn read_positions<'a>(
         None => child(source, "float_array"),
     }
     .ok_or_else(|| format!("{} has no <float_array> of positions", describe(source)))?;
-    let values = floats(array)?;
+    let values = match arrays.get(&array.id()) {
+        Some(values) => Rc::clone(values),
+        None => {
+            let values: Rc<[f64]> = floats(array)?.into();
+            arrays.insert(array.id(), Rc::clone(&values));
+            values
+        }
+    };
     let attribute = |name: &str, default: usize| -> Result<usize, String> {
         match accessor.and_then(|a| a.attribute(name)) {
             None => Ok(default),
