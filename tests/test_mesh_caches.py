@@ -1,4 +1,5 @@
-"""The process-wide mesh hull cache: keyed by the file's bytes, emptied by ``clear_caches``."""
+"""Mesh files: the process-wide hull cache (keyed by the file's bytes, emptied by
+``clear_caches``) and the 64 MiB cap on a mesh file."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import basepose
 
@@ -49,3 +51,13 @@ def test_clear_caches_keeps_the_hulls_in_use(tmp_path: Path) -> None:
     basepose.clear_caches()
     basepose.clear_caches()
     assert len(scene) == 2 and top(scene, "a") == 1.0
+
+
+def test_a_mesh_file_larger_than_64_mib_is_refused_with_its_size(tmp_path: Path) -> None:
+    path = tmp_path / "huge.stl"
+    with path.open("wb") as f:
+        f.truncate((64 << 20) + 1)  # sparse: no disk used
+    scene = basepose.Scene()
+    with pytest.raises(basepose.FileReadError, match=r"huge\.stl.*67108865 bytes, larger than 67108864"):
+        scene.add_mesh("huge", path, np.eye(4))
+    assert len(scene) == 0

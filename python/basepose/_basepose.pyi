@@ -168,8 +168,8 @@ class Robot:
 
         Raises:
             FileReadError: The URDF or SRDF file is missing, not a regular file, or too large; or
-                a collision mesh cannot be found or read (the message names the link, the URI and
-                every place tried).
+                a collision mesh cannot be found or read, or is larger than 64 MiB (the message
+                names the link, the URI and every place tried).
             UrdfError: Malformed XML (URDF or SRDF), not a tree, a joint without the limits its
                 type needs, a duplicate name, a floating or planar joint on the chain, bad limits
                 or axes, a bad collision shape.
@@ -570,11 +570,15 @@ class Scene:
             InputError: As ``add_box``.
         """
     def add_mesh(self, name: str, path: _Path, pose: _ArrayLike, scale: _ArrayLike = (1.0, 1.0, 1.0)) -> None:
-        """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ) scaled by
-        ``scale``, its frame at ``pose``.
+        """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB)
+        scaled by ``scale``, its frame at ``pose``. A mesh of more than 2,048 distinct vertices is
+        hulled from its support points in 1,024 directions: exactly when few vertices lie outside
+        their hull, else that hull enlarged just enough to enclose every vertex (by 0.4 % of its
+        size at most on round shapes).
 
         Raises:
-            FileReadError: The file is missing or unreadable.
+            FileReadError: The file is missing, unreadable, or larger than 64 MiB (the message
+                gives its size).
             InputError: A malformed or degenerate mesh, a bad scale or pose, or a name already
                 taken (the message names the obstacle and the file).
         """

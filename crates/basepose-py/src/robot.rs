@@ -140,8 +140,8 @@ impl PyRobot {
     ///
     /// Raises:
     ///     FileReadError: The URDF or SRDF file is missing, not a regular file, or too large; or
-    ///         a collision mesh cannot be found or read (the message names the link, the URI and
-    ///         every place tried).
+    ///         a collision mesh cannot be found or read, or is larger than 64 MiB (the message
+    ///         names the link, the URI and every place tried).
     ///     UrdfError: Malformed XML (URDF or SRDF), not a tree, a joint without the limits its
     ///         type needs, a duplicate name, a floating or planar joint on the chain, bad limits
     ///         or axes, a bad collision shape.

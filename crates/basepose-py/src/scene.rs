@@ -113,11 +113,15 @@ impl PyScene {
         self.add(|s| s.add_capsule(name, radius, length, pose))
     }
 
-    /// Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ) scaled by
-    /// ``scale``, its frame at ``pose``.
+    /// Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB)
+    /// scaled by ``scale``, its frame at ``pose``. A mesh of more than 2,048 distinct vertices is
+    /// hulled from its support points in 1,024 directions: exactly when few vertices lie outside
+    /// their hull, else that hull enlarged just enough to enclose every vertex (by 0.4 % of its
+    /// size at most on round shapes).
     ///
     /// Raises:
-    ///     FileReadError: The file is missing or unreadable.
+    ///     FileReadError: The file is missing, unreadable, or larger than 64 MiB (the message
+    ///         gives its size).
     ///     InputError: A malformed or degenerate mesh, a bad scale or pose, or a name already
     ///         taken (the message names the obstacle and the file).
     #[pyo3(signature = (name, path, pose, scale = None), text_signature = "(self, name, path, pose, scale=(1.0, 1.0, 1.0))")]

@@ -46,10 +46,12 @@ pub enum Error {
     },
 
     /// A file holds more bytes than basepose reads from a file of its kind.
-    #[error("cannot read {path}: it is larger than {limit} bytes, the most basepose reads from such a file")]
+    #[error("cannot read {path}: it is {size} bytes, larger than {limit} bytes, the most basepose reads from such a file")]
     FileTooLarge {
         /// The file.
         path: PathBuf,
+        /// The file's size in bytes (at least this, for a file still growing).
+        size: u64,
         /// The cap, in bytes.
         limit: u64,
     },

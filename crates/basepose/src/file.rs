@@ -13,8 +13,13 @@ use crate::error::{Error, Result};
 pub const MAX_XML_BYTES: u64 = 64 << 20;
 /// The most bytes read from a map YAML or a scene file (16 MiB).
 pub const MAX_YAML_BYTES: u64 = 16 << 20;
-/// The most bytes read from a map image or a mesh (1 GiB).
+/// The most bytes read from a map image (1 GiB).
 pub const MAX_BINARY_BYTES: u64 = 1 << 30;
+/// The most bytes read from a mesh file (STL, COLLADA or OBJ): 64 MiB. Reading and hulling a mesh
+/// takes several times its size in memory (crafted COLLADA files of 64 MiB, within the reader's
+/// bounds on nodes and instances, peak at 0.4 to 0.9 GB), so a mesh's peak stays well under 2 GB;
+/// the largest real robot mesh in reach (AMIGO's `bottomcovers.dae`) has 3.2 MB.
+pub const MAX_MESH_BYTES: u64 = 64 << 20;
 
 /// The bytes of the regular file at `path`, at most `limit` of them.
 ///
@@ -33,16 +38,21 @@ pub(crate) fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>> {
             kind: file_kind(&metadata.file_type()),
         });
     }
+    let too_large = |size: u64| Error::FileTooLarge {
+        path: path.to_path_buf(),
+        size,
+        limit,
+    };
+    if metadata.len() > limit {
+        return Err(too_large(metadata.len()));
+    }
     let file = std::fs::File::open(path).map_err(io)?;
-    let mut bytes = Vec::with_capacity(metadata.len().min(limit) as usize);
+    let mut bytes = Vec::with_capacity(metadata.len() as usize);
     file.take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(io)?;
     if bytes.len() as u64 > limit {
-        return Err(Error::FileTooLarge {
-            path: path.to_path_buf(),
-            limit,
-        });
+        return Err(too_large(bytes.len() as u64));
     }
     Ok(bytes)
 }
@@ -97,8 +107,22 @@ mod tests {
         std::fs::write(&path, "0123456789").unwrap();
         assert_eq!(read_text(&path, 10).unwrap(), "0123456789");
         let err = read_bytes(&path, 9).unwrap_err();
-        assert!(matches!(err, Error::FileTooLarge { limit: 9, .. }), "{err}");
-        assert!(err.to_string().contains("ten.txt"));
+        assert!(
+            matches!(
+                err,
+                Error::FileTooLarge {
+                    size: 10,
+                    limit: 9,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(
+            err.to_string()
+                .contains("ten.txt: it is 10 bytes, larger than 9 bytes"),
+            "{err}"
+        );
     }
 
     #[test]

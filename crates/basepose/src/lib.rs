@@ -168,7 +168,7 @@ pub use geodesic::TravelField;
 pub use geometry::{
     clear_hull_cache, contact_within, convex_hull, pose_from_matrix, signed_distance, Aabb, Contact,
     ConvexHull, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver, FLATNESS_TOLERANCE,
-    HULL_CACHE_BYTES, MAX_COORDINATE, MAX_HULL_POINTS, MAX_SHAPE_SIZE, RIGIDITY_TOLERANCE,
+    HULL_CACHE_BYTES, MAX_COORDINATE, MAX_HULL_POINTS, MAX_MESH_BYTES, MAX_SHAPE_SIZE, RIGIDITY_TOLERANCE,
 };
 pub use initial::{
     arm_side, default_start, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions,

@@ -468,6 +468,39 @@ fn bad_mesh_files_are_refused_naming_the_file() {
     assert!(err.to_string().contains("mesh scale y"), "{err}");
 }
 
+/// Reading a mesh takes several times its size in memory (a COLLADA file up to 30 times): a mesh
+/// file of more than 64 MiB is refused by its size, unread, naming the file, its size and the cap
+/// (1 GiB files were read).
+#[test]
+fn mesh_files_larger_than_the_cap_are_refused_unread() {
+    assert_eq!(basepose::MAX_MESH_BYTES, 64 << 20);
+    let dir = scratch_dir("large");
+    for name in ["large.stl", "large.dae", "large.obj"] {
+        let path = dir.join(name);
+        // Sparse: it takes no disk.
+        let file = std::fs::File::create(&path).unwrap();
+        file.set_len(basepose::MAX_MESH_BYTES + 1).unwrap();
+        let (allocations, result) = allocations_of(|| TriangleMesh::from_file(&path, [1.0; 3]));
+        let err = result.unwrap_err();
+        assert!(
+            matches!(err, Error::FileTooLarge { size, limit, .. } if size == (64 << 20) + 1 && limit == 64 << 20),
+            "{err}"
+        );
+        let message = err.to_string();
+        assert!(
+            message.contains(path.to_str().unwrap())
+                && message.contains("67108865 bytes, larger than 67108864 bytes"),
+            "{message}"
+        );
+        assert!(
+            allocations < 20,
+            "{allocations} allocations: the file was not read"
+        );
+        let err = convex_hull(&path, [1.0; 3]).unwrap_err();
+        assert!(matches!(err, Error::FileTooLarge { .. }), "{err}");
+    }
+}
+
 /// Mutated files (bytes flipped, cut, repeated) are refused or read, never a panic.
 #[test]
 fn mutated_mesh_bytes_never_panic() {

@@ -529,7 +529,7 @@ pub fn convex_hull(path: impl AsRef<Path>, scale: [f64; 3]) -> Result<Arc<Convex
     let path = path.as_ref();
     let format = MeshFormat::from_path(path)?;
     check_scale(path, scale)?;
-    let bytes = crate::file::read_bytes(path, crate::file::MAX_BINARY_BYTES)?;
+    let bytes = crate::file::read_bytes(path, crate::file::MAX_MESH_BYTES)?;
     let canonical = std::fs::canonicalize(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,

@@ -12,6 +12,7 @@ use nalgebra::{Point3, Vector3};
 use super::shape::Aabb;
 use super::{collada, obj, stl};
 use crate::error::{Error, Result};
+pub use crate::file::MAX_MESH_BYTES;
 
 /// A mesh whose thinnest extent is at most this fraction of its longest is flat: it encloses no
 /// volume that a convex hull could be made of (STL stores `f32`, whose rounding alone makes a
@@ -77,8 +78,10 @@ impl TriangleMesh {
     /// Reads the mesh file at `path` (its format from its extension) and multiplies every vertex
     /// by `scale` component-wise, as a URDF `<mesh scale>` does.
     ///
-    /// The file is read with the cap for binary files (1 GiB). Each scale component must be
-    /// finite and non-zero; a negative one mirrors the mesh.
+    /// A file of more than [`MAX_MESH_BYTES`] (64 MiB) is refused by its size, unread
+    /// ([`Error::FileTooLarge`] names the file, its size and the cap), so that reading one stays
+    /// well under 2 GB of memory. Each scale component must be finite and non-zero; a
+    /// negative one mirrors the mesh.
     ///
     /// # Errors
     /// [`Error::UnsupportedMeshFormat`], the errors of reading a file ([`Error::Io`],
@@ -87,7 +90,7 @@ impl TriangleMesh {
         let path = path.as_ref();
         let format = MeshFormat::from_path(path)?;
         check_scale(path, scale)?;
-        let bytes = crate::file::read_bytes(path, crate::file::MAX_BINARY_BYTES)?;
+        let bytes = crate::file::read_bytes(path, MAX_MESH_BYTES)?;
         Self::from_bytes(&bytes, format, scale, path)
     }
 

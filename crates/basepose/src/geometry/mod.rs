@@ -42,7 +42,7 @@ mod uri;
 
 pub use distance::{contact_within, signed_distance, Contact};
 pub use hull::{clear_hull_cache, convex_hull, ConvexHull, HULL_CACHE_BYTES, MAX_HULL_POINTS};
-pub use mesh::{MeshFormat, TriangleMesh, FLATNESS_TOLERANCE, MAX_COORDINATE};
+pub use mesh::{MeshFormat, TriangleMesh, FLATNESS_TOLERANCE, MAX_COORDINATE, MAX_MESH_BYTES};
 pub use pose::{pose_from_matrix, IntoPose, RIGIDITY_TOLERANCE};
 pub use shape::{Aabb, Shape, ShapeKind, MAX_SHAPE_SIZE};
 pub use uri::UriResolver;

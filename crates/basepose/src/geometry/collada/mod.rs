@@ -17,9 +17,10 @@
 //!
 //! Bounds: the text's nesting, the attributes per element and the namespace declarations are
 //! checked before parsing ([`crate::xml::check_depth`], [`MAX_ATTRIBUTES`], [`MAX_NAMESPACES`]),
-//! the walk of the scene graph (which `<instance_node>` can make exponential) takes at most one
-//! step (a node or an instance) per byte of the file, and the instanced vertices and triangles may
-//! not outnumber the file's bytes. Reading is linear in the file's size: ids are looked up in an
+//! the tree may have at most [`MAX_NODES`] nodes, the walk of the scene graph (which
+//! `<instance_node>` can make exponential) takes at most one step (a node or an instance) per byte
+//! of the file, and the instanced vertices and triangles may not outnumber the file's bytes (nor
+//! [`MAX_INSTANCED`]). Reading is linear in the file's size: ids are looked up in an
 //! index built once, each `<float_array>` is parsed once however many sources read it, and each
 //! node's transform and children are found once however often it is instanced.
 
@@ -27,7 +28,7 @@ use std::collections::HashMap;
 use std::rc::Rc;
 
 use nalgebra::{Matrix4, Point3, Unit, Vector3};
-use roxmltree::{Document, Node, NodeId};
+use roxmltree::{Document, Node, NodeId, ParsingOptions};
 
 use crate::xml::{check_depth, MAX_XML_DEPTH};
 
@@ -39,11 +40,25 @@ type Parsed = (Vec<Point3<f64>>, Vec<[u32; 3]>);
 
 /// The vertices and triangles of a COLLADA file's bytes, or what is wrong with them.
 pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
+    parse_bounded(bytes, MAX_NODES, MAX_INSTANCED)
+}
+
+/// [`parse`] with other bounds than [`MAX_NODES`] and [`MAX_INSTANCED`] (for tests).
+fn parse_bounded(bytes: &[u8], max_nodes: u32, max_instanced: usize) -> Result<Parsed, String> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))?;
     check_depth(text, MAX_XML_DEPTH)
         .map_err(|line| format!("elements nest more than {MAX_XML_DEPTH} levels deep (line {line})"))?;
     check_attributes(text)?;
-    let document = Document::parse(text).map_err(|e| format!("not well-formed XML: {e}"))?;
+    let options = ParsingOptions {
+        nodes_limit: max_nodes,
+        ..ParsingOptions::default()
+    };
+    let document = Document::parse_with_options(text, options).map_err(|e| match e {
+        roxmltree::Error::NodesLimitReached => {
+            format!("it has more than {max_nodes} XML nodes (elements, texts, comments)")
+        }
+        e => format!("not well-formed XML: {e}"),
+    })?;
     let root = document.root_element();
     if root.tag_name().name() != "COLLADA" {
         return Err(format!(
@@ -61,7 +76,8 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
         geometries: HashMap::new(),
         nodes: HashMap::new(),
         out: (Vec::new(), Vec::new()),
-        budget: text.len(),
+        budget: text.len().min(max_instanced),
+        limit: max_instanced,
         visits: text.len(),
     };
     if let Some(scene) = visual_scene(root, &reader.ids) {
@@ -80,6 +96,15 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
     }
     Ok(reader.out)
 }
+
+/// The most XML nodes (elements, texts, comments) a file may have. roxmltree keeps some 70 bytes
+/// per node, so 64 MiB of `<e/>x` would take 2 GB as a tree; a real robot mesh has about a hundred
+/// elements, an exported scene of a thousand parts some tens of thousands.
+pub(crate) const MAX_NODES: u32 = 1 << 20;
+
+/// The most vertices plus triangles the instanced geometries may add up to (besides one per byte
+/// of the file): each takes some 50 bytes until the mesh is hulled, so 2^23 of them take 400 MB.
+pub(crate) const MAX_INSTANCED: usize = 1 << 23;
 
 /// The most attributes an element may have. roxmltree compares each attribute of an element with
 /// the element's earlier ones, so an element of 300,000 attributes (a 2.5 MB file) takes minutes;
@@ -203,6 +228,8 @@ struct Reader<'a> {
     out: Parsed,
     /// How many more vertices plus triangles may be instanced.
     budget: usize,
+    /// The most vertices plus triangles that may be instanced, whatever the file's size.
+    limit: usize,
     /// How many more steps the walk of the scene graph may take (a node or an instance each).
     visits: usize,
 }
@@ -289,8 +316,9 @@ impl<'a> Reader<'a> {
         let cost = read.positions.len() + read.triangles.len();
         self.budget = self.budget.checked_sub(cost).ok_or_else(|| {
             format!(
-                "{} is instanced so often that the mesh would have more vertices and triangles than the file has bytes",
-                describe(geometry)
+                "{} is instanced so often that the mesh would have more vertices and triangles than the file has bytes (or {})",
+                describe(geometry),
+                self.limit
             )
         })?;
         let (vertices, triangles) = &mut self.out;
@@ -582,5 +610,27 @@ mod tests {
         );
         let err = parse(declaring(MAX_NAMESPACES).as_bytes()).unwrap_err();
         assert!(err.contains("more than 64 XML namespaces"), "{err}");
+    }
+
+    #[test]
+    fn the_tree_and_the_instanced_mesh_are_bounded_whatever_the_file_size() {
+        let scene = "<node><instance_geometry url=\"#cube\"/></node>".repeat(10);
+        let text = document(TRIANGLES, &scene);
+        assert_eq!(parse(text.as_bytes()).unwrap().1.len(), 120);
+        let nodes = Document::parse(&text).unwrap().descendants().count() as u32;
+        assert!(parse_bounded(text.as_bytes(), nodes, 1000).is_ok());
+        let err = parse_bounded(text.as_bytes(), nodes - 1, 1000).unwrap_err();
+        assert!(
+            err.contains(&format!("more than {} XML nodes", nodes - 1)),
+            "{err}"
+        );
+        // Ten cubes of 8 vertices and 12 triangles: 200.
+        assert!(parse_bounded(text.as_bytes(), nodes, 200).is_ok());
+        let err = parse_bounded(text.as_bytes(), nodes, 199).unwrap_err();
+        assert!(
+            err.contains("instanced so often") && err.contains("(or 199)"),
+            "{err}"
+        );
+        assert_eq!((MAX_NODES, MAX_INSTANCED), (1 << 20, 1 << 23));
     }
 }
