@@ -59,6 +59,7 @@ __all__ = [
     "solve_best",
     "solve_shared_base",
     "default_start",
+    "clear_caches",
 ]
 
 class BaseposeError(Exception):
@@ -171,8 +172,8 @@ class Robot:
 
         Raises:
             FileReadError: The URDF or SRDF file is missing, not a regular file, or too large; or
-                a collision mesh cannot be found or read (the message names the link, the URI and
-                every place tried).
+                a collision mesh cannot be found or read, or is larger than 64 MiB (the message
+                names the link, the URI and every place tried).
             UrdfError: Malformed XML (URDF or SRDF), not a tree, a joint without the limits its
                 type needs, a duplicate name, a floating or planar joint on the chain, bad limits
                 or axes, a bad collision shape.
@@ -573,11 +574,15 @@ class Scene:
             InputError: As ``add_box``.
         """
     def add_mesh(self, name: str, path: _Path, pose: _ArrayLike, scale: _ArrayLike = (1.0, 1.0, 1.0)) -> None:
-        """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ) scaled by
-        ``scale``, its frame at ``pose``.
+        """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB)
+        scaled by ``scale``, its frame at ``pose``. A mesh of more than 2,048 distinct vertices is
+        hulled from its support points in 1,024 directions: exactly when few vertices lie outside
+        their hull, else that hull enlarged just enough to enclose every vertex (by 0.4 % of its
+        size at most on round shapes).
 
         Raises:
-            FileReadError: The file is missing or unreadable.
+            FileReadError: The file is missing, unreadable, or larger than 64 MiB (the message
+                gives its size).
             InputError: A malformed or degenerate mesh, a bad scale or pose, or a name already
                 taken (the message names the obstacle and the file).
         """
@@ -2071,4 +2076,10 @@ def population_search(
 
     Raises:
         InputError: Bad arguments or a fixed-base robot.
+    """
+
+def clear_caches() -> None:
+    """Empties basepose's process-wide caches: the convex hulls of mesh files, kept by file content
+    and scale (at most 256 MiB of them, the least recently used dropped first). Robots and scenes
+    keep the hulls they hold; the next load of a mesh reads and hulls it again.
     """

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use basepose::{
     contact_within, convex_hull, signed_distance, Contact, ConvexHull, Error, MeshFormat, Shape,
-    TriangleMesh, UriResolver,
+    TriangleMesh, UriResolver, MAX_HULL_POINTS,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -273,6 +273,38 @@ fn every_real_collision_mesh_lies_inside_its_hull_at_its_urdf_scale() {
     assert_eq!(checked, 44, "9 AMIGO + 18 PR2 + 17 TiAGo collision meshes");
 }
 
+/// The real meshes with more distinct vertices than `MAX_HULL_POINTS` still get their exact hull
+/// (the vertex counts are parry's on all their vertices): few of their vertices lie outside the
+/// hull of the sampled support points.
+#[test]
+fn real_meshes_beyond_the_hull_cap_keep_their_exact_hull() {
+    let Some(root) = packages() else { return };
+    let meshes = root.join("amigo_description/media/meshes");
+    for (file, distinct, hull_vertices) in [
+        ("bottomcovers.dae", 11042, 329),
+        ("upperarmtextured.dae", 4411, 1287),
+        ("forearmtextured.dae", 2513, 367),
+    ] {
+        let mesh = TriangleMesh::from_file(meshes.join(file), [1.0; 3]).unwrap();
+        assert_eq!(distinct_used(&mesh), distinct);
+        assert!(distinct > MAX_HULL_POINTS);
+        let hull = ConvexHull::from_mesh(&mesh).unwrap();
+        assert_eq!(hull.vertices().len(), hull_vertices, "{file}");
+        let own: std::collections::HashSet<[u64; 3]> = mesh
+            .vertices()
+            .iter()
+            .map(|v| v.coords.map(f64::to_bits).into())
+            .collect();
+        assert!(
+            hull.vertices()
+                .iter()
+                .all(|v| own.contains(&<[u64; 3]>::from(v.coords.map(f64::to_bits)))),
+            "{file}: the hull's vertices are the mesh's own"
+        );
+        check_hull(&mesh, &hull);
+    }
+}
+
 #[test]
 fn pr2_hulls_build_in_well_under_a_second() {
     let Some(root) = packages() else { return };
@@ -289,6 +321,47 @@ fn pr2_hulls_build_in_well_under_a_second() {
     eprintln!("18 PR2 hulls (about 3.2k triangles) built and checked in {elapsed:.2?}");
     // Unoptimised builds on a shared machine included; an optimised build takes milliseconds.
     assert!(elapsed.as_secs_f64() < 5.0, "{elapsed:?}");
+}
+
+/// A cone of 10,000 vertices, 9,998 of them on its base circle: parry alone took 35 s and 7 GB
+/// (its time and memory grow with the square of the points on one face).
+#[test]
+fn a_finely_tessellated_cone_has_a_bounded_conservative_hull() {
+    let segments = 9_998;
+    let mut points = vec![Point3::new(0.0, 0.0, 1.0), Point3::origin()];
+    points.extend((0..segments).map(|s| {
+        let angle = std::f64::consts::TAU * s as f64 / segments as f64;
+        Point3::new(0.5 * angle.cos(), 0.5 * angle.sin(), 0.0)
+    }));
+    let mut triangles = Vec::new();
+    for s in 0..segments as u32 {
+        let next = 2 + (s + 1) % segments as u32;
+        triangles.extend([[0, 2 + s, next], [1, next, 2 + s]]);
+    }
+    let mesh = TriangleMesh::new(points, triangles, [1.0; 3], Path::new("cone")).unwrap();
+    assert_eq!(mesh.vertices().len(), 10_000);
+    let hull = ConvexHull::from_mesh(&mesh).unwrap();
+    assert!(
+        hull.vertices().len() <= MAX_HULL_POINTS,
+        "{} hull vertices",
+        hull.vertices().len()
+    );
+    let worst = mesh
+        .vertices()
+        .iter()
+        .map(|v| hull.plane_distance(v))
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(worst <= 1e-9, "a vertex is {worst:e} m outside the hull");
+    // Conservative and close: the exact hull is the cone of the 9,998-gon.
+    let exact = std::f64::consts::PI * 0.25 / 3.0;
+    assert!(
+        hull.volume() >= exact * (1.0 - 1e-6) && hull.volume() <= exact * 1.001,
+        "{} vs {exact}",
+        hull.volume()
+    );
+    let again = ConvexHull::from_mesh(&mesh).unwrap();
+    assert_eq!(again.vertices(), hull.vertices(), "the same bits every time");
+    assert_eq!(again.triangles(), hull.triangles());
 }
 
 // --- Mesh files, hulls and the cache. ---
@@ -315,6 +388,38 @@ fn hulls_are_cached_per_file_and_scale_and_reread_when_the_file_changes() {
         shape.aabb(&Isometry3::translation(1.0, 0.0, 0.0)).max,
         Point3::new(2.0, 1.0, 3.0)
     );
+}
+
+/// `cp -p` and `rsync -a` replace a file keeping its length and modification time: the hull is
+/// keyed by the file's bytes, so the new geometry is read.
+#[test]
+fn a_mesh_rewritten_with_its_old_length_and_mtime_is_read_again() {
+    let dir = scratch_dir("rewrite");
+    let path = dir.join("cube.obj");
+    std::fs::write(&path, CUBE_OBJ).unwrap();
+    let before = std::fs::metadata(&path).unwrap();
+    let cube = convex_hull(&path, [1.0; 3]).unwrap();
+    assert!((cube.volume() - 1.0).abs() < 1e-12);
+    let taller = CUBE_OBJ.replace("v 1 1 1", "v 1 1 3");
+    assert_eq!(taller.len(), CUBE_OBJ.len());
+    std::fs::write(&path, &taller).unwrap();
+    std::fs::File::options()
+        .write(true)
+        .open(&path)
+        .unwrap()
+        .set_modified(before.modified().unwrap())
+        .unwrap();
+    let after = std::fs::metadata(&path).unwrap();
+    assert_eq!(
+        (after.len(), after.modified().unwrap()),
+        (before.len(), before.modified().unwrap())
+    );
+    let rewritten = convex_hull(&path, [1.0; 3]).unwrap();
+    let top = rewritten.vertices().iter().map(|v| v.z).fold(0.0, f64::max);
+    assert_eq!(top, 3.0, "the new geometry, not the cached cube");
+    assert!(rewritten.volume() > 1.5);
+    std::fs::write(&path, CUBE_OBJ).unwrap();
+    assert!(Arc::ptr_eq(&convex_hull(&path, [1.0; 3]).unwrap(), &cube));
 }
 
 #[test]
@@ -361,6 +466,39 @@ fn bad_mesh_files_are_refused_naming_the_file() {
     let cube = write("cube.obj", CUBE_OBJ.as_bytes());
     let err = TriangleMesh::from_file(&cube, [1.0, 0.0, 1.0]).unwrap_err();
     assert!(err.to_string().contains("mesh scale y"), "{err}");
+}
+
+/// Reading a mesh takes several times its size in memory (a COLLADA file up to 30 times): a mesh
+/// file of more than 64 MiB is refused by its size, unread, naming the file, its size and the cap
+/// (1 GiB files were read).
+#[test]
+fn mesh_files_larger_than_the_cap_are_refused_unread() {
+    assert_eq!(basepose::MAX_MESH_BYTES, 64 << 20);
+    let dir = scratch_dir("large");
+    for name in ["large.stl", "large.dae", "large.obj"] {
+        let path = dir.join(name);
+        // Sparse: it takes no disk.
+        let file = std::fs::File::create(&path).unwrap();
+        file.set_len(basepose::MAX_MESH_BYTES + 1).unwrap();
+        let (allocations, result) = allocations_of(|| TriangleMesh::from_file(&path, [1.0; 3]));
+        let err = result.unwrap_err();
+        assert!(
+            matches!(err, Error::FileTooLarge { size, limit, .. } if size == (64 << 20) + 1 && limit == 64 << 20),
+            "{err}"
+        );
+        let message = err.to_string();
+        assert!(
+            message.contains(path.to_str().unwrap())
+                && message.contains("67108865 bytes, larger than 67108864 bytes"),
+            "{message}"
+        );
+        assert!(
+            allocations < 20,
+            "{allocations} allocations: the file was not read"
+        );
+        let err = convex_hull(&path, [1.0; 3]).unwrap_err();
+        assert!(matches!(err, Error::FileTooLarge { .. }), "{err}");
+    }
 }
 
 /// Mutated files (bytes flipped, cut, repeated) are refused or read, never a panic.
@@ -425,6 +563,79 @@ fn mutated_mesh_bytes_never_panic() {
             }
         }
     }
+}
+
+/// `BASEPOSE_FUZZ_CASES` (default 300): the crafted files below are about this many kB.
+fn fuzz_cases() -> usize {
+    std::env::var("BASEPOSE_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(300)
+}
+
+const CUBE_POSITIONS: &str = "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1";
+const CUBE_TRIANGLES: &str = "0 2 1 0 3 2 4 5 6 4 6 7 0 1 5 0 5 4 1 2 6 1 6 5 2 3 7 2 7 6 3 0 4 3 4 7";
+
+/// A `<geometry>` of the unit cube whose positions are read from the float array `array`.
+fn cube_geometry(id: &str, array: &str) -> String {
+    format!(
+        r##"<geometry id="{id}"><mesh><source id="{id}-p"><technique_common><accessor source="#{array}" count="8" stride="3"/></technique_common></source><vertices id="{id}-v"><input semantic="POSITION" source="#{id}-p"/></vertices><triangles count="12"><input semantic="VERTEX" source="#{id}-v" offset="0"/><p>{CUBE_TRIANGLES}</p></triangles></mesh></geometry>"##
+    )
+}
+
+fn collada(geometries: &str, nodes: &str, scene: &str) -> String {
+    format!(
+        r##"<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1"><library_geometries><geometry id="data"><mesh><source id="data-p"><float_array id="array">{CUBE_POSITIONS}</float_array></source></mesh></geometry>{geometries}</library_geometries><library_nodes>{nodes}</library_nodes><library_visual_scenes><visual_scene id="s">{scene}</visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>"##
+    )
+}
+
+/// Files that took time quadratic in their size (2.5 MB ones took 50 s, over 400 s and 290 s):
+/// many sources reading one large array (parsed again for each), a node of many children
+/// instanced many times (its children scanned again at each instance), and a `<lookat>` node
+/// instanced many times (its subtree searched again each time). They read in linear time now (40
+/// to 90 ms at 2.5 MB; this debug test took 208 s before); `BASEPOSE_FUZZ_CASES=20000` makes them
+/// some 20 MB.
+#[test]
+fn crafted_collada_files_that_were_quadratic_read_in_linear_time() {
+    let size = 1000 * fuzz_cases();
+    let read = |text: &str| {
+        let mesh =
+            TriangleMesh::from_bytes(text.as_bytes(), MeshFormat::Collada, [1.0; 3], Path::new("c.dae"))
+                .unwrap();
+        (mesh.vertices().len(), mesh.triangles().len())
+    };
+    // Half the file a float array, half geometries reading their 8 positions from its start.
+    let mut geometries = String::new();
+    let mut scene = String::new();
+    let mut count = 0;
+    while geometries.len() + scene.len() < size / 2 {
+        geometries += &cube_geometry(&format!("g{count}"), "array");
+        scene += &format!(r##"<node><instance_geometry url="#g{count}"/></node>"##);
+        count += 1;
+    }
+    let text = collada(&geometries, "", &scene).replacen(
+        CUBE_POSITIONS,
+        &format!("{CUBE_POSITIONS}{}", " 0.5".repeat(size / 8)),
+        1,
+    );
+    assert_eq!(read(&text), (8 * count, 12 * count));
+    // A node of many children, instanced by many nodes.
+    let junk = "<extra/>".repeat(size / 16);
+    let nodes = format!(r##"<node id="wide"><instance_geometry url="#cube"/>{junk}</node>"##);
+    let instances = r##"<instance_node url="#wide"/>"##.repeat(size / 2 / 27);
+    let text = collada(
+        &cube_geometry("cube", "array"),
+        &nodes,
+        &format!("<node>{instances}</node>"),
+    );
+    assert_eq!(read(&text), (8 * (size / 54), 12 * (size / 54)));
+    // A <lookat> node (refused only above a geometry) of a large subtree, instanced many times.
+    let nodes =
+        format!(r##"<node id="look"><lookat>0 0 1 0 0 0 0 1 0</lookat><extra>{junk}</extra></node>"##);
+    let instances = r##"<instance_node url="#look"/>"##.repeat(size / 2 / 27);
+    let scene = format!(r##"<node><instance_geometry url="#cube"/>{instances}</node>"##);
+    let text = collada(&cube_geometry("cube", "array"), &nodes, &scene);
+    assert_eq!(read(&text), (8, 12));
 }
 
 // --- Signed distances. ---

@@ -4,7 +4,7 @@
 //!   `<mesh scale>` asks, and refuses files that are truncated, hold NaN, index out of range or
 //!   enclose no volume.
 //! - [`ConvexHull`] is a mesh's convex hull (never smaller than the mesh); [`convex_hull`]
-//!   computes it once per file and scale and shares it.
+//!   computes it once per file content and scale and shares it.
 //! - [`Shape`] is a box, cylinder, sphere, capsule or convex mesh, validated, with its parry
 //!   shape and exact bounding box ([`Aabb`]) at a pose.
 //! - [`signed_distance`] and [`contact_within`] give the signed distance between two posed
@@ -41,8 +41,8 @@ mod support;
 mod uri;
 
 pub use distance::{contact_within, signed_distance, Contact};
-pub use hull::{clear_hull_cache, convex_hull, ConvexHull};
-pub use mesh::{MeshFormat, TriangleMesh, FLATNESS_TOLERANCE, MAX_COORDINATE};
+pub use hull::{clear_hull_cache, convex_hull, ConvexHull, HULL_CACHE_BYTES, MAX_HULL_POINTS};
+pub use mesh::{MeshFormat, TriangleMesh, FLATNESS_TOLERANCE, MAX_COORDINATE, MAX_MESH_BYTES};
 pub use pose::{pose_from_matrix, IntoPose, RIGIDITY_TOLERANCE};
 pub use shape::{Aabb, Shape, ShapeKind, MAX_SHAPE_SIZE};
 pub use uri::UriResolver;
