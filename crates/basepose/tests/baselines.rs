@@ -446,7 +446,21 @@ fn options_out_of_range_are_named() {
         ),
         (
             GridSearchOptions {
+                cell_size: f64::INFINITY,
+                ..Default::default()
+            },
+            "cell_size",
+        ),
+        (
+            GridSearchOptions {
                 half_width: f64::NAN,
+                ..Default::default()
+            },
+            "half_width",
+        ),
+        (
+            GridSearchOptions {
+                half_width: -1.0,
                 ..Default::default()
             },
             "half_width",
@@ -597,7 +611,24 @@ fn options_out_of_range_are_named() {
     .err()
     .map(|e| e.to_string())
     .unwrap_or_default();
-    assert!(err.contains("cell_size") && err.contains("-0.5"), "{err}");
+    assert_eq!(
+        err,
+        "grid search option cell_size is -0.5, but must be positive and finite"
+    );
+    let err = PopulationSearch::new(
+        &robot,
+        PopulationSearchOptions {
+            margin: -0.5,
+            ..Default::default()
+        },
+    )
+    .err()
+    .map(|e| e.to_string())
+    .unwrap_or_default();
+    assert_eq!(
+        err,
+        "population search option margin is -0.5, but must be finite and >= 0"
+    );
 }
 
 #[test]

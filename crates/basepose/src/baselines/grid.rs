@@ -324,11 +324,11 @@ impl GridSearchOptions {
 }
 
 fn validate(options: &GridSearchOptions) -> Result<()> {
-    positive("cell_size", options.cell_size)?;
-    positive("half_width", options.half_width)?;
+    positive("grid search option cell_size", options.cell_size)?;
+    positive("grid search option half_width", options.half_width)?;
     if options.half_width / options.cell_size > MAX_CELLS_PER_SIDE {
         return Err(Error::invalid(
-            "half_width",
+            "grid search option half_width",
             options.half_width,
             format!(
                 "must be at most {MAX_CELLS_PER_SIDE} cells of cell_size {}",
@@ -337,12 +337,16 @@ fn validate(options: &GridSearchOptions) -> Result<()> {
         ));
     }
     if options.heading_offsets.is_empty() {
-        return Err(Error::shape("heading_offsets", "at least one heading", "(0,)"));
+        return Err(Error::shape(
+            "grid search option heading_offsets",
+            "at least one heading",
+            "(0,)",
+        ));
     }
-    crate::check::finite("heading_offsets", &options.heading_offsets)?;
+    crate::check::finite("grid search option heading_offsets", &options.heading_offsets)?;
     if options.restarts == 0 {
         return Err(Error::invalid(
-            "restarts",
+            "grid search option restarts",
             0.0,
             "must be at least 1 (the search needs a start cell)",
         ));

@@ -297,24 +297,29 @@ impl PopulationSearchOptions {
 }
 
 fn validate(options: &PopulationSearchOptions) -> Result<()> {
+    let name = |option: &str| format!("population search option {option}");
     if options.population < 2 {
         return Err(Error::invalid(
-            "population",
+            name("population"),
             options.population as f64,
             "must be at least 2 (selection needs two individuals)",
         ));
     }
     if options.patience == 0 {
-        return Err(Error::invalid("patience", 0.0, "must be at least 1 generation"));
+        return Err(Error::invalid(
+            name("patience"),
+            0.0,
+            "must be at least 1 generation",
+        ));
     }
-    non_negative("min_improvement", options.min_improvement)?;
-    non_negative("margin", options.margin)?;
-    non_negative("heading_spread", options.heading_spread)?;
-    positive("position_sigma", options.position_sigma)?;
-    positive("heading_sigma", options.heading_sigma)?;
+    non_negative(&name("min_improvement"), options.min_improvement)?;
+    non_negative(&name("margin"), options.margin)?;
+    non_negative(&name("heading_spread"), options.heading_spread)?;
+    positive(&name("position_sigma"), options.position_sigma)?;
+    positive(&name("heading_sigma"), options.heading_sigma)?;
     if !(0.0..=1.0).contains(&options.crossover) {
         return Err(Error::invalid(
-            "crossover",
+            name("crossover"),
             options.crossover,
             "must be a probability in [0, 1]",
         ));
