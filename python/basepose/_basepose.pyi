@@ -1741,13 +1741,16 @@ class GridSearchOptions:
         score: _Score = ...,
         ik: SolverOptions = ...,
     ) -> GridSearchOptions:
-        """A copy with the given options changed.
+        """A copy with the given options changed (the same keywords as the constructor).
 
         Returns:
             GridSearchOptions: The new options.
+
+        Raises:
+            InputError: An option of the wrong type or out of its range, or an unknown option.
         """
     def to_dict(self) -> dict[str, Any]:
-        """Every option as a dict."""
+        """Every option as a dict (the keywords that rebuild these options)."""
     @property
     def cell_size(self) -> float:
         """The grid spacing (m)."""
@@ -1827,13 +1830,16 @@ class PopulationSearchOptions:
         score: _Score = ...,
         ik: SolverOptions = ...,
     ) -> PopulationSearchOptions:
-        """A copy with the given options changed.
+        """A copy with the given options changed (the same keywords as the constructor).
 
         Returns:
             PopulationSearchOptions: The new options.
+
+        Raises:
+            InputError: An option of the wrong type or out of its range, or an unknown option.
         """
     def to_dict(self) -> dict[str, Any]:
-        """Every option as a dict."""
+        """Every option as a dict (the keywords that rebuild these options)."""
     @property
     def population(self) -> int:
         """The number of individuals."""
