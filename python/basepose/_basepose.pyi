@@ -685,8 +685,16 @@ class SolverOptions:
         record: Keep |e|, H and q of every iteration in ``Solution.trace``.
         move_out_of_obstacle: Move a base that starts in an obstacle to the nearest free position
             instead of raising ``StartPoseError``.
-        activation_distance: With a scene (``solve(..., scene=...)``): pairs closer than this
-            distance d_B (m) are pushed apart (eq. 9); must exceed ``collision_margin``.
+        time_limit: The most seconds one solve may take (None: no limit): it then returns its
+            best attempt so far, within the limit plus one iteration, with status
+            ``"time_limit"`` unless that attempt passed the final check. ``solve_many``,
+            ``solve_best`` and the Ray batch apply it to each task. An answer stopped by the
+            clock depends on the machine's speed: not reproducible to the bit as others are.
+
+    Collision options (with a scene):
+        activation_distance: In a solve with a scene (``solve(..., scene=...)``), pairs closer
+            than this distance d_B (m) are pushed apart (eq. 9); must exceed
+            ``collision_margin``.
         collision_gain: The gain s of the collision cost ``g = s (d - d_B)^2`` of eq. (9), summed
             over the pairs within d_B (eq. 10) and descended in the nullspace (>= 0; 0: off).
         collision_margin: A link closer than this (m, >= 0) to an obstacle is a collision: the
@@ -700,14 +708,9 @@ class SolverOptions:
         collisions_from_start: Evaluate the collision terms in every iteration, as the paper's
             loop does; False checks collisions once the pose is reached and then repairs a pose
             reached in collision while the task holds it.
-        collision_restarts: With a scene, the most restarts (in place of max_restarts); they
-            also start the arm from a seeded random posture and move a base that starts in an
-            obstacle to the nearest free position.
-        time_limit: The most seconds one solve may take (None: no limit): it then returns its
-            best attempt so far, within the limit plus one iteration, with status
-            ``"time_limit"`` unless that attempt passed the final check. ``solve_many``,
-            ``solve_best`` and the Ray batch apply it to each task. An answer stopped by the
-            clock depends on the machine's speed: not reproducible to the bit as others are.
+        collision_restarts: The most restarts of a solve with a scene (in place of
+            max_restarts); they also start the arm from a seeded random posture and move a base
+            that starts in an obstacle to the nearest free position.
 
     Raises:
         InputError: An option of the wrong type or out of its range, or an unknown option.
