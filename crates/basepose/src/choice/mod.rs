@@ -98,6 +98,9 @@ impl Default for Rank {
 /// What became of one candidate.
 #[derive(Debug)]
 #[non_exhaustive]
+// Most candidates are solved: boxing the solution would allocate for the common case to save
+// room in the rare others.
+#[allow(clippy::large_enum_variant)]
 pub enum Outcome {
     /// It was solved (converged or not: see [`Solution::converged`]).
     Solved(Solution),
