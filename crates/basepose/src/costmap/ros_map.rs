@@ -72,10 +72,14 @@ pub(crate) fn load(yaml_path: &Path) -> Result<RosMap> {
     })
 }
 
-/// What image format the file at `path` begins as (`PGM`, `PNG`), if any: a map's image given
-/// where its YAML is expected.
+/// What image format the regular file at `path` begins as (`PGM`, `PNG`), if any: a map's image
+/// given where its YAML is expected. Anything but a regular file is left to the reader (a FIFO
+/// is not opened: that would wait for a writer).
 fn image_format(path: &Path) -> Option<&'static str> {
     use std::io::Read;
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return None;
+    }
     let mut head = [0u8; 8];
     let read = std::fs::File::open(path).ok()?.read(&mut head).ok()?;
     match &head[..read] {
