@@ -99,7 +99,10 @@ def test_a_solve_does_not_depend_on_what_was_solved_before(
 
 def test_solve_many_on_threads_equals_solve_row_by_row(robot: basepose.Robot) -> None:
     scene = shelf()
-    goals = targets(robot, 24, seed=6)
+    # FK of 24 random configurations: on AMIGO, 10 rows of 2 threads differed from lone solves
+    # while the hulls' climbs started where the last one ended.
+    rng = np.random.default_rng(1)
+    goals = np.stack([robot.fk(robot.random_configuration(rng)) for _ in range(24)])
     lone = [fields(basepose.solve(robot, goal, scene=scene)) for goal in goals]
     for threads in (1, 2):
         batch = basepose.solve_many(robot, goals, scene=scene, threads=threads)
