@@ -131,7 +131,7 @@ mod kinematics;
 mod reachable;
 mod region;
 mod robot;
-mod scene;
+pub mod scene;
 mod solver;
 mod task;
 mod urdf;

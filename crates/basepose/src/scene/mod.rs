@@ -63,7 +63,7 @@
 //! and objects in a given frame are placed by its pose. An object in a frame that is neither the
 //! scene's, nor given, nor reached from those through `fixed_frame_transforms`, is an error
 //! naming the frame. A solve with a costmap refuses a scene in another frame than `map`
-//! ([`Error::SceneFrame`](crate::Error::SceneFrame)).
+//! ([`Error::SceneFrame`]).
 //!
 //! # Limits
 //!

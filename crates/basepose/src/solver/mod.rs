@@ -184,6 +184,34 @@ impl<'a> Solver<'a> {
     /// Give an empty scene for self-collision alone. Scene and map share one frame: with a
     /// costmap ([`Solver::with_free_space`], given first), the scene must be in `map`.
     ///
+    /// ```
+    /// use basepose::{AxesFrame, Frame, RobotBuilder, Scene, Solver, SolverOptions, Task, TaskAxis};
+    /// use nalgebra::{Isometry3, Matrix3, Vector3};
+    ///
+    /// // A base with a one-joint arm, 0.5 m long at shoulder height 0.5 m.
+    /// let urdf = r#"<robot name="arm">
+    ///   <link name="base"><collision><origin xyz="0 0 0.1"/><geometry><box size="0.4 0.4 0.2"/></geometry></collision></link>
+    ///   <link name="upper"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.5 0.05 0.05"/></geometry></collision></link>
+    ///   <link name="tip"/>
+    ///   <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><origin xyz="0 0 0.5"/>
+    ///     <axis xyz="0 1 0"/><limit lower="-1.5" upper="1.5" effort="1" velocity="1"/></joint>
+    ///   <joint name="hand" type="fixed"><parent link="upper"/><child link="tip"/><origin xyz="0.5 0 0"/></joint>
+    /// </robot>"#;
+    /// let robot = RobotBuilder::from_str(urdf, "tip").build()?;
+    /// let mut scene = Scene::new();
+    /// scene.add_box("table", [0.6, 1.0, 0.05], Isometry3::translation(1.5, 0.0, 0.3))?;
+    /// // The tip 15 cm over the table, in any orientation.
+    /// let target = Frame { rotation: Matrix3::identity(), translation: Vector3::new(1.4, 0.0, 0.475) };
+    /// let any = [TaskAxis::Roll, TaskAxis::Pitch, TaskAxis::Yaw];
+    /// let task = Task::new(target)?.with_free(&any, AxesFrame::World)?;
+    /// let solver = Solver::new(&robot, SolverOptions::default())?.with_scene(&scene)?;
+    /// let solution = solver.solve(&task, robot.mid_configuration().as_slice())?;
+    /// assert!(solution.converged);
+    /// let (clearance, (link, obstacle)) = solution.nearest_obstacle.clone().unwrap();
+    /// assert!(clearance >= SolverOptions::default().collision_margin && obstacle == "table", "{link}");
+    /// # Ok::<(), basepose::Error>(())
+    /// ```
+    ///
     /// # Errors
     /// [`Error::NoCollisionModel`] when the robot has no collision model;
     /// [`Error::SceneFrame`] for a scene in another frame than the costmap's `map`.
