@@ -206,15 +206,14 @@ def test_a_bad_target_is_named_by_its_index_in_the_whole_batch(
         basepose.distributed.solve_many(amigo, bad, chunk_size=25)
 
 
-def test_no_free_start_raises_as_the_local_call_does(cluster, amigo: basepose.Robot) -> None:  # type: ignore[no-untyped-def]
+def test_no_free_start_is_a_row_as_in_the_local_call(cluster, amigo: basepose.Robot) -> None:  # type: ignore[no-untyped-def]
     room = basepose.Costmap.from_ros_map(basepose.shipped_map("room")).inflate(amigo, 0.05)
     grasps = room_targets()
     grasps[13, :2, 3] = (40.0, 40.0)  # far outside the map
-    with pytest.raises(basepose.NoFreePoseError) as local:
-        basepose.solve_many(amigo, grasps, costmap=room)
-    with pytest.raises(basepose.NoFreePoseError) as spread:
-        basepose.distributed.solve_many(amigo, grasps, costmap=room, chunk_size=4)
-    assert str(spread.value) == str(local.value) and "(40, 40)" in str(spread.value)
+    local = basepose.solve_many(amigo, grasps, costmap=room)
+    spread = basepose.distributed.solve_many(amigo, grasps, costmap=room, chunk_size=4)
+    assert local.status[13] == spread.status[13] == "no_free_start"
+    assert_same_batch(spread, local)
 
 
 def test_empty_batch_needs_no_cluster(amigo: basepose.Robot) -> None:

@@ -102,6 +102,8 @@ def test_a_start_at_the_joint_limits_and_beyond_them(amigo) -> None:
         assert solution.converged and amigo.within_limits(solution.q)
 
 
+# The costmap is inflated by less than AMIGO's footprint on purpose: loading says so.
+@pytest.mark.filterwarnings("ignore:the costmap is inflated by:basepose.BaseposeWarning")
 def test_no_free_cell_near_the_object(amigo) -> None:
     grid = np.ones((60, 60), dtype=bool)
     grid[:5, :5] = False  # free only in a far corner

@@ -366,10 +366,10 @@ fn a_stall_without_another_start_keeps_iterating() {
 fn an_interrupt_stops_a_long_solve_within_one_check_interval() {
     use std::sync::atomic::{AtomicUsize, Ordering};
     let robot = common::amigo();
-    // 5 m up: out of reach from any base pose.
+    // 1.9 m up: above the arm's reach, though within its height bounds, so it iterates on.
     let task = Task::new(basepose::Frame {
         rotation: nalgebra::Matrix3::identity(),
-        translation: nalgebra::Vector3::new(0.5, 0.0, 5.0),
+        translation: nalgebra::Vector3::new(0.5, 0.0, 1.9),
     })
     .unwrap();
     let asked = AtomicUsize::new(0);
