@@ -479,6 +479,13 @@ impl Robot {
             .any(|(v, d)| d.is_bounded() && (*v <= d.lower || *v >= d.upper))
     }
 
+    /// Whether a tip height `z` lies outside [`Robot::tip_height_bounds`]: out of reach from
+    /// any base pose (false where the bounds are not computed).
+    pub fn height_out_of_reach(&self, z: f64) -> bool {
+        self.tip_height_bounds()
+            .is_some_and(|[low, high]| !(low..=high).contains(&z))
+    }
+
     /// Bounds `[low, high]` on the tip's height (world z) over every configuration within the
     /// limits, whatever the base pose: the exact range of the first rotating joint's height
     /// (set by the fixed offsets and prismatic joints before it), widened by every length after

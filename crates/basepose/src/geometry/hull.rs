@@ -74,12 +74,7 @@ impl ConvexHull {
             path: source.to_path_buf(),
             message,
         };
-        if let Some(p) = points.iter().find(|p| !p.iter().all(|c| c.is_finite())) {
-            return Err(degenerate(format!(
-                "vertex {:?} is not finite",
-                p.coords.as_slice()
-            )));
-        }
+        check_finite(points, source)?;
         affine_extent(points).map_err(degenerate)?;
         // Exact duplicates (shared corners) only slow the hull down.
         let mut seen = std::collections::HashSet::with_capacity(points.len());
@@ -134,12 +129,7 @@ impl ConvexHull {
             path: source.to_path_buf(),
             message,
         };
-        if let Some(p) = vertices.iter().find(|p| !p.iter().all(|c| c.is_finite())) {
-            return Err(degenerate(format!(
-                "vertex {:?} is not finite",
-                p.coords.as_slice()
-            )));
-        }
+        check_finite(&vertices, source)?;
         if let Some(t) = triangles
             .iter()
             .find(|t| t.iter().any(|&i| i as usize >= vertices.len()))
@@ -236,6 +226,17 @@ impl ConvexHull {
     fn centre(&self) -> Point3<f64> {
         let sum: Vector3<f64> = self.vertices.iter().map(|v| v.coords).sum();
         Point3::from(sum / self.vertices.len().max(1) as f64)
+    }
+}
+
+/// [`Error::DegenerateMesh`] naming the first point that is not finite, if any.
+fn check_finite(points: &[Point3<f64>], source: &Path) -> Result<()> {
+    match points.iter().find(|p| !p.iter().all(|c| c.is_finite())) {
+        Some(p) => Err(Error::DegenerateMesh {
+            path: source.to_path_buf(),
+            message: format!("vertex {:?} is not finite", p.coords.as_slice()),
+        }),
+        None => Ok(()),
     }
 }
 

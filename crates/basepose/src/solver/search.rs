@@ -451,12 +451,7 @@ impl<'s, 'a> Search<'s, 'a> {
             crate::task::AxesFrame::Target => constrained[..3].iter().all(|&c| c),
         };
         let z = self.task.target().translation.z;
-        z_fixed
-            && self
-                .solver
-                .robot
-                .tip_height_bounds()
-                .is_some_and(|[low, high]| !(low..=high).contains(&z))
+        z_fixed && self.solver.robot.height_out_of_reach(z)
     }
 
     /// The final check: `converged` only when FK of the best q meets the tolerance, every joint

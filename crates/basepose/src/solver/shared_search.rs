@@ -422,9 +422,7 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
             position_errors.push(position);
             rotation_errors.push(rotation);
             let z = task.target().translation.z;
-            out_of_reach |= robot
-                .tip_height_bounds()
-                .is_some_and(|[low, high]| !(low..=high).contains(&z));
+            out_of_reach |= robot.height_out_of_reach(z);
         }
         let base_free = self.free_space.map_or(true, |space| space.is_free(q[0], q[1]));
         let status = if !reached.iter().all(|&r| r) {
