@@ -261,3 +261,22 @@ def test_a_collision_demo_draws_the_aware_answer_in_its_scene(
     assert "/meshcat/basepose/obstacles/table top/0" in drawn
     assert "/meshcat/basepose/target/x" in drawn
     assert cli.main(["demo", "deep_table", "--view", str(tmp_path / "missing" / "a.html")]) == 2
+
+
+def test_the_legend_names_the_nearest_obstacle_and_the_nearest_own_pair_apart() -> None:
+    from basepose.reproduce import collisions
+    from basepose.scenarios import collision as collision_scenes
+
+    scene = collision_scenes.shelf()
+    solution = collisions.run_collision_scene(scene).aware
+    view = basepose.view(scene.robot, solution, scene=scene.scene)
+    every = scene.robot.collisions(solution.q, scene.scene, margin=10.0)
+    obstacle = min((c for c in every if c.b in scene.scene), key=lambda c: c.distance)
+    own = min((c for c in every if c.b not in scene.scene), key=lambda c: c.distance)
+    assert (
+        f"<b>nearest obstacle</b>: {obstacle.a} / {obstacle.b}: {1e3 * obstacle.distance:.1f} mm"
+        in view._legend
+    )
+    assert f"<b>nearest own pair</b>: {own.a} / {own.b}: {1e3 * own.distance:.1f} mm" in view._legend
+    if solution.obstacle_distance is not None:
+        assert obstacle.distance == pytest.approx(solution.obstacle_distance, abs=1e-9)

@@ -448,6 +448,10 @@ def _candidates(
     return np.array(points).reshape(-1, 3)
 
 
+#: How far the view looks for the nearest obstacle and the nearest own pair of the legend (m).
+NEAREST_REACH = 10.0
+
+
 def _pairs(
     drawing: _meshcat.Drawing,
     robot: basepose.Robot,
@@ -485,6 +489,19 @@ def _pairs(
             f'<span class="swatch" style="background:{_hex(colour)}"></span>'
             f"{html.escape(contact.a)} / {html.escape(contact.b)}: {text}"
         )
+    if scene is not None:
+        # The clearance to the furniture and the robot's own nearest pair, apart: the nearest of
+        # all is often two links that sit close in every configuration.
+        everything = robot.collisions(q, scene, margin=NEAREST_REACH)
+        for label, among in (
+            ("nearest obstacle", [c for c in everything if c.b in scene]),
+            ("nearest own pair", [c for c in everything if c.b not in scene]),
+        ):
+            if among:
+                c = min(among, key=lambda c: c.distance)
+                lines.append(
+                    f"<b>{label}</b>: {html.escape(c.a)} / {html.escape(c.b)}: {1e3 * c.distance:.1f} mm"
+                )
 
 
 def _label_place(centre: np.ndarray, placed: list[np.ndarray]) -> np.ndarray:
