@@ -89,26 +89,14 @@ impl ConvexHull {
         } else {
             bounded_hull(&unique)
         };
-        let (vertices, triangles, polyhedron) = built
-            .and_then(|(vertices, triangles)| {
-                let polyhedron = polyhedron(&vertices, &triangles)?;
-                Some((vertices, triangles, polyhedron))
-            })
-            .ok_or_else(|| {
-                degenerate(format!(
-                    "parry could not build a convex polyhedron of its {} distinct vertices",
-                    unique.len()
-                ))
-            })?;
-        let planes = planes(&vertices, &triangles);
-        Ok(ConvexHull {
-            source: source.to_path_buf(),
-            scale,
-            vertices,
-            triangles,
-            planes,
-            shape: SharedShape::new(polyhedron),
-        })
+        let (vertices, triangles) = built.ok_or_else(|| {
+            degenerate(format!(
+                "parry could not build a convex polyhedron of its {} distinct vertices",
+                unique.len()
+            ))
+        })?;
+        // The one way a hull is made, so that one rebuilt from its parts is this one to the bit.
+        Self::from_parts(vertices, triangles, source, scale)
     }
 
     /// A hull from its vertices and surface triangles as [`ConvexHull::vertices`] and
@@ -139,17 +127,13 @@ impl ConvexHull {
                 vertices.len()
             )));
         }
-        let points: Vec<Vector> = vertices.iter().map(|v| Vector::new(v.x, v.y, v.z)).collect();
-        let polyhedron = std::panic::catch_unwind(|| ConvexPolyhedron::from_convex_mesh(points, &triangles))
-            .ok()
-            .flatten()
-            .ok_or_else(|| {
-                degenerate(format!(
-                    "parry could not make a convex polyhedron of its {} vertices and {} triangles",
-                    vertices.len(),
-                    triangles.len()
-                ))
-            })?;
+        let polyhedron = polyhedron(&vertices, &triangles).ok_or_else(|| {
+            degenerate(format!(
+                "parry could not make a convex polyhedron of its {} vertices and {} triangles",
+                vertices.len(),
+                triangles.len()
+            ))
+        })?;
         let planes = planes(&vertices, &triangles);
         Ok(ConvexHull {
             source: source.to_path_buf(),
