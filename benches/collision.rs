@@ -37,7 +37,7 @@ fn collision(c: &mut Criterion) {
             b.iter(|| {
                 k = (k + 1) % set.len();
                 query
-                    .in_collision(black_box(set[k].as_slice()), Some(&scene), 0.0)
+                    .in_collision(black_box(set[k].as_slice()), scene.obstacles(), 0.0)
                     .unwrap()
             })
         });
@@ -45,7 +45,7 @@ fn collision(c: &mut Criterion) {
             b.iter(|| {
                 k = (k + 1) % set.len();
                 query
-                    .collisions(black_box(set[k].as_slice()), Some(&scene), 0.1)
+                    .collisions(black_box(set[k].as_slice()), scene.obstacles(), 0.1)
                     .unwrap()
                     .len()
             })
@@ -54,7 +54,7 @@ fn collision(c: &mut Criterion) {
             b.iter(|| {
                 k = (k + 1) % set.len();
                 query
-                    .min_distance(black_box(set[k].as_slice()), Some(&scene))
+                    .min_distance(black_box(set[k].as_slice()), scene.obstacles())
                     .unwrap()
             })
         });
@@ -64,7 +64,7 @@ fn collision(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % free.len();
             let nearest = query
-                .min_distance(free[k].as_slice(), Some(&scene))
+                .min_distance(free[k].as_slice(), scene.obstacles())
                 .unwrap()
                 .unwrap();
             query

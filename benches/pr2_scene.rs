@@ -73,7 +73,7 @@ pub fn configurations(
     while free.len() < 64 {
         let q = robot.random_configuration(&mut rng, &near).expect("a box");
         if !query
-            .in_collision(q.as_slice(), Some(scene), 0.0)
+            .in_collision(q.as_slice(), scene.obstacles(), 0.0)
             .expect("a query")
         {
             free.push(q);

@@ -17,7 +17,13 @@ TWO_LINKS = """<robot name="t">
 
 
 def test_every_error_class_is_a_baseposeerror() -> None:
-    for cls in (basepose.InputError, basepose.UrdfError, basepose.LinkNotFoundError, basepose.FileReadError):
+    for cls in (
+        basepose.InputError,
+        basepose.UrdfError,
+        basepose.LinkNotFoundError,
+        basepose.FileReadError,
+        basepose.FileWriteError,
+    ):
         assert issubclass(cls, basepose.BaseposeError)
     assert issubclass(basepose.InputError, ValueError)
     assert issubclass(basepose.UrdfError, ValueError)
@@ -197,3 +203,37 @@ def test_free_takes_one_axis_name_or_a_sequence_and_refuses_anything_else() -> N
             basepose.solve(robot, target, free=bad)
     with pytest.raises(basepose.InputError, match="yw"):
         basepose.grid_search(robot, target, free="yw")
+
+
+def test_errors_carry_the_values_they_name() -> None:
+    with pytest.raises(basepose.LinkNotFoundError) as raised:
+        basepose.Robot.from_urdf(TWO_LINKS, "tpi")
+    assert raised.value.link == "tpi"
+    assert raised.value.nearest is not None and "tip" in raised.value.nearest
+    assert raised.value.path is None and raised.value.index is None
+
+
+def test_a_missing_file_error_carries_its_path(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    missing = tmp_path / "nothing.urdf"
+    with pytest.raises(basepose.FileReadError) as raised:
+        basepose.Robot.from_urdf(missing, "tip")
+    assert raised.value.path == str(missing)
+
+
+def test_a_bad_row_of_a_batch_carries_its_index() -> None:
+    robot = basepose.Robot.from_urdf(TWO_LINKS, "tip")
+    targets = np.tile(np.eye(4), (5, 1, 1))
+    targets[3, :3, :3] *= 2.0  # not a rotation
+    with pytest.raises(basepose.InputError, match=r"^targets\[3\]") as raised:
+        basepose.solve_many(robot, targets)
+    assert raised.value.index == 3
+
+
+def test_a_failed_write_is_a_file_write_error(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    scene = basepose.Scene()
+    scene.add_box("box", [0.1, 0.1, 0.1], np.eye(4))
+    target = tmp_path / "no such folder" / "scene.yaml"
+    with pytest.raises(basepose.FileWriteError) as raised:
+        scene.to_file(target)
+    assert raised.value.path == str(target)
+    assert isinstance(raised.value, OSError) and not isinstance(raised.value, basepose.FileReadError)

@@ -152,9 +152,9 @@ def test_a_scene_that_cannot_be_written_says_so(tmp_path: Path) -> None:
     """The message said "cannot read" the file that to_file was writing."""
     scene = basepose.Scene()
     scene.add_box("b", (1, 1, 1), np.eye(4))
-    with pytest.raises(basepose.FileReadError, match=f"^cannot write {tmp_path}: "):
+    with pytest.raises(basepose.FileWriteError, match=f"^cannot write {tmp_path}: "):
         scene.to_file(tmp_path)
-    with pytest.raises(basepose.FileReadError, match="^cannot write .*missing/scene.yaml: "):
+    with pytest.raises(basepose.FileWriteError, match="^cannot write .*missing/scene.yaml: "):
         scene.to_file(tmp_path / "missing" / "scene.yaml")
 
 

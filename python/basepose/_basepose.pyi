@@ -30,6 +30,7 @@ __all__ = [
     "Costmap",
     "CostmapError",
     "FileReadError",
+    "FileWriteError",
     "GridSearchOptions",
     "InitialPose",
     "InputError",
@@ -65,6 +66,17 @@ __all__ = [
 class BaseposeError(Exception):
     """Base class of every error basepose raises."""
 
+    #: The file the error is about (None where it names none).
+    path: str | None
+    #: The link the error is about.
+    link: str | None
+    #: The joint the error is about.
+    joint: str | None
+    #: For a link or joint name that is not in the URDF, the nearest names there are.
+    nearest: list[str] | None
+    #: The index of the row the error is about in an array of poses (a batch's ``targets``).
+    index: int | None
+
 class InternalError(BaseposeError, RuntimeError):
     """A bug in basepose (a Rust panic, caught): please report it with the input that caused it."""
 
@@ -79,6 +91,9 @@ class LinkNotFoundError(UrdfError):
 
 class FileReadError(BaseposeError, OSError):
     """A file could not be read: missing, not a regular file, too large, or unreadable."""
+
+class FileWriteError(BaseposeError, OSError):
+    """A file could not be written (its folder is missing or not writable, or the disk is full)."""
 
 class StartPoseError(BaseposeError, ValueError):
     """The base starts in an obstacle (or outside the region it may be in) and cannot (or may not) be moved out of it, or the robot's given position is not free."""
@@ -694,7 +709,7 @@ class Scene:
         """Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
 
         Raises:
-            FileReadError: The file cannot be written.
+            FileWriteError: The file cannot be written.
         """
     def to_yaml(self) -> str:
         """The scene as YAML text (mesh paths absolute, ``package://`` URIs as given)."""

@@ -21,7 +21,6 @@ Example::
 from __future__ import annotations
 
 import logging
-import re
 import sys
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Sequence
@@ -47,8 +46,6 @@ _shared_cache: OrderedDict[bytes, tuple[Any, ...]] = OrderedDict()
 
 #: A task axis that ``free`` may name.
 Axis = Literal["x", "y", "z", "roll", "pitch", "yaw"]
-
-_INDEX = re.compile(r"^targets\[(\d+)\]")
 
 
 def _ray() -> ModuleType:
@@ -88,8 +85,15 @@ def _solve_chunk(
     try:
         return basepose.solve_many(robot, targets, q0, threads=threads, **keywords)
     except basepose.BaseposeError as error:
-        message = _INDEX.sub(lambda m: f"targets[{start + int(m.group(1))}]", str(error), count=1)
-        raise type(error)(message) from None
+        if error.index is None:
+            raise
+        # The message starts with the target's name, as the chunk numbers it.
+        rest = str(error).removeprefix(f"targets[{error.index}]")
+        renamed = type(error)(f"targets[{start + error.index}]{rest}")
+        for attribute in ("path", "link", "joint", "nearest"):
+            setattr(renamed, attribute, getattr(error, attribute))
+        renamed.index = start + error.index
+        raise renamed from None
 
 
 _remote: dict[str, Any] = {}

@@ -261,7 +261,8 @@ pub fn poses(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<basepose::Fra
         .enumerate()
         .map(|(i, rows)| {
             let rows: &[f64; 16] = rows.try_into().expect("chunks of 16");
-            guarded(|| basepose::Frame::from_homogeneous_rows(rows, &format!("{what}[{i}]")))
+            basepose::Frame::from_homogeneous_rows(rows, &format!("{what}[{i}]"))
+                .map_err(|err| crate::errors::indexed(crate::errors::to_py_err(err), i))
         })
         .collect()
 }

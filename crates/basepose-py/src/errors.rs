@@ -8,7 +8,7 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use basepose::Error;
+use basepose::{Error, ErrorKind};
 use pyo3::exceptions::{PyException, PyMemoryError, PyOSError, PyRuntimeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -24,6 +24,7 @@ pub enum Class {
     UrdfError,
     LinkNotFoundError,
     FileReadError,
+    FileWriteError,
     StartPoseError,
     CostmapError,
     MapFileError,
@@ -40,13 +41,14 @@ enum Base {
 }
 
 impl Class {
-    const ALL: [Class; 12] = [
+    const ALL: [Class; 13] = [
         Class::BaseposeError,
         Class::InternalError,
         Class::InputError,
         Class::UrdfError,
         Class::LinkNotFoundError,
         Class::FileReadError,
+        Class::FileWriteError,
         Class::StartPoseError,
         Class::CostmapError,
         Class::MapFileError,
@@ -63,6 +65,7 @@ impl Class {
             Class::UrdfError => "UrdfError",
             Class::LinkNotFoundError => "LinkNotFoundError",
             Class::FileReadError => "FileReadError",
+            Class::FileWriteError => "FileWriteError",
             Class::StartPoseError => "StartPoseError",
             Class::CostmapError => "CostmapError",
             Class::MapFileError => "MapFileError",
@@ -99,7 +102,7 @@ impl Class {
                 vec![own, Base::Builtin(value_error)]
             }
             Class::LinkNotFoundError => vec![Base::Basepose(Class::UrdfError)],
-            Class::FileReadError => vec![own, Base::Builtin(os_error)],
+            Class::FileReadError | Class::FileWriteError => vec![own, Base::Builtin(os_error)],
             Class::MapFileError => vec![Base::Basepose(Class::CostmapError)],
             Class::OutOfMemoryError => vec![own, Base::Builtin(memory_error)],
             Class::BaseposeWarning => vec![Base::Builtin(user_warning)],
@@ -124,6 +127,9 @@ impl Class {
             }
             Class::FileReadError => {
                 "A file could not be read: missing, not a regular file, too large, or unreadable."
+            }
+            Class::FileWriteError => {
+                "A file could not be written (its folder is missing or not writable, or the disk is full)."
             }
             Class::StartPoseError => {
                 "The base starts in an obstacle (or outside the region it may be in) and cannot (or may \
@@ -151,79 +157,22 @@ impl Class {
         }
     }
 
-    /// The class of a basepose error.
+    /// The class of a basepose error: one per kind.
     pub fn of(err: &Error) -> Class {
-        match err {
-            Error::Io { .. } | Error::Write { .. } | Error::NotAFile { .. } | Error::FileTooLarge { .. } => {
-                Class::FileReadError
-            }
-            Error::LinkNotFound { .. } => Class::LinkNotFoundError,
-            Error::UrdfParse { .. }
-            | Error::UrdfTree { .. }
-            | Error::DuplicateName { .. }
-            | Error::MissingJointLimit { .. }
-            | Error::UnsupportedJoint { .. }
-            | Error::InvalidLimits { .. }
-            | Error::InvalidAxis { .. }
-            | Error::NonFiniteUrdfValue { .. }
-            | Error::UnsupportedMimic { .. }
-            | Error::EmptyChain { .. }
-            | Error::NoBaseGeometry { .. }
-            | Error::BaseMeshesNotRead { .. }
-            | Error::InvalidCollisionShape { .. }
-            | Error::NoCollisionModel { .. }
-            | Error::OffChainMimic { .. }
-            | Error::SrdfParse { .. }
-            | Error::SrdfMismatch { .. } => Class::UrdfError,
-            // Every mesh of a robot that cannot be found or read, whatever the cause; the
-            // message names the link, the URI and the file (or every place tried).
-            Error::LinkMesh { .. } => Class::FileReadError,
-            Error::JointNotFound { .. }
-            | Error::InvalidJointPosition { .. }
-            | Error::OffChainOverlap { .. }
-            | Error::SceneFrame { .. } => Class::InputError,
-            Error::Shape { .. }
-            | Error::NonFinite { .. }
-            | Error::InvalidValue { .. }
-            | Error::InvalidName { .. }
-            | Error::InvalidPose { .. }
-            | Error::InvalidTarget { .. }
-            | Error::FixedBaseRobot { .. }
-            | Error::FootprintTooFewPoints { .. }
-            | Error::NonFiniteFootprintPoint { .. }
-            | Error::DegenerateFootprint { .. }
-            | Error::MissingInput { .. }
-            | Error::IncompatibleRobots { .. } => Class::InputError,
-            Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } | Error::NotFree { .. } => {
-                Class::StartPoseError
-            }
-            Error::EmptyCostmap { .. }
-            | Error::CostmapTooLarge { .. }
-            | Error::SceneCostmapTooLarge { .. }
-            | Error::InvalidResolution { .. }
-            | Error::NonFiniteOrigin { .. }
-            | Error::CostmapDataLength { .. }
-            | Error::OccupancyOutOfRange { .. } => Class::CostmapError,
-            Error::MapYaml { .. }
-            | Error::MapKeyMissing { .. }
-            | Error::MapKeyInvalid { .. }
-            | Error::UnsupportedMapMode { .. }
-            | Error::RotatedMapOrigin { .. }
-            | Error::MapImage { .. } => Class::MapFileError,
-            Error::OutOfMemory { .. } => Class::OutOfMemoryError,
-            Error::NoFreeInitialPose { .. } | Error::NoReachableInitialPose { .. } => Class::NoFreePoseError,
-            Error::MeshNotFound { .. } => Class::FileReadError,
-            Error::UnsupportedMeshFormat { .. }
-            | Error::MeshParse { .. }
-            | Error::DegenerateMesh { .. }
-            | Error::InvalidUri { .. }
-            | Error::DuplicateObstacle { .. }
-            | Error::SceneFile { .. }
-            | Error::EmptyScene { .. } => Class::InputError,
-            // The obstacle's name is in the message; the class is that of the cause (a missing
-            // mesh file stays a FileReadError).
-            Error::InvalidObstacle { source, .. } => Class::of(source),
-            _ => Class::BaseposeError,
+        match err.kind() {
+            ErrorKind::Input => Class::InputError,
+            ErrorKind::Urdf => Class::UrdfError,
+            ErrorKind::LinkNotFound => Class::LinkNotFoundError,
+            ErrorKind::FileRead => Class::FileReadError,
+            ErrorKind::FileWrite => Class::FileWriteError,
+            ErrorKind::StartPose => Class::StartPoseError,
+            ErrorKind::Costmap => Class::CostmapError,
+            ErrorKind::MapFile => Class::MapFileError,
+            ErrorKind::OutOfMemory => Class::OutOfMemoryError,
+            ErrorKind::NoFreePose => Class::NoFreePoseError,
+            ErrorKind::Internal => Class::InternalError,
+            // Raised as KeyboardInterrupt where Ctrl-C caused it (see `interrupt.rs`).
+            ErrorKind::Interrupted => Class::BaseposeError,
         }
     }
 
@@ -250,6 +199,12 @@ fn create_types(py: Python<'_>) -> PyResult<Vec<Py<PyType>>> {
         let namespace = PyDict::new(py);
         namespace.set_item("__doc__", class.doc())?;
         namespace.set_item("__module__", "basepose")?;
+        if class != Class::BaseposeWarning {
+            // What an error names, set on each raised error where it names it (`raise_with`).
+            for attribute in ["path", "link", "joint", "nearest", "index"] {
+                namespace.set_item(attribute, py.None())?;
+            }
+        }
         let made_class = make_type.call1((class.name(), PyTuple::new(py, bases)?, namespace))?;
         made.push(made_class.cast_into::<PyType>()?.unbind());
     }
@@ -272,12 +227,53 @@ pub fn class_type(py: Python<'_>, class: Class) -> PyResult<Bound<'_, PyType>> {
     Ok(types[class.index()].bind(py).clone())
 }
 
-/// The Python exception for a basepose error.
+/// The Python exception for a basepose error, with the values it names as attributes:
+/// ``path`` (the file, a str), ``link``, ``joint`` and ``nearest`` (the nearest names), each None
+/// where the error names none.
 pub fn to_py_err(err: Error) -> PyErr {
-    raise(Class::of(&err), err.to_string())
+    raise_with(Class::of(&err), err.to_string(), &err, None)
 }
 
-/// A Python exception of one of the classes above.
+/// [`to_py_err`] for the error of row `index` of a batch: the message starts with
+/// ``targets[index]: `` and the exception's ``index`` attribute is `index`.
+pub fn row_error(index: usize, err: &Error) -> PyErr {
+    raise_with(
+        Class::of(err),
+        format!("targets[{index}]: {err}"),
+        err,
+        Some(index),
+    )
+}
+
+/// `err` with its ``index`` attribute set: the error of row `index` of a batch, whose message
+/// already names it.
+pub fn indexed(err: PyErr, index: usize) -> PyErr {
+    Python::attach(|py| {
+        // Setting an attribute on a raised exception cannot fail but for a Python bug.
+        let _ = err.value(py).setattr("index", index);
+    });
+    err
+}
+
+fn raise_with(class: Class, message: String, err: &Error, index: Option<usize>) -> PyErr {
+    let made = raise(class, message);
+    Python::attach(|py| {
+        let value = made.value(py);
+        let set = || -> PyResult<()> {
+            value.setattr("path", err.path().map(|p| p.display().to_string()))?;
+            value.setattr("link", err.link())?;
+            value.setattr("joint", err.joint())?;
+            value.setattr("nearest", err.nearest().map(<[String]>::to_vec))?;
+            value.setattr("index", index)?;
+            Ok(())
+        };
+        // The attributes add to the message; an exception without them is still the error.
+        let _ = set();
+    });
+    made
+}
+
+/// A Python exception of one of the classes above, without attributes.
 pub fn raise(class: Class, message: String) -> PyErr {
     Python::attach(|py| match TYPES.get(py) {
         Some(types) => PyErr::from_type(types[class.index()].bind(py).clone(), message),

@@ -512,7 +512,7 @@ impl PyRobot {
         margin: f64,
     ) -> PyResult<Vec<PyContact>> {
         let (found, scene) = self.query(py, q, scene, |query, q, scene| {
-            Ok(query.collisions(q, scene, margin)?.to_vec())
+            Ok(query.collisions(q, obstacles(scene), margin)?.to_vec())
         })?;
         let model = self.model()?;
         Ok(found
@@ -545,7 +545,7 @@ impl PyRobot {
     ) -> PyResult<bool> {
         Ok(self
             .query(py, q, scene, |query, q, scene| {
-                query.in_collision(q, scene, margin)
+                query.in_collision(q, obstacles(scene), margin)
             })?
             .0)
     }
@@ -569,7 +569,9 @@ impl PyRobot {
         q: &Bound<'_, PyAny>,
         scene: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<PyContact>> {
-        let (found, scene) = self.query(py, q, scene, |query, q, scene| query.min_distance(q, scene))?;
+        let (found, scene) = self.query(py, q, scene, |query, q, scene| {
+            query.min_distance(q, obstacles(scene))
+        })?;
         let model = self.model()?;
         Ok(found.map(|c| PyContact::new(c, model, scene.as_deref())))
     }
@@ -707,4 +709,9 @@ impl PyRobot {
             self.base()
         )
     }
+}
+
+/// The obstacles of a scene, none without one.
+fn obstacles(scene: Option<&basepose::Scene>) -> &[basepose::Obstacle] {
+    scene.map_or(&[], basepose::Scene::obstacles)
 }

@@ -303,7 +303,7 @@ impl PyScene {
     /// Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
     ///
     /// Raises:
-    ///     FileReadError: The file cannot be written.
+    ///     FileWriteError: The file cannot be written.
     fn to_file(&self, path: PathBuf) -> PyResult<()> {
         guarded(|| self.inner.to_file(&path))
     }

@@ -37,7 +37,7 @@ impl PyContact {
         model: &basepose::CollisionModel,
         scene: Option<&basepose::Scene>,
     ) -> Self {
-        let (a, b) = inner.names(model, scene);
+        let (a, b) = inner.names(model, scene.map_or(&[], basepose::Scene::obstacles));
         PyContact {
             a: a.to_string(),
             b: b.to_string(),

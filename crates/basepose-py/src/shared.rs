@@ -121,11 +121,7 @@ pub fn solve_shared_base(
     let tasks = poses(targets, "targets")?
         .into_iter()
         .enumerate()
-        .map(|(i, frame)| {
-            free.task(frame).map_err(|err| {
-                crate::errors::raise(crate::errors::Class::of(&err), format!("targets[{i}]: {err}"))
-            })
-        })
+        .map(|(i, frame)| free.task(frame).map_err(|err| crate::errors::row_error(i, &err)))
         .collect::<PyResult<Vec<Task>>>()?;
     let robots = robots_argument(robots, tasks.len())?;
     let starts = match q0.filter(|q| !q.is_none()) {
@@ -269,7 +265,7 @@ impl PySharedBaseSolution {
     /// The joint-limit cost H (k_i = 1) over every joint of the solve.
     #[getter]
     fn joint_limit_cost(&self) -> f64 {
-        self.inner.cost
+        self.inner.joint_limit_cost
     }
 
     /// Updates over all attempts.

@@ -58,7 +58,7 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
     let reals: [Field<f64>; 6] = [
         ("position_error", |s| s.position_error),
         ("rotation_error", |s| s.rotation_error),
-        ("joint_limit_cost", |s| s.cost),
+        ("joint_limit_cost", |s| s.joint_limit_cost),
         ("min_distance", |s| s.min_distance.unwrap_or(f64::NAN)),
         ("obstacle_distance", |s| {
             s.nearest_obstacle.as_ref().map_or(f64::NAN, |n| n.0)
@@ -87,7 +87,7 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
     let rows: Vec<&TraceRow> = solutions.iter().flat_map(|s| &s.trace).collect();
     let attempts: Vec<i64> = rows.iter().map(|r| r.attempt as i64).collect();
     let errors: Vec<f64> = rows.iter().map(|r| r.error).collect();
-    let costs: Vec<f64> = rows.iter().map(|r| r.cost).collect();
+    let costs: Vec<f64> = rows.iter().map(|r| r.joint_limit_cost).collect();
     let trace_q = Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i].q[j]);
     columns.set_item("trace_attempt", PyArray1::from_vec(py, attempts))?;
     columns.set_item("trace_error", PyArray1::from_vec(py, errors))?;
@@ -271,7 +271,7 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 .map(|r| TraceRow {
                     attempt: attempts[r],
                     error: trace_error[r],
-                    cost: trace_cost[r],
+                    joint_limit_cost: trace_cost[r],
                     q: DVector::from_column_slice(&trace_q[r * dof..(r + 1) * dof]),
                 })
                 .collect();
@@ -288,7 +288,7 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 costmap_queries: queries[i],
                 position_error: position_error[i],
                 rotation_error: rotation_error[i],
-                cost: cost[i],
+                joint_limit_cost: cost[i],
                 min_distance: (!min_distance[i].is_nan()).then_some(min_distance[i]),
                 closest_pair: closest_pair[i].clone(),
                 nearest_obstacle: nearest(obstacle_distance[i], &obstacle_pair[i]),
@@ -470,7 +470,7 @@ impl PySolution {
     /// joint at mid-range, 0.25 per joint at a limit.
     #[getter]
     fn joint_limit_cost(&self) -> f64 {
-        self.inner.cost
+        self.inner.joint_limit_cost
     }
 
     /// With ``SolverOptions(record=True)``: a dict of arrays ``error`` (k,), ``joint_limit_cost``
@@ -485,11 +485,11 @@ impl PySolution {
         let dof = self.inner.q.len();
         let dict = pyo3::types::PyDict::new(py);
         let error: Vec<f64> = rows.iter().map(|r| r.error).collect();
-        let cost: Vec<f64> = rows.iter().map(|r| r.cost).collect();
+        let joint_limit_cost: Vec<f64> = rows.iter().map(|r| r.joint_limit_cost).collect();
         let attempt: Vec<i64> = rows.iter().map(|r| r.attempt as i64).collect();
         let q = Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i].q[j]);
         dict.set_item("error", PyArray1::from_vec(py, error))?;
-        dict.set_item("joint_limit_cost", PyArray1::from_vec(py, cost))?;
+        dict.set_item("joint_limit_cost", PyArray1::from_vec(py, joint_limit_cost))?;
         dict.set_item("q", q.into_pyarray(py))?;
         dict.set_item("attempt", PyArray1::from_vec(py, attempt))?;
         Ok(Some(dict))
@@ -528,7 +528,7 @@ impl PySolution {
             s.restarts,
             s.position_error,
             s.rotation_error,
-            s.cost
+            s.joint_limit_cost
         )
     }
 }
@@ -662,7 +662,7 @@ impl PyBatchSolution {
     /// Joint-limit costs H, (N,).
     #[getter]
     fn joint_limit_cost<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.column(py, |s| s.cost)
+        self.column(py, |s| s.joint_limit_cost)
     }
 
     /// How each solve ended (see ``Solution.status``), one name per target.

@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use pyo3::prelude::*;
 
 use crate::convert::{axis_names, choice, count, finite_vector, float_array, pose, poses, shape_text};
-use crate::errors::{guarded, input_error, raise, Class};
+use crate::errors::{guarded, input_error, row_error};
 use crate::interrupt::{run_batch, InlineProgress, Pending, Progress};
 use crate::options::PySolverOptions;
 use crate::region::RegionArgs;
@@ -68,11 +68,7 @@ pub fn solver_for<'a>(
     region: basepose::BaseRegion<'a>,
     scene: Option<&'a basepose::Scene>,
 ) -> basepose::Result<basepose::Solver<'a>> {
-    let solver = basepose::Solver::new(robot, options)?;
-    let solver = match region.free_space() {
-        Some(space) => solver.with_free_space(space),
-        None => solver,
-    };
+    let solver = basepose::Solver::within(robot, options, region)?;
     match scene {
         Some(scene) => solver.with_scene(scene),
         None => Ok(solver),
@@ -396,7 +392,7 @@ pub fn options_argument(options: Option<&Bound<'_, PyAny>>) -> PyResult<basepose
 
 /// Task `i`'s error in a batch, named by its index.
 fn in_batch(i: usize, err: basepose::Error) -> PyErr {
-    raise(Class::of(&err), format!("targets[{i}]: {err}"))
+    row_error(i, &err)
 }
 
 /// Start configurations for a batch: one (dof,) start for all, or (N, dof); None when not given.

@@ -5,7 +5,7 @@
 //! boards), and a target that is the tip pose of a random whole-body configuration free of
 //! collision (margin + 5 mm) with the tip over the table or inside a shelf cell and the base free
 //! on the scene's floor costmap, so that a collision-free answer exists. Every solver starts from
-//! the circle-sampled initial pose (`default_start`). Verified here with basepose's own query
+//! the circle-sampled initial pose (`BaseRegion::default_start`). Verified here with basepose's own query
 //! (robot against scene at the margin, the robot's own pairs at 0); `benches/collision.py` checks
 //! the same answers with coal on the exact meshes.
 //!
@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use basepose::{
-    default_start, BaseBox, CollisionQuery, Costmap, Margins, Partner, Robot, RobotBuilder, Scene, Solver,
+    BaseBox, BaseRegion, CollisionQuery, Costmap, Margins, Partner, Robot, RobotBuilder, Scene, Solver,
     SolverOptions, Task,
 };
 use nalgebra::{DVector, Isometry3};
@@ -156,7 +156,7 @@ fn collides(query: &mut CollisionQuery<'_>, q: &[f64], scene: &Scene, margin: f6
         obstacles: margin,
     };
     query
-        .collisions_within(q, Some(scene), margins)
+        .collisions_within(q, scene.obstacles(), margins)
         .unwrap()
         .iter()
         .any(|c| match c.b {
@@ -204,7 +204,7 @@ fn tasks(robot: &Robot, kind: &str, count: usize, seed: u64, margin: f64) -> Vec
                 })
                 .expect("a collision-free configuration reaching the region");
             let task = Task::new(robot.fk(q.as_slice()).unwrap()).unwrap();
-            let start = default_start(robot, Some(&costmap), &task).unwrap();
+            let start = BaseRegion::Free(&costmap).default_start(robot, &task).unwrap();
             Task3 {
                 scene,
                 costmap,

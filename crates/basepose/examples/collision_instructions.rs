@@ -48,9 +48,9 @@ fn main() {
     };
     for q in set.iter() {
         let q = q.as_slice();
-        query.in_collision(q, Some(&scene), 0.0).expect("a query");
-        query.collisions(q, Some(&scene), 0.1).expect("a query");
-        query.min_distance(q, Some(&scene)).expect("a query");
+        query.in_collision(q, scene.obstacles(), 0.0).expect("a query");
+        query.collisions(q, scene.obstacles(), 0.1).expect("a query");
+        query.min_distance(q, scene.obstacles()).expect("a query");
     }
     let mut checksum = 0.0;
     for _ in 0..passes {
@@ -76,16 +76,16 @@ fn measured(query: &mut CollisionQuery, set: &[DVector<f64>], scene: &Scene, whi
         let q = q.as_slice();
         sum += match which {
             Which::InCollision => f64::from(u8::from(
-                query.in_collision(q, Some(scene), 0.0).expect("a query"),
+                query.in_collision(q, scene.obstacles(), 0.0).expect("a query"),
             )),
             Which::Collisions => query
-                .collisions(q, Some(scene), 0.1)
+                .collisions(q, scene.obstacles(), 0.1)
                 .expect("a query")
                 .iter()
                 .map(|c| c.contact.distance)
                 .sum(),
             Which::MinDistance => query
-                .min_distance(q, Some(scene))
+                .min_distance(q, scene.obstacles())
                 .expect("a query")
                 .map_or(0.0, |c| c.contact.distance),
         };

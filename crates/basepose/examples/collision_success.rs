@@ -3,7 +3,7 @@
 //! initial pose on the scene's floor costmap; the collision-unaware solve on the same tasks.
 //!
 //! `cargo run --release -p basepose --example collision_success -- [count] [seed]`
-use basepose::{default_start, CollisionQuery, Margins, Robot, Scene, Solver, SolverOptions, Task};
+use basepose::{BaseRegion, CollisionQuery, Margins, Robot, Scene, Solver, SolverOptions, Task};
 use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};
 
@@ -78,7 +78,7 @@ fn main() {
             if !query
                 .in_collision_within(
                     q.as_slice(),
-                    Some(&scene),
+                    scene.obstacles(),
                     Margins {
                         obstacles: margin + 0.005,
                         ..check
@@ -90,7 +90,7 @@ fn main() {
             }
         };
         let task = Task::new(robot.fk(q.as_slice()).unwrap()).unwrap();
-        let start = default_start(&robot, Some(&costmap), &task).unwrap();
+        let start = BaseRegion::Free(&costmap).default_start(&robot, &task).unwrap();
         let unaware = Solver::new(&robot, options.clone())
             .unwrap()
             .with_free_space(&costmap);
@@ -103,7 +103,7 @@ fn main() {
         if a.converged {
             unaware_ok += 1;
             if query
-                .in_collision_within(a.q.as_slice(), Some(&scene), check)
+                .in_collision_within(a.q.as_slice(), scene.obstacles(), check)
                 .unwrap()
             {
                 unaware_colliding += 1;
@@ -143,7 +143,7 @@ fn main() {
         *statuses.entry(b.status.name()).or_insert(0) += 1;
         if b.converged {
             let colliding = query
-                .in_collision_within(b.q.as_slice(), Some(&scene), check)
+                .in_collision_within(b.q.as_slice(), scene.obstacles(), check)
                 .unwrap();
             if colliding {
                 false_conv += 1;

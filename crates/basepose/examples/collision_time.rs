@@ -40,13 +40,18 @@ fn main() {
                 best[k] = best[k].min(start.elapsed().as_secs_f64() / set.len() as f64);
             };
             time(0, &mut |q| {
-                std::hint::black_box(query.in_collision(q, Some(&scene), 0.0).expect("a query"));
+                std::hint::black_box(query.in_collision(q, scene.obstacles(), 0.0).expect("a query"));
             });
             time(1, &mut |q| {
-                std::hint::black_box(query.collisions(q, Some(&scene), 0.1).expect("a query").len());
+                std::hint::black_box(
+                    query
+                        .collisions(q, scene.obstacles(), 0.1)
+                        .expect("a query")
+                        .len(),
+                );
             });
             time(2, &mut |q| {
-                std::hint::black_box(query.min_distance(q, Some(&scene)).expect("a query"));
+                std::hint::black_box(query.min_distance(q, scene.obstacles()).expect("a query"));
             });
         }
         println!(

@@ -65,7 +65,7 @@ fn main() {
                 .unwrap();
             if solution.converged {
                 iterations.push(solution.iterations);
-                cost += solution.cost;
+                cost += solution.joint_limit_cost;
                 near_limits += robot
                     .dofs()
                     .iter()

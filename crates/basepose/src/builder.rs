@@ -44,8 +44,8 @@ enum Source {
 ///     .build()?;
 /// let model = robot.collision_model().expect("the URDF has collision elements");
 /// assert_eq!(model.links().len(), 3);
-/// assert!(robot.in_collision(&[0.0, 0.0, 0.0, 0.65], None, 0.0)?); // the arm reaches the head
-/// assert!(!robot.in_collision(&[0.0, 0.0, 0.0, 0.2], None, 0.0)?);
+/// assert!(robot.in_collision(&[0.0, 0.0, 0.0, 0.65], &[], 0.0)?); // the arm reaches the head
+/// assert!(!robot.in_collision(&[0.0, 0.0, 0.0, 0.2], &[], 0.0)?);
 /// # Ok::<(), basepose::Error>(())
 /// ```
 #[derive(Clone, Debug)]

@@ -83,6 +83,10 @@ pub fn wrap_angle(angle: f64) -> f64 {
     }
 }
 
+/// The farthest a target may be from the world origin (m): beyond it, squared errors overflow
+/// and single-precision map frames have long lost centimetres. Use a local frame.
+pub const MAX_TARGET_DISTANCE: f64 = 1e6;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -702,7 +702,166 @@ pub enum Error {
     },
 }
 
+/// What kind of failure an [`Error`] is ([`Error::kind`]), for callers that sort errors: the
+/// Python bindings raise one exception class per kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// A value, array, pose, name, option or file content given to a function is not valid.
+    Input,
+    /// The robot's description (URDF, SRDF, its collision model) cannot be used.
+    Urdf,
+    /// A link the caller named is not in the URDF.
+    LinkNotFound,
+    /// A file cannot be found or read.
+    FileRead,
+    /// A file cannot be written.
+    FileWrite,
+    /// A solve's start has its base where it may not be, and cannot be moved out.
+    StartPose,
+    /// A costmap cannot be built or used as asked.
+    Costmap,
+    /// A map_server map (its YAML or image) is not valid.
+    MapFile,
+    /// The input asks for more memory than basepose allocates.
+    OutOfMemory,
+    /// No base pose around the object is free (or reachable) to start from.
+    NoFreePose,
+    /// The caller's [`Interrupt`](crate::Interrupt) stopped the work.
+    Interrupted,
+    /// A geometric query failed on shapes basepose accepted: a bug.
+    Internal,
+}
+
 impl Error {
+    /// What kind of failure this is.
+    pub fn kind(&self) -> ErrorKind {
+        use ErrorKind as K;
+        match self {
+            Error::Io { .. } | Error::NotAFile { .. } | Error::FileTooLarge { .. } => K::FileRead,
+            Error::LinkMesh { .. } | Error::MeshNotFound { .. } => K::FileRead,
+            Error::Write { .. } => K::FileWrite,
+            Error::LinkNotFound { .. } => K::LinkNotFound,
+            Error::UrdfParse { .. }
+            | Error::UrdfTree { .. }
+            | Error::DuplicateName { .. }
+            | Error::MissingJointLimit { .. }
+            | Error::UnsupportedJoint { .. }
+            | Error::InvalidLimits { .. }
+            | Error::InvalidAxis { .. }
+            | Error::NonFiniteUrdfValue { .. }
+            | Error::UnsupportedMimic { .. }
+            | Error::EmptyChain { .. }
+            | Error::NoBaseGeometry { .. }
+            | Error::BaseMeshesNotRead { .. }
+            | Error::InvalidCollisionShape { .. }
+            | Error::NoCollisionModel { .. }
+            | Error::OffChainMimic { .. }
+            | Error::SrdfParse { .. }
+            | Error::SrdfMismatch { .. } => K::Urdf,
+            Error::JointNotFound { .. }
+            | Error::InvalidJointPosition { .. }
+            | Error::OffChainOverlap { .. }
+            | Error::SceneFrame { .. }
+            | Error::Shape { .. }
+            | Error::NonFinite { .. }
+            | Error::InvalidValue { .. }
+            | Error::InvalidName { .. }
+            | Error::InvalidPose { .. }
+            | Error::InvalidTarget { .. }
+            | Error::FixedBaseRobot { .. }
+            | Error::FootprintTooFewPoints { .. }
+            | Error::NonFiniteFootprintPoint { .. }
+            | Error::DegenerateFootprint { .. }
+            | Error::MissingInput { .. }
+            | Error::IncompatibleRobots { .. }
+            | Error::UnsupportedMeshFormat { .. }
+            | Error::MeshParse { .. }
+            | Error::DegenerateMesh { .. }
+            | Error::InvalidUri { .. }
+            | Error::DuplicateObstacle { .. }
+            | Error::SceneFile { .. }
+            | Error::EmptyScene { .. } => K::Input,
+            Error::StartInObstacle { .. } | Error::NoFreeSpace { .. } | Error::NotFree { .. } => K::StartPose,
+            Error::EmptyCostmap { .. }
+            | Error::CostmapTooLarge { .. }
+            | Error::SceneCostmapTooLarge { .. }
+            | Error::InvalidResolution { .. }
+            | Error::NonFiniteOrigin { .. }
+            | Error::CostmapDataLength { .. }
+            | Error::OccupancyOutOfRange { .. } => K::Costmap,
+            Error::MapYaml { .. }
+            | Error::MapKeyMissing { .. }
+            | Error::MapKeyInvalid { .. }
+            | Error::UnsupportedMapMode { .. }
+            | Error::RotatedMapOrigin { .. }
+            | Error::MapImage { .. } => K::MapFile,
+            Error::OutOfMemory { .. } => K::OutOfMemory,
+            Error::NoFreeInitialPose { .. } | Error::NoReachableInitialPose { .. } => K::NoFreePose,
+            Error::Interrupted => K::Interrupted,
+            Error::GeometryQuery { .. } => K::Internal,
+            // The obstacle's name is in the message; the kind is that of the cause (a missing
+            // mesh file stays a file that cannot be read).
+            Error::InvalidObstacle { source, .. } => source.kind(),
+        }
+    }
+
+    /// The file the error is about, if it names one.
+    pub fn path(&self) -> Option<&std::path::Path> {
+        match self {
+            Error::Io { path, .. }
+            | Error::Write { path, .. }
+            | Error::NotAFile { path, .. }
+            | Error::FileTooLarge { path, .. }
+            | Error::MapYaml { path, .. }
+            | Error::MapKeyMissing { path, .. }
+            | Error::MapKeyInvalid { path, .. }
+            | Error::UnsupportedMapMode { path, .. }
+            | Error::RotatedMapOrigin { path, .. }
+            | Error::MapImage { path, .. }
+            | Error::UnsupportedMeshFormat { path, .. }
+            | Error::MeshParse { path, .. }
+            | Error::DegenerateMesh { path, .. } => Some(path),
+            Error::InvalidObstacle { source, .. } | Error::LinkMesh { source, .. } => source.path(),
+            _ => None,
+        }
+    }
+
+    /// The link the error is about, if it names one.
+    pub fn link(&self) -> Option<&str> {
+        match self {
+            Error::LinkNotFound { link, .. }
+            | Error::InvalidCollisionShape { link, .. }
+            | Error::NoBaseGeometry { link, .. }
+            | Error::BaseMeshesNotRead { link, .. }
+            | Error::LinkMesh { link, .. } => Some(link),
+            _ => None,
+        }
+    }
+
+    /// The joint the error is about, if it names one.
+    pub fn joint(&self) -> Option<&str> {
+        match self {
+            Error::MissingJointLimit { joint, .. }
+            | Error::UnsupportedJoint { joint, .. }
+            | Error::InvalidLimits { joint, .. }
+            | Error::InvalidAxis { joint, .. }
+            | Error::NonFiniteUrdfValue { joint, .. }
+            | Error::UnsupportedMimic { joint, .. }
+            | Error::JointNotFound { joint, .. }
+            | Error::InvalidJointPosition { joint, .. }
+            | Error::OffChainMimic { joint, .. } => Some(joint),
+            _ => None,
+        }
+    }
+
+    /// For a link or joint name that is not in the URDF, the nearest names there are.
+    pub fn nearest(&self) -> Option<&[String]> {
+        match self {
+            Error::LinkNotFound { nearest, .. } | Error::JointNotFound { nearest, .. } => Some(nearest),
+            _ => None,
+        }
+    }
+
     /// Whether the error says that a solve had no free start: no base pose around the target
     /// is free (or reachable), or the start's base is in an obstacle and cannot be moved out. A
     /// batch reports such a task as a [`Status::NoFreeStart`](crate::Status::NoFreeStart) row.

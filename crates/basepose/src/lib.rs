@@ -48,7 +48,7 @@
 //!
 //! let mut query = CollisionQuery::new(&robot)?;
 //! let q = robot.mid_configuration();
-//! let near = query.collisions(q.as_slice(), Some(&scene), 0.1)?.to_vec();
+//! let near = query.collisions(q.as_slice(), scene.obstacles(), 0.1)?.to_vec();
 //! let table: Vec<_> = near.iter().filter(|c| c.b == Partner::Obstacle(0)).collect();
 //! assert!(!table.is_empty()); // the gripper is above the table
 //! let mut gradient = vec![0.0; robot.dof()];
@@ -64,7 +64,7 @@
 //! section IV); one whole-body solve that keeps the base centre free.
 //!
 //! ```
-//! use basepose::{default_start, AxesFrame, Base, Costmap, Frame, Robot, Solver, SolverOptions, Task, TaskAxis};
+//! use basepose::{AxesFrame, Base, BaseRegion, Costmap, Frame, Robot, Solver, SolverOptions, Task, TaskAxis};
 //!
 //! let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data");
 //! let robot = Robot::from_urdf_file(format!("{data}/amigo.urdf"), "amigo/grippoint_left", Base::Planar)?;
@@ -74,7 +74,7 @@
 //! // A can on the table's near edge, 0.8 m up, grasped from the side.
 //! let can = Frame::from_position_quaternion([1.55, 0.1, 0.8], [0.0, 0.0, 0.0, 1.0])?;
 //! let task = Task::new(can)?.with_free(&[TaskAxis::Yaw], AxesFrame::World)?;
-//! let start = default_start(&robot, Some(&free), &task)?;
+//! let start = BaseRegion::Free(&free).default_start(&robot, &task)?;
 //!
 //! let solver = Solver::new(&robot, SolverOptions::default())?.with_free_space(&free);
 //! let solution = solver.solve(&task, start.as_slice())?;
@@ -111,25 +111,40 @@
 //! assert!(solution.converged && here.is_free(x, y)); // a base pose the robot can drive to
 //! # Ok::<(), basepose::Error>(())
 //! ```
+//!
+//! # Layers
+//!
+//! The modules build on each other in one order; each uses only those before it (a test over
+//! the `crate::` paths keeps it so):
+//!
+//! 1. **files**: the error type, value checks, bounded file reading, XML and YAML, [`Frame`],
+//!    [`Interrupt`].
+//! 2. **geometry**: meshes, convex hulls, [`Shape`]s, GJK and EPA, [`Obstacle`]s, the 2D
+//!    [`Footprint`].
+//! 3. **urdf**: the URDF's tree and the chain to the tip.
+//! 4. **robot**: [`Robot`] with its kinematics and its [`CollisionModel`] and queries
+//!    ([`RobotBuilder`] builds the three together).
+//! 5. **map**: the floor in 2D: [`Costmap`], [`FreeSpace`], [`ReachableSpace`],
+//!    [`TravelField`], [`BaseRegion`] and the circle-sampled start.
+//! 6. **scene**: the 3D [`Scene`], its files and its floor projection onto a costmap.
+//! 7. **task**: a target pose and its free axes ([`Task`]).
+//! 8. **solver**: the whole-body solve ([`Solver`]), batches and [`SharedBase`].
+//! 9. **choice** and **baselines**: [`BestOf`] among candidates, and the grid and population
+//!    searches that the paper compares against.
 
 mod baselines;
 mod builder;
 mod check;
 mod choice;
 mod collision;
-mod costmap;
 mod error;
 mod export;
 mod file;
-mod footprint;
 mod frame;
-mod free_space;
-mod geodesic;
 mod geometry;
-mod initial;
+mod interrupt;
 mod kinematics;
-mod reachable;
-mod region;
+mod map;
 mod robot;
 pub mod scene;
 mod solver;
@@ -156,31 +171,31 @@ pub use collision::{
     read_srdf_file, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery, DisabledPair,
     DisabledReason, LinkShape, Margins, PairContact, Partner, SampledPairs, SrdfPair, MAX_COLLISION_SAMPLES,
 };
-pub use costmap::{
-    CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, MAX_ORIGIN, MAX_RESOLUTION, OCCUPIED_THRESHOLD,
-};
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use export::BASE_TRAVEL_LIMIT;
-pub use footprint::Footprint;
 pub use frame::Frame;
-pub use free_space::{bisect_free_fraction, CountingFreeSpace, FreeSpace};
-pub use geodesic::TravelField;
 pub use geometry::{
     clear_hull_cache, contact_within, convex_hull, pose_from_matrix, signed_distance, Aabb, Contact,
-    ConvexHull, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver, FLATNESS_TOLERANCE,
-    HULL_CACHE_BYTES, MAX_COORDINATE, MAX_HULL_POINTS, MAX_MESH_BYTES, MAX_SHAPE_SIZE, RIGIDITY_TOLERANCE,
+    ConvexHull, Footprint, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver,
+    FLATNESS_TOLERANCE, HULL_CACHE_BYTES, MAX_COORDINATE, MAX_HULL_POINTS, MAX_MESH_BYTES, MAX_SHAPE_SIZE,
+    RIGIDITY_TOLERANCE,
 };
-pub use initial::{
-    arm_side, default_start, initial_pose, start_configuration, Arm, InitialPose, InitialPoseOptions,
-    PoseSample, MAX_INITIAL_POSE_SAMPLES,
+pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
+pub use map::costmap::{
+    CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, MAX_ORIGIN, MAX_RESOLUTION, OCCUPIED_THRESHOLD,
 };
-pub use reachable::ReachableSpace;
-pub use region::BaseRegion;
+pub use map::free_space::{bisect_free_fraction, CountingFreeSpace, FreeSpace};
+pub use map::initial::{
+    arm_side, initial_pose, Arm, InitialPose, InitialPoseOptions, PoseSample, MAX_INITIAL_POSE_SAMPLES,
+};
+pub use map::reachable::ReachableSpace;
+pub use map::region::BaseRegion;
+pub use map::travel::TravelField;
 pub use robot::{Base, BaseBox, Dof, DofKind, Placement, Robot, BASE_JOINT_NAMES};
 pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
-    Interrupt, JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions,
-    Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN, INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
+    JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions, Status,
+    TraceRow, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS, RECENT_ITERATIONS,
 };
 pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_TARGET_DISTANCE};
 pub use urdf::{

@@ -9,6 +9,7 @@
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::check::finite;
+pub use crate::check::MAX_TARGET_DISTANCE;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 
@@ -92,10 +93,6 @@ pub struct Task {
     constrained: [bool; 6],
     frame: AxesFrame,
 }
-
-/// The farthest a target may be from the world origin (m): beyond it, squared errors overflow
-/// and single-precision map frames have long lost centimetres. Use a local frame.
-pub const MAX_TARGET_DISTANCE: f64 = 1e6;
 
 impl Task {
     /// A task constraining all six DoFs of the tip to `target`.

@@ -47,7 +47,7 @@ fn each_candidate_is_solved_as_alone_and_the_ranking_follows_h() {
     }
     let best = choice.best.unwrap();
     assert_eq!(choice.ranking[0], best);
-    let cost = |i: usize| choice.outcomes[i].solution().unwrap().cost;
+    let cost = |i: usize| choice.outcomes[i].solution().unwrap().joint_limit_cost;
     assert!(choice.ranking.windows(2).all(|w| cost(w[0]) <= cost(w[1])));
     for (i, outcome) in choice.outcomes.iter().enumerate() {
         let converged = outcome.solution().unwrap().converged;
@@ -57,7 +57,7 @@ fn each_candidate_is_solved_as_alone_and_the_ranking_follows_h() {
             assert_eq!(choice.scores[i], cost(i));
         }
     }
-    assert_eq!(choice.best_solution().unwrap().cost, cost(best));
+    assert_eq!(choice.best_solution().unwrap().joint_limit_cost, cost(best));
 }
 
 /// The room of `reachable.rs` without its counter: a wall at x = 3.0-3.1 m with a door at its top.

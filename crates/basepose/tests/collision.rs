@@ -359,7 +359,7 @@ fn a_urdf_without_collision_elements_has_no_model_and_the_queries_say_so() {
     assert!(robot.collision_model().is_none());
     // The missing footprint is reported when one is asked for, not at load.
     assert!(robot.warnings().is_empty(), "{:?}", robot.warnings());
-    let err = robot.collisions(&[0.0; 4], None, 0.0).unwrap_err();
+    let err = robot.collisions(&[0.0; 4], &[], 0.0).unwrap_err();
     assert!(matches!(err, Error::NoCollisionModel { .. }), "{err}");
     assert!(err.to_string().contains("no collision model"));
     assert!(matches!(
@@ -375,25 +375,25 @@ fn bad_query_arguments_are_refused() {
     let q = [0.0; 6];
     for margin in [-0.1, f64::NAN, f64::INFINITY] {
         assert!(matches!(
-            query.collisions(&q, None, margin),
+            query.collisions(&q, &[], margin),
             Err(Error::InvalidValue { .. })
         ));
         assert!(matches!(
-            query.in_collision(&q, None, margin),
+            query.in_collision(&q, &[], margin),
             Err(Error::InvalidValue { .. })
         ));
     }
     assert!(matches!(
-        query.collisions(&q[..5], None, 0.0),
+        query.collisions(&q[..5], &[], 0.0),
         Err(Error::Shape { .. })
     ));
     let mut nan = q;
     nan[4] = f64::NAN;
     assert!(matches!(
-        query.min_distance(&nan, None),
+        query.min_distance(&nan, &[]),
         Err(Error::NonFinite { .. })
     ));
-    let contact = query.min_distance(&q, None).unwrap().unwrap();
+    let contact = query.min_distance(&q, &[]).unwrap().unwrap();
     assert!(matches!(
         query.distance_gradient(&contact, &mut [0.0; 5]),
         Err(Error::Shape { .. })
@@ -478,7 +478,7 @@ fn check_against_brute_force(robot: &Robot, configurations: usize, seed: u64) {
         let margin = 0.1;
         let truth = brute_force(robot, q.as_slice(), &scene);
         let found = query
-            .collisions(q.as_slice(), Some(&scene), margin)
+            .collisions(q.as_slice(), scene.obstacles(), margin)
             .unwrap()
             .to_vec();
         for &(a, b, d) in &truth {
@@ -507,9 +507,15 @@ fn check_against_brute_force(robot: &Robot, configurations: usize, seed: u64) {
         colliding += usize::from(any);
         let deepest = truth.iter().map(|t| t.2).fold(f64::INFINITY, f64::min);
         if deepest.abs() > 1e-9 {
-            assert_eq!(query.in_collision(q.as_slice(), Some(&scene), 0.0).unwrap(), any);
+            assert_eq!(
+                query.in_collision(q.as_slice(), scene.obstacles(), 0.0).unwrap(),
+                any
+            );
         }
-        let nearest = query.min_distance(q.as_slice(), Some(&scene)).unwrap().unwrap();
+        let nearest = query
+            .min_distance(q.as_slice(), scene.obstacles())
+            .unwrap()
+            .unwrap();
         assert!(
             (nearest.contact.distance - deepest).abs() < 1e-5,
             "{} vs {deepest}",
@@ -559,7 +565,7 @@ fn constant_pairs_move_with_their_body() {
     );
     let at = |q: &[f64]| {
         robot
-            .collisions(q, None, 1.0)
+            .collisions(q, &[], 1.0)
             .unwrap()
             .into_iter()
             .find(|c| c.a == a && c.b == Partner::Link(b))
@@ -629,11 +635,14 @@ fn queries_allocate_nothing_once_warmed_up() {
         let mut run = |query: &mut CollisionQuery| {
             let mut overlaps = 0;
             for q in &configurations {
-                let found = query.collisions(q.as_slice(), Some(&scene), 0.1).unwrap();
+                let found = query.collisions(q.as_slice(), scene.obstacles(), 0.1).unwrap();
                 overlaps += found.iter().filter(|c| c.contact.distance < 0.0).count();
-                query.in_collision(q.as_slice(), Some(&scene), 0.0).unwrap();
-                query.in_collision(q.as_slice(), Some(&scene), 0.05).unwrap();
-                let nearest = query.min_distance(q.as_slice(), Some(&scene)).unwrap().unwrap();
+                query.in_collision(q.as_slice(), scene.obstacles(), 0.0).unwrap();
+                query.in_collision(q.as_slice(), scene.obstacles(), 0.05).unwrap();
+                let nearest = query
+                    .min_distance(q.as_slice(), scene.obstacles())
+                    .unwrap()
+                    .unwrap();
                 query.distance_gradient(&nearest, &mut gradient).unwrap();
             }
             overlaps
@@ -696,7 +705,10 @@ fn check_gradient(robot: &Robot, scene: &Scene, configurations: usize, seed: u64
                 },
             )
             .unwrap();
-        let contacts = query.collisions(q.as_slice(), Some(scene), 0.3).unwrap().to_vec();
+        let contacts = query
+            .collisions(q.as_slice(), scene.obstacles(), 0.3)
+            .unwrap()
+            .to_vec();
         for contact in contacts.iter().filter(|c| c.contact.distance > 1e-3) {
             query.distance_gradient(contact, &mut gradient).unwrap();
             let d0 = shape_distance(q.as_slice(), contact);
@@ -719,7 +731,7 @@ fn check_gradient(robot: &Robot, scene: &Scene, configurations: usize, seed: u64
                 assert!(
                     relative < [5e-4, 1e-2][round],
                     "{:?} dof {k}: {} vs {central}",
-                    contact.names(model, Some(scene)),
+                    contact.names(model, scene.obstacles()),
                     gradient[k]
                 );
                 checked += 1;

@@ -5,7 +5,7 @@
 mod common;
 
 use basepose::{
-    default_start, Base, CollisionQuery, Costmap, Error, Frame, Margins, Partner, Robot, Scene, SharedBase,
+    Base, BaseRegion, CollisionQuery, Costmap, Error, Frame, Margins, Partner, Robot, Scene, SharedBase,
     Sharing, Solver, SolverOptions, Status, Task,
 };
 use nalgebra::{Isometry3, Matrix3, Vector3};
@@ -20,7 +20,7 @@ fn collides(query: &mut CollisionQuery<'_>, q: &[f64], scene: &Scene, margin: f6
         obstacles: margin,
     };
     query
-        .collisions_within(q, Some(scene), margins)
+        .collisions_within(q, scene.obstacles(), margins)
         .unwrap()
         .iter()
         .any(|c| match c.b {
@@ -219,7 +219,7 @@ fn no_converged_answer_collides_on_random_tables() {
             }
         };
         let task = Task::new(robot.fk(q.as_slice()).unwrap()).unwrap();
-        let start = default_start(&robot, Some(&costmap), &task).unwrap();
+        let start = BaseRegion::Free(&costmap).default_start(&robot, &task).unwrap();
         let solver = Solver::new(&robot, options.clone())
             .unwrap()
             .with_free_space(&costmap)

@@ -252,7 +252,7 @@ proptest! {
         prop_assert!(solution.q.iter().all(|v| v.is_finite()));
         prop_assert!(robot.within_limits(solution.q.as_slice()));
         prop_assert!(solution.position_error.is_finite() && solution.rotation_error.is_finite());
-        prop_assert!(solution.cost.is_finite());
+        prop_assert!(solution.joint_limit_cost.is_finite());
     }
 
     #[test]

@@ -8,7 +8,7 @@ use rand::{Rng, SeedableRng};
 use super::{improves, ArmModel, BaselineResult, Candidate, Evaluator, Score};
 use crate::check::{positive, wrap_angle};
 use crate::error::{Error, Result};
-use crate::free_space::FreeSpace;
+use crate::map::free_space::FreeSpace;
 use crate::robot::Robot;
 use crate::solver::SolverOptions;
 use crate::task::Task;

@@ -43,7 +43,7 @@ use rand::{Rng, SeedableRng};
 use crate::check::wrap_angle;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::free_space::{CountingFreeSpace, FreeSpace};
+use crate::map::free_space::{CountingFreeSpace, FreeSpace};
 use crate::robot::{Base, Robot};
 use crate::solver::{Solution, Solver, SolverOptions};
 use crate::task::{AxesFrame, Task, TaskAxis};
@@ -322,7 +322,7 @@ impl<'s> Evaluator<'s> {
     fn score_of(&self, solution: &Solution) -> Result<f64> {
         Ok(match self.score {
             Score::Manipulability => manipulability(&self.model.arm, solution.q.as_slice())?,
-            Score::JointLimits => -solution.cost,
+            Score::JointLimits => -solution.joint_limit_cost,
         })
     }
 

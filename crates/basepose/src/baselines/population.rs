@@ -6,7 +6,7 @@ use rand::{Rng, SeedableRng};
 use super::{improves, standard_normal, ArmModel, BaselineResult, Candidate, Evaluator, Score};
 use crate::check::{non_negative, positive, wrap_angle};
 use crate::error::{Error, Result};
-use crate::free_space::FreeSpace;
+use crate::map::free_space::FreeSpace;
 use crate::robot::Robot;
 use crate::solver::SolverOptions;
 use crate::task::Task;

@@ -13,10 +13,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 mod score;
 
 use crate::error::{Error, Result};
-use crate::region::BaseRegion;
+use crate::interrupt::Interrupt;
+use crate::map::region::BaseRegion;
 use crate::robot::Robot;
 use crate::scene::Scene;
-use crate::solver::{in_turns, thread_pool, Interrupt, Solution, Solver, SolverOptions};
+use crate::solver::{in_turns, Solution, Solver, SolverOptions, Workers};
 use crate::task::Task;
 use score::Scorer;
 
@@ -163,7 +164,7 @@ impl Choice {
 /// let choice = BestOf::new(&candidates, SolverOptions::default()).rank(Rank::JOINT_LIMIT_COST).solve(None, None)?;
 /// let best = choice.best.expect("one converged");
 /// assert_eq!(choice.ranking[0], best);
-/// let h = |i: usize| choice.outcomes[i].solution().unwrap().cost;
+/// let h = |i: usize| choice.outcomes[i].solution().unwrap().joint_limit_cost;
 /// assert!(choice.ranking.iter().all(|&i| h(best) <= h(i)));
 /// # Ok::<(), basepose::Error>(())
 /// ```
@@ -257,10 +258,7 @@ impl<'a> BestOf<'a> {
 
     /// The solver for one candidate: the one place where a candidate's solve is configured.
     fn solver(&self, robot: &'a Robot) -> Result<Solver<'a>> {
-        let mut solver = Solver::new(robot, self.options.clone())?;
-        if let Some(space) = self.region.free_space() {
-            solver = solver.with_free_space(space);
-        }
+        let mut solver = Solver::within(robot, self.options.clone(), self.region)?;
         if let Some(scene) = self.scene {
             solver = solver.with_scene(scene)?;
         }
@@ -290,11 +288,7 @@ impl<'a> BestOf<'a> {
             self.options.validate_for(candidate.robot)?;
         }
         let scorer = Scorer::new(self)?;
-        let pool = match threads {
-            None => None,
-            Some(0) => return Err(Error::invalid("threads", 0.0, "must be at least 1")),
-            Some(n) => Some(thread_pool(n)?),
-        };
+        let workers = threads.map(Workers::new).transpose()?;
         let solve_one = |i: usize| -> Result<Outcome> {
             if self.interrupt.is_some_and(|stop| stop.interrupted()) {
                 return Err(Error::Interrupted);
@@ -319,8 +313,9 @@ impl<'a> BestOf<'a> {
         let round = if self.early_exit {
             let bounds: Vec<f64> = (0..n).map(|i| scorer.lower_bound(&self.candidates[i])).collect();
             order.sort_by(|&a, &b| bounds[a].total_cmp(&bounds[b]).then(a.cmp(&b)));
-            pool.as_ref()
-                .map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
+            workers
+                .as_ref()
+                .map_or_else(rayon::current_num_threads, Workers::count)
         } else {
             n
         };
@@ -342,7 +337,7 @@ impl<'a> BestOf<'a> {
                 }
                 solved
             } else {
-                in_turns(chunk.len(), |k| solve_one(chunk[k]), pool.as_deref())
+                in_turns(chunk.len(), |k| solve_one(chunk[k]), workers.as_ref())
             };
             for (&i, outcome) in chunk.iter().zip(solved) {
                 let outcome = outcome?;

@@ -2,9 +2,9 @@
 //! [`BestOf::early_exit`] solves in order of.
 
 use super::{BestOf, Candidate, Rank};
-use crate::costmap::Costmap;
 use crate::error::{Error, Result};
-use crate::geodesic::TravelField;
+use crate::map::costmap::Costmap;
+use crate::map::travel::TravelField;
 use crate::robot::Robot;
 use crate::solver::Solution;
 
@@ -64,7 +64,7 @@ impl<'a> Scorer<'a> {
         let Some([x, y, _]) = solution.base_pose().filter(|_| solution.converged) else {
             return f64::INFINITY;
         };
-        let mut score = self.rank.joint_limit_cost * solution.cost;
+        let mut score = self.rank.joint_limit_cost * solution.joint_limit_cost;
         if self.rank.travel > 0.0 {
             score += self.rank.travel * self.drive(x, y);
         }

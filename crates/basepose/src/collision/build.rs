@@ -10,11 +10,11 @@ use nalgebra::{Isometry3, Rotation3, Unit, Vector3};
 use rayon::prelude::*;
 
 use super::model::{CollisionLink, CollisionModel, DisabledReason, LinkShape, TreeData};
-use super::narrow::Narrow;
 use super::pairs::{disable, rigid_groups, tree_status};
 use super::srdf::SrdfPair;
 use crate::error::{Error, Num, Result};
 use crate::frame::Frame;
+use crate::geometry::narrow::Narrow;
 use crate::geometry::{convex_hull, ConvexHull, Shape, UriResolver};
 use crate::robot::{Placement, Robot};
 use crate::urdf::{nearest_names, JointKind, TreeJointKind, UrdfGeometry, UrdfJoint, UrdfLinks};
@@ -180,7 +180,7 @@ fn overlap_at(
         for j in model.links[b as usize].shapes.clone() {
             let (pose_i, pose_j) = (in_body(i), in_body(j));
             let mut toward = parry3d_f64::math::Vector::ZERO;
-            let start = super::narrow::Start::along(&mut toward);
+            let start = crate::geometry::narrow::Start::along(&mut toward);
             let contact = narrow.contact(
                 &model.shapes[i].shape,
                 &pose_i,

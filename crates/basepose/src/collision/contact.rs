@@ -7,14 +7,14 @@ use super::model::CollisionModel;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::geometry::Contact;
-use crate::scene::Scene;
+use crate::geometry::Obstacle;
 
 /// The second member of a pair: another link of the robot or an obstacle of the scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Partner {
     /// A link: its index in [`CollisionModel::links`].
     Link(usize),
-    /// An obstacle: its index in [`Scene::obstacles`].
+    /// An obstacle: its index in the obstacles queried (a [`Scene::obstacles`](crate::Scene::obstacles)).
     Obstacle(usize),
 }
 
@@ -37,13 +37,11 @@ pub struct PairContact {
 }
 
 impl PairContact {
-    /// The names of both members: link names, or the obstacle's name from `scene`.
-    pub fn names<'a>(&self, model: &'a CollisionModel, scene: Option<&'a Scene>) -> (&'a str, &'a str) {
+    /// The names of both members: link names, or the obstacle's name from `obstacles` (a [`Scene::obstacles`](crate::Scene::obstacles)).
+    pub fn names<'a>(&self, model: &'a CollisionModel, obstacles: &'a [Obstacle]) -> (&'a str, &'a str) {
         let b = match self.b {
             Partner::Link(link) => model.links[link].name.as_str(),
-            Partner::Obstacle(o) => scene
-                .and_then(|s| s.obstacles().get(o))
-                .map_or("<obstacle>", |o| o.name()),
+            Partner::Obstacle(o) => obstacles.get(o).map_or("<obstacle>", |o| o.name()),
         };
         (model.links[self.a].name.as_str(), b)
     }
@@ -101,4 +99,17 @@ fn check_margin(margin: f64) -> Result<()> {
             "must be finite and >= 0 (metres)",
         ))
     }
+}
+
+/// The deepest of `contacts` that is a collision: links overlapping each other, or a link closer
+/// than `margin` to an obstacle.
+pub(crate) fn deepest_collision(contacts: &[PairContact], margin: f64) -> Option<PairContact> {
+    contacts
+        .iter()
+        .filter(|c| match c.b {
+            Partner::Link(_) => c.contact.distance < 0.0,
+            Partner::Obstacle(_) => c.contact.distance < margin,
+        })
+        .min_by(|a, b| a.contact.distance.total_cmp(&b.contact.distance))
+        .copied()
 }

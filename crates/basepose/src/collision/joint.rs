@@ -14,7 +14,7 @@ use parry3d_f64::math::{Pose, Rot3, Vector};
 
 use super::bounds::pose_of_frame;
 use super::model::CollisionModel;
-use super::narrow::{Narrow, Simplex, Start};
+use crate::geometry::narrow::{Narrow, Simplex, Start};
 use crate::robot::Robot;
 
 /// The most a shape may move within one cell, as the cells are cut (less when the joint's range

@@ -23,11 +23,9 @@
 mod bounds;
 mod build;
 mod contact;
-mod epa;
 mod gradient;
 mod joint;
 mod model;
-mod narrow;
 mod nearest;
 mod pairs;
 mod query;
@@ -36,9 +34,9 @@ mod sampling;
 mod srdf;
 
 pub(crate) use build::{build_model, ModelInputs};
+pub(crate) use contact::deepest_collision;
 pub use contact::{Margins, PairContact, Partner};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
-pub(crate) use narrow::{Narrow, Start};
 pub use query::CollisionQuery;
 pub use sampling::{SampledPairs, MAX_COLLISION_SAMPLES};
 pub use srdf::{read_srdf_file, read_srdf_pairs, SrdfPair};

@@ -3,7 +3,7 @@
 use super::contact::{moved, PairContact, Partner};
 use super::query::CollisionQuery;
 use crate::error::Result;
-use crate::scene::Scene;
+use crate::geometry::Obstacle;
 
 impl CollisionQuery<'_> {
     /// The nearest checked pair at `q`, however far (`None` when nothing is checked: a single
@@ -12,8 +12,8 @@ impl CollisionQuery<'_> {
     ///
     /// # Errors
     /// As [`CollisionQuery::collisions`].
-    pub fn min_distance(&mut self, q: &[f64], scene: Option<&Scene>) -> Result<Option<PairContact>> {
-        self.min_distance_among(q, scene, true, true)
+    pub fn min_distance(&mut self, q: &[f64], obstacles: &[Obstacle]) -> Result<Option<PairContact>> {
+        self.min_distance_among(q, obstacles, true, true)
     }
 
     /// [`CollisionQuery::min_distance`] over the robot's own pairs only when `self_pairs`, and
@@ -24,7 +24,7 @@ impl CollisionQuery<'_> {
     pub fn min_distance_among(
         &mut self,
         q: &[f64],
-        scene: Option<&Scene>,
+        obstacles: &[Obstacle],
         self_pairs: bool,
         constant_pairs: bool,
     ) -> Result<Option<PairContact>> {
@@ -50,8 +50,8 @@ impl CollisionQuery<'_> {
             let d = self.link_bounds[a as usize].distance(&self.link_bounds[b as usize]);
             self.candidates.push((d, u32::MAX, k as u32));
         }
-        if let Some(scene) = scene {
-            self.prepare_scene(scene, f64::INFINITY);
+        if !obstacles.is_empty() {
+            self.prepare_obstacles(obstacles, f64::INFINITY);
             for (p, part) in self.parts.iter().enumerate() {
                 for l in 0..model.links.len() {
                     let d = self.link_bounds[l].distance(&part.bounds);
@@ -69,9 +69,9 @@ impl CollisionQuery<'_> {
             }
             let found = if link == u32::MAX {
                 self.link_pair(index as usize, limit)?
-            } else if let Some(scene) = scene {
+            } else if !obstacles.is_empty() {
                 let p = index as usize;
-                self.obstacle_pair(scene, link as usize, p..p + 1, limit)?
+                self.obstacle_pair(obstacles, link as usize, p..p + 1, limit)?
             } else {
                 None
             };

@@ -7,8 +7,8 @@ use std::collections::HashSet;
 
 use super::joint::one_joint;
 use super::model::{CollisionModel, DisabledReason, TreeData};
-use super::narrow::{Narrow, Start};
 use crate::error::Result;
+use crate::geometry::narrow::{Narrow, Start};
 use crate::geometry::Contact;
 use crate::robot::Robot;
 use crate::urdf::UrdfLinks;

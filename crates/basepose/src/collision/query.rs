@@ -27,11 +27,11 @@ use super::bounds::{pose_of_frame, Bounds, Obb};
 use super::contact::{moved, Margins, PairContact, Partner};
 use super::joint::OneJoint;
 use super::model::CollisionModel;
-use super::narrow::{Narrow, Start};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
+use crate::geometry::narrow::{Narrow, Start};
+use crate::geometry::Obstacle;
 use crate::robot::{DofKind, Robot};
-use crate::scene::Scene;
 
 /// One part of an obstacle, posed for the query.
 #[derive(Clone, Copy, Debug)]
@@ -63,8 +63,8 @@ pub(super) struct PartEntry {
 ///
 /// let mut query = CollisionQuery::new(&robot)?;
 /// let q = [0.0, 0.0, 0.0, 0.0]; // base x, y, theta, j
-/// assert!(!query.in_collision(&q, Some(&scene), 0.0)?);
-/// let near = query.collisions(&q, Some(&scene), 0.2)?;
+/// assert!(!query.in_collision(&q, scene.obstacles(), 0.0)?);
+/// let near = query.collisions(&q, scene.obstacles(), 0.2)?;
 /// assert_eq!(near.len(), 1); // the sphere is 0.1 m from the wall
 /// assert!((near[0].contact.distance - 0.1).abs() < 1e-9);
 /// let mut gradient = [0.0; 4];
@@ -168,7 +168,7 @@ impl<'r> CollisionQuery<'r> {
     /// beyond that bound.
     pub fn update(&mut self, q: &[f64]) -> Result<()> {
         self.robot.check_configuration(q)?;
-        let limit = crate::task::MAX_TARGET_DISTANCE;
+        let limit = crate::check::MAX_TARGET_DISTANCE;
         let far = self.robot.dofs().iter().zip(q).position(|(dof, v)| {
             matches!(dof.kind, DofKind::BaseX | DofKind::BaseY | DofKind::Prismatic) && v.abs() > limit
         });
@@ -203,7 +203,7 @@ impl<'r> CollisionQuery<'r> {
         Ok(())
     }
 
-    /// Every checked pair (of links, and of a link and an obstacle of `scene`) whose signed
+    /// Every checked pair (of links, and of a link and one of `obstacles`, a [`Scene::obstacles`](crate::Scene::obstacles) or none) whose signed
     /// distance at `q` is at most `margin` (touching counts at 0), one entry per pair with its
     /// minimum over their shapes: pairs of links first (pairs whose distance changes with `q`
     /// in URDF order, then the constant ones nearest first), then links and obstacles by
@@ -212,8 +212,8 @@ impl<'r> CollisionQuery<'r> {
     /// # Errors
     /// [`Error::InvalidValue`] for a margin that is negative or not finite, the errors of
     /// [`Robot::check_configuration`], and [`Error::GeometryQuery`] when a query fails.
-    pub fn collisions(&mut self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<&[PairContact]> {
-        self.collisions_within(q, scene, Margins::same(margin))
+    pub fn collisions(&mut self, q: &[f64], obstacles: &[Obstacle], margin: f64) -> Result<&[PairContact]> {
+        self.collisions_within(q, obstacles, Margins::same(margin))
     }
 
     /// [`CollisionQuery::collisions`] with one margin for the robot's own pairs (or none: they
@@ -224,7 +224,7 @@ impl<'r> CollisionQuery<'r> {
     pub fn collisions_within(
         &mut self,
         q: &[f64],
-        scene: Option<&Scene>,
+        obstacles: &[Obstacle],
         margins: Margins,
     ) -> Result<&[PairContact]> {
         margins.check()?;
@@ -257,9 +257,9 @@ impl<'r> CollisionQuery<'r> {
                 });
             }
         }
-        if let Some(scene) = scene {
+        if !obstacles.is_empty() {
             let margin = margins.obstacles;
-            self.prepare_scene(scene, margin);
+            self.prepare_obstacles(obstacles, margin);
             let mut start = 0;
             while start < self.parts.len() {
                 let obstacle = self.parts[start].obstacle;
@@ -269,7 +269,7 @@ impl<'r> CollisionQuery<'r> {
                         .take_while(|p| p.obstacle == obstacle)
                         .count();
                 for link in 0..model.links.len() {
-                    if let Some(found) = self.obstacle_pair(scene, link, start..end, margin)? {
+                    if let Some(found) = self.obstacle_pair(obstacles, link, start..end, margin)? {
                         self.contacts.push(found);
                     }
                 }
@@ -285,8 +285,8 @@ impl<'r> CollisionQuery<'r> {
     ///
     /// # Errors
     /// As [`CollisionQuery::collisions`].
-    pub fn in_collision(&mut self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<bool> {
-        self.in_collision_within(q, scene, Margins::same(margin))
+    pub fn in_collision(&mut self, q: &[f64], obstacles: &[Obstacle], margin: f64) -> Result<bool> {
+        self.in_collision_within(q, obstacles, Margins::same(margin))
     }
 
     /// [`CollisionQuery::in_collision`] with the margins of [`CollisionQuery::collisions_within`].
@@ -296,7 +296,7 @@ impl<'r> CollisionQuery<'r> {
     pub fn in_collision_within(
         &mut self,
         q: &[f64],
-        scene: Option<&Scene>,
+        obstacles: &[Obstacle],
         margins: Margins,
     ) -> Result<bool> {
         margins.check()?;
@@ -333,12 +333,12 @@ impl<'r> CollisionQuery<'r> {
                 }
             }
         }
-        if let Some(scene) = scene {
+        if !obstacles.is_empty() {
             let margin = margins.obstacles;
-            self.prepare_scene(scene, margin);
+            self.prepare_obstacles(obstacles, margin);
             for p in 0..self.parts.len() {
                 let part = &self.parts[p];
-                let (shape, _) = part_shape(scene, part);
+                let (shape, _) = part_shape(obstacles, part);
                 for (l, link) in model.links.iter().enumerate() {
                     if self.link_bounds[l].farther(&part.bounds, margin) {
                         continue;
@@ -425,7 +425,7 @@ impl<'r> CollisionQuery<'r> {
     /// within `limit`.
     pub(super) fn obstacle_pair(
         &mut self,
-        scene: &Scene,
+        obstacles: &[Obstacle],
         link: usize,
         parts: std::ops::Range<usize>,
         limit: f64,
@@ -437,7 +437,7 @@ impl<'r> CollisionQuery<'r> {
             if self.link_bounds[link].farther(&part.bounds, limit.max(0.0)) {
                 continue;
             }
-            let (shape, _) = part_shape(scene, part);
+            let (shape, _) = part_shape(obstacles, part);
             for i in model.links[link].shapes.clone() {
                 let bound = best.map_or(limit, |c| c.contact.distance.min(limit));
                 let reach = bound.max(0.0);
@@ -524,11 +524,11 @@ impl<'r> CollisionQuery<'r> {
         }
     }
 
-    /// Poses the scene's parts that lie within `margin` of the robot's box (all of them for an
+    /// Poses the obstacles' parts that lie within `margin` of the robot's box (all of them for an
     /// infinite margin), in obstacle order.
-    pub(super) fn prepare_scene(&mut self, scene: &Scene, margin: f64) {
+    pub(super) fn prepare_obstacles(&mut self, obstacles: &[Obstacle], margin: f64) {
         self.parts.clear();
-        for (o, obstacle) in scene.obstacles().iter().enumerate() {
+        for (o, obstacle) in obstacles.iter().enumerate() {
             for (p, part) in obstacle.parts().iter().enumerate() {
                 let bounds = Bounds::from_aabb(&part.aabb());
                 if margin.is_finite() && self.robot_bounds.farther(&bounds, margin) {
@@ -558,7 +558,7 @@ fn lower(cell: JointCell<'_>, pair: usize) -> f64 {
     cell.map_or(f64::NEG_INFINITY, |(bounds, cell)| bounds.lower(pair, cell))
 }
 
-fn part_shape<'s>(scene: &'s Scene, part: &PartEntry) -> (&'s crate::geometry::Shape, usize) {
-    let obstacle = &scene.obstacles()[part.obstacle as usize];
+fn part_shape<'s>(obstacles: &'s [Obstacle], part: &PartEntry) -> (&'s crate::geometry::Shape, usize) {
+    let obstacle = &obstacles[part.obstacle as usize];
     (obstacle.parts()[part.part as usize].shape(), part.part as usize)
 }

@@ -7,13 +7,13 @@ use nalgebra::Isometry3;
 
 use super::contact::PairContact;
 use super::model::DisabledReason;
-use super::narrow::Narrow;
 use super::pairs::disable;
 use super::query::CollisionQuery;
 use super::sampling::SampledPairs;
 use crate::error::{Error, Result};
+use crate::geometry::narrow::Narrow;
+use crate::geometry::Obstacle;
 use crate::robot::Robot;
-use crate::scene::Scene;
 use crate::urdf::nearest_names;
 
 impl Robot {
@@ -71,24 +71,26 @@ impl Robot {
     ///
     /// # Errors
     /// [`Error::NoCollisionModel`], and the errors of [`CollisionQuery::collisions`].
-    pub fn collisions(&self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<Vec<PairContact>> {
-        Ok(CollisionQuery::new(self)?.collisions(q, scene, margin)?.to_vec())
+    pub fn collisions(&self, q: &[f64], obstacles: &[Obstacle], margin: f64) -> Result<Vec<PairContact>> {
+        Ok(CollisionQuery::new(self)?
+            .collisions(q, obstacles, margin)?
+            .to_vec())
     }
 
     /// Whether some checked pair is within `margin` at `q` (see [`CollisionQuery::in_collision`]).
     ///
     /// # Errors
     /// As [`Robot::collisions`].
-    pub fn in_collision(&self, q: &[f64], scene: Option<&Scene>, margin: f64) -> Result<bool> {
-        CollisionQuery::new(self)?.in_collision(q, scene, margin)
+    pub fn in_collision(&self, q: &[f64], obstacles: &[Obstacle], margin: f64) -> Result<bool> {
+        CollisionQuery::new(self)?.in_collision(q, obstacles, margin)
     }
 
     /// The nearest checked pair at `q` (see [`CollisionQuery::min_distance`]).
     ///
     /// # Errors
     /// As [`Robot::collisions`].
-    pub fn min_distance(&self, q: &[f64], scene: Option<&Scene>) -> Result<Option<PairContact>> {
-        CollisionQuery::new(self)?.min_distance(q, scene)
+    pub fn min_distance(&self, q: &[f64], obstacles: &[Obstacle]) -> Result<Option<PairContact>> {
+        CollisionQuery::new(self)?.min_distance(q, obstacles)
     }
 
     /// The world pose at `q` of every collision shape ([`crate::CollisionModel::shapes`], in

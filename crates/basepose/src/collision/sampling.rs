@@ -17,11 +17,11 @@ use rayon::prelude::*;
 use super::bounds::{pose_of_frame, Bounds, Obb};
 use super::build::joint_motion;
 use super::model::{CollisionModel, TreeData};
-use super::narrow::Narrow;
 use super::pairs::{tree_status, PairStatus};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::solver::Interrupt;
+use crate::geometry::narrow::Narrow;
+use crate::interrupt::Interrupt;
 use crate::urdf::{JointKind, TreeJointKind};
 use parry3d_f64::math::Pose;
 

@@ -120,13 +120,13 @@ fn query_contact(
     prediction: f64,
 ) -> Result<Option<Contact>> {
     let mut toward = parry3d_f64::math::Vector::ZERO;
-    crate::collision::Narrow::default().contact(
+    super::narrow::Narrow::default().contact(
         a,
         &a.parry_pose(pose_a),
         b,
         &b.parry_pose(pose_b),
         prediction,
-        crate::collision::Start::along(&mut toward),
+        super::narrow::Start::along(&mut toward),
     )
 }
 

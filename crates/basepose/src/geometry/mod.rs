@@ -31,9 +31,13 @@
 
 mod collada;
 mod distance;
+pub(crate) mod epa;
+pub(crate) mod footprint;
 mod hull;
 mod mesh;
+pub(crate) mod narrow;
 mod obj;
+mod obstacle;
 mod pose;
 mod shape;
 mod stl;
@@ -41,8 +45,11 @@ mod support;
 mod uri;
 
 pub use distance::{contact_within, signed_distance, Contact};
+pub use footprint::Footprint;
 pub use hull::{clear_hull_cache, convex_hull, ConvexHull, HULL_CACHE_BYTES, MAX_HULL_POINTS};
 pub use mesh::{MeshFormat, TriangleMesh, FLATNESS_TOLERANCE, MAX_COORDINATE, MAX_MESH_BYTES};
+pub(crate) use obstacle::Given;
+pub use obstacle::{Obstacle, Part};
 pub use pose::{pose_from_matrix, IntoPose, RIGIDITY_TOLERANCE};
 pub use shape::{Aabb, Shape, ShapeKind, MAX_SHAPE_SIZE};
 pub use uri::UriResolver;

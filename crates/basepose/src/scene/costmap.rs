@@ -11,8 +11,8 @@ use parry3d_f64::query;
 use parry3d_f64::shape::Cuboid;
 
 use super::{Part, Scene};
-use crate::costmap::Costmap;
 use crate::error::{Error, Result};
+use crate::map::costmap::Costmap;
 
 /// The margin around the obstacles that [`Scene::to_costmap`] gives the map, in metres: room for
 /// a base to park beside the outermost obstacle (everything outside a costmap is an obstacle).

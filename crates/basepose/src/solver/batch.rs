@@ -1,6 +1,7 @@
 //! Many solves at once: scheduling tasks over a rayon pool, one task at a time per thread.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use nalgebra::DVector;
 
@@ -43,27 +44,23 @@ impl Solver<'_> {
             }
             solution
         };
-        let pool = match threads {
-            None => None,
-            Some(0) => return Err(Error::invalid("threads", 0.0, "must be at least 1")),
-            Some(n) => Some(thread_pool(n)?),
-        };
-        Ok(in_turns(tasks.len(), solve_one, pool.as_deref()))
+        let workers = threads.map(Workers::new).transpose()?;
+        Ok(in_turns(tasks.len(), solve_one, workers.as_ref()))
     }
 }
 
-/// `solve_one(i)` for every `i < count`, in order of `i`, on every thread of `pool` (rayon's
-/// global pool for `None`): each thread takes the next unsolved index until none is left. Solve
-/// times differ by 10x and more between tasks (restarts), so rayon's halving split of a parallel
-/// iterator can leave one thread idle while another works through a chunk of slow tasks; taking
-/// one task at a time, the threads finish within one solve of each other.
+/// `solve_one(i)` for every `i < count`, in order of `i`, by the `workers` (every thread of
+/// rayon's global pool for `None`): each worker takes the next unsolved index until none is left.
+/// Solve times differ by 10x and more between tasks (restarts), so rayon's halving split of a
+/// parallel iterator can leave one thread idle while another works through a chunk of slow tasks;
+/// taking one task at a time, the workers finish within one solve of each other.
 pub(crate) fn in_turns<T: Send>(
     count: usize,
     solve_one: impl Fn(usize) -> T + Sync,
-    pool: Option<&rayon::ThreadPool>,
+    workers: Option<&Workers>,
 ) -> Vec<T> {
     let next = AtomicUsize::new(0);
-    let take_turns = |_: rayon::BroadcastContext<'_>| {
+    let take_turns = || {
         let mut solved = Vec::new();
         loop {
             let i = next.fetch_add(1, Ordering::Relaxed);
@@ -73,42 +70,72 @@ pub(crate) fn in_turns<T: Send>(
             solved.push((i, solve_one(i)));
         }
     };
-    let per_thread = match pool {
-        Some(pool) => pool.broadcast(take_turns),
-        None => rayon::broadcast(take_turns),
+    let mut solved: Vec<(usize, T)> = match workers {
+        Some(workers) => {
+            let done = Mutex::new(Vec::new());
+            workers.pool.scope(|scope| {
+                for _ in 0..workers.count {
+                    scope.spawn(|_| {
+                        let mine = take_turns();
+                        done.lock().unwrap_or_else(|e| e.into_inner()).extend(mine);
+                    });
+                }
+            });
+            done.into_inner().unwrap_or_else(|e| e.into_inner())
+        }
+        None => rayon::broadcast(|_| take_turns()).into_iter().flatten().collect(),
     };
-    let mut solved: Vec<(usize, T)> = per_thread.into_iter().flatten().collect();
     solved.sort_unstable_by_key(|(i, _)| *i);
     solved.into_iter().map(|(_, solution)| solution).collect()
 }
 
-/// A rayon pool of `n` threads, built once per `n` and kept: building one costs about 90 µs, a
-/// noticeable share of a small batch.
-pub(crate) fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
-    use std::sync::{Arc, Mutex, OnceLock};
-    /// The pools built so far, by thread count.
-    type Pools = Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>;
-    static POOLS: OnceLock<Pools> = OnceLock::new();
-    let mut pools = POOLS
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap_or_else(|e| e.into_inner());
-    if let Some((_, pool)) = pools.iter().find(|(threads, _)| *threads == n) {
-        return Ok(Arc::clone(pool));
+/// `count` workers for [`in_turns`], on the one pool the batches of the process share.
+pub(crate) struct Workers {
+    pool: Arc<rayon::ThreadPool>,
+    count: usize,
+}
+
+impl Workers {
+    /// `n` workers. The pool is built once, with as many threads as the largest `n` asked for so
+    /// far (building one costs about 90 µs, a noticeable share of a small batch), and replaced by
+    /// a larger one when more are asked for: a process keeps one pool whatever the requests.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] for `n == 0` or a pool rayon cannot build.
+    pub(crate) fn new(n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::invalid("threads", 0.0, "must be at least 1"));
+        }
+        static POOL: Mutex<Option<Arc<rayon::ThreadPool>>> = Mutex::new(None);
+        let mut pool = POOL.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(existing) = pool.as_ref().filter(|p| p.current_num_threads() >= n) {
+            return Ok(Workers {
+                pool: Arc::clone(existing),
+                count: n,
+            });
+        }
+        let built = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| {
+                Error::invalid(
+                    "threads",
+                    n as f64,
+                    format!("must be a pool rayon can build: {e}"),
+                )
+            })?;
+        let built = Arc::new(built);
+        *pool = Some(Arc::clone(&built));
+        Ok(Workers {
+            pool: built,
+            count: n,
+        })
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(n)
-        .build()
-        .map_err(|e| {
-            Error::invalid(
-                "threads",
-                n as f64,
-                format!("must be a pool rayon can build: {e}"),
-            )
-        })?;
-    let pool = Arc::new(pool);
-    pools.push((n, Arc::clone(&pool)));
-    Ok(pool)
+
+    /// How many workers solve at once.
+    pub(crate) fn count(&self) -> usize {
+        self.count
+    }
 }
 
 #[cfg(test)]
@@ -120,10 +147,7 @@ mod tests {
     #[test]
     fn in_turns_solves_each_index_once_and_keeps_the_order() {
         for threads in [1, 2, 3] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let workers = Workers::new(threads).unwrap();
             for count in [0, 1, 2, 3, 500] {
                 let calls: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
                 let squares = in_turns(
@@ -132,7 +156,7 @@ mod tests {
                         calls[i].fetch_add(1, Ordering::Relaxed);
                         i * i
                     },
-                    Some(&pool),
+                    Some(&workers),
                 );
                 assert_eq!(squares, (0..count).map(|i| i * i).collect::<Vec<_>>());
                 assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == 1));
@@ -147,7 +171,7 @@ mod tests {
     /// leave task 0's chunk-mates waiting behind it.
     #[test]
     fn in_turns_never_queues_a_task_behind_a_slow_one() {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let workers = Workers::new(2).unwrap();
         let count = 64;
         let finished = AtomicUsize::new(0);
         let others_finished_first = in_turns(
@@ -163,8 +187,41 @@ mod tests {
                 }
                 finished.load(Ordering::SeqCst) == count - 1
             },
-            Some(&pool),
+            Some(&workers),
         );
         assert!(others_finished_first[0], "tasks waited behind task 0");
+    }
+
+    /// Batches asking for 1 to 6 threads leave one pool of 6: a request for fewer threads than
+    /// the pool has shares it (and runs that many workers), a larger one replaces it.
+    #[test]
+    fn one_pool_serves_every_thread_count() {
+        let mut last = None;
+        for n in 1..=6 {
+            let workers = Workers::new(n).unwrap();
+            assert!(workers.pool.current_num_threads() >= n);
+            assert_eq!(workers.count(), n);
+            last = Some(workers);
+        }
+        let six = last.unwrap();
+        for n in 1..=6 {
+            assert!(Arc::ptr_eq(&Workers::new(n).unwrap().pool, &six.pool), "n = {n}");
+        }
+        // Two workers on the pool of six: at most two solves at once.
+        let running = AtomicUsize::new(0);
+        let most = AtomicUsize::new(0);
+        let two = Workers::new(2).unwrap();
+        in_turns(
+            40,
+            |_| {
+                let now = running.fetch_add(1, Ordering::SeqCst) + 1;
+                most.fetch_max(now, Ordering::SeqCst);
+                std::thread::sleep(std::time::Duration::from_millis(2));
+                running.fetch_sub(1, Ordering::SeqCst);
+            },
+            Some(&two),
+        );
+        assert!(most.load(Ordering::SeqCst) <= 2);
+        assert!(Workers::new(0).is_err());
     }
 }

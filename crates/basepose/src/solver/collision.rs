@@ -6,7 +6,7 @@ use nalgebra::DVector;
 
 use super::constrained::Constraints;
 use super::SolverOptions;
-use crate::collision::{CollisionQuery, Margins, PairContact, Partner};
+use crate::collision::{deepest_collision, CollisionQuery, Margins, PairContact, Partner};
 use crate::error::Result;
 use crate::robot::Robot;
 use crate::scene::Scene;
@@ -116,11 +116,14 @@ impl<'a> Collisions<'a> {
         self.near.clear();
         self.deepest = f64::INFINITY;
         let within = self.within(self.activation);
-        if !self.query.in_collision_within(q, Some(self.scene), within)? {
+        if !self
+            .query
+            .in_collision_within(q, self.scene.obstacles(), within)?
+        {
             return Ok(true);
         }
         self.queries += 1;
-        let found = self.query.collisions_within(q, Some(self.scene), within)?;
+        let found = self.query.collisions_within(q, self.scene.obstacles(), within)?;
         self.near.extend_from_slice(found);
         self.gradients.resize(self.near.len() * self.dof, 0.0);
         let mut free = true;
@@ -200,7 +203,7 @@ impl<'a> Collisions<'a> {
         let margins = self.margins();
         // `in_collision` counts touching at the margin; a pair exactly at it is not a collision,
         // which the difference of one ulp in a margin cannot matter for.
-        self.query.in_collision_within(q, Some(self.scene), margins)
+        self.query.in_collision_within(q, self.scene.obstacles(), margins)
     }
 
     /// The final check at `q`: a pair closer than its margin (if any), and the closest pair.
@@ -209,22 +212,18 @@ impl<'a> Collisions<'a> {
         self.queries += 1;
         let margins = self.margins();
         let margin = self.margin;
-        let colliding = self
-            .query
-            .collisions_within(q, Some(scene), margins)?
-            .iter()
-            .filter(|c| match c.b {
-                Partner::Link(_) => c.contact.distance < 0.0,
-                Partner::Obstacle(_) => c.contact.distance < margin,
-            })
-            .min_by(|a, b| a.contact.distance.total_cmp(&b.contact.distance))
-            .copied();
+        let colliding = deepest_collision(
+            self.query.collisions_within(q, scene.obstacles(), margins)?,
+            margin,
+        );
         // The nearest obstacle and the nearest pair of the robot's own links, apart (the two
         // halves of one whole-robot query): the closest of both is the closest pair.
         self.queries += 1;
-        let obstacle = self.query.min_distance_among(q, Some(scene), false, false)?;
+        let obstacle = self
+            .query
+            .min_distance_among(q, scene.obstacles(), false, false)?;
         let own = match self.self_collision {
-            true => self.query.min_distance_among(q, None, true, false)?,
+            true => self.query.min_distance_among(q, &[], true, false)?,
             false => None,
         };
         let closest = match (obstacle, own) {
@@ -237,7 +236,7 @@ impl<'a> Collisions<'a> {
         };
         let model = self.query.model();
         let names = |c: &PairContact| {
-            let (a, b) = c.names(model, Some(scene));
+            let (a, b) = c.names(model, scene.obstacles());
             (a.to_string(), b.to_string())
         };
         let named = |c: Option<PairContact>| c.map(|c| (c.contact.distance, names(&c)));

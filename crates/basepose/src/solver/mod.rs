@@ -30,21 +30,20 @@
 mod batch;
 mod collision;
 mod constrained;
-mod interrupt;
+mod kernel;
 mod linalg;
 mod options;
 mod recent;
 mod restarts;
 mod search;
 mod shared;
-mod shared_collision;
-mod shared_search;
 mod solution;
-mod stacked;
+mod start;
+
 mod step;
 
-pub(crate) use batch::{in_turns, thread_pool};
-pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
+use crate::interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
+pub(crate) use batch::{in_turns, Workers};
 pub use options::{JointLimitGain, SolverOptions, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS};
 pub use shared::{SharedBase, SharedBaseSolution, Sharing};
 pub use solution::{Solution, Status, TraceRow, RECENT_ITERATIONS};
@@ -52,7 +51,7 @@ pub use solution::{Solution, Status, TraceRow, RECENT_ITERATIONS};
 use nalgebra::{DVector, Vector2};
 
 use crate::error::{Error, Result};
-use crate::free_space::{nearest_free, CountingFreeSpace, FreeSpace, ESCAPE_RADIUS};
+use crate::map::free_space::{CountingFreeSpace, FreeSpace};
 use crate::robot::Robot;
 use crate::scene::Scene;
 use crate::task::Task;
@@ -268,7 +267,7 @@ impl<'a> Solver<'a> {
         let twist_swing = self.options.twist_swing_error;
         let (position_error, rotation_error) = task.error_norms_with(&tip, twist_swing);
         Solution {
-            cost: self.joint_limit_cost(q.as_slice()),
+            joint_limit_cost: self.joint_limit_cost(q.as_slice()),
             q,
             base: self.robot.base(),
             converged: false,
@@ -328,22 +327,9 @@ impl<'a> Solver<'a> {
         let Some(space) = free_space else {
             return Ok(());
         };
-        if !self.robot.base().eq(&crate::robot::Base::Planar) || space.is_free(start[0], start[1]) {
+        if !self.robot.base().eq(&crate::robot::Base::Planar) {
             return Ok(());
         }
-        if !self.options.move_out_of_obstacle {
-            return Err(Error::StartInObstacle {
-                x: start[0],
-                y: start[1],
-            });
-        }
-        let [x, y] = nearest_free(space, [start[0], start[1]]).ok_or(Error::NoFreeSpace {
-            x: start[0],
-            y: start[1],
-            radius: ESCAPE_RADIUS,
-        })?;
-        start[0] = x;
-        start[1] = y;
-        Ok(())
+        start::move_out_of_obstacle(&self.options, space, start)
     }
 }

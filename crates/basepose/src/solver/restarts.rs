@@ -6,7 +6,7 @@ use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
 use super::Solver;
-use crate::free_space::{nearest_free, FreeSpace};
+use crate::map::free_space::{nearest_free, FreeSpace};
 use crate::task::Task;
 
 /// The restarts after `first`: base poses on a circle around the target, each with the

@@ -5,13 +5,14 @@
 use nalgebra::{DVector, Matrix6xX, Vector2, Vector6};
 
 use super::collision::Collisions;
+use super::kernel::BaseMotion;
 use super::recent::Recent;
 use super::restarts::restarts;
-use super::step::{BaseMotion, Scratch};
+use super::step::Scratch;
 use super::{Solution, Solver, Status, TraceRow, INTERRUPT_CHECK_INTERVAL};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::free_space::FreeSpace;
+use crate::map::free_space::FreeSpace;
 use crate::task::Task;
 
 /// The trace rows reserved before a recorded solve (beyond this, the trace grows as it must).
@@ -216,7 +217,7 @@ impl<'s, 'a> Search<'s, 'a> {
                 self.trace.push(TraceRow {
                     attempt,
                     error: norm,
-                    cost: solver.joint_limit_cost(q.as_slice()),
+                    joint_limit_cost: solver.joint_limit_cost(q.as_slice()),
                     q: q.clone(),
                 });
             }
@@ -504,7 +505,7 @@ impl<'s, 'a> Search<'s, 'a> {
             None => (None, None),
         };
         Ok(Solution {
-            cost: solver.joint_limit_cost(q.as_slice()),
+            joint_limit_cost: solver.joint_limit_cost(q.as_slice()),
             q,
             base: solver.robot.base(),
             converged: status == Status::Converged,

@@ -118,7 +118,7 @@ pub struct TraceRow {
     /// The norm of the constrained error before the step.
     pub error: f64,
     /// The joint-limit cost H (k_i = 1) before the step.
-    pub cost: f64,
+    pub joint_limit_cost: f64,
     /// The configuration before the step.
     pub q: DVector<f64>,
 }
@@ -152,7 +152,7 @@ pub struct Solution {
     /// The norm of the constrained rotation error at `q` (rad).
     pub rotation_error: f64,
     /// The joint-limit cost H of eq. (7) with k_i = 1 at `q`.
-    pub cost: f64,
+    pub joint_limit_cost: f64,
     /// With a scene: the smallest signed distance (m) over the checked pairs at `q` (robot
     /// against scene, and robot against itself when self-collision is on); `None` without a
     /// scene, or when nothing is checked.

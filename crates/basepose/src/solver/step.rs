@@ -1,22 +1,12 @@
 //! One iteration's step: the weighted pseudo-inverse, the nullspace term and joint locking
 //! (eq. 4 and what the default adds to it).
 
-use nalgebra::{DVector, Matrix6, Matrix6xX, Vector2, Vector3, Vector6};
+use nalgebra::{DVector, Matrix6, Matrix6xX, Vector6};
 
 use super::constrained::Constraints;
+use super::kernel::{clipped_gain_error, null_space_scale, BaseMotion, Kernel, LockState};
 use super::linalg::{solve_spd, weighted_gram};
-use super::Solver;
-
-/// How the base may translate in a step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) enum BaseMotion {
-    /// Along x and y, as weighted.
-    Free,
-    /// Along this unit direction only (sliding along an obstacle).
-    Along(Vector2<f64>),
-    /// Not at all (blocked, no direction known).
-    Locked,
-}
+use super::{Solver, SolverOptions};
 
 /// Per-solve buffers, allocated once so that iterations allocate nothing.
 pub(super) struct Scratch {
@@ -78,12 +68,8 @@ impl Scratch {
 
 impl Solver<'_> {
     /// The update of eq. (4) for configuration `q`: writes `scratch.qdot` and returns whether
-    /// the step was damped. Free rows of `error` and `jacobian` are zero.
-    ///
-    /// A joint that sits at a limit and would be pushed beyond it is locked (its W^-1 set to 0)
-    /// and the step recomputed, until no locked joint is left out: eq. (6) alone would clamp that
-    /// joint's share of the step away and leave the other joints' share short of the target, so
-    /// the plain loop can stall at a limit forever.
+    /// the step was damped. Free rows of `error` and `jacobian` are zero. Joints pushed out of
+    /// their limits are locked ([`Kernel::step_with_locking`]).
     ///
     /// `base` restricts the base's translation: along one direction (the caller passes the
     /// Jacobian with its x column replaced by the derivative along that direction; the y column
@@ -98,88 +84,46 @@ impl Solver<'_> {
         scratch: &mut Scratch,
     ) -> bool {
         scratch.active.copy_from(&self.inverse_weights);
-        match base {
-            BaseMotion::Free => {}
-            BaseMotion::Along(_) => scratch.active[1] = 0.0,
-            BaseMotion::Locked => {
-                scratch.active[0] = 0.0;
-                scratch.active[1] = 0.0;
-            }
-        }
-        let task = self.clipped_gain_error(error);
-        scratch.collision_fade = self.null_space_scale(error.norm());
+        base.restrict(&mut scratch.active);
+        let mut task = Vector6::zeros();
+        clipped_gain_error(&self.options, error.as_slice(), task.as_mut_slice());
+        scratch.collision_fade = null_space_scale(&self.options, error.norm());
         let fade = scratch.collision_fade * scratch.spring;
-        let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
-        if let BaseMotion::Along(direction) = base {
-            let rate = scratch.qdot[0];
-            scratch.qdot[0] = direction.x * rate;
-            scratch.qdot[1] = direction.y * rate;
-        }
+        let damped = self.step_with_locking(q, &task, fade, jacobian, &constrained, scratch);
+        base.expand(&mut scratch.qdot);
         damped
     }
+}
 
-    /// [`Solver::weighted_step`], locking joints pushed out of their limits (see `step`).
-    fn step_with_locking(
-        &self,
-        q: &DVector<f64>,
-        task: &Vector6<f64>,
-        fade: f64,
-        jacobian: &Matrix6xX<f64>,
-        constrained: [bool; 6],
-        scratch: &mut Scratch,
-    ) -> bool {
-        if !self.options.lock_joints_at_limits {
-            return self.weighted_step(q, task, fade, jacobian, constrained, scratch);
-        }
-        // Start from the joints locked in the previous iteration that are still at their limit:
-        // the set rarely changes from one iteration to the next, so one pass usually suffices.
-        let dofs = self.robot.dofs();
-        for (i, dof) in dofs.iter().enumerate() {
-            let at_limit = q[i] <= dof.lower || q[i] >= dof.upper;
-            scratch.locked[i] &= at_limit;
-            if scratch.locked[i] {
-                scratch.active[i] = 0.0;
-            }
-        }
-        scratch.released.fill(false);
-        let mut damped = false;
-        // Each pass locks or releases at least one joint, and each joint is released at most
-        // once, so the passes end; the bound is a second guard.
-        for _ in 0..=2 * q.len() {
-            damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
-            let mut changed = false;
-            for (i, dof) in dofs.iter().enumerate() {
-                let (at_lower, at_upper) = (q[i] <= dof.lower, q[i] >= dof.upper);
-                if !(at_lower || at_upper) {
-                    continue;
-                }
-                // The joint's velocity if it were free: exact for a free joint, the first-order
-                // estimate from the multipliers for a locked one.
-                let velocity = if scratch.locked[i] {
-                    self.joint_velocity(i, self.inverse_weights[i], q, jacobian, scratch)
-                } else {
-                    scratch.qdot[i]
-                };
-                let pushed_out = (at_lower && velocity < 0.0) || (at_upper && velocity > 0.0);
-                // A joint released in this step that is pushed out again stays locked: without
-                // this the estimate and the recomputed step can disagree back and forth.
-                let may_release = !scratch.released[i];
-                if pushed_out && !scratch.locked[i] {
-                    scratch.locked[i] = true;
-                    scratch.active[i] = 0.0;
-                    changed = true;
-                } else if !pushed_out && scratch.locked[i] && may_release {
-                    scratch.locked[i] = false;
-                    scratch.released[i] = true;
-                    scratch.active[i] = self.inverse_weights[i];
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-        }
-        damped
+impl LockState for Scratch {
+    fn locks(&mut self) -> (&mut DVector<f64>, &mut [bool], &mut [bool]) {
+        (&mut self.active, &mut self.locked, &mut self.released)
+    }
+
+    fn velocity(&self, i: usize) -> f64 {
+        self.qdot[i]
+    }
+}
+
+/// The fixed-size kernel of one target's six rows.
+impl Kernel for Solver<'_> {
+    type Task = Vector6<f64>;
+    type Jacobian = Matrix6xX<f64>;
+    type Constrained = [bool; 6];
+    type Scratch = Scratch;
+
+    fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    #[inline]
+    fn bounds(&self, i: usize) -> (f64, f64) {
+        let dof = &self.robot.dofs()[i];
+        (dof.lower, dof.upper)
+    }
+
+    fn inverse_weights(&self) -> &DVector<f64> {
+        &self.inverse_weights
     }
 
     /// One step with the inverse weights in `scratch.active`:
@@ -197,7 +141,7 @@ impl Solver<'_> {
         task: &Vector6<f64>,
         null_space_scale: f64,
         jacobian: &Matrix6xX<f64>,
-        constrained: [bool; 6],
+        constrained: &[bool; 6],
         scratch: &mut Scratch,
     ) -> bool {
         let mut pulling = false;
@@ -213,7 +157,7 @@ impl Solver<'_> {
             pulling = true;
         }
         if !scratch.constraints.is_empty() {
-            return constrained_step(task, null_space_scale, jacobian, constrained, scratch);
+            return constrained_step(task, null_space_scale, jacobian, *constrained, scratch);
         }
         let inverse_weights = &scratch.active;
         let metric = self.null_space_metric.as_ref().filter(|_| pulling);
@@ -252,9 +196,6 @@ impl Solver<'_> {
         damped
     }
 
-    /// Joint i's velocity in the last step, for inverse weight `w`: with the weight the step
-    /// used, the velocity it computed; with a locked joint's own weight, the first-order velocity
-    /// it would have if released (the multipliers held fixed).
     fn joint_velocity(
         &self,
         i: usize,
@@ -273,43 +214,6 @@ impl Solver<'_> {
             _ => 0.0,
         };
         w * column.dot(&scratch.multipliers) - pull + projected + scratch.constraints.joint_share(i, w)
-    }
-
-    /// The factor on the joint-limit term at error norm `error` (see
-    /// [`SolverOptions::null_space_fade`]).
-    fn null_space_scale(&self, error: f64) -> f64 {
-        let fade = self.options.null_space_fade;
-        if fade > 0.0 {
-            (error / fade).min(1.0)
-        } else {
-            1.0
-        }
-    }
-
-    /// `K e` with the position and rotation parts clipped to their maximum norms.
-    fn clipped_gain_error(&self, error: &Vector6<f64>) -> Vector6<f64> {
-        let clip = |v: Vector3<f64>, limit: f64| {
-            let norm = v.norm();
-            if norm > limit {
-                v * (limit / norm)
-            } else {
-                v
-            }
-        };
-        let linear = clip(
-            error.fixed_rows::<3>(0).into_owned(),
-            self.options.max_linear_error,
-        );
-        let angular = clip(
-            error.fixed_rows::<3>(3).into_owned(),
-            self.options.max_angular_error,
-        );
-        let mut out = Vector6::zeros();
-        for k in 0..3 {
-            out[k] = self.options.task_gain[k] * linear[k];
-            out[k + 3] = self.options.task_gain[k + 3] * angular[k];
-        }
-        out
     }
 }
 

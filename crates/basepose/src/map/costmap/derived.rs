@@ -4,8 +4,8 @@
 
 use std::sync::{Arc, Mutex};
 
-use crate::geodesic::CellDistances;
-use crate::reachable::Regions;
+use crate::map::reachable::Regions;
+use crate::map::travel::CellDistances;
 
 /// How many travel fields (one per start cell) a costmap keeps.
 pub(crate) const TRAVEL_FIELDS_KEPT: usize = 8;

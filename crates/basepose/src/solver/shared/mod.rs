@@ -13,12 +13,16 @@
 //! configuration in collision gives way to the next start, and the final check also needs every
 //! configuration clear of the scene and of its robot's own links.
 
+mod collision;
+mod search;
+mod stacked;
+
 use nalgebra::{DVector, Vector2};
 
-use super::stacked::UnionDofs;
+use self::stacked::UnionDofs;
 use super::{Interrupt, Solver, SolverOptions, Status};
 use crate::error::{Error, Result};
-use crate::region::BaseRegion;
+use crate::map::region::BaseRegion;
 use crate::robot::{Base, Robot};
 use crate::scene::Scene;
 use crate::task::Task;
@@ -71,7 +75,7 @@ pub struct SharedBaseSolution {
     /// The costmap queries of the solve.
     pub costmap_queries: usize,
     /// The joint-limit cost H (k_i = 1) over the union of DoFs at `q`.
-    pub cost: f64,
+    pub joint_limit_cost: f64,
     /// With a scene: the smallest distance of a checked pair over every target's configuration
     /// (m; negative for a penetration), as [`Solution::min_distance`](super::Solution::min_distance).
     pub min_distance: Option<f64>,
@@ -149,19 +153,19 @@ impl SharedBaseSolution {
 /// ```
 #[derive(Clone)]
 pub struct SharedBase<'a> {
-    pub(super) robots: Vec<&'a Robot>,
-    pub(super) tasks: Vec<Task>,
+    robots: Vec<&'a Robot>,
+    tasks: Vec<Task>,
     sharing: Sharing,
-    pub(super) options: SolverOptions,
-    pub(super) region: BaseRegion<'a>,
-    pub(super) scene: Option<&'a Scene>,
-    pub(super) interrupt: Option<&'a dyn Interrupt>,
+    options: SolverOptions,
+    region: BaseRegion<'a>,
+    scene: Option<&'a Scene>,
+    interrupt: Option<&'a dyn Interrupt>,
     /// For each target, the union index of each of its robot's DoFs.
-    pub(super) columns: Vec<Vec<usize>>,
+    columns: Vec<Vec<usize>>,
     names: Vec<String>,
-    pub(super) dofs: UnionDofs,
+    dofs: UnionDofs,
     /// The mean of the robots' planar tip offsets at mid-range (see `Robot::mid_reach`).
-    pub(super) reach: Vector2<f64>,
+    reach: Vector2<f64>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
@@ -326,7 +330,7 @@ impl<'a> SharedBase<'a> {
     /// # Errors
     /// [`Error::NoCollisionModel`] when a robot has no collision model.
     pub fn with_scene(mut self, scene: &'a Scene) -> Result<Self> {
-        super::shared_collision::check_models(&self.robots)?;
+        collision::check_models(&self.robots)?;
         self.scene = Some(scene);
         Ok(self)
     }
@@ -412,16 +416,20 @@ impl<'a> SharedBase<'a> {
     /// # Errors
     /// Those of [`BaseRegion::start_around`].
     pub fn default_start(&self) -> Result<DVector<f64>> {
-        let k = self.tasks.len() as f64;
-        let centre = self
-            .tasks
-            .iter()
-            .map(|task| task.target().translation.xy())
-            .sum::<Vector2<f64>>()
-            / k;
+        let centre = self.targets_centre();
         let base = self.region.start_around(self.robots[0], [centre.x, centre.y])?;
         let mut q = self.dofs.centres.clone();
         q.rows_mut(0, 3).copy_from(&base.rows(0, 3));
         Ok(q)
+    }
+
+    /// The mean ground position of the targets.
+    fn targets_centre(&self) -> Vector2<f64> {
+        let k = self.tasks.len() as f64;
+        self.tasks
+            .iter()
+            .map(|task| task.target().translation.xy())
+            .sum::<Vector2<f64>>()
+            / k
     }
 }

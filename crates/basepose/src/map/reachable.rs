@@ -16,14 +16,9 @@
 
 use std::sync::Arc;
 
-use nalgebra::DVector;
-
-use crate::costmap::{try_filled, Costmap};
 use crate::error::{Error, Result};
-use crate::free_space::FreeSpace;
-use crate::initial::{arm_side, initial_pose, InitialPoseOptions};
-use crate::robot::{Base, Robot};
-use crate::task::Task;
+use crate::map::costmap::{try_filled, Costmap};
+use crate::map::free_space::FreeSpace;
 
 /// The connected components of an inflated costmap's free cells (4-neighbourhood).
 #[derive(Debug)]
@@ -192,63 +187,6 @@ impl ReachableSpace {
     /// The number of cells in the region.
     pub fn cell_count(&self) -> usize {
         self.regions.sizes[self.label as usize - 1]
-    }
-
-    /// [`crate::start_configuration`] within the region: the arm at mid-range and the base at
-    /// the circle sample around `object` that is in the region and has the most clearance, on
-    /// circles 1, 1.5, 2 and 3 times the paper's radius until one has such a sample.
-    ///
-    /// # Errors
-    /// [`Error::NoReachableInitialPose`] when no sample on any circle is in the region.
-    pub fn start_configuration(&self, robot: &Robot, object: [f64; 2]) -> Result<DVector<f64>> {
-        let mut q = robot.mid_configuration();
-        if robot.base() != Base::Planar {
-            return Ok(q);
-        }
-        let defaults = InitialPoseOptions::default();
-        let mut radii = Vec::new();
-        for scale in [1.0, 1.5, 2.0, 3.0] {
-            let options = InitialPoseOptions {
-                arm: arm_side(robot),
-                x_offset: defaults.x_offset * scale,
-                y_offset: defaults.y_offset * scale,
-                ..defaults
-            };
-            radii.push(options.x_offset.hypot(options.y_offset));
-            let samples = match initial_pose(&self.costmap, object, &options) {
-                Ok(start) => start.samples,
-                Err(Error::NoFreeInitialPose { .. }) => continue,
-                Err(other) => return Err(other),
-            };
-            let best = samples.iter().filter(|s| s.free && self.is_free(s.x, s.y)).fold(
-                None,
-                |best: Option<&crate::PoseSample>, s| match best {
-                    Some(b) if b.distance >= s.distance => Some(b),
-                    _ => Some(s),
-                },
-            );
-            if let Some(s) = best {
-                q[0] = s.x;
-                q[1] = s.y;
-                q[2] = s.theta;
-                return Ok(q);
-            }
-        }
-        Err(Error::NoReachableInitialPose {
-            object,
-            radii,
-            from: self.from,
-        })
-    }
-
-    /// The start a solve in this region takes when none is given: as [`crate::default_start`]
-    /// on a costmap, with the base in the region ([`ReachableSpace::start_configuration`]).
-    ///
-    /// # Errors
-    /// Those of [`ReachableSpace::start_configuration`].
-    pub fn default_start(&self, robot: &Robot, task: &Task) -> Result<DVector<f64>> {
-        let object = task.target().translation;
-        self.start_configuration(robot, [object.x, object.y])
     }
 }
 

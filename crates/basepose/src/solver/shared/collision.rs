@@ -6,11 +6,11 @@
 //! collision terms): an attempt that reaches every target in collision gives way to the next
 //! start, and the final check refuses a configuration in collision.
 
-use super::SolverOptions;
-use crate::collision::{CollisionQuery, Margins, PairContact, Partner};
+use crate::collision::{deepest_collision, CollisionQuery, Margins, PairContact};
 use crate::error::{Error, Result};
 use crate::robot::Robot;
 use crate::scene::Scene;
+use crate::solver::SolverOptions;
 
 /// What the final check found: the colliding pair nearest to (or deepest in) collision, and the
 /// nearest checked pair over every target, each as (distance, link, link or obstacle).
@@ -61,7 +61,7 @@ impl<'a> SceneCheck<'a> {
     pub(super) fn free(&mut self, configurations: &[nalgebra::DVector<f64>]) -> Result<bool> {
         for (query, q) in self.queries.iter_mut().zip(configurations) {
             self.count += 1;
-            if query.in_collision_within(q.as_slice(), Some(self.scene), self.margins)? {
+            if query.in_collision_within(q.as_slice(), self.scene.obstacles(), self.margins)? {
                 return Ok(false);
             }
         }
@@ -77,19 +77,12 @@ impl<'a> SceneCheck<'a> {
         let margin = self.margins.obstacles;
         for (query, q) in self.queries.iter_mut().zip(configurations) {
             let names = |query: &CollisionQuery<'_>, c: &PairContact| {
-                let (a, b) = c.names(query.model(), Some(self.scene));
+                let (a, b) = c.names(query.model(), self.scene.obstacles());
                 (a.to_string(), b.to_string())
             };
             self.count += 2;
-            let colliding = query
-                .collisions_within(q.as_slice(), Some(self.scene), self.margins)?
-                .iter()
-                .filter(|c| match c.b {
-                    Partner::Link(_) => c.contact.distance < 0.0,
-                    Partner::Obstacle(_) => c.contact.distance < margin,
-                })
-                .min_by(|a, b| a.contact.distance.total_cmp(&b.contact.distance))
-                .copied();
+            let found = query.collisions_within(q.as_slice(), self.scene.obstacles(), self.margins)?;
+            let colliding = deepest_collision(found, margin);
             if let Some(c) = colliding {
                 if verdict
                     .colliding
@@ -100,7 +93,7 @@ impl<'a> SceneCheck<'a> {
                 }
             }
             let closest =
-                query.min_distance_among(q.as_slice(), Some(self.scene), self.self_collision, false)?;
+                query.min_distance_among(q.as_slice(), self.scene.obstacles(), self.self_collision, false)?;
             if let Some(c) = closest {
                 if verdict
                     .closest

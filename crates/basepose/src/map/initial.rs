@@ -7,8 +7,8 @@
 
 use std::f64::consts::PI;
 
-use crate::costmap::Costmap;
 use crate::error::{Error, Result};
+use crate::map::costmap::Costmap;
 
 /// Which arm grasps: the offset's y is mirrored for the right arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -196,70 +196,6 @@ pub fn arm_side(robot: &crate::Robot) -> Arm {
         Arm::Left
     } else {
         Arm::Right
-    }
-}
-
-/// The start a solve on a costmap uses when none is given: the arm at mid-range and, for a
-/// planar base, the base at [`initial_pose`] around the object's ground position with the
-/// default offsets, mirrored for a right arm ([`arm_side`]). When no pose on that circle is free
-/// (an object in a tight corner), circles 1.5, 2 and 3 times as large are tried.
-///
-/// # Errors
-/// [`Error::NoFreeInitialPose`] when no sample on any of the circles is free.
-pub fn start_configuration(
-    robot: &crate::Robot,
-    costmap: &Costmap,
-    object: [f64; 2],
-) -> Result<nalgebra::DVector<f64>> {
-    let mut q = robot.mid_configuration();
-    if robot.base() != crate::Base::Planar {
-        return Ok(q);
-    }
-    let arm = arm_side(robot);
-    let mut radii = Vec::new();
-    let defaults = InitialPoseOptions::default();
-    for scale in [1.0, 1.5, 2.0, 3.0] {
-        let options = InitialPoseOptions {
-            arm,
-            x_offset: defaults.x_offset * scale,
-            y_offset: defaults.y_offset * scale,
-            ..defaults
-        };
-        match initial_pose(costmap, object, &options) {
-            Ok(start) => {
-                q[0] = start.pose[0];
-                q[1] = start.pose[1];
-                q[2] = start.pose[2];
-                return Ok(q);
-            }
-            Err(Error::NoFreeInitialPose { radii: tried, .. }) => radii.extend(tried),
-            Err(other) => return Err(other),
-        }
-    }
-    Err(Error::NoFreeInitialPose {
-        object,
-        radii,
-        samples: defaults.samples,
-        outside_map: costmap.cell_at(object[0], object[1]).is_none(),
-    })
-}
-
-/// The start of a solve when none is given: [`start_configuration`] around the target on a
-/// costmap, the arm at mid-range and the base at the origin without one.
-///
-/// # Errors
-/// Those of [`start_configuration`].
-pub fn default_start(
-    robot: &crate::Robot,
-    costmap: Option<&Costmap>,
-    task: &crate::Task,
-) -> Result<nalgebra::DVector<f64>> {
-    match costmap {
-        Some(map) => {
-            let object = task.target().translation;
-            start_configuration(robot, map, [object.x, object.y])
-        }
-        None => Ok(robot.mid_configuration()),
     }
 }
 

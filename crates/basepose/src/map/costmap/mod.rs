@@ -19,7 +19,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
-use crate::footprint::Footprint;
+use crate::geometry::Footprint;
 
 pub(crate) use derived::{Derived, TRAVEL_FIELDS_KEPT};
 pub use ros_map::MapMode;
@@ -350,7 +350,7 @@ impl Costmap {
     /// # Ok::<(), basepose::Error>(())
     /// ```
     pub fn free_fraction(&self, from: [f64; 2], to: [f64; 2], tolerance: f64) -> f64 {
-        crate::free_space::bisect_free_fraction(self, from, to, tolerance)
+        crate::map::free_space::bisect_free_fraction(self, from, to, tolerance)
     }
 }
 
@@ -430,7 +430,7 @@ pub const MAX_RESOLUTION: f64 = 1000.0;
 pub const MAX_ORIGIN: f64 = 1e6;
 
 /// The solver keeps the base centre where the (inflated) costmap is free.
-impl crate::free_space::FreeSpace for Costmap {
+impl crate::map::free_space::FreeSpace for Costmap {
     fn is_free(&self, x: f64, y: f64) -> bool {
         Costmap::is_free(self, x, y)
     }

@@ -14,6 +14,8 @@
 //! rotation about z mixes only two columns of the rotation matrix, so one pass over the chain gives
 //! the tip pose and, at almost no extra cost, the Jacobian.
 
+mod footprint;
+
 use std::path::Path;
 use std::sync::Arc;
 

@@ -4,16 +4,18 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector2};
 
-use super::recent::Recent;
-use super::search::{RESTART_SPRING_DECAY, STALL_WINDOW};
-use super::shared::{SharedBase, SharedBaseSolution};
-use super::shared_collision::SceneCheck;
+use super::collision::SceneCheck;
 use super::stacked::{Stacked, StackedScratch};
-use super::step::BaseMotion;
-use super::{Solver, Status, INTERRUPT_CHECK_INTERVAL};
+use super::{SharedBase, SharedBaseSolution};
 use crate::error::{Error, Result};
-use crate::free_space::{nearest_free, CountingFreeSpace, FreeSpace, ESCAPE_RADIUS};
-use crate::region::BaseRegion;
+use crate::interrupt::INTERRUPT_CHECK_INTERVAL;
+use crate::map::free_space::{CountingFreeSpace, FreeSpace};
+use crate::map::region::BaseRegion;
+use crate::solver::kernel::BaseMotion;
+use crate::solver::recent::Recent;
+use crate::solver::search::{RESTART_SPRING_DECAY, STALL_WINDOW};
+use crate::solver::start::move_out_of_obstacle;
+use crate::solver::{Solver, Status};
 
 impl SharedBase<'_> {
     /// Solves every target from the union start configuration `q0` ([`SharedBase::dof`] values,
@@ -39,20 +41,8 @@ impl SharedBase<'_> {
         self.dofs.clamp(&mut start);
         let counted = self.region.free_space().map(CountingFreeSpace::new);
         let space = counted.as_ref().map(|c| c as &dyn FreeSpace);
-        if let Some(space) = space.filter(|s| !s.is_free(start[0], start[1])) {
-            if !self.options.move_out_of_obstacle {
-                return Err(Error::StartInObstacle {
-                    x: start[0],
-                    y: start[1],
-                });
-            }
-            let [x, y] = nearest_free(space, [start[0], start[1]]).ok_or(Error::NoFreeSpace {
-                x: start[0],
-                y: start[1],
-                radius: ESCAPE_RADIUS,
-            })?;
-            start[0] = x;
-            start[1] = y;
+        if let Some(space) = space {
+            move_out_of_obstacle(&self.options, space, &mut start)?;
         }
         let mut check = self
             .scene
@@ -122,10 +112,7 @@ impl SharedBase<'_> {
                 alone.push(true);
                 continue;
             }
-            let mut solver = Solver::new(robot, self.options.clone())?;
-            if let Some(space) = self.region.free_space() {
-                solver = solver.with_free_space(space);
-            }
+            let mut solver = Solver::within(robot, self.options.clone(), self.region)?;
             if let Some(stop) = self.interrupt {
                 solver = solver.with_interrupt(stop);
             }
@@ -154,13 +141,7 @@ impl SharedBase<'_> {
     /// position, each with it where the arms reach best, every joint at mid-range, skipping
     /// those whose base is not free.
     fn restarts(&self, first: &DVector<f64>, space: Option<&dyn FreeSpace>) -> Vec<DVector<f64>> {
-        let k = self.tasks.len() as f64;
-        let centre = self
-            .tasks
-            .iter()
-            .map(|task| task.target().translation.xy())
-            .sum::<Vector2<f64>>()
-            / k;
+        let centre = self.targets_centre();
         let reach = self.reach;
         let toward = (centre.y - first[1]).atan2(centre.x - first[0]) - reach.y.atan2(reach.x);
         (1..=self.options.max_restarts)
@@ -441,7 +422,7 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
             Status::Converged
         };
         SharedBaseSolution {
-            cost: shared.dofs.joint_limit_cost(&q),
+            joint_limit_cost: shared.dofs.joint_limit_cost(&q),
             configurations,
             q,
             converged: status == Status::Converged,

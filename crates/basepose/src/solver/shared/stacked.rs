@@ -1,16 +1,16 @@
 //! The step of a stacked task (several targets' rows over shared columns, see
 //! [`SharedBase`](super::SharedBase)): the step of `step.rs` for any number of rows.
 //!
-//! The same weighted pseudo-inverse, nullspace term, error clipping, fading and joint locking as
-//! the single-target step, with `J W^-1 J^T` of size 6k x 6k solved by a general `L D L^T`
+//! The same weighted pseudo-inverse and nullspace term as the single-target step, and its error
+//! clipping, fading and joint locking (`kernel.rs`), with `J W^-1 J^T` of size 6k x 6k solved by a general `L D L^T`
 //! factorisation (falling back to damped least squares when ill-conditioned, as there), in
 //! buffers allocated once per solve. The single-target path keeps its fixed-size 6x6 code.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, DVector};
 
-use super::linalg::ILL_CONDITIONED;
-use super::step::BaseMotion;
-use super::SolverOptions;
+use crate::solver::kernel::{clipped_gain_error, null_space_scale, BaseMotion, Kernel, LockState};
+use crate::solver::linalg::ILL_CONDITIONED;
+use crate::solver::SolverOptions;
 
 /// The per-DoF constants of the union of the chains' DoFs, gathered from each robot's solver.
 #[derive(Clone, Debug)]
@@ -235,83 +235,52 @@ impl Stacked<'_> {
         scratch: &mut StackedScratch,
     ) -> bool {
         scratch.active.copy_from(&self.dofs.inverse_weights);
-        match base {
-            BaseMotion::Free => {}
-            BaseMotion::Along(_) => scratch.active[1] = 0.0,
-            BaseMotion::Locked => {
-                scratch.active[0] = 0.0;
-                scratch.active[1] = 0.0;
-            }
-        }
+        base.restrict(&mut scratch.active);
         let mut task = std::mem::take(&mut scratch.task);
-        self.clipped_gain_error(error, &mut task);
-        let fade = self.null_space_scale(error.norm()) * scratch.spring;
+        for (rows, out) in error
+            .as_slice()
+            .chunks_exact(6)
+            .zip(task.as_mut_slice().chunks_exact_mut(6))
+        {
+            clipped_gain_error(self.options, rows, out);
+        }
+        let fade = null_space_scale(self.options, error.norm()) * scratch.spring;
         let damped = self.step_with_locking(q, &task, fade, jacobian, constrained, scratch);
         scratch.task = task;
-        if let BaseMotion::Along(direction) = base {
-            let rate = scratch.qdot[0];
-            scratch.qdot[0] = direction.x * rate;
-            scratch.qdot[1] = direction.y * rate;
-        }
+        base.expand(&mut scratch.qdot);
         damped
     }
+}
 
-    /// The weighted step, locking joints pushed out of their limits (as the single-target step).
-    fn step_with_locking(
-        &self,
-        q: &DVector<f64>,
-        task: &DVector<f64>,
-        fade: f64,
-        jacobian: &DMatrix<f64>,
-        constrained: &[bool],
-        scratch: &mut StackedScratch,
-    ) -> bool {
-        if !self.options.lock_joints_at_limits {
-            return self.weighted_step(q, task, fade, jacobian, constrained, scratch);
-        }
-        let (lower, upper) = (&self.dofs.lower, &self.dofs.upper);
-        for i in 0..q.len() {
-            scratch.locked[i] &= q[i] <= lower[i] || q[i] >= upper[i];
-            if scratch.locked[i] {
-                scratch.active[i] = 0.0;
-            }
-        }
-        scratch.released.fill(false);
-        let mut damped = false;
-        for _ in 0..=2 * q.len() {
-            damped = self.weighted_step(q, task, fade, jacobian, constrained, scratch);
-            let mut changed = false;
-            for i in 0..q.len() {
-                let (at_lower, at_upper) = (q[i] <= lower[i], q[i] >= upper[i]);
-                if !(at_lower || at_upper) {
-                    continue;
-                }
-                let velocity = if scratch.locked[i] {
-                    self.joint_velocity(i, self.dofs.inverse_weights[i], q, jacobian, scratch)
-                } else {
-                    scratch.qdot[i]
-                };
-                let pushed_out = (at_lower && velocity < 0.0) || (at_upper && velocity > 0.0);
-                if pushed_out && !scratch.locked[i] {
-                    scratch.locked[i] = true;
-                    scratch.active[i] = 0.0;
-                    changed = true;
-                } else if !pushed_out && scratch.locked[i] && !scratch.released[i] {
-                    scratch.locked[i] = false;
-                    scratch.released[i] = true;
-                    scratch.active[i] = self.dofs.inverse_weights[i];
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-        }
-        damped
+impl LockState for StackedScratch {
+    fn locks(&mut self) -> (&mut DVector<f64>, &mut [bool], &mut [bool]) {
+        (&mut self.active, &mut self.locked, &mut self.released)
     }
 
-    /// `qdot = J# K e - N' g` with the inverse weights in `scratch.active` (see the
-    /// single-target `Solver::weighted_step`).
+    fn velocity(&self, i: usize) -> f64 {
+        self.qdot[i]
+    }
+}
+
+/// The stacked kernel: 6 rows per target over the union of the DoFs.
+impl Kernel for Stacked<'_> {
+    type Task = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+    type Constrained = [bool];
+    type Scratch = StackedScratch;
+
+    fn options(&self) -> &SolverOptions {
+        self.options
+    }
+
+    fn bounds(&self, i: usize) -> (f64, f64) {
+        (self.dofs.lower[i], self.dofs.upper[i])
+    }
+
+    fn inverse_weights(&self) -> &DVector<f64> {
+        &self.dofs.inverse_weights
+    }
+
     fn weighted_step(
         &self,
         q: &DVector<f64>,
@@ -374,8 +343,6 @@ impl Stacked<'_> {
         damped
     }
 
-    /// DoF i's velocity in the last step for inverse weight `w` (see the single-target
-    /// `Solver::joint_velocity`).
     fn joint_velocity(
         &self,
         i: usize,
@@ -392,40 +359,6 @@ impl Stacked<'_> {
             _ => 0.0,
         };
         w * column.dot(&scratch.multipliers) - pull + projected
-    }
-
-    fn null_space_scale(&self, error: f64) -> f64 {
-        let fade = self.options.null_space_fade;
-        if fade > 0.0 {
-            (error / fade).min(1.0)
-        } else {
-            1.0
-        }
-    }
-
-    /// `K e` with each target's position and rotation parts clipped to their maximum norms.
-    fn clipped_gain_error(&self, error: &DVector<f64>, out: &mut DVector<f64>) {
-        let options = self.options;
-        let clip = |v: Vector3<f64>, limit: f64| {
-            let norm = v.norm();
-            if norm > limit {
-                v * (limit / norm)
-            } else {
-                v
-            }
-        };
-        for block in 0..error.len() / 6 {
-            let at = 6 * block;
-            let linear = clip(error.fixed_rows::<3>(at).into_owned(), options.max_linear_error);
-            let angular = clip(
-                error.fixed_rows::<3>(at + 3).into_owned(),
-                options.max_angular_error,
-            );
-            for k in 0..3 {
-                out[at + k] = options.task_gain[k] * linear[k];
-                out[at + k + 3] = options.task_gain[k + 3] * angular[k];
-            }
-        }
     }
 }
 

@@ -15,9 +15,9 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::sync::Arc;
 
-use crate::costmap::{try_filled, Costmap};
 use crate::error::Result;
-use crate::reachable::{centre_is_free, check_standing};
+use crate::map::costmap::{try_filled, Costmap};
+use crate::map::reachable::{centre_is_free, check_standing};
 
 /// The drive lengths from one start cell's centre to every cell centre (infinite where no drive
 /// leads), in OccupancyGrid layout.
@@ -137,7 +137,7 @@ impl Costmap {
             return Ok(field);
         }
         let field = Arc::new(CellDistances::compute(self, start_cell)?);
-        if kept.len() >= crate::costmap::TRAVEL_FIELDS_KEPT {
+        if kept.len() >= crate::map::costmap::TRAVEL_FIELDS_KEPT {
             kept.remove(0);
         }
         kept.push(Arc::clone(&field));
@@ -335,7 +335,7 @@ mod tests {
         assert!((a.distance_to(0.65, 0.55) - (0.04f64.hypot(0.03) + 0.1)).abs() < 1e-12);
         assert!((a.distance_to(0.55, 0.55) - 0.04f64.hypot(0.03)).abs() < 1e-12);
         assert_eq!(a.path_to(0.52, 0.52), Some(vec![[0.51, 0.52], [0.52, 0.52]]));
-        for k in 0..crate::costmap::TRAVEL_FIELDS_KEPT {
+        for k in 0..crate::map::costmap::TRAVEL_FIELDS_KEPT {
             TravelField::new(&map, [0.15 + 0.1 * k as f64, 0.15]).unwrap();
         }
         let c = TravelField::new(&map, [0.51, 0.52]).unwrap();

@@ -29,7 +29,7 @@ pub(crate) struct Narrow {
 /// the one it came from (GJK then needs about one support point to confirm it).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Simplex {
-    pub(super) len: u8,
+    pub(crate) len: u8,
     a: [Vector; 3],
     b: [Vector; 3],
 }
