@@ -588,7 +588,15 @@ class Scene:
         Raises:
             InputError: As ``add_box``.
         """
-    def add_mesh(self, name: str, path: _Path, pose: _ArrayLike, scale: _ArrayLike = (1.0, 1.0, 1.0)) -> None:
+    def add_mesh(
+        self,
+        name: str,
+        path: _Path,
+        pose: _ArrayLike,
+        scale: _ArrayLike = (1.0, 1.0, 1.0),
+        *,
+        concave: bool | Literal["auto"] = "auto",
+    ) -> None:
         """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB)
         scaled by ``scale``, its frame at ``pose``. A mesh of more than 2,048 distinct vertices is
         hulled from its support points in 1,024 directions: exactly when few vertices lie outside

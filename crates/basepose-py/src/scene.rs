@@ -138,18 +138,28 @@ impl PyScene {
         self.add(|s| s.add_capsule(name, radius, length, pose))
     }
 
-    /// Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB)
-    /// scaled by ``scale``, its frame at ``pose``. A mesh of more than 2,048 distinct vertices is
-    /// hulled from its support points in 1,024 directions: exactly when few vertices lie outside
-    /// their hull, else that hull enlarged just enough to enclose every vertex (by 0.4 % of its
-    /// size at most on round shapes).
+    /// Adds the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB) scaled by ``scale``,
+    /// its frame at ``pose``, as its convex hull or as convex pieces that keep its concavity.
+    ///
+    /// ``concave`` chooses: ``"auto"`` (the default) decomposes a closed mesh whose hull
+    /// encloses more than twice its volume (a cupboard, a shelf unit) and takes the hull of any
+    /// other; ``True`` always decomposes; ``False`` always takes the hull. A decomposition
+    /// (V-HACD at 64 voxels along the longest side, each piece the hull of the mesh's own
+    /// triangles clipped to a part, checked to cover every triangle, at most 256 pieces) is
+    /// never smaller than the mesh: a compartment inside the hull is free, a point deep inside a
+    /// wall penetrates. It is computed once per file content and scale. A mesh of more than
+    /// 2,048 distinct vertices is hulled from its support points in 1,024 directions: exactly
+    /// when few vertices lie outside their hull, else that hull enlarged just enough to enclose
+    /// every vertex (by 0.4 % of its size at most on round shapes).
     ///
     /// Raises:
     ///     FileReadError: The file is missing, unreadable, or larger than 64 MiB (the message
     ///         gives its size).
-    ///     InputError: A malformed or degenerate mesh, a bad scale or pose, or a name already
-    ///         taken (the message names the obstacle and the file).
-    #[pyo3(signature = (name, path, pose, scale = None), text_signature = "(self, name, path, pose, scale=(1.0, 1.0, 1.0))")]
+    ///     InputError: A malformed or degenerate mesh, a bad scale, pose or ``concave``, a mesh
+    ///         that ``concave=True`` cannot decompose within 256 pieces or 200,000 triangles, or
+    ///         a name already taken (the message names the obstacle and the file).
+    #[pyo3(signature = (name, path, pose, scale = None, *, concave = None), text_signature = "(self, name, path, pose, scale=(1.0, 1.0, 1.0), *, concave='auto')")]
+    #[allow(clippy::too_many_arguments)]
     fn add_mesh(
         &mut self,
         py: Python<'_>,
@@ -157,6 +167,7 @@ impl PyScene {
         path: PathBuf,
         pose: &Bound<'_, PyAny>,
         scale: Option<&Bound<'_, PyAny>>,
+        concave: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let scale = match scale {
             Some(s) => {
@@ -165,9 +176,28 @@ impl PyScene {
             }
             None => [1.0; 3],
         };
+        let concave = match concave {
+            None => basepose::Concave::Auto,
+            Some(c) => {
+                if let Ok(b) = c.cast::<pyo3::types::PyBool>() {
+                    if b.is_true() {
+                        basepose::Concave::Always
+                    } else {
+                        basepose::Concave::Never
+                    }
+                } else if c.extract::<String>().is_ok_and(|s| s == "auto") {
+                    basepose::Concave::Auto
+                } else {
+                    return Err(input_error(format!(
+                        "concave must be True, False or \"auto\", got {}",
+                        c.repr().map(|r| r.to_string()).unwrap_or_default()
+                    )));
+                }
+            }
+        };
         let pose = obstacle_pose(pose, name)?;
         let scene = Arc::make_mut(&mut self.inner);
-        py.detach(|| guarded(|| scene.add_mesh(name, &path, pose, scale)))
+        py.detach(|| guarded(|| scene.add_mesh_concave(name, &path, pose, scale, concave)))
     }
 
     /// Removes the obstacle ``name``; returns whether there was one.
@@ -207,6 +237,7 @@ impl PyScene {
     ///         meshes:
     ///           - resource: package://my_world/meshes/shelf.stl  # or a path, relative to this file
     ///             scale: [1, 1, 1]     # optional
+    ///             concave: auto        # optional: true, false or auto (the default; see below)
     ///         mesh_poses: [{position: [0, 1, 0], orientation: [0, 0, 0, 1]}]
     ///
     /// The mapping onto the message, and where it differs:

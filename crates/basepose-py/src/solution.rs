@@ -360,7 +360,10 @@ impl PySolution {
     /// (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
     /// ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
     /// a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
-    /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far); in a
+    /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+    /// ``"target_in_obstacle"`` (with a scene, the target's position lies inside an obstacle's
+    /// solid, deeper than the collision margin: nothing was solved, ``q`` is the start, and
+    /// ``closest_pair``/``obstacle_pair`` are the tip link and that obstacle at minus the depth); in a
     /// ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
     /// ``q`` is where the solve would have started).
     #[getter]

@@ -175,10 +175,12 @@ pub use error::{Error, ErrorKind, Result};
 pub use export::BASE_TRAVEL_LIMIT;
 pub use frame::Frame;
 pub use geometry::{
-    clear_hull_cache, contact_within, convex_hull, pose_from_matrix, signed_distance, Aabb, Contact,
-    ConvexHull, Footprint, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver,
-    FLATNESS_TOLERANCE, HULL_CACHE_BYTES, MAX_COORDINATE, MAX_HULL_POINTS, MAX_MESH_BYTES, MAX_SHAPE_SIZE,
-    RIGIDITY_TOLERANCE,
+    clear_decomposition_cache, clear_hull_cache, closed_volume, contact_within, convex_hull, decompose,
+    mesh_pieces, pose_from_matrix, signed_distance, Aabb, Concave, Contact, ConvexHull, Decomposition,
+    Footprint, IntoPose, MeshFormat, Shape, ShapeKind, TriangleMesh, UriResolver, CONCAVE_AUTO_RATIO,
+    DECOMPOSITION_CACHE_ENTRIES, DECOMPOSITION_RESOLUTION, FLATNESS_TOLERANCE, HULL_CACHE_BYTES,
+    MAX_COORDINATE, MAX_DECOMPOSED_TRIANGLES, MAX_HULL_POINTS, MAX_MESH_BYTES, MAX_PIECES, MAX_SHAPE_SIZE,
+    PATCH_EDGE_FRACTION, PATCH_HALF_THICKNESS, RIGIDITY_TOLERANCE,
 };
 pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
 pub use map::costmap::{

@@ -453,7 +453,7 @@ struct Key {
 /// per process. SipHash is std's (no new dependency) and fast (about 1.5 GB/s: a few milliseconds
 /// for the largest real robot mesh); 128 bits make an accidental collision among the files one
 /// process reads negligible, and the secret keys keep a crafted pair of files from colliding.
-fn content_hash(bytes: &[u8]) -> [u64; 2] {
+pub(crate) fn content_hash(bytes: &[u8]) -> [u64; 2] {
     static KEYS: OnceLock<[RandomState; 2]> = OnceLock::new();
     let keys = KEYS.get_or_init(|| [RandomState::new(), RandomState::new()]);
     keys.each_ref().map(|key| {

@@ -30,6 +30,7 @@
 //! ```
 
 mod collada;
+mod concave;
 mod distance;
 pub(crate) mod epa;
 pub(crate) mod footprint;
@@ -44,6 +45,11 @@ mod stl;
 mod support;
 mod uri;
 
+pub use concave::{
+    clear_decomposition_cache, closed_volume, decompose, mesh_pieces, Concave, Decomposition,
+    CONCAVE_AUTO_RATIO, DECOMPOSITION_CACHE_ENTRIES, DECOMPOSITION_RESOLUTION, MAX_DECOMPOSED_TRIANGLES,
+    MAX_PIECES, PATCH_EDGE_FRACTION, PATCH_HALF_THICKNESS,
+};
 pub use distance::{contact_within, signed_distance, Contact};
 pub use footprint::Footprint;
 pub use hull::{clear_hull_cache, convex_hull, ConvexHull, HULL_CACHE_BYTES, MAX_HULL_POINTS};

@@ -28,6 +28,34 @@ pub(crate) enum Given {
         vertices: Vec<[f64; 3]>,
         triangles: Vec<[u32; 3]>,
     },
+    /// A mesh file read as `concave` asked: its parts (one hull, or the pieces of its
+    /// decomposition) share this one value, so that it is written back once.
+    MeshFile { concave: super::Concave },
+}
+
+impl Part {
+    /// The parts of the mesh file at `path` (scaled by `scale`) with its frame at `pose`, as
+    /// `concave` asks: its convex hull, or one part per convex piece ([`super::mesh_pieces`]).
+    ///
+    /// # Errors
+    /// Those of [`super::mesh_pieces`] and [`Part::new`].
+    pub fn mesh(
+        path: impl AsRef<std::path::Path>,
+        scale: [f64; 3],
+        concave: super::Concave,
+        pose: impl IntoPose,
+    ) -> Result<Vec<Part>> {
+        let pose = pose.into_pose()?;
+        let given = std::sync::Arc::new(Given::MeshFile { concave });
+        super::mesh_pieces(path, scale, concave)?
+            .into_iter()
+            .map(|piece| {
+                let mut part = Part::new(Shape::convex_mesh(piece), pose)?;
+                part.given = Some(std::sync::Arc::clone(&given));
+                Ok(part)
+            })
+            .collect()
+    }
 }
 
 impl Part {

@@ -31,6 +31,7 @@
 //!     meshes:
 //!       - resource: package://my_world/meshes/shelf.stl  # or a path, relative to this file
 //!         scale: [1, 1, 1]     # optional
+//!         concave: auto        # optional: true, false or auto (the default; see below)
 //!     mesh_poses: [{position: [0, 1, 0], orientation: [0, 0, 0, 1]}]
 //! ```
 //!
@@ -43,7 +44,11 @@
 //! - A mesh names a file (`resource`, as a URDF `<mesh filename>`: a path, `package://` or
 //!   `file://`, see [`UriResolver`]) and a `scale`, or is given inline as `shape_msgs/Mesh` is
 //!   (`vertices: [{x, y, z}, ...]` and `triangles: [{vertex_indices: [a, b, c]}, ...]`, or plain
-//!   lists); the obstacle is the mesh's convex hull.
+//!   lists). An inline mesh is its convex hull; a file's mesh is its hull or, as its `concave`
+//!   key asks ([`Concave`]: `true`, `false` or `auto`, the default), convex pieces that keep its
+//!   concavity ([`crate::decompose`]); `auto` decomposes a closed mesh whose hull encloses more
+//!   than [`crate::CONCAVE_AUTO_RATIO`] times its volume. [`Scene::to_file`] writes the key back
+//!   where it is not `auto`.
 //! - `operation` must be `ADD` (or 0) if present; `type`, `subframe_names` and `subframe_poses`
 //!   are accepted and ignored; `planes` must be empty (a plane is unbounded). Any other key is an
 //!   error.
@@ -92,7 +97,7 @@ use nalgebra::Isometry3;
 
 use crate::error::{Error, Result};
 pub(crate) use crate::geometry::Given;
-use crate::geometry::{Aabb, IntoPose, Shape, UriResolver};
+use crate::geometry::{Aabb, Concave, IntoPose, Shape, UriResolver};
 pub use crate::geometry::{Obstacle, Part};
 
 pub use costmap::{MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
@@ -214,7 +219,8 @@ impl Scene {
         self.add_shape(name, || Shape::capsule(radius, length), pose)
     }
 
-    /// Adds the convex hull of the mesh file at `path` (scaled by `scale`), its frame at `pose`.
+    /// Adds the mesh file at `path` (scaled by `scale`), its frame at `pose`, as
+    /// [`Concave::Auto`] asks (see [`Scene::add_mesh_concave`]).
     ///
     /// # Errors
     /// [`Error::DuplicateObstacle`]; [`Error::InvalidObstacle`] holding the error of reading the
@@ -226,7 +232,31 @@ impl Scene {
         pose: impl IntoPose,
         scale: [f64; 3],
     ) -> Result<()> {
-        self.add_shape(name, || Shape::mesh_file(path, scale), pose)
+        self.add_mesh_concave(name, path, pose, scale, Concave::default())
+    }
+
+    /// Adds the mesh file at `path` (scaled by `scale`), its frame at `pose`, as `concave` asks:
+    /// its convex hull, or one part per convex piece of its decomposition (see [`Concave`] and
+    /// [`crate::decompose`]). Scene files take the same choice as a mesh's `concave` key.
+    ///
+    /// # Errors
+    /// As [`Scene::add_mesh`], and those of [`crate::mesh_pieces`] (a mesh that cannot be
+    /// decomposed within [`crate::MAX_PIECES`] pieces with `Concave::Always`).
+    pub fn add_mesh_concave(
+        &mut self,
+        name: &str,
+        path: impl AsRef<Path>,
+        pose: impl IntoPose,
+        scale: [f64; 3],
+        concave: Concave,
+    ) -> Result<()> {
+        if self.get(name).is_some() {
+            return Err(Error::DuplicateObstacle {
+                name: name.to_string(),
+            });
+        }
+        let parts = Part::mesh(path, scale, concave, pose).map_err(|e| obstacle_error(name, e))?;
+        self.add_obstacle(name, parts)
     }
 
     fn add_shape(
@@ -399,6 +429,16 @@ impl Scene {
 }
 
 /// `error` about the obstacle `name`.
+/// A mesh's `concave` key: `true`, `false` or `auto` (a YAML boolean or string).
+pub(crate) fn concave_key(value: &yaml_rust2::Yaml) -> std::result::Result<Concave, String> {
+    match value {
+        yaml_rust2::Yaml::Boolean(true) => Ok(Concave::Always),
+        yaml_rust2::Yaml::Boolean(false) => Ok(Concave::Never),
+        yaml_rust2::Yaml::String(s) if s == "auto" => Ok(Concave::Auto),
+        other => Err(format!("must be true, false or auto, got {other:?}")),
+    }
+}
+
 pub(crate) fn obstacle_error(name: &str, error: Error) -> Error {
     Error::InvalidObstacle {
         obstacle: name.to_string(),

@@ -287,12 +287,20 @@ fn read_object(
     let mesh_poses = poses(keys, "mesh_poses", meshes.len(), at)?;
     for (i, (mesh, pose)) in meshes.iter().zip(mesh_poses).enumerate() {
         let mesh_at = at.join("meshes").index(i);
-        let fields = mapping(mesh, &mesh_at, &["resource", "scale", "vertices", "triangles"])?;
+        let fields = mapping(
+            mesh,
+            &mesh_at,
+            &["resource", "scale", "vertices", "triangles", "concave"],
+        )?;
         if get(fields, "vertices").is_some() || get(fields, "triangles").is_some() {
             if get(fields, "resource").is_some() {
                 return Err(
                     mesh_at.error("a mesh is a \"resource\" file or inline vertices and triangles, not both")
                 );
+            }
+            if get(fields, "concave").is_some() {
+                return Err(mesh_at
+                    .error("\"concave\" applies to a \"resource\" mesh; an inline mesh is its convex hull"));
             }
             let (shape, given) = inline_mesh(fields, &mesh_at, &name)?;
             let pose_at = at.join("mesh_poses").index(i);
@@ -309,14 +317,21 @@ fn read_object(
             Some(s) => numbers::<3>(s, &mesh_at.join("scale"))?,
             None => [1.0; 3],
         };
-        let shape = resolver
-            .resolve(resource)
-            .and_then(|path| Shape::mesh_file(path, scale))
-            .map_err(|e| obstacle_error(&name, e))?;
+        let concave = match get(fields, "concave") {
+            Some(c) => super::concave_key(c).map_err(|e| mesh_at.join("concave").error(e))?,
+            None => crate::geometry::Concave::default(),
+        };
+        let path = resolver.resolve(resource).map_err(|e| obstacle_error(&name, e))?;
         let pose_at = at.join("mesh_poses").index(i);
-        let mut part = Part::new(shape, object_pose * pose).map_err(|e| pose_at.error(e))?;
-        part.uri = resource.starts_with("package://").then(|| resource.to_string());
-        parts.push(part);
+        let pose = object_pose * pose;
+        let pieces = Part::mesh(path, scale, concave, pose).map_err(|e| match e {
+            Error::InvalidValue { .. } => pose_at.error(e),
+            e => obstacle_error(&name, e),
+        })?;
+        for mut part in pieces {
+            part.uri = resource.starts_with("package://").then(|| resource.to_string());
+            parts.push(part);
+        }
     }
     if parts.is_empty() {
         return Err(at.error("the object has no primitives and no meshes"));

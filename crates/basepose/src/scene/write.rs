@@ -4,7 +4,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use super::{Given, Part, Scene};
-use crate::geometry::ShapeKind;
+use crate::geometry::{Concave, ShapeKind};
 
 /// The scene as YAML; mesh paths beneath `folder` are written relative to it.
 pub(super) fn write(scene: &Scene, folder: Option<&Path>) -> String {
@@ -41,6 +41,17 @@ pub(super) fn write(scene: &Scene, folder: Option<&Path>) -> String {
             }
             write_poses(&mut out, "primitive_poses", &primitives);
         }
+        // The pieces of one decomposed mesh share their `Given`: the mesh is written once.
+        let mut meshes = meshes;
+        let mut seen: Vec<&std::sync::Arc<Given>> = Vec::new();
+        meshes.retain(|p| match &p.given {
+            Some(g) if matches!(**g, Given::MeshFile { .. }) => {
+                let first = !seen.iter().any(|s| std::sync::Arc::ptr_eq(s, g));
+                seen.push(g);
+                first
+            }
+            _ => true,
+        });
         if !meshes.is_empty() {
             out.push_str("    meshes:\n");
             for part in &meshes {
@@ -77,9 +88,15 @@ pub(super) fn write(scene: &Scene, folder: Option<&Path>) -> String {
                         .display()
                         .to_string(),
                 };
+                let concave = match part.given.as_deref() {
+                    Some(Given::MeshFile { concave }) if *concave != Concave::default() => {
+                        format!(", concave: {}", concave.as_str())
+                    }
+                    _ => String::new(),
+                };
                 let _ = writeln!(
                     out,
-                    "      - {{resource: {}, scale: {}}}",
+                    "      - {{resource: {}, scale: {}{concave}}}",
                     quote(&resource),
                     numbers_text(&hull.scale())
                 );

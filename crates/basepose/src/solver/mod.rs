@@ -30,6 +30,7 @@
 mod batch;
 mod collision;
 mod constrained;
+mod inside;
 mod kernel;
 mod linalg;
 mod options;
@@ -315,6 +316,19 @@ impl<'a> Solver<'a> {
                 value: q0[index],
                 requirement: format!("must be within +-{:.0e}", crate::task::MAX_TARGET_DISTANCE),
             });
+        }
+        if let Some(scene) = self.scene {
+            if let Some((obstacle, depth)) =
+                inside::target_in_obstacle(scene, task, self.options.collision_margin)
+            {
+                let mut solution = self.unstarted(task, q0);
+                let pair = (self.robot.tip_link().to_string(), obstacle);
+                solution.status = Status::TargetInObstacle;
+                solution.min_distance = Some(-depth);
+                solution.closest_pair = Some(pair.clone());
+                solution.nearest_obstacle = Some((-depth, pair));
+                return Ok(solution);
+            }
         }
         let mut start = DVector::from_column_slice(q0);
         self.robot.clamp(start.as_mut_slice());

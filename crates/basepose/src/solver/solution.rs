@@ -44,6 +44,11 @@ pub enum Status {
     /// [`SolverOptions::time_limit`](crate::SolverOptions::time_limit) ran out before the pose
     /// was reached: the best attempt so far.
     TimeLimit,
+    /// The target's position lies inside an obstacle's solid (inside one of its parts, deeper
+    /// than [`SolverOptions::collision_margin`](crate::SolverOptions::collision_margin)): no
+    /// collision-free pose reaches it. Nothing was solved; [`Solution::nearest_obstacle`] and
+    /// [`Solution::closest_pair`] name the tip link and the obstacle, at minus the depth.
+    TargetInObstacle,
 }
 
 /// How many of an attempt's last iterations [`Status`] is diagnosed from.
@@ -66,11 +71,12 @@ impl Status {
             Status::InCollision => "in_collision",
             Status::NoFreeStart => "no_free_start",
             Status::TimeLimit => "time_limit",
+            Status::TargetInObstacle => "target_in_obstacle",
         }
     }
 
     /// Every status, in declaration order.
-    pub const ALL: [Status; 12] = [
+    pub const ALL: [Status; 13] = [
         Status::Converged,
         Status::MaxIterations,
         Status::OutOfReach,
@@ -83,6 +89,7 @@ impl Status {
         Status::InCollision,
         Status::NoFreeStart,
         Status::TimeLimit,
+        Status::TargetInObstacle,
     ];
 
     /// What the status means, in a sentence for a person.
@@ -99,6 +106,7 @@ impl Status {
             Status::CollisionBlocked => "obstacles or the robot's own links held the step back: no collision-free way to the target was found",
             Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
             Status::TimeLimit => "the time limit ran out before the pose was reached (the best attempt so far)",
+            Status::TargetInObstacle => "the target's position lies inside an obstacle's solid (nearest_obstacle names it): nothing was solved",
             Status::NoFreeStart => "no start was free: no base pose around the target is free on the costmap, or the given start's base is in an obstacle (nothing was solved)",
         }
     }
