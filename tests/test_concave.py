@@ -126,7 +126,7 @@ def test_auto_and_true_decompose_the_cabinet_and_false_takes_the_hull(cabinet: P
     scene.add_mesh("auto", cabinet, np.eye(4))
     scene.add_mesh("true", cabinet, np.eye(4), concave=True)
     assert len(scene["hull"]) == 1
-    assert 5 <= len(scene["auto"]) <= basepose.MAX_PIECES if hasattr(basepose, "MAX_PIECES") else True
+    assert 5 <= len(scene["auto"]) <= 256
     assert len(scene["true"]) == len(scene["auto"]) > 1
     for a, b in zip(scene["auto"], scene["true"], strict=True):
         np.testing.assert_array_equal(a.vertices, b.vertices)
@@ -173,8 +173,7 @@ def test_the_pieces_cover_every_triangle_and_a_wall_is_solid(cabinet: Path) -> N
 
 
 def probe(geometry: str) -> basepose.Robot:
-    with pytest.warns(UserWarning):
-        return basepose.Robot.from_urdf(PROBE.format(geometry=geometry), "probe")
+    return basepose.Robot.from_urdf(PROBE.format(geometry=geometry), "probe")
 
 
 def coal_cabinet(pose: np.ndarray) -> tuple[coal.BVHModelOBBRSS, coal.Transform3s]:
@@ -259,7 +258,7 @@ def test_the_scene_file_round_trips_the_choice(cabinet: Path, tmp_path: Path) ->
         assert len(again[name]) == len(scene[name])
         for a, b in zip(again[name], scene[name], strict=True):
             np.testing.assert_array_equal(a.vertices, b.vertices)
-    assert again.to_yaml() == scene.to_yaml() if hasattr(scene, "to_yaml") else True
+    assert again.to_yaml() == scene.to_yaml()
 
 
 def test_a_bad_concave_key_names_its_place(cabinet: Path, tmp_path: Path) -> None:
@@ -289,8 +288,8 @@ def test_the_decomposition_is_the_same_bits_in_another_process(cabinet: Path) ->
     assert runs[0] == runs[1] == here + "\n"
 
 
-def test_a_crafted_mesh_of_many_parts_is_refused_by_name_in_bounded_time(tmp_path: Path) -> None:
-    # 400 separate tetrahedra on a grid: no decomposition has fewer pieces than parts.
+def test_crafted_meshes_stay_bounded(tmp_path: Path) -> None:
+    # 400 separate tetrahedra on a grid: decomposed within the piece cap, in bounded time.
     tetra = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=np.float64) * 0.01
     faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
     triangles = np.array(
@@ -299,11 +298,20 @@ def test_a_crafted_mesh_of_many_parts_is_refused_by_name_in_bounded_time(tmp_pat
     path = write_stl(tmp_path / "grid.stl", triangles)
     scene = basepose.Scene()
     started = time.perf_counter()
-    with pytest.raises(basepose.InputError, match=r"grid\.stl.*convex pieces.*more than 256"):
-        scene.add_mesh("grid", path, np.eye(4), concave=True)
-    assert time.perf_counter() - started < 30
-    scene.add_mesh("grid", path, np.eye(4))  # auto: the hull (it is not one closed mesh's solid)
-    assert len(scene["grid"]) == 1
+    scene.add_mesh("grid", path, np.eye(4), concave=True)
+    elapsed = time.perf_counter() - started
+    print(f"\n400 tetrahedra: {len(scene['grid'])} pieces in {elapsed:.2f} s")
+    assert 1 < len(scene["grid"]) <= 256 and elapsed < 30
+    samples = triangle_samples(triangles, 4)
+    assert inside_any(pieces(scene, "grid"), samples, 1e-9).all()
+    # More triangles than a concave mesh may have: refused by name at once (auto: the hull).
+    many = np.repeat(triangles[:4], 50_001, axis=0)
+    big = write_stl(tmp_path / "many.stl", many)
+    started = time.perf_counter()
+    with pytest.raises(basepose.InputError, match=r"many\.stl.*200004 triangles are more than the 200000"):
+        scene.add_mesh("many", big, np.eye(4), concave=True)
+    scene.add_mesh("many", big, np.eye(4))
+    assert len(scene["many"]) == 1 and time.perf_counter() - started < 30
 
 
 # The cabinet for the robots: its opening faces the robot at the origin, 0.45 m to 1.25 m high.

@@ -65,7 +65,7 @@ impl Concave {
 }
 
 /// [`Concave::Auto`] decomposes a closed mesh whose hull encloses more than this many times its
-/// volume (a cabinet of 2 cm walls: about 6; a robot link: 1.1 to 1.6).
+/// volume (the tests' cabinet of 4 cm walls: 3.5; the closed meshes of the PR2's links: 1.0 to 7.4).
 pub const CONCAVE_AUTO_RATIO: f64 = 2.0;
 
 /// The voxels along the longest side of a mesh's bounding box that V-HACD uses.
@@ -452,4 +452,116 @@ fn remember(key: Key, decomposition: Decomposition) -> Cached {
 /// Empties the decomposition cache.
 pub fn clear_decomposition_cache() {
     cache().1.clear();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed, outward-wound surface of the cells of a grid (`planes` per axis) that `solid`
+    /// holds: each face between a solid cell and an empty one, as two triangles.
+    fn cells_mesh(planes: [&[f64]; 3], solid: impl Fn([usize; 3]) -> bool) -> TriangleMesh {
+        let inside = |c: [i64; 3]| {
+            (0..3).all(|k| c[k] >= 0 && (c[k] as usize) < planes[k].len() - 1) && solid(c.map(|v| v as usize))
+        };
+        let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+        let n = planes.map(|p| p.len() as i64 - 1);
+        for x in 0..n[0] {
+            for y in 0..n[1] {
+                for z in 0..n[2] {
+                    let cell = [x, y, z];
+                    if !inside(cell) {
+                        continue;
+                    }
+                    for axis in 0..3 {
+                        for side in [0i64, 1] {
+                            let mut next = cell;
+                            next[axis] += 2 * side - 1;
+                            if inside(next) {
+                                continue;
+                            }
+                            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                            let mut quad: Vec<Point3<f64>> = [(0, 0), (1, 0), (1, 1), (0, 1)]
+                                .iter()
+                                .map(|&(du, dv)| {
+                                    let mut p = [0.0; 3];
+                                    p[axis] = planes[axis][(cell[axis] + side) as usize];
+                                    p[u] = planes[u][(cell[u] + du) as usize];
+                                    p[v] = planes[v][(cell[v] + dv) as usize];
+                                    Point3::from(p)
+                                })
+                                .collect();
+                            if side == 0 {
+                                quad.reverse();
+                            }
+                            let base = vertices.len() as u32;
+                            vertices.extend(quad);
+                            triangles.push([base, base + 1, base + 2]);
+                            triangles.push([base, base + 2, base + 3]);
+                        }
+                    }
+                }
+            }
+        }
+        TriangleMesh::new(vertices, triangles, [1.0; 3], Path::new("cells")).unwrap()
+    }
+
+    #[test]
+    fn an_l_shaped_solid_is_covered_and_keeps_its_notch_free() {
+        // An L: 1 m x 1 m x 0.2 m with the 0.8 m x 0.8 m corner at high x and y cut away.
+        let mesh = cells_mesh([&[0.0, 0.2, 1.0], &[0.0, 0.2, 1.0], &[0.0, 0.2]], |c| {
+            c[0] == 0 || c[1] == 0
+        });
+        let (closed, volume) = closed_volume(&mesh);
+        assert!(closed && (volume - 0.072).abs() < 1e-12, "{closed} {volume}");
+        let d = decompose(&mesh, DECOMPOSITION_RESOLUTION).unwrap();
+        assert!(d.pieces.len() >= 2 && (d.hull_volume - 0.2 * (1.0 - 0.32)).abs() < 1e-9);
+        let inside = |p: &Point3<f64>| d.pieces.iter().any(|h| h.plane_distance(p) <= 1e-9);
+        for t in mesh.triangles() {
+            let [a, b, c] = t.map(|i| mesh.vertices()[i as usize]);
+            for (u, v) in [
+                (0.0, 0.0),
+                (1.0, 0.0),
+                (0.0, 1.0),
+                (0.3, 0.3),
+                (0.5, 0.5),
+                (0.1, 0.8),
+            ] {
+                let p = a + (b - a) * u + (c - a) * v;
+                assert!(inside(&p), "{p:?} of the surface is outside every piece");
+            }
+        }
+        assert!(inside(&Point3::new(0.1, 0.5, 0.1)) && inside(&Point3::new(0.5, 0.1, 0.1)));
+        assert!(!inside(&Point3::new(0.6, 0.6, 0.1)), "the notch is free");
+        // The same bits again.
+        let again = decompose(&mesh, DECOMPOSITION_RESOLUTION).unwrap();
+        let bits = |d: &Decomposition| -> Vec<u64> {
+            d.pieces
+                .iter()
+                .flat_map(|h| {
+                    h.vertices()
+                        .iter()
+                        .flat_map(|p| p.coords.map(f64::to_bits).data.0[0])
+                })
+                .collect()
+        };
+        assert_eq!(bits(&d), bits(&again));
+    }
+
+    #[test]
+    fn an_open_mesh_is_not_closed() {
+        let mesh = TriangleMesh::new(
+            vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+                Point3::new(0.0, 0.0, 1.0),
+            ],
+            vec![[0, 2, 1], [0, 1, 3], [0, 3, 2]],
+            [1.0; 3],
+            Path::new("open"),
+        )
+        .unwrap();
+        assert!(!closed_volume(&mesh).0);
+    }
 }

@@ -6,31 +6,53 @@ use parry3d_f64::math::Vector;
 use crate::scene::Scene;
 use crate::task::Task;
 
-/// The obstacle whose solid holds the task's target position deepest, and that depth (m), when
-/// some part of it holds the position more than `margin` deep. Only a task that constrains the
-/// three position rows has a target position.
+/// The obstacle whose solid holds the task's target position more than `margin` deep, and a
+/// depth (m) it holds it at (the deepest one part holds it, at least `margin`): the position is
+/// inside a part more than `margin` deep, or it and the 26 points `margin` from it towards the
+/// corners, edges and faces of a cube around it each lie in some part of the obstacle (so that
+/// a target in a wall made of several pieces is found where it lies near the cuts between them).
+/// Only a task that constrains the three position rows has a target position.
 pub(super) fn target_in_obstacle(scene: &Scene, task: &Task, margin: f64) -> Option<(String, f64)> {
     if !task.constrained()[..3].iter().all(|&c| c) {
         return None;
     }
     let t = task.target().translation;
     let point = Vector::new(t.x, t.y, t.z);
-    let mut deepest: Option<(String, f64)> = None;
+    let mut found: Option<(String, f64)> = None;
     for obstacle in scene.obstacles() {
-        for part in obstacle.parts() {
-            let shape = part.shape();
-            let pose = shape.parry_pose(part.pose());
-            let projection = shape.parry_shape().project_point(&pose, point, false);
-            if !projection.is_inside {
-                continue;
-            }
-            let depth = (projection.point - point).length();
-            if depth > margin && deepest.as_ref().is_none_or(|(_, d)| depth > *d) {
-                deepest = Some((obstacle.name().to_string(), depth));
-            }
+        let depth_in = |p: Vector| {
+            obstacle
+                .parts()
+                .iter()
+                .filter_map(|part| {
+                    let shape = part.shape();
+                    let projection =
+                        shape
+                            .parry_shape()
+                            .project_point(&shape.parry_pose(part.pose()), p, false);
+                    projection.is_inside.then(|| (projection.point - p).length())
+                })
+                .fold(None, |a: Option<f64>, d| Some(a.map_or(d, |a| a.max(d))))
+        };
+        let Some(depth) = depth_in(point) else {
+            continue;
+        };
+        let deep = depth > margin
+            || (margin > 0.0
+                && (0..27).filter(|&i| i != 13).all(|i| {
+                    let step = Vector::new(
+                        (i % 3) as f64 - 1.0,
+                        ((i / 3) % 3) as f64 - 1.0,
+                        (i / 9) as f64 - 1.0,
+                    );
+                    depth_in(point + step.normalize() * margin).is_some()
+                }));
+        let depth = depth.max(margin);
+        if deep && found.as_ref().is_none_or(|(_, d)| depth > *d) {
+            found = Some((obstacle.name().to_string(), depth));
         }
     }
-    deepest
+    found
 }
 
 #[cfg(test)]
