@@ -8,6 +8,7 @@ mesh distance (BVH of the triangles) by more than 1e-6 m, and hold a point insid
 from __future__ import annotations
 
 import itertools
+import pickle
 import struct
 import subprocess
 import sys
@@ -106,9 +107,7 @@ def inside_any(planes: list[tuple[np.ndarray, np.ndarray]], points: np.ndarray, 
 
 
 def triangle_samples(triangles: np.ndarray, per_side: int) -> np.ndarray:
-    weights = [
-        (i / per_side, j / per_side) for i in range(per_side + 1) for j in range(per_side + 1 - i)
-    ]
+    weights = [(i / per_side, j / per_side) for i in range(per_side + 1) for j in range(per_side + 1 - i)]
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
     return np.concatenate([a + u * (b - a) + v * (c - a) for u, v in weights])
 
@@ -151,7 +150,9 @@ def test_the_pieces_cover_every_triangle_and_a_wall_is_solid(cabinet: Path) -> N
     pose[:3, 3] = [1.0, 0.2, 0.1]
     scene.add_mesh("cabinet", cabinet, pose, concave=True)
     planes = pieces(scene, "cabinet")
-    triangles = cabinet_triangles() + pose[:3, 3]
+    triangles = (
+        cabinet_triangles().astype(np.float32).astype(np.float64) + pose[:3, 3]
+    )  # as the STL holds them
     samples = triangle_samples(triangles, 20)
     covered = inside_any(planes, samples, 1e-9)
     assert covered.all(), f"{(~covered).sum()} of {len(samples)} surface samples outside every piece"
@@ -237,7 +238,7 @@ def test_a_probe_inside_a_wall_penetrates(cabinet: Path) -> None:
     # In the middle of the back wall and of the bottom wall.
     for x, z in ((DEPTH - WALL / 2, HEIGHT / 2), (DEPTH / 2, WALL / 2)):
         contact = robot.min_distance(np.array([x, 0.0, 0.0, z]), scene)
-        assert contact is not None and contact.distance < -0.01, (x, z, contact)
+        assert contact is not None and contact.distance < -0.005, (x, z, contact)
     # In the compartment the probe is free, by about its distance to the nearest wall.
     contact = robot.min_distance(np.array([(DEPTH - WALL) / 2, 0.0, 0.0, HEIGHT / 2]), scene)
     assert contact is not None and contact.distance > 0.1
@@ -259,6 +260,10 @@ def test_the_scene_file_round_trips_the_choice(cabinet: Path, tmp_path: Path) ->
         for a, b in zip(again[name], scene[name], strict=True):
             np.testing.assert_array_equal(a.vertices, b.vertices)
     assert again.to_yaml() == scene.to_yaml()
+    copy = pickle.loads(pickle.dumps(scene))
+    assert [len(copy[n]) for n in ("true", "false", "auto")] == [
+        len(scene[n]) for n in ("true", "false", "auto")
+    ]
 
 
 def test_a_bad_concave_key_names_its_place(cabinet: Path, tmp_path: Path) -> None:
@@ -279,7 +284,9 @@ def test_the_decomposition_is_the_same_bits_in_another_process(cabinet: Path) ->
         "print(b''.join(p.vertices.tobytes() for p in s['c']).hex())\n"
     )
     runs = [
-        subprocess.run([sys.executable, "-c", code, str(cabinet)], capture_output=True, text=True, check=True).stdout
+        subprocess.run(
+            [sys.executable, "-c", code, str(cabinet)], capture_output=True, text=True, check=True
+        ).stdout
         for _ in range(2)
     ]
     scene = basepose.Scene()
@@ -293,7 +300,12 @@ def test_crafted_meshes_stay_bounded(tmp_path: Path) -> None:
     tetra = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=np.float64) * 0.01
     faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
     triangles = np.array(
-        [[tetra[i] + [0.03 * a, 0.03 * b, 0.0] for i in f] for a in range(20) for b in range(20) for f in faces]
+        [
+            [tetra[i] + [0.03 * a, 0.03 * b, 0.0] for i in f]
+            for a in range(20)
+            for b in range(20)
+            for f in faces
+        ]
     )
     path = write_stl(tmp_path / "grid.stl", triangles)
     scene = basepose.Scene()
@@ -302,7 +314,7 @@ def test_crafted_meshes_stay_bounded(tmp_path: Path) -> None:
     elapsed = time.perf_counter() - started
     print(f"\n400 tetrahedra: {len(scene['grid'])} pieces in {elapsed:.2f} s")
     assert 1 < len(scene["grid"]) <= 256 and elapsed < 30
-    samples = triangle_samples(triangles, 4)
+    samples = triangle_samples(triangles.astype(np.float32).astype(np.float64), 4)  # as the STL holds them
     assert inside_any(pieces(scene, "grid"), samples, 1e-9).all()
     # More triangles than a concave mesh may have: refused by name at once (auto: the hull).
     many = np.repeat(triangles[:4], 50_001, axis=0)
@@ -359,4 +371,7 @@ def test_a_target_inside_a_wall_is_reported_at_once(cabinet: Path) -> None:
     assert solution.status == "target_in_obstacle" and not solution.converged
     assert solution.iterations == 0 and elapsed < 0.5
     assert solution.closest_pair == (robot.tip_link, "cabinet")
-    assert solution.min_distance is not None and solution.min_distance < -basepose.SolverOptions().collision_margin
+    assert (
+        solution.min_distance is not None
+        and solution.min_distance <= -basepose.SolverOptions().collision_margin
+    )

@@ -597,17 +597,26 @@ class Scene:
         *,
         concave: bool | Literal["auto"] = "auto",
     ) -> None:
-        """Adds the convex hull of the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB)
-        scaled by ``scale``, its frame at ``pose``. A mesh of more than 2,048 distinct vertices is
-        hulled from its support points in 1,024 directions: exactly when few vertices lie outside
-        their hull, else that hull enlarged just enough to enclose every vertex (by 0.4 % of its
-        size at most on round shapes).
+        """Adds the mesh file at ``path`` (STL, COLLADA or OBJ, at most 64 MiB) scaled by ``scale``,
+        its frame at ``pose``, as its convex hull or as convex pieces that keep its concavity.
+
+        ``concave`` chooses: ``"auto"`` (the default) decomposes a closed mesh whose hull
+        encloses more than twice its volume (a cupboard, a shelf unit) and takes the hull of any
+        other; ``True`` always decomposes; ``False`` always takes the hull. A decomposition
+        (V-HACD at 64 voxels along the longest side, each piece the hull of the mesh's own
+        triangles clipped to a part, checked to cover every triangle, at most 256 pieces) is
+        never smaller than the mesh: a compartment inside the hull is free, a point deep inside a
+        wall penetrates. It is computed once per file content and scale. A mesh of more than
+        2,048 distinct vertices is hulled from its support points in 1,024 directions: exactly
+        when few vertices lie outside their hull, else that hull enlarged just enough to enclose
+        every vertex (by 0.4 % of its size at most on round shapes).
 
         Raises:
             FileReadError: The file is missing, unreadable, or larger than 64 MiB (the message
                 gives its size).
-            InputError: A malformed or degenerate mesh, a bad scale or pose, or a name already
-                taken (the message names the obstacle and the file).
+            InputError: A malformed or degenerate mesh, a bad scale, pose or ``concave``, a mesh
+                that ``concave=True`` cannot decompose within 256 pieces or 200,000 triangles, or
+                a name already taken (the message names the obstacle and the file).
         """
     def remove(self, name: str) -> bool:
         """Removes the obstacle ``name``; returns whether there was one."""
@@ -646,6 +655,7 @@ class Scene:
                 meshes:
                   - resource: package://my_world/meshes/shelf.stl  # or a path, relative to this file
                     scale: [1, 1, 1]     # optional
+                    concave: auto        # optional: true, false or auto (the default; see below)
                 mesh_poses: [{position: [0, 1, 0], orientation: [0, 0, 0, 1]}]
 
         The mapping onto the message, and where it differs:
@@ -1016,7 +1026,10 @@ class Solution:
         (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
         ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
         a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
-        ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far); in a
+        ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+        ``"target_in_obstacle"`` (with a scene, the target's position lies inside an obstacle's
+        solid, deeper than the collision margin: nothing was solved, ``q`` is the start, and
+        ``closest_pair``/``obstacle_pair`` are the tip link and that obstacle at minus the depth); in a
         ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
         ``q`` is where the solve would have started).
         """

@@ -344,8 +344,11 @@ pub const DECOMPOSITION_CACHE_ENTRIES: usize = 64;
 
 type Cached = Arc<Decomposition>;
 
-fn cache() -> MutexGuard<'static, (u64, HashMap<Key, (Cached, u64)>)> {
-    static CACHE: OnceLock<Mutex<(u64, HashMap<Key, (Cached, u64)>)>> = OnceLock::new();
+/// A use counter and the cached decompositions with their last use.
+type Store = (u64, HashMap<Key, (Cached, u64)>);
+
+fn cache() -> MutexGuard<'static, Store> {
+    static CACHE: OnceLock<Mutex<Store>> = OnceLock::new();
     CACHE
         .get_or_init(|| Mutex::new((0, HashMap::new())))
         .lock()

@@ -48,7 +48,7 @@ pub(super) fn target_in_obstacle(scene: &Scene, task: &Task, margin: f64) -> Opt
                     depth_in(point + step.normalize() * margin).is_some()
                 }));
         let depth = depth.max(margin);
-        if deep && found.as_ref().is_none_or(|(_, d)| depth > *d) {
+        if deep && !found.as_ref().is_some_and(|(_, d)| depth <= *d) {
             found = Some((obstacle.name().to_string(), depth));
         }
     }
