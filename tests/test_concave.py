@@ -354,7 +354,8 @@ def test_amigo_reaches_into_the_compartment_only_with_the_decomposition(cabinet:
     blocked = basepose.solve(robot, target, scene=hull, free=("roll",))
     assert not blocked.converged
     assert blocked.status == "target_in_obstacle"
-    assert blocked.obstacle_pair == (robot.tip_link, "cabinet")
+    assert blocked.target_obstacle is not None and blocked.target_obstacle[0] == "cabinet"
+    assert '"cabinet"' in blocked.message
 
 
 def test_a_target_inside_a_wall_is_reported_at_once(cabinet: Path) -> None:
@@ -370,8 +371,10 @@ def test_a_target_inside_a_wall_is_reported_at_once(cabinet: Path) -> None:
     elapsed = time.perf_counter() - started
     assert solution.status == "target_in_obstacle" and not solution.converged
     assert solution.iterations == 0 and elapsed < 0.5
-    assert solution.closest_pair == (robot.tip_link, "cabinet")
-    assert (
-        solution.min_distance is not None
-        and solution.min_distance <= -basepose.SolverOptions().collision_margin
-    )
+    assert solution.target_obstacle is not None
+    name, depth = solution.target_obstacle
+    assert name == "cabinet" and depth >= basepose.SolverOptions().collision_margin
+    assert 'inside the obstacle "cabinet"' in solution.message
+    # In the compartment, 5 cm above the bottom wall, the target is no such target.
+    target[2, 3] = CABINET_POSE[2, 3] + WALL + 0.05
+    assert basepose.solve(robot, target, scene=scene).status != "target_in_obstacle"

@@ -143,14 +143,20 @@ def test_min_distance_and_closest_pair_are_the_nearest_checked_pair(scene_amigo:
     robot, scene = scene_amigo, table()
     constant = {(a, b) for a, b, _ in robot.constant_collision_pairs}
     rng = np.random.default_rng(4)
+    compared = 0
     for _ in range(20):
         solution = basepose.solve(robot, robot.fk(robot.random_configuration(rng)), scene=scene)
+        if solution.status == "target_in_obstacle":  # nothing was solved: no distances at q
+            assert solution.min_distance is None and solution.closest_pair is None
+            continue
+        compared += 1
         pairs = [c for c in robot.collisions(solution.q, scene, margin=100.0) if (c.a, c.b) not in constant]
         nearest = min(pairs, key=lambda c: c.distance)
         # GJK starts from the direction its last query of the pair ended with: the same distance
         # to rounding.
         assert solution.min_distance == pytest.approx(nearest.distance, abs=1e-12)
         assert solution.closest_pair == (nearest.a, nearest.b)
+    assert compared >= 10
 
 
 def test_a_target_inside_the_table_is_never_converged(scene_amigo: basepose.Robot) -> None:
@@ -158,15 +164,11 @@ def test_a_target_inside_the_table_is_never_converged(scene_amigo: basepose.Robo
     target[:3, 3] = [1.0, 0.0, 0.5]  # 20 cm below the table top
     assert basepose.solve(scene_amigo, target).converged  # reachable, through the table
     solution = basepose.solve(scene_amigo, target, scene=table())
-    assert not solution.converged
-    assert solution.status in ("in_collision", "collision_blocked")
-    assert "collision" in solution.message
-    assert solution.min_distance is not None
-    if solution.status == "in_collision":
-        assert solution.min_distance < 0.01
-    else:  # held by the dampers against the table, within the activation distance
-        assert solution.min_distance < 0.1
-    assert solution.closest_pair is not None and "table" in solution.closest_pair
+    assert not solution.converged and solution.iterations == 0
+    assert solution.status == "target_in_obstacle"
+    assert 'inside the obstacle "table"' in solution.message
+    assert solution.target_obstacle is not None and solution.target_obstacle[0] == "table"
+    assert solution.target_obstacle[1] == pytest.approx(0.2)
 
 
 @pytest.mark.parametrize(
@@ -243,6 +245,11 @@ def test_solve_many_with_a_scene_equals_solve_per_target(scene_amigo: basepose.R
     for i, target in enumerate(targets):
         single = basepose.solve(robot, target, scene=scene)
         assert solution_fields(batch[i]) == solution_fields(single), i
+        if single.status == "target_in_obstacle":  # nothing was solved, nothing measured
+            assert np.isnan(batch.min_distance[i]) and single.min_distance is None
+            assert batch.closest_pair[i] is None and batch.collision_queries[i] == 0
+            assert batch[i].target_obstacle == single.target_obstacle is not None
+            continue
         assert batch.min_distance[i] == single.min_distance
         assert batch.closest_pair[i] == single.closest_pair
         assert batch.collision_queries[i] == single.collision_queries > 0
@@ -635,7 +642,9 @@ def test_a_time_limit_stops_a_solve_with_its_best_attempt(scene_amigo: basepose.
     task of a batch has its own limit. (How soon it stops is the benchmarks' business; here the
     limit is shorter than one collision-aware iteration.)"""
     target = np.eye(4)
-    target[:3, 3] = [1.0, 0.0, 0.5]  # 20 cm below the table top: every restart is tried
+    # 5 mm below the table top (less than the collision margin: not reported as inside the
+    # table): every restart is tried.
+    target[:3, 3] = [1.0, 0.0, 0.695]
     unlimited = basepose.solve(scene_amigo, target, scene=table())
     assert unlimited.status in ("in_collision", "collision_blocked") and unlimited.iterations > 100
     hurried = basepose.SolverOptions(time_limit=1e-9)

@@ -1029,13 +1029,19 @@ class Solution:
         ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
         ``"target_in_obstacle"`` (with a scene, the target's position lies inside an obstacle's
         solid, deeper than the collision margin: nothing was solved, ``q`` is the start, and
-        ``closest_pair``/``obstacle_pair`` are the tip link and that obstacle at minus the depth); in a
+        ``target_obstacle`` names the obstacle); in a
         ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
         ``q`` is where the solve would have started).
         """
     @property
     def message(self) -> str:
-        """``status`` in a sentence, for people."""
+        """``status`` in a sentence, for people (with ``"target_in_obstacle"``, naming the obstacle)."""
+    @property
+    def target_obstacle(self) -> tuple[str, float] | None:
+        """With ``status == "target_in_obstacle"``: the obstacle whose solid holds the target's
+        position and how deep (m; at least ``SolverOptions.collision_margin``), ``(name, depth)``;
+        None otherwise.
+        """
     @property
     def iterations(self) -> int:
         """Updates over all attempts."""

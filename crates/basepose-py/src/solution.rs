@@ -28,7 +28,8 @@ type Field<T> = (&'static str, fn(&Solution) -> T);
 /// The columns that solutions pickle as: numpy arrays with one row per solution (``q`` (N, dof),
 /// the flags, counts and errors (N,), ``status`` as indices into ``status_names``,
 /// ``min_distance``, ``obstacle_distance`` and ``self_distance`` with NaN where there is none),
-/// ``closest_pair``, ``obstacle_pair`` and ``self_pair`` as lists of name pairs or None, and the recorded traces concatenated, with ``trace_length`` rows per solution.
+/// ``closest_pair``, ``obstacle_pair`` and ``self_pair`` as lists of name pairs or None,
+/// ``target_obstacle`` as a list of ``(name, depth)`` or None, and the recorded traces concatenated, with ``trace_length`` rows per solution.
 fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let columns = PyDict::new(py);
     let n = solutions.len();
@@ -82,6 +83,8 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
         let values: Vec<Option<(String, String)>> = solutions.iter().map(value).collect();
         columns.set_item(name, pyo3::types::PyList::new(py, values)?)?;
     }
+    let inside: Vec<Option<(String, f64)>> = solutions.iter().map(|s| s.target_obstacle.clone()).collect();
+    columns.set_item("target_obstacle", pyo3::types::PyList::new(py, inside)?)?;
     let lengths: Vec<i64> = solutions.iter().map(|s| s.trace.len() as i64).collect();
     columns.set_item("trace_length", PyArray1::from_vec(py, lengths))?;
     let rows: Vec<&TraceRow> = solutions.iter().flat_map(|s| &s.trace).collect();
@@ -193,6 +196,10 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 .ok_or_else(|| input_error(format!("solution status index {c} is not in status_names")))
         })
         .collect::<PyResult<Vec<Status>>>()?;
+    let inside: Vec<Option<(String, f64)>> = column(columns, "target_obstacle")?.extract().map_err(|_| {
+        input_error("solution column \"target_obstacle\" must be a list of (str, float) or None".to_string())
+    })?;
+    expect_shape("target_obstacle", &[inside.len()], &[n])?;
     let iterations = count_column(columns, "iterations", n)?;
     let restarts = count_column(columns, "restarts", n)?;
     let damped = count_column(columns, "damped_iterations", n)?;
@@ -293,6 +300,7 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 closest_pair: closest_pair[i].clone(),
                 nearest_obstacle: nearest(obstacle_distance[i], &obstacle_pair[i]),
                 nearest_self: nearest(self_distance[i], &self_pair[i]),
+                target_obstacle: inside[i].clone(),
                 collision_queries: collision_queries[i],
                 trace,
             }
@@ -363,7 +371,7 @@ impl PySolution {
     /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
     /// ``"target_in_obstacle"`` (with a scene, the target's position lies inside an obstacle's
     /// solid, deeper than the collision margin: nothing was solved, ``q`` is the start, and
-    /// ``closest_pair``/``obstacle_pair`` are the tip link and that obstacle at minus the depth); in a
+    /// ``target_obstacle`` names the obstacle); in a
     /// ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
     /// ``q`` is where the solve would have started).
     #[getter]
@@ -371,10 +379,23 @@ impl PySolution {
         self.inner.status.name()
     }
 
-    /// ``status`` in a sentence, for people.
+    /// ``status`` in a sentence, for people (with ``"target_in_obstacle"``, naming the obstacle).
     #[getter]
-    fn message(&self) -> &'static str {
-        self.inner.status.description()
+    fn message(&self) -> String {
+        match &self.inner.target_obstacle {
+            Some((name, depth)) => format!(
+                "the target's position lies {depth:.3} m inside the obstacle {name:?}: no collision-free pose reaches it (nothing was solved)"
+            ),
+            None => self.inner.status.description().to_string(),
+        }
+    }
+
+    /// With ``status == "target_in_obstacle"``: the obstacle whose solid holds the target's
+    /// position and how deep (m; at least ``SolverOptions.collision_margin``), ``(name, depth)``;
+    /// None otherwise.
+    #[getter]
+    fn target_obstacle(&self) -> Option<(String, f64)> {
+        self.inner.target_obstacle.clone()
     }
 
     /// Updates over all attempts.

@@ -284,6 +284,7 @@ impl<'a> Solver<'a> {
             closest_pair: None,
             nearest_obstacle: None,
             nearest_self: None,
+            target_obstacle: None,
             collision_queries: 0,
             trace: Vec::new(),
         }
@@ -322,11 +323,8 @@ impl<'a> Solver<'a> {
                 inside::target_in_obstacle(scene, task, self.options.collision_margin)
             {
                 let mut solution = self.unstarted(task, q0);
-                let pair = (self.robot.tip_link().to_string(), obstacle);
                 solution.status = Status::TargetInObstacle;
-                solution.min_distance = Some(-depth);
-                solution.closest_pair = Some(pair.clone());
-                solution.nearest_obstacle = Some((-depth, pair));
+                solution.target_obstacle = Some((obstacle, depth));
                 return Ok(solution);
             }
         }

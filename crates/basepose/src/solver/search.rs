@@ -521,6 +521,7 @@ impl<'s, 'a> Search<'s, 'a> {
             closest_pair,
             nearest_obstacle,
             nearest_self,
+            target_obstacle: None,
             collision_queries: self.collisions.as_ref().map_or(0, |c| c.queries),
             trace: self.trace,
         })

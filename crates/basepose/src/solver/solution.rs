@@ -46,8 +46,8 @@ pub enum Status {
     TimeLimit,
     /// The target's position lies inside an obstacle's solid (inside one of its parts, deeper
     /// than [`SolverOptions::collision_margin`](crate::SolverOptions::collision_margin)): no
-    /// collision-free pose reaches it. Nothing was solved; [`Solution::nearest_obstacle`] and
-    /// [`Solution::closest_pair`] name the tip link and the obstacle, at minus the depth.
+    /// collision-free pose reaches it. Nothing was solved (`q` is the start, its distances are not
+    /// computed); [`Solution::target_obstacle`] names the obstacle and the depth.
     TargetInObstacle,
 }
 
@@ -106,7 +106,7 @@ impl Status {
             Status::CollisionBlocked => "obstacles or the robot's own links held the step back: no collision-free way to the target was found",
             Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
             Status::TimeLimit => "the time limit ran out before the pose was reached (the best attempt so far)",
-            Status::TargetInObstacle => "the target's position lies inside an obstacle's solid (nearest_obstacle names it): nothing was solved",
+            Status::TargetInObstacle => "the target's position lies inside an obstacle's solid (target_obstacle names it): nothing was solved",
             Status::NoFreeStart => "no start was free: no base pose around the target is free on the costmap, or the given start's base is in an obstacle (nothing was solved)",
         }
     }
@@ -173,6 +173,9 @@ pub struct Solution {
     /// With a scene and self-collision on: the nearest pair of the robot's own checked links,
     /// their distance (m) and names; `None` otherwise.
     pub nearest_self: Option<(f64, (String, String))>,
+    /// With [`Status::TargetInObstacle`]: the obstacle whose solid holds the target's position,
+    /// and how deep (m; at least the collision margin); `None` otherwise.
+    pub target_obstacle: Option<(String, f64)>,
     /// The collision queries the solve made (each checks the whole robot at one configuration),
     /// the final check included; 0 without a scene.
     pub collision_queries: usize,
