@@ -112,7 +112,9 @@ def test_a_scene_batch_equals_the_local_one(
     monkeypatch.setattr(ray, "put", counting_put)
     spread = basepose.distributed.solve_many(scene_amigo, goals, scene=scene, free="yaw", chunk_size=8)
     local = basepose.solve_many(scene_amigo, goals, scene=scene, free="yaw")
-    assert local.collision_queries.min() > 0 and not np.isnan(local.min_distance).any()
+    solved = np.array([status != "target_in_obstacle" for status in local.status])  # the others: unsolved
+    assert solved.sum() >= 50
+    assert local.collision_queries[solved].min() > 0 and not np.isnan(local.min_distance[solved]).any()
     assert_same_batch(spread, local)
     assert len(puts) == 1  # the scene went to the object store once, for 8 chunks
     _, keywords = puts[0]
