@@ -378,3 +378,14 @@ def test_a_target_inside_a_wall_is_reported_at_once(cabinet: Path) -> None:
     # In the compartment, 5 cm above the bottom wall, the target is no such target.
     target[2, 3] = CABINET_POSE[2, 3] + WALL + 0.05
     assert basepose.solve(robot, target, scene=scene).status != "target_in_obstacle"
+
+
+def test_an_inline_mesh_takes_no_concave_key(tmp_path: Path) -> None:
+    path = tmp_path / "scene.yaml"
+    path.write_text(
+        "objects:\n  - id: c\n    meshes: [{vertices: [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],"
+        " triangles: [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], concave: true}]\n"
+        "    mesh_poses: [{position: [0, 0, 0], orientation: [0, 0, 0, 1]}]\n"
+    )
+    with pytest.raises(basepose.InputError, match=r'meshes\[0\]: "concave" applies to a "resource" mesh'):
+        basepose.Scene.from_file(path)

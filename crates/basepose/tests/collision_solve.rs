@@ -100,8 +100,9 @@ fn a_grasp_over_a_desk_is_reached_free_of_collision() {
     );
 }
 
-/// A target inside the desk cannot be reached without a collision: never `converged`, and the
-/// status and closest pair say why.
+/// A target inside the desk cannot be reached without a collision: the solve says so at once
+/// and names the desk; one just under its top (less than the collision margin deep) is solved and
+/// never `converged`, and the status and closest pair say why.
 #[test]
 fn a_target_inside_an_obstacle_is_never_converged() {
     let (robot, options) = amigo_scene_only();
@@ -110,14 +111,29 @@ fn a_target_inside_an_obstacle_is_never_converged() {
         max_iterations: 300,
         ..options
     };
-    let solver = Solver::new(&robot, options).unwrap().with_scene(&scene).unwrap();
-    let target = Frame {
-        rotation: Matrix3::identity(),
-        translation: Vector3::new(1.5, 0.0, 0.6),
-    };
-    let solution = solver
-        .solve(&Task::new(target).unwrap(), robot.mid_configuration().as_slice())
+    let solver = Solver::new(&robot, options.clone())
+        .unwrap()
+        .with_scene(&scene)
         .unwrap();
+    let at = |z: f64| {
+        let target = Frame {
+            rotation: Matrix3::identity(),
+            translation: Vector3::new(1.5, 0.0, z),
+        };
+        solver
+            .solve(&Task::new(target).unwrap(), robot.mid_configuration().as_slice())
+            .unwrap()
+    };
+    let inside = at(0.6);
+    assert_eq!(inside.status, Status::TargetInObstacle);
+    assert!(!inside.converged && inside.iterations == 0 && inside.min_distance.is_none());
+    let (obstacle, depth) = inside.target_obstacle.clone().unwrap();
+    assert!(
+        obstacle == "table" && depth >= options.collision_margin,
+        "{obstacle} {depth}"
+    );
+    let top = scene.aabb().unwrap().max.z;
+    let solution = at(top - options.collision_margin / 2.0);
     assert!(!solution.converged);
     assert!(
         matches!(
