@@ -5,6 +5,8 @@
 //!   enclose no volume.
 //! - [`ConvexHull`] is a mesh's convex hull (never smaller than the mesh); [`convex_hull`]
 //!   computes it once per file content and scale and shares it.
+//! - [`decompose`] splits a concave mesh into convex pieces that cover it (never smaller than the
+//!   mesh); [`mesh_pieces`] gives a mesh file's hull or pieces as [`Concave`] asks, cached.
 //! - [`Shape`] is a box, cylinder, sphere, capsule or convex mesh, validated, with its parry
 //!   shape and exact bounding box ([`Aabb`]) at a pose.
 //! - [`signed_distance`] and [`contact_within`] give the signed distance between two posed
