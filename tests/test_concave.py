@@ -324,6 +324,14 @@ def test_crafted_meshes_stay_bounded(tmp_path: Path) -> None:
         scene.add_mesh("many", big, np.eye(4), concave=True)
     scene.add_mesh("many", big, np.eye(4))
     assert len(scene["many"]) == 1 and time.perf_counter() - started < 30
+    # Triangles that each span the whole mesh: refused before V-HACD maps them to its voxels.
+    soup = np.random.default_rng(3).uniform(0.0, 1.0, (3000, 3, 3))
+    wide = write_stl(tmp_path / "soup.stl", soup)
+    started = time.perf_counter()
+    with pytest.raises(basepose.InputError, match=r"soup\.stl.* sample points, more than 4000000"):
+        scene.add_mesh("soup", wide, np.eye(4), concave=True)
+    scene.add_mesh("soup", wide, np.eye(4))  # auto: not closed, the hull
+    assert len(scene["soup"]) == 1 and time.perf_counter() - started < 10
 
 
 # The cabinet for the robots: its opening faces the robot at the origin, 0.45 m to 1.25 m high.

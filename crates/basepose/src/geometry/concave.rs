@@ -87,6 +87,11 @@ pub const PATCH_HALF_THICKNESS: f64 = 1e-4;
 /// The least half thickness of a triangle's own piece, as a fraction of its longest edge.
 pub const PATCH_EDGE_FRACTION: f64 = 1e-3;
 
+/// The most sample points the coverage check may take over all triangles (at most the grids of
+/// [`Coverage::covers`], whether or not a piece holds a triangle's corners): a mesh that needs
+/// more is refused by name, so that the check stays within seconds.
+pub const MAX_COVERAGE_SAMPLES: u64 = 4_000_000;
+
 /// How far outside a piece (m) a point may be and still count as in it.
 const INSIDE_TOLERANCE: f64 = 1e-9;
 
@@ -137,7 +142,8 @@ pub fn closed_volume(mesh: &TriangleMesh) -> (bool, f64) {
 ///
 /// # Errors
 /// [`Error::DegenerateMesh`] naming the mesh when it has more than [`MAX_DECOMPOSED_TRIANGLES`]
-/// triangles, needs more than [`MAX_PIECES`] pieces, or no piece can be built.
+/// triangles, needs more than [`MAX_PIECES`] pieces or [`MAX_COVERAGE_SAMPLES`] to check, or no
+/// piece can be built.
 pub fn decompose(mesh: &TriangleMesh, resolution: u32) -> Result<Decomposition> {
     let source = mesh.source();
     let refuse = |message: String| Error::DegenerateMesh {
@@ -163,24 +169,32 @@ pub fn decompose(mesh: &TriangleMesh, resolution: u32) -> Result<Decomposition> 
         max_convex_hulls: MAX_PIECES as u32,
         ..VHACDParameters::default()
     };
+    // The voxels' side, as V-HACD takes it (the longest side of the box over the resolution):
+    // the coverage check samples at half of it. Its samples bound the voxels the triangles cross
+    // too, so the budget is checked before V-HACD maps triangles to voxels.
+    let diagonal = mesh.bounds().extents().norm();
+    let spacing = mesh.bounds().extents().max() / resolution.max(1) as f64 / 2.0;
+    let grids: u64 = (0..triangles.len())
+        .map(|t| {
+            let n = grid_size(&corners(mesh, t), spacing) as u64;
+            (n + 1) * (n + 2) / 2
+        })
+        .sum();
+    if grids > MAX_COVERAGE_SAMPLES {
+        return Err(refuse(format!(
+            "checking that its pieces cover it takes {grids} sample points, more than {MAX_COVERAGE_SAMPLES}"
+        )));
+    }
     let vhacd = VHACD::decompose(&params, &points, triangles, true);
     let exact = vhacd.compute_exact_convex_hulls(&points, triangles);
     let mut pieces: Vec<ConvexHull> = Vec::new();
-    let mut voxel = 0.0;
     for (part, (surface, _)) in vhacd.voxel_parts().iter().zip(&exact) {
-        voxel = part.scale;
         let mut cloud: Vec<Point3<f64>> = surface.iter().map(|p| Point3::new(p.x, p.y, p.z)).collect();
         cloud.extend(inside_corners(part));
         if let Ok(piece) = ConvexHull::from_points(&cloud, source, mesh.scale()) {
             pieces.push(piece);
         }
     }
-    let diagonal = mesh.bounds().extents().norm();
-    let spacing = if voxel > 0.0 {
-        voxel / 2.0
-    } else {
-        diagonal / 128.0
-    };
     let covered = Coverage::new(&pieces);
     let uncovered: Vec<usize> = (0..triangles.len())
         .filter(|&t| !covered.covers(&corners(mesh, t), spacing))
@@ -312,11 +326,7 @@ impl<'a> Coverage<'a> {
         }) {
             return true;
         }
-        let longest = [(0, 1), (1, 2), (2, 0)]
-            .iter()
-            .map(|&(i, j)| (t[i] - t[j]).norm())
-            .fold(0.0, f64::max);
-        let n = ((longest / spacing).ceil() as usize).clamp(1, 64);
+        let n = grid_size(t, spacing);
         for i in 0..=n {
             for j in 0..=n - i {
                 let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
@@ -328,6 +338,16 @@ impl<'a> Coverage<'a> {
         }
         true
     }
+}
+
+/// The grid [`Coverage::covers`] samples a triangle on: `n` steps along two of its edges, at most
+/// `spacing` apart along the longest (1 to 64).
+fn grid_size(t: &[Point3<f64>; 3], spacing: f64) -> usize {
+    let longest = [(0, 1), (1, 2), (2, 0)]
+        .iter()
+        .map(|&(i, j)| (t[i] - t[j]).norm())
+        .fold(0.0, f64::max);
+    ((longest / spacing).ceil() as usize).clamp(1, 64)
 }
 
 /// What identifies a cached decomposition: the file, its content, the scale and the resolution.

@@ -49,8 +49,8 @@ mod uri;
 
 pub use concave::{
     clear_decomposition_cache, closed_volume, decompose, mesh_pieces, Concave, Decomposition,
-    CONCAVE_AUTO_RATIO, DECOMPOSITION_CACHE_ENTRIES, DECOMPOSITION_RESOLUTION, MAX_DECOMPOSED_TRIANGLES,
-    MAX_PIECES, PATCH_EDGE_FRACTION, PATCH_HALF_THICKNESS,
+    CONCAVE_AUTO_RATIO, DECOMPOSITION_CACHE_ENTRIES, DECOMPOSITION_RESOLUTION, MAX_COVERAGE_SAMPLES,
+    MAX_DECOMPOSED_TRIANGLES, MAX_PIECES, PATCH_EDGE_FRACTION, PATCH_HALF_THICKNESS,
 };
 pub use distance::{contact_within, signed_distance, Contact};
 pub use footprint::Footprint;
