@@ -48,8 +48,9 @@ fn allocations_of_a_solve(iterations: usize, free: &[TaskAxis], frame: AxesFrame
     (after - before, solution.iterations)
 }
 
-/// A solve against a desk with a target inside it: the collision terms act in every iteration
-/// (dampers, the nullspace cost, halved steps), and the budget runs out.
+/// A solve against a desk with a target just inside its top (5 mm, less than the collision margin,
+/// so that it is solved): the collision terms act in every iteration (dampers, the nullspace
+/// cost, halved steps), and the budget runs out.
 fn allocations_of_a_scene_solve(iterations: usize, from_start: bool) -> (usize, usize, usize) {
     let robot = common::shipped("amigo.urdf", "amigo/grippoint_left", Base::Planar);
     let mut scene = Scene::new();
@@ -58,7 +59,7 @@ fn allocations_of_a_scene_solve(iterations: usize, from_start: bool) -> (usize, 
         .unwrap();
     let target = Frame {
         rotation: Matrix3::identity(),
-        translation: Vector3::new(1.5, 0.0, 0.6),
+        translation: Vector3::new(1.5, 0.0, 0.745),
     };
     let options = SolverOptions {
         max_iterations: iterations,
