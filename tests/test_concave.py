@@ -397,3 +397,17 @@ def test_an_inline_mesh_takes_no_concave_key(tmp_path: Path) -> None:
     )
     with pytest.raises(basepose.InputError, match=r'meshes\[0\]: "concave" applies to a "resource" mesh'):
         basepose.Scene.from_file(path)
+
+
+def test_solves_against_the_pieces_are_the_same_bits_on_any_thread_count(cabinet: Path) -> None:
+    from helpers import amigo_for_scenes, assert_same_batch
+
+    robot = amigo_for_scenes()
+    scene = basepose.Scene()
+    scene.add_mesh("cabinet", cabinet, CABINET_POSE, concave=True)
+    targets = np.stack([compartment_target(depth) for depth in (0.05, 0.1, 0.15, 0.2)])
+    targets[:, 1, 3] = [-0.1, 0.0, 0.1, 0.0]
+    one = basepose.solve_many(robot, targets, scene=scene, free="roll", threads=1)
+    two = basepose.solve_many(robot, targets, scene=scene, free="roll", threads=2)
+    assert_same_batch(one, two)
+    assert one.converged.sum() >= 3
