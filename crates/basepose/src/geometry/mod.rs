@@ -41,6 +41,7 @@ mod mesh;
 pub(crate) mod narrow;
 mod obj;
 mod obstacle;
+mod pieces;
 mod pose;
 mod shape;
 mod stl;
@@ -48,9 +49,8 @@ mod support;
 mod uri;
 
 pub use concave::{
-    clear_decomposition_cache, closed_volume, decompose, mesh_pieces, Concave, Decomposition,
-    CONCAVE_AUTO_RATIO, DECOMPOSITION_CACHE_ENTRIES, DECOMPOSITION_RESOLUTION, MAX_COVERAGE_SAMPLES,
-    MAX_DECOMPOSED_TRIANGLES, MAX_PIECES, PATCH_EDGE_FRACTION, PATCH_HALF_THICKNESS,
+    closed_volume, decompose, Concave, Decomposition, CONCAVE_AUTO_RATIO, DECOMPOSITION_RESOLUTION,
+    MAX_COVERAGE_SAMPLES, MAX_DECOMPOSED_TRIANGLES, MAX_PIECES, PATCH_EDGE_FRACTION, PATCH_HALF_THICKNESS,
 };
 pub use distance::{contact_within, signed_distance, Contact};
 pub use footprint::Footprint;
@@ -58,6 +58,7 @@ pub use hull::{clear_hull_cache, convex_hull, ConvexHull, HULL_CACHE_BYTES, MAX_
 pub use mesh::{MeshFormat, TriangleMesh, FLATNESS_TOLERANCE, MAX_COORDINATE, MAX_MESH_BYTES};
 pub(crate) use obstacle::Given;
 pub use obstacle::{Obstacle, Part};
+pub use pieces::{clear_decomposition_cache, mesh_pieces, DECOMPOSITION_CACHE_ENTRIES};
 pub use pose::{pose_from_matrix, IntoPose, RIGIDITY_TOLERANCE};
 pub use shape::{Aabb, Shape, ShapeKind, MAX_SHAPE_SIZE};
 pub use uri::UriResolver;
