@@ -219,6 +219,7 @@ impl Class {
             | Error::InvalidUri { .. }
             | Error::DuplicateObstacle { .. }
             | Error::SceneFile { .. }
+            | Error::SceneFormatShape { .. }
             | Error::EmptyScene { .. } => Class::InputError,
             // The obstacle's name is in the message; the class is that of the cause (a missing
             // mesh file stays a FileReadError).

@@ -681,6 +681,19 @@ pub enum Error {
         message: String,
     },
 
+    /// A scene written in a file format that has no way to hold one of its obstacles' shapes
+    /// (a capsule in a MoveIt file: neither `shape_msgs/SolidPrimitive` nor the `.scene` text
+    /// format has one).
+    #[error("obstacle {obstacle:?} has a {shape}, which a {format} cannot hold; write the scene in basepose's own format (Scene::to_file_as with SceneFormat::Basepose, format=\"basepose\" in Python)")]
+    SceneFormatShape {
+        /// The obstacle's name.
+        obstacle: String,
+        /// The shape's kind.
+        shape: &'static str,
+        /// The file format.
+        format: &'static str,
+    },
+
     /// A scene without obstacles, asked for something that needs at least one.
     #[error("the scene has no obstacles, so {what} has no extent; give the extent instead")]
     EmptyScene {

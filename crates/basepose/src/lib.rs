@@ -177,7 +177,7 @@ pub use initial::{
 pub use reachable::ReachableSpace;
 pub use region::BaseRegion;
 pub use robot::{Base, BaseBox, Dof, DofKind, Placement, Robot, BASE_JOINT_NAMES};
-pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
+pub use scene::{Obstacle, Part, Scene, SceneFormat, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
     Interrupt, JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions,
     Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN, INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use basepose::{Costmap, Error, Scene, ShapeKind, UriResolver, SCENE_COSTMAP_MARGIN};
+use basepose::{Costmap, Error, Scene, SceneFormat, ShapeKind, UriResolver, SCENE_COSTMAP_MARGIN};
 use nalgebra::{Isometry3, Matrix4, Vector3};
 
 fn scratch_dir(name: &str) -> PathBuf {
@@ -75,7 +75,7 @@ fn scenes_round_trip_through_strings_and_files() {
     let text = scene.to_yaml_string();
     assert_same(&scene, &from_str(&text).unwrap());
     let path = dir.join("scene.yaml");
-    scene.to_file(&path).unwrap();
+    scene.to_file_as(&path, SceneFormat::Basepose).unwrap();
     let written = std::fs::read_to_string(&path).unwrap();
     assert!(
         written.contains("resource: \"meshes/cube.obj\""),
@@ -84,7 +84,7 @@ fn scenes_round_trip_through_strings_and_files() {
     assert_same(&scene, &Scene::from_file(&path).unwrap());
     // Written elsewhere, the mesh path is absolute.
     let other = scratch_dir("round-trip-elsewhere").join("scene.yaml");
-    scene.to_file(&other).unwrap();
+    scene.to_file_as(&other, SceneFormat::Basepose).unwrap();
     assert_same(&scene, &Scene::from_file(&other).unwrap());
     let mut world = Scene::new();
     world.set_frame_id("world");

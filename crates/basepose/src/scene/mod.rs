@@ -82,7 +82,10 @@
 //! (absolute otherwise).
 
 mod costmap;
+mod planning;
 mod read;
+mod state;
+mod text;
 mod write;
 
 use std::collections::HashMap;
@@ -210,6 +213,10 @@ impl Obstacle {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
     frame_id: String,
+    /// The scene's name (a PlanningScene's `name`, a `.scene` file's first line).
+    name: String,
+    /// The robot's joint positions a PlanningScene gave (`robot_state.joint_state`), by name.
+    robot_state: Vec<(String, f64)>,
     obstacles: Vec<Obstacle>,
     /// The index in `obstacles` of each name, so that adding many obstacles takes linear time.
     index: HashMap<String, usize>,
@@ -219,6 +226,8 @@ impl Default for Scene {
     fn default() -> Self {
         Scene {
             frame_id: "map".to_string(),
+            name: String::new(),
+            robot_state: Vec::new(),
             obstacles: Vec::new(),
             index: HashMap::new(),
         }
@@ -401,8 +410,10 @@ impl Scene {
         Some(boxes.fold(first, |a, b| a.merged(&b)))
     }
 
-    /// Reads a scene file (see the module docs); relative mesh paths are taken from the file's
-    /// folder, `package://` URIs from `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`.
+    /// Reads a scene file (see the module docs): MoveIt's `.scene` text format for a path
+    /// ending in `.scene`, YAML (basepose's format or a `moveit_msgs/PlanningScene`) otherwise;
+    /// relative mesh paths are taken from the file's folder, `package://` URIs from
+    /// `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`.
     ///
     /// # Errors
     /// The errors of reading a file, [`Error::SceneFile`] for text that does not follow the
@@ -434,6 +445,9 @@ impl Scene {
     ) -> Result<Self> {
         let path = path.as_ref();
         let text = crate::file::read_text(path, crate::file::MAX_YAML_BYTES)?;
+        if SceneFormat::of_path(path) == SceneFormat::SceneText {
+            return text::read_in_frames(&text, &path.display().to_string(), frames);
+        }
         let folder = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
         read::read(
             &text,
@@ -464,27 +478,97 @@ impl Scene {
         read::read(text, "<string>", resolver, frames)
     }
 
-    /// The scene as YAML in the format of the module docs, mesh paths absolute (or as the
-    /// `package://` URIs they were read from).
+    /// Reads a scene in MoveIt's `.scene` text format (see "MoveIt's .scene files" in the
+    /// module docs).
+    ///
+    /// # Errors
+    /// [`Error::SceneFile`] naming the line for text that does not follow the format, and the
+    /// errors of [`Scene::add_obstacle`].
+    pub fn from_scene_str(text: &str) -> Result<Self> {
+        text::read_in_frames(text, "<string>", &[])
+    }
+
+    /// The scene as YAML in basepose's own format (the first of the module docs), mesh paths
+    /// absolute (or as the `package://` URIs they were read from).
     pub fn to_yaml_string(&self) -> String {
         write::write(self, None)
     }
 
-    /// Writes the scene to `path`, mesh paths relative to its folder when beneath it.
+    /// The scene as a `moveit_msgs/PlanningScene` YAML document (see "Writing MoveIt's
+    /// formats" in the module docs).
     ///
     /// # Errors
-    /// [`Error::Write`] when the file cannot be written.
+    /// [`Error::SceneFormatShape`] for a capsule, which the message cannot hold.
+    pub fn to_planning_scene_string(&self) -> Result<String> {
+        planning::write(self)
+    }
+
+    /// The scene in MoveIt's `.scene` text format.
+    ///
+    /// # Errors
+    /// [`Error::SceneFormatShape`] for a capsule, which the format cannot hold.
+    pub fn to_scene_string(&self) -> Result<String> {
+        text::write(self)
+    }
+
+    /// Writes the scene to `path` in the format its name asks for ([`SceneFormat::of_path`]):
+    /// MoveIt's `.scene` text for `.scene`, a `moveit_msgs/PlanningScene` YAML otherwise.
+    ///
+    /// # Errors
+    /// [`Error::Write`] when the file cannot be written; [`Error::SceneFormatShape`] for a
+    /// shape the format cannot hold.
     pub fn to_file(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
-        let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
-        let folder = match folder {
-            Some(f) => std::fs::canonicalize(f).ok(),
-            None => std::env::current_dir().ok(),
+        self.to_file_as(path, SceneFormat::of_path(path))
+    }
+
+    /// Writes the scene to `path` in `format`; in [`SceneFormat::Basepose`], mesh paths are
+    /// relative to the file's folder when beneath it.
+    ///
+    /// # Errors
+    /// As [`Scene::to_file`].
+    pub fn to_file_as(&self, path: impl AsRef<Path>, format: SceneFormat) -> Result<()> {
+        let path = path.as_ref();
+        let text = match format {
+            SceneFormat::PlanningScene => self.to_planning_scene_string()?,
+            SceneFormat::SceneText => self.to_scene_string()?,
+            SceneFormat::Basepose => {
+                let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
+                let folder = match folder {
+                    Some(f) => std::fs::canonicalize(f).ok(),
+                    None => std::env::current_dir().ok(),
+                };
+                write::write(self, folder.as_deref())
+            }
         };
-        std::fs::write(path, write::write(self, folder.as_deref())).map_err(|source| Error::Write {
+        std::fs::write(path, text).map_err(|source| Error::Write {
             path: path.to_path_buf(),
             source,
         })
+    }
+}
+
+/// The file formats a scene is written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SceneFormat {
+    /// A `moveit_msgs/PlanningScene` YAML document, which MoveIt loads.
+    PlanningScene,
+    /// MoveIt's `.scene` text format (RViz's Motion Planning panel exports and imports it).
+    SceneText,
+    /// basepose's own YAML format (the first of the module docs): it keeps capsules, mesh files
+    /// by path or `package://` URI, and the scene's frame.
+    Basepose,
+}
+
+impl SceneFormat {
+    /// The format a file name asks for: [`SceneFormat::SceneText`] for a `.scene` extension (in
+    /// any case), [`SceneFormat::PlanningScene`] otherwise.
+    pub fn of_path(path: &Path) -> SceneFormat {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("scene") => SceneFormat::SceneText,
+            _ => SceneFormat::PlanningScene,
+        }
     }
 }
 

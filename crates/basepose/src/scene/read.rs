@@ -107,7 +107,24 @@ pub(super) fn read(
             .enumerate()
             .map(|(i, t)| read_transform(t, &transforms_at.index(i)))
             .collect::<Result<Vec<_>>>()?;
-        (None, objects, world_at.join("collision_objects"), transforms)
+        if let Some(name) = get(top, "name") {
+            scene.set_name(string(name, &at.join("name"))?);
+        }
+        if let Some(state) = get(top, "robot_state") {
+            scene.robot_state = read_robot_state(state, &at.join("robot_state"))?;
+        }
+        // MoveIt lists its planning frame's transform to itself first: that frame is the
+        // file's.
+        let planning_frame = transforms
+            .iter()
+            .find(|(parent, child, _)| parent == child)
+            .map(|(parent, _, _)| parent.clone());
+        (
+            planning_frame,
+            objects,
+            world_at.join("collision_objects"),
+            transforms,
+        )
     } else {
         let top = mapping(doc, &at, &["frame_id", "objects"])?;
         let file_frame = match get(top, "frame_id") {
@@ -135,6 +152,52 @@ pub(super) fn read(
         scene.add_obstacle(&name, parts)?;
     }
     Ok(scene)
+}
+
+/// A `moveit_msgs/RobotState`'s `joint_state` as joint names and positions (its other fields
+/// are accepted and not read).
+fn read_robot_state(value: &Yaml, at: &At) -> Result<Vec<(String, f64)>> {
+    let fields = mapping(
+        value,
+        at,
+        &[
+            "joint_state",
+            "multi_dof_joint_state",
+            "attached_collision_objects",
+            "is_diff",
+        ],
+    )?;
+    let Some(joint_state) = get(fields, "joint_state") else {
+        return Ok(Vec::new());
+    };
+    let at = at.join("joint_state");
+    let joints = mapping(
+        joint_state,
+        &at,
+        &["header", "name", "position", "velocity", "effort"],
+    )?;
+    let names = optional_list(joints, "name", &at)?;
+    let positions = optional_list(joints, "position", &at)?;
+    if names.len() != positions.len() {
+        return Err(at.error(format!(
+            "has {} names but {} positions",
+            names.len(),
+            positions.len()
+        )));
+    }
+    let state = names
+        .iter()
+        .zip(positions)
+        .enumerate()
+        .map(|(i, (name, position))| {
+            let name = string(name, &at.join("name").index(i))?.to_string();
+            let position = as_number(position)
+                .ok_or_else(|| at.join("position").index(i).error("must be a finite number"))?;
+            Ok((name, position))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    super::state::check_robot_state(&state).map_err(|e| at.error(e))?;
+    Ok(state)
 }
 
 /// Every frame whose pose in the scene's frame is known: the scene's own, those given, and
@@ -330,7 +393,7 @@ const CONE_SIDES: usize = 32;
 
 /// A cone of MoveIt's `[height, radius]` (its box centred, the tip up +z) as the convex hull of
 /// its tip and a polygon around its base.
-fn cone(height: f64, radius: f64) -> Result<Shape> {
+pub(super) fn cone(height: f64, radius: f64) -> Result<Shape> {
     if !(height > 0.0 && radius > 0.0) {
         return Err(Error::invalid(
             "cone size",
@@ -391,6 +454,16 @@ fn inline_mesh(fields: &yaml_rust2::yaml::Hash, at: &At, name: &str) -> Result<(
     if triangles.is_empty() {
         return Err(at.error("the inline mesh has no triangles"));
     }
+    mesh_hull(vertices, triangles, name)
+}
+
+/// The convex hull of the vertices `triangles` use (each index below `vertices.len()`), and
+/// the mesh as given.
+pub(super) fn mesh_hull(
+    vertices: Vec<[f64; 3]>,
+    triangles: Vec<[u32; 3]>,
+    name: &str,
+) -> Result<(Shape, Given)> {
     let mut used: Vec<bool> = vec![false; vertices.len()];
     for t in &triangles {
         for &i in t {
@@ -495,31 +568,37 @@ fn read_pose(pose: &Yaml, at: &At) -> Result<Isometry3<f64>> {
     let rotation = match get(fields, "orientation") {
         Some(o) => {
             let oat = at.join("orientation");
-            let [qx, qy, qz, qw] = components(o, &oat, ["x", "y", "z", "w"])?;
-            let q = Quaternion::new(qw, qx, qy, qz);
-            let norm = q.norm();
-            if norm == 0.0 {
-                UnitQuaternion::identity()
-            } else if (norm - 1.0).abs() <= ROUND_TRIP_TOLERANCE {
-                // A unit quaternion as written (by `to_file`, or a pickle): normalising it again
-                // would move its last bits, and with them the answers of every solve.
-                UnitQuaternion::new_unchecked(q)
-            } else if (norm - 1.0).abs() <= QUATERNION_TOLERANCE {
-                UnitQuaternion::from_quaternion(q)
-            } else {
-                return Err(oat.error(format!(
-                    "[{}, {}, {}, {}] has norm {}, but a rotation quaternion has norm 1",
-                    Num(qx),
-                    Num(qy),
-                    Num(qz),
-                    Num(qw),
-                    Num(norm)
-                )));
-            }
+            rotation(components(o, &oat, ["x", "y", "z", "w"])?).map_err(|m| oat.error(m))?
         }
         None => UnitQuaternion::identity(),
     };
     Ok(Isometry3::from_parts(Translation3::new(x, y, z), rotation))
+}
+
+/// The rotation of a quaternion `[x, y, z, w]` as a scene file gives it: as written when its
+/// norm is within 4 ulps of 1, normalised within 1e-3, the identity for all zeros (as MoveIt
+/// reads it); otherwise the message of the error.
+pub(super) fn rotation([qx, qy, qz, qw]: [f64; 4]) -> std::result::Result<UnitQuaternion<f64>, String> {
+    let q = Quaternion::new(qw, qx, qy, qz);
+    let norm = q.norm();
+    if norm == 0.0 {
+        Ok(UnitQuaternion::identity())
+    } else if (norm - 1.0).abs() <= ROUND_TRIP_TOLERANCE {
+        // A unit quaternion as written (by `to_file`, or a pickle): normalising it again
+        // would move its last bits, and with them the answers of every solve.
+        Ok(UnitQuaternion::new_unchecked(q))
+    } else if (norm - 1.0).abs() <= QUATERNION_TOLERANCE {
+        Ok(UnitQuaternion::from_quaternion(q))
+    } else {
+        Err(format!(
+            "[{}, {}, {}, {}] has norm {}, but a rotation quaternion has norm 1",
+            Num(qx),
+            Num(qy),
+            Num(qz),
+            Num(qw),
+            Num(norm)
+        ))
+    }
 }
 
 /// A list of N numbers, or a mapping with the N named keys.

@@ -111,7 +111,7 @@ fn numbers_text(values: &[f64]) -> String {
 }
 
 /// A YAML double-quoted string.
-fn quote(text: &str) -> String {
+pub(super) fn quote(text: &str) -> String {
     let mut out = String::with_capacity(text.len() + 2);
     out.push('"');
     for c in text.chars() {
