@@ -181,6 +181,7 @@ impl Class {
             Error::JointNotFound { .. }
             | Error::InvalidJointPosition { .. }
             | Error::OffChainOverlap { .. }
+            | Error::GroupStateNotFound { .. }
             | Error::SceneFrame { .. } => Class::InputError,
             Error::Shape { .. }
             | Error::NonFinite { .. }

@@ -75,6 +75,24 @@ fn frame_poses(frames: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, nalge
         .collect()
 }
 
+/// A format's name as Python gives it, one of `valid`.
+fn scene_format(name: &str, valid: &[&str]) -> PyResult<basepose::SceneFormat> {
+    let format = match name {
+        "planning_scene" => basepose::SceneFormat::PlanningScene,
+        "scene" => basepose::SceneFormat::SceneText,
+        "basepose" => basepose::SceneFormat::Basepose,
+        _ => basepose::SceneFormat::Basepose,
+    };
+    if !valid.contains(&name) {
+        let valid: Vec<String> = valid.iter().map(|v| format!("{v:?}")).collect();
+        return Err(input_error(format!(
+            "format must be one of {}, got {name:?}",
+            valid.join(", ")
+        )));
+    }
+    Ok(format)
+}
+
 fn resolver(package_dirs: Option<&Bound<'_, PyAny>>) -> PyResult<UriResolver> {
     Ok(UriResolver::new().with_package_dirs(folders(package_dirs, "package_dirs")?))
 }
@@ -300,17 +318,95 @@ impl PyScene {
         })
     }
 
-    /// Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
+    /// A scene from the text of a MoveIt ``.scene`` file (the format of ``Scene.from_file``
+    /// for a ``.scene`` path).
+    ///
+    /// Raises:
+    ///     InputError: Text that does not follow the format (the message names the line and
+    ///         what it expected there), a plane, or a bad obstacle (named).
+    #[staticmethod]
+    fn from_scene_text(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let scene = py.detach(|| guarded(|| Scene::from_scene_str(text)))?;
+        Ok(PyScene {
+            inner: Arc::new(scene),
+        })
+    }
+
+    /// Writes the scene to ``path`` in ``format``: ``"planning_scene"`` (a
+    /// ``moveit_msgs/PlanningScene`` YAML, which MoveIt loads), ``"scene"`` (MoveIt's ``.scene``
+    /// text, which RViz's Motion Planning panel imports) or ``"basepose"`` (basepose's own YAML,
+    /// which keeps capsules, mesh files by path or ``package://`` URI, and the frame; mesh paths
+    /// relative to the file's folder when beneath it). By default the path's extension decides:
+    /// ``"scene"`` for ``.scene``, ``"planning_scene"`` otherwise. See ``Scene.from_file`` for
+    /// each format; every one reads back to the same obstacles, to the bit.
     ///
     /// Raises:
     ///     FileReadError: The file cannot be written.
-    fn to_file(&self, path: PathBuf) -> PyResult<()> {
-        guarded(|| self.inner.to_file(&path))
+    ///     InputError: An unknown ``format``, or a capsule in a MoveIt format (which has none;
+    ///         the message names the obstacle).
+    #[pyo3(signature = (path, *, format = None))]
+    fn to_file(&self, path: PathBuf, format: Option<&str>) -> PyResult<()> {
+        let format = match format {
+            None => basepose::SceneFormat::of_path(&path),
+            Some(name) => scene_format(name, &["planning_scene", "scene", "basepose"])?,
+        };
+        guarded(|| self.inner.to_file_as(&path, format))
     }
 
-    /// The scene as YAML text (mesh paths absolute, ``package://`` URIs as given).
-    fn to_yaml(&self) -> String {
-        self.inner.to_yaml_string()
+    /// The scene as YAML text: in basepose's own format (mesh paths absolute, ``package://``
+    /// URIs as given), or with ``format="planning_scene"`` as a ``moveit_msgs/PlanningScene``.
+    ///
+    /// Raises:
+    ///     InputError: An unknown ``format``, or a capsule in a PlanningScene.
+    #[pyo3(signature = (*, format = "basepose"))]
+    fn to_yaml(&self, format: &str) -> PyResult<String> {
+        match scene_format(format, &["basepose", "planning_scene"])? {
+            basepose::SceneFormat::PlanningScene => guarded(|| self.inner.to_planning_scene_string()),
+            _ => Ok(self.inner.to_yaml_string()),
+        }
+    }
+
+    /// The scene as the text of a MoveIt ``.scene`` file.
+    ///
+    /// Raises:
+    ///     InputError: A capsule (the format has none; the message names the obstacle).
+    fn to_scene_text(&self) -> PyResult<String> {
+        guarded(|| self.inner.to_scene_string())
+    }
+
+    /// The scene's name: a PlanningScene's ``name``, a ``.scene`` file's first line (``""``
+    /// unless a file or this property set one); written back by ``to_file``.
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    #[setter]
+    fn set_name(&mut self, name: &str) {
+        Arc::make_mut(&mut self.inner).set_name(name);
+    }
+
+    /// The robot's joint positions (rad or m) by name, as a PlanningScene's
+    /// ``robot_state.joint_state`` gave them (``{}`` for other files); written back by
+    /// ``to_file`` in the PlanningScene format. A MoveIt robot state lists every joint, those
+    /// of the chain too: pass the scene itself as ``Robot.from_urdf(..., joint_positions=scene)``
+    /// to place the joints off the chain by it.
+    ///
+    /// Raises:
+    ///     InputError: (setting) not a dict of joint names to finite numbers.
+    #[getter]
+    fn robot_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let dict = pyo3::types::PyDict::new(py);
+        for (name, value) in self.inner.robot_state() {
+            dict.set_item(name, value)?;
+        }
+        Ok(dict)
+    }
+
+    #[setter]
+    fn set_robot_state(&mut self, positions: &Bound<'_, PyAny>) -> PyResult<()> {
+        let positions = crate::load::joint_positions(Some(positions))?;
+        self.add(|scene| scene.set_robot_state(positions))
     }
 
     /// The obstacles' floor footprint between the heights of ``z_range`` as a costmap of
@@ -418,11 +514,24 @@ impl PyScene {
         names.try_iter().map(|i| i.into_any())
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String,), (String, Vec<(String, f64)>))> {
+        let scene = &slf.borrow().inner;
         Ok((
             slf.get_type().getattr("from_yaml")?,
-            (slf.borrow().inner.to_yaml_string(),),
+            (scene.to_yaml_string(),),
+            (scene.name().to_string(), scene.robot_state().to_vec()),
         ))
+    }
+
+    /// The pickle's state: the name and robot state, which basepose's own format does not hold.
+    fn __setstate__(&mut self, state: (String, Vec<(String, f64)>)) -> PyResult<()> {
+        let (name, positions) = state;
+        self.add(|scene| {
+            scene.set_name(&name);
+            scene.set_robot_state(positions)
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -6,11 +6,21 @@ use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::collision::{build_model, read_srdf_file, read_srdf_pairs, ModelInputs, SrdfPair};
+use crate::collision::{
+    build_model, group_state_positions, read_srdf_group_states, read_srdf_pairs, ModelInputs,
+};
 use crate::error::{Error, Result};
 use crate::geometry::{ConvexHull, UriResolver};
 use crate::robot::{Base, Robot};
 use crate::urdf::LimitSource;
+
+/// A position of joints off the chain, as given.
+#[derive(Clone, Debug)]
+enum JointSetting {
+    Joint(String, f64),
+    /// An SRDF `<group_state>` by name (or `group/name`).
+    GroupState(String),
+}
 
 /// Where a document comes from.
 #[derive(Clone, Debug)]
@@ -59,7 +69,8 @@ pub struct RobotBuilder {
     base_dir: Option<PathBuf>,
     ros_package_path: Option<Option<OsString>>,
     srdf: Option<Source>,
-    joint_positions: Vec<(String, f64)>,
+    joint_settings: Vec<JointSetting>,
+    robot_state: Vec<(String, f64)>,
     hulls: Vec<(String, Arc<ConvexHull>)>,
 }
 
@@ -75,7 +86,8 @@ impl RobotBuilder {
             base_dir: None,
             ros_package_path: None,
             srdf: None,
-            joint_positions: Vec::new(),
+            joint_settings: Vec::new(),
+            robot_state: Vec::new(),
             hulls: Vec::new(),
         }
     }
@@ -164,13 +176,60 @@ impl RobotBuilder {
     /// Puts the joint `name`, off the chain, at `value` (rad or m) instead of 0 clamped into its
     /// limits; its mimic joints follow.
     pub fn joint_position(mut self, name: &str, value: f64) -> Self {
-        self.joint_positions.push((name.to_string(), value));
+        self.joint_settings
+            .push(JointSetting::Joint(name.to_string(), value));
         self
     }
 
     /// [`RobotBuilder::joint_position`] for each pair.
     pub fn joint_positions<S: AsRef<str>>(mut self, positions: impl IntoIterator<Item = (S, f64)>) -> Self {
-        self.joint_positions
+        self.joint_settings.extend(
+            positions
+                .into_iter()
+                .map(|(n, v)| JointSetting::Joint(n.as_ref().to_string(), v)),
+        );
+        self
+    }
+
+    /// Puts the joints of the SRDF's `<group_state>` named `name` at its positions, as
+    /// [`RobotBuilder::joint_position`] does each (a gripper's `open`): `name` takes every
+    /// group state of that name (one per gripper), `group/name` that group's. Positions given
+    /// later, by either method, win over earlier ones.
+    ///
+    /// ```
+    /// use basepose::RobotBuilder;
+    ///
+    /// let urdf = r#"<robot name="r">
+    ///   <link name="base"/><link name="hand"/>
+    ///   <link name="finger"><collision><geometry><box size="0.02 0.02 0.1"/></geometry></collision></link>
+    ///   <joint name="arm" type="revolute"><parent link="base"/><child link="hand"/>
+    ///     <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    ///   <joint name="finger_joint" type="prismatic"><parent link="hand"/><child link="finger"/>
+    ///     <axis xyz="1 0 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/></joint>
+    /// </robot>"#;
+    /// let srdf = r#"<robot name="r">
+    ///   <group_state name="open" group="gripper"><joint name="finger_joint" value="0.04"/></group_state>
+    /// </robot>"#;
+    /// let robot = RobotBuilder::from_str(urdf, "hand").srdf_text(srdf, "r.srdf").group_state("open").build()?;
+    /// assert!(robot.warnings().is_empty());
+    /// let err = RobotBuilder::from_str(urdf, "hand").srdf_text(srdf, "r.srdf").group_state("opne").build().unwrap_err();
+    /// assert!(err.to_string().contains("gripper/open"), "{err}");
+    /// # Ok::<(), basepose::Error>(())
+    /// ```
+    pub fn group_state(mut self, name: &str) -> Self {
+        self.joint_settings
+            .push(JointSetting::GroupState(name.to_string()));
+        self
+    }
+
+    /// Takes the off-chain joint positions of a MoveIt robot state (a PlanningScene's
+    /// `robot_state.joint_state`, [`crate::Scene::robot_state`]), before those given with
+    /// [`RobotBuilder::joint_position`] and [`RobotBuilder::group_state`]. Such a state lists
+    /// every joint: those on the chain (whose positions are the configuration `q`), fixed,
+    /// multi-DOF and mimic joints are passed over; a name the URDF lacks or a position outside
+    /// a joint's limits is an error, as there.
+    pub fn robot_state<S: AsRef<str>>(mut self, positions: impl IntoIterator<Item = (S, f64)>) -> Self {
+        self.robot_state
             .extend(positions.into_iter().map(|(n, v)| (n.as_ref().to_string(), v)));
         self
     }
@@ -194,7 +253,8 @@ impl RobotBuilder {
     /// URI and every place tried); [`Error::SrdfParse`] for a malformed SRDF and
     /// [`Error::SrdfMismatch`] for one that names none of the URDF's links;
     /// [`Error::JointNotFound`], [`Error::InvalidJointPosition`] and [`Error::OffChainMimic`] for
-    /// joints off the chain that cannot be placed.
+    /// joints off the chain that cannot be placed; [`Error::GroupStateNotFound`] for a group
+    /// state the SRDF lacks.
     pub fn build(&self) -> Result<Robot> {
         let (text, origin, folder) = match &self.source {
             Source::Text { text, origin } => (text.clone(), origin.clone(), None),
@@ -204,17 +264,23 @@ impl RobotBuilder {
                 path.parent().map(Path::to_path_buf),
             ),
         };
-        let read_links = self.collision || !self.joint_positions.is_empty();
+        let positioned = !self.joint_settings.is_empty() || !self.robot_state.is_empty();
+        let read_links = self.collision || positioned;
         let (chain, links) = crate::urdf::read(&text, &origin, &self.tip, self.limits, read_links)?;
         let mut robot = Robot::from_chain(chain, self.base)?;
-        if !self.collision {
-            if let Some((joint, value)) = self.joint_positions.first() {
-                return Err(Error::InvalidJointPosition {
-                    joint: joint.clone(),
-                    value: *value,
-                    message: "the robot is built without its collision model, which is what places the links off the chain".to_string(),
-                });
-            }
+        if !self.collision && positioned {
+            let (joint, value) = match (self.robot_state.first(), self.joint_settings.first()) {
+                (Some((joint, value)), _) | (None, Some(JointSetting::Joint(joint, value))) => {
+                    (joint.clone(), *value)
+                }
+                (None, Some(JointSetting::GroupState(name))) => (format!("of group_state {name:?}"), 0.0),
+                (None, None) => (String::new(), 0.0),
+            };
+            return Err(Error::InvalidJointPosition {
+                joint,
+                value,
+                message: "the robot is built without its collision model, which is what places the links off the chain".to_string(),
+            });
         }
         if let (true, Some(links)) = (self.collision, links) {
             let mut resolver = UriResolver::new().with_package_dirs(self.package_dirs.iter());
@@ -224,7 +290,12 @@ impl RobotBuilder {
             if let Some(dir) = self.base_dir.clone().or(folder) {
                 resolver = resolver.with_base_dir(dir);
             }
-            let srdf = self.srdf_pairs()?;
+            let srdf_text = self.read_srdf()?;
+            let srdf = match &srdf_text {
+                Some((text, origin)) => Some((read_srdf_pairs(text, origin)?, origin.clone())),
+                None => None,
+            };
+            let joint_positions = self.resolve_joint_settings(srdf_text.as_ref())?;
             if let Some((pairs, origin)) = &srdf {
                 let known = |name: &String| links.link_index(name).is_some();
                 if !pairs.is_empty() && !pairs.iter().any(|p| known(&p.a) || known(&p.b)) {
@@ -240,7 +311,8 @@ impl RobotBuilder {
             let inputs = ModelInputs {
                 resolver: &resolver,
                 hulls: &self.hulls,
-                joint_positions: &self.joint_positions,
+                joint_positions: &joint_positions,
+                robot_state: &self.robot_state,
                 srdf: srdf.as_deref(),
             };
             robot.collision = build_model(&robot, links, &inputs)?.map(Arc::new);
@@ -248,16 +320,41 @@ impl RobotBuilder {
         Ok(robot)
     }
 
-    /// The SRDF's pairs and where it came from.
-    fn srdf_pairs(&self) -> Result<Option<(Vec<SrdfPair>, String)>> {
+    /// The SRDF's text and where it came from.
+    fn read_srdf(&self) -> Result<Option<(String, String)>> {
         match &self.srdf {
             None => Ok(None),
-            Some(Source::Text { text, origin }) => {
-                read_srdf_pairs(text, origin).map(|pairs| Some((pairs, origin.clone())))
-            }
+            Some(Source::Text { text, origin }) => Ok(Some((text.clone(), origin.clone()))),
             Some(Source::File(path)) => {
-                read_srdf_file(path).map(|pairs| Some((pairs, path.display().to_string())))
+                let text = crate::file::read_text(path, crate::file::MAX_XML_BYTES)?;
+                Ok(Some((text, path.display().to_string())))
             }
         }
+    }
+
+    /// The joint positions given, in order, group states replaced by their joints' positions.
+    fn resolve_joint_settings(&self, srdf: Option<&(String, String)>) -> Result<Vec<(String, f64)>> {
+        let mut states = None;
+        let mut positions = Vec::new();
+        for setting in &self.joint_settings {
+            match setting {
+                JointSetting::Joint(name, value) => positions.push((name.clone(), *value)),
+                JointSetting::GroupState(name) => {
+                    let Some((text, origin)) = srdf else {
+                        return Err(Error::GroupStateNotFound {
+                            name: name.clone(),
+                            origin: String::new(),
+                            known: Vec::new(),
+                        });
+                    };
+                    if states.is_none() {
+                        states = Some(read_srdf_group_states(text, origin)?);
+                    }
+                    let states = states.as_deref().unwrap_or_default();
+                    positions.extend(group_state_positions(states, name, origin)?);
+                }
+            }
+        }
+        Ok(positions)
     }
 }

@@ -681,6 +681,18 @@ pub enum Error {
         message: String,
     },
 
+    /// A `<group_state>` name given as joint positions that the SRDF does not have (or no SRDF
+    /// was given).
+    #[error("no SRDF group_state named {name:?} ({}); give its name or group/name", if .origin.is_empty() { "no SRDF was given: pass srdf=".to_string() } else if .known.is_empty() { format!("the SRDF {} has none", .origin) } else { format!("the SRDF {} has {}", .origin, .known.join(", ")) })]
+    GroupStateNotFound {
+        /// The name asked for.
+        name: String,
+        /// The SRDF's origin (a path, or `<string>`); empty when no SRDF was given.
+        origin: String,
+        /// The SRDF's group states, as `group/name`.
+        known: Vec<String>,
+    },
+
     /// A scene written in a file format that has no way to hold one of its obstacles' shapes
     /// (a capsule in a MoveIt file: neither `shape_msgs/SolidPrimitive` nor the `.scene` text
     /// format has one).

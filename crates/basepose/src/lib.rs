@@ -153,8 +153,9 @@ pub use builder::RobotBuilder;
 pub use check::wrap_angle;
 pub use choice::{BestOf, Candidate, Choice, Outcome, Rank};
 pub use collision::{
-    read_srdf_file, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery, DisabledPair,
-    DisabledReason, LinkShape, Margins, PairContact, Partner, SampledPairs, SrdfPair, MAX_COLLISION_SAMPLES,
+    read_srdf_file, read_srdf_group_states, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery,
+    DisabledPair, DisabledReason, LinkShape, Margins, PairContact, Partner, SampledPairs, SrdfGroupState,
+    SrdfPair, MAX_COLLISION_SAMPLES,
 };
 pub use costmap::{
     CellState, Costmap, MapMode, COST_DECAY, MAX_CELLS, MAX_ORIGIN, MAX_RESOLUTION, OCCUPIED_THRESHOLD,

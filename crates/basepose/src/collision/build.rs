@@ -26,6 +26,10 @@ pub(crate) struct ModelInputs<'a> {
     /// Hulls to take instead of reading their mesh files, by URI (and the hull's scale).
     pub(crate) hulls: &'a [(String, Arc<ConvexHull>)],
     pub(crate) joint_positions: &'a [(String, f64)],
+    /// A MoveIt robot state's positions, applied before `joint_positions`: entries for joints
+    /// on the chain, fixed, multi-DOF or mimic joints are passed over (such a state lists
+    /// every joint).
+    pub(crate) robot_state: &'a [(String, f64)],
     pub(crate) srdf: Option<&'a [SrdfPair]>,
 }
 
@@ -49,7 +53,7 @@ pub(crate) fn build_model(
         .enumerate()
         .map(|(i, j)| (j.name.as_str(), i))
         .collect();
-    let values = joint_values(robot, &urdf, &chain, inputs.joint_positions)?;
+    let values = joint_values(robot, &urdf, &chain, inputs.robot_state, inputs.joint_positions)?;
     let order = topological_order(&urdf);
     let placed = placements(robot, &urdf, &order, &values)?;
     let group = rigid_groups(&urdf);
@@ -140,8 +144,9 @@ pub(crate) fn build_model(
     };
     let mut narrow = Narrow::default();
     model.split_pairs(robot, &mut narrow)?;
-    if !inputs.joint_positions.is_empty() && !model.overlapping.is_empty() {
-        let defaults = joint_values(robot, &model.tree.urdf, &chain, &[])?;
+    let given = || inputs.robot_state.iter().chain(inputs.joint_positions);
+    if given().next().is_some() && !model.overlapping.is_empty() {
+        let defaults = joint_values(robot, &model.tree.urdf, &chain, &[], &[])?;
         let at_defaults = placements(robot, &model.tree.urdf, &model.tree.order, &defaults)?;
         for &(a, b, depth) in &model.overlapping {
             if !overlap_at(&model, &urdf_of, &at_defaults, [a, b], &mut narrow)? {
@@ -149,9 +154,7 @@ pub(crate) fn build_model(
                     a: model.links[a as usize].name.clone(),
                     b: model.links[b as usize].name.clone(),
                     depth,
-                    joints: inputs
-                        .joint_positions
-                        .iter()
+                    joints: given()
                         .map(|(name, _)| name.as_str())
                         .collect::<Vec<_>>()
                         .join(", "),
@@ -425,6 +428,7 @@ fn joint_values(
     robot: &Robot,
     urdf: &UrdfLinks,
     chain: &HashMap<&str, usize>,
+    robot_state: &[(String, f64)],
     given: &[(String, f64)],
 ) -> Result<Vec<f64>> {
     let index: HashMap<&str, usize> = urdf
@@ -434,7 +438,11 @@ fn joint_values(
         .map(|(i, j)| (j.name.as_str(), i))
         .collect();
     let mut values: Vec<f64> = urdf.joints.iter().map(default_value).collect();
-    for (name, value) in given {
+    let entries = robot_state
+        .iter()
+        .map(|e| (e, true))
+        .chain(given.iter().map(|e| (e, false)));
+    for ((name, value), from_state) in entries {
         let Some(&j) = index.get(name.as_str()) else {
             return Err(Error::JointNotFound {
                 joint: name.clone(),
@@ -447,6 +455,15 @@ fn joint_values(
             value: *value,
             message,
         };
+        let passed_over = chain.contains_key(name.as_str())
+            || joint.mimic.is_some()
+            || matches!(
+                joint.kind,
+                TreeJointKind::Multi(_) | TreeJointKind::Chainable(JointKind::Fixed)
+            );
+        if from_state && passed_over {
+            continue;
+        }
         if chain.contains_key(name.as_str()) {
             return Err(bad(format!(
                 "it is on the chain from {:?} to {:?}, so its position is part of q",

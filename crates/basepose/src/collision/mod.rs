@@ -25,6 +25,7 @@ mod build;
 mod contact;
 mod epa;
 mod gradient;
+mod group_state;
 mod joint;
 mod model;
 mod narrow;
@@ -37,6 +38,8 @@ mod srdf;
 
 pub(crate) use build::{build_model, ModelInputs};
 pub use contact::{Margins, PairContact, Partner};
+pub(crate) use group_state::group_state_positions;
+pub use group_state::{read_srdf_group_states, SrdfGroupState};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
 pub(crate) use narrow::{Narrow, Start};
 pub use query::CollisionQuery;
