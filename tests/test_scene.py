@@ -59,7 +59,9 @@ def test_obstacles_can_be_inspected(scene: basepose.Scene) -> None:
 
 def test_files_and_pickles_round_trip(scene: basepose.Scene, tmp_path: Path) -> None:
     path = tmp_path / "scene.yaml"
-    scene.to_file(path)
+    scene.to_file(path, format="basepose")  # the capsule has no MoveIt shape
+    with pytest.raises(basepose.InputError, match='obstacle "post" has a capsule'):
+        scene.to_file(tmp_path / "moveit.yaml")
     for back in (
         basepose.Scene.from_file(path),
         pickle.loads(pickle.dumps(scene)),

@@ -127,7 +127,7 @@ class Robot:
         *,
         package_dirs: Sequence[_Path] | None = (),
         srdf: _Path | None = None,
-        joint_positions: dict[str, float] | None = None,
+        joint_positions: Mapping[str, float] | str | Scene | Sequence[Mapping[str, float] | str | Scene] | None = None,
         collision: bool = True,
     ) -> Robot:
         """Loads the chain from the URDF's root link to ``tip``, and the collision model of every
@@ -690,14 +690,27 @@ class Scene:
             FileReadError: A mesh is missing or unreadable.
             InputError: As ``Scene.from_file``.
         """
-    def to_file(self, path: _Path) -> None:
-        """Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
-
-        Raises:
-            FileReadError: The file cannot be written.
-        """
-    def to_yaml(self) -> str:
-        """The scene as YAML text (mesh paths absolute, ``package://`` URIs as given)."""
+    @staticmethod
+    def from_scene_text(text: str) -> Scene:
+        """..."""
+    def to_file(
+        self, path: _Path, *, format: Literal["planning_scene", "scene", "basepose"] | None = None
+    ) -> None:
+        """..."""
+    def to_yaml(self, *, format: Literal["basepose", "planning_scene"] = "basepose") -> str:
+        """..."""
+    def to_scene_text(self) -> str:
+        """..."""
+    @property
+    def name(self) -> str:
+        """..."""
+    @name.setter
+    def name(self, name: str) -> None: ...
+    @property
+    def robot_state(self) -> dict[str, float]:
+        """..."""
+    @robot_state.setter
+    def robot_state(self, positions: Mapping[str, float]) -> None: ...
     def to_costmap(
         self,
         resolution: float,
@@ -731,6 +744,7 @@ class Scene:
     def __len__(self) -> int: ...
     def __iter__(self) -> Iterator[str]: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
+    def __setstate__(self, state: tuple[str, list[tuple[str, float]]], /) -> None: ...
 
 @final
 class SolverOptions:

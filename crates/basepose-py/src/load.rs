@@ -28,7 +28,7 @@ pub struct LoadState {
     pub package_dirs: Vec<PathBuf>,
     /// The SRDF's text and origin.
     pub srdf: Option<(String, String)>,
-    pub joint_positions: Vec<(String, f64)>,
+    pub joint_positions: JointPositions,
     /// Pairs disabled with `with_disabled_collisions`, in order.
     pub disabled: Vec<(String, String)>,
     /// The meshes' hulls by URI, taken instead of the files (a robot rebuilt from a pickle has
@@ -51,10 +51,21 @@ impl LoadState {
                     .limits(limits)
                     .collision(self.collision)
                     .package_dirs(self.package_dirs.iter())
-                    .joint_positions(self.joint_positions.iter().map(|(n, v)| (n.as_str(), *v)))
+                    .robot_state(
+                        self.joint_positions
+                            .robot_state
+                            .iter()
+                            .map(|(n, v)| (n.as_str(), *v)),
+                    )
                     .mesh_hulls(self.hulls.iter().cloned());
                 if let Some(dir) = &self.base_dir {
                     builder = builder.base_dir(dir);
+                }
+                for (name, value) in &self.joint_positions.settings {
+                    builder = match value {
+                        Some(value) => builder.joint_position(name, *value),
+                        None => builder.group_state(name),
+                    };
                 }
                 if let Some((text, origin)) = &self.srdf {
                     builder = builder.srdf_text(text, origin);
@@ -94,7 +105,12 @@ impl LoadState {
             self.collision.into_pyobject(py)?.to_owned().into_any(),
             dirs.into_pyobject(py)?.into_any(),
             self.srdf.clone().into_pyobject(py)?.into_any(),
-            self.joint_positions.clone().into_pyobject(py)?.into_any(),
+            (
+                self.joint_positions.settings.clone(),
+                self.joint_positions.robot_state.clone(),
+            )
+                .into_pyobject(py)?
+                .into_any(),
             self.disabled.clone().into_pyobject(py)?.into_any(),
             hulls_to_py(py, robot)?.into_any(),
         ];
@@ -105,7 +121,20 @@ impl LoadState {
     pub fn from_py(state: &Bound<'_, PyTuple>) -> PyResult<Self> {
         let bad = |e: PyErr| input_error(format!("not a pickled basepose.Robot state: {e}"));
         #[allow(clippy::type_complexity)]
-        let (urdf, origin, base_dir, tip, base, soft_limits, collision, dirs, srdf, joints, disabled, hulls): (
+        let (
+            urdf,
+            origin,
+            base_dir,
+            tip,
+            base,
+            soft_limits,
+            collision,
+            dirs,
+            srdf,
+            (settings, robot_state),
+            disabled,
+            hulls,
+        ): (
             String,
             String,
             Option<String>,
@@ -115,7 +144,7 @@ impl LoadState {
             bool,
             Vec<String>,
             Option<(String, String)>,
-            Vec<(String, f64)>,
+            (Vec<(String, Option<f64>)>, Vec<(String, f64)>),
             Vec<(String, String)>,
             Vec<PickledHull>,
         ) = state.extract().map_err(bad)?;
@@ -137,7 +166,10 @@ impl LoadState {
             collision,
             package_dirs: dirs.into_iter().map(PathBuf::from).collect(),
             srdf,
-            joint_positions: joints,
+            joint_positions: JointPositions {
+                settings,
+                robot_state,
+            },
             disabled,
             hulls,
         })
@@ -270,34 +302,80 @@ pub fn folders(value: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Vec<Pat
         .collect()
 }
 
+/// `joint_positions=` as the loader takes it: positions by name and SRDF group states in the
+/// order given (a position `None` names a group state), over a MoveIt robot state.
+#[derive(Clone, Debug, Default)]
+pub struct JointPositions {
+    pub settings: Vec<(String, Option<f64>)>,
+    pub robot_state: Vec<(String, f64)>,
+}
+
+/// `joint_positions=`: None, a dict of joint names to positions, the name of an SRDF
+/// `<group_state>`, a `Scene` (its robot state), or a list or tuple of those.
+pub fn joint_settings(value: Option<&Bound<'_, PyAny>>) -> PyResult<JointPositions> {
+    let mut out = JointPositions::default();
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(out);
+    };
+    let items: Vec<Bound<'_, PyAny>> =
+        if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+            value.try_iter()?.collect::<PyResult<_>>()?
+        } else {
+            vec![value.clone()]
+        };
+    for item in &items {
+        if let Ok(name) = item.cast::<PyString>() {
+            out.settings.push((name.to_str()?.to_string(), None));
+        } else if let Ok(scene) = item.cast::<crate::scene::PyScene>() {
+            out.robot_state
+                .extend(scene.borrow().inner.robot_state().iter().cloned());
+        } else if item.is_instance_of::<PyDict>() {
+            out.settings.extend(
+                joint_positions(Some(item))?
+                    .into_iter()
+                    .map(|(n, v)| (n, Some(v))),
+            );
+        } else {
+            return Err(input_error(format!(
+                "joint_positions must be a dict of joint names to positions, the name of an SRDF group_state, a Scene (its robot state), or a list of those, got {}",
+                repr(item)
+            )));
+        }
+    }
+    Ok(out)
+}
+
 /// Joint positions given as a mapping from names to numbers (None for none).
 pub fn joint_positions(value: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, f64)>> {
+    positions_named(value, "joint_positions")
+}
+
+/// Positions given as a mapping from names to numbers (None for none); `what` names the
+/// argument in errors.
+pub fn positions_named(value: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Vec<(String, f64)>> {
     let Some(value) = value.filter(|v| !v.is_none()) else {
         return Ok(Vec::new());
     };
     let mapping = value.cast::<PyDict>().map_err(|_| {
         input_error(format!(
-            "joint_positions must be a dict of joint names to positions, got {}",
+            "{what} must be a dict of joint names to positions, got {}",
             repr(value)
         ))
     })?;
     mapping
         .iter()
         .map(|(name, position)| {
-            let name: String = name.extract().map_err(|_| {
-                input_error(format!(
-                    "joint_positions keys must be joint names, got {}",
-                    repr(&name)
-                ))
-            })?;
+            let name: String = name
+                .extract()
+                .map_err(|_| input_error(format!("{what} keys must be joint names, got {}", repr(&name))))?;
             if position.is_instance_of::<pyo3::types::PyBool>() {
                 return Err(input_error(format!(
-                    "joint_positions[{name:?}] must be a number, got {position}"
+                    "{what}[{name:?}] must be a number, got {position}"
                 )));
             }
             let value: f64 = position.extract().map_err(|_| {
                 input_error(format!(
-                    "joint_positions[{name:?}] must be a number, got {}",
+                    "{what}[{name:?}] must be a number, got {}",
                     repr(&position)
                 ))
             })?;

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{choice, count, dmatrix_to_py, matrix4_to_py, repr, vector, vector_to_py};
 use crate::errors::{guarded, input_error, Class};
-use crate::load::{folders, joint_positions, link_pairs, xml_text, LoadState};
+use crate::load::{folders, joint_settings, link_pairs, xml_text, LoadState};
 use crate::scene::PyScene;
 use crate::shapes::{PyContact, PyPosedShape, PySampledPairs};
 
@@ -188,7 +188,7 @@ impl PyRobot {
             collision,
             package_dirs: folders(package_dirs, "package_dirs")?,
             srdf,
-            joint_positions: self::joint_positions(joint_positions)?,
+            joint_positions: joint_settings(joint_positions)?,
             disabled: Vec::new(),
             hulls: Vec::new(),
         };

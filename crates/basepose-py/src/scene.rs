@@ -405,7 +405,7 @@ impl PyScene {
 
     #[setter]
     fn set_robot_state(&mut self, positions: &Bound<'_, PyAny>) -> PyResult<()> {
-        let positions = crate::load::joint_positions(Some(positions))?;
+        let positions = crate::load::positions_named(Some(positions), "robot_state")?;
         self.add(|scene| scene.set_robot_state(positions))
     }
 
