@@ -104,6 +104,8 @@ class BaseposeWarning(UserWarning):
 _ShapeKind = Literal["box", "cylinder", "sphere", "capsule", "mesh"]
 _DisabledReason = Literal["rigid", "adjacent", "srdf", "user", "overlapping"]
 _Path = str | PathLike[str]
+#: ``joint_positions=``: positions by name, SRDF group state names, Scenes (their robot states).
+_JointPositions = Mapping[str, float] | str | "Scene" | Sequence[Mapping[str, float] | str | "Scene"]
 
 @final
 class Robot:
@@ -127,7 +129,7 @@ class Robot:
         *,
         package_dirs: Sequence[_Path] | None = (),
         srdf: _Path | None = None,
-        joint_positions: Mapping[str, float] | str | Scene | Sequence[Mapping[str, float] | str | Scene] | None = None,
+        joint_positions: _JointPositions | None = None,
         collision: bool = True,
     ) -> Robot:
         """Loads the chain from the URDF's root link to ``tip``, and the collision model of every
@@ -692,23 +694,60 @@ class Scene:
         """
     @staticmethod
     def from_scene_text(text: str) -> Scene:
-        """..."""
+        """A scene from the text of a MoveIt ``.scene`` file (the format of ``Scene.from_file``
+        for a ``.scene`` path).
+
+        Raises:
+            InputError: Text that does not follow the format (the message names the line and
+                what it expected there), a plane, or a bad obstacle (named).
+        """
     def to_file(
         self, path: _Path, *, format: Literal["planning_scene", "scene", "basepose"] | None = None
     ) -> None:
-        """..."""
+        """Writes the scene to ``path`` in ``format``: ``"planning_scene"`` (a
+        ``moveit_msgs/PlanningScene`` YAML, which MoveIt loads), ``"scene"`` (MoveIt's ``.scene``
+        text, which RViz's Motion Planning panel imports) or ``"basepose"`` (basepose's own YAML,
+        which keeps capsules, mesh files by path or ``package://`` URI, and the frame; mesh paths
+        relative to the file's folder when beneath it). By default the path's extension decides:
+        ``"scene"`` for ``.scene``, ``"planning_scene"`` otherwise. See ``Scene.from_file`` for
+        each format; every one reads back to the same obstacles, to the bit.
+
+        Raises:
+            FileReadError: The file cannot be written.
+            InputError: An unknown ``format``, or a capsule in a MoveIt format (which has none;
+                the message names the obstacle).
+        """
     def to_yaml(self, *, format: Literal["basepose", "planning_scene"] = "basepose") -> str:
-        """..."""
+        """The scene as YAML text: in basepose's own format (mesh paths absolute, ``package://``
+        URIs as given), or with ``format="planning_scene"`` as a ``moveit_msgs/PlanningScene``.
+
+        Raises:
+            InputError: An unknown ``format``, or a capsule in a PlanningScene.
+        """
     def to_scene_text(self) -> str:
-        """..."""
+        """The scene as the text of a MoveIt ``.scene`` file.
+
+        Raises:
+            InputError: A capsule (the format has none; the message names the obstacle).
+        """
     @property
     def name(self) -> str:
-        """..."""
+        """The scene's name: a PlanningScene's ``name``, a ``.scene`` file's first line (``""``
+        unless a file or this property set one); written back by ``to_file``.
+        """
     @name.setter
     def name(self, name: str) -> None: ...
     @property
     def robot_state(self) -> dict[str, float]:
-        """..."""
+        """The robot's joint positions (rad or m) by name, as a PlanningScene's
+        ``robot_state.joint_state`` gave them (``{}`` for other files); written back by
+        ``to_file`` in the PlanningScene format. A MoveIt robot state lists every joint, those
+        of the chain too: pass the scene itself as ``Robot.from_urdf(..., joint_positions=scene)``
+        to place the joints off the chain by it.
+
+        Raises:
+            InputError: (setting) not a dict of joint names to finite numbers.
+        """
     @robot_state.setter
     def robot_state(self, positions: Mapping[str, float]) -> None: ...
     def to_costmap(

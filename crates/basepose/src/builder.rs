@@ -269,13 +269,14 @@ impl RobotBuilder {
         let (chain, links) = crate::urdf::read(&text, &origin, &self.tip, self.limits, read_links)?;
         let mut robot = Robot::from_chain(chain, self.base)?;
         if !self.collision && positioned {
-            let (joint, value) = match (self.robot_state.first(), self.joint_settings.first()) {
-                (Some((joint, value)), _) | (None, Some(JointSetting::Joint(joint, value))) => {
-                    (joint.clone(), *value)
-                }
-                (None, Some(JointSetting::GroupState(name))) => (format!("of group_state {name:?}"), 0.0),
-                (None, None) => (String::new(), 0.0),
-            };
+            // A group state's joints, or the error saying why it has none.
+            let given = self.resolve_joint_settings(self.read_srdf()?.as_ref())?;
+            let (joint, value) = self
+                .robot_state
+                .first()
+                .or(given.first())
+                .cloned()
+                .unwrap_or_default();
             return Err(Error::InvalidJointPosition {
                 joint,
                 value,
