@@ -69,6 +69,10 @@ def robots_dir(shared_dir: Path) -> Path:
     return shared_dir / "robots"
 
 
+#: The published PR2's finger joints at 0 (closed), as its default positions have them.
+PR2_GRIPPERS_CLOSED = {"l_gripper_l_finger_joint": 0.0, "r_gripper_l_finger_joint": 0.0}
+
+
 @pytest.fixture(scope="session")
 def published(robots_dir: Path) -> Callable[..., basepose.Robot]:
     """Loads a published robot of ``robots_dir`` with its meshes from ``packages/`` (Stretch, whose
@@ -79,6 +83,10 @@ def published(robots_dir: Path) -> Callable[..., basepose.Robot]:
             options.setdefault("collision", False)
         else:
             options.setdefault("package_dirs", [robots_dir / "packages"])
+        if file == "pr2.urdf" and options.get("collision", True):
+            # The grippers closed, as the reference models have them, and said so: left at their
+            # default, loading warns that the gripper at the tip is closed.
+            options.setdefault("joint_positions", PR2_GRIPPERS_CLOSED)
         return basepose.Robot.from_urdf(robots_dir / file, tip, **options)
 
     return load

@@ -218,7 +218,13 @@ def test_solve_command_inflates_the_map_by_the_footprint_asked_for(capsys, robot
     yaml = str(basepose.shipped_map("room"))
     target = ["1.55", "0.1", "0.8", "0", "0", "0", "1"]
     solve = ["solve", "--tip", "l_gripper_tool_frame", "--target", *target, "--map", yaml, "--json"]
-    packages = ["--package-dir", str(robots_dir / "packages")]
+    # The published PR2's gripper closed, as its default positions have it, and said so.
+    packages = [
+        "--package-dir",
+        str(robots_dir / "packages"),
+        "--joint-position",
+        "l_gripper_l_finger_joint=0",
+    ]
     cases = [
         (["--urdf", str(robots_dir / "pr2.urdf"), *packages], 0.4299 + 0.05),  # base_L.stl's hull
         (["--urdf", str(robots_dir / "pr2.urdf"), *packages, "--margin", "0.1"], 0.4299 + 0.1),

@@ -340,3 +340,71 @@ def test_a_planning_scene_robot_state_places_the_joints_off_the_chain(
         bad = basepose.Scene()
         bad.robot_state = {"elbow": 0.0}
         load_pr2(pr2_files, joint_positions=[bad, OPEN])
+
+
+def gripper_warnings(record: list[warnings.WarningMessage]) -> list[str]:
+    return [str(w.message) for w in record if "gripper at the tip is closed" in str(w.message)]
+
+
+def test_a_closed_gripper_at_the_tip_is_warned_of_once(pr2_files: tuple[Path, Path, list[Path]]) -> None:
+    urdf, _, packages = pr2_files
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        robot = basepose.Robot.from_urdf(urdf, "r_gripper_tool_frame", package_dirs=packages)
+    (warning,) = gripper_warnings(record)
+    assert (
+        "r_gripper_l_finger_joint" in warning
+        and "joint_positions" in warning
+        and '"open" group_state' in warning
+    )
+    assert "r_gripper_joint" not in warning  # it moves no collision geometry
+    assert "r_gripper_r_finger_joint" not in warning  # a mimic, which follows
+    assert warning in robot.warnings
+    # Given (closed or open), or far from the tip, the fingers are not warned of.
+    for tip, positions in [
+        ("r_gripper_tool_frame", {"r_gripper_l_finger_joint": 0.0}),
+        ("r_gripper_tool_frame", OPEN),
+        ("r_wrist_flex_link", None),  # the gripper is beyond the wrist's roll and more
+    ]:
+        with warnings.catch_warnings(record=True) as record:
+            warnings.simplefilter("always")
+            basepose.Robot.from_urdf(urdf, tip, package_dirs=packages, joint_positions=positions)
+        assert gripper_warnings(record) == [], tip
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        basepose.Robot.from_urdf(urdf, "r_wrist_roll_link", package_dirs=packages)
+    assert len(gripper_warnings(record)) == 1  # the wrist's last link holds the gripper
+
+
+def test_the_command_line_takes_joint_positions(
+    pr2_files: tuple[Path, Path, list[Path]], capsys: pytest.CaptureFixture[str]
+) -> None:
+    from basepose import cli
+
+    urdf, srdf, packages = pr2_files
+    solve = [
+        "solve",
+        "--urdf",
+        str(urdf),
+        "--tip",
+        "r_gripper_tool_frame",
+        "--target",
+        "1.0",
+        "0",
+        "0.8",
+        "0",
+        "0",
+        "0",
+        "1",
+    ]
+    solve += ["--package-dir", str(packages[0]), "--srdf", str(srdf), "--json"]
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "the SRDF disables", basepose.BaseposeWarning)
+        assert cli.main(
+            [*solve, "--joint-position", "tuck_left_arm", "--joint-position", "r_gripper_l_finger_joint=0.5"]
+        ) in (0, 1)
+        capsys.readouterr()
+        assert cli.main([*solve, "--joint-position", "r_gripper_l_finger_joint=wide"]) == 2
+        assert "'wide' is not a number" in capsys.readouterr().err
+        assert cli.main([*solve, "--joint-position", "opne"]) == 2
+        assert "left_arm/tuck_left_arm" in capsys.readouterr().err

@@ -145,7 +145,8 @@ class Robot:
 
         What loading finds questionable (no base footprint, pairs of links that overlap on one
         body whatever the chain does and so are not checked, SRDF pairs naming links the URDF
-        lacks) is a ``BaseposeWarning`` and in ``Robot.warnings``. ``joint_positions`` that put two
+        lacks, a gripper at the tip left closed) is a ``BaseposeWarning`` and in
+        ``Robot.warnings``. ``joint_positions`` that put two
         links of one body into each other where the default positions do not are an
         ``InputError``, and an SRDF naming none of the URDF's links (another robot's) a
         ``UrdfError``.
@@ -164,8 +165,15 @@ class Robot:
                 relative paths are taken from the URDF's folder.
             srdf: A MoveIt SRDF (path or XML text) whose ``<disable_collisions>`` pairs are not
                 checked; pairs naming links the URDF lacks are ignored (``ignored_srdf_pairs``).
-            joint_positions: Positions (rad or m) of joints off the chain, by name; the others
-                stay at 0 clamped into their limits, mimic joints follow their masters.
+            joint_positions: Positions (rad or m) of joints off the chain: a dict by name; the
+                name of an SRDF ``<group_state>`` (``"open"``: every group state of that name, one
+                per gripper; ``"right_gripper/open"``: that group's), whose joints take its
+                positions; a ``Scene``, whose ``robot_state`` (a MoveIt robot state, which lists
+                every joint) places the joints off the chain, passing over those on the chain,
+                fixed and mimic joints; or a list of these, applied over the scenes' states in
+                order, later positions winning. The others stay at 0 clamped into their limits,
+                mimic joints follow their masters. Finger joints of a gripper at the tip left at 0,
+                an end of their range (closed), are warned of.
             collision: Load the collision model; False gives the kinematic chain alone (for a
                 robot whose meshes are not at hand).
 
@@ -180,8 +188,9 @@ class Robot:
                 type needs, a duplicate name, a floating or planar joint on the chain, bad limits
                 or axes, a bad collision shape.
             LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
-            InputError: Arguments of the wrong type, or a joint position for a joint that is not
-                off the chain, is not movable, or is outside its limits.
+            InputError: Arguments of the wrong type, a joint position for a joint that is not off
+                the chain, is not movable, or is outside its limits, or a group state the SRDF
+                lacks (the message lists its group states).
         """
     @property
     def name(self) -> str:
@@ -597,9 +606,11 @@ class Scene:
         package_dirs: Sequence[_Path] | None = (),
         frames: Mapping[str, _ArrayLike] | None = None,
     ) -> Scene:
-        """Reads a scene file: YAML after ``moveit_msgs/CollisionObject``, so that a ROS user can write
-        one from a message dump. Mesh paths are relative to the file's folder; ``package://`` URIs
-        are looked for in ``package_dirs`` (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
+        """Reads a scene file: MoveIt's ``.scene`` text for a path ending in ``.scene`` (see below),
+        otherwise YAML: basepose's own format after ``moveit_msgs/CollisionObject``, so that a ROS
+        user can write one from a message dump, or a ``moveit_msgs/PlanningScene``. Mesh paths are
+        relative to the file's folder; ``package://`` URIs are looked for in ``package_dirs``
+        (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
 
         A file with every key of the format::
 
@@ -654,17 +665,35 @@ class Scene:
           expand exponentially, and so is nesting deeper than 64 levels. An empty file is an empty
           scene.
 
-        ``Scene.to_file`` writes the same format back, in the scene's frame: one object per
-        obstacle, primitives before meshes, cones and inline meshes as given, ``package://``
-        resources as they were given and other mesh paths relative to the written file's folder
-        when beneath it (absolute otherwise).
+        ``Scene.to_file(path, format="basepose")`` writes this format back, in the scene's frame:
+        one object per obstacle, primitives before meshes, cones and inline meshes as given,
+        ``package://`` resources as they were given and other mesh paths relative to the written
+        file's folder when beneath it (absolute otherwise).
 
         A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too (a document with ``world``,
         ``name``, ``robot_state``, ``fixed_frame_transforms``, ``is_diff``, ...): the
         ``world.collision_objects`` as above, placed in their ``header.frame_id`` through
         ``fixed_frame_transforms`` (``header.frame_id`` the parent, ``child_frame_id``,
-        ``transform: {translation, rotation}``); the robot state, the allowed collision matrix and
-        the octomap are not read.
+        ``transform: {translation, rotation}``; a frame's transform to itself, which MoveIt writes
+        for its planning frame, makes that frame the scene's); ``name`` is ``Scene.name``,
+        ``robot_state.joint_state`` is ``Scene.robot_state``; the allowed collision matrix and the
+        octomap are not read. ``Scene.to_file`` writes one for a ``.yaml`` path: a diff
+        (``is_diff: true``) of one ``ADD`` object per obstacle in the scene's frame, its parts'
+        poses in ``primitive_poses`` and ``mesh_poses``, meshes inline (the message has no mesh
+        file: a mesh file is written as its convex hull, the obstacle basepose checks); a capsule,
+        which the message lacks, is an ``InputError``.
+
+        A ``.scene`` file is what RViz's Motion Planning panel exports and MoveIt's
+        ``PlanningScene::loadGeometryFromStream`` reads: the scene's name on the first line, then
+        per object ``* <id>``, its pose (``x y z`` and ``qx qy qz qw``; files of MoveIt before 1.1
+        have none, which is told apart as MoveIt tells it: by the line after the first ``*``), the
+        number of shapes and each shape's type and size (``box x y z``, ``sphere r``, ``cylinder r
+        length``, ``cone r length``, ``mesh`` with its vertex and triangle counts, vertices and
+        triangles), pose and colour ``r g b a``, then the subframes (a count, and a name and pose
+        each), and a last line ``.``. Colours and subframes are read and not kept; a ``plane``
+        (unbounded) is an ``InputError``, and so is every line that does not follow the format
+        (the message names the line and what it expected). Its objects are in MoveIt's planning
+        frame, which is the scene's (``frame_id`` ``map``; ``frames`` does not apply).
 
         ``frames`` maps a frame's name to its 4x4 pose in the map frame: objects in that frame
         are placed by it, and the scene is then in ``map``. An object in a frame that is neither
@@ -674,8 +703,8 @@ class Scene:
         Raises:
             FileReadError: The file or a mesh is missing or unreadable.
             InputError: Text that does not follow the format (the message names the file and the
-                place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``), a bad
-                obstacle (named), or an object in an unknown frame.
+                place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``, or a
+                ``.scene`` file's line), a bad obstacle (named), or an object in an unknown frame.
         """
     @staticmethod
     def from_yaml(

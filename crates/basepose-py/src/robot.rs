@@ -115,7 +115,8 @@ impl PyRobot {
     ///
     /// What loading finds questionable (no base footprint, pairs of links that overlap on one
     /// body whatever the chain does and so are not checked, SRDF pairs naming links the URDF
-    /// lacks) is a ``BaseposeWarning`` and in ``Robot.warnings``. ``joint_positions`` that put two
+    /// lacks, a gripper at the tip left closed) is a ``BaseposeWarning`` and in
+    /// ``Robot.warnings``. ``joint_positions`` that put two
     /// links of one body into each other where the default positions do not are an
     /// ``InputError``, and an SRDF naming none of the URDF's links (another robot's) a
     /// ``UrdfError``.
@@ -134,8 +135,15 @@ impl PyRobot {
     ///         relative paths are taken from the URDF's folder.
     ///     srdf: A MoveIt SRDF (path or XML text) whose ``<disable_collisions>`` pairs are not
     ///         checked; pairs naming links the URDF lacks are ignored (``ignored_srdf_pairs``).
-    ///     joint_positions: Positions (rad or m) of joints off the chain, by name; the others
-    ///         stay at 0 clamped into their limits, mimic joints follow their masters.
+    ///     joint_positions: Positions (rad or m) of joints off the chain: a dict by name; the
+    ///         name of an SRDF ``<group_state>`` (``"open"``: every group state of that name, one
+    ///         per gripper; ``"right_gripper/open"``: that group's), whose joints take its
+    ///         positions; a ``Scene``, whose ``robot_state`` (a MoveIt robot state, which lists
+    ///         every joint) places the joints off the chain, passing over those on the chain,
+    ///         fixed and mimic joints; or a list of these, applied over the scenes' states in
+    ///         order, later positions winning. The others stay at 0 clamped into their limits,
+    ///         mimic joints follow their masters. Finger joints of a gripper at the tip left at 0,
+    ///         an end of their range (closed), are warned of.
     ///     collision: Load the collision model; False gives the kinematic chain alone (for a
     ///         robot whose meshes are not at hand).
     ///
@@ -150,8 +158,9 @@ impl PyRobot {
     ///         type needs, a duplicate name, a floating or planar joint on the chain, bad limits
     ///         or axes, a bad collision shape.
     ///     LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
-    ///     InputError: Arguments of the wrong type, or a joint position for a joint that is not
-    ///         off the chain, is not movable, or is outside its limits.
+    ///     InputError: Arguments of the wrong type, a joint position for a joint that is not off
+    ///         the chain, is not movable, or is outside its limits, or a group state the SRDF
+    ///         lacks (the message lists its group states).
     #[staticmethod]
     #[pyo3(
         signature = (path_or_xml, tip, base = "planar", soft_limits = false, *, package_dirs = None, srdf = None, joint_positions = None, collision = true),

@@ -197,9 +197,11 @@ impl PyScene {
         true
     }
 
-    /// Reads a scene file: YAML after ``moveit_msgs/CollisionObject``, so that a ROS user can write
-    /// one from a message dump. Mesh paths are relative to the file's folder; ``package://`` URIs
-    /// are looked for in ``package_dirs`` (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
+    /// Reads a scene file: MoveIt's ``.scene`` text for a path ending in ``.scene`` (see below),
+    /// otherwise YAML: basepose's own format after ``moveit_msgs/CollisionObject``, so that a ROS
+    /// user can write one from a message dump, or a ``moveit_msgs/PlanningScene``. Mesh paths are
+    /// relative to the file's folder; ``package://`` URIs are looked for in ``package_dirs``
+    /// (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
     ///
     /// A file with every key of the format::
     ///
@@ -254,17 +256,35 @@ impl PyScene {
     ///   expand exponentially, and so is nesting deeper than 64 levels. An empty file is an empty
     ///   scene.
     ///
-    /// ``Scene.to_file`` writes the same format back, in the scene's frame: one object per
-    /// obstacle, primitives before meshes, cones and inline meshes as given, ``package://``
-    /// resources as they were given and other mesh paths relative to the written file's folder
-    /// when beneath it (absolute otherwise).
+    /// ``Scene.to_file(path, format="basepose")`` writes this format back, in the scene's frame:
+    /// one object per obstacle, primitives before meshes, cones and inline meshes as given,
+    /// ``package://`` resources as they were given and other mesh paths relative to the written
+    /// file's folder when beneath it (absolute otherwise).
     ///
     /// A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too (a document with ``world``,
     /// ``name``, ``robot_state``, ``fixed_frame_transforms``, ``is_diff``, ...): the
     /// ``world.collision_objects`` as above, placed in their ``header.frame_id`` through
     /// ``fixed_frame_transforms`` (``header.frame_id`` the parent, ``child_frame_id``,
-    /// ``transform: {translation, rotation}``); the robot state, the allowed collision matrix and
-    /// the octomap are not read.
+    /// ``transform: {translation, rotation}``; a frame's transform to itself, which MoveIt writes
+    /// for its planning frame, makes that frame the scene's); ``name`` is ``Scene.name``,
+    /// ``robot_state.joint_state`` is ``Scene.robot_state``; the allowed collision matrix and the
+    /// octomap are not read. ``Scene.to_file`` writes one for a ``.yaml`` path: a diff
+    /// (``is_diff: true``) of one ``ADD`` object per obstacle in the scene's frame, its parts'
+    /// poses in ``primitive_poses`` and ``mesh_poses``, meshes inline (the message has no mesh
+    /// file: a mesh file is written as its convex hull, the obstacle basepose checks); a capsule,
+    /// which the message lacks, is an ``InputError``.
+    ///
+    /// A ``.scene`` file is what RViz's Motion Planning panel exports and MoveIt's
+    /// ``PlanningScene::loadGeometryFromStream`` reads: the scene's name on the first line, then
+    /// per object ``* <id>``, its pose (``x y z`` and ``qx qy qz qw``; files of MoveIt before 1.1
+    /// have none, which is told apart as MoveIt tells it: by the line after the first ``*``), the
+    /// number of shapes and each shape's type and size (``box x y z``, ``sphere r``, ``cylinder r
+    /// length``, ``cone r length``, ``mesh`` with its vertex and triangle counts, vertices and
+    /// triangles), pose and colour ``r g b a``, then the subframes (a count, and a name and pose
+    /// each), and a last line ``.``. Colours and subframes are read and not kept; a ``plane``
+    /// (unbounded) is an ``InputError``, and so is every line that does not follow the format
+    /// (the message names the line and what it expected). Its objects are in MoveIt's planning
+    /// frame, which is the scene's (``frame_id`` ``map``; ``frames`` does not apply).
     ///
     /// ``frames`` maps a frame's name to its 4x4 pose in the map frame: objects in that frame
     /// are placed by it, and the scene is then in ``map``. An object in a frame that is neither
@@ -274,8 +294,8 @@ impl PyScene {
     /// Raises:
     ///     FileReadError: The file or a mesh is missing or unreadable.
     ///     InputError: Text that does not follow the format (the message names the file and the
-    ///         place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``), a bad
-    ///         obstacle (named), or an object in an unknown frame.
+    ///         place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``, or a
+    ///         ``.scene`` file's line), a bad obstacle (named), or an object in an unknown frame.
     #[staticmethod]
     #[pyo3(signature = (path, *, package_dirs = None, frames = None), text_signature = "(path, *, package_dirs=(), frames=None)")]
     fn from_file(

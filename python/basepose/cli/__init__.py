@@ -6,7 +6,8 @@
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
                  [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
-                 [--margin M] [--scene YAML] [--srdf FILE] [--json] [--view FILE.html]
+                 [--margin M] [--scene FILE] [--srdf FILE] [--joint-position NAME=VALUE|STATE ...]
+                 [--json] [--view FILE.html]
                  one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
@@ -104,6 +105,14 @@ def _parser() -> argparse.ArgumentParser:
         "other with --scene (for the shipped models: basepose.shipped_srdf)",
     )
     solve.add_argument(
+        "--joint-position",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE|STATE",
+        help="the position (rad or m) of a joint off the chain, or the name of a <group_state> of "
+        "--srdf (e.g. open), whose joints take its positions (repeatable; later ones win)",
+    )
+    solve.add_argument(
         "--footprint",
         nargs="+",
         metavar="X,Y",
@@ -126,8 +135,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     solve.add_argument(
         "--scene",
-        metavar="YAML",
-        help="obstacles the whole body keeps clear of (a scene file, see basepose.Scene.from_file)",
+        metavar="FILE",
+        help="obstacles the whole body keeps clear of (a scene file: basepose YAML, a MoveIt PlanningScene or .scene; see basepose.Scene.from_file)",
     )
     solve.add_argument(
         "--free",

@@ -115,6 +115,21 @@ def _footprint(args: argparse.Namespace, robot: basepose.Robot) -> basepose.Robo
     return robot
 
 
+def _joint_positions(values: list[str]) -> list[dict[str, float] | str]:
+    """``--joint-position`` values: ``NAME=VALUE`` a position, anything else a group state's name."""
+    positions: list[dict[str, float] | str] = []
+    for value in values:
+        name, equals, number = value.partition("=")
+        if not equals:
+            positions.append(value)
+            continue
+        try:
+            positions.append({name: float(number)})
+        except ValueError:
+            raise UsageError(f"--joint-position {value}: {number!r} is not a number") from None
+    return positions
+
+
 def _solve(args: argparse.Namespace) -> int:
     view_path = _view_path(args.view)
     targets = [_target(values) for values in args.target]
@@ -124,8 +139,12 @@ def _solve(args: argparse.Namespace) -> int:
     footprint = None if args.footprint is None else _footprint_points(args.footprint)
     package_dirs = [Path(d) for d in args.package_dir]
     srdf = None if args.srdf is None else Path(args.srdf)
+    positions = _joint_positions(args.joint_position)
     robots = [
-        basepose.Robot.from_urdf(Path(args.urdf), tip, package_dirs=package_dirs, srdf=srdf) for tip in tips
+        basepose.Robot.from_urdf(
+            Path(args.urdf), tip, package_dirs=package_dirs, srdf=srdf, joint_positions=positions
+        )
+        for tip in tips
     ]
     robot = robots[0]
     scene = (

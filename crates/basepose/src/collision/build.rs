@@ -106,6 +106,13 @@ pub(crate) fn build_model(
     if links.is_empty() {
         return Ok(None);
     }
+    let given: Vec<&str> = inputs
+        .robot_state
+        .iter()
+        .chain(inputs.joint_positions)
+        .map(|(name, _)| name.as_str())
+        .collect();
+    let closed_gripper = super::gripper::closed_gripper_joints(robot, &urdf, &values, &given);
     let tree = TreeData {
         urdf,
         collision_link,
@@ -139,6 +146,7 @@ pub(crate) fn build_model(
         one_joint_of: Vec::new(),
         ignored_srdf: ignored,
         overlapping: Vec::new(),
+        closed_gripper,
         tree: Arc::new(tree),
         bodies: robot.body_count(),
     };
@@ -225,6 +233,9 @@ impl CollisionModel {
                 deepest.len(),
                 shown.join(", ")
             ));
+        }
+        if !self.closed_gripper.is_empty() {
+            warnings.push(super::gripper::closed_gripper_warning(&self.closed_gripper));
         }
         if !self.ignored_srdf.is_empty() {
             let mut missing: Vec<&str> = self

@@ -25,6 +25,7 @@ mod build;
 mod contact;
 mod epa;
 mod gradient;
+mod gripper;
 mod group_state;
 mod joint;
 mod model;

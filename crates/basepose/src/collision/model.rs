@@ -166,6 +166,8 @@ pub struct CollisionModel {
     /// The pairs disabled as [`DisabledReason::Overlapping`], `(a, b, depth)`: how deep (m, > 0)
     /// their shapes overlap on their common body.
     pub(crate) overlapping: Vec<(u32, u32, f64)>,
+    /// The finger joints of a gripper at the tip left closed (see `gripper.rs`).
+    pub(crate) closed_gripper: Vec<String>,
     pub(crate) tree: Arc<TreeData>,
     pub(crate) bodies: usize,
 }

@@ -76,10 +76,61 @@
 //! - YAML anchors and aliases (`&a`, `*a`) are refused, since they allow a small file to expand
 //!   exponentially, and so is nesting deeper than 64 levels.
 //!
-//! [`Scene::to_file`] writes the first format back, in the scene's frame: one object per obstacle,
-//! primitives before meshes, cones and inline meshes as they were given, `package://` resources
-//! as they were given and other mesh paths relative to the written file's folder when beneath it
-//! (absolute otherwise).
+//! [`Scene::to_file_as`] with [`SceneFormat::Basepose`] writes the first format back, in the
+//! scene's frame: one object per obstacle, primitives before meshes, cones and inline meshes as
+//! they were given, `package://` resources as they were given and other mesh paths relative to
+//! the written file's folder when beneath it (absolute otherwise).
+//!
+//! A PlanningScene's `name` is [`Scene::name`], and its `robot_state.joint_state` (`name`,
+//! `position`) is [`Scene::robot_state`]: the robot's joint positions, for
+//! [`crate::RobotBuilder::robot_state`]. A frame's transform to itself in
+//! `fixed_frame_transforms` (MoveIt writes its planning frame's) makes that frame the file's.
+//!
+//! # MoveIt's .scene files
+//!
+//! The text RViz's Motion Planning panel exports and `PlanningScene::loadGeometryFromStream`
+//! reads, read by [`Scene::from_file`] for a `.scene` path and [`Scene::from_scene_str`]:
+//!
+//! ```text
+//! kitchen                 the scene's name (the whole first line)
+//! * table                 an object: "*" and its id (the rest of the line)
+//! 1 0.5 0                 the object's position x y z    } MoveIt >= 1.1 only
+//! 0 0 0.707107 0.707107   and orientation qx qy qz qw    }
+//! 1                       the number of shapes
+//! box                     a shape's type: box, sphere, cylinder, cone, mesh
+//! 1.2 0.8 0.05            box: x y z; sphere: radius; cylinder and cone: radius length;
+//!                         mesh: vertex and triangle counts, then the vertices x y z and the
+//!                         triangles' vertex indices
+//! 0 0 0.725               the shape's pose in the object: x y z
+//! 0 0 0 1                 and qx qy qz qw
+//! 0.8 0.5 0.2 1           its colour r g b a (read, not kept)
+//! 0                       the number of subframes; each a name and a pose (read, not kept)
+//! .                       the end
+//! ```
+//!
+//! Numbers are read as MoveIt reads them, one whitespace-separated token after another; whether
+//! objects carry their pose and subframes (files of MoveIt before 1.1 have neither, and their
+//! shape poses are in the planning frame) is decided as MoveIt decides it: by whether the line
+//! after the first that starts with `*` holds more than one number. A `plane` (unbounded) is an
+//! error naming the object; so is every token that does not follow the format, naming its line
+//! and what was expected there, and a count larger than the rest of the text can hold (refused
+//! before anything is read for it). The objects are in MoveIt's planning frame, which is the
+//! scene's (`map`); frames cannot be given. Orientations follow the rule of the YAML formats.
+//!
+//! # Writing MoveIt's formats
+//!
+//! [`Scene::to_file`] writes a `moveit_msgs/PlanningScene` YAML for a `.yaml` path
+//! ([`Scene::to_planning_scene_string`]): the scene's name and robot state, the scene frame's
+//! transform to itself, and a diff (`is_diff: true`, so that loading it adds the objects and
+//! keeps the rest of MoveIt's scene) of one `ADD` collision object per obstacle in the scene's
+//! frame, its pose the identity and its parts' poses in `primitive_poses` (`type` 1 to 4) and
+//! `mesh_poses`. The message has no mesh files: a mesh read from a file is written inline as its
+//! convex hull (the obstacle basepose checks), an inline mesh as it was given. For a `.scene`
+//! path it writes the text format above ([`Scene::to_scene_string`]) in MoveIt's newer variant,
+//! colours `0 0 0 0` and no subframes. Numbers are written in the shortest form that reads back
+//! to the same `f64` (in YAML with a point and a signed exponent, as YAML 1.1 readers need), so
+//! that every format reads back to the same obstacles to the bit. A capsule, which neither
+//! MoveIt format has, is [`Error::SceneFormatShape`].
 
 mod costmap;
 mod planning;
