@@ -75,6 +75,9 @@ fn frame_poses(frames: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, nalge
         .collect()
 }
 
+/// What a pickle carries besides the YAML text: the name and the robot state.
+type PickledState = (String, Vec<(String, f64)>);
+
 /// A format's name as Python gives it, one of `valid`.
 fn scene_format(name: &str, valid: &[&str]) -> PyResult<basepose::SceneFormat> {
     let format = match name {
@@ -534,9 +537,7 @@ impl PyScene {
         names.try_iter().map(|i| i.into_any())
     }
 
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (String,), (String, Vec<(String, f64)>))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,), PickledState)> {
         let scene = &slf.borrow().inner;
         Ok((
             slf.get_type().getattr("from_yaml")?,
@@ -546,7 +547,7 @@ impl PyScene {
     }
 
     /// The pickle's state: the name and robot state, which basepose's own format does not hold.
-    fn __setstate__(&mut self, state: (String, Vec<(String, f64)>)) -> PyResult<()> {
+    fn __setstate__(&mut self, state: PickledState) -> PyResult<()> {
         let (name, positions) = state;
         self.add(|scene| {
             scene.set_name(&name);
