@@ -402,3 +402,22 @@ fn a_planning_scene_robot_state_is_kept_and_checked() {
     assert!(scene.set_robot_state([("a", f64::NAN)]).is_err());
     assert!(scene.robot_state().is_empty());
 }
+
+#[test]
+fn no_cut_or_changed_scene_text_panics() {
+    let ok_or_refused = |text: &str| match Scene::from_scene_str(text) {
+        Ok(_) | Err(Error::SceneFile { .. }) => {}
+        Err(e) => panic!("{text:?}: {e:?}"),
+    };
+    for (end, _) in NEWER.char_indices() {
+        ok_or_refused(&NEWER[..end]);
+    }
+    for (at, _) in NEWER.char_indices() {
+        for replacement in ["x", "-", "9999999999", "\u{e9}", " ", "\n", "*", "."] {
+            let mut text = NEWER.to_string();
+            let width = NEWER[at..].chars().next().map_or(0, char::len_utf8);
+            text.replace_range(at..at + width, replacement);
+            ok_or_refused(&text);
+        }
+    }
+}

@@ -488,7 +488,8 @@ impl Scene {
     ///
     /// # Errors
     /// As [`Scene::from_file`]; [`Error::SceneFile`] for an object in a frame that is neither
-    /// the scene's nor in `frames` or the file's `fixed_frame_transforms`.
+    /// the scene's nor in `frames` or the file's `fixed_frame_transforms`, and for `frames`
+    /// given with a `.scene` file (which names no frames).
     pub fn from_file_in_frames(
         path: impl AsRef<Path>,
         resolver: UriResolver,
