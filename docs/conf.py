@@ -75,9 +75,9 @@ def _read_source(app: Any, docname: str, source: list[str]) -> None:
     source[0] = _links(source[0])
 
 
-#: The aliases of basepose.types that the stub imports under private names.
+#: The aliases of basepose.literals that the stub imports under private names.
 TYPES = {
-    name: f"basepose.types.{name}"
+    name: f"basepose.literals.{name}"
     for name in ("Axis", "FreeFrame", "Rank", "Score", "Status", "CandidateStatus")
 }
 
@@ -92,7 +92,7 @@ def _escape_bars(app: Any, what: str, name: str, obj: Any, options: Any, lines: 
 
 def _public(annotation: str, classes: set[str]) -> str:
     """A stub annotation in public names: its classes as ``basepose.Robot`` (shown as ``Robot``),
-    its private aliases of basepose.types (``_Axis``) as ``basepose.types.Axis``, the others
+    its private aliases of basepose.literals (``_Axis``) as ``basepose.literals.Axis``, the others
     (``_Path``) without the underscore; ``float("inf")`` as ``inf``."""
     annotation = re.sub(r"float\(['\"]inf['\"]\)", "inf", annotation)
     annotation = re.sub(r"(?<![\w.])_([A-Z]\w*)", lambda m: TYPES.get(m[1], m[1]), annotation)

@@ -20,7 +20,7 @@ import pytest
 from helpers import assert_same_batch, contacts_within, random_table, solution_fields
 
 import basepose
-import basepose.types
+import basepose.literals
 from basepose import cli
 from basepose.cli import solve as cli_solve
 
@@ -311,7 +311,7 @@ def test_a_distance_without_its_pair_is_refused_on_unpickling(scene_amigo: basep
 def test_the_status_literal_lists_every_native_status(scene_amigo: basepose.Robot) -> None:
     target = scene_amigo.fk(scene_amigo.mid_configuration())
     _, (_, _, columns) = basepose.solve(scene_amigo, target).__reduce__()
-    assert typing.get_args(basepose.types.Status) == columns["status_names"]
+    assert typing.get_args(basepose.literals.Status) == columns["status_names"]
     assert {"collision_blocked", "in_collision"} <= set(columns["status_names"])
 
 

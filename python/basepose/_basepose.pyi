@@ -11,12 +11,12 @@ from typing import Any, Literal, final, overload
 import numpy as np
 import numpy.typing as npt
 
-from basepose.types import Axis as _Axis
-from basepose.types import CandidateStatus as _CandidateStatus
-from basepose.types import FreeFrame as _FreeFrame
-from basepose.types import Rank as _Rank
-from basepose.types import Score as _Score
-from basepose.types import Status as _Status
+from basepose.literals import Axis as _Axis
+from basepose.literals import CandidateStatus as _CandidateStatus
+from basepose.literals import FreeFrame as _FreeFrame
+from basepose.literals import Rank as _Rank
+from basepose.literals import Score as _Score
+from basepose.literals import Status as _Status
 
 __version__: str
 __all__ = [

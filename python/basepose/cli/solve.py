@@ -23,7 +23,7 @@ from basepose.cli._common import (
     _view_path,
     _write_view,
 )
-from basepose.types import Axis
+from basepose.literals import Axis
 
 if TYPE_CHECKING:
     pass

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 import basepose
-from basepose.types import Axis
+from basepose.literals import Axis
 
 __all__ = [
     "RESOLUTION",

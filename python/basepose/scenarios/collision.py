@@ -24,7 +24,7 @@ import numpy as np
 
 import basepose
 from basepose.scenarios import CAN_HEIGHT, RESOLUTION, SAFETY_MARGIN, TIP, grasp
-from basepose.types import Axis
+from basepose.literals import Axis
 
 __all__ = [
     "BASE_BLOCKING_HEIGHT",

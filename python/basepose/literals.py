@@ -1,6 +1,6 @@
 """The names basepose's functions accept and return, as ``Literal`` types for annotations.
 
->>> from basepose.types import Axis
+>>> from basepose.literals import Axis
 >>> free: tuple[Axis, ...] = ("yaw",)
 """
 
