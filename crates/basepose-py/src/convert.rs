@@ -232,6 +232,18 @@ pub fn choice<T: Copy>(name: &str, what: &str, options: &[(&str, T)]) -> PyResul
         })
 }
 
+/// The value of a core enum named `name` ([`basepose::Named`]: every name is written once, in
+/// the core), or an `InputError` listing the valid names.
+pub fn named<T: basepose::Named>(name: &str, what: &str) -> PyResult<T> {
+    T::from_name(name).map_err(|_| {
+        let valid: Vec<String> = T::VALUES.iter().map(|v| format!("'{}'", v.name())).collect();
+        input_error(format!(
+            "{what} must be one of {}; got '{name}'",
+            valid.join(", ")
+        ))
+    })
+}
+
 /// A 4 x 4 homogeneous pose, checked to be rigid.
 pub fn pose(value: &Bound<'_, PyAny>, what: &str) -> PyResult<basepose::Frame> {
     let array = float_array(value, what)?;

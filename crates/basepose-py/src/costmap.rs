@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
 use crate::convert::{
-    ascontiguousarray, choice, count, finite_vector, float_array, repr, shape_text, vector, vector_to_py,
+    ascontiguousarray, count, finite_vector, float_array, named, repr, shape_text, vector, vector_to_py,
 };
 use crate::errors::{guarded, input_error, to_py_err};
 
@@ -592,8 +592,6 @@ impl PyInitialPose {
     }
 }
 
-const ARMS: &[(&str, Arm)] = &[("left", Arm::Left), ("right", Arm::Right)];
-
 /// The initial base pose of the paper's section IV (Fig. 16): base poses on a circle around the
 /// object, each with the object at ``(x_offset, y_offset)`` in the base frame (``y`` mirrored for
 /// ``arm="right"``); the free one with the most clearance wins.
@@ -634,7 +632,7 @@ pub fn initial_pose(
     let options = InitialPoseOptions {
         x_offset: x_offset.unwrap_or(defaults.x_offset),
         y_offset: y_offset.unwrap_or(defaults.y_offset),
-        arm: choice(arm, "arm", ARMS)?,
+        arm: named::<Arm>(arm, "arm")?,
         samples: match samples {
             Some(n) => count(n, "samples", 1, basepose::MAX_INITIAL_POSE_SAMPLES)?,
             None => defaults.samples,

@@ -71,10 +71,7 @@ impl LoadState {
 
     /// The state as a Python tuple (for `__reduce__`), with the hulls of `robot`'s meshes.
     pub fn to_py<'py>(&self, py: Python<'py>, robot: &basepose::Robot) -> PyResult<Bound<'py, PyTuple>> {
-        let base = match self.base {
-            Base::Planar => "planar",
-            Base::Fixed => "fixed",
-        };
+        let base = basepose::Named::name(self.base);
         let dirs: Vec<String> = self
             .package_dirs
             .iter()

@@ -2,17 +2,15 @@
 
 use std::sync::Arc;
 
-use basepose::{Base, BaseBox, CollisionQuery};
+use basepose::{Base, BaseBox, CollisionQuery, Named};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::convert::{choice, count, dmatrix_to_py, matrix4_to_py, repr, vector, vector_to_py};
+use crate::convert::{count, dmatrix_to_py, matrix4_to_py, named, repr, vector, vector_to_py};
 use crate::errors::{guarded, input_error, Class};
 use crate::load::{folders, joint_positions, link_pairs, xml_text, LoadState};
 use crate::scene::PyScene;
 use crate::shapes::{PyContact, PyPosedShape, PySampledPairs};
-
-const BASES: &[(&str, Base)] = &[("planar", Base::Planar), ("fixed", Base::Fixed)];
 
 /// A robot's whole-body kinematic chain from a URDF: the planar base x, y, theta in front of the
 /// joints from the URDF's root link to the tip (unless ``base="fixed"``), with forward kinematics
@@ -169,7 +167,7 @@ impl PyRobot {
         joint_positions: Option<&Bound<'_, PyAny>>,
         collision: bool,
     ) -> PyResult<Self> {
-        let base = choice(base, "base", BASES)?;
+        let base = named::<Base>(base, "base")?;
         let (urdf, origin, base_dir) = xml_text(py, path_or_xml, "path_or_xml")?;
         let srdf = match srdf.filter(|s| !s.is_none()) {
             Some(s) => {
@@ -222,10 +220,7 @@ impl PyRobot {
     /// ``"planar"`` or ``"fixed"``.
     #[getter]
     fn base(&self) -> &'static str {
-        match self.inner.base() {
-            Base::Planar => "planar",
-            Base::Fixed => "fixed",
-        }
+        self.inner.base().name()
     }
 
     /// The number of degrees of freedom (the length of ``q``).

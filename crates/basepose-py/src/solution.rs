@@ -12,14 +12,11 @@ use crate::errors::input_error;
 
 /// How `Base` is named in Python (`Robot.base`).
 fn base_name(base: Base) -> &'static str {
-    match base {
-        Base::Planar => "planar",
-        Base::Fixed => "fixed",
-    }
+    basepose::Named::name(base)
 }
 
 fn base_from_name(name: &str) -> PyResult<Base> {
-    crate::convert::choice(name, "base", &[("planar", Base::Planar), ("fixed", Base::Fixed)])
+    crate::convert::named(name, "base")
 }
 
 /// A named per-solution column: its name and how to read it from a solution.

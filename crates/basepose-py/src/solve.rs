@@ -1,11 +1,11 @@
 //! `basepose.solve` and `basepose.solve_many`: conversion of the arguments, then the Rust solve
 //! with the GIL released.
 
-use basepose::{AxesFrame, Task, TaskAxis};
+use basepose::{AxesFrame, Named, Task, TaskAxis};
 use nalgebra::DVector;
 use pyo3::prelude::*;
 
-use crate::convert::{axis_names, choice, count, finite_vector, float_array, pose, poses, shape_text};
+use crate::convert::{axis_names, count, finite_vector, float_array, named, pose, poses, shape_text};
 use crate::errors::{guarded, input_error, row_error};
 use crate::interrupt::{run_batch, InlineProgress, Pending, Progress};
 use crate::options::PySolverOptions;
@@ -20,8 +20,6 @@ const INLINE_BATCH: usize = 4;
 
 /// The most threads a batch may ask for.
 const MAX_THREADS: usize = 1024;
-
-const FREE_FRAMES: &[(&str, AxesFrame)] = &[("world", AxesFrame::World), ("target", AxesFrame::Target)];
 
 /// The free task axes and their frame, as Python gave them.
 #[derive(Clone, Debug)]
@@ -38,7 +36,7 @@ impl FreeAxes {
             .collect::<PyResult<Vec<_>>>()?;
         Ok(FreeAxes {
             axes,
-            frame: choice(frame, "free_frame", FREE_FRAMES)?,
+            frame: named::<AxesFrame>(frame, "free_frame")?,
         })
     }
 
@@ -52,10 +50,7 @@ impl FreeAxes {
         let mut rows: Vec<usize> = self.axes.iter().map(|a| a.row()).collect();
         rows.sort_unstable();
         rows.dedup();
-        let frame = FREE_FRAMES
-            .iter()
-            .find(|(_, f)| *f == self.frame)
-            .map_or("world", |(n, _)| n);
+        let frame = self.frame.name();
         (rows.into_iter().map(|r| TaskAxis::NAMES[r]).collect(), frame)
     }
 }

@@ -145,6 +145,7 @@ mod geometry;
 mod interrupt;
 mod kinematics;
 mod map;
+mod names;
 mod robot;
 pub mod scene;
 mod solver;
@@ -191,6 +192,7 @@ pub use map::initial::{
 pub use map::reachable::ReachableSpace;
 pub use map::region::BaseRegion;
 pub use map::travel::TravelField;
+pub use names::Named;
 pub use robot::{Base, BaseBox, Dof, DofKind, Placement, Robot, BASE_JOINT_NAMES};
 pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{

@@ -12,6 +12,7 @@ use crate::check::finite;
 pub use crate::check::MAX_TARGET_DISTANCE;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
+use crate::names::Named;
 
 /// One of the six task DoFs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -41,28 +42,21 @@ impl TaskAxis {
         TaskAxis::Yaw,
     ];
 
-    /// The names accepted by [`TaskAxis::from_name`], in row order.
+    /// The names accepted by [`Named::from_name`], in row order.
     pub const NAMES: [&'static str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
 
     /// The row of this axis in the 6-vector `[vx vy vz wx wy wz]`.
     pub fn row(self) -> usize {
         self as usize
     }
+}
 
-    /// Parses `x`, `y`, `z`, `roll`, `pitch` or `yaw`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidName`] listing the valid names.
-    pub fn from_name(name: &str) -> Result<Self> {
-        Self::NAMES
-            .iter()
-            .position(|n| *n == name)
-            .map(|i| Self::ALL[i])
-            .ok_or_else(|| Error::InvalidName {
-                what: "free axis",
-                name: name.to_string(),
-                valid: Self::NAMES.iter().map(|s| s.to_string()).collect(),
-            })
+impl Named for TaskAxis {
+    const WHAT: &'static str = "free axis";
+    const VALUES: &'static [Self] = &TaskAxis::ALL;
+
+    fn name(self) -> &'static str {
+        Self::NAMES[self.row()]
     }
 }
 
@@ -74,6 +68,18 @@ pub enum AxesFrame {
     World,
     /// The target pose's own frame: `yaw` is a rotation about the target's z axis.
     Target,
+}
+
+impl Named for AxesFrame {
+    const WHAT: &'static str = "free_frame";
+    const VALUES: &'static [Self] = &[AxesFrame::World, AxesFrame::Target];
+
+    fn name(self) -> &'static str {
+        match self {
+            AxesFrame::World => "world",
+            AxesFrame::Target => "target",
+        }
+    }
 }
 
 /// A target pose for the tip and the task DoFs that are left free.

@@ -10,7 +10,16 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, &[&str])] = &[
     (
         "files",
-        &["error", "check", "file", "xml", "yaml", "frame", "interrupt"],
+        &[
+            "error",
+            "check",
+            "file",
+            "xml",
+            "yaml",
+            "frame",
+            "interrupt",
+            "names",
+        ],
     ),
     ("geometry", &["geometry"]),
     ("urdf", &["urdf"]),

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 import basepose
-from basepose.scenarios import CAN_HEIGHT, RESOLUTION, SAFETY_MARGIN, TIP, grasp
 from basepose.literals import Axis
+from basepose.scenarios import CAN_HEIGHT, RESOLUTION, SAFETY_MARGIN, TIP, grasp
 
 __all__ = [
     "BASE_BLOCKING_HEIGHT",

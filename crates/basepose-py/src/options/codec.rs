@@ -2,13 +2,13 @@
 //! argument (an `InputError` naming the option when it does not fit) and writes the value as
 //! the getters and `to_dict` return it.
 
-use basepose::{Score, SolverOptions};
+use basepose::{Named, Score, SolverOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyBool;
 use pyo3::IntoPyObjectExt;
 
 use super::PySolverOptions;
-use crate::convert::{choice, count, float_array, integer, repr, shape_text, vector, vector_to_py};
+use crate::convert::{count, float_array, integer, named, repr, shape_text, vector, vector_to_py};
 use crate::errors::input_error;
 
 /// Reads and writes the option values of one kind, `T`.
@@ -203,18 +203,13 @@ fn scalar_or_array(value: &Bound<'_, PyAny>, name: &str) -> PyResult<Result<f64,
     }
 }
 
-const SCORES: &[(&str, Score)] = &[
-    ("manipulability", Score::Manipulability),
-    ("joint_limits", Score::JointLimits),
-];
-
 /// A [`Score`] by its name.
 pub struct ScoreName;
 
 impl Codec<Score> for ScoreName {
     fn read(value: &Bound<'_, PyAny>, name: &str) -> PyResult<Score> {
         match value.extract::<String>() {
-            Ok(score) => choice(&score, name, SCORES),
+            Ok(score) => named::<Score>(&score, name),
             Err(_) => Err(input_error(format!(
                 "{name} must be 'manipulability' or 'joint_limits', got {}",
                 repr(value)
@@ -222,8 +217,7 @@ impl Codec<Score> for ScoreName {
         }
     }
     fn write<'py>(py: Python<'py>, value: &Score) -> PyResult<Bound<'py, PyAny>> {
-        let (score, _) = SCORES.iter().find(|(_, s)| s == value).unwrap_or(&SCORES[0]);
-        score.into_bound_py_any(py)
+        value.name().into_bound_py_any(py)
     }
 }
 

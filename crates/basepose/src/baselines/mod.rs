@@ -74,6 +74,18 @@ pub enum Score {
     JointLimits,
 }
 
+impl crate::names::Named for Score {
+    const WHAT: &'static str = "score";
+    const VALUES: &'static [Self] = &[Score::Manipulability, Score::JointLimits];
+
+    fn name(self) -> &'static str {
+        match self {
+            Score::Manipulability => "manipulability",
+            Score::JointLimits => "joint_limits",
+        }
+    }
+}
+
 /// The outcome of a baseline search, with everything it cost.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BaselineResult {

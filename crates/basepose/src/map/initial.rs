@@ -199,6 +199,18 @@ pub fn arm_side(robot: &crate::Robot) -> Arm {
     }
 }
 
+impl crate::names::Named for Arm {
+    const WHAT: &'static str = "arm";
+    const VALUES: &'static [Self] = &[Arm::Left, Arm::Right];
+
+    fn name(self) -> &'static str {
+        match self {
+            Arm::Left => "left",
+            Arm::Right => "right",
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

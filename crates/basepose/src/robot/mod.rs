@@ -39,6 +39,18 @@ pub enum Base {
     Fixed,
 }
 
+impl crate::names::Named for Base {
+    const WHAT: &'static str = "base";
+    const VALUES: &'static [Self] = &[Base::Planar, Base::Fixed];
+
+    fn name(self) -> &'static str {
+        match self {
+            Base::Planar => "planar",
+            Base::Fixed => "fixed",
+        }
+    }
+}
+
 /// The names of the three virtual base DoFs, in order.
 pub const BASE_JOINT_NAMES: [&str; 3] = ["base_x", "base_y", "base_theta"];
 

@@ -179,3 +179,12 @@ impl Solution {
         (self.base == crate::robot::Base::Planar).then(|| [self.q[0], self.q[1], self.q[2]])
     }
 }
+
+impl crate::names::Named for Status {
+    const WHAT: &'static str = "status";
+    const VALUES: &'static [Self] = &Status::ALL;
+
+    fn name(self) -> &'static str {
+        Status::name(self)
+    }
+}
