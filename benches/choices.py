@@ -42,7 +42,7 @@ def rounds(variants: dict[str, Callable[[], object]], count: int, repeat: int) -
     return {name: statistics.median(values) for name, values in times.items()}
 
 
-def corner_candidates() -> tuple[scenarios.Scene, list[basepose.Candidate]]:
+def corner_candidates() -> tuple[scenarios.Scenario, list[basepose.Candidate]]:
     """The corner scene's 4 fixed grasp vectors for both of AMIGO's arms: 8 candidates."""
     scene = scenarios.corner()
     urdf = basepose.shipped_urdf("amigo")

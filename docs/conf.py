@@ -34,7 +34,7 @@ myst_heading_anchors = 3
 autodoc_member_order = "bysource"
 # Names that modules import for annotations only (under TYPE_CHECKING).
 autodoc_type_aliases = {
-    "Scene": "basepose.scenarios.Scene",
+    "Scenario": "basepose.scenarios.Scenario",
     "Axes": "matplotlib.axes.Axes",
     "Figure": "matplotlib.figure.Figure",
 }

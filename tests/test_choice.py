@@ -25,11 +25,11 @@ def arms() -> tuple[basepose.Robot, basepose.Robot]:
 
 
 @pytest.fixture(scope="module")
-def corner() -> scenarios.Scene:
+def corner() -> scenarios.Scenario:
     return scenarios.corner()
 
 
-def corner_candidates(scene: scenarios.Scene, arms) -> list[basepose.Candidate]:
+def corner_candidates(scene: scenarios.Scenario, arms) -> list[basepose.Candidate]:
     """The four grasp vectors and the free yaw, for both arms."""
     return [
         basepose.Candidate(robot, target, free=scene.free.get(label, ()))

@@ -36,12 +36,12 @@ def paths(view: basepose.View | str) -> set[str]:
 
 
 @pytest.fixture(scope="module")
-def table() -> tuple[scenarios.Scene, reproduce.Run]:
+def table() -> tuple[scenarios.Scenario, reproduce.Run]:
     scene = scenarios.table()
     return scene, reproduce.solve_scene(scene, "perpendicular", 0)
 
 
-def test_page_is_self_contained(table: tuple[scenarios.Scene, reproduce.Run]) -> None:
+def test_page_is_self_contained(table: tuple[scenarios.Scenario, reproduce.Run]) -> None:
     scene, run = table
     page = basepose.view(scene.robot, run.solution, scene=scene.solids, costmap=scene.costmap).html()
     # The only URL is the XHTML namespace inside three.js (a name, never fetched).
@@ -50,7 +50,7 @@ def test_page_is_self_contained(table: tuple[scenarios.Scene, reproduce.Run]) ->
     assert "MeshCat.Viewer" in page and "handle_command_bytearray" in page
 
 
-def test_every_part_is_drawn(table: tuple[scenarios.Scene, reproduce.Run]) -> None:
+def test_every_part_is_drawn(table: tuple[scenarios.Scenario, reproduce.Run]) -> None:
     scene, run = table
     target = scene.targets["perpendicular"]
     view = basepose.view(scene.robot, run.solution, scene=scene.solids, costmap=scene.costmap, target=target)
@@ -72,7 +72,7 @@ def test_every_part_is_drawn(table: tuple[scenarios.Scene, reproduce.Run]) -> No
     np.testing.assert_allclose(placed[:2, 3], np.asarray(base.pose)[:2, 3], atol=1e-9)
 
 
-def test_floor_has_three_kinds_of_cell(table: tuple[scenarios.Scene, reproduce.Run]) -> None:
+def test_floor_has_three_kinds_of_cell(table: tuple[scenarios.Scenario, reproduce.Run]) -> None:
     from basepose.viewer import FLOOR_COLOURS, _floor
 
     scene, _ = table
@@ -192,7 +192,7 @@ def test_a_meshcat_viewer_of_another_make_is_refused(tmp_path: Path, monkeypatch
         _meshcat.viewer_script()
 
 
-def test_bad_input_is_named(table: tuple[scenarios.Scene, reproduce.Run], tmp_path: Path) -> None:
+def test_bad_input_is_named(table: tuple[scenarios.Scenario, reproduce.Run], tmp_path: Path) -> None:
     scene, run = table
     pr2 = basepose.Robot.from_urdf(basepose.shipped_urdf("pr2"), "l_gripper_tool_frame", base="fixed")
     with pytest.raises(basepose.InputError, match=r"has 11 joint values but pr2 .* has 8 .*another robot"):

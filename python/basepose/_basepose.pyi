@@ -1437,6 +1437,14 @@ class Costmap:
     def occupancy(self) -> npt.NDArray[np.int8]:
         """The occupancy, int8 of shape (height, width), row 0 the lowest y: 0..100, -1 unknown."""
     @property
+    def occupied(self) -> npt.NDArray[np.bool_]:
+        """The obstacle cells, bool (height, width): occupancy at or above map_server's threshold
+        (65, i.e. 0.65), before inflation.
+        """
+    @property
+    def unknown(self) -> npt.NDArray[np.bool_]:
+        """The unknown cells (occupancy -1), bool (height, width)."""
+    @property
     def distance_field(self) -> _Array:
         """Metres from each cell centre to the nearest obstacle cell centre, float64 (height, width)."""
     @property

@@ -27,9 +27,6 @@ __all__ = ["WallTargets", "wall_targets", "free_starts", "solve_targets", "write
 #: The status of a target that was not solved because no base pose around it is free.
 NOT_SOLVED = "no_free_start"
 
-#: The occupancy at which a cell is an obstacle (as in ``Costmap``: map_server's 0.65).
-_OCCUPIED = 65
-
 # The four sides of a cell: (row step, column step) towards the neighbour, and the outward normal.
 _SIDES = ((0, 1, (1.0, 0.0)), (0, -1, (-1.0, 0.0)), (1, 0, (0.0, 1.0)), (-1, 0, (0.0, -1.0)))
 
@@ -100,10 +97,9 @@ def wall_targets(
     if not levels:
         raise basepose.InputError("heights must name at least one height")
     offset = _number(offset, "offset")
-    occupancy = costmap.occupancy.astype(np.int16)
-    wall = occupancy >= _OCCUPIED
-    free = (occupancy >= 0) & (occupancy < _OCCUPIED)
-    rows, cols = occupancy.shape
+    wall = costmap.occupied
+    free = ~(wall | costmap.unknown)
+    rows, cols = wall.shape
     padded = np.pad(free, 1)  # outside the map is not free
     found_cells, found_normals, found_sides = [], [], []
     for side, (dr, dc, normal) in enumerate(_SIDES):

@@ -223,14 +223,13 @@ def _floor(costmap: basepose.Costmap) -> np.ndarray:
     """The costmap as an RGB image, row 0 the highest y: free, inflated, occupied (at most 2048
     pixels a side: larger maps keep every k-th cell)."""
     step = max(1, -(-max(costmap.width, costmap.height) // 2048))
-    occupancy = costmap.occupancy[::step, ::step]
     ox, oy = costmap.origin
     r = costmap.resolution
     xs = ox + (np.arange(0, costmap.width, step) + 0.5) * r
     ys = oy + (np.arange(0, costmap.height, step) + 0.5) * r
     gx, gy = np.meshgrid(xs, ys)
     free = costmap.is_free(gx.ravel(), gy.ravel()).reshape(gx.shape)
-    occupied = (occupancy >= 65) | (occupancy < 0)
+    occupied = (costmap.occupied | costmap.unknown)[::step, ::step]
     kind = np.where(occupied, 2, np.where(free, 0, 1))
     return np.asarray(FLOOR_COLOURS, dtype=np.uint8)[kind][::-1]
 

@@ -411,6 +411,26 @@ impl PyCostmap {
         grid_to_py(py, &self.inner, self.inner.occupancy())
     }
 
+    /// The obstacle cells, bool (height, width): occupancy at or above map_server's threshold
+    /// (65, i.e. 0.65), before inflation.
+    #[getter]
+    fn occupied<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let cells: Vec<bool> = self
+            .inner
+            .occupancy()
+            .iter()
+            .map(|&v| v >= basepose::OCCUPIED_THRESHOLD)
+            .collect();
+        grid_to_py(py, &self.inner, &cells)
+    }
+
+    /// The unknown cells (occupancy -1), bool (height, width).
+    #[getter]
+    fn unknown<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let cells: Vec<bool> = self.inner.occupancy().iter().map(|&v| v < 0).collect();
+        grid_to_py(py, &self.inner, &cells)
+    }
+
     /// Metres from each cell centre to the nearest obstacle cell centre, float64 (height, width).
     #[getter]
     fn distance_field<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {

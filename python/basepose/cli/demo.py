@@ -143,7 +143,7 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _table_figure(scene: scenarios.Scene, runs: list[reproduce.Run]) -> Figure:
+def _table_figure(scene: scenarios.Scenario, runs: list[reproduce.Run]) -> Figure:
     """The table demo's figure: Fig. 4 (costmap and base poses) beside the top view of AMIGO."""
     from basepose import plot
     from basepose.plot._base import _plt

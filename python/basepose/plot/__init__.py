@@ -2,7 +2,7 @@
 
 :func:`solution` draws any robot's solution from above, on a costmap when there is one. The other
 functions draw the paper's figures from what :mod:`basepose.scenarios` and
-:mod:`basepose.reproduce` produce: a ``Scene`` and runs with ``label``, ``start`` (the initial base
+:mod:`basepose.reproduce` produce: a ``Scenario`` and runs with ``label``, ``start`` (the initial base
 pose) and ``solution`` (a :class:`basepose.Solution` solved with ``SolverOptions(record=True)``).
 Each returns a ``matplotlib.figure.Figure`` and :func:`save` writes it as a PNG. matplotlib is
 imported when a function is called, so ``import basepose`` does not need it.

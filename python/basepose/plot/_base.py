@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from basepose.scenarios import Scene
+    from basepose.scenarios import Scenario
 
 
 ARROW = 0.3  # m, the length of a base-pose arrow
@@ -62,7 +62,7 @@ def _grid(ax: Axes, costmap: basepose.Costmap, obstacles: basepose.Costmap | Non
     gx, gy = np.meshgrid(xs, ys)
     free = costmap.is_free(gx, gy)
     occupied = (
-        (costmap.occupancy >= 65) | (costmap.occupancy < 0)
+        costmap.occupied | costmap.unknown
         if obstacles is None
         else ~obstacles.is_free(gx, gy)
     )
@@ -83,7 +83,7 @@ def _grid(ax: Axes, costmap: basepose.Costmap, obstacles: basepose.Costmap | Non
     ax.set_ylabel("y (m)")
 
 
-def _costmap(ax: Axes, scene: Scene) -> None:
+def _costmap(ax: Axes, scene: Scenario) -> None:
     """A scene's costmap (:func:`_grid`), its furniture outlined (dashed where it is not in the
     costmap) and its object."""
     from matplotlib.patches import Rectangle
@@ -287,7 +287,7 @@ def _zoom(ax: Axes, costmap: basepose.Costmap | None, points: np.ndarray, pad: f
     ax.set_ylim(lo[1], hi[1])
 
 
-def _target_yaw(scene: Scene, label: str) -> float:
+def _target_yaw(scene: Scenario, label: str) -> float:
     """The approach yaw (rad) of a scene's target: the direction of its x axis in the ground plane."""
     target = scene.targets[label]
     return float(np.arctan2(target[1, 0], target[0, 0]))

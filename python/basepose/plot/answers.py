@@ -179,8 +179,7 @@ def placement_map(
         squeeze=False,
         layout="constrained",
     )
-    occupancy = costmap.occupancy
-    image = np.where(occupancy < 0, 1, np.where(occupancy >= 65, 2, 0))
+    image = np.where(costmap.unknown, 1, np.where(costmap.occupied, 2, 0))
     converged = columns["converged"]
     cost = columns["joint_limit_cost"]
     solved_cost = cost[converged]

@@ -27,11 +27,11 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from basepose.scenarios import Scene
+    from basepose.scenarios import Scenario
 
 
 def costmap_poses(
-    scene: Scene | basepose.Costmap,
+    scene: Scenario | basepose.Costmap,
     runs: Sequence[Any],
     ax: Axes | None = None,
     title: str | None = None,
@@ -124,7 +124,7 @@ def joints(
     return figure
 
 
-def initial_samples(scene: Scene, initial: basepose.InitialPose, ax: Axes | None = None) -> Figure:
+def initial_samples(scene: Scenario, initial: basepose.InitialPose, ax: Axes | None = None) -> Figure:
     """Fig. 16: the circle samples around the object; red in collision, yellow feasible, green
     the chosen one (the most clearance)."""
     figure, ax = _axes(ax)
@@ -147,7 +147,7 @@ def initial_samples(scene: Scene, initial: basepose.InitialPose, ax: Axes | None
 
 
 def top_view(
-    scene: Scene,
+    scene: Scenario,
     run: Any,
     *,
     grasp_runs: Sequence[Any] | None = None,

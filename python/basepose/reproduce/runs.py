@@ -41,7 +41,7 @@ class Run:
 
 
 def solve_scene(
-    scene: scenarios.Scene,
+    scene: scenarios.Scenario,
     label: str,
     start: int | np.ndarray = 0,
     *,
@@ -76,24 +76,24 @@ def solve_scene(
     return Run(label, q0[:3].copy(), solution, options.max_iterations)
 
 
-def from_every_start(scene: scenarios.Scene, label: str, **kwargs: object) -> list[Run]:
+def from_every_start(scene: scenarios.Scenario, label: str, **kwargs: object) -> list[Run]:
     """``solve_scene`` from each of the scene's initial poses."""
     return [solve_scene(scene, label, i, **kwargs) for i in range(len(scene.initial_poses))]  # type: ignore[arg-type]
 
 
-def run_table(preset: str = "basepose", scene: scenarios.Scene | None = None) -> list[Run]:
+def run_table(preset: str = "basepose", scene: scenarios.Scenario | None = None) -> list[Run]:
     """III-A: the table scene (built here unless given) from every initial pose."""
     scene = scenarios.table() if scene is None else scene
     return from_every_start(scene, "perpendicular", preset=preset)
 
 
-def run_corner(preset: str = "basepose", scene: scenarios.Scene | None = None) -> list[Run]:
+def run_corner(preset: str = "basepose", scene: scenarios.Scenario | None = None) -> list[Run]:
     """III-C: the four fixed grasp vectors and the free yaw, each one solve from initial pose 0."""
     scene = scenarios.corner() if scene is None else scene
     return [solve_scene(scene, label, 0, preset=preset) for label in scene.targets]
 
 
-def run_sweep(preset: str = "basepose", start: int = 0, scene: scenarios.Scene | None = None) -> list[Run]:
+def run_sweep(preset: str = "basepose", start: int = 0, scene: scenarios.Scenario | None = None) -> list[Run]:
     """III-D: the corner scene with yaw free, one solve per joint-limit gain from ``start``."""
     scene = scenarios.sweep() if scene is None else scene
     return [
@@ -190,7 +190,7 @@ class ChoiceRun:
 ARMS = {"left": "amigo/grippoint_left", "right": "amigo/grippoint_right"}
 
 
-def run_choice(preset: str = "basepose", scene: scenarios.Scene | None = None) -> ChoiceRun:
+def run_choice(preset: str = "basepose", scene: scenarios.Scenario | None = None) -> ChoiceRun:
     """III-C in one call (see :class:`ChoiceRun`)."""
     scene = scenarios.corner() if scene is None else scene
     options = PRESETS[preset]

@@ -1,6 +1,6 @@
 """The paper's scenes (its sections III-A, III-C, III-D and IV) on AMIGO, as plain data.
 
-Every scene is a function that returns a :class:`Scene`: the robot, the costmap (raw and inflated
+Every scene is a function that returns a :class:`Scenario`: the robot, the costmap (raw and inflated
 by the robot's base footprint plus a safety margin), the grasp target(s), the initial base poses
 and the solver parameters of the experiment. Nothing is solved here; :mod:`basepose.reproduce`
 runs the scenes. Dimensions are those of a real home: rooms of 4-5 m, a 1.4 x 0.7 m desk with
@@ -31,7 +31,7 @@ __all__ = [
     "SAFETY_MARGIN",
     "TIP",
     "Rect",
-    "Scene",
+    "Scenario",
     "amigo",
     "grasp",
     "front_starts",
@@ -79,7 +79,7 @@ class Rect:
 
 
 @dataclass
-class Scene:
+class Scenario:
     """One experiment: everything needed to run and draw it."""
 
     name: str
@@ -174,14 +174,14 @@ def front_starts(
     return np.array(poses)
 
 
-def _check_starts(scene: Scene) -> Scene:
+def _check_starts(scene: Scenario) -> Scenario:
     free = scene.costmap.is_free(scene.initial_poses[:, 0], scene.initial_poses[:, 1])
     if not np.all(free):
         raise AssertionError(f"{scene.name}: initial poses {np.flatnonzero(~free)} are not free")
     return scene
 
 
-def table() -> Scene:
+def table() -> Scenario:
     """III-A (Fig. 2-5): a can on a desk near its front edge, grasped with the left gripper
     perpendicular to that edge, from 12 initial base poses 1.6-2.4 m away. Only the desk's four
     legs and the walls are in the costmap (the base may go under the desk top, as in the paper)."""
@@ -204,7 +204,7 @@ def table() -> Scene:
     solid(solids, desk, top - DESK_TOP, top, "desk top")
     for i, rect in enumerate(legs):
         solid(solids, rect, 0.0, top - DESK_TOP, f"desk leg {i}")
-    scene = Scene(
+    scene = Scenario(
         name="table",
         section="III-A",
         description="can on a desk near its edge, left gripper, grasp vector perpendicular to the edge",
@@ -225,7 +225,7 @@ def table() -> Scene:
 CORNER_GRASP_YAWS = (60.0, 90.0, 120.0, 150.0)
 
 
-def corner() -> Scene:
+def corner() -> Scenario:
     """III-C (Fig. 9-13): a can on a side table in the corner of a room, 0.3 m from the left
     wall; the table's whole footprint is an obstacle (the base cannot go under it). Four fixed
     grasp vectors (approach yaw 60, 90, 120, 150 deg), each its own solve, against one solve
@@ -243,7 +243,7 @@ def corner() -> Scene:
     starts = front_starts((can[0], can[1]), (1.6, 2.0, 2.4), (100.0, 115.0, 130.0), (-20.0, 15.0, 25.0))
     solids = basepose.Scene()
     solid(solids, side_table, 0.0, top, "side table")
-    scene = Scene(
+    scene = Scenario(
         name="corner",
         section="III-C",
         description="can on a table 0.3 m from a wall, table footprint an obstacle, 4 grasp vectors vs yaw free",
@@ -265,7 +265,7 @@ def corner() -> Scene:
 SWEEP_GAINS = (0.0, 0.05, 0.2, 0.5, 1.0, 1.5)
 
 
-def sweep() -> Scene:
+def sweep() -> Scenario:
     """III-D (Fig. 14-15): the corner scene with yaw free, solved with joint-limit gain 0 and
     five increasing gains (``parameters['joint_limit_gains']``)."""
     scene = corner()
@@ -277,7 +277,7 @@ def sweep() -> Scene:
     return scene
 
 
-def initial() -> Scene:
+def initial() -> Scenario:
     """IV (Fig. 16): the initial base pose from the circle samples around the object on the
     corner scene (radius hypot(0.5, 0.2) m, 36 samples), against the scene's random starts."""
     scene = corner()
