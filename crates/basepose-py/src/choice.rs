@@ -257,6 +257,9 @@ struct Entry {
 ///         candidates left are ``"skipped"``. ``best`` is then the one a full call chooses; the
 ///         bounds (from the straight line to each target and the map's clearance near it) prune
 ///         only rankings with travel or clearance.
+///     base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+///         every candidate, as in ``solve``: a candidate converges only when its arm reaches
+///         from every sample pose of the box.
 ///
 /// Returns:
 ///     Choice: Every candidate's solution, the best one and the ranking.
@@ -271,9 +274,10 @@ struct Entry {
 #[pyo3(
     signature = (
         candidates, *, costmap = None, reachable_from = None, scene = None, rank = None,
-        current_base = None, options = None, threads = None, early_exit = false
+        current_base = None, options = None, threads = None, early_exit = false,
+        base_tolerance = None
     ),
-    text_signature = "(candidates, *, costmap=None, reachable_from=None, scene=None, rank='joint_limit_cost', current_base=None, options=None, threads=None, early_exit=False)"
+    text_signature = "(candidates, *, costmap=None, reachable_from=None, scene=None, rank='joint_limit_cost', current_base=None, options=None, threads=None, early_exit=False, base_tolerance=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_best(
@@ -287,7 +291,9 @@ pub fn solve_best(
     options: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     early_exit: bool,
+    base_tolerance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyChoice> {
+    let tolerance = crate::tolerance::tolerance_argument(base_tolerance, "base_tolerance")?;
     let mut parts = Vec::new();
     for (i, item) in candidates.try_iter()?.enumerate() {
         let item = item?;
@@ -328,6 +334,9 @@ pub fn solve_best(
             }
             if let Some(scene) = scene.as_deref() {
                 best_of = best_of.with_scene(scene);
+            }
+            if let Some(tolerance) = tolerance {
+                best_of = best_of.with_base_tolerance(tolerance);
             }
             best_of.solve(threads, None)
         })

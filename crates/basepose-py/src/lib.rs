@@ -20,6 +20,7 @@ mod shapes;
 mod shared;
 mod solution;
 mod solve;
+mod tolerance;
 mod travel;
 
 use pyo3::prelude::*;
@@ -44,6 +45,7 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
     module.add_function(wrap_pyfunction!(solve::default_start, module)?)?;
+    module.add_function(wrap_pyfunction!(tolerance::tolerated_base_error, module)?)?;
     module.add_class::<baselines::PyBaselineResult>()?;
     module.add_function(wrap_pyfunction!(baselines::grid_search, module)?)?;
     module.add_function(wrap_pyfunction!(baselines::population_search, module)?)?;

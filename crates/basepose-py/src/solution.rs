@@ -93,6 +93,7 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
     columns.set_item("trace_error", PyArray1::from_vec(py, errors))?;
     columns.set_item("trace_joint_limit_cost", PyArray1::from_vec(py, costs))?;
     columns.set_item("trace_q", trace_q.into_pyarray(py))?;
+    columns.set_item("base_tolerance", crate::tolerance::to_column(py, solutions, dof)?)?;
     Ok(columns)
 }
 
@@ -264,6 +265,7 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
     let trace_error = float_column(columns, "trace_error", &[rows])?;
     let trace_cost = float_column(columns, "trace_joint_limit_cost", &[rows])?;
     let trace_q = float_column(columns, "trace_q", &[rows, dof])?;
+    let mut checks = crate::tolerance::from_column(columns, n, dof)?;
     let mut row = 0;
     let solutions = (0..n)
         .map(|i| {
@@ -295,6 +297,7 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 nearest_self: nearest(self_distance[i], &self_pair[i]),
                 collision_queries: collision_queries[i],
                 trace,
+                base_tolerance: checks[i].take(),
             }
         })
         .collect();
@@ -493,6 +496,33 @@ impl PySolution {
         dict.set_item("q", q.into_pyarray(py))?;
         dict.set_item("attempt", PyArray1::from_vec(py, attempt))?;
         Ok(Some(dict))
+    }
+
+    /// With ``base_tolerance`` given to the solve: the arm-only answers at the sample base poses
+    /// (``base_tolerance_poses``), one whole-body configuration per row (S, dof), its first three
+    /// entries the sample's base pose (a sample that failed holds its solve's best
+    /// configuration); None otherwise.
+    #[getter]
+    fn base_tolerance_q<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        crate::tolerance::answers(py, &self.inner)
+    }
+
+    /// With ``base_tolerance=(dx, dy, dtheta)`` given to the solve: the sample base poses
+    /// ``[x, y, theta]`` (S, 3), in this order: 0 the base pose itself; 1-6 the face centres,
+    /// offset by -dx, +dx in x, -dy, +dy in y, -dtheta, +dtheta in theta; 7-14 the corners
+    /// ``(sx dx, sy dy, st dtheta)`` with the signs counting from (-, -, -) to (+, +, +), st
+    /// fastest (x, y in the map frame, theta wrapped into (-pi, pi]); None otherwise.
+    #[getter]
+    fn base_tolerance_poses<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        crate::tolerance::sample_poses(py, &self.inner)
+    }
+
+    /// With ``base_tolerance`` given to the solve: how the arm-only solve at each sample pose
+    /// ended (``"converged"`` where it passed; ``"base_not_free"`` for a pose the costmap does
+    /// not allow); None otherwise.
+    #[getter]
+    fn base_tolerance_status(&self) -> Option<Vec<&'static str>> {
+        crate::tolerance::statuses(&self.inner)
     }
 
     /// Rebuilds a solution from the columns it pickles as (see ``__reduce__``).

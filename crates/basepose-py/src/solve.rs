@@ -13,6 +13,7 @@ use crate::region::RegionArgs;
 use crate::robot::PyRobot;
 use crate::scene::PyScene;
 use crate::solution::{PyBatchSolution, PySolution};
+use crate::tolerance::{tolerance_argument, with_tolerance};
 
 /// Batches of at most this many tasks are solved on the calling thread: starting the worker
 /// thread and the pool would cost more than the solves.
@@ -106,6 +107,13 @@ pub fn solver_for<'a>(
 ///         ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
 ///     free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
+///     base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)`` (m, m, rad;
+///         each at most 0.5 m or pi): ``converged`` then also needs the arm alone (the base
+///         locked) to reach the target, within its limits and clear of the scene, with the base
+///         at each of 15 sample poses of the box ``x +- dx``, ``y +- dy`` (map frame, as nav2's
+///         ``xy_goal_tolerance``), ``theta +- dtheta`` around the answer's base pose (its centre,
+///         face centres and corners, ``Solution.base_tolerance_poses``); the base is chosen so
+///         that they pass, else the status is ``"base_tolerance"``. None: no tolerance.
 ///
 /// Returns:
 ///     Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
@@ -122,9 +130,9 @@ pub fn solver_for<'a>(
 #[pyo3(
     signature = (
         robot, target, q0 = None, *, costmap = None, reachable_from = None, scene = None,
-        free = None, free_frame = "world", options = None
+        free = None, free_frame = "world", options = None, base_tolerance = None
     ),
-    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None)"
+    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None, base_tolerance=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
@@ -138,9 +146,11 @@ pub fn solve(
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
     options: Option<&Bound<'_, PyAny>>,
+    base_tolerance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let robot = PyRobot::argument(robot)?;
     let options = options_argument(options)?;
+    let tolerance = tolerance_argument(base_tolerance, "base_tolerance")?;
     let free = FreeAxes::parse(free, free_frame)?;
     let target = pose(target, "target")?;
     let task = guarded(|| free.task(target))?;
@@ -155,6 +165,7 @@ pub fn solve(
             let reachable = region.resolve()?;
             let within = region.within(reachable.as_ref());
             let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(&ctrl_c);
+            let solver = with_tolerance(solver, tolerance)?;
             let start = match &q0 {
                 Some(q0) => DVector::from_column_slice(q0),
                 None => within.default_start(&robot, &task)?,
@@ -186,6 +197,8 @@ pub fn solve(
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
+///     base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+///         every target, as in ``solve``.
 ///     threads: The number of threads, at least 1; None for one per core.
 ///     progress: True to print ``done/total`` to stderr, or a callable ``f(done, total)``
 ///         called about every 0.2 s and at the end; None or False for neither.
@@ -204,9 +217,10 @@ pub fn solve(
 #[pyo3(
     signature = (
         robot, targets, q0 = None, *, costmap = None, reachable_from = None, scene = None,
-        free = None, free_frame = "world", options = None, threads = None, progress = None
+        free = None, free_frame = "world", options = None, threads = None, progress = None,
+        base_tolerance = None
     ),
-    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
+    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None, threads=None, progress=None, base_tolerance=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_many(
@@ -222,8 +236,10 @@ pub fn solve_many(
     options: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
+    base_tolerance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchSolution> {
     let robot = PyRobot::argument(robot)?;
+    let tolerance = tolerance_argument(base_tolerance, "base_tolerance")?;
     let progress = Progress::from_argument(progress)?;
     let threads = threads.map(|n| count(n, "threads", 1, MAX_THREADS)).transpose()?;
     let options = options_argument(options)?;
@@ -264,8 +280,8 @@ pub fn solve_many(
         let pending = Pending::default();
         let ctrl_c = || pending.signalled();
         let mut reporter = InlineProgress::new(progress.as_ref(), tasks.len());
-        let solver =
-            guarded(|| solver_for(&robot, options, within, scene.as_deref()))?.with_interrupt(&ctrl_c);
+        let solver = guarded(|| with_tolerance(solver_for(&robot, options, within, scene.as_deref())?, tolerance))?
+            .with_interrupt(&ctrl_c);
         let mut results = Vec::with_capacity(tasks.len());
         for (i, (task, start)) in tasks.iter().zip(&starts).enumerate() {
             let result = match start {
@@ -284,6 +300,7 @@ pub fn solve_many(
             run_batch(tasks.len(), progress.as_ref(), |stop, done| {
                 guarded(|| {
                     let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(stop);
+                    let solver = with_tolerance(solver, tolerance)?;
                     // The tasks with a start are solved together; the others are rows of their own.
                     let started: Vec<usize> = (0..tasks.len()).filter(|&i| starts[i].is_some()).collect();
                     let some_tasks: Vec<Task> = started.iter().map(|&i| tasks[i].clone()).collect();

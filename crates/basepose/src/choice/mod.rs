@@ -177,6 +177,7 @@ pub struct BestOf<'a> {
     current_base: Option<[f64; 2]>,
     early_exit: bool,
     interrupt: Option<&'a dyn Interrupt>,
+    base_tolerance: Option<[f64; 3]>,
 }
 
 impl std::fmt::Debug for BestOf<'_> {
@@ -190,6 +191,7 @@ impl std::fmt::Debug for BestOf<'_> {
             .field("current_base", &self.current_base)
             .field("early_exit", &self.early_exit)
             .field("interrupt", &self.interrupt.is_some())
+            .field("base_tolerance", &self.base_tolerance)
             .finish()
     }
 }
@@ -207,7 +209,16 @@ impl<'a> BestOf<'a> {
             current_base: None,
             early_exit: false,
             interrupt: None,
+            base_tolerance: None,
         }
+    }
+
+    /// Solves every candidate with room for the base tolerance `(dx, dy, dtheta)`, as
+    /// [`Solver::with_base_tolerance`] does (a bad tolerance, or a candidate without a planar
+    /// base, is the solve's error).
+    pub fn with_base_tolerance(mut self, tolerance: [f64; 3]) -> Self {
+        self.base_tolerance = Some(tolerance);
+        self
     }
 
     /// Keeps every candidate's base in `region`, which also gives the costmap that travel and
@@ -266,6 +277,9 @@ impl<'a> BestOf<'a> {
         }
         if let Some(stop) = self.interrupt {
             solver = solver.with_interrupt(stop);
+        }
+        if let Some(tolerance) = self.base_tolerance {
+            solver = solver.with_base_tolerance(tolerance)?;
         }
         Ok(solver)
     }

@@ -42,12 +42,19 @@ mod shared_search;
 mod solution;
 mod stacked;
 mod step;
+mod tolerance;
+mod tolerance_check;
+mod tolerance_solve;
 
 pub(crate) use batch::{in_turns, thread_pool};
 pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
 pub use options::{JointLimitGain, SolverOptions, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS};
 pub use shared::{SharedBase, SharedBaseSolution, Sharing};
 pub use solution::{Solution, Status, TraceRow, RECENT_ITERATIONS};
+pub use tolerance::{
+    base_tolerance_offsets, BaseToleranceCheck, BASE_TOLERANCE_SAMPLES, MAX_BASE_TOLERANCE_ANGLE,
+    MAX_BASE_TOLERANCE_XY,
+};
 
 use nalgebra::{DVector, Vector2};
 
@@ -104,6 +111,10 @@ pub struct Solver<'a> {
     /// Where the tip is, in the base frame's ground plane, at mid-range: a base pose that puts
     /// the target there is a good restart.
     reach: Vector2<f64>,
+    /// The base tolerance (dx, dy, dtheta) a solve must leave room for (`tolerance.rs`).
+    base_tolerance: Option<[f64; 3]>,
+    /// Whether the base stays where the start puts it (an arm-only solve, `tolerance.rs`).
+    base_locked: bool,
 }
 
 impl std::fmt::Debug for Solver<'_> {
@@ -167,6 +178,8 @@ impl<'a> Solver<'a> {
             inverse_weights,
             limit_gradient_scale,
             limit_cost_scale,
+            base_tolerance: None,
+            base_locked: false,
         })
     }
 
@@ -286,6 +299,7 @@ impl<'a> Solver<'a> {
             nearest_self: None,
             collision_queries: 0,
             trace: Vec::new(),
+            base_tolerance: None,
         }
     }
 
@@ -297,6 +311,14 @@ impl<'a> Solver<'a> {
     /// [`Error::NoFreeSpace`] when it cannot be moved out; [`Error::Interrupted`] when the
     /// solver's [`Interrupt`] asked it to stop.
     pub fn solve(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        if let Some(tolerance) = self.base_tolerance {
+            return self.solve_with_base_tolerance(task, q0, tolerance);
+        }
+        self.solve_plain(task, q0)
+    }
+
+    /// [`Solver::solve`] without the base tolerance.
+    fn solve_plain(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
         let Some(space) = self.free_space else {
             return self.solve_in(task, q0, None);
         };
@@ -325,7 +347,7 @@ impl<'a> Solver<'a> {
     }
 
     fn ensure_free_start(&self, start: &mut DVector<f64>, free_space: Option<&dyn FreeSpace>) -> Result<()> {
-        let Some(space) = free_space else {
+        let Some(space) = free_space.filter(|_| !self.base_locked) else {
             return Ok(());
         };
         if !self.robot.base().eq(&crate::robot::Base::Planar) || space.is_free(start[0], start[1]) {

@@ -14,7 +14,8 @@ use crate::task::Task;
 /// skipping those whose base is not free. With a scene there are
 /// [`SolverOptions::collision_restarts`](super::SolverOptions::collision_restarts) of them, a
 /// restart in an obstacle moves to the nearest free position, and the arm starts from a seeded
-/// random posture.
+/// random posture. With the base locked ([`Solver::with_base_locked`]) the base stays where
+/// `first` has it and only the arm restarts, from those random postures.
 pub(super) fn restarts<'s>(
     solver: &'s Solver<'_>,
     task: &'s Task,
@@ -26,6 +27,7 @@ pub(super) fn restarts<'s>(
     let target = task.target().translation;
     let toward = (target.y - first[1]).atan2(target.x - first[0]) - reach.y.atan2(reach.x);
     let mid = &solver.centres;
+    let first_base = if planar { [first[0], first[1], first[2]] } else { [0.0; 3] };
     let moves_out = solver.scene.is_some();
     let count = if moves_out {
         solver.options.collision_restarts
@@ -41,7 +43,7 @@ pub(super) fn restarts<'s>(
         let heading = toward + turn;
         let (s, c) = heading.sin_cos();
         let mut q = mid.clone();
-        if moves_out {
+        if moves_out || solver.base_locked {
             // With a scene, the arm starts half-way from mid-range to a configuration drawn at
             // random (the same for every solve): a restart should not bring the arm back into
             // the posture whose answer collided.
@@ -55,6 +57,11 @@ pub(super) fn restarts<'s>(
                 let drawn = low + rng.random_range(0.0..1.0) * (high - low);
                 q[i] = 0.5 * (mid[i] + drawn);
             }
+        }
+        if solver.base_locked {
+            // An arm-only solve: the arm restarts from another posture, the base stays.
+            q.rows_mut(0, 3).copy_from_slice(&first_base);
+            return Some(q);
         }
         q[0] = target.x - (c * reach.x - s * reach.y);
         q[1] = target.y - (s * reach.x + c * reach.y);

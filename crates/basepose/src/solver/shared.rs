@@ -162,6 +162,12 @@ pub struct SharedBase<'a> {
     pub(super) dofs: UnionDofs,
     /// The mean of the robots' planar tip offsets at mid-range (see `Robot::mid_reach`).
     pub(super) reach: Vector2<f64>,
+    /// Per target, the offset (x, y, theta, map frame) of its base from the shared base pose
+    /// (empty: none): the sample poses of a base tolerance (`tolerance.rs`).
+    pub(super) base_offsets: Vec<[f64; 3]>,
+    /// The free space the base is kept in when it is not the region's (the solver's own, for
+    /// a base tolerance).
+    pub(super) free_space: Option<&'a dyn crate::free_space::FreeSpace>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
@@ -309,6 +315,8 @@ impl<'a> SharedBase<'a> {
             names,
             dofs,
             reach,
+            base_offsets: Vec::new(),
+            free_space: None,
         })
     }
 
@@ -364,10 +372,22 @@ impl<'a> SharedBase<'a> {
 
     /// Each target's robot configuration within the union configuration `q`.
     pub fn split(&self, q: &DVector<f64>) -> Vec<DVector<f64>> {
-        self.columns
+        let mut configurations: Vec<DVector<f64>> = self
+            .columns
             .iter()
             .map(|map| DVector::from_iterator(map.len(), map.iter().map(|&u| q[u])))
-            .collect()
+            .collect();
+        for (config, offset) in configurations.iter_mut().zip(&self.base_offsets) {
+            for (value, delta) in config.iter_mut().zip(offset) {
+                *value += delta;
+            }
+        }
+        configurations
+    }
+
+    /// The free space the base is kept in.
+    pub(super) fn base_space(&self) -> Option<&'a dyn crate::free_space::FreeSpace> {
+        self.free_space.or(self.region.free_space())
     }
 
     /// The union configuration of one configuration per target (each in its robot's joint

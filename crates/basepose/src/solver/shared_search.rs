@@ -37,7 +37,7 @@ impl SharedBase<'_> {
         crate::check::finite("q0", q0.as_slice())?;
         let mut start = q0.clone();
         self.dofs.clamp(&mut start);
-        let counted = self.region.free_space().map(CountingFreeSpace::new);
+        let counted = self.base_space().map(CountingFreeSpace::new);
         let space = counted.as_ref().map(|c| c as &dyn FreeSpace);
         if let Some(space) = space.filter(|s| !s.is_free(start[0], start[1])) {
             if !self.options.move_out_of_obstacle {
@@ -107,7 +107,7 @@ impl SharedBase<'_> {
             solution.closest_pair = reported.map(|(_, names)| names);
             solution.collision_queries = check.count;
         }
-        if !solution.converged {
+        if !solution.converged && self.base_offsets.is_empty() {
             solution.reachable_alone = self.reachable_alone(&solution)?;
         }
         Ok(solution)
@@ -256,6 +256,11 @@ impl<'s, 'a> StackedSearch<'s, 'a> {
             let config = &mut self.configurations[t];
             for (j, &u) in map.iter().enumerate() {
                 config[j] = q[u];
+            }
+            if let Some(offset) = shared.base_offsets.get(t) {
+                for (value, delta) in config.iter_mut().zip(offset) {
+                    *value += delta;
+                }
             }
             let jacobian = &mut self.jacobians[t];
             let tip = shared.robots[t].fk_jacobian_into(config.as_slice(), jacobian);

@@ -44,6 +44,11 @@ pub enum Status {
     /// [`SolverOptions::time_limit`](crate::SolverOptions::time_limit) ran out before the pose
     /// was reached: the best attempt so far.
     TimeLimit,
+    /// The pose is reached, but not from every sample pose of the base tolerance
+    /// ([`Solver::with_base_tolerance`](crate::Solver::with_base_tolerance)) with the arm alone:
+    /// no base pose was found from which the arm reaches the target (within its limits, clear
+    /// of the scene) wherever in the tolerance box the base is parked.
+    BaseTolerance,
 }
 
 /// How many of an attempt's last iterations [`Status`] is diagnosed from.
@@ -66,11 +71,12 @@ impl Status {
             Status::InCollision => "in_collision",
             Status::NoFreeStart => "no_free_start",
             Status::TimeLimit => "time_limit",
+            Status::BaseTolerance => "base_tolerance",
         }
     }
 
     /// Every status, in declaration order.
-    pub const ALL: [Status; 12] = [
+    pub const ALL: [Status; 13] = [
         Status::Converged,
         Status::MaxIterations,
         Status::OutOfReach,
@@ -83,6 +89,7 @@ impl Status {
         Status::InCollision,
         Status::NoFreeStart,
         Status::TimeLimit,
+        Status::BaseTolerance,
     ];
 
     /// What the status means, in a sentence for a person.
@@ -100,6 +107,7 @@ impl Status {
             Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
             Status::TimeLimit => "the time limit ran out before the pose was reached (the best attempt so far)",
             Status::NoFreeStart => "no start was free: no base pose around the target is free on the costmap, or the given start's base is in an obstacle (nothing was solved)",
+            Status::BaseTolerance => "the pose is reached, but the arm alone does not reach it (within limits, collision-free) from every sample base pose of the base tolerance box",
         }
     }
 }
@@ -170,6 +178,9 @@ pub struct Solution {
     pub collision_queries: usize,
     /// Every iteration, when [`SolverOptions::record`](crate::SolverOptions::record) is set.
     pub trace: Vec<TraceRow>,
+    /// With a base tolerance ([`Solver::with_base_tolerance`](crate::Solver::with_base_tolerance)):
+    /// the arm-only solves at its sample base poses; `None` without one.
+    pub base_tolerance: Option<crate::solver::BaseToleranceCheck>,
 }
 
 impl Solution {
