@@ -280,8 +280,9 @@ pub fn solve_many(
         let pending = Pending::default();
         let ctrl_c = || pending.signalled();
         let mut reporter = InlineProgress::new(progress.as_ref(), tasks.len());
-        let solver = guarded(|| with_tolerance(solver_for(&robot, options, within, scene.as_deref())?, tolerance))?
-            .with_interrupt(&ctrl_c);
+        let solver =
+            guarded(|| with_tolerance(solver_for(&robot, options, within, scene.as_deref())?, tolerance))?
+                .with_interrupt(&ctrl_c);
         let mut results = Vec::with_capacity(tasks.len());
         for (i, (task, start)) in tasks.iter().zip(&starts).enumerate() {
             let result = match start {

@@ -168,7 +168,11 @@ pub fn to_column<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> Py
 }
 
 /// The checks of `to_column` (all None when the column is missing).
-pub fn from_column(columns: &Bound<'_, PyDict>, n: usize, dof: usize) -> PyResult<Vec<Option<BaseToleranceCheck>>> {
+pub fn from_column(
+    columns: &Bound<'_, PyDict>,
+    n: usize,
+    dof: usize,
+) -> PyResult<Vec<Option<BaseToleranceCheck>>> {
     let Some(column) = columns.get_item("base_tolerance")? else {
         return Ok(vec![None; n]);
     };

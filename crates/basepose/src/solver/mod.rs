@@ -45,6 +45,7 @@ mod step;
 mod tolerance;
 mod tolerance_check;
 mod tolerance_solve;
+mod tolerance_space;
 
 pub(crate) use batch::{in_turns, thread_pool};
 pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};

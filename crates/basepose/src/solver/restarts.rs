@@ -27,7 +27,11 @@ pub(super) fn restarts<'s>(
     let target = task.target().translation;
     let toward = (target.y - first[1]).atan2(target.x - first[0]) - reach.y.atan2(reach.x);
     let mid = &solver.centres;
-    let first_base = if planar { [first[0], first[1], first[2]] } else { [0.0; 3] };
+    let first_base = if planar {
+        [first[0], first[1], first[2]]
+    } else {
+        [0.0; 3]
+    };
     let moves_out = solver.scene.is_some();
     let count = if moves_out {
         solver.options.collision_restarts

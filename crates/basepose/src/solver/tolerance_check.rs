@@ -42,7 +42,12 @@ impl Solver<'_> {
     /// # Errors
     /// [`Error::FixedBaseRobot`]; [`Error::InvalidValue`] for a bad tolerance or `q` (as
     /// [`Solver::solve`]); the errors of the solves.
-    pub fn check_base_tolerance(&self, task: &Task, q: &[f64], tolerance: [f64; 3]) -> Result<BaseToleranceCheck> {
+    pub fn check_base_tolerance(
+        &self,
+        task: &Task,
+        q: &[f64],
+        tolerance: [f64; 3],
+    ) -> Result<BaseToleranceCheck> {
         self.require_planar("a base tolerance")?;
         validate_base_tolerance("base_tolerance", tolerance)?;
         Ok(self.run_check(task, q, tolerance, false)?.check)
@@ -72,10 +77,15 @@ impl Solver<'_> {
             return Err(Error::invalid("largest", 0.0, "must have an entry above 0"));
         }
         if !(resolution > 0.0 && resolution < 1.0) {
-            return Err(Error::invalid("resolution", resolution, "must be between 0 and 1 (exclusive)"));
+            return Err(Error::invalid(
+                "resolution",
+                resolution,
+                "must be between 0 and 1 (exclusive)",
+            ));
         }
         let scaled = |s: f64| largest.map(|v| s * v);
-        let passes = |s: f64| -> Result<bool> { Ok(self.run_check(task, q, scaled(s), true)?.check.passed()) };
+        let passes =
+            |s: f64| -> Result<bool> { Ok(self.run_check(task, q, scaled(s), true)?.check.passed()) };
         if !passes(0.0)? {
             return Ok(None);
         }
