@@ -53,6 +53,7 @@ from basepose._basepose import (
     solve_best,
     solve_many,
     solve_shared_base,
+    tolerated_base_error,
 )
 
 __all__ = [
@@ -94,6 +95,7 @@ __all__ = [
     "solve_many",
     "solve_best",
     "solve_shared_base",
+    "tolerated_base_error",
     "default_start",
     "clear_caches",
     "shipped_urdf",

@@ -58,6 +58,7 @@ __all__ = [
     "solve_many",
     "solve_best",
     "solve_shared_base",
+    "tolerated_base_error",
     "default_start",
     "clear_caches",
 ]
@@ -993,7 +994,9 @@ class Solution:
         (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
         ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
         a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
-        ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far); in a
+        ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+        ``"base_tolerance"`` (with ``base_tolerance``: the pose is reached, but the arm alone does
+        not reach it from every sample pose of the box, see ``base_tolerance_status``); in a
         ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
         ``q`` is where the solve would have started).
         """
@@ -1066,6 +1069,27 @@ class Solution:
         (k,), ``q`` (k, dof) and ``attempt`` (k,), one row per iteration (before its step);
         otherwise None.
         """
+    @property
+    def base_tolerance_q(self) -> _Array | None:
+        """With ``base_tolerance`` given to the solve: the arm-only answers at the sample base poses
+        (``base_tolerance_poses``), one whole-body configuration per row (S, dof), its first three
+        entries the sample's base pose (a sample that failed holds its solve's best
+        configuration); None otherwise.
+        """
+    @property
+    def base_tolerance_poses(self) -> _Array | None:
+        """With ``base_tolerance=(dx, dy, dtheta)`` given to the solve: the sample base poses
+        ``[x, y, theta]`` (S, 3), in this order: 0 the base pose itself; 1-6 the face centres,
+        offset by -dx, +dx in x, -dy, +dy in y, -dtheta, +dtheta in theta; 7-14 the corners
+        ``(sx dx, sy dy, st dtheta)`` with the signs counting from (-, -, -) to (+, +, +), st
+        fastest (x, y in the map frame, theta wrapped into (-pi, pi]); None otherwise.
+        """
+    @property
+    def base_tolerance_status(self) -> list[_Status] | None:
+        """With ``base_tolerance`` given to the solve: how the arm-only solve at each sample pose
+        ended (``"converged"`` where it passed; ``"base_not_free"`` for a pose the costmap does
+        not allow); None otherwise.
+        """
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 def solve(
@@ -1079,6 +1103,7 @@ def solve(
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
     options: SolverOptions | None = None,
+    base_tolerance: _ArrayLike | None = None,
 ) -> Solution:
     """Solves the whole-body IK for one target: where to park the base and how to hold the arm.
 
@@ -1107,6 +1132,13 @@ def solve(
             ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
         free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
         options: How the solver is tuned; None for ``SolverOptions()``.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)`` (m, m, rad;
+            each at most 0.5 m or pi): ``converged`` then also needs the arm alone (the base
+            locked) to reach the target, within its limits and clear of the scene, with the base
+            at each of 15 sample poses of the box ``x +- dx``, ``y +- dy`` (map frame, as nav2's
+            ``xy_goal_tolerance``), ``theta +- dtheta`` around the answer's base pose (its centre,
+            face centres and corners, ``Solution.base_tolerance_poses``); the base is chosen so
+            that they pass, else the status is ``"base_tolerance"``. None: no tolerance.
 
     Returns:
         Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
@@ -1202,6 +1234,7 @@ def solve_many(
     options: SolverOptions | None = None,
     threads: int | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
+    base_tolerance: _ArrayLike | None = None,
 ) -> BatchSolution:
     """Solves many targets in parallel in Rust with the GIL released; each result equals that of
     ``solve`` on the same target, whatever the number of threads.
@@ -1221,6 +1254,8 @@ def solve_many(
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
         options: How the solver is tuned; None for ``SolverOptions()``.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+            every target, as in ``solve``.
         threads: The number of threads, at least 1; None for one per core.
         progress: True to print ``done/total`` to stderr, or a callable ``f(done, total)``
             called about every 0.2 s and at the end; None or False for neither.
@@ -1235,6 +1270,57 @@ def solve_many(
             error names its index (``targets[3]: ...``).
         UrdfError: A scene is given, but the robot has no collision model.
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
+    """
+
+def tolerated_base_error(
+    robot: Robot,
+    q: _ArrayLike | Solution,
+    target: _ArrayLike,
+    *,
+    largest: _ArrayLike = (0.1, 0.1, 0.2),
+    resolution: float = 0.01,
+    costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
+    scene: Scene | None = None,
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: _FreeFrame = "world",
+    options: SolverOptions | None = None,
+) -> _Array | None:
+    """The largest base error a configuration tolerates: the largest box ``s * largest``
+    (``0 <= s <= 1``) whose samples all pass, for the base anywhere in ``x +- dx``, ``y +- dy``
+    (map frame) and ``theta +- dtheta`` around the base pose of ``q``.
+
+    A box passes when an arm-only solve (the base locked, with the same costmap, scene and
+    options as ``solve``) reaches the target at each of its 15 sample poses (the order of
+    ``Solution.base_tolerance_poses``): at the centre from ``q``, elsewhere from the centre's
+    answer. The scale is found by bisection: ``largest`` when it passes, otherwise the interval
+    ``[0, 1]`` is halved until it is narrower than ``resolution``, and the largest scale that
+    passed is returned (the box returned passed; the bisection assumes that a box inside a
+    passing box passes).
+
+    Args:
+        robot: The robot (planar base).
+        q: A configuration (dof,), or a ``Solution`` (its ``q``).
+        target: The tip's goal, a (4, 4) pose in the map frame.
+        largest: The largest box ``(dx, dy, dtheta)`` (m, m, rad) considered; each entry at most
+            0.5 m (dx, dy) or pi (dtheta), not all zero.
+        resolution: The bisection's resolution as a fraction of ``largest``, in (0, 1).
+        costmap: The (inflated) costmap the sample poses must be free on.
+        reachable_from: The robot's position (x, y), as in ``solve``. Needs ``costmap``.
+        scene: The obstacles the arm must keep clear of, as in ``solve``.
+        free: Task axes left unconstrained, as in ``solve``.
+        free_frame: ``"world"`` or ``"target"``.
+        options: How the arm-only solves are tuned; None for ``SolverOptions()``.
+
+    Returns:
+        numpy.ndarray | None: The box ``(dx, dy, dtheta)`` tolerated, (3,); None when ``q`` itself
+            does not pass (the arm-only solve at its own base pose fails).
+
+    Raises:
+        InputError: A bad q, target, largest, resolution, free axis, scene or option, or a robot
+            without a planar base.
+        UrdfError: A scene is given, but the robot has no collision model.
+        KeyboardInterrupt: Ctrl-C while solving.
     """
 
 def default_start(
@@ -1574,6 +1660,7 @@ def solve_best(
     options: SolverOptions | None = None,
     threads: int | None = None,
     early_exit: bool = False,
+    base_tolerance: _ArrayLike | None = None,
 ) -> Choice:
     """Solves several candidates (arms, grasps, objects) and chooses the best, in one call.
 
@@ -1610,6 +1697,9 @@ def solve_best(
             candidates left are ``"skipped"``. ``best`` is then the one a full call chooses; the
             bounds (from the straight line to each target and the map's clearance near it) prune
             only rankings with travel or clearance.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+            every candidate, as in ``solve``: a candidate converges only when its arm reaches
+            from every sample pose of the box.
 
     Returns:
         Choice: Every candidate's solution, the best one and the ranking.

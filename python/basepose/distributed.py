@@ -158,6 +158,7 @@ def solve_many(
     max_retries: int = 3,
     address: str | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
+    base_tolerance: Any = None,
 ) -> basepose.BatchSolution:
     """Solves many targets on a Ray cluster; the result equals that of :func:`basepose.solve_many`.
 
@@ -190,6 +191,8 @@ def solve_many(
             or a callable ``f(done, total)`` called with the targets solved after each chunk; None
             or False for neither. A callback that raises stops the batch (the chunks in flight are
             cancelled) and its exception is raised.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+            every target, as in :func:`basepose.solve`.
 
     Returns:
         BatchSolution: The results as arrays, one row per target, in the order of ``targets``.
@@ -241,6 +244,7 @@ def solve_many(
         free_frame=free_frame,
         options=options,
         threads=1,
+        base_tolerance=base_tolerance,
     )
     if total == 0:
         return empty
@@ -253,6 +257,7 @@ def solve_many(
         "free": free,
         "free_frame": free_frame,
         "options": options,
+        "base_tolerance": None if base_tolerance is None else tuple(np.asarray(base_tolerance, dtype=float)),
     }
     shared = ray.put((robot, keywords))
     task = _remote_chunk(ray).options(

@@ -363,7 +363,9 @@ impl PySolution {
     /// (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
     /// ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
     /// a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
-    /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far); in a
+    /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+    /// ``"base_tolerance"`` (with ``base_tolerance``: the pose is reached, but the arm alone does
+    /// not reach it from every sample pose of the box, see ``base_tolerance_status``); in a
     /// ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
     /// ``q`` is where the solve would have started).
     #[getter]

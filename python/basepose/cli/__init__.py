@@ -7,6 +7,7 @@
                  [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
                  [--margin M] [--scene YAML] [--srdf FILE] [--json] [--view FILE.html]
+                 [--base-tolerance DX DY DTHETA]
                  one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
@@ -31,6 +32,7 @@ from basepose import reproduce, scenarios
 from basepose.cli._common import AXES, UsageError, _printable
 from basepose.cli.batch import _batch
 from basepose.cli.demo import _demo
+from basepose.cli import _tolerance
 from basepose.cli.solve import _solve
 from basepose.scenarios import collision as collision_scenes
 
@@ -159,6 +161,7 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument(
         "--view", metavar="FILE", help="write a 3D view of the answer (one self-contained HTML file) to FILE"
     )
+    _tolerance.add_flag(solve)
     solve.set_defaults(run=_solve)
 
     repro = commands.add_parser("reproduce", help="print REPRODUCTION.md's table and write every figure")

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import basepose
+from basepose.cli import _tolerance
 from basepose.cli._common import (
     AXES,
     UsageError,
@@ -155,6 +156,7 @@ def _solve(args: argparse.Namespace) -> int:
         scene=scene,
         free=free,
         options=options,
+        base_tolerance=_tolerance.argument(args),
     )
     if view_path is not None:
         _write_view(
@@ -184,6 +186,7 @@ def _solve(args: argparse.Namespace) -> int:
                     "self_distance": solution.self_distance,
                     "self_pair": None if solution.self_pair is None else list(solution.self_pair),
                     "collision_queries": solution.collision_queries,
+                    **_tolerance.json_fields(solution),
                     "seconds": seconds,
                 },
                 indent=2,
@@ -194,6 +197,9 @@ def _solve(args: argparse.Namespace) -> int:
         closest = _closest_text(solution, scene, options.collision_margin)
         if closest is not None:
             print(closest)
+        tolerance = _tolerance.text(solution)
+        if tolerance is not None:
+            print(tolerance)
         if not solution.converged:
             reason = _failure_text(robot, solution, scene, options.collision_margin)
             print(f"  NOT a solution: {reason}; the closest configuration found:")
@@ -224,6 +230,7 @@ def _solve_best(
         scene=scene,
         rank=args.rank,
         current_base=None if args.start is None else tuple(args.start),
+        base_tolerance=_tolerance.argument(args),
     )
     if view_path is not None:
         _write_view(
