@@ -29,10 +29,10 @@ from typing import NoReturn, TextIO
 
 import basepose
 from basepose import reproduce, scenarios
+from basepose.cli import _tolerance
 from basepose.cli._common import AXES, UsageError, _printable
 from basepose.cli.batch import _batch
 from basepose.cli.demo import _demo
-from basepose.cli import _tolerance
 from basepose.cli.solve import _solve
 from basepose.scenarios import collision as collision_scenes
 
