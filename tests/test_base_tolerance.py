@@ -27,7 +27,7 @@ from helpers import solution_fields, translation
 import basepose
 from basepose import cli
 
-pin = pytest.importorskip("pinocchio")
+pytest.importorskip("pinocchio")
 pytest.importorskip("coal")
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benches"))
@@ -52,6 +52,15 @@ def bench(shared_dir: Path) -> Any:
 
 
 @pytest.fixture(scope="module")
+def arm_ik() -> Any:
+    """The independent arm-only IK of ``benches/base_tolerance.py`` (pinocchio's Jacobian, the
+    base fixed)."""
+    import base_tolerance
+
+    return base_tolerance.arm_ik
+
+
+@pytest.fixture(scope="module")
 def pr2(bench: Any) -> tuple[basepose.Robot, Any]:
     robot = bench.load_robot("pr2")
     return robot, bench.CoalCheck(robot, "pr2")
@@ -70,34 +79,6 @@ def answers(pr2: tuple[basepose.Robot, Any], tasks: list[Any]) -> list[basepose.
         basepose.solve(robot, t.target, t.start, costmap=t.costmap, scene=t.scene, base_tolerance=TOLERANCE)
         for t in tasks
     ]
-
-
-def arm_ik(check: Any, q: np.ndarray, target: np.ndarray, iterations: int = 300) -> np.ndarray:
-    """An arm-only IK independent of basepose: damped least squares on pinocchio's frame Jacobian
-    (LOCAL, through Jlog6) over the chain's joints, the base fixed at ``q[:3]``, clamped to the
-    URDF's limits."""
-    model, data = check.model, check.data
-    goal = pin.SE3(target)
-    columns = []
-    for name in check.robot.joint_names[3:]:
-        columns.append(model.joints[model.getJointId(name)].idx_v)
-    limits = {k: (lo, hi) for k, lo, hi in check.limited}
-    q = q.copy()
-    for _ in range(iterations):
-        pq = check.pinocchio_q(q)
-        pin.framesForwardKinematics(model, data, pq)
-        here_to_goal = data.oMf[check.tip].actInv(goal)
-        error = pin.log6(here_to_goal).vector
-        if np.linalg.norm(error) < 1e-9:
-            break
-        jacobian = pin.computeFrameJacobian(model, data, pq, check.tip, pin.LOCAL)[:, columns]
-        jacobian = pin.Jlog6(here_to_goal.inverse()) @ jacobian
-        damping = 1e-6 if np.linalg.norm(error) > 1e-3 else 1e-12
-        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(6), error)
-        q[3:] += np.clip(step, -0.3, 0.3)
-        for k, (lo, hi) in limits.items():
-            q[k] = min(max(q[k], lo), hi)
-    return q
 
 
 def test_every_sample_of_a_converged_answer_passes_the_independent_check(
@@ -165,7 +146,7 @@ def test_a_plain_answer_at_the_costmap_edge_fails_where_the_tolerance_solve_conv
 
 
 def test_random_base_poses_in_the_box_are_reached_by_an_independent_arm_ik(
-    pr2: tuple[basepose.Robot, Any], tasks: list[Any], answers: list[basepose.Solution]
+    pr2: tuple[basepose.Robot, Any], tasks: list[Any], answers: list[basepose.Solution], arm_ik: Any
 ) -> None:
     robot, check = pr2
     rng = np.random.default_rng(5)
