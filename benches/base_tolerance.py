@@ -17,8 +17,10 @@ around its base pose, and at each an independent arm-only IK (``arm_ik``: damped
 on pinocchio's Jacobian, the base fixed, from the answer's arm) solves the target; a pose passes
 when that IK reaches the target within 1e-5 by pinocchio's FK, within the URDF's limits, with the
 base free on the costmap and no collision by coal on the meshes (the IK knows no obstacles, so
-the collision test is conservative, for both kinds of answer alike). An answer "holds" when at
-least ``--hold`` of its poses pass (18 of 20 by default).
+the collision test is conservative, for both kinds of answer alike); a pose the IK fails is
+solved again by basepose's arm-only solve (``basepose.check_base_tolerance`` with a zero box,
+collision-aware), whose answer must pass the same independent check. An answer "holds" when at
+least ``--hold`` of its poses pass (18 of 20 by default); both counts are printed.
 """
 
 from __future__ import annotations
@@ -42,7 +44,8 @@ import basepose  # noqa: E402
 def arm_ik(check: Any, q: np.ndarray, target: np.ndarray, iterations: int = 300) -> np.ndarray:
     """An arm-only IK independent of basepose: damped least squares on pinocchio's frame Jacobian
     (LOCAL, through Jlog6) over the chain's joints of ``check`` (a ``collision_solve.CoalCheck``),
-    the base fixed at ``q[:3]``, clamped to the URDF's limits, from ``q``."""
+    the base fixed at ``q[:3]``, clamped to the URDF's limits (a joint at a limit that a step
+    pushes beyond it is left out of that step), from ``q``."""
     model, data = check.model, check.data
     goal = pin.SE3(target)
     columns = [model.joints[model.getJointId(name)].idx_v for name in check.robot.joint_names[3:]]
@@ -58,7 +61,25 @@ def arm_ik(check: Any, q: np.ndarray, target: np.ndarray, iterations: int = 300)
         jacobian = pin.computeFrameJacobian(model, data, pq, check.tip, pin.LOCAL)[:, columns]
         jacobian = pin.Jlog6(here_to_goal.inverse()) @ jacobian
         damping = 1e-6 if np.linalg.norm(error) > 1e-3 else 1e-12
-        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(6), error)
+        # A joint at a limit that the step pushes beyond it is left out and the step recomputed
+        # (clamping alone would cut its share and leave the step short).
+        locked = np.zeros(len(columns), dtype=bool)
+        for _ in range(len(columns)):
+            free = np.where(locked[None, :], 0.0, jacobian)
+            step = free.T @ np.linalg.solve(free @ free.T + damping * np.eye(6), error)
+            pushed = np.array(
+                [
+                    k + 3 in limits
+                    and (
+                        (q[k + 3] <= limits[k + 3][0] and step[k] < 0)
+                        or (q[k + 3] >= limits[k + 3][1] and step[k] > 0)
+                    )
+                    for k in range(len(columns))
+                ]
+            )
+            if not np.any(pushed & ~locked):
+                break
+            locked |= pushed
         q[3:] += np.clip(step, -0.3, 0.3)
         for k, (lo, hi) in limits.items():
             q[k] = min(max(q[k], lo), hi)
@@ -67,17 +88,26 @@ def arm_ik(check: Any, q: np.ndarray, target: np.ndarray, iterations: int = 300)
 
 def poses_passed(
     check: Any, task: Any, q: np.ndarray, tolerance: np.ndarray, count: int, rng: np.random.Generator
-) -> int:
-    """How many of ``count`` random base poses in the box around ``q``'s base the arm reaches
-    from (see the module docs); ``check``'s scene must be ``task``'s."""
-    passed = 0
+) -> tuple[int, int]:
+    """How many of ``count`` random base poses in the box around ``q``'s base pass (see the
+    module docs): by the independent IK alone, and by it or by basepose's arm-only solve at that
+    pose (``check_base_tolerance`` with a zero box) whose answer passes the same independent
+    check. ``check``'s scene must be ``task``'s."""
+    alone = either = 0
     for _ in range(count):
         start = q.copy()
         start[:3] += rng.uniform(-1.0, 1.0, 3) * tolerance
         reached = arm_ik(check, start, task.target)
         if check.verify(reached, task.target, task.costmap).ok:
-            passed += 1
-    return passed
+            alone += 1
+            either += 1
+            continue
+        _, answers, status = basepose.check_base_tolerance(
+            check.robot, start, task.target, (0.0, 0.0, 0.0), costmap=task.costmap, scene=task.scene
+        )
+        if status[0] == "converged" and check.verify(answers[0], task.target, task.costmap).ok:
+            either += 1
+    return alone, either
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
         end = time.perf_counter()
         check.set_scene(task.boxes)
         held = [
-            poses_passed(check, task, s.q, tolerance, args.poses, rng) if s.converged else -1
+            poses_passed(check, task, s.q, tolerance, args.poses, rng) if s.converged else (-1, -1)
             for s in (plain, tolerant)
         ]
         rows.append((plain, tolerant, middle - began, end - middle, held))
@@ -135,13 +165,14 @@ def main(argv: list[str] | None = None) -> int:
     ratio = np.array([r[3] / max(r[2], 1e-9) for r in rows])
     print(f"  time ratio tolerant / plain: median {np.median(ratio):.1f}x")
     for name, index, ok in (("plain", 0, plain_ok), ("tolerant", 1, tolerant_ok)):
-        held = np.array([r[4][index] for r in ok])
-        fail = int(np.sum(held < args.hold))
-        print(
-            f"  {name:9s} answers failing under {args.poses} random poses in the box (fewer than "
-            f"{args.hold} pass): {fail}/{len(ok)} ({100 * fail / max(len(ok), 1):.0f}%); poses passed "
-            f"mean {held.mean():.1f}, min {held.min() if len(held) else 0}"
-        )
+        for how, part in (("independent IK", 0), ("IK or basepose's arm-only solve", 1)):
+            held = np.array([r[4][index][part] for r in ok])
+            fail = int(np.sum(held < args.hold))
+            print(
+                f"  {name:9s} answers failing under {args.poses} random poses in the box ({how}; fewer "
+                f"than {args.hold} pass): {fail}/{len(ok)} ({100 * fail / max(len(ok), 1):.0f}%); "
+                f"poses passed mean {held.mean():.1f}, min {held.min() if len(held) else 0}"
+            )
     return 0
 
 

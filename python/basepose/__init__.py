@@ -54,6 +54,7 @@ from basepose._basepose import (
     solve_many,
     solve_shared_base,
     tolerated_base_error,
+    check_base_tolerance,
 )
 
 __all__ = [
@@ -96,6 +97,7 @@ __all__ = [
     "solve_best",
     "solve_shared_base",
     "tolerated_base_error",
+    "check_base_tolerance",
     "default_start",
     "clear_caches",
     "shipped_urdf",

@@ -59,6 +59,7 @@ __all__ = [
     "solve_best",
     "solve_shared_base",
     "tolerated_base_error",
+    "check_base_tolerance",
     "default_start",
     "clear_caches",
 ]
@@ -1270,6 +1271,51 @@ def solve_many(
             error names its index (``targets[3]: ...``).
         UrdfError: A scene is given, but the robot has no collision model.
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
+    """
+
+def check_base_tolerance(
+    robot: Robot,
+    q: _ArrayLike | Solution,
+    target: _ArrayLike,
+    base_tolerance: _ArrayLike,
+    *,
+    costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
+    scene: Scene | None = None,
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: _FreeFrame = "world",
+    options: SolverOptions | None = None,
+) -> tuple[_Array, _Array, list[_Status]]:
+    """Checks a base tolerance at a configuration: an arm-only solve (the base locked, with the same
+    costmap, scene and options as ``solve``) at each of the 15 sample base poses of the box
+    ``base_tolerance`` around the base pose of ``q`` (the order of
+    ``Solution.base_tolerance_poses``): at the centre from ``q``, elsewhere from the centre's
+    answer. With ``base_tolerance=(0, 0, 0)`` every sample is the base pose of ``q``: one
+    arm-only solve from ``q``.
+
+    Args:
+        robot: The robot (planar base).
+        q: A configuration (dof,), or a ``Solution`` (its ``q``).
+        target: The tip's goal, a (4, 4) pose in the map frame.
+        base_tolerance: The box ``(dx, dy, dtheta)`` (m, m, rad), as in ``solve``.
+        costmap: The (inflated) costmap the sample poses must be free on.
+        reachable_from: The robot's position (x, y), as in ``solve``. Needs ``costmap``.
+        scene: The obstacles the arm must keep clear of, as in ``solve``.
+        free: Task axes left unconstrained, as in ``solve``.
+        free_frame: ``"world"`` or ``"target"``.
+        options: How the arm-only solves are tuned; None for ``SolverOptions()``.
+
+    Returns:
+        tuple[numpy.ndarray, numpy.ndarray, list[str]]: The sample poses (15, 3), the arm-only
+            answers (15, dof) (whole-body configurations, the sample's base first) and how each
+            solve ended (``"converged"`` where the sample passed), as the ``Solution.base_tolerance_*``
+            properties of a solve.
+
+    Raises:
+        InputError: A bad q, target, tolerance, free axis, scene or option, or a robot without a
+            planar base.
+        UrdfError: A scene is given, but the robot has no collision model.
+        KeyboardInterrupt: Ctrl-C while solving.
     """
 
 def tolerated_base_error(

@@ -46,6 +46,7 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
     module.add_function(wrap_pyfunction!(solve::default_start, module)?)?;
     module.add_function(wrap_pyfunction!(tolerance::tolerated_base_error, module)?)?;
+    module.add_function(wrap_pyfunction!(tolerance::check_base_tolerance, module)?)?;
     module.add_class::<baselines::PyBaselineResult>()?;
     module.add_function(wrap_pyfunction!(baselines::grid_search, module)?)?;
     module.add_function(wrap_pyfunction!(baselines::population_search, module)?)?;

@@ -126,6 +126,96 @@ pub fn tolerated_base_error<'py>(
     Ok(tolerated?.map(|b| vector_to_py(py, &b)))
 }
 
+/// Checks a base tolerance at a configuration: an arm-only solve (the base locked, with the same
+/// costmap, scene and options as ``solve``) at each of the 15 sample base poses of the box
+/// ``base_tolerance`` around the base pose of ``q`` (the order of
+/// ``Solution.base_tolerance_poses``): at the centre from ``q``, elsewhere from the centre's
+/// answer. With ``base_tolerance=(0, 0, 0)`` every sample is the base pose of ``q``: one
+/// arm-only solve from ``q``.
+///
+/// Args:
+///     robot: The robot (planar base).
+///     q: A configuration (dof,), or a ``Solution`` (its ``q``).
+///     target: The tip's goal, a (4, 4) pose in the map frame.
+///     base_tolerance: The box ``(dx, dy, dtheta)`` (m, m, rad), as in ``solve``.
+///     costmap: The (inflated) costmap the sample poses must be free on.
+///     reachable_from: The robot's position (x, y), as in ``solve``. Needs ``costmap``.
+///     scene: The obstacles the arm must keep clear of, as in ``solve``.
+///     free: Task axes left unconstrained, as in ``solve``.
+///     free_frame: ``"world"`` or ``"target"``.
+///     options: How the arm-only solves are tuned; None for ``SolverOptions()``.
+///
+/// Returns:
+///     tuple[numpy.ndarray, numpy.ndarray, list[str]]: The sample poses (15, 3), the arm-only
+///         answers (15, dof) (whole-body configurations, the sample's base first) and how each
+///         solve ended (``"converged"`` where the sample passed), as the ``Solution.base_tolerance_*``
+///         properties of a solve.
+///
+/// Raises:
+///     InputError: A bad q, target, tolerance, free axis, scene or option, or a robot without a
+///         planar base.
+///     UrdfError: A scene is given, but the robot has no collision model.
+///     KeyboardInterrupt: Ctrl-C while solving.
+#[pyfunction]
+#[pyo3(
+    signature = (
+        robot, q, target, base_tolerance, *, costmap = None, reachable_from = None, scene = None,
+        free = None, free_frame = "world", options = None
+    ),
+    text_signature = "(robot, q, target, base_tolerance, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None)"
+)]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn check_base_tolerance<'py>(
+    py: Python<'py>,
+    robot: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    target: &Bound<'py, PyAny>,
+    base_tolerance: &Bound<'py, PyAny>,
+    costmap: Option<&Bound<'py, PyAny>>,
+    reachable_from: Option<&Bound<'py, PyAny>>,
+    scene: Option<&Bound<'py, PyAny>>,
+    free: Option<&Bound<'py, PyAny>>,
+    free_frame: &str,
+    options: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Vec<&'static str>,
+)> {
+    let robot = PyRobot::argument(robot)?;
+    let q: Vec<f64> = match q.cast::<PySolution>() {
+        Ok(solution) => solution.get().inner.q.as_slice().to_vec(),
+        Err(_) => vector(q, "q", robot.dof())?,
+    };
+    let tolerance = tolerance_argument(Some(base_tolerance), "base_tolerance")?.ok_or_else(|| {
+        input_error("base_tolerance must be three numbers (dx, dy, dtheta), got None".to_string())
+    })?;
+    let options = options_argument(options)?;
+    let free = FreeAxes::parse(free, free_frame)?;
+    let target = pose(target, "target")?;
+    let task = guarded(|| free.task(target))?;
+    let region = RegionArgs::parse(costmap, reachable_from)?;
+    let scene = PyScene::argument(scene)?;
+    let pending = Pending::default();
+    let ctrl_c = || pending.signalled();
+    let check = py.detach(|| {
+        guarded(|| {
+            let reachable = region.resolve()?;
+            let within = region.within(reachable.as_ref());
+            let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(&ctrl_c);
+            solver.check_base_tolerance(&task, &q, tolerance)
+        })
+    });
+    if let Some(interrupt) = pending.take() {
+        return Err(interrupt);
+    }
+    let check = check?;
+    let dof = robot.dof();
+    let poses = Array2::from_shape_fn((check.poses.len(), 3), |(i, j)| check.poses[i][j]).into_pyarray(py);
+    let answers = Array2::from_shape_fn((check.q.len(), dof), |(i, j)| check.q[i][j]).into_pyarray(py);
+    Ok((poses, answers, check.status.iter().map(|s| s.name()).collect()))
+}
+
 /// `Solution.base_tolerance_q`: the (S, dof) arm answers, or None.
 pub fn answers<'py>(py: Python<'py>, solution: &Solution) -> Option<Bound<'py, PyArray2<f64>>> {
     let check = solution.base_tolerance.as_ref()?;

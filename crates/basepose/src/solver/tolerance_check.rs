@@ -4,8 +4,10 @@
 use nalgebra::DVector;
 
 use super::tolerance::{base_tolerance_offsets, validate_base_tolerance, BaseToleranceCheck};
+use super::tolerance_space::BoxFree;
 use super::{Solution, Solver, Status};
 use crate::error::{Error, Result};
+use crate::free_space::{CountingFreeSpace, FreeSpace};
 use crate::task::Task;
 
 /// A check and what it cost, with the centre's own solution.
@@ -36,7 +38,9 @@ impl Solver<'_> {
     /// [`base_tolerance_offsets`] from the centre's answer, its base moved to the sample pose. A
     /// sample pose passes when its solve converges (the target within tolerance, the joints
     /// within their limits, clear of the scene by the solve's margins); a pose the costmap does
-    /// not allow fails unsolved. The check of a solve's converged answer at its own tolerance is
+    /// not allow fails unsolved, and so does the centre unless the whole rectangle `x +- dx`,
+    /// `y +- dy` is free on the costmap (checked on a grid at most 1 cm apart, at most 41 points
+    /// a side). The check of a solve's converged answer at its own tolerance is
     /// its [`Solution::base_tolerance`].
     ///
     /// # Errors
@@ -139,6 +143,18 @@ impl Solver<'_> {
             start[2] = crate::check::wrap_angle(base[2] + offset[2]);
             run.check.poses.push([start[0], start[1], start[2]]);
             let free = match self.free_space {
+                // The centre needs the whole rectangle free, every other sample its own base.
+                Some(inner) if s == 0 => {
+                    let rectangle = BoxFree {
+                        inner,
+                        dx: tolerance[0],
+                        dy: tolerance[1],
+                    };
+                    let counted = CountingFreeSpace::new(&rectangle);
+                    let free = counted.is_free(start[0], start[1]);
+                    run.costmap_queries += counted.queries();
+                    free
+                }
                 Some(space) => {
                     run.costmap_queries += 1;
                     space.is_free(start[0], start[1])
@@ -168,5 +184,110 @@ impl Solver<'_> {
             }
         }
         Ok(run)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Base, Error, Robot, Solver, SolverOptions, Status, Task, BASE_TOLERANCE_SAMPLES};
+
+    fn pr2() -> Robot {
+        let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/basepose/data");
+        Robot::from_urdf_file(format!("{data}/pr2.urdf"), "l_gripper_tool_frame", Base::Planar).unwrap()
+    }
+
+    #[test]
+    fn a_locked_base_stays_where_the_start_has_it() {
+        let robot = pr2();
+        let mut q = robot.mid_configuration();
+        q[3] = 0.1;
+        let task = Task::new(robot.fk(q.as_slice()).unwrap()).unwrap();
+        let solver = Solver::new(&robot, SolverOptions::default())
+            .unwrap()
+            .with_base_locked();
+        assert!(solver.base_locked());
+        let mut start = robot.mid_configuration();
+        start[0] = 0.02;
+        start[1] = -0.03;
+        start[2] = 0.04;
+        let solution = solver.solve(&task, start.as_slice()).unwrap();
+        assert!(solution.converged, "{}", solution.status);
+        assert_eq!(solution.q.rows(0, 3), start.rows(0, 3));
+        // Out of the arm's reach from there: it fails, the base still in place.
+        start[0] = -1.0;
+        let far = solver.solve(&task, start.as_slice()).unwrap();
+        assert!(!far.converged);
+        assert_eq!(far.q.rows(0, 3), start.rows(0, 3));
+    }
+
+    #[test]
+    fn the_solve_reports_the_check_of_its_answer() {
+        let robot = pr2();
+        let mut q = robot.mid_configuration();
+        q[0] = -0.4;
+        let task = Task::new(robot.fk(q.as_slice()).unwrap()).unwrap();
+        let tolerance = [0.05, 0.04, 0.1];
+        let plain = Solver::new(&robot, SolverOptions::default()).unwrap();
+        let solver = plain.clone().with_base_tolerance(tolerance).unwrap();
+        let solution = solver.solve(&task, robot.mid_configuration().as_slice()).unwrap();
+        assert!(solution.converged, "{}", solution.status);
+        let check = solution.base_tolerance.clone().unwrap();
+        assert_eq!(check.q.len(), BASE_TOLERANCE_SAMPLES);
+        assert_eq!(check.q[0], solution.q);
+        let again = plain
+            .check_base_tolerance(&task, solution.q.as_slice(), tolerance)
+            .unwrap();
+        assert!(again.passed());
+        for (a, b) in again.q.iter().zip(&check.q) {
+            assert!((a - b).amax() < 1e-9);
+        }
+        for (s, q) in check.q.iter().enumerate() {
+            let reached = robot.fk(q.as_slice()).unwrap();
+            assert!(
+                (reached.translation - task.target().translation).norm() < 1e-5,
+                "sample {s}"
+            );
+            assert_eq!([q[0], q[1], q[2]], check.poses[s]);
+        }
+        let room = plain
+            .tolerated_base_error(&task, solution.q.as_slice(), tolerance, 0.05)
+            .unwrap();
+        assert_eq!(room, Some(tolerance));
+        let mut far = robot.mid_configuration();
+        far[0] = -3.0; // the target out of the arm's reach
+        assert_eq!(
+            plain
+                .tolerated_base_error(&task, far.as_slice(), tolerance, 0.05)
+                .unwrap(),
+            None
+        );
+    }
+
+    #[test]
+    fn a_tolerance_no_base_pose_allows_fails_with_its_own_status() {
+        let robot = pr2();
+        let mut q = robot.mid_configuration();
+        q[0] = -0.4;
+        let task = Task::new(robot.fk(q.as_slice()).unwrap()).unwrap();
+        // Half a turn either way: no one arm posture family reaches from every heading.
+        let solver = Solver::new(&robot, SolverOptions::default())
+            .unwrap()
+            .with_base_tolerance([0.5, 0.5, std::f64::consts::PI])
+            .unwrap();
+        let solution = solver.solve(&task, robot.mid_configuration().as_slice()).unwrap();
+        assert!(!solution.converged);
+        assert_eq!(solution.status, Status::BaseTolerance);
+        let check = solution.base_tolerance.unwrap();
+        assert!(!check.passed() && !check.failed().is_empty());
+    }
+
+    #[test]
+    fn a_fixed_base_has_no_tolerance() {
+        let robot = pr2().with_base(Base::Fixed).unwrap();
+        let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+        assert!(matches!(
+            solver.with_base_tolerance([0.01, 0.01, 0.01]),
+            Err(Error::FixedBaseRobot { .. })
+        ));
     }
 }
