@@ -44,6 +44,7 @@ from basepose._basepose import (
     TravelField,
     UrdfError,
     __version__,
+    check_base_tolerance,
     clear_caches,
     default_start,
     grid_search,
@@ -54,7 +55,6 @@ from basepose._basepose import (
     solve_many,
     solve_shared_base,
     tolerated_base_error,
-    check_base_tolerance,
 )
 
 __all__ = [
