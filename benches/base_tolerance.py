@@ -171,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
             print(
                 f"  {name:9s} answers failing under {args.poses} random poses in the box ({how}; fewer "
                 f"than {args.hold} pass): {fail}/{len(ok)} ({100 * fail / max(len(ok), 1):.0f}%); "
-                f"poses passed mean {held.mean():.1f}, min {held.min() if len(held) else 0}"
+                f"poses passed {int(held.sum())}/{args.poses * len(held)}, min {held.min() if len(held) else 0}"
             )
     return 0
 

@@ -116,9 +116,14 @@ impl<'a> Solver<'a> {
     /// ([`Solver::check_base_tolerance`]), and when a sample fails solves the samples as one
     /// stacked problem over one base pose (each sample its own arm configuration, its base
     /// offset by the sample's offset) and checks that base pose; when neither passes it returns
-    /// the plain answer with [`Status::BaseTolerance`]. The answer's
-    /// [`Solution::base_tolerance`](super::Solution::base_tolerance) holds the check, and its
-    /// counts (iterations, queries) cover every solve it took.
+    /// the plain answer with [`Status::BaseTolerance`] (a plain solve that does not converge is
+    /// returned as it is, unchecked). On a costmap, a plain solve on the free space where the
+    /// whole box is free comes between the plain answer and the stacked solve, and the centre's
+    /// check needs the box's whole rectangle free (see [`Solver::check_base_tolerance`]). The
+    /// answer's [`Solution::base_tolerance`](super::Solution::base_tolerance) holds the check; its
+    /// counts (iterations, restarts, queries) cover every solve it took,
+    /// [`SolverOptions::time_limit`](super::SolverOptions::time_limit) applies to each of them,
+    /// and a recorded trace is the plain solve's.
     ///
     /// ```
     /// use basepose::{Base, Robot, Solver, SolverOptions, Task};
