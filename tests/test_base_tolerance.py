@@ -297,3 +297,22 @@ def test_the_cli_flag(capsys: pytest.CaptureFixture[str]) -> None:
     assert "dtheta" in capsys.readouterr().err
     assert cli.main(argv) == 0
     assert "base tolerance" not in capsys.readouterr().out
+
+
+def test_check_base_tolerance_repeats_the_solves_check(amigo: basepose.Robot) -> None:
+    target = translation(1.0, 0.2, 0.8)
+    tolerance = (0.04, 0.02, 0.1)
+    solution = basepose.solve(amigo, target, free="yaw", base_tolerance=tolerance)
+    assert solution.converged and solution.base_tolerance_q is not None
+    poses, answers, status = basepose.check_base_tolerance(amigo, solution, target, tolerance, free="yaw")
+    assert status == ["converged"] * 15
+    np.testing.assert_allclose(poses, solution.base_tolerance_poses, atol=1e-12)
+    np.testing.assert_allclose(answers, solution.base_tolerance_q, atol=1e-9)
+    # A zero box: one arm-only solve, the base where q has it.
+    q = solution.q.copy()
+    q[0] -= 0.5  # half a metre back: too far for the arm alone
+    _, answers, status = basepose.check_base_tolerance(amigo, q, target, (0.0, 0.0, 0.0), free="yaw")
+    np.testing.assert_array_equal(answers[:, :3], np.tile(q[:3], (15, 1)))
+    assert status[0] != "converged"
+    with pytest.raises(basepose.InputError, match=r"base_tolerance\[0\] \(dx\)"):
+        basepose.check_base_tolerance(amigo, q, target, (-1.0, 0.0, 0.0))
