@@ -45,6 +45,7 @@ from basepose._basepose import (
     TravelField,
     UrdfError,
     __version__,
+    check_base_tolerance,
     clear_caches,
     default_start,
     grid_search,
@@ -54,6 +55,7 @@ from basepose._basepose import (
     solve_best,
     solve_many,
     solve_shared_base,
+    tolerated_base_error,
 )
 
 __all__ = [
@@ -96,6 +98,8 @@ __all__ = [
     "solve_many",
     "solve_best",
     "solve_shared_base",
+    "tolerated_base_error",
+    "check_base_tolerance",
     "default_start",
     "clear_caches",
     "shipped_urdf",

@@ -153,19 +153,25 @@ impl SharedBaseSolution {
 /// ```
 #[derive(Clone)]
 pub struct SharedBase<'a> {
-    robots: Vec<&'a Robot>,
-    tasks: Vec<Task>,
-    sharing: Sharing,
-    options: SolverOptions,
-    region: BaseRegion<'a>,
-    scene: Option<&'a Scene>,
-    interrupt: Option<&'a dyn Interrupt>,
+    pub(in crate::solver) robots: Vec<&'a Robot>,
+    pub(in crate::solver) tasks: Vec<Task>,
+    pub(in crate::solver) sharing: Sharing,
+    pub(in crate::solver) options: SolverOptions,
+    pub(in crate::solver) region: BaseRegion<'a>,
+    pub(in crate::solver) scene: Option<&'a Scene>,
+    pub(in crate::solver) interrupt: Option<&'a dyn Interrupt>,
     /// For each target, the union index of each of its robot's DoFs.
-    columns: Vec<Vec<usize>>,
-    names: Vec<String>,
-    dofs: UnionDofs,
+    pub(in crate::solver) columns: Vec<Vec<usize>>,
+    pub(in crate::solver) names: Vec<String>,
+    pub(in crate::solver) dofs: UnionDofs,
     /// The mean of the robots' planar tip offsets at mid-range (see `Robot::mid_reach`).
-    reach: Vector2<f64>,
+    pub(in crate::solver) reach: Vector2<f64>,
+    /// Per target, the offset (x, y, theta, map frame) of its base from the shared base pose
+    /// (empty: none): the sample poses of a base tolerance (`tolerance.rs`).
+    pub(in crate::solver) base_offsets: Vec<[f64; 3]>,
+    /// The free space the base is kept in when it is not the region's (the solver's own, for
+    /// a base tolerance).
+    pub(in crate::solver) free_space: Option<&'a dyn crate::map::free_space::FreeSpace>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
@@ -313,6 +319,8 @@ impl<'a> SharedBase<'a> {
             names,
             dofs,
             reach,
+            base_offsets: Vec::new(),
+            free_space: None,
         })
     }
 
@@ -368,10 +376,22 @@ impl<'a> SharedBase<'a> {
 
     /// Each target's robot configuration within the union configuration `q`.
     pub fn split(&self, q: &DVector<f64>) -> Vec<DVector<f64>> {
-        self.columns
+        let mut configurations: Vec<DVector<f64>> = self
+            .columns
             .iter()
             .map(|map| DVector::from_iterator(map.len(), map.iter().map(|&u| q[u])))
-            .collect()
+            .collect();
+        for (config, offset) in configurations.iter_mut().zip(&self.base_offsets) {
+            for (value, delta) in config.iter_mut().zip(offset) {
+                *value += delta;
+            }
+        }
+        configurations
+    }
+
+    /// The free space the base is kept in.
+    pub(super) fn base_space(&self) -> Option<&'a dyn crate::map::free_space::FreeSpace> {
+        self.free_space.or(self.region.free_space())
     }
 
     /// The union configuration of one configuration per target (each in its robot's joint
