@@ -11,7 +11,7 @@ use pyo3::types::{PyBool, PyDict, PyTuple};
 use pyo3::IntoPyObjectExt;
 
 use crate::convert::{count, float_array, matrix4_to_py, pose, repr, shape_text};
-use crate::errors::{guarded, input_error};
+use crate::errors::{guarded, input_error, raise, Class};
 use crate::interrupt::{run_batch, Pending};
 use crate::region::RegionArgs;
 use crate::robot::PyRobot;
@@ -250,6 +250,8 @@ struct Entry {
 ///         obstacles), or a dict of non-negative weights by those names (a weighted sum).
 ///     current_base: Where the base stands now, (x, y) or (x, y, theta): what travel is measured
 ///         from. Needed by a ranking with travel.
+///     approach: An offset ``(dx, dy, dz)`` in each candidate's target frame, as in ``solve``:
+///         every candidate must also be approached straight from its pre-grasp pose.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
 ///     threads: The number of threads, at least 1; None for one per core.
 ///     early_exit: Solve in order of a lower bound on the score, as many candidates at a time as
@@ -271,9 +273,9 @@ struct Entry {
 #[pyo3(
     signature = (
         candidates, *, costmap = None, reachable_from = None, scene = None, rank = None,
-        current_base = None, options = None, threads = None, early_exit = false
+        current_base = None, approach = None, options = None, threads = None, early_exit = false
     ),
-    text_signature = "(candidates, *, costmap=None, reachable_from=None, scene=None, rank='joint_limit_cost', current_base=None, options=None, threads=None, early_exit=False)"
+    text_signature = "(candidates, *, costmap=None, reachable_from=None, scene=None, rank='joint_limit_cost', current_base=None, approach=None, options=None, threads=None, early_exit=False)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_best(
@@ -284,10 +286,12 @@ pub fn solve_best(
     scene: Option<&Bound<'_, PyAny>>,
     rank: Option<&Bound<'_, PyAny>>,
     current_base: Option<&Bound<'_, PyAny>>,
+    approach: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     early_exit: bool,
 ) -> PyResult<PyChoice> {
+    let approach = crate::solve::approach_argument(approach)?;
     let mut parts = Vec::new();
     for (i, item) in candidates.try_iter()?.enumerate() {
         let item = item?;
@@ -297,7 +301,10 @@ pub fn solve_best(
                 repr(&item)
             ))
         })?;
-        parts.push(candidate.get().parts());
+        let (robot, task) = candidate.get().parts();
+        let task = crate::solve::approaching(task, approach)
+            .map_err(|err| raise(Class::of(&err), format!("candidates[{i}]: {err}")))?;
+        parts.push((robot, task));
     }
     let rank = match rank.filter(|r| !r.is_none()) {
         Some(rank) => rank_argument(rank)?,

@@ -28,7 +28,7 @@ type Field<T> = (&'static str, fn(&Solution) -> T);
 /// The columns that solutions pickle as: numpy arrays with one row per solution (``q`` (N, dof),
 /// the flags, counts and errors (N,), ``status`` as indices into ``status_names``,
 /// ``min_distance``, ``obstacle_distance`` and ``self_distance`` with NaN where there is none),
-/// ``closest_pair``, ``obstacle_pair`` and ``self_pair`` as lists of name pairs or None, and the recorded traces concatenated, with ``trace_length`` rows per solution.
+/// ``closest_pair``, ``obstacle_pair`` and ``self_pair`` as lists of name pairs or None, the recorded traces concatenated, with ``trace_length`` rows per solution, and the approach paths concatenated as ``approach_q``, with ``approach_length`` rows per solution (0 for none).
 fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let columns = PyDict::new(py);
     let n = solutions.len();
@@ -93,7 +93,20 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
     columns.set_item("trace_error", PyArray1::from_vec(py, errors))?;
     columns.set_item("trace_joint_limit_cost", PyArray1::from_vec(py, costs))?;
     columns.set_item("trace_q", trace_q.into_pyarray(py))?;
+    let paths: Vec<i64> = solutions
+        .iter()
+        .map(|s| s.approach_path.as_ref().map_or(0, |p| p.len() as i64))
+        .collect();
+    columns.set_item("approach_length", PyArray1::from_vec(py, paths))?;
+    let path_rows: Vec<&DVector<f64>> = solutions.iter().flat_map(|s| s.approach_path.iter().flatten()).collect();
+    let path_q = Array2::from_shape_fn((path_rows.len(), dof), |(i, j)| path_rows[i][j]);
+    columns.set_item("approach_q", path_q.into_pyarray(py))?;
     Ok(columns)
+}
+
+/// An approach path as a (K, dof) array.
+fn path_to_py<'py>(py: Python<'py>, path: Option<&[DVector<f64>]>, dof: usize) -> Option<Bound<'py, PyArray2<f64>>> {
+    path.map(|rows| Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i][j]).into_pyarray(py))
 }
 
 /// One column of `to_columns`' dict, an `InputError` naming it when it is missing.
@@ -264,6 +277,17 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
     let trace_error = float_column(columns, "trace_error", &[rows])?;
     let trace_cost = float_column(columns, "trace_joint_limit_cost", &[rows])?;
     let trace_q = float_column(columns, "trace_q", &[rows, dof])?;
+    let path_lengths = count_column(columns, "approach_length", n)?;
+    let path_rows: usize = path_lengths.iter().sum();
+    let path_q = float_column(columns, "approach_q", &[path_rows, dof])?;
+    if let Some(k) = path_q.iter().position(|v| !v.is_finite()) {
+        return Err(input_error(format!(
+            "solution column \"approach_q\" holds {} in row {}, not a finite number",
+            path_q[k],
+            k / dof.max(1)
+        )));
+    }
+    let mut path_row = 0;
     let mut row = 0;
     let solutions = (0..n)
         .map(|i| {
@@ -276,6 +300,12 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 })
                 .collect();
             row += lengths[i];
+            let approach_path = (path_lengths[i] > 0).then(|| {
+                (path_row..path_row + path_lengths[i])
+                    .map(|r| DVector::from_column_slice(&path_q[r * dof..(r + 1) * dof]))
+                    .collect()
+            });
+            path_row += path_lengths[i];
             Solution {
                 q: DVector::from_column_slice(&q[i * dof..(i + 1) * dof]),
                 base,
@@ -295,6 +325,7 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 nearest_self: nearest(self_distance[i], &self_pair[i]),
                 collision_queries: collision_queries[i],
                 trace,
+                approach_path,
             }
         })
         .collect();
@@ -343,6 +374,19 @@ impl PySolution {
     #[getter]
     fn base_pose<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.inner.base_pose().map(|pose| vector_to_py(py, &pose))
+    }
+
+    /// With ``approach=`` and converged: the whole-body configurations of the straight approach,
+    /// (K, dof), from the pre-grasp pose (first row) to the grasp (last row, equal to ``q``), the
+    /// same base pose in every row. The tip stays on the segment between the two poses (within
+    /// 1e-4 m, and the target's orientation within 1e-3 rad, free axes left free), no joint
+    /// moves more than 0.05 rad (prismatic: 0.02 m) from one row to the next, the rows are at
+    /// most 0.01 m apart along the segment, every joint is within its limits and, with a scene,
+    /// every row is clear by the verdict ``q`` passes. One row for a zero approach. None without
+    /// ``approach=`` or when the solve did not converge.
+    #[getter]
+    fn approach_path<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        path_to_py(py, self.inner.approach_path.as_deref(), self.inner.q.len())
     }
 
     /// True only after the final check: the error meets the tolerance, every joint is within
@@ -603,6 +647,15 @@ impl PyBatchSolution {
     #[getter]
     fn min_distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.column(py, |s| s.min_distance.unwrap_or(f64::NAN))
+    }
+
+    /// Each solution's ``Solution.approach_path``: a (K, dof) array or None.
+    #[getter]
+    fn approach_path<'py>(&self, py: Python<'py>) -> Vec<Option<Bound<'py, PyArray2<f64>>>> {
+        self.solutions
+            .iter()
+            .map(|s| path_to_py(py, s.approach_path.as_deref(), self.dof))
+            .collect()
     }
 
     /// The pair at each ``min_distance``, one entry per target: ``(a, b)`` or None.

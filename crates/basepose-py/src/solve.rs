@@ -60,6 +60,25 @@ impl FreeAxes {
     }
 }
 
+/// `approach=` as Python gave it: an offset (dx, dy, dz) in the target's frame, or None.
+pub fn approach_argument(approach: Option<&Bound<'_, PyAny>>) -> PyResult<Option<[f64; 3]>> {
+    match approach.filter(|a| !a.is_none()) {
+        None => Ok(None),
+        Some(a) => {
+            let v = finite_vector(a, "approach", 3)?;
+            Ok(Some([v[0], v[1], v[2]]))
+        }
+    }
+}
+
+/// `task` with the approach `approach`, when one is given.
+pub fn approaching(task: Task, approach: Option<[f64; 3]>) -> basepose::Result<Task> {
+    match approach {
+        Some(offset) => task.with_approach(offset),
+        None => Ok(task),
+    }
+}
+
 /// A solver for `robot`, keeping the base in `region` and the body clear of `scene` when it is
 /// given.
 pub fn solver_for<'a>(
@@ -105,13 +124,22 @@ pub fn solver_for<'a>(
 ///     free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
 ///         ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
 ///     free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
+///     approach: An offset ``(dx, dy, dz)`` (m) in the target's frame: the pre-grasp pose is the
+///         target moved by it (``(-0.1, 0, 0)`` for a gripper that moves in along its +x). The
+///         solve then converges only with ``Solution.approach_path``, whole-body configurations
+///         from one base pose that move the tip in along the straight segment from the
+///         pre-grasp pose to the target, every row collision-free with a scene: the target,
+///         the pre-grasp pose and points every 5 cm between them are solved together for one
+///         base pose, and each such answer is densified with the base locked. Status
+///         ``"approach_blocked"`` when the target is reached but no such path was found. At
+///         most 1 m long; ``(0, 0, 0)`` gives a path of one row. None for no approach.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
 ///
 /// Returns:
 ///     Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 ///
 /// Raises:
-///     InputError: A bad target, q0, free axis, scene or option (for this robot).
+///     InputError: A bad target, q0, free axis, approach, scene or option (for this robot).
 ///     UrdfError: A scene is given, but the robot has no collision model.
 ///     StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
 ///         ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
@@ -122,9 +150,9 @@ pub fn solver_for<'a>(
 #[pyo3(
     signature = (
         robot, target, q0 = None, *, costmap = None, reachable_from = None, scene = None,
-        free = None, free_frame = "world", options = None
+        free = None, free_frame = "world", approach = None, options = None
     ),
-    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None)"
+    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', approach=None, options=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
@@ -137,13 +165,15 @@ pub fn solve(
     scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
+    approach: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let robot = PyRobot::argument(robot)?;
     let options = options_argument(options)?;
     let free = FreeAxes::parse(free, free_frame)?;
+    let approach = approach_argument(approach)?;
     let target = pose(target, "target")?;
-    let task = guarded(|| free.task(target))?;
+    let task = guarded(|| approaching(free.task(target)?, approach))?;
     let q0 = q0.map(|q0| finite_vector(q0, "q0", robot.dof())).transpose()?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
     region.warn_if_not_inflated_for(py, &robot)?;
@@ -185,6 +215,8 @@ pub fn solve(
 ///     scene: Keeps the whole body clear of these obstacles, as in ``solve``.
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
+///     approach: An offset ``(dx, dy, dz)`` in each target's frame, as in ``solve``; the paths
+///         are ``BatchSolution.approach_path``.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
 ///     threads: The number of threads, at least 1; None for one per core.
 ///     progress: True to print ``done/total`` to stderr, or a callable ``f(done, total)``
@@ -204,9 +236,10 @@ pub fn solve(
 #[pyo3(
     signature = (
         robot, targets, q0 = None, *, costmap = None, reachable_from = None, scene = None,
-        free = None, free_frame = "world", options = None, threads = None, progress = None
+        free = None, free_frame = "world", approach = None, options = None, threads = None,
+        progress = None
     ),
-    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
+    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', approach=None, options=None, threads=None, progress=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_many(
@@ -219,6 +252,7 @@ pub fn solve_many(
     scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
+    approach: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
@@ -228,10 +262,15 @@ pub fn solve_many(
     let threads = threads.map(|n| count(n, "threads", 1, MAX_THREADS)).transpose()?;
     let options = options_argument(options)?;
     let free = FreeAxes::parse(free, free_frame)?;
+    let approach = approach_argument(approach)?;
     let tasks = poses(targets, "targets")?
         .into_iter()
         .enumerate()
-        .map(|(i, frame)| free.task(frame).map_err(|err| in_batch(i, err)))
+        .map(|(i, frame)| {
+            free.task(frame)
+                .and_then(|task| approaching(task, approach))
+                .map_err(|err| in_batch(i, err))
+        })
         .collect::<PyResult<Vec<_>>>()?;
     let given_starts = batch_starts(&robot, q0, tasks.len())?;
     let region = RegionArgs::parse(costmap, reachable_from)?;

@@ -91,7 +91,11 @@ pub struct Task {
     target: Frame,
     constrained: [bool; 6],
     frame: AxesFrame,
+    approach: Option<Vector3<f64>>,
 }
+
+/// The longest approach offset [`Task::with_approach`] takes (m).
+pub const MAX_APPROACH_LENGTH: f64 = 1.0;
 
 /// The farthest a target may be from the world origin (m): beyond it, squared errors overflow
 /// and single-precision map frames have long lost centimetres. Use a local frame.
@@ -124,7 +128,59 @@ impl Task {
             target,
             constrained: [true; 6],
             frame: AxesFrame::World,
+            approach: None,
         })
+    }
+
+    /// Asks for a straight approach to the target: the pre-grasp pose is
+    /// `target * translation(offset)` (`offset` in the target's frame, e.g. `[-0.1, 0, 0]` for a
+    /// gripper that moves in along its +x), and a solve converges only with a path of whole-body
+    /// configurations, one base pose for all, that moves the tip along the straight segment from
+    /// the pre-grasp pose to the target ([`Solution::approach_path`](crate::Solution::approach_path)).
+    /// A zero offset asks for a path of one row.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN or infinity; [`Error::InvalidValue`] for an offset longer
+    /// than [`MAX_APPROACH_LENGTH`].
+    pub fn with_approach(mut self, offset: [f64; 3]) -> Result<Self> {
+        finite("approach", &offset)?;
+        let offset = Vector3::from(offset);
+        let length = offset.norm();
+        if length > MAX_APPROACH_LENGTH {
+            return Err(Error::invalid(
+                "the approach's length (m)",
+                length,
+                format!("must be at most {MAX_APPROACH_LENGTH} m"),
+            ));
+        }
+        self.approach = Some(offset);
+        Ok(self)
+    }
+
+    /// The approach offset in the target's frame, when one was asked for
+    /// ([`Task::with_approach`]).
+    pub fn approach(&self) -> Option<Vector3<f64>> {
+        self.approach
+    }
+
+    /// The pre-grasp pose: the target moved by the approach offset in its own frame (the target
+    /// itself without an approach).
+    pub fn pre_grasp(&self) -> Frame {
+        let offset = self.approach.unwrap_or_else(Vector3::zeros);
+        Frame {
+            rotation: self.target.rotation,
+            translation: self.target.translation + self.target.rotation * offset,
+        }
+    }
+
+    /// This task's free axes for another target, without an approach.
+    pub(crate) fn retargeted(&self, target: Frame) -> Task {
+        Task {
+            target,
+            constrained: self.constrained,
+            frame: self.frame,
+            approach: None,
+        }
     }
 
     /// Leaves `free` axes unconstrained, named in `frame`.

@@ -27,6 +27,8 @@
 //!   mid-range), with the joint-limit term halved at each restart; every iteration of every
 //!   attempt counts against `max_iterations`.
 
+mod approach;
+mod approach_path;
 mod batch;
 mod collision;
 mod constrained;
@@ -43,6 +45,10 @@ mod solution;
 mod stacked;
 mod step;
 
+pub use approach_path::{
+    APPROACH_POSITION_TOLERANCE, APPROACH_PRISMATIC_STEP, APPROACH_REVOLUTE_STEP, APPROACH_ROTATION_TOLERANCE,
+    APPROACH_STEP,
+};
 pub(crate) use batch::{in_turns, thread_pool};
 pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
 pub use options::{JointLimitGain, SolverOptions, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS};
@@ -286,6 +292,7 @@ impl<'a> Solver<'a> {
             nearest_self: None,
             collision_queries: 0,
             trace: Vec::new(),
+            approach_path: None,
         }
     }
 
@@ -297,6 +304,9 @@ impl<'a> Solver<'a> {
     /// [`Error::NoFreeSpace`] when it cannot be moved out; [`Error::Interrupted`] when the
     /// solver's [`Interrupt`] asked it to stop.
     pub fn solve(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        if task.approach().is_some() {
+            return self.solve_with_approach(task, q0);
+        }
         let Some(space) = self.free_space else {
             return self.solve_in(task, q0, None);
         };

@@ -522,6 +522,7 @@ impl<'s, 'a> Search<'s, 'a> {
             nearest_self,
             collision_queries: self.collisions.as_ref().map_or(0, |c| c.queries),
             trace: self.trace,
+            approach_path: None,
         })
     }
 }

@@ -162,6 +162,11 @@ pub struct SharedBase<'a> {
     pub(super) dofs: UnionDofs,
     /// The mean of the robots' planar tip offsets at mid-range (see `Robot::mid_reach`).
     pub(super) reach: Vector2<f64>,
+    /// The free space of a single solve's costmap, in place of the region's (see `approach.rs`).
+    pub(super) space: Option<&'a dyn crate::free_space::FreeSpace>,
+    /// Asked of every attempt that reaches the targets clear of the scene: whether it is kept
+    /// (see `approach.rs`); every such attempt is kept when `None`.
+    pub(super) accept: Option<&'a dyn Fn(&DVector<f64>) -> Result<bool>>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
@@ -309,6 +314,8 @@ impl<'a> SharedBase<'a> {
             names,
             dofs,
             reach,
+            space: None,
+            accept: None,
         })
     }
 

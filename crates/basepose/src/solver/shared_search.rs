@@ -37,7 +37,7 @@ impl SharedBase<'_> {
         crate::check::finite("q0", q0.as_slice())?;
         let mut start = q0.clone();
         self.dofs.clamp(&mut start);
-        let counted = self.region.free_space().map(CountingFreeSpace::new);
+        let counted = self.space.or(self.region.free_space()).map(CountingFreeSpace::new);
         let space = counted.as_ref().map(|c| c as &dyn FreeSpace);
         if let Some(space) = space.filter(|s| !s.is_free(start[0], start[1])) {
             if !self.options.move_out_of_obstacle {
@@ -70,14 +70,15 @@ impl SharedBase<'_> {
             }
             search.restarts = attempt;
             if search.run(attempt, start, attempt + 1 < count) {
-                let Some(check) = check.as_mut() else {
-                    break;
+                let free = match check.as_mut() {
+                    Some(check) => check.free(&self.split(&search.best))?,
+                    None => true,
                 };
-                if check.free(&self.split(&search.best))? {
+                if free && self.accept.map_or(Ok(true), |accept| accept(&search.best))? {
                     break;
                 }
                 // Reached in collision: the next start looks for a free answer.
-                if reached_in_collision.is_none() {
+                if !free && reached_in_collision.is_none() {
                     reached_in_collision = Some((search.best.clone(), search.best_error));
                 }
                 search.best_error = f64::INFINITY;
@@ -107,7 +108,7 @@ impl SharedBase<'_> {
             solution.closest_pair = reported.map(|(_, names)| names);
             solution.collision_queries = check.count;
         }
-        if !solution.converged {
+        if !solution.converged && self.accept.is_none() {
             solution.reachable_alone = self.reachable_alone(&solution)?;
         }
         Ok(solution)

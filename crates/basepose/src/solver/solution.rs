@@ -44,6 +44,10 @@ pub enum Status {
     /// [`SolverOptions::time_limit`](crate::SolverOptions::time_limit) ran out before the pose
     /// was reached: the best attempt so far.
     TimeLimit,
+    /// The target is reached (collision-free when there is a scene), but no base pose was found
+    /// from which the tip moves in along the straight approach asked for
+    /// ([`Task::with_approach`](crate::Task::with_approach)): `q` is the plain answer.
+    ApproachBlocked,
 }
 
 /// How many of an attempt's last iterations [`Status`] is diagnosed from.
@@ -66,11 +70,12 @@ impl Status {
             Status::InCollision => "in_collision",
             Status::NoFreeStart => "no_free_start",
             Status::TimeLimit => "time_limit",
+            Status::ApproachBlocked => "approach_blocked",
         }
     }
 
     /// Every status, in declaration order.
-    pub const ALL: [Status; 12] = [
+    pub const ALL: [Status; 13] = [
         Status::Converged,
         Status::MaxIterations,
         Status::OutOfReach,
@@ -83,6 +88,7 @@ impl Status {
         Status::InCollision,
         Status::NoFreeStart,
         Status::TimeLimit,
+        Status::ApproachBlocked,
     ];
 
     /// What the status means, in a sentence for a person.
@@ -99,6 +105,7 @@ impl Status {
             Status::CollisionBlocked => "obstacles or the robot's own links held the step back: no collision-free way to the target was found",
             Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
             Status::TimeLimit => "the time limit ran out before the pose was reached (the best attempt so far)",
+            Status::ApproachBlocked => "the target is reached, but from no base pose found can the tip move in along the straight approach without leaving it, a joint jumping or a collision",
             Status::NoFreeStart => "no start was free: no base pose around the target is free on the costmap, or the given start's base is in an obstacle (nothing was solved)",
         }
     }
@@ -170,6 +177,17 @@ pub struct Solution {
     pub collision_queries: usize,
     /// Every iteration, when [`SolverOptions::record`](crate::SolverOptions::record) is set.
     pub trace: Vec<TraceRow>,
+    /// With an approach ([`Task::with_approach`](crate::Task::with_approach)) and converged: the
+    /// whole-body configurations from the pre-grasp pose (first) to the grasp (last, equal to
+    /// `q`), one base pose in every row, that keep the tip on the straight segment between the
+    /// two poses within [`APPROACH_POSITION_TOLERANCE`](crate::APPROACH_POSITION_TOLERANCE) and
+    /// [`APPROACH_ROTATION_TOLERANCE`](crate::APPROACH_ROTATION_TOLERANCE) (the task's free axes
+    /// left free), move no joint by more than [`APPROACH_REVOLUTE_STEP`](crate::APPROACH_REVOLUTE_STEP)
+    /// (rad) or [`APPROACH_PRISMATIC_STEP`](crate::APPROACH_PRISMATIC_STEP) (m) from one row to
+    /// the next, cover the segment in steps of at most [`APPROACH_STEP`](crate::APPROACH_STEP),
+    /// keep the joints within their limits and, with a scene, every row collision-free by the
+    /// verdict `q` passes. `None` without an approach or when the solve did not converge.
+    pub approach_path: Option<Vec<DVector<f64>>>,
 }
 
 impl Solution {
