@@ -59,6 +59,7 @@ __all__ = [
     "solve_best",
     "solve_shared_base",
     "default_start",
+    "approach_path",
     "clear_caches",
 ]
 
@@ -979,6 +980,17 @@ class Solution:
         of ``q``; None for a robot loaded with ``base="fixed"``.
         """
     @property
+    def approach_path(self) -> _Array | None:
+        """With ``approach=`` and converged: the whole-body configurations of the straight approach,
+        (K, dof), from the pre-grasp pose (first row) to the grasp (last row, equal to ``q``), the
+        same base pose in every row. The tip stays on the segment between the two poses (within
+        1e-4 m, and the target's orientation within 1e-3 rad, free axes left free), no joint
+        moves more than 0.05 rad (prismatic: 0.02 m) from one row to the next, the rows are at
+        most 0.01 m apart along the segment, every joint is within its limits and, with a scene,
+        every row is clear by the verdict ``q`` passes. One row for a zero approach. None without
+        ``approach=`` or when the solve did not converge.
+        """
+    @property
     def converged(self) -> bool:
         """True only after the final check: the error meets the tolerance, every joint is within
         its limits, the base is free on the costmap and, with a scene, no checked pair is closer
@@ -1078,6 +1090,7 @@ def solve(
     reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
+    approach: _ArrayLike | None = None,
     options: SolverOptions | None = None,
 ) -> Solution:
     """Solves the whole-body IK for one target: where to park the base and how to hold the arm.
@@ -1106,13 +1119,22 @@ def solve(
         free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
             ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
         free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
+        approach: An offset ``(dx, dy, dz)`` (m) in the target's frame: the pre-grasp pose is the
+            target moved by it (``(-0.1, 0, 0)`` for a gripper that moves in along its +x). The
+            solve then converges only with ``Solution.approach_path``, whole-body configurations
+            from one base pose that move the tip in along the straight segment from the
+            pre-grasp pose to the target, every row collision-free with a scene: the target,
+            the pre-grasp pose and points every 5 cm between them are solved together for one
+            base pose, and each such answer is densified with the base locked. Status
+            ``"approach_blocked"`` when the target is reached but no such path was found. At
+            most 1 m long; ``(0, 0, 0)`` gives a path of one row. None for no approach.
         options: How the solver is tuned; None for ``SolverOptions()``.
 
     Returns:
         Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 
     Raises:
-        InputError: A bad target, q0, free axis, scene or option (for this robot).
+        InputError: A bad target, q0, free axis, approach, scene or option (for this robot).
         UrdfError: A scene is given, but the robot has no collision model.
         StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
             ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
@@ -1136,6 +1158,9 @@ class BatchSolution:
     @property
     def base_pose(self) -> _Array | None:
         """Base poses ``[x, y, theta]``, (N, 3); None for a robot loaded with ``base="fixed"``."""
+    @property
+    def approach_path(self) -> list[_Array | None]:
+        """Each solution's ``Solution.approach_path``: a (K, dof) array or None."""
     @property
     def converged(self) -> npt.NDArray[np.bool_]:
         """Whether each solve passed the final check, (N,) bool."""
@@ -1199,6 +1224,7 @@ def solve_many(
     reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
+    approach: _ArrayLike | None = None,
     options: SolverOptions | None = None,
     threads: int | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
@@ -1220,6 +1246,8 @@ def solve_many(
         scene: Keeps the whole body clear of these obstacles, as in ``solve``.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
+        approach: An offset ``(dx, dy, dz)`` in each target's frame, as in ``solve``; the paths
+            are ``BatchSolution.approach_path``.
         options: How the solver is tuned; None for ``SolverOptions()``.
         threads: The number of threads, at least 1; None for one per core.
         progress: True to print ``done/total`` to stderr, or a callable ``f(done, total)``
@@ -1235,6 +1263,44 @@ def solve_many(
             error names its index (``targets[3]: ...``).
         UrdfError: A scene is given, but the robot has no collision model.
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
+    """
+
+def approach_path(
+    robot: Robot,
+    q: _ArrayLike,
+    target: _ArrayLike,
+    approach: _ArrayLike,
+    *,
+    scene: Scene | None = None,
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: _FreeFrame = "world",
+    options: SolverOptions | None = None,
+) -> _Array | None:
+    """The straight approach to ``target`` from the configuration ``q`` with the base held where
+    ``q`` puts it: what tells whether an answer (of a solve without ``approach=``) can be
+    approached straight. The rows have every property of ``Solution.approach_path``.
+
+    Args:
+        robot: The robot.
+        q: The configuration at the target, (dof,) (a solve's ``Solution.q``).
+        target: The tip's goal, a (4, 4) pose.
+        approach: The offset ``(dx, dy, dz)`` (m) in the target's frame, as in ``solve``.
+        scene: Every row must be clear of these obstacles (and of the robot's own links with
+            ``SolverOptions.self_collision``), with ``SolverOptions.collision_margin``.
+        free: Task axes left unconstrained (as in ``solve``).
+        free_frame: ``"world"`` or ``"target"``.
+        options: The tolerance, the twist-swing error and the collision margins; None for
+            ``SolverOptions()``.
+
+    Returns:
+        numpy.ndarray | None: The path, (K, dof), from the pre-grasp pose (first row) to ``q``
+            (last row); None when the arm alone cannot move the tip in along the segment from
+            ``q`` (a pose out of reach, a joint jumping, a row in collision, or ``q`` not at the
+            target).
+
+    Raises:
+        InputError: A bad q, target, approach, free axis or option.
+        UrdfError: A scene is given, but the robot has no collision model.
     """
 
 def default_start(
@@ -1571,6 +1637,7 @@ def solve_best(
     scene: Scene | None = None,
     rank: _Rank | dict[_Rank, float] = "joint_limit_cost",
     current_base: _ArrayLike | None = None,
+    approach: _ArrayLike | None = None,
     options: SolverOptions | None = None,
     threads: int | None = None,
     early_exit: bool = False,
@@ -1603,6 +1670,8 @@ def solve_best(
             obstacles), or a dict of non-negative weights by those names (a weighted sum).
         current_base: Where the base stands now, (x, y) or (x, y, theta): what travel is measured
             from. Needed by a ranking with travel.
+        approach: An offset ``(dx, dy, dz)`` in each candidate's target frame, as in ``solve``:
+            every candidate must also be approached straight from its pre-grasp pose.
         options: How the solver is tuned; None for ``SolverOptions()``.
         threads: The number of threads, at least 1; None for one per core.
         early_exit: Solve in order of a lower bound on the score, as many candidates at a time as

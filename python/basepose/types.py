@@ -28,6 +28,7 @@ Status = Literal[
     "in_collision",
     "no_free_start",
     "time_limit",
+    "approach_blocked",
 ]
 
 #: What a baseline search maximises.
@@ -50,6 +51,7 @@ CandidateStatus = Literal[
     "in_collision",
     "no_free_start",
     "time_limit",
+    "approach_blocked",
     "skipped",
 ]
 

@@ -5,6 +5,7 @@
 //! grid; the few-microsecond queries keep it), and maps `basepose::Error` onto the exception
 //! classes of `errors`.
 
+mod approach;
 mod baselines;
 mod choice;
 mod convert;
@@ -44,6 +45,7 @@ fn _basepose(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solve_many, module)?)?;
     module.add_function(wrap_pyfunction!(solve::default_start, module)?)?;
+    module.add_function(wrap_pyfunction!(approach::approach_path, module)?)?;
     module.add_class::<baselines::PyBaselineResult>()?;
     module.add_function(wrap_pyfunction!(baselines::grid_search, module)?)?;
     module.add_function(wrap_pyfunction!(baselines::population_search, module)?)?;

@@ -4,7 +4,7 @@
   basepose demo desk|shelf|deep_table|corner_table [--plot FILE] [--view FILE.html]
                                                            a collision scene, unaware vs aware
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
-                 [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
+                 [--map YAML] [--free AXIS ...] [--approach DX DY DZ] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
                  [--margin M] [--scene YAML] [--srdf FILE] [--json] [--view FILE.html]
                  one solve, or the best of every tip x target
@@ -137,6 +137,14 @@ def _parser() -> argparse.ArgumentParser:
         choices=AXES,
         metavar="AXIS",
         help=f"task axes left free (repeatable): {', '.join(AXES)}",
+    )
+    solve.add_argument(
+        "--approach",
+        nargs=3,
+        type=float,
+        metavar=("DX", "DY", "DZ"),
+        help="a straight approach: the pre-grasp pose is the target moved by DX DY DZ (m) in its own "
+        "frame, and the answer must move the tip in along the segment from it (e.g. -0.1 0 0)",
     )
     solve.add_argument(
         "--rank",

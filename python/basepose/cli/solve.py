@@ -141,8 +141,9 @@ def _solve(args: argparse.Namespace) -> int:
         raise UsageError("--rank travel needs --from X Y")
     reachable_from = None if args.start is None or costmap is None else tuple(args.start)
     free = sorted(set(args.free), key=AXES.index)
+    approach = None if args.approach is None else tuple(args.approach)
     if len(robots) * len(targets) > 1 or args.rank != "joint_limit_cost":
-        return _solve_best(args, robots, targets, costmap, scene, free, reachable_from, view_path)
+        return _solve_best(args, robots, targets, costmap, scene, free, approach, reachable_from, view_path)
     target = targets[0]
     # The view draws the base's path, which a recorded solve keeps.
     options = basepose.SolverOptions(record=view_path is not None)
@@ -154,6 +155,7 @@ def _solve(args: argparse.Namespace) -> int:
         reachable_from=reachable_from,
         scene=scene,
         free=free,
+        approach=approach,
         options=options,
     )
     if view_path is not None:
@@ -184,6 +186,7 @@ def _solve(args: argparse.Namespace) -> int:
                     "self_distance": solution.self_distance,
                     "self_pair": None if solution.self_pair is None else list(solution.self_pair),
                     "collision_queries": solution.collision_queries,
+                    "approach_path": None if solution.approach_path is None else solution.approach_path.tolist(),
                     "seconds": seconds,
                 },
                 indent=2,
@@ -194,6 +197,8 @@ def _solve(args: argparse.Namespace) -> int:
         closest = _closest_text(solution, scene, options.collision_margin)
         if closest is not None:
             print(closest)
+        if solution.approach_path is not None:
+            print(f"  approach: {len(solution.approach_path)} configurations from the pre-grasp pose in")
         if not solution.converged:
             reason = _failure_text(robot, solution, scene, options.collision_margin)
             print(f"  NOT a solution: {reason}; the closest configuration found:")
@@ -209,6 +214,7 @@ def _solve_best(
     costmap: basepose.Costmap | None,
     scene: basepose.Scene | None,
     free: list[Axis],
+    approach: tuple[float, ...] | None,
     reachable_from: tuple[float, ...] | None,
     view_path: Path | None,
 ) -> int:
@@ -224,6 +230,7 @@ def _solve_best(
         scene=scene,
         rank=args.rank,
         current_base=None if args.start is None else tuple(args.start),
+        approach=approach,
     )
     if view_path is not None:
         _write_view(
@@ -256,6 +263,9 @@ def _solve_best(
                         "position_error": solution.position_error,
                         "rotation_error": solution.rotation_error,
                         "joint_limit_cost": solution.joint_limit_cost,
+                        "approach_path": None
+                        if solution.approach_path is None
+                        else solution.approach_path.tolist(),
                     }
                 )
             rows.append(row)

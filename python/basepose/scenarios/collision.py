@@ -34,6 +34,8 @@ __all__ = [
     "shelf",
     "deep_table",
     "corner_table",
+    "approach_shelf",
+    "APPROACH",
     "COLLISION_SCENES",
 ]
 
@@ -191,6 +193,36 @@ def corner_table() -> CollisionScene:
         costmap=_floor_map(robot, scene, (-0.5, 4.0, 0.0, 4.5)),
         target=grasp(can, np.radians(90.0)),
         free=("yaw",),
+    )
+
+
+#: The approach offset of :func:`approach_shelf` (m, in the target's frame): 10 cm straight out
+#: along the gripper's x axis.
+APPROACH = (-0.10, 0.0, 0.0)
+
+
+def approach_shelf() -> CollisionScene:
+    """A can at the back of a bookcase compartment (0.4 m deep, boards 0.35 m apart at 0.45,
+    0.80 and 1.15 m), 0.30 m in from the front, grasped from the front with the gripper level and
+    square to the back (no axis free), to be approached straight along the gripper's axis over
+    the last 10 cm (:data:`APPROACH`): the plain answer reaches the can with the arm coming in at
+    an angle, from where the hand cannot move straight in."""
+    robot = amigo_for_scenes()
+    scene = basepose.Scene()
+    x0, x1, y0, y1 = 2.0, 2.4, -0.4, 0.4
+    _box(scene, "bookcase back", (x1 - 0.02, y0, 0.0), (x1, y1, 1.5))
+    _box(scene, "bookcase left side", (x0, y1 - 0.02, 0.0), (x1, y1, 1.5))
+    _box(scene, "bookcase right side", (x0, y0, 0.0), (x1, y0 + 0.02, 1.5))
+    for height in (0.10, 0.45, 0.80, 1.15, 1.50):
+        _box(scene, f"bookcase board {height:.2f} m", (x0, y0, height - 0.02), (x1, y1, height))
+    can = (x0 + 0.30, 0.0, 0.80 + CAN_HEIGHT / 2)
+    return CollisionScene(
+        name="approach",
+        description="can 0.30 m deep in a bookcase compartment, approached straight over the last 10 cm",
+        robot=robot,
+        scene=scene,
+        costmap=_floor_map(robot, scene, (-1.0, 3.0, -2.0, 2.0)),
+        target=grasp(can, 0.0),
     )
 
 

@@ -3,11 +3,13 @@
 //!
 //! The target, the pre-grasp pose and the points every [`WAYPOINT_SPACING`] between them are the
 //! targets of one [`SharedBase`] solve with [`Sharing::Sequential`]: one base pose, an arm
-//! configuration of its own for each, every one of them clear of the scene. Each attempt of that
+//! configuration of its own for each, every one of them clear of the scene, started from the
+//! plain answer of the target (a solve that does not reach the target alone ends there, with
+//! its own status). Each attempt of that
 //! solve that reaches them all is densified by the arm-only continuation of `approach_path.rs`
 //! (the base locked), pulled toward the attempt's configurations; an attempt whose continuation
 //! fails gives way to the stacked solve's next restart. When no attempt yields a path, the plain
-//! solve of the target is densified the same way as a last attempt. The path converges only
+//! answer is densified the same way as a last attempt. The path converges only
 //! after the final check of `approach_path::path_holds`, and `q`, its last row, after the final
 //! check of a single solve.
 
@@ -50,44 +52,75 @@ impl Solver<'_> {
         let segment = Segment::of(task);
         let plain = task.retargeted(*task.target());
         let mut spent = Spent::default();
+        // The plain answer first: the target must be reachable (clear of the scene) at all, and
+        // its configuration is where the stacked solve starts.
+        let mut solution = self.solve(&plain, q0)?;
+        if !solution.converged {
+            return Ok(solution);
+        }
         if self.robot.base() == Base::Planar && segment.length() > 0.0 {
-            if let Some(solution) = self.stacked_approach(&segment, &plain, q0, &mut spent)? {
-                return Ok(solution);
+            let before = Spent {
+                iterations: solution.iterations,
+                restarts: solution.restarts,
+                costmap_queries: solution.costmap_queries,
+                collision_queries: solution.collision_queries,
+            };
+            if let Some(mut found) = self.stacked_approach(&segment, &plain, &solution.q, &mut spent)? {
+                before.add_to(&mut found);
+                return Ok(found);
             }
         }
-        let mut solution = self.solve(&plain, q0)?;
-        if solution.converged {
-            let mut check = self.path_check()?;
-            let references = vec![(0.0, solution.q.clone())];
-            let mut continuation = Continuation::new(
-                self.robot,
-                &segment,
-                self.options.tolerance,
-                self.options.twist_swing_error,
-                references,
-            );
-            let rows = continuation.run(check.as_mut())?;
-            spent.iterations += continuation.iterations;
-            let rows = match rows {
-                Some(mut rows) => {
-                    rows.reverse();
-                    let twist_swing = self.options.twist_swing_error;
-                    path_holds(self.robot, &segment, &rows, &solution.q, twist_swing, check.as_mut())?
-                        .then_some(rows)
-                }
-                None => None,
-            };
-            spent.collision_queries += check.map_or(0, |c| c.count);
-            match rows {
-                Some(rows) => solution.approach_path = Some(rows),
-                None => {
-                    solution.converged = false;
-                    solution.status = Status::ApproachBlocked;
-                }
+        let (rows, queries) = self.path_from(&segment, &solution.q)?;
+        spent.iterations += queries.0;
+        spent.collision_queries += queries.1;
+        match rows {
+            Some(rows) => solution.approach_path = Some(rows),
+            None => {
+                solution.converged = false;
+                solution.status = Status::ApproachBlocked;
             }
         }
         spent.add_to(&mut solution);
         Ok(solution)
+    }
+
+    /// The straight approach to `task`'s target from the configuration `q` (which should reach
+    /// it), with the base held where `q` puts it: the rows of
+    /// [`Solution::approach_path`] from the pre-grasp pose of `task`'s approach (the target itself
+    /// without one) to `q`, every property of that path checked; `None` when the arm alone
+    /// cannot move the tip in along the segment from `q` (a row out of reach, a joint jumping, a
+    /// collision with the solver's scene, or `q` not at the target). What tells whether a plain
+    /// answer can be approached straight.
+    ///
+    /// # Errors
+    /// [`Error::Shape`](crate::Error::Shape) / [`Error::NonFinite`](crate::Error::NonFinite) for
+    /// a bad `q`; [`Error::GeometryQuery`](crate::Error::GeometryQuery) when a collision query
+    /// fails.
+    pub fn approach_path(&self, task: &Task, q: &[f64]) -> Result<Option<Vec<DVector<f64>>>> {
+        self.robot.check_configuration(q)?;
+        let mut q = DVector::from_column_slice(q);
+        if self.robot.base() == Base::Planar {
+            q[2] = crate::check::wrap_angle(q[2]);
+        }
+        Ok(self.path_from(&Segment::of(task), &q)?.0)
+    }
+
+    /// The continuation of `segment` from `q` and its final check, with the Newton iterations
+    /// and collision queries spent.
+    fn path_from(&self, segment: &Segment, q: &DVector<f64>) -> Result<(Option<Vec<DVector<f64>>>, (usize, usize))> {
+        let mut check = self.path_check()?;
+        let references = vec![(0.0, q.clone())];
+        let twist_swing = self.options.twist_swing_error;
+        let mut continuation =
+            Continuation::new(self.robot, segment, self.options.tolerance, twist_swing, references);
+        let rows = match continuation.run(check.as_mut())? {
+            Some(mut rows) => {
+                rows.reverse();
+                path_holds(self.robot, segment, &rows, q, twist_swing, check.as_mut())?.then_some(rows)
+            }
+            None => None,
+        };
+        Ok((rows, (continuation.iterations, check.map_or(0, |c| c.count))))
     }
 
     /// The scene check of the path's rows (the margins of the solve's own verdict).
@@ -103,14 +136,19 @@ impl Solver<'_> {
         &self,
         segment: &Segment,
         plain: &Task,
-        q0: &[f64],
+        start: &DVector<f64>,
         spent: &mut Spent,
     ) -> Result<Option<Solution>> {
         let waypoints = (segment.length() / WAYPOINT_SPACING).ceil().max(1.0) as usize;
         let at = |k: usize| k as f64 / waypoints as f64;
         let tasks: Vec<Task> = (0..=waypoints).map(|k| segment.task_at(at(k))).collect();
         let robots = vec![self.robot; tasks.len()];
-        let mut shared = SharedBase::new(&robots, &tasks, Sharing::Sequential, self.options.clone())?;
+        let mut options = self.options.clone();
+        if self.scene.is_some() {
+            // As a single solve with a scene: furniture traps many starts.
+            options.max_restarts = options.collision_restarts;
+        }
+        let mut shared = SharedBase::new(&robots, &tasks, Sharing::Sequential, options)?;
         if let Some(scene) = self.scene {
             shared = shared.with_scene(scene)?;
         }
@@ -119,7 +157,7 @@ impl Solver<'_> {
         }
         shared.space = self.free_space;
         let columns: Vec<Vec<usize>> = (0..tasks.len()).map(|t| shared.columns(t).to_vec()).collect();
-        let start = shared.merge(&vec![DVector::from_column_slice(q0); tasks.len()])?;
+        let start = shared.merge(&vec![start.clone(); tasks.len()])?;
         let check = RefCell::new(self.path_check()?);
         let found: RefCell<Option<Vec<DVector<f64>>>> = RefCell::new(None);
         let iterations = Cell::new(0);

@@ -218,8 +218,6 @@ impl<'r> Continuation<'r> {
         let robot = self.robot;
         let task = self.segment.task_at(s);
         let reference = self.reference(s);
-        let arm = first_arm(robot);
-        let n = robot.dof();
         let mut q = from.clone();
         for _ in 0..ROW_ITERATIONS {
             let tip = robot.fk_jacobian_into(q.as_slice(), &mut self.jacobian);
@@ -229,20 +227,43 @@ impl<'r> Continuation<'r> {
             }
             self.iterations += 1;
             task.project_jacobian(&mut self.jacobian);
-            for c in 0..arm {
-                self.jacobian.column_mut(c).fill(0.0);
+            let step = self.locked_step(&q, &reference, &error)?;
+            if !step.iter().all(|v| v.is_finite()) {
+                return None;
             }
+            q += step;
+            robot.clamp(q.as_mut_slice());
+        }
+        None
+    }
+}
+
+impl Continuation<'_> {
+    /// The Newton step of the arm toward `error` with the nullspace pull toward `reference`,
+    /// the joints at a limit that the step would push beyond it locked (the step is recomputed
+    /// without them, so that the other joints do their share); `None` when it cannot be solved.
+    fn locked_step(&self, q: &DVector<f64>, reference: &DVector<f64>, error: &nalgebra::Vector6<f64>) -> Option<DVector<f64>> {
+        let robot = self.robot;
+        let arm = first_arm(robot);
+        let n = robot.dof();
+        let mut locked = vec![false; n];
+        locked[..arm].fill(true);
+        loop {
+            let mut jacobian = self.jacobian.clone();
             let mut pull = DVector::zeros(n);
-            for i in arm..n {
-                pull[i] = REFERENCE_GAIN * difference(robot, i, reference[i], q[i]);
+            for i in 0..n {
+                if locked[i] {
+                    jacobian.column_mut(i).fill(0.0);
+                } else {
+                    pull[i] = REFERENCE_GAIN * difference(robot, i, reference[i], q[i]);
+                }
             }
             let largest = pull.amax();
             if largest > MAX_REFERENCE_STEP {
                 pull *= MAX_REFERENCE_STEP / largest;
             }
-            let j = &self.jacobian;
-            let mut gram: Matrix6<f64> = j * j.transpose();
-            let mut rhs = error - j * &pull;
+            let mut gram: Matrix6<f64> = &jacobian * jacobian.transpose();
+            let mut rhs = error - &jacobian * &pull;
             for r in 0..6 {
                 if gram[(r, r)] == 0.0 {
                     gram[(r, r)] = 1.0;
@@ -251,14 +272,21 @@ impl<'r> Continuation<'r> {
                 gram[(r, r)] += DAMPING;
             }
             let multipliers = gram.cholesky()?.solve(&rhs);
-            let step = pull + j.transpose() * multipliers;
-            if !step.iter().all(|v| v.is_finite()) {
-                return None;
+            let step = pull + jacobian.transpose() * multipliers;
+            let dofs = robot.dofs();
+            let pushed: Vec<usize> = (arm..n)
+                .filter(|&i| {
+                    !locked[i]
+                        && ((q[i] <= dofs[i].lower && step[i] < 0.0) || (q[i] >= dofs[i].upper && step[i] > 0.0))
+                })
+                .collect();
+            if pushed.is_empty() {
+                return Some(step);
             }
-            q += step;
-            robot.clamp(q.as_mut_slice());
+            for i in pushed {
+                locked[i] = true;
+            }
         }
-        None
     }
 }
 
