@@ -276,3 +276,41 @@ def test_the_cli_takes_an_approach(capsys: pytest.CaptureFixture[str]) -> None:
     assert f"approach: {len(expected.approach_path)} configurations" in capsys.readouterr().out
     assert cli.main([*args, "--approach", "2", "0", "0"]) == 2
     assert "at most 1 m" in capsys.readouterr().err
+
+
+def test_the_view_draws_the_tip_path_and_the_pre_grasp_robot() -> None:
+    pytest.importorskip("umsgpack")
+    from test_viewer import paths
+
+    demo = collision_scenes.approach_shelf()
+    solution = basepose.solve(
+        demo.robot, demo.target, costmap=demo.costmap, scene=demo.scene, approach=APPROACH
+    )
+    assert solution.approach_path is not None
+    view = basepose.view(demo.robot, solution, scene=demo.scene, costmap=demo.costmap, target=demo.target)
+    drawn = paths(view)
+    rods = {p for p in drawn if p.startswith("/meshcat/basepose/approach/tip/")}
+    assert len(rods) == len(solution.approach_path) - 1
+    ghost = {p.split("/")[5] for p in drawn if p.startswith("/meshcat/basepose/approach/pre_grasp/")}
+    assert ghost == {link.replace("/", "|") for link in demo.robot.collision_links}
+    assert f"approach: {len(solution.approach_path)} configurations" in view.html()
+    plain = basepose.solve(demo.robot, demo.target, costmap=demo.costmap, scene=demo.scene)
+    assert not any("/approach/" in p for p in paths(basepose.view(demo.robot, plain, scene=demo.scene)))
+
+
+def test_the_approach_demo_prints_both_answers_and_writes_its_figure_and_view(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("umsgpack")
+    from test_viewer import paths
+
+    from basepose import cli
+
+    figure, page = tmp_path / "approach.png", tmp_path / "approach.html"
+    assert cli.main(["demo", "approach", "--plot", str(figure), "--view", str(page)]) == 0
+    out = capsys.readouterr().out
+    assert "its straight approach (base held): blocked" in out
+    assert "approach path:" in out and "one base pose" in out
+    assert figure.stat().st_size > 10_000
+    assert "/meshcat/basepose/approach/tip/0" in paths(page.read_text())

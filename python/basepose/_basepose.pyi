@@ -1005,8 +1005,9 @@ class Solution:
         (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
         ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
         a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
-        ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far); in a
-        ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
+        ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+        ``"approach_blocked"`` (with ``approach=``: the target is reached, but no straight
+        approach to it was found; ``q`` is the plain answer); in a ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
         ``q`` is where the solve would have started).
         """
     @property

@@ -2,8 +2,9 @@
 
 :func:`view` returns a :class:`View`: the robot's collision shapes at the solution (and, faded, at
 the start of a recorded solve), the scene's obstacles, the costmap as a floor image, the target
-frame, the base's path, the candidates of a :class:`basepose.Choice` and the closest collision
-pairs. :meth:`View.save_html` writes it as one self-contained HTML file (meshcat's viewer and the
+frame, the base's path, the straight approach of a solve with ``approach=`` (the tip's segment
+and the robot faded at the pre-grasp pose), the candidates of a :class:`basepose.Choice` and the
+closest collision pairs. :meth:`View.save_html` writes it as one self-contained HTML file (meshcat's viewer and the
 drawing inlined: no server, no network); :meth:`View.show` serves that page on localhost.
 
 >>> import basepose
@@ -37,6 +38,7 @@ COLOURS: dict[str, int] = {
     "failed": 0x8C8C8C,
     "overlap": 0xE02020,
     "near": 0xF08C00,
+    "approach": 0x8E44AD,
 }
 #: The floor image's colours (R, G, B): free, inflated (the base centre may not be there), occupied.
 FLOOR_COLOURS = ((226, 234, 242), (244, 190, 170), (60, 60, 60))
@@ -278,7 +280,9 @@ def view(
     Args:
         robot: The robot; drawn by its collision shapes (meshes by their convex hulls).
         solution: A ``Solution`` of ``robot``: the robot at ``q`` and, if it was solved with
-            ``SolverOptions(record=True)``, faded at the start with the base's path from there. A
+            ``SolverOptions(record=True)``, faded at the start with the base's path from there;
+            with an ``approach_path``, the tip's path along it and the robot faded (violet) at its
+            first row, the pre-grasp configuration. A
             ``Choice`` (with ``candidates``): every candidate's base pose, the chosen one marked
             and its robot drawn. None: the robot at its mid configuration.
         scene: Obstacles, drawn with the closest collision pairs (segments between their witness
@@ -355,6 +359,13 @@ def view(
                 path = np.vstack([np.asarray(trace["q"])[:, :3], solution.q[:3]])
                 points.append(_path(drawing, path))
                 _base_marker(drawing, "basepose/path/start", path[0], COLOURS["path"], 0.05, START_OPACITY)
+        if solution.approach_path is not None and len(solution.approach_path) > 1:
+            points.append(_approach(drawing, robot, solution.approach_path))
+            lines.append(
+                f'<span class="swatch" style="background:{_hex(COLOURS["approach"])}"></span>'
+                f"approach: {len(solution.approach_path)} configurations along the tip's straight "
+                "segment, from the pre-grasp pose (faded)"
+            )
     elif solution is not None:
         raise basepose.InputError(
             f"solution must be a basepose.Solution, a basepose.Choice or None, got {type(solution).__name__}"
@@ -417,6 +428,20 @@ def _path(drawing: _meshcat.Drawing, path: np.ndarray) -> np.ndarray:
     for i in range(len(floor) - 1):
         drawing.rod(f"basepose/path/{i}", floor[i], floor[i + 1], 0.008, material)
     return np.array(floor)
+
+
+def _approach(drawing: _meshcat.Drawing, robot: basepose.Robot, path: np.ndarray) -> np.ndarray:
+    """A solution's approach path: the tip's positions joined by rods and the robot faded at the
+    pre-grasp configuration (the first row); returns the points drawn."""
+    tips = np.array([robot.fk(row)[:3, 3] for row in path])
+    material = drawing.material(COLOURS["approach"])
+    for i in range(len(tips) - 1):
+        drawing.rod(f"basepose/approach/tip/{i}", tips[i], tips[i + 1], 0.004, material)
+    faded = drawing.material(COLOURS["approach"], START_OPACITY)
+    shapes = robot.collision_shapes(path[0])
+    for i, shape in enumerate(shapes):
+        drawing.shape(f"basepose/approach/pre_grasp/{_part(shape.name)}/{i}", shape, faded)
+    return np.vstack([tips, _points(shapes)])
 
 
 def _candidates(

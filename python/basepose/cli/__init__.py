@@ -3,6 +3,8 @@
   basepose demo table|corner|sweep|initial [--plot FILE] [--view FILE.html]   run one of the paper's scenes
   basepose demo desk|shelf|deep_table|corner_table [--plot FILE] [--view FILE.html]
                                                            a collision scene, unaware vs aware
+  basepose demo approach [--plot FILE] [--view FILE.html]  a can deep in a bookcase, without vs with
+                                                           a straight approach
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
                  [--map YAML] [--free AXIS ...] [--approach DX DY DZ] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
@@ -55,9 +57,10 @@ def _parser() -> argparse.ArgumentParser:
     demo = commands.add_parser("demo", help="run one of the paper's scenes on AMIGO")
     demo.add_argument(
         "scene",
-        choices=(*scenarios.SCENES, *collision_scenes.COLLISION_SCENES),
-        help="a scene of the paper (table, corner, sweep, initial) or a collision scene, solved "
-        "without and with its furniture as obstacles of the whole body",
+        choices=(*scenarios.SCENES, *collision_scenes.COLLISION_SCENES, "approach"),
+        help="a scene of the paper (table, corner, sweep, initial), a collision scene, solved "
+        "without and with its furniture as obstacles of the whole body, or approach: a can deep "
+        "in a bookcase, solved without and with a straight approach",
     )
     demo.add_argument("--plot", metavar="FILE", help="write the scene's figure (PNG) to FILE")
     demo.add_argument(

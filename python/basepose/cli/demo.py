@@ -1,5 +1,5 @@
-"""``basepose demo``: one of the paper's scenes, or a collision scene solved without and with its
-furniture.
+"""``basepose demo``: one of the paper's scenes, a collision scene solved without and with its
+furniture, or the approach scene solved without and with a straight approach.
 """
 
 from __future__ import annotations
@@ -56,7 +56,40 @@ def _collision_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _approach_demo(args: argparse.Namespace) -> int:
+    """``basepose demo approach``: the plain answer, whose straight approach is blocked, and the
+    answer with the approach."""
+    from basepose.reproduce import approach
+
+    view_path = _view_path(args.view)
+    scene = collision_scenes.approach_shelf()
+    print(f"{scene.name} scene (collision-aware solve, approach {collision_scenes.APPROACH} m): {scene.description}")
+    run, seconds = _timed(approach.run_approach_scene, scene)
+    print(_solution_line("without approach", run.plain, scene=True))
+    verdict = "blocked" if run.plain_path is None else f"{len(run.plain_path)} configurations"
+    print(f"    its straight approach (base held): {verdict}")
+    print(_solution_line("with approach", run.solution, scene=True))
+    if run.solution.approach_path is not None:
+        print(f"    approach path: {len(run.solution.approach_path)} configurations, one base pose")
+    print(
+        f"with approach: {run.solution.restarts} restarts, {run.solution.collision_queries} collision queries; "
+        f"{1e3 * seconds:.1f} ms for both solves"
+    )
+    if view_path is not None:
+        _write_view(
+            view_path, scene.robot, run.solution, scene=scene.scene, costmap=scene.costmap, target=scene.target
+        )
+    if args.plot:
+        from basepose import plot
+
+        path = plot.save(approach.approach_figure(run), args.plot)
+        print(f"figure written to {_printable(path.resolve())}")
+    return 0 if run.solution.converged else 1
+
+
 def _demo(args: argparse.Namespace) -> int:
+    if args.scene == "approach":
+        return _approach_demo(args)
     if args.scene not in scenarios.SCENES:
         return _collision_demo(args)
     view_path = _view_path(args.view)

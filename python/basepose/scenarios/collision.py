@@ -205,8 +205,8 @@ def approach_shelf() -> CollisionScene:
     """A can at the back of a bookcase compartment (0.4 m deep, boards 0.35 m apart at 0.45,
     0.80 and 1.15 m), 0.30 m in from the front, grasped from the front with the gripper level and
     square to the back (no axis free), to be approached straight along the gripper's axis over
-    the last 10 cm (:data:`APPROACH`): the plain answer reaches the can with the arm coming in at
-    an angle, from where the hand cannot move straight in."""
+    the last 10 cm (:data:`APPROACH`): the plain answer reaches the can with the arm nearly
+    stretched, coming in at an angle, from where the hand cannot move straight in."""
     robot = amigo_for_scenes()
     scene = basepose.Scene()
     x0, x1, y0, y1 = 2.0, 2.4, -0.4, 0.4
