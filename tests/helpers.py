@@ -105,6 +105,7 @@ def solution_fields(solution: basepose.Solution) -> dict[str, Any]:
         "closest_pair": solution.closest_pair,
         "collision_queries": solution.collision_queries,
         "trace": None if trace is None else {k: v.tobytes() for k, v in trace.items()},
+        "approach_path": None if solution.approach_path is None else solution.approach_path.tobytes(),
     }
 
 

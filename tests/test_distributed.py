@@ -56,6 +56,16 @@ def test_equals_the_local_solve_many_in_order(cluster, amigo: basepose.Robot, ta
     assert 0.9 < local.converged.mean()
 
 
+def test_an_approach_reaches_every_chunk(cluster, amigo: basepose.Robot, targets: np.ndarray) -> None:  # type: ignore[no-untyped-def]
+    some = targets[:24]
+    local = basepose.solve_many(amigo, some, approach=(-0.1, 0.0, 0.0))
+    spread = basepose.distributed.solve_many(amigo, some, approach=(-0.1, 0.0, 0.0), chunk_size=5)
+    assert_same_batch(spread, local)
+    assert sum(p is not None for p in spread.approach_path) == int(local.converged.sum()) > 12
+    with pytest.raises(basepose.InputError, match="at most 1 m"):
+        basepose.distributed.solve_many(amigo, some, approach=(0.0, 2.0, 0.0))
+
+
 def test_tasks_of_two_cpus_solve_on_two_threads_the_same(
     cluster, amigo: basepose.Robot, targets: np.ndarray
 ) -> None:  # type: ignore[no-untyped-def]

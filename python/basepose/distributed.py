@@ -152,6 +152,7 @@ def solve_many(
     scene: basepose.Scene | None = None,
     free: Axis | Sequence[Axis] = (),
     free_frame: Literal["world", "target"] = "world",
+    approach: Any = None,
     options: basepose.SolverOptions | None = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
     cpus_per_task: int = 1,
@@ -177,6 +178,8 @@ def solve_many(
         scene: Keeps the whole body clear of these obstacles, as in :func:`basepose.solve`.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
+        approach: An offset ``(dx, dy, dz)`` in each target's frame: a straight approach, as in
+            :func:`basepose.solve` (``BatchSolution.approach_path`` holds the paths).
         options: How the solver is tuned; None for ``SolverOptions()``.
         chunk_size: Targets per Ray task, at least 1.
         cpus_per_task: The CPUs each task asks Ray for and the threads it solves on, at least 1.
@@ -196,7 +199,7 @@ def solve_many(
 
     Raises:
         ImportError: Ray is not installed (``pip install 'basepose[ray]'``).
-        InputError: Bad targets, starts, free axes, scene, options, chunk size, CPUs, retries,
+        InputError: Bad targets, starts, free axes, approach, scene, options, chunk size, CPUs, retries,
             address or progress; a target's own error names its index in the whole batch
             (``targets[i]: ...``).
         UrdfError: A scene is given, but the robot has no collision model.
@@ -239,6 +242,7 @@ def solve_many(
         scene=scene,
         free=free,
         free_frame=free_frame,
+        approach=approach,
         options=options,
         threads=1,
     )
@@ -252,6 +256,7 @@ def solve_many(
         "scene": scene,
         "free": free,
         "free_frame": free_frame,
+        "approach": None if approach is None else tuple(np.asarray(approach, dtype=float)),
         "options": options,
     }
     shared = ray.put((robot, keywords))
