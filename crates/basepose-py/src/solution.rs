@@ -98,14 +98,21 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
         .map(|s| s.approach_path.as_ref().map_or(0, |p| p.len() as i64))
         .collect();
     columns.set_item("approach_length", PyArray1::from_vec(py, paths))?;
-    let path_rows: Vec<&DVector<f64>> = solutions.iter().flat_map(|s| s.approach_path.iter().flatten()).collect();
+    let path_rows: Vec<&DVector<f64>> = solutions
+        .iter()
+        .flat_map(|s| s.approach_path.iter().flatten())
+        .collect();
     let path_q = Array2::from_shape_fn((path_rows.len(), dof), |(i, j)| path_rows[i][j]);
     columns.set_item("approach_q", path_q.into_pyarray(py))?;
     Ok(columns)
 }
 
 /// An approach path as a (K, dof) array.
-pub fn path_to_py<'py>(py: Python<'py>, path: Option<&[DVector<f64>]>, dof: usize) -> Option<Bound<'py, PyArray2<f64>>> {
+pub fn path_to_py<'py>(
+    py: Python<'py>,
+    path: Option<&[DVector<f64>]>,
+    dof: usize,
+) -> Option<Bound<'py, PyArray2<f64>>> {
     path.map(|rows| Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i][j]).into_pyarray(py))
 }
 

@@ -179,9 +179,10 @@ pub use region::BaseRegion;
 pub use robot::{Base, BaseBox, Dof, DofKind, Placement, Robot, BASE_JOINT_NAMES};
 pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 pub use solver::{
-    Interrupt, APPROACH_POSITION_TOLERANCE, APPROACH_PRISMATIC_STEP, APPROACH_REVOLUTE_STEP,
-    APPROACH_ROTATION_TOLERANCE, APPROACH_STEP, JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions,
-    Status, TraceRow, DEFAULT_JOINT_LIMIT_GAIN, INTERRUPT_CHECK_INTERVAL, MAX_ITERATIONS, RECENT_ITERATIONS,
+    Interrupt, JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions,
+    Status, TraceRow, APPROACH_POSITION_TOLERANCE, APPROACH_PRISMATIC_STEP, APPROACH_REVOLUTE_STEP,
+    APPROACH_ROTATION_TOLERANCE, APPROACH_STEP, DEFAULT_JOINT_LIMIT_GAIN, INTERRUPT_CHECK_INTERVAL,
+    MAX_ITERATIONS, RECENT_ITERATIONS,
 };
 pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_APPROACH_LENGTH, MAX_TARGET_DISTANCE};
 pub use urdf::{

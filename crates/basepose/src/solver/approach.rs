@@ -107,12 +107,21 @@ impl Solver<'_> {
 
     /// The continuation of `segment` from `q` and its final check, with the Newton iterations
     /// and collision queries spent.
-    fn path_from(&self, segment: &Segment, q: &DVector<f64>) -> Result<(Option<Vec<DVector<f64>>>, (usize, usize))> {
+    fn path_from(
+        &self,
+        segment: &Segment,
+        q: &DVector<f64>,
+    ) -> Result<(Option<Vec<DVector<f64>>>, (usize, usize))> {
         let mut check = self.path_check()?;
         let references = vec![(0.0, q.clone())];
         let twist_swing = self.options.twist_swing_error;
-        let mut continuation =
-            Continuation::new(self.robot, segment, self.options.tolerance, twist_swing, references);
+        let mut continuation = Continuation::new(
+            self.robot,
+            segment,
+            self.options.tolerance,
+            twist_swing,
+            references,
+        );
         let rows = match continuation.run(check.as_mut())? {
             Some(mut rows) => {
                 rows.reverse();
@@ -174,8 +183,13 @@ impl Solver<'_> {
                 .collect();
             let grasp = references[0].1.clone();
             let mut check = check.borrow_mut();
-            let mut continuation =
-                Continuation::new(self.robot, segment, self.options.tolerance, twist_swing, references);
+            let mut continuation = Continuation::new(
+                self.robot,
+                segment,
+                self.options.tolerance,
+                twist_swing,
+                references,
+            );
             let rows = continuation.run(check.as_mut())?;
             iterations.set(iterations.get() + continuation.iterations);
             let Some(mut rows) = rows else {

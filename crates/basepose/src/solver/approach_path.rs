@@ -151,13 +151,17 @@ impl<'r> Continuation<'r> {
     ///
     /// # Errors
     /// [`Error::GeometryQuery`](crate::Error::GeometryQuery) when a collision query fails.
-    pub(super) fn run(&mut self, mut check: Option<&mut SceneCheck<'_>>) -> Result<Option<Vec<DVector<f64>>>> {
+    pub(super) fn run(
+        &mut self,
+        mut check: Option<&mut SceneCheck<'_>>,
+    ) -> Result<Option<Vec<DVector<f64>>>> {
         let mut rows = vec![self.references[0].1.clone()];
         let length = self.segment.length();
         if length == 0.0 {
             return Ok(Some(rows));
         }
-        let steps = (length / APPROACH_STEP).ceil().max(1.0) as usize;
+        // A 0.1 m segment is 10 steps, not 11 for the rounding of 0.1 / 0.01.
+        let steps = (length / APPROACH_STEP - 1e-9).ceil().max(1.0) as usize;
         let mut s = 0.0;
         for i in 1..=steps {
             let next = i as f64 / steps as f64;
@@ -178,7 +182,10 @@ impl<'r> Continuation<'r> {
         depth: usize,
         mut check: Option<&mut SceneCheck<'_>>,
     ) -> Result<bool> {
-        let from = rows.last().expect("a path starts with the target's configuration").clone();
+        let from = rows
+            .last()
+            .expect("a path starts with the target's configuration")
+            .clone();
         if let Some(q) = self.reach(&from, s1) {
             if small_step(self.robot, &from, &q) {
                 if let Some(check) = check {
@@ -208,7 +215,9 @@ impl<'r> Continuation<'r> {
             return q0.clone();
         };
         let t = ((s - s0) / (s1 - s0)).clamp(0.0, 1.0);
-        DVector::from_fn(q0.len(), |i, _| q0[i] + t * difference(self.robot, i, q1[i], q0[i]))
+        DVector::from_fn(q0.len(), |i, _| {
+            q0[i] + t * difference(self.robot, i, q1[i], q0[i])
+        })
     }
 
     /// The configuration reaching the point `s` of the segment by damped Newton steps of the arm
@@ -242,7 +251,12 @@ impl Continuation<'_> {
     /// The Newton step of the arm toward `error` with the nullspace pull toward `reference`,
     /// the joints at a limit that the step would push beyond it locked (the step is recomputed
     /// without them, so that the other joints do their share); `None` when it cannot be solved.
-    fn locked_step(&self, q: &DVector<f64>, reference: &DVector<f64>, error: &nalgebra::Vector6<f64>) -> Option<DVector<f64>> {
+    fn locked_step(
+        &self,
+        q: &DVector<f64>,
+        reference: &DVector<f64>,
+        error: &nalgebra::Vector6<f64>,
+    ) -> Option<DVector<f64>> {
         let robot = self.robot;
         let arm = first_arm(robot);
         let n = robot.dof();
@@ -277,7 +291,8 @@ impl Continuation<'_> {
             let pushed: Vec<usize> = (arm..n)
                 .filter(|&i| {
                     !locked[i]
-                        && ((q[i] <= dofs[i].lower && step[i] < 0.0) || (q[i] >= dofs[i].upper && step[i] > 0.0))
+                        && ((q[i] <= dofs[i].lower && step[i] < 0.0)
+                            || (q[i] >= dofs[i].upper && step[i] > 0.0))
                 })
                 .collect();
             if pushed.is_empty() {

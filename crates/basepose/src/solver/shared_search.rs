@@ -37,7 +37,10 @@ impl SharedBase<'_> {
         crate::check::finite("q0", q0.as_slice())?;
         let mut start = q0.clone();
         self.dofs.clamp(&mut start);
-        let counted = self.space.or(self.region.free_space()).map(CountingFreeSpace::new);
+        let counted = self
+            .space
+            .or(self.region.free_space())
+            .map(CountingFreeSpace::new);
         let space = counted.as_ref().map(|c| c as &dyn FreeSpace);
         if let Some(space) = space.filter(|s| !s.is_free(start[0], start[1])) {
             if !self.options.move_out_of_obstacle {
