@@ -21,11 +21,11 @@ from helpers import contacts_within, random_reachable_targets, rotation_log, tra
 pinocchio = pytest.importorskip("pinocchio")
 coal = pytest.importorskip("coal")
 
-import basepose  # noqa: E402
-from basepose.scenarios import collision as collision_scenes  # noqa: E402
-
 from test_collision_coal import Twin, urdf_joints  # noqa: E402
 from test_fk_pinocchio import PinocchioTwin  # noqa: E402
+
+import basepose  # noqa: E402
+from basepose.scenarios import collision as collision_scenes  # noqa: E402
 
 POSITION_TOLERANCE = 1e-4
 ROTATION_TOLERANCE = 1e-3
@@ -119,7 +119,12 @@ def test_a_converged_path_has_every_property_by_pinocchio(
 def test_a_free_yaw_still_frees_the_yaw_of_every_row() -> None:
     scene = collision_scenes.shelf()
     solution = basepose.solve(
-        scene.robot, scene.target, costmap=scene.costmap, scene=scene.scene, free=scene.free, approach=APPROACH
+        scene.robot,
+        scene.target,
+        costmap=scene.costmap,
+        scene=scene.scene,
+        free=scene.free,
+        approach=APPROACH,
     )
     assert solution.converged, solution.message
     kinds = kinds_of(DATA / "amigo.urdf", scene.robot)

@@ -63,7 +63,9 @@ def _approach_demo(args: argparse.Namespace) -> int:
 
     view_path = _view_path(args.view)
     scene = collision_scenes.approach_shelf()
-    print(f"{scene.name} scene (collision-aware solve, approach {collision_scenes.APPROACH} m): {scene.description}")
+    print(
+        f"{scene.name} scene (collision-aware solve, approach {collision_scenes.APPROACH} m): {scene.description}"
+    )
     run, seconds = _timed(approach.run_approach_scene, scene)
     print(_solution_line("without approach", run.plain, scene=True))
     verdict = "blocked" if run.plain_path is None else f"{len(run.plain_path)} configurations"
@@ -77,7 +79,12 @@ def _approach_demo(args: argparse.Namespace) -> int:
     )
     if view_path is not None:
         _write_view(
-            view_path, scene.robot, run.solution, scene=scene.scene, costmap=scene.costmap, target=scene.target
+            view_path,
+            scene.robot,
+            run.solution,
+            scene=scene.scene,
+            costmap=scene.costmap,
+            target=scene.target,
         )
     if args.plot:
         from basepose import plot

@@ -186,7 +186,9 @@ def _solve(args: argparse.Namespace) -> int:
                     "self_distance": solution.self_distance,
                     "self_pair": None if solution.self_pair is None else list(solution.self_pair),
                     "collision_queries": solution.collision_queries,
-                    "approach_path": None if solution.approach_path is None else solution.approach_path.tolist(),
+                    "approach_path": None
+                    if solution.approach_path is None
+                    else solution.approach_path.tolist(),
                     "seconds": seconds,
                 },
                 indent=2,

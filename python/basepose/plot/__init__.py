@@ -14,8 +14,8 @@ The functions live by topic in :mod:`basepose.plot.paper`, :mod:`basepose.plot.a
 from __future__ import annotations
 
 from basepose.plot._base import chain_points, save
-from basepose.plot.approach import approach_comparison
 from basepose.plot.answers import choice, drive, placement_map, solution
+from basepose.plot.approach import approach_comparison
 from basepose.plot.collision import collision_comparison, collision_view
 from basepose.plot.paper import convergence, costmap_poses, initial_samples, joints, top_view
 

@@ -47,11 +47,26 @@ def approach_comparison(
             if path is not None:
                 rows = np.asarray(path, dtype=float)
                 tips = np.array([robot.fk(row)[:3, 3] for row in rows])
-                ax.plot(tips[:, i], tips[:, j], ".-", color=APPROACH_COLOUR, ms=3, lw=1.0, zorder=6,
-                        label=f"tip along the path ({len(rows)} configurations)")
+                ax.plot(
+                    tips[:, i],
+                    tips[:, j],
+                    ".-",
+                    color=APPROACH_COLOUR,
+                    ms=3,
+                    lw=1.0,
+                    zorder=6,
+                    label=f"tip along the path ({len(rows)} configurations)",
+                )
                 chain = chain_points(robot, rows[0])
-                ax.plot(chain[:, i], chain[:, j], ":", color=APPROACH_COLOUR, lw=1.5, zorder=6,
-                        label="arm at the pre-grasp pose")
+                ax.plot(
+                    chain[:, i],
+                    chain[:, j],
+                    ":",
+                    color=APPROACH_COLOUR,
+                    lw=1.5,
+                    zorder=6,
+                    label="arm at the pre-grasp pose",
+                )
         status = "approach path found" if path is not None else "no straight approach"
         side.set_title(f"{label}: from the side ({status})", fontsize=9)
         top.set_title(f"{label}: from above; {_nearest_text(nearest)}", fontsize=9)

@@ -44,7 +44,9 @@ def run_approach_scene(scene: scenes.CollisionScene | None = None) -> ApproachRu
     kwargs = {"costmap": scene.costmap, "scene": scene.scene, "free": scene.free}
     plain = basepose.solve(scene.robot, scene.target, start, **kwargs)  # type: ignore[arg-type]
     plain_path = (
-        basepose.approach_path(scene.robot, plain.q, scene.target, approach, scene=scene.scene, free=scene.free)
+        basepose.approach_path(
+            scene.robot, plain.q, scene.target, approach, scene=scene.scene, free=scene.free
+        )
         if plain.converged
         else None
     )

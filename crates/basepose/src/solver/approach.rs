@@ -24,6 +24,9 @@ use crate::error::Result;
 use crate::robot::Base;
 use crate::task::Task;
 
+/// An approach path's rows.
+type Path = Vec<DVector<f64>>;
+
 /// The most distance between two targets of the stacked solve along the segment (m).
 const WAYPOINT_SPACING: f64 = 0.05;
 
@@ -107,11 +110,7 @@ impl Solver<'_> {
 
     /// The continuation of `segment` from `q` and its final check, with the Newton iterations
     /// and collision queries spent.
-    fn path_from(
-        &self,
-        segment: &Segment,
-        q: &DVector<f64>,
-    ) -> Result<(Option<Vec<DVector<f64>>>, (usize, usize))> {
+    fn path_from(&self, segment: &Segment, q: &DVector<f64>) -> Result<(Option<Path>, (usize, usize))> {
         let mut check = self.path_check()?;
         let references = vec![(0.0, q.clone())];
         let twist_swing = self.options.twist_swing_error;

@@ -23,6 +23,9 @@ use crate::robot::{Base, Robot};
 use crate::scene::Scene;
 use crate::task::Task;
 
+/// Whether an attempt's union configuration is kept (see `SharedBase::accept`).
+pub(super) type Acceptance<'a> = dyn Fn(&DVector<f64>) -> Result<bool> + 'a;
+
 /// Which DoFs the targets of a [`SharedBase`] share.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Sharing {
@@ -166,7 +169,7 @@ pub struct SharedBase<'a> {
     pub(super) space: Option<&'a dyn crate::free_space::FreeSpace>,
     /// Asked of every attempt that reaches the targets clear of the scene: whether it is kept
     /// (see `approach.rs`); every such attempt is kept when `None`.
-    pub(super) accept: Option<&'a dyn Fn(&DVector<f64>) -> Result<bool>>,
+    pub(super) accept: Option<&'a Acceptance<'a>>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
