@@ -26,6 +26,10 @@
 //! - an attempt that stalls is restarted from another base pose around the target (and the arm at
 //!   mid-range), with the joint-limit term halved at each restart; every iteration of every
 //!   attempt counts against `max_iterations`.
+//!
+//! A task with an approach ([`Task::with_approach`]) is solved as several targets sharing the base
+//! (`approach.rs`), with the straight path between them densified and checked
+//! (`approach_path.rs`).
 
 mod approach;
 mod approach_path;
@@ -297,6 +301,11 @@ impl<'a> Solver<'a> {
     }
 
     /// Solves `task` from the start configuration `q0`. Pure: changes nothing but its result.
+    ///
+    /// With an approach ([`Task::with_approach`]) the solve converges only with
+    /// [`Solution::approach_path`]: the target, the pre-grasp pose and points between them are
+    /// solved for one base pose together, and each such answer is densified with the base locked
+    /// ([`Status::ApproachBlocked`] when the target is reached but no straight approach is found).
     ///
     /// # Errors
     /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q0`; [`Error::StartInObstacle`] when
