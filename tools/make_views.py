@@ -107,12 +107,24 @@ def shelf_aware() -> basepose.View:
     return _collision_view("shelf", True, [1.2, -2.0, 1.5], [1.9, 0.0, 0.8])
 
 
+def approach_aware() -> basepose.View:
+    """The can 0.30 m deep in a bookcase compartment, solved with the scene and a straight
+    approach over the last 10 cm: the tip's path and the robot faded at the pre-grasp pose."""
+    from basepose.reproduce import approach
+
+    run = approach.run_approach_scene()
+    scene = run.scene
+    view = basepose.view(scene.robot, run.solution, scene=scene.scene, costmap=scene.costmap, target=scene.target)
+    return view.set_camera(np.array([0.95, 1.1, 1.3]), np.array([2.0, -0.15, 0.8]))
+
+
 VIEWS = {
     "table_view": table,
     "corner_view": corner,
     "deep_table_unaware_view": deep_table_unaware,
     "deep_table_view": deep_table_aware,
     "shelf_view": shelf_aware,
+    "approach_view": approach_aware,
 }
 
 
