@@ -10,8 +10,8 @@ costmap, a 6-D target that a collision-free configuration reaches, the circle-sa
 seeded. Per task:
 
 - the plain collision-aware solve (``costmap=``, ``scene=``) and
-  ``basepose.approach_path`` from its answer with its base held: whether the plain answer can be
-  approached straight;
+  ``basepose.approach_path`` from its answer with its base held, with and without the scene:
+  whether the plain answer can be approached straight, and whether collisions are what block it;
 - the solve with ``approach=APPROACH`` from the same start;
 - every row of each converged approach path checked independently: the tip by pinocchio's FK
   on the segment within 1e-4 m and the target's orientation within 1e-3 rad, and no collision by
@@ -74,7 +74,7 @@ def main() -> int:
     robot = bench.load_robot(args.robot)
     check = bench.CoalCheck(robot, args.robot)
     tasks = bench.make_tasks(robot, check, args.kind, args.tasks, args.seed)
-    plain_ok = plain_blocked = approach_ok = pre_inside = 0
+    plain_ok = plain_blocked = plain_kinematic = approach_ok = pre_inside = 0
     bad_rows = bad_paths = 0
     plain_times, approach_times, costs = [], [], []
     statuses: dict[str, int] = {}
@@ -89,6 +89,8 @@ def main() -> int:
             plain_ok += 1
             path = basepose.approach_path(robot, plain.q, task.target, APPROACH, scene=task.scene)
             plain_blocked += path is None
+            # Blocked without the scene too: the arm cannot move straight from there at all.
+            plain_kinematic += basepose.approach_path(robot, plain.q, task.target, APPROACH) is None
         t0 = time.perf_counter_ns()
         solution = basepose.solve(robot, task.target, task.start, **kwargs, approach=APPROACH)  # type: ignore[arg-type]
         approach_times.append((time.perf_counter_ns() - t0) * 1e-9)
