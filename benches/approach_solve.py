@@ -116,6 +116,9 @@ def main() -> int:
         f"({100 * plain_blocked / max(plain_ok, 1):.0f}%)"
     )
     print(
+        f"  of those, blocked without the scene too (joint limits or jumps, not collisions): {plain_kinematic}"
+    )
+    print(
         f"  approach solve converged: {approach_ok}/{n} ({100 * approach_ok / n:.0f}%); statuses {statuses}"
     )
     print(f"  pre-grasp tip inside an obstacle (no approach exists): {pre_inside}/{n}")
