@@ -114,7 +114,9 @@ def approach_aware() -> basepose.View:
 
     run = approach.run_approach_scene()
     scene = run.scene
-    view = basepose.view(scene.robot, run.solution, scene=scene.scene, costmap=scene.costmap, target=scene.target)
+    view = basepose.view(
+        scene.robot, run.solution, scene=scene.scene, costmap=scene.costmap, target=scene.target
+    )
     return view.set_camera(np.array([0.95, 1.1, 1.3]), np.array([2.0, -0.15, 0.8]))
 
 

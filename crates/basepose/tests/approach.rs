@@ -128,3 +128,22 @@ fn bad_offsets_are_refused_by_name() {
     }
     assert!(task.with_approach([0.0, 0.0, 1.0]).is_ok());
 }
+
+#[test]
+fn a_fixed_base_arm_is_approached_from_its_plain_answer() {
+    let robot = shipped("pr2.urdf", "l_gripper_tool_frame", Base::Fixed);
+    let solver = Solver::new(&robot, SolverOptions::default()).unwrap();
+    let mut q = robot.mid_configuration();
+    q[1] += 0.3;
+    let task = Task::new(robot.fk(q.as_slice()).unwrap())
+        .unwrap()
+        .with_approach([-0.05, 0.0, 0.0])
+        .unwrap();
+    let solution = solver.solve(&task, robot.mid_configuration().as_slice()).unwrap();
+    assert!(solution.converged, "{:?}", solution.status);
+    let path = solution.approach_path.as_ref().unwrap();
+    assert_eq!(path.len(), 6);
+    assert_eq!(path.last(), Some(&solution.q));
+    let first = robot.fk(path[0].as_slice()).unwrap().translation;
+    assert!((first - task.pre_grasp().translation).norm() <= APPROACH_POSITION_TOLERANCE);
+}
