@@ -29,6 +29,7 @@ Status = Literal[
     "no_free_start",
     "time_limit",
     "base_tolerance",
+    "approach_blocked",
 ]
 
 #: What a baseline search maximises.
@@ -52,6 +53,7 @@ CandidateStatus = Literal[
     "no_free_start",
     "time_limit",
     "base_tolerance",
+    "approach_blocked",
     "skipped",
 ]
 

@@ -201,9 +201,10 @@ pub use solver::{
 };
 pub use solver::{
     JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions, Status,
-    TraceRow, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS, RECENT_ITERATIONS,
+    TraceRow, APPROACH_POSITION_TOLERANCE, APPROACH_PRISMATIC_STEP, APPROACH_REVOLUTE_STEP,
+    APPROACH_ROTATION_TOLERANCE, APPROACH_STEP, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS, RECENT_ITERATIONS,
 };
-pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_TARGET_DISTANCE};
+pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_APPROACH_LENGTH, MAX_TARGET_DISTANCE};
 pub use urdf::{
     read_urdf_text, BaseGeometry, BaseShape, ChainJoint, JointKind, LimitSource, Mimic, UrdfChain,
 };

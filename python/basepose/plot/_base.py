@@ -61,11 +61,7 @@ def _grid(ax: Axes, costmap: basepose.Costmap, obstacles: basepose.Costmap | Non
     ys = y0 + (np.arange(costmap.height) + 0.5) * res
     gx, gy = np.meshgrid(xs, ys)
     free = costmap.is_free(gx, gy)
-    occupied = (
-        costmap.occupied | costmap.unknown
-        if obstacles is None
-        else ~obstacles.is_free(gx, gy)
-    )
+    occupied = costmap.occupied | costmap.unknown if obstacles is None else ~obstacles.is_free(gx, gy)
     image = np.where(occupied, 2, np.where(free, 0, 1))
     ax.imshow(
         image,

@@ -26,7 +26,13 @@
 //! - an attempt that stalls is restarted from another base pose around the target (and the arm at
 //!   mid-range), with the joint-limit term halved at each restart; every iteration of every
 //!   attempt counts against `max_iterations`.
+//!
+//! A task with an approach ([`Task::with_approach`]) is solved as several targets sharing the base
+//! (`approach.rs`), with the straight path between them densified and checked
+//! (`approach_path.rs`).
 
+mod approach;
+mod approach_path;
 mod batch;
 mod collision;
 mod constrained;
@@ -47,6 +53,10 @@ mod tolerance_solve;
 mod tolerance_space;
 
 use crate::interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
+pub use approach_path::{
+    APPROACH_POSITION_TOLERANCE, APPROACH_PRISMATIC_STEP, APPROACH_REVOLUTE_STEP,
+    APPROACH_ROTATION_TOLERANCE, APPROACH_STEP,
+};
 pub(crate) use batch::{in_turns, Workers};
 pub use options::{JointLimitGain, SolverOptions, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS};
 pub use shared::{SharedBase, SharedBaseSolution, Sharing};
@@ -300,10 +310,16 @@ impl<'a> Solver<'a> {
             collision_queries: 0,
             trace: Vec::new(),
             base_tolerance: None,
+            approach_path: None,
         }
     }
 
     /// Solves `task` from the start configuration `q0`. Pure: changes nothing but its result.
+    ///
+    /// With an approach ([`Task::with_approach`]) the solve converges only with
+    /// [`Solution::approach_path`]: the target, the pre-grasp pose and points between them are
+    /// solved for one base pose together, and each such answer is densified with the base locked
+    /// ([`Status::ApproachBlocked`] when the target is reached but no straight approach is found).
     ///
     /// # Errors
     /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q0`; [`Error::StartInObstacle`] when
@@ -319,6 +335,9 @@ impl<'a> Solver<'a> {
 
     /// [`Solver::solve`] without the base tolerance.
     fn solve_plain(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        if task.approach().is_some() {
+            return self.solve_with_approach(task, q0);
+        }
         let Some(space) = self.free_space else {
             return self.solve_in(task, q0, None);
         };

@@ -15,20 +15,20 @@ use crate::solver::SolverOptions;
 /// What the final check found: the colliding pair nearest to (or deepest in) collision, and the
 /// nearest checked pair over every target, each as (distance, link, link or obstacle).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(super) struct SceneVerdict {
-    pub(super) colliding: Option<(f64, (String, String))>,
-    pub(super) closest: Option<(f64, (String, String))>,
+pub(in crate::solver) struct SceneVerdict {
+    pub(in crate::solver) colliding: Option<(f64, (String, String))>,
+    pub(in crate::solver) closest: Option<(f64, (String, String))>,
 }
 
 /// The queries of every target's robot against one scene.
 #[derive(Debug)]
-pub(super) struct SceneCheck<'a> {
+pub(in crate::solver) struct SceneCheck<'a> {
     scene: &'a Scene,
     queries: Vec<CollisionQuery<'a>>,
     margins: Margins,
     self_collision: bool,
     /// The collision queries made.
-    pub(super) count: usize,
+    pub(in crate::solver) count: usize,
 }
 
 impl<'a> SceneCheck<'a> {
@@ -36,7 +36,11 @@ impl<'a> SceneCheck<'a> {
     ///
     /// # Errors
     /// [`Error::NoCollisionModel`] for a robot without one.
-    pub(super) fn new(robots: &[&'a Robot], scene: &'a Scene, options: &SolverOptions) -> Result<Self> {
+    pub(in crate::solver) fn new(
+        robots: &[&'a Robot],
+        scene: &'a Scene,
+        options: &SolverOptions,
+    ) -> Result<Self> {
         let queries = robots
             .iter()
             .map(|robot| CollisionQuery::new(robot))
@@ -58,7 +62,7 @@ impl<'a> SceneCheck<'a> {
     ///
     /// # Errors
     /// [`Error::GeometryQuery`] when a query fails.
-    pub(super) fn free(&mut self, configurations: &[nalgebra::DVector<f64>]) -> Result<bool> {
+    pub(in crate::solver) fn free(&mut self, configurations: &[nalgebra::DVector<f64>]) -> Result<bool> {
         for (query, q) in self.queries.iter_mut().zip(configurations) {
             self.count += 1;
             if query.in_collision_within(q.as_slice(), self.scene.obstacles(), self.margins)? {
@@ -72,7 +76,10 @@ impl<'a> SceneCheck<'a> {
     ///
     /// # Errors
     /// [`Error::GeometryQuery`] when a query fails.
-    pub(super) fn verdict(&mut self, configurations: &[nalgebra::DVector<f64>]) -> Result<SceneVerdict> {
+    pub(in crate::solver) fn verdict(
+        &mut self,
+        configurations: &[nalgebra::DVector<f64>],
+    ) -> Result<SceneVerdict> {
         let mut verdict = SceneVerdict::default();
         let margin = self.margins.obstacles;
         for (query, q) in self.queries.iter_mut().zip(configurations) {

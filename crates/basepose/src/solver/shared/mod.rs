@@ -13,7 +13,7 @@
 //! configuration in collision gives way to the next start, and the final check also needs every
 //! configuration clear of the scene and of its robot's own links.
 
-mod collision;
+pub(super) mod collision;
 mod search;
 mod stacked;
 
@@ -26,6 +26,9 @@ use crate::map::region::BaseRegion;
 use crate::robot::{Base, Robot};
 use crate::scene::Scene;
 use crate::task::Task;
+
+/// Whether an attempt's union configuration is kept (see `SharedBase::accept`).
+pub(super) type Acceptance<'a> = dyn Fn(&DVector<f64>) -> Result<bool> + 'a;
 
 /// Which DoFs the targets of a [`SharedBase`] share.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -169,9 +172,12 @@ pub struct SharedBase<'a> {
     /// Per target, the offset (x, y, theta, map frame) of its base from the shared base pose
     /// (empty: none): the sample poses of a base tolerance (`tolerance.rs`).
     pub(in crate::solver) base_offsets: Vec<[f64; 3]>,
-    /// The free space the base is kept in when it is not the region's (the solver's own, for
-    /// a base tolerance).
+    /// The free space the base is kept in when it is not the region's (the solver's own: a single
+    /// solve's costmap for a base tolerance or an approach).
     pub(in crate::solver) free_space: Option<&'a dyn crate::map::free_space::FreeSpace>,
+    /// Asked of every attempt that reaches the targets clear of the scene: whether it is kept
+    /// (see `approach.rs`); every such attempt is kept when `None`.
+    pub(in crate::solver) accept: Option<&'a Acceptance<'a>>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
@@ -321,6 +327,7 @@ impl<'a> SharedBase<'a> {
             reach,
             base_offsets: Vec::new(),
             free_space: None,
+            accept: None,
         })
     }
 

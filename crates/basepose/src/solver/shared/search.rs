@@ -60,14 +60,15 @@ impl SharedBase<'_> {
             }
             search.restarts = attempt;
             if search.run(attempt, start, attempt + 1 < count) {
-                let Some(check) = check.as_mut() else {
-                    break;
+                let free = match check.as_mut() {
+                    Some(check) => check.free(&self.split(&search.best))?,
+                    None => true,
                 };
-                if check.free(&self.split(&search.best))? {
+                if free && self.accept.map_or(Ok(true), |accept| accept(&search.best))? {
                     break;
                 }
                 // Reached in collision: the next start looks for a free answer.
-                if reached_in_collision.is_none() {
+                if !free && reached_in_collision.is_none() {
                     reached_in_collision = Some((search.best.clone(), search.best_error));
                 }
                 search.best_error = f64::INFINITY;
@@ -97,7 +98,7 @@ impl SharedBase<'_> {
             solution.closest_pair = reported.map(|(_, names)| names);
             solution.collision_queries = check.count;
         }
-        if !solution.converged && self.base_offsets.is_empty() {
+        if !solution.converged && self.base_offsets.is_empty() && self.accept.is_none() {
             solution.reachable_alone = self.reachable_alone(&solution)?;
         }
         Ok(solution)
