@@ -23,6 +23,7 @@ from basepose._basepose import (
     Costmap,
     CostmapError,
     FileReadError,
+    FileWriteError,
     GridSearchOptions,
     InitialPose,
     InputError,
@@ -44,6 +45,8 @@ from basepose._basepose import (
     TravelField,
     UrdfError,
     __version__,
+    approach_path,
+    check_base_tolerance,
     clear_caches,
     default_start,
     grid_search,
@@ -53,6 +56,7 @@ from basepose._basepose import (
     solve_best,
     solve_many,
     solve_shared_base,
+    tolerated_base_error,
 )
 
 __all__ = [
@@ -66,6 +70,7 @@ __all__ = [
     "Costmap",
     "CostmapError",
     "FileReadError",
+    "FileWriteError",
     "GridSearchOptions",
     "InitialPose",
     "InputError",
@@ -93,7 +98,10 @@ __all__ = [
     "solve",
     "solve_many",
     "solve_best",
+    "approach_path",
     "solve_shared_base",
+    "tolerated_base_error",
+    "check_base_tolerance",
     "default_start",
     "clear_caches",
     "shipped_urdf",

@@ -21,7 +21,6 @@ Example::
 from __future__ import annotations
 
 import logging
-import re
 import sys
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Sequence
@@ -47,8 +46,6 @@ _shared_cache: OrderedDict[bytes, tuple[Any, ...]] = OrderedDict()
 
 #: A task axis that ``free`` may name.
 Axis = Literal["x", "y", "z", "roll", "pitch", "yaw"]
-
-_INDEX = re.compile(r"^targets\[(\d+)\]")
 
 
 def _ray() -> ModuleType:
@@ -88,8 +85,15 @@ def _solve_chunk(
     try:
         return basepose.solve_many(robot, targets, q0, threads=threads, **keywords)
     except basepose.BaseposeError as error:
-        message = _INDEX.sub(lambda m: f"targets[{start + int(m.group(1))}]", str(error), count=1)
-        raise type(error)(message) from None
+        if error.index is None:
+            raise
+        # The message starts with the target's name, as the chunk numbers it.
+        rest = str(error).removeprefix(f"targets[{error.index}]")
+        renamed = type(error)(f"targets[{start + error.index}]{rest}")
+        for attribute in ("path", "link", "joint", "nearest"):
+            setattr(renamed, attribute, getattr(error, attribute))
+        renamed.index = start + error.index
+        raise renamed from None
 
 
 _remote: dict[str, Any] = {}
@@ -152,12 +156,14 @@ def solve_many(
     scene: basepose.Scene | None = None,
     free: Axis | Sequence[Axis] = (),
     free_frame: Literal["world", "target"] = "world",
+    approach: Any = None,
     options: basepose.SolverOptions | None = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
     cpus_per_task: int = 1,
     max_retries: int = 3,
     address: str | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
+    base_tolerance: Any = None,
 ) -> basepose.BatchSolution:
     """Solves many targets on a Ray cluster; the result equals that of :func:`basepose.solve_many`.
 
@@ -177,6 +183,8 @@ def solve_many(
         scene: Keeps the whole body clear of these obstacles, as in :func:`basepose.solve`.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
+        approach: An offset ``(dx, dy, dz)`` in each target's frame: a straight approach, as in
+            :func:`basepose.solve` (``BatchSolution.approach_path`` holds the paths).
         options: How the solver is tuned; None for ``SolverOptions()``.
         chunk_size: Targets per Ray task, at least 1.
         cpus_per_task: The CPUs each task asks Ray for and the threads it solves on, at least 1.
@@ -190,13 +198,15 @@ def solve_many(
             or a callable ``f(done, total)`` called with the targets solved after each chunk; None
             or False for neither. A callback that raises stops the batch (the chunks in flight are
             cancelled) and its exception is raised.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+            every target, as in :func:`basepose.solve`.
 
     Returns:
         BatchSolution: The results as arrays, one row per target, in the order of ``targets``.
 
     Raises:
         ImportError: Ray is not installed (``pip install 'basepose[ray]'``).
-        InputError: Bad targets, starts, free axes, scene, options, chunk size, CPUs, retries,
+        InputError: Bad targets, starts, free axes, approach, scene, options, chunk size, CPUs, retries,
             address or progress; a target's own error names its index in the whole batch
             (``targets[i]: ...``).
         UrdfError: A scene is given, but the robot has no collision model.
@@ -239,8 +249,10 @@ def solve_many(
         scene=scene,
         free=free,
         free_frame=free_frame,
+        approach=approach,
         options=options,
         threads=1,
+        base_tolerance=base_tolerance,
     )
     if total == 0:
         return empty
@@ -252,7 +264,9 @@ def solve_many(
         "scene": scene,
         "free": free,
         "free_frame": free_frame,
+        "approach": None if approach is None else tuple(np.asarray(approach, dtype=float)),
         "options": options,
+        "base_tolerance": None if base_tolerance is None else tuple(np.asarray(base_tolerance, dtype=float)),
     }
     shared = ray.put((robot, keywords))
     task = _remote_chunk(ray).options(

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
 use crate::convert::{
-    ascontiguousarray, choice, count, finite_vector, float_array, repr, shape_text, vector, vector_to_py,
+    ascontiguousarray, count, finite_vector, float_array, named, repr, shape_text, vector, vector_to_py,
 };
 use crate::errors::{guarded, input_error, to_py_err};
 
@@ -411,6 +411,26 @@ impl PyCostmap {
         grid_to_py(py, &self.inner, self.inner.occupancy())
     }
 
+    /// The obstacle cells, bool (height, width): occupancy at or above map_server's threshold
+    /// (65, i.e. 0.65), before inflation.
+    #[getter]
+    fn occupied<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let cells: Vec<bool> = self
+            .inner
+            .occupancy()
+            .iter()
+            .map(|&v| v >= basepose::OCCUPIED_THRESHOLD)
+            .collect();
+        grid_to_py(py, &self.inner, &cells)
+    }
+
+    /// The unknown cells (occupancy -1), bool (height, width).
+    #[getter]
+    fn unknown<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let cells: Vec<bool> = self.inner.occupancy().iter().map(|&v| v < 0).collect();
+        grid_to_py(py, &self.inner, &cells)
+    }
+
     /// Metres from each cell centre to the nearest obstacle cell centre, float64 (height, width).
     #[getter]
     fn distance_field<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -592,8 +612,6 @@ impl PyInitialPose {
     }
 }
 
-const ARMS: &[(&str, Arm)] = &[("left", Arm::Left), ("right", Arm::Right)];
-
 /// The initial base pose of the paper's section IV (Fig. 16): base poses on a circle around the
 /// object, each with the object at ``(x_offset, y_offset)`` in the base frame (``y`` mirrored for
 /// ``arm="right"``); the free one with the most clearance wins.
@@ -634,7 +652,7 @@ pub fn initial_pose(
     let options = InitialPoseOptions {
         x_offset: x_offset.unwrap_or(defaults.x_offset),
         y_offset: y_offset.unwrap_or(defaults.y_offset),
-        arm: choice(arm, "arm", ARMS)?,
+        arm: named::<Arm>(arm, "arm")?,
         samples: match samples {
             Some(n) => count(n, "samples", 1, basepose::MAX_INITIAL_POSE_SAMPLES)?,
             None => defaults.samples,

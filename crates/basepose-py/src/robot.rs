@@ -2,17 +2,15 @@
 
 use std::sync::Arc;
 
-use basepose::{Base, BaseBox, CollisionQuery};
+use basepose::{Base, BaseBox, CollisionQuery, Named};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::convert::{choice, count, dmatrix_to_py, matrix4_to_py, repr, vector, vector_to_py};
+use crate::convert::{count, dmatrix_to_py, matrix4_to_py, named, repr, vector, vector_to_py};
 use crate::errors::{guarded, input_error, Class};
 use crate::load::{folders, joint_settings, link_pairs, xml_text, LoadState};
 use crate::scene::PyScene;
 use crate::shapes::{PyContact, PyPosedShape, PySampledPairs};
-
-const BASES: &[(&str, Base)] = &[("planar", Base::Planar), ("fixed", Base::Fixed)];
 
 /// A robot's whole-body kinematic chain from a URDF: the planar base x, y, theta in front of the
 /// joints from the URDF's root link to the tip (unless ``base="fixed"``), with forward kinematics
@@ -178,7 +176,7 @@ impl PyRobot {
         joint_positions: Option<&Bound<'_, PyAny>>,
         collision: bool,
     ) -> PyResult<Self> {
-        let base = choice(base, "base", BASES)?;
+        let base = named::<Base>(base, "base")?;
         let (urdf, origin, base_dir) = xml_text(py, path_or_xml, "path_or_xml")?;
         let srdf = match srdf.filter(|s| !s.is_none()) {
             Some(s) => {
@@ -231,10 +229,7 @@ impl PyRobot {
     /// ``"planar"`` or ``"fixed"``.
     #[getter]
     fn base(&self) -> &'static str {
-        match self.inner.base() {
-            Base::Planar => "planar",
-            Base::Fixed => "fixed",
-        }
+        self.inner.base().name()
     }
 
     /// The number of degrees of freedom (the length of ``q``).
@@ -521,7 +516,7 @@ impl PyRobot {
         margin: f64,
     ) -> PyResult<Vec<PyContact>> {
         let (found, scene) = self.query(py, q, scene, |query, q, scene| {
-            Ok(query.collisions(q, scene, margin)?.to_vec())
+            Ok(query.collisions(q, obstacles(scene), margin)?.to_vec())
         })?;
         let model = self.model()?;
         Ok(found
@@ -554,7 +549,7 @@ impl PyRobot {
     ) -> PyResult<bool> {
         Ok(self
             .query(py, q, scene, |query, q, scene| {
-                query.in_collision(q, scene, margin)
+                query.in_collision(q, obstacles(scene), margin)
             })?
             .0)
     }
@@ -578,7 +573,9 @@ impl PyRobot {
         q: &Bound<'_, PyAny>,
         scene: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<PyContact>> {
-        let (found, scene) = self.query(py, q, scene, |query, q, scene| query.min_distance(q, scene))?;
+        let (found, scene) = self.query(py, q, scene, |query, q, scene| {
+            query.min_distance(q, obstacles(scene))
+        })?;
         let model = self.model()?;
         Ok(found.map(|c| PyContact::new(c, model, scene.as_deref())))
     }
@@ -716,4 +713,9 @@ impl PyRobot {
             self.base()
         )
     }
+}
+
+/// The obstacles of a scene, none without one.
+fn obstacles(scene: Option<&basepose::Scene>) -> &[basepose::Obstacle] {
+    scene.map_or(&[], basepose::Scene::obstacles)
 }

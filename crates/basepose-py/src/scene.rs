@@ -364,7 +364,7 @@ impl PyScene {
     /// each format; every one reads back to the same obstacles, to the bit.
     ///
     /// Raises:
-    ///     FileReadError: The file cannot be written.
+    ///     FileWriteError: The file cannot be written.
     ///     InputError: An unknown ``format``, or a capsule in a MoveIt format (which has none;
     ///         the message names the obstacle).
     #[pyo3(signature = (path, *, format = None))]

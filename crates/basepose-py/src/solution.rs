@@ -12,14 +12,11 @@ use crate::errors::input_error;
 
 /// How `Base` is named in Python (`Robot.base`).
 fn base_name(base: Base) -> &'static str {
-    match base {
-        Base::Planar => "planar",
-        Base::Fixed => "fixed",
-    }
+    basepose::Named::name(base)
 }
 
 fn base_from_name(name: &str) -> PyResult<Base> {
-    crate::convert::choice(name, "base", &[("planar", Base::Planar), ("fixed", Base::Fixed)])
+    crate::convert::named(name, "base")
 }
 
 /// A named per-solution column: its name and how to read it from a solution.
@@ -28,7 +25,7 @@ type Field<T> = (&'static str, fn(&Solution) -> T);
 /// The columns that solutions pickle as: numpy arrays with one row per solution (``q`` (N, dof),
 /// the flags, counts and errors (N,), ``status`` as indices into ``status_names``,
 /// ``min_distance``, ``obstacle_distance`` and ``self_distance`` with NaN where there is none),
-/// ``closest_pair``, ``obstacle_pair`` and ``self_pair`` as lists of name pairs or None, and the recorded traces concatenated, with ``trace_length`` rows per solution.
+/// ``closest_pair``, ``obstacle_pair`` and ``self_pair`` as lists of name pairs or None, the recorded traces concatenated, with ``trace_length`` rows per solution, and the approach paths concatenated as ``approach_q``, with ``approach_length`` rows per solution (0 for none).
 fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let columns = PyDict::new(py);
     let n = solutions.len();
@@ -58,7 +55,7 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
     let reals: [Field<f64>; 6] = [
         ("position_error", |s| s.position_error),
         ("rotation_error", |s| s.rotation_error),
-        ("joint_limit_cost", |s| s.cost),
+        ("joint_limit_cost", |s| s.joint_limit_cost),
         ("min_distance", |s| s.min_distance.unwrap_or(f64::NAN)),
         ("obstacle_distance", |s| {
             s.nearest_obstacle.as_ref().map_or(f64::NAN, |n| n.0)
@@ -87,13 +84,34 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
     let rows: Vec<&TraceRow> = solutions.iter().flat_map(|s| &s.trace).collect();
     let attempts: Vec<i64> = rows.iter().map(|r| r.attempt as i64).collect();
     let errors: Vec<f64> = rows.iter().map(|r| r.error).collect();
-    let costs: Vec<f64> = rows.iter().map(|r| r.cost).collect();
+    let costs: Vec<f64> = rows.iter().map(|r| r.joint_limit_cost).collect();
     let trace_q = Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i].q[j]);
     columns.set_item("trace_attempt", PyArray1::from_vec(py, attempts))?;
     columns.set_item("trace_error", PyArray1::from_vec(py, errors))?;
     columns.set_item("trace_joint_limit_cost", PyArray1::from_vec(py, costs))?;
     columns.set_item("trace_q", trace_q.into_pyarray(py))?;
+    columns.set_item("base_tolerance", crate::tolerance::to_column(py, solutions, dof)?)?;
+    let paths: Vec<i64> = solutions
+        .iter()
+        .map(|s| s.approach_path.as_ref().map_or(0, |p| p.len() as i64))
+        .collect();
+    columns.set_item("approach_length", PyArray1::from_vec(py, paths))?;
+    let path_rows: Vec<&DVector<f64>> = solutions
+        .iter()
+        .flat_map(|s| s.approach_path.iter().flatten())
+        .collect();
+    let path_q = Array2::from_shape_fn((path_rows.len(), dof), |(i, j)| path_rows[i][j]);
+    columns.set_item("approach_q", path_q.into_pyarray(py))?;
     Ok(columns)
+}
+
+/// An approach path as a (K, dof) array.
+pub fn path_to_py<'py>(
+    py: Python<'py>,
+    path: Option<&[DVector<f64>]>,
+    dof: usize,
+) -> Option<Bound<'py, PyArray2<f64>>> {
+    path.map(|rows| Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i][j]).into_pyarray(py))
 }
 
 /// One column of `to_columns`' dict, an `InputError` naming it when it is missing.
@@ -264,6 +282,18 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
     let trace_error = float_column(columns, "trace_error", &[rows])?;
     let trace_cost = float_column(columns, "trace_joint_limit_cost", &[rows])?;
     let trace_q = float_column(columns, "trace_q", &[rows, dof])?;
+    let mut checks = crate::tolerance::from_column(columns, n, dof)?;
+    let path_lengths = count_column(columns, "approach_length", n)?;
+    let path_rows: usize = path_lengths.iter().sum();
+    let path_q = float_column(columns, "approach_q", &[path_rows, dof])?;
+    if let Some(k) = path_q.iter().position(|v| !v.is_finite()) {
+        return Err(input_error(format!(
+            "solution column \"approach_q\" holds {} in row {}, not a finite number",
+            path_q[k],
+            k / dof.max(1)
+        )));
+    }
+    let mut path_row = 0;
     let mut row = 0;
     let solutions = (0..n)
         .map(|i| {
@@ -271,11 +301,17 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 .map(|r| TraceRow {
                     attempt: attempts[r],
                     error: trace_error[r],
-                    cost: trace_cost[r],
+                    joint_limit_cost: trace_cost[r],
                     q: DVector::from_column_slice(&trace_q[r * dof..(r + 1) * dof]),
                 })
                 .collect();
             row += lengths[i];
+            let approach_path = (path_lengths[i] > 0).then(|| {
+                (path_row..path_row + path_lengths[i])
+                    .map(|r| DVector::from_column_slice(&path_q[r * dof..(r + 1) * dof]))
+                    .collect()
+            });
+            path_row += path_lengths[i];
             Solution {
                 q: DVector::from_column_slice(&q[i * dof..(i + 1) * dof]),
                 base,
@@ -288,13 +324,15 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 costmap_queries: queries[i],
                 position_error: position_error[i],
                 rotation_error: rotation_error[i],
-                cost: cost[i],
+                joint_limit_cost: cost[i],
                 min_distance: (!min_distance[i].is_nan()).then_some(min_distance[i]),
                 closest_pair: closest_pair[i].clone(),
                 nearest_obstacle: nearest(obstacle_distance[i], &obstacle_pair[i]),
                 nearest_self: nearest(self_distance[i], &self_pair[i]),
                 collision_queries: collision_queries[i],
                 trace,
+                base_tolerance: checks[i].take(),
+                approach_path,
             }
         })
         .collect();
@@ -345,6 +383,19 @@ impl PySolution {
         self.inner.base_pose().map(|pose| vector_to_py(py, &pose))
     }
 
+    /// With ``approach=`` and converged: the whole-body configurations of the straight approach,
+    /// (K, dof), from the pre-grasp pose (first row) to the grasp (last row, equal to ``q``), the
+    /// same base pose in every row. The tip stays on the segment between the two poses (within
+    /// 1e-4 m, and the target's orientation within 1e-3 rad, free axes left free), no joint
+    /// moves more than 0.05 rad (prismatic: 0.02 m) from one row to the next, the rows are at
+    /// most 0.01 m apart along the segment, every joint is within its limits and, with a scene,
+    /// every row is clear by the verdict ``q`` passes. One row for a zero approach. None without
+    /// ``approach=`` or when the solve did not converge.
+    #[getter]
+    fn approach_path<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        path_to_py(py, self.inner.approach_path.as_deref(), self.inner.q.len())
+    }
+
     /// True only after the final check: the error meets the tolerance, every joint is within
     /// its limits, the base is free on the costmap and, with a scene, no checked pair is closer
     /// than ``SolverOptions.collision_margin`` (two links of the robot: touching).
@@ -360,8 +411,11 @@ impl PySolution {
     /// (obstacles of the scene or the robot's own links held the step back), ``"outside_limits"``,
     /// ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
     /// a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
-    /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far); in a
-    /// ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
+    /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+    /// ``"base_tolerance"`` (with ``base_tolerance``: the pose is reached, but the arm alone does
+    /// not reach it from every sample pose of the box, see ``base_tolerance_status``);
+    /// ``"approach_blocked"`` (with ``approach=``: the target is reached, but no straight
+    /// approach to it was found; ``q`` is the plain answer); in a ``solve_many`` batch also ``"no_free_start"`` (no start was free: nothing was solved,
     /// ``q`` is where the solve would have started).
     #[getter]
     fn status(&self) -> &'static str {
@@ -470,7 +524,7 @@ impl PySolution {
     /// joint at mid-range, 0.25 per joint at a limit.
     #[getter]
     fn joint_limit_cost(&self) -> f64 {
-        self.inner.cost
+        self.inner.joint_limit_cost
     }
 
     /// With ``SolverOptions(record=True)``: a dict of arrays ``error`` (k,), ``joint_limit_cost``
@@ -485,14 +539,41 @@ impl PySolution {
         let dof = self.inner.q.len();
         let dict = pyo3::types::PyDict::new(py);
         let error: Vec<f64> = rows.iter().map(|r| r.error).collect();
-        let cost: Vec<f64> = rows.iter().map(|r| r.cost).collect();
+        let joint_limit_cost: Vec<f64> = rows.iter().map(|r| r.joint_limit_cost).collect();
         let attempt: Vec<i64> = rows.iter().map(|r| r.attempt as i64).collect();
         let q = Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i].q[j]);
         dict.set_item("error", PyArray1::from_vec(py, error))?;
-        dict.set_item("joint_limit_cost", PyArray1::from_vec(py, cost))?;
+        dict.set_item("joint_limit_cost", PyArray1::from_vec(py, joint_limit_cost))?;
         dict.set_item("q", q.into_pyarray(py))?;
         dict.set_item("attempt", PyArray1::from_vec(py, attempt))?;
         Ok(Some(dict))
+    }
+
+    /// With ``base_tolerance`` given to the solve: the arm-only answers at the sample base poses
+    /// (``base_tolerance_poses``), one whole-body configuration per row (S, dof), its first three
+    /// entries the sample's base pose (a sample that failed holds its solve's best
+    /// configuration); None otherwise.
+    #[getter]
+    fn base_tolerance_q<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        crate::tolerance::answers(py, &self.inner)
+    }
+
+    /// With ``base_tolerance=(dx, dy, dtheta)`` given to the solve: the sample base poses
+    /// ``[x, y, theta]`` (S, 3), in this order: 0 the base pose itself; 1-6 the face centres,
+    /// offset by -dx, +dx in x, -dy, +dy in y, -dtheta, +dtheta in theta; 7-14 the corners
+    /// ``(sx dx, sy dy, st dtheta)`` with the signs counting from (-, -, -) to (+, +, +), st
+    /// fastest (x, y in the map frame, theta wrapped into (-pi, pi]); None otherwise.
+    #[getter]
+    fn base_tolerance_poses<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        crate::tolerance::sample_poses(py, &self.inner)
+    }
+
+    /// With ``base_tolerance`` given to the solve: how the arm-only solve at each sample pose
+    /// ended (``"converged"`` where it passed; ``"base_not_free"`` for a pose the costmap does
+    /// not allow); None otherwise.
+    #[getter]
+    fn base_tolerance_status(&self) -> Option<Vec<&'static str>> {
+        crate::tolerance::statuses(&self.inner)
     }
 
     /// Rebuilds a solution from the columns it pickles as (see ``__reduce__``).
@@ -528,7 +609,7 @@ impl PySolution {
             s.restarts,
             s.position_error,
             s.rotation_error,
-            s.cost
+            s.joint_limit_cost
         )
     }
 }
@@ -605,6 +686,15 @@ impl PyBatchSolution {
         self.column(py, |s| s.min_distance.unwrap_or(f64::NAN))
     }
 
+    /// Each solution's ``Solution.approach_path``: a (K, dof) array or None.
+    #[getter]
+    fn approach_path<'py>(&self, py: Python<'py>) -> Vec<Option<Bound<'py, PyArray2<f64>>>> {
+        self.solutions
+            .iter()
+            .map(|s| path_to_py(py, s.approach_path.as_deref(), self.dof))
+            .collect()
+    }
+
     /// The pair at each ``min_distance``, one entry per target: ``(a, b)`` or None.
     #[getter]
     fn closest_pair(&self) -> Vec<Option<(String, String)>> {
@@ -662,7 +752,7 @@ impl PyBatchSolution {
     /// Joint-limit costs H, (N,).
     #[getter]
     fn joint_limit_cost<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.column(py, |s| s.cost)
+        self.column(py, |s| s.joint_limit_cost)
     }
 
     /// How each solve ended (see ``Solution.status``), one name per target.

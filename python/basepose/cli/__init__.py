@@ -3,11 +3,13 @@
   basepose demo table|corner|sweep|initial [--plot FILE] [--view FILE.html]   run one of the paper's scenes
   basepose demo desk|shelf|deep_table|corner_table [--plot FILE] [--view FILE.html]
                                                            a collision scene, unaware vs aware
+  basepose demo approach [--plot FILE] [--view FILE.html]  a can deep in a bookcase, without vs with
+                                                           a straight approach
   basepose solve --urdf FILE --tip LINK [--tip LINK ...] --target X Y Z QX QY QZ QW [--target ...]
-                 [--map YAML] [--free AXIS ...] [--rank joint_limit_cost|travel|clearance]
+                 [--map YAML] [--free AXIS ...] [--approach DX DY DZ] [--rank joint_limit_cost|travel|clearance]
                  [--from X Y] [--package-dir DIR ...] [--footprint X,Y X,Y X,Y ... | --radius R]
                  [--margin M] [--scene FILE] [--srdf FILE] [--joint-position NAME=VALUE|STATE ...]
-                 [--json] [--view FILE.html]
+                 [--json] [--view FILE.html] [--base-tolerance DX DY DTHETA]
                  one solve, or the best of every tip x target
   basepose reproduce [--out DIR]                            REPRODUCTION.md's table and every figure
   basepose batch --urdf FILE --tip LINK --out FILE.npz|FILE.parquet [--map YAML] [--heights H ...]
@@ -29,6 +31,7 @@ from typing import NoReturn, TextIO
 
 import basepose
 from basepose import reproduce, scenarios
+from basepose.cli import _tolerance
 from basepose.cli._common import AXES, UsageError, _printable
 from basepose.cli.batch import _batch
 from basepose.cli.demo import _demo
@@ -56,9 +59,10 @@ def _parser() -> argparse.ArgumentParser:
     demo = commands.add_parser("demo", help="run one of the paper's scenes on AMIGO")
     demo.add_argument(
         "scene",
-        choices=(*scenarios.SCENES, *collision_scenes.COLLISION_SCENES),
-        help="a scene of the paper (table, corner, sweep, initial) or a collision scene, solved "
-        "without and with its furniture as obstacles of the whole body",
+        choices=(*scenarios.SCENES, *collision_scenes.COLLISION_SCENES, "approach"),
+        help="a scene of the paper (table, corner, sweep, initial), a collision scene, solved "
+        "without and with its furniture as obstacles of the whole body, or approach: a can deep "
+        "in a bookcase, solved without and with a straight approach",
     )
     demo.add_argument("--plot", metavar="FILE", help="write the scene's figure (PNG) to FILE")
     demo.add_argument(
@@ -148,6 +152,14 @@ def _parser() -> argparse.ArgumentParser:
         help=f"task axes left free (repeatable): {', '.join(AXES)}",
     )
     solve.add_argument(
+        "--approach",
+        nargs=3,
+        type=float,
+        metavar=("DX", "DY", "DZ"),
+        help="a straight approach: the pre-grasp pose is the target moved by DX DY DZ (m) in its own "
+        "frame, and the answer must move the tip in along the segment from it (e.g. -0.1 0 0)",
+    )
+    solve.add_argument(
         "--rank",
         choices=("joint_limit_cost", "travel", "clearance"),
         default="joint_limit_cost",
@@ -168,6 +180,7 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument(
         "--view", metavar="FILE", help="write a 3D view of the answer (one self-contained HTML file) to FILE"
     )
+    _tolerance.add_flag(solve)
     solve.set_defaults(run=_solve)
 
     repro = commands.add_parser("reproduce", help="print REPRODUCTION.md's table and write every figure")

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import basepose
+from basepose.cli import _tolerance
 from basepose.cli._common import (
     AXES,
     UsageError,
@@ -23,7 +24,7 @@ from basepose.cli._common import (
     _view_path,
     _write_view,
 )
-from basepose.types import Axis
+from basepose.literals import Axis
 
 if TYPE_CHECKING:
     pass
@@ -160,8 +161,9 @@ def _solve(args: argparse.Namespace) -> int:
         raise UsageError("--rank travel needs --from X Y")
     reachable_from = None if args.start is None or costmap is None else tuple(args.start)
     free = sorted(set(args.free), key=AXES.index)
+    approach = None if args.approach is None else tuple(args.approach)
     if len(robots) * len(targets) > 1 or args.rank != "joint_limit_cost":
-        return _solve_best(args, robots, targets, costmap, scene, free, reachable_from, view_path)
+        return _solve_best(args, robots, targets, costmap, scene, free, approach, reachable_from, view_path)
     target = targets[0]
     # The view draws the base's path, which a recorded solve keeps.
     options = basepose.SolverOptions(record=view_path is not None)
@@ -173,7 +175,9 @@ def _solve(args: argparse.Namespace) -> int:
         reachable_from=reachable_from,
         scene=scene,
         free=free,
+        approach=approach,
         options=options,
+        base_tolerance=_tolerance.argument(args),
     )
     if view_path is not None:
         _write_view(
@@ -203,6 +207,10 @@ def _solve(args: argparse.Namespace) -> int:
                     "self_distance": solution.self_distance,
                     "self_pair": None if solution.self_pair is None else list(solution.self_pair),
                     "collision_queries": solution.collision_queries,
+                    **_tolerance.json_fields(solution),
+                    "approach_path": None
+                    if solution.approach_path is None
+                    else solution.approach_path.tolist(),
                     "seconds": seconds,
                 },
                 indent=2,
@@ -213,6 +221,11 @@ def _solve(args: argparse.Namespace) -> int:
         closest = _closest_text(solution, scene, options.collision_margin)
         if closest is not None:
             print(closest)
+        tolerance = _tolerance.text(solution)
+        if tolerance is not None:
+            print(tolerance)
+        if solution.approach_path is not None:
+            print(f"  approach: {len(solution.approach_path)} configurations from the pre-grasp pose in")
         if not solution.converged:
             reason = _failure_text(robot, solution, scene, options.collision_margin)
             print(f"  NOT a solution: {reason}; the closest configuration found:")
@@ -228,6 +241,7 @@ def _solve_best(
     costmap: basepose.Costmap | None,
     scene: basepose.Scene | None,
     free: list[Axis],
+    approach: tuple[float, ...] | None,
     reachable_from: tuple[float, ...] | None,
     view_path: Path | None,
 ) -> int:
@@ -243,6 +257,8 @@ def _solve_best(
         scene=scene,
         rank=args.rank,
         current_base=None if args.start is None else tuple(args.start),
+        base_tolerance=_tolerance.argument(args),
+        approach=approach,
     )
     if view_path is not None:
         _write_view(
@@ -275,6 +291,9 @@ def _solve_best(
                         "position_error": solution.position_error,
                         "rotation_error": solution.rotation_error,
                         "joint_limit_cost": solution.joint_limit_cost,
+                        "approach_path": None
+                        if solution.approach_path is None
+                        else solution.approach_path.tolist(),
                     }
                 )
             rows.append(row)

@@ -43,7 +43,7 @@ use rand::{Rng, SeedableRng};
 use crate::check::wrap_angle;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::free_space::{CountingFreeSpace, FreeSpace};
+use crate::map::free_space::{CountingFreeSpace, FreeSpace};
 use crate::robot::{Base, Robot};
 use crate::solver::{Solution, Solver, SolverOptions};
 use crate::task::{AxesFrame, Task, TaskAxis};
@@ -72,6 +72,18 @@ pub enum Score {
     /// `-H`, minus the joint-limit cost of eq. (7) with `k_i = 1`: the paper's secondary
     /// objective, so that the baselines optimise what the whole-body solver does.
     JointLimits,
+}
+
+impl crate::names::Named for Score {
+    const WHAT: &'static str = "score";
+    const VALUES: &'static [Self] = &[Score::Manipulability, Score::JointLimits];
+
+    fn name(self) -> &'static str {
+        match self {
+            Score::Manipulability => "manipulability",
+            Score::JointLimits => "joint_limits",
+        }
+    }
 }
 
 /// The outcome of a baseline search, with everything it cost.
@@ -322,7 +334,7 @@ impl<'s> Evaluator<'s> {
     fn score_of(&self, solution: &Solution) -> Result<f64> {
         Ok(match self.score {
             Score::Manipulability => manipulability(&self.model.arm, solution.q.as_slice())?,
-            Score::JointLimits => -solution.cost,
+            Score::JointLimits => -solution.joint_limit_cost,
         })
     }
 

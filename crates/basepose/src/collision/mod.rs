@@ -23,13 +23,11 @@
 mod bounds;
 mod build;
 mod contact;
-mod epa;
 mod gradient;
 mod gripper;
 mod group_state;
 mod joint;
 mod model;
-mod narrow;
 mod nearest;
 mod pairs;
 mod query;
@@ -38,11 +36,11 @@ mod sampling;
 mod srdf;
 
 pub(crate) use build::{build_model, ModelInputs};
+pub(crate) use contact::deepest_collision;
 pub use contact::{Margins, PairContact, Partner};
 pub(crate) use group_state::group_state_positions;
 pub use group_state::{read_srdf_group_states, SrdfGroupState};
 pub use model::{CollisionLink, CollisionModel, DisabledPair, DisabledReason, LinkShape};
-pub(crate) use narrow::{Narrow, Start};
 pub use query::CollisionQuery;
 pub use sampling::{SampledPairs, MAX_COLLISION_SAMPLES};
 pub use srdf::{read_srdf_file, read_srdf_pairs, SrdfPair};

@@ -26,33 +26,50 @@
 //! - an attempt that stalls is restarted from another base pose around the target (and the arm at
 //!   mid-range), with the joint-limit term halved at each restart; every iteration of every
 //!   attempt counts against `max_iterations`.
+//!
+//! A task with an approach ([`Task::with_approach`]) is solved as several targets sharing the base
+//! (`approach.rs`), with the straight path between them densified and checked
+//! (`approach_path.rs`).
 
+mod approach;
+mod approach_path;
 mod batch;
 mod collision;
 mod constrained;
-mod interrupt;
+mod kernel;
 mod linalg;
 mod options;
 mod recent;
 mod restarts;
 mod search;
 mod shared;
-mod shared_collision;
-mod shared_search;
 mod solution;
-mod stacked;
-mod step;
+mod start;
 
-pub(crate) use batch::{in_turns, thread_pool};
-pub use interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
+mod step;
+mod tolerance;
+mod tolerance_check;
+mod tolerance_solve;
+mod tolerance_space;
+
+use crate::interrupt::{Interrupt, INTERRUPT_CHECK_INTERVAL};
+pub use approach_path::{
+    APPROACH_POSITION_TOLERANCE, APPROACH_PRISMATIC_STEP, APPROACH_REVOLUTE_STEP,
+    APPROACH_ROTATION_TOLERANCE, APPROACH_STEP,
+};
+pub(crate) use batch::{in_turns, Workers};
 pub use options::{JointLimitGain, SolverOptions, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS};
 pub use shared::{SharedBase, SharedBaseSolution, Sharing};
 pub use solution::{Solution, Status, TraceRow, RECENT_ITERATIONS};
+pub use tolerance::{
+    base_tolerance_offsets, BaseToleranceCheck, BASE_TOLERANCE_SAMPLES, MAX_BASE_TOLERANCE_ANGLE,
+    MAX_BASE_TOLERANCE_XY,
+};
 
 use nalgebra::{DVector, Vector2};
 
 use crate::error::{Error, Result};
-use crate::free_space::{nearest_free, CountingFreeSpace, FreeSpace, ESCAPE_RADIUS};
+use crate::map::free_space::{CountingFreeSpace, FreeSpace};
 use crate::robot::Robot;
 use crate::scene::Scene;
 use crate::task::Task;
@@ -104,6 +121,10 @@ pub struct Solver<'a> {
     /// Where the tip is, in the base frame's ground plane, at mid-range: a base pose that puts
     /// the target there is a good restart.
     reach: Vector2<f64>,
+    /// The base tolerance (dx, dy, dtheta) a solve must leave room for (`tolerance.rs`).
+    base_tolerance: Option<[f64; 3]>,
+    /// Whether the base stays where the start puts it (an arm-only solve, `tolerance.rs`).
+    base_locked: bool,
 }
 
 impl std::fmt::Debug for Solver<'_> {
@@ -167,6 +188,8 @@ impl<'a> Solver<'a> {
             inverse_weights,
             limit_gradient_scale,
             limit_cost_scale,
+            base_tolerance: None,
+            base_locked: false,
         })
     }
 
@@ -268,7 +291,7 @@ impl<'a> Solver<'a> {
         let twist_swing = self.options.twist_swing_error;
         let (position_error, rotation_error) = task.error_norms_with(&tip, twist_swing);
         Solution {
-            cost: self.joint_limit_cost(q.as_slice()),
+            joint_limit_cost: self.joint_limit_cost(q.as_slice()),
             q,
             base: self.robot.base(),
             converged: false,
@@ -286,10 +309,17 @@ impl<'a> Solver<'a> {
             nearest_self: None,
             collision_queries: 0,
             trace: Vec::new(),
+            base_tolerance: None,
+            approach_path: None,
         }
     }
 
     /// Solves `task` from the start configuration `q0`. Pure: changes nothing but its result.
+    ///
+    /// With an approach ([`Task::with_approach`]) the solve converges only with
+    /// [`Solution::approach_path`]: the target, the pre-grasp pose and points between them are
+    /// solved for one base pose together, and each such answer is densified with the base locked
+    /// ([`Status::ApproachBlocked`] when the target is reached but no straight approach is found).
     ///
     /// # Errors
     /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q0`; [`Error::StartInObstacle`] when
@@ -297,6 +327,17 @@ impl<'a> Solver<'a> {
     /// [`Error::NoFreeSpace`] when it cannot be moved out; [`Error::Interrupted`] when the
     /// solver's [`Interrupt`] asked it to stop.
     pub fn solve(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        if let Some(tolerance) = self.base_tolerance {
+            return self.solve_with_base_tolerance(task, q0, tolerance);
+        }
+        self.solve_plain(task, q0)
+    }
+
+    /// [`Solver::solve`] without the base tolerance.
+    fn solve_plain(&self, task: &Task, q0: &[f64]) -> Result<Solution> {
+        if task.approach().is_some() {
+            return self.solve_with_approach(task, q0);
+        }
         let Some(space) = self.free_space else {
             return self.solve_in(task, q0, None);
         };
@@ -325,25 +366,12 @@ impl<'a> Solver<'a> {
     }
 
     fn ensure_free_start(&self, start: &mut DVector<f64>, free_space: Option<&dyn FreeSpace>) -> Result<()> {
-        let Some(space) = free_space else {
+        let Some(space) = free_space.filter(|_| !self.base_locked) else {
             return Ok(());
         };
-        if !self.robot.base().eq(&crate::robot::Base::Planar) || space.is_free(start[0], start[1]) {
+        if !self.robot.base().eq(&crate::robot::Base::Planar) {
             return Ok(());
         }
-        if !self.options.move_out_of_obstacle {
-            return Err(Error::StartInObstacle {
-                x: start[0],
-                y: start[1],
-            });
-        }
-        let [x, y] = nearest_free(space, [start[0], start[1]]).ok_or(Error::NoFreeSpace {
-            x: start[0],
-            y: start[1],
-            radius: ESCAPE_RADIUS,
-        })?;
-        start[0] = x;
-        start[1] = y;
-        Ok(())
+        start::move_out_of_obstacle(&self.options, space, start)
     }
 }

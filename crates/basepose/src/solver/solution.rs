@@ -44,6 +44,15 @@ pub enum Status {
     /// [`SolverOptions::time_limit`](crate::SolverOptions::time_limit) ran out before the pose
     /// was reached: the best attempt so far.
     TimeLimit,
+    /// The pose is reached, but not from every sample pose of the base tolerance
+    /// ([`Solver::with_base_tolerance`](crate::Solver::with_base_tolerance)) with the arm alone:
+    /// no base pose was found from which the arm reaches the target (within its limits, clear
+    /// of the scene) wherever in the tolerance box the base is parked.
+    BaseTolerance,
+    /// The target is reached (collision-free when there is a scene), but no base pose was found
+    /// from which the tip moves in along the straight approach asked for
+    /// ([`Task::with_approach`](crate::Task::with_approach)): `q` is the plain answer.
+    ApproachBlocked,
 }
 
 /// How many of an attempt's last iterations [`Status`] is diagnosed from.
@@ -66,11 +75,13 @@ impl Status {
             Status::InCollision => "in_collision",
             Status::NoFreeStart => "no_free_start",
             Status::TimeLimit => "time_limit",
+            Status::BaseTolerance => "base_tolerance",
+            Status::ApproachBlocked => "approach_blocked",
         }
     }
 
     /// Every status, in declaration order.
-    pub const ALL: [Status; 12] = [
+    pub const ALL: [Status; 14] = [
         Status::Converged,
         Status::MaxIterations,
         Status::OutOfReach,
@@ -83,6 +94,8 @@ impl Status {
         Status::InCollision,
         Status::NoFreeStart,
         Status::TimeLimit,
+        Status::BaseTolerance,
+        Status::ApproachBlocked,
     ];
 
     /// What the status means, in a sentence for a person.
@@ -99,7 +112,9 @@ impl Status {
             Status::CollisionBlocked => "obstacles or the robot's own links held the step back: no collision-free way to the target was found",
             Status::InCollision => "the best configuration has a pair of bodies closer than the collision margin",
             Status::TimeLimit => "the time limit ran out before the pose was reached (the best attempt so far)",
+            Status::ApproachBlocked => "the target is reached, but from no base pose found can the tip move in along the straight approach without leaving it, a joint jumping or a collision",
             Status::NoFreeStart => "no start was free: no base pose around the target is free on the costmap, or the given start's base is in an obstacle (nothing was solved)",
+            Status::BaseTolerance => "the pose is reached, but the arm alone does not reach it (within limits, collision-free) from every sample base pose of the base tolerance box",
         }
     }
 }
@@ -118,7 +133,7 @@ pub struct TraceRow {
     /// The norm of the constrained error before the step.
     pub error: f64,
     /// The joint-limit cost H (k_i = 1) before the step.
-    pub cost: f64,
+    pub joint_limit_cost: f64,
     /// The configuration before the step.
     pub q: DVector<f64>,
 }
@@ -152,7 +167,7 @@ pub struct Solution {
     /// The norm of the constrained rotation error at `q` (rad).
     pub rotation_error: f64,
     /// The joint-limit cost H of eq. (7) with k_i = 1 at `q`.
-    pub cost: f64,
+    pub joint_limit_cost: f64,
     /// With a scene: the smallest signed distance (m) over the checked pairs at `q` (robot
     /// against scene, and robot against itself when self-collision is on); `None` without a
     /// scene, or when nothing is checked.
@@ -170,6 +185,20 @@ pub struct Solution {
     pub collision_queries: usize,
     /// Every iteration, when [`SolverOptions::record`](crate::SolverOptions::record) is set.
     pub trace: Vec<TraceRow>,
+    /// With a base tolerance ([`Solver::with_base_tolerance`](crate::Solver::with_base_tolerance)):
+    /// the arm-only solves at its sample base poses; `None` without one.
+    pub base_tolerance: Option<crate::solver::BaseToleranceCheck>,
+    /// With an approach ([`Task::with_approach`](crate::Task::with_approach)) and converged: the
+    /// whole-body configurations from the pre-grasp pose (first) to the grasp (last, equal to
+    /// `q`), one base pose in every row, that keep the tip on the straight segment between the
+    /// two poses within [`APPROACH_POSITION_TOLERANCE`](crate::APPROACH_POSITION_TOLERANCE) and
+    /// [`APPROACH_ROTATION_TOLERANCE`](crate::APPROACH_ROTATION_TOLERANCE) (the task's free axes
+    /// left free), move no joint by more than [`APPROACH_REVOLUTE_STEP`](crate::APPROACH_REVOLUTE_STEP)
+    /// (rad) or [`APPROACH_PRISMATIC_STEP`](crate::APPROACH_PRISMATIC_STEP) (m) from one row to
+    /// the next, cover the segment in steps of at most [`APPROACH_STEP`](crate::APPROACH_STEP),
+    /// keep the joints within their limits and, with a scene, every row collision-free by the
+    /// verdict `q` passes. `None` without an approach or when the solve did not converge.
+    pub approach_path: Option<Vec<DVector<f64>>>,
 }
 
 impl Solution {
@@ -177,5 +206,14 @@ impl Solution {
     /// holds no base pose (its first entries are arm joints).
     pub fn base_pose(&self) -> Option<[f64; 3]> {
         (self.base == crate::robot::Base::Planar).then(|| [self.q[0], self.q[1], self.q[2]])
+    }
+}
+
+impl crate::names::Named for Status {
+    const WHAT: &'static str = "status";
+    const VALUES: &'static [Self] = &Status::ALL;
+
+    fn name(self) -> &'static str {
+        Status::name(self)
     }
 }

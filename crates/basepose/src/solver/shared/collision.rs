@@ -6,29 +6,29 @@
 //! collision terms): an attempt that reaches every target in collision gives way to the next
 //! start, and the final check refuses a configuration in collision.
 
-use super::SolverOptions;
-use crate::collision::{CollisionQuery, Margins, PairContact, Partner};
+use crate::collision::{deepest_collision, CollisionQuery, Margins, PairContact};
 use crate::error::{Error, Result};
 use crate::robot::Robot;
 use crate::scene::Scene;
+use crate::solver::SolverOptions;
 
 /// What the final check found: the colliding pair nearest to (or deepest in) collision, and the
 /// nearest checked pair over every target, each as (distance, link, link or obstacle).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(super) struct SceneVerdict {
-    pub(super) colliding: Option<(f64, (String, String))>,
-    pub(super) closest: Option<(f64, (String, String))>,
+pub(in crate::solver) struct SceneVerdict {
+    pub(in crate::solver) colliding: Option<(f64, (String, String))>,
+    pub(in crate::solver) closest: Option<(f64, (String, String))>,
 }
 
 /// The queries of every target's robot against one scene.
 #[derive(Debug)]
-pub(super) struct SceneCheck<'a> {
+pub(in crate::solver) struct SceneCheck<'a> {
     scene: &'a Scene,
     queries: Vec<CollisionQuery<'a>>,
     margins: Margins,
     self_collision: bool,
     /// The collision queries made.
-    pub(super) count: usize,
+    pub(in crate::solver) count: usize,
 }
 
 impl<'a> SceneCheck<'a> {
@@ -36,7 +36,11 @@ impl<'a> SceneCheck<'a> {
     ///
     /// # Errors
     /// [`Error::NoCollisionModel`] for a robot without one.
-    pub(super) fn new(robots: &[&'a Robot], scene: &'a Scene, options: &SolverOptions) -> Result<Self> {
+    pub(in crate::solver) fn new(
+        robots: &[&'a Robot],
+        scene: &'a Scene,
+        options: &SolverOptions,
+    ) -> Result<Self> {
         let queries = robots
             .iter()
             .map(|robot| CollisionQuery::new(robot))
@@ -58,10 +62,10 @@ impl<'a> SceneCheck<'a> {
     ///
     /// # Errors
     /// [`Error::GeometryQuery`] when a query fails.
-    pub(super) fn free(&mut self, configurations: &[nalgebra::DVector<f64>]) -> Result<bool> {
+    pub(in crate::solver) fn free(&mut self, configurations: &[nalgebra::DVector<f64>]) -> Result<bool> {
         for (query, q) in self.queries.iter_mut().zip(configurations) {
             self.count += 1;
-            if query.in_collision_within(q.as_slice(), Some(self.scene), self.margins)? {
+            if query.in_collision_within(q.as_slice(), self.scene.obstacles(), self.margins)? {
                 return Ok(false);
             }
         }
@@ -72,24 +76,20 @@ impl<'a> SceneCheck<'a> {
     ///
     /// # Errors
     /// [`Error::GeometryQuery`] when a query fails.
-    pub(super) fn verdict(&mut self, configurations: &[nalgebra::DVector<f64>]) -> Result<SceneVerdict> {
+    pub(in crate::solver) fn verdict(
+        &mut self,
+        configurations: &[nalgebra::DVector<f64>],
+    ) -> Result<SceneVerdict> {
         let mut verdict = SceneVerdict::default();
         let margin = self.margins.obstacles;
         for (query, q) in self.queries.iter_mut().zip(configurations) {
             let names = |query: &CollisionQuery<'_>, c: &PairContact| {
-                let (a, b) = c.names(query.model(), Some(self.scene));
+                let (a, b) = c.names(query.model(), self.scene.obstacles());
                 (a.to_string(), b.to_string())
             };
             self.count += 2;
-            let colliding = query
-                .collisions_within(q.as_slice(), Some(self.scene), self.margins)?
-                .iter()
-                .filter(|c| match c.b {
-                    Partner::Link(_) => c.contact.distance < 0.0,
-                    Partner::Obstacle(_) => c.contact.distance < margin,
-                })
-                .min_by(|a, b| a.contact.distance.total_cmp(&b.contact.distance))
-                .copied();
+            let found = query.collisions_within(q.as_slice(), self.scene.obstacles(), self.margins)?;
+            let colliding = deepest_collision(found, margin);
             if let Some(c) = colliding {
                 if verdict
                     .colliding
@@ -100,7 +100,7 @@ impl<'a> SceneCheck<'a> {
                 }
             }
             let closest =
-                query.min_distance_among(q.as_slice(), Some(self.scene), self.self_collision, false)?;
+                query.min_distance_among(q.as_slice(), self.scene.obstacles(), self.self_collision, false)?;
             if let Some(c) = closest {
                 if verdict
                     .closest

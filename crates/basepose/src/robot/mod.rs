@@ -14,6 +14,8 @@
 //! rotation about z mixes only two columns of the rotation matrix, so one pass over the chain gives
 //! the tip pose and, at almost no extra cost, the Jacobian.
 
+mod footprint;
+
 use std::path::Path;
 use std::sync::Arc;
 
@@ -35,6 +37,18 @@ pub enum Base {
     Planar,
     /// The URDF root is the world frame: the arm chain alone.
     Fixed,
+}
+
+impl crate::names::Named for Base {
+    const WHAT: &'static str = "base";
+    const VALUES: &'static [Self] = &[Base::Planar, Base::Fixed];
+
+    fn name(self) -> &'static str {
+        match self {
+            Base::Planar => "planar",
+            Base::Fixed => "fixed",
+        }
+    }
 }
 
 /// The names of the three virtual base DoFs, in order.

@@ -13,15 +13,22 @@
 //! configuration in collision gives way to the next start, and the final check also needs every
 //! configuration clear of the scene and of its robot's own links.
 
+pub(super) mod collision;
+mod search;
+mod stacked;
+
 use nalgebra::{DVector, Vector2};
 
-use super::stacked::UnionDofs;
+use self::stacked::UnionDofs;
 use super::{Interrupt, Solver, SolverOptions, Status};
 use crate::error::{Error, Result};
-use crate::region::BaseRegion;
+use crate::map::region::BaseRegion;
 use crate::robot::{Base, Robot};
 use crate::scene::Scene;
 use crate::task::Task;
+
+/// Whether an attempt's union configuration is kept (see `SharedBase::accept`).
+pub(super) type Acceptance<'a> = dyn Fn(&DVector<f64>) -> Result<bool> + 'a;
 
 /// Which DoFs the targets of a [`SharedBase`] share.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -71,7 +78,7 @@ pub struct SharedBaseSolution {
     /// The costmap queries of the solve.
     pub costmap_queries: usize,
     /// The joint-limit cost H (k_i = 1) over the union of DoFs at `q`.
-    pub cost: f64,
+    pub joint_limit_cost: f64,
     /// With a scene: the smallest distance of a checked pair over every target's configuration
     /// (m; negative for a penetration), as [`Solution::min_distance`](super::Solution::min_distance).
     pub min_distance: Option<f64>,
@@ -149,19 +156,28 @@ impl SharedBaseSolution {
 /// ```
 #[derive(Clone)]
 pub struct SharedBase<'a> {
-    pub(super) robots: Vec<&'a Robot>,
-    pub(super) tasks: Vec<Task>,
-    sharing: Sharing,
-    pub(super) options: SolverOptions,
-    pub(super) region: BaseRegion<'a>,
-    pub(super) scene: Option<&'a Scene>,
-    pub(super) interrupt: Option<&'a dyn Interrupt>,
+    pub(in crate::solver) robots: Vec<&'a Robot>,
+    pub(in crate::solver) tasks: Vec<Task>,
+    pub(in crate::solver) sharing: Sharing,
+    pub(in crate::solver) options: SolverOptions,
+    pub(in crate::solver) region: BaseRegion<'a>,
+    pub(in crate::solver) scene: Option<&'a Scene>,
+    pub(in crate::solver) interrupt: Option<&'a dyn Interrupt>,
     /// For each target, the union index of each of its robot's DoFs.
-    pub(super) columns: Vec<Vec<usize>>,
-    names: Vec<String>,
-    pub(super) dofs: UnionDofs,
+    pub(in crate::solver) columns: Vec<Vec<usize>>,
+    pub(in crate::solver) names: Vec<String>,
+    pub(in crate::solver) dofs: UnionDofs,
     /// The mean of the robots' planar tip offsets at mid-range (see `Robot::mid_reach`).
-    pub(super) reach: Vector2<f64>,
+    pub(in crate::solver) reach: Vector2<f64>,
+    /// Per target, the offset (x, y, theta, map frame) of its base from the shared base pose
+    /// (empty: none): the sample poses of a base tolerance (`tolerance.rs`).
+    pub(in crate::solver) base_offsets: Vec<[f64; 3]>,
+    /// The free space the base is kept in when it is not the region's (the solver's own: a single
+    /// solve's costmap for a base tolerance or an approach).
+    pub(in crate::solver) free_space: Option<&'a dyn crate::map::free_space::FreeSpace>,
+    /// Asked of every attempt that reaches the targets clear of the scene: whether it is kept
+    /// (see `approach.rs`); every such attempt is kept when `None`.
+    pub(in crate::solver) accept: Option<&'a Acceptance<'a>>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
@@ -309,6 +325,9 @@ impl<'a> SharedBase<'a> {
             names,
             dofs,
             reach,
+            base_offsets: Vec::new(),
+            free_space: None,
+            accept: None,
         })
     }
 
@@ -326,7 +345,7 @@ impl<'a> SharedBase<'a> {
     /// # Errors
     /// [`Error::NoCollisionModel`] when a robot has no collision model.
     pub fn with_scene(mut self, scene: &'a Scene) -> Result<Self> {
-        super::shared_collision::check_models(&self.robots)?;
+        collision::check_models(&self.robots)?;
         self.scene = Some(scene);
         Ok(self)
     }
@@ -364,10 +383,22 @@ impl<'a> SharedBase<'a> {
 
     /// Each target's robot configuration within the union configuration `q`.
     pub fn split(&self, q: &DVector<f64>) -> Vec<DVector<f64>> {
-        self.columns
+        let mut configurations: Vec<DVector<f64>> = self
+            .columns
             .iter()
             .map(|map| DVector::from_iterator(map.len(), map.iter().map(|&u| q[u])))
-            .collect()
+            .collect();
+        for (config, offset) in configurations.iter_mut().zip(&self.base_offsets) {
+            for (value, delta) in config.iter_mut().zip(offset) {
+                *value += delta;
+            }
+        }
+        configurations
+    }
+
+    /// The free space the base is kept in.
+    pub(super) fn base_space(&self) -> Option<&'a dyn crate::map::free_space::FreeSpace> {
+        self.free_space.or(self.region.free_space())
     }
 
     /// The union configuration of one configuration per target (each in its robot's joint
@@ -412,16 +443,20 @@ impl<'a> SharedBase<'a> {
     /// # Errors
     /// Those of [`BaseRegion::start_around`].
     pub fn default_start(&self) -> Result<DVector<f64>> {
-        let k = self.tasks.len() as f64;
-        let centre = self
-            .tasks
-            .iter()
-            .map(|task| task.target().translation.xy())
-            .sum::<Vector2<f64>>()
-            / k;
+        let centre = self.targets_centre();
         let base = self.region.start_around(self.robots[0], [centre.x, centre.y])?;
         let mut q = self.dofs.centres.clone();
         q.rows_mut(0, 3).copy_from(&base.rows(0, 3));
         Ok(q)
+    }
+
+    /// The mean ground position of the targets.
+    fn targets_centre(&self) -> Vector2<f64> {
+        let k = self.tasks.len() as f64;
+        self.tasks
+            .iter()
+            .map(|task| task.target().translation.xy())
+            .sum::<Vector2<f64>>()
+            / k
     }
 }

@@ -1,6 +1,6 @@
 """The names basepose's functions accept and return, as ``Literal`` types for annotations.
 
->>> from basepose.types import Axis
+>>> from basepose.literals import Axis
 >>> free: tuple[Axis, ...] = ("yaw",)
 """
 
@@ -28,6 +28,8 @@ Status = Literal[
     "in_collision",
     "no_free_start",
     "time_limit",
+    "base_tolerance",
+    "approach_blocked",
 ]
 
 #: What a baseline search maximises.
@@ -50,6 +52,8 @@ CandidateStatus = Literal[
     "in_collision",
     "no_free_start",
     "time_limit",
+    "base_tolerance",
+    "approach_blocked",
     "skipped",
 ]
 
