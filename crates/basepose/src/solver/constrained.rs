@@ -122,6 +122,7 @@ impl Constraints {
 
     /// The first-order rate row `k` would get from a joint `i` with inverse weight `w` if it
     /// moved with the level-1 multipliers: `w C_ki z_k` summed over the rows.
+    #[inline]
     pub(super) fn joint_share(&self, i: usize, w: f64) -> f64 {
         (0..self.rows).map(|k| w * self.c[(k, i)] * self.z[k]).sum()
     }
