@@ -84,11 +84,9 @@ def test_the_readme_commands_install_no_system_packages() -> None:
     import subprocess
     from pathlib import Path
 
-    import pytest
 
     make = shutil.which("make")
-    if make is None:
-        pytest.skip("needs make on PATH")
+    assert make is not None, "make is on PATH: the README's commands are make targets"
     root = Path(__file__).resolve().parent.parent
     forbidden = re.compile(r"\b(apt-get|apt|dnf|yum|sudo)\b")
     for target in ("demo", "test"):
