@@ -84,7 +84,6 @@ def test_the_readme_commands_install_no_system_packages() -> None:
     import subprocess
     from pathlib import Path
 
-
     make = shutil.which("make")
     assert make is not None, "make is on PATH: the README's commands are make targets"
     root = Path(__file__).resolve().parent.parent
@@ -97,3 +96,15 @@ def test_the_readme_commands_install_no_system_packages() -> None:
         assert "pytest" in dry or target == "demo", dry[-2000:]
         offending = [line for line in dry.splitlines() if forbidden.search(line)]
         assert not offending, (target, offending)
+
+
+def test_importing_basepose_leaves_the_viewer_until_it_is_used() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, basepose; assert 'basepose.viewer' not in sys.modules; "
+        "basepose.view; assert 'basepose.viewer' in sys.modules; "
+        "assert basepose.View.__module__ == 'basepose.viewer'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -11,6 +11,7 @@ solution is the base pose.
 """
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from basepose._basepose import (
     BaselineResult,
@@ -152,5 +153,15 @@ def shipped_map(name: str) -> Path:
     return _DATA / f"{name}.yaml"
 
 
-# The 3D view (basepose.viewer); meshcat is imported when a view is drawn, not here.
-from basepose.viewer import View, view  # noqa: E402
+if TYPE_CHECKING:
+    from basepose.viewer import View, view
+
+
+def __getattr__(name: str) -> Any:
+    """``View`` and ``view`` (the 3D view, ``basepose.viewer``), imported when first used: a solve
+    needs neither the viewer nor its dependencies."""
+    if name in ("View", "view"):
+        from basepose import viewer
+
+        return getattr(viewer, name)
+    raise AttributeError(f"module 'basepose' has no attribute {name!r}")
