@@ -155,6 +155,10 @@ mod xml;
 mod yaml;
 
 pub use nalgebra;
+/// The geometry crate whose shapes [`Shape::parry_shape`] returns.
+pub use parry3d_f64;
+/// The random-number crate whose `Rng` [`Robot::random_configuration`] takes.
+pub use rand;
 
 /// The README's Rust example, compiled by `cargo test`.
 #[cfg(doctest)]
