@@ -135,7 +135,9 @@ def _stub_signatures() -> dict[str, tuple[str, str | None]]:
                     args, _ = function(member, True)
                     signatures.setdefault(node.name, (args, None))
                 elif not member.name.startswith("_") and not any(
-                    isinstance(d, ast.Name) and d.id == "property" for d in member.decorator_list
+                    (isinstance(d, ast.Name) and d.id == "property")
+                    or (isinstance(d, ast.Attribute) and d.attr == "setter")
+                    for d in member.decorator_list
                 ):
                     signatures.setdefault(f"{node.name}.{member.name}", function(member, True))
     return signatures
