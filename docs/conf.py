@@ -34,7 +34,7 @@ myst_heading_anchors = 3
 autodoc_member_order = "bysource"
 # Names that modules import for annotations only (under TYPE_CHECKING).
 autodoc_type_aliases = {
-    "Scene": "basepose.scenarios.Scene",
+    "Scenario": "basepose.scenarios.Scenario",
     "Axes": "matplotlib.axes.Axes",
     "Figure": "matplotlib.figure.Figure",
 }
@@ -75,9 +75,9 @@ def _read_source(app: Any, docname: str, source: list[str]) -> None:
     source[0] = _links(source[0])
 
 
-#: The aliases of basepose.types that the stub imports under private names.
+#: The aliases of basepose.literals that the stub imports under private names.
 TYPES = {
-    name: f"basepose.types.{name}"
+    name: f"basepose.literals.{name}"
     for name in ("Axis", "FreeFrame", "Rank", "Score", "Status", "CandidateStatus")
 }
 
@@ -92,7 +92,7 @@ def _escape_bars(app: Any, what: str, name: str, obj: Any, options: Any, lines: 
 
 def _public(annotation: str, classes: set[str]) -> str:
     """A stub annotation in public names: its classes as ``basepose.Robot`` (shown as ``Robot``),
-    its private aliases of basepose.types (``_Axis``) as ``basepose.types.Axis``, the others
+    its private aliases of basepose.literals (``_Axis``) as ``basepose.literals.Axis``, the others
     (``_Path``) without the underscore; ``float("inf")`` as ``inf``."""
     annotation = re.sub(r"float\(['\"]inf['\"]\)", "inf", annotation)
     annotation = re.sub(r"(?<![\w.])_([A-Z]\w*)", lambda m: TYPES.get(m[1], m[1]), annotation)
@@ -135,7 +135,9 @@ def _stub_signatures() -> dict[str, tuple[str, str | None]]:
                     args, _ = function(member, True)
                     signatures.setdefault(node.name, (args, None))
                 elif not member.name.startswith("_") and not any(
-                    isinstance(d, ast.Name) and d.id == "property" for d in member.decorator_list
+                    (isinstance(d, ast.Name) and d.id == "property")
+                    or (isinstance(d, ast.Attribute) and d.attr == "setter")
+                    for d in member.decorator_list
                 ):
                     signatures.setdefault(f"{node.name}.{member.name}", function(member, True))
     return signatures

@@ -250,7 +250,7 @@ def test_the_scene_file_round_trips_the_choice(cabinet: Path, tmp_path: Path) ->
     scene.add_mesh("false", cabinet, np.eye(4), concave=False)
     scene.add_mesh("auto", cabinet, np.eye(4))
     path = tmp_path / "scene.yaml"
-    scene.to_file(path)
+    scene.to_file(path, format="basepose")  # the format that names mesh files and keeps the choice
     text = path.read_text()
     assert text.count("cabinet.stl") == 3, text
     assert "concave: true" in text and "concave: false" in text and text.count("concave") == 2

@@ -11,6 +11,7 @@ solution is the base pose.
 """
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from basepose._basepose import (
     BaselineResult,
@@ -45,6 +46,8 @@ from basepose._basepose import (
     TravelField,
     UrdfError,
     __version__,
+    approach_path,
+    check_base_tolerance,
     clear_caches,
     default_start,
     grid_search,
@@ -54,6 +57,7 @@ from basepose._basepose import (
     solve_best,
     solve_many,
     solve_shared_base,
+    tolerated_base_error,
 )
 
 __all__ = [
@@ -95,7 +99,10 @@ __all__ = [
     "solve",
     "solve_many",
     "solve_best",
+    "approach_path",
     "solve_shared_base",
+    "tolerated_base_error",
+    "check_base_tolerance",
     "default_start",
     "clear_caches",
     "shipped_urdf",
@@ -146,5 +153,15 @@ def shipped_map(name: str) -> Path:
     return _DATA / f"{name}.yaml"
 
 
-# The 3D view (basepose.viewer); meshcat is imported when a view is drawn, not here.
-from basepose.viewer import View, view  # noqa: E402
+if TYPE_CHECKING:
+    from basepose.viewer import View, view
+
+
+def __getattr__(name: str) -> Any:
+    """``View`` and ``view`` (the 3D view, ``basepose.viewer``), imported when first used: a solve
+    needs neither the viewer nor its dependencies."""
+    if name in ("View", "view"):
+        from basepose import viewer
+
+        return getattr(viewer, name)
+    raise AttributeError(f"module 'basepose' has no attribute {name!r}")

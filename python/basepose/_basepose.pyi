@@ -11,12 +11,12 @@ from typing import Any, Literal, final, overload
 import numpy as np
 import numpy.typing as npt
 
-from basepose.types import Axis as _Axis
-from basepose.types import CandidateStatus as _CandidateStatus
-from basepose.types import FreeFrame as _FreeFrame
-from basepose.types import Rank as _Rank
-from basepose.types import Score as _Score
-from basepose.types import Status as _Status
+from basepose.literals import Axis as _Axis
+from basepose.literals import CandidateStatus as _CandidateStatus
+from basepose.literals import FreeFrame as _FreeFrame
+from basepose.literals import Rank as _Rank
+from basepose.literals import Score as _Score
+from basepose.literals import Status as _Status
 
 __version__: str
 __all__ = [
@@ -59,7 +59,10 @@ __all__ = [
     "solve_many",
     "solve_best",
     "solve_shared_base",
+    "tolerated_base_error",
+    "check_base_tolerance",
     "default_start",
+    "approach_path",
     "clear_caches",
 ]
 
@@ -119,6 +122,8 @@ class BaseposeWarning(UserWarning):
 _ShapeKind = Literal["box", "cylinder", "sphere", "capsule", "mesh"]
 _DisabledReason = Literal["rigid", "adjacent", "srdf", "user", "overlapping"]
 _Path = str | PathLike[str]
+#: ``joint_positions=``: positions by name, SRDF group state names, Scenes (their robot states).
+_JointPositions = Mapping[str, float] | str | "Scene" | Sequence[Mapping[str, float] | str | "Scene"]
 
 @final
 class Robot:
@@ -142,7 +147,7 @@ class Robot:
         *,
         package_dirs: Sequence[_Path] | None = (),
         srdf: _Path | None = None,
-        joint_positions: dict[str, float] | None = None,
+        joint_positions: _JointPositions | None = None,
         collision: bool = True,
     ) -> Robot:
         """Loads the chain from the URDF's root link to ``tip``, and the collision model of every
@@ -158,7 +163,8 @@ class Robot:
 
         What loading finds questionable (no base footprint, pairs of links that overlap on one
         body whatever the chain does and so are not checked, SRDF pairs naming links the URDF
-        lacks) is a ``BaseposeWarning`` and in ``Robot.warnings``. ``joint_positions`` that put two
+        lacks, a gripper at the tip left closed) is a ``BaseposeWarning`` and in
+        ``Robot.warnings``. ``joint_positions`` that put two
         links of one body into each other where the default positions do not are an
         ``InputError``, and an SRDF naming none of the URDF's links (another robot's) a
         ``UrdfError``.
@@ -177,8 +183,15 @@ class Robot:
                 relative paths are taken from the URDF's folder.
             srdf: A MoveIt SRDF (path or XML text) whose ``<disable_collisions>`` pairs are not
                 checked; pairs naming links the URDF lacks are ignored (``ignored_srdf_pairs``).
-            joint_positions: Positions (rad or m) of joints off the chain, by name; the others
-                stay at 0 clamped into their limits, mimic joints follow their masters.
+            joint_positions: Positions (rad or m) of joints off the chain: a dict by name; the
+                name of an SRDF ``<group_state>`` (``"open"``: every group state of that name, one
+                per gripper; ``"right_gripper/open"``: that group's), whose joints take its
+                positions; a ``Scene``, whose ``robot_state`` (a MoveIt robot state, which lists
+                every joint) places the joints off the chain, passing over those on the chain,
+                fixed and mimic joints; or a list of these, applied over the scenes' states in
+                order, later positions winning. The others stay at 0 clamped into their limits,
+                mimic joints follow their masters. Finger joints of a gripper at the tip left at 0,
+                an end of their range (closed), are warned of.
             collision: Load the collision model; False gives the kinematic chain alone (for a
                 robot whose meshes are not at hand).
 
@@ -193,8 +206,9 @@ class Robot:
                 type needs, a duplicate name, a floating or planar joint on the chain, bad limits
                 or axes, a bad collision shape.
             LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
-            InputError: Arguments of the wrong type, or a joint position for a joint that is not
-                off the chain, is not movable, or is outside its limits.
+            InputError: Arguments of the wrong type, a joint position for a joint that is not off
+                the chain, is not movable, or is outside its limits, or a group state the SRDF
+                lacks (the message lists its group states).
         """
     @property
     def name(self) -> str:
@@ -627,9 +641,11 @@ class Scene:
         package_dirs: Sequence[_Path] | None = (),
         frames: Mapping[str, _ArrayLike] | None = None,
     ) -> Scene:
-        """Reads a scene file: YAML after ``moveit_msgs/CollisionObject``, so that a ROS user can write
-        one from a message dump. Mesh paths are relative to the file's folder; ``package://`` URIs
-        are looked for in ``package_dirs`` (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
+        """Reads a scene file: MoveIt's ``.scene`` text for a path ending in ``.scene`` (see below),
+        otherwise YAML: basepose's own format after ``moveit_msgs/CollisionObject``, so that a ROS
+        user can write one from a message dump, or a ``moveit_msgs/PlanningScene``. Mesh paths are
+        relative to the file's folder; ``package://`` URIs are looked for in ``package_dirs``
+        (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
 
         A file with every key of the format::
 
@@ -685,17 +701,35 @@ class Scene:
           expand exponentially, and so is nesting deeper than 64 levels. An empty file is an empty
           scene.
 
-        ``Scene.to_file`` writes the same format back, in the scene's frame: one object per
-        obstacle, primitives before meshes, cones and inline meshes as given, ``package://``
-        resources as they were given and other mesh paths relative to the written file's folder
-        when beneath it (absolute otherwise).
+        ``Scene.to_file(path, format="basepose")`` writes this format back, in the scene's frame:
+        one object per obstacle, primitives before meshes, cones and inline meshes as given,
+        ``package://`` resources as they were given and other mesh paths relative to the written
+        file's folder when beneath it (absolute otherwise).
 
         A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too (a document with ``world``,
         ``name``, ``robot_state``, ``fixed_frame_transforms``, ``is_diff``, ...): the
         ``world.collision_objects`` as above, placed in their ``header.frame_id`` through
         ``fixed_frame_transforms`` (``header.frame_id`` the parent, ``child_frame_id``,
-        ``transform: {translation, rotation}``); the robot state, the allowed collision matrix and
-        the octomap are not read.
+        ``transform: {translation, rotation}``; a frame's transform to itself, which MoveIt writes
+        for its planning frame, makes that frame the scene's); ``name`` is ``Scene.name``,
+        ``robot_state.joint_state`` is ``Scene.robot_state``; the allowed collision matrix and the
+        octomap are not read. ``Scene.to_file`` writes one for a ``.yaml`` path: a diff
+        (``is_diff: true``) of one ``ADD`` object per obstacle in the scene's frame, its parts'
+        poses in ``primitive_poses`` and ``mesh_poses``, meshes inline (the message has no mesh
+        file: a mesh file is written as its convex hull, the obstacle basepose checks); a capsule,
+        which the message lacks, is an ``InputError``.
+
+        A ``.scene`` file is what RViz's Motion Planning panel exports and MoveIt's
+        ``PlanningScene::loadGeometryFromStream`` reads: the scene's name on the first line, then
+        per object ``* <id>``, its pose (``x y z`` and ``qx qy qz qw``; files of MoveIt before 1.1
+        have none, which is told apart as MoveIt tells it: by the line after the first ``*``), the
+        number of shapes and each shape's type and size (``box x y z``, ``sphere r``, ``cylinder r
+        length``, ``cone r length``, ``mesh`` with its vertex and triangle counts, vertices and
+        triangles), pose and colour ``r g b a``, then the subframes (a count, and a name and pose
+        each), and a last line ``.``. Colours and subframes are read and not kept; a ``plane``
+        (unbounded) is an ``InputError``, and so is every line that does not follow the format
+        (the message names the line and what it expected). Its objects are in MoveIt's planning
+        frame, which is the scene's (``frame_id`` ``map``; ``frames`` does not apply).
 
         ``frames`` maps a frame's name to its 4x4 pose in the map frame: objects in that frame
         are placed by it, and the scene is then in ``map``. An object in a frame that is neither
@@ -705,8 +739,8 @@ class Scene:
         Raises:
             FileReadError: The file or a mesh is missing or unreadable.
             InputError: Text that does not follow the format (the message names the file and the
-                place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``), a bad
-                obstacle (named), or an object in an unknown frame.
+                place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``, or a
+                ``.scene`` file's line), a bad obstacle (named), or an object in an unknown frame.
         """
     @staticmethod
     def from_yaml(
@@ -723,14 +757,64 @@ class Scene:
             FileReadError: A mesh is missing or unreadable.
             InputError: As ``Scene.from_file``.
         """
-    def to_file(self, path: _Path) -> None:
-        """Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
+    @staticmethod
+    def from_scene_text(text: str) -> Scene:
+        """A scene from the text of a MoveIt ``.scene`` file (the format of ``Scene.from_file``
+        for a ``.scene`` path).
+
+        Raises:
+            InputError: Text that does not follow the format (the message names the line and
+                what it expected there), a plane, or a bad obstacle (named).
+        """
+    def to_file(
+        self, path: _Path, *, format: Literal["planning_scene", "scene", "basepose"] | None = None
+    ) -> None:
+        """Writes the scene to ``path`` in ``format``: ``"planning_scene"`` (a
+        ``moveit_msgs/PlanningScene`` YAML, which MoveIt loads), ``"scene"`` (MoveIt's ``.scene``
+        text, which RViz's Motion Planning panel imports) or ``"basepose"`` (basepose's own YAML,
+        which keeps capsules, mesh files by path or ``package://`` URI, and the frame; mesh paths
+        relative to the file's folder when beneath it). By default the path's extension decides:
+        ``"scene"`` for ``.scene``, ``"planning_scene"`` otherwise. See ``Scene.from_file`` for
+        each format; every one reads back to the same obstacles, to the bit.
 
         Raises:
             FileWriteError: The file cannot be written.
+            InputError: An unknown ``format``, or a capsule in a MoveIt format (which has none;
+                the message names the obstacle).
         """
-    def to_yaml(self) -> str:
-        """The scene as YAML text (mesh paths absolute, ``package://`` URIs as given)."""
+    def to_yaml(self, *, format: Literal["basepose", "planning_scene"] = "basepose") -> str:
+        """The scene as YAML text: in basepose's own format (mesh paths absolute, ``package://``
+        URIs as given), or with ``format="planning_scene"`` as a ``moveit_msgs/PlanningScene``.
+
+        Raises:
+            InputError: An unknown ``format``, or a capsule in a PlanningScene.
+        """
+    def to_scene_text(self) -> str:
+        """The scene as the text of a MoveIt ``.scene`` file.
+
+        Raises:
+            InputError: A capsule (the format has none; the message names the obstacle).
+        """
+    @property
+    def name(self) -> str:
+        """The scene's name: a PlanningScene's ``name``, a ``.scene`` file's first line (``""``
+        unless a file or this property set one); written back by ``to_file``.
+        """
+    @name.setter
+    def name(self, name: str) -> None: ...
+    @property
+    def robot_state(self) -> dict[str, float]:
+        """The robot's joint positions (rad or m) by name, as a PlanningScene's
+        ``robot_state.joint_state`` gave them (``{}`` for other files); written back by
+        ``to_file`` in the PlanningScene format. A MoveIt robot state lists every joint, those
+        of the chain too: pass the scene itself as ``Robot.from_urdf(..., joint_positions=scene)``
+        to place the joints off the chain by it.
+
+        Raises:
+            InputError: (setting) not a dict of joint names to finite numbers.
+        """
+    @robot_state.setter
+    def robot_state(self, positions: Mapping[str, float]) -> None: ...
     def to_costmap(
         self,
         resolution: float,
@@ -764,6 +848,7 @@ class Scene:
     def __len__(self) -> int: ...
     def __iter__(self) -> Iterator[str]: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
+    def __setstate__(self, state: tuple[str, list[tuple[str, float]]], /) -> None: ...
 
 @final
 class SolverOptions:
@@ -1012,6 +1097,17 @@ class Solution:
         of ``q``; None for a robot loaded with ``base="fixed"``.
         """
     @property
+    def approach_path(self) -> _Array | None:
+        """With ``approach=`` and converged: the whole-body configurations of the straight approach,
+        (K, dof), from the pre-grasp pose (first row) to the grasp (last row, equal to ``q``), the
+        same base pose in every row. The tip stays on the segment between the two poses (within
+        1e-4 m, and the target's orientation within 1e-3 rad, free axes left free), no joint
+        moves more than 0.05 rad (prismatic: 0.02 m) from one row to the next, the rows are at
+        most 0.01 m apart along the segment, every joint is within its limits and, with a scene,
+        every row is clear by the verdict ``q`` passes. One row for a zero approach. None without
+        ``approach=`` or when the solve did not converge.
+        """
+    @property
     def converged(self) -> bool:
         """True only after the final check: the error meets the tolerance, every joint is within
         its limits, the base is free on the costmap and, with a scene, no checked pair is closer
@@ -1027,6 +1123,10 @@ class Solution:
         ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
         a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
         ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+        ``"base_tolerance"`` (with ``base_tolerance``: the pose is reached, but the arm alone does
+        not reach it from every sample pose of the box, see ``base_tolerance_status``);
+        ``"approach_blocked"`` (with ``approach=``: the target is reached, but no straight
+        approach to it was found; ``q`` is the plain answer);
         ``"target_in_obstacle"`` (with a scene, the target's position lies inside an obstacle's
         solid, deeper than the collision margin: nothing was solved, ``q`` is the start, and
         ``target_obstacle`` names the obstacle); in a
@@ -1108,6 +1208,27 @@ class Solution:
         (k,), ``q`` (k, dof) and ``attempt`` (k,), one row per iteration (before its step);
         otherwise None.
         """
+    @property
+    def base_tolerance_q(self) -> _Array | None:
+        """With ``base_tolerance`` given to the solve: the arm-only answers at the sample base poses
+        (``base_tolerance_poses``), one whole-body configuration per row (S, dof), its first three
+        entries the sample's base pose (a sample that failed holds its solve's best
+        configuration); None otherwise.
+        """
+    @property
+    def base_tolerance_poses(self) -> _Array | None:
+        """With ``base_tolerance=(dx, dy, dtheta)`` given to the solve: the sample base poses
+        ``[x, y, theta]`` (S, 3), in this order: 0 the base pose itself; 1-6 the face centres,
+        offset by -dx, +dx in x, -dy, +dy in y, -dtheta, +dtheta in theta; 7-14 the corners
+        ``(sx dx, sy dy, st dtheta)`` with the signs counting from (-, -, -) to (+, +, +), st
+        fastest (x, y in the map frame, theta wrapped into (-pi, pi]); None otherwise.
+        """
+    @property
+    def base_tolerance_status(self) -> list[_Status] | None:
+        """With ``base_tolerance`` given to the solve: how the arm-only solve at each sample pose
+        ended (``"converged"`` where it passed; ``"base_not_free"`` for a pose the costmap does
+        not allow); None otherwise.
+        """
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 def solve(
@@ -1120,7 +1241,9 @@ def solve(
     reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
+    approach: _ArrayLike | None = None,
     options: SolverOptions | None = None,
+    base_tolerance: _ArrayLike | None = None,
 ) -> Solution:
     """Solves the whole-body IK for one target: where to park the base and how to hold the arm.
 
@@ -1148,13 +1271,29 @@ def solve(
         free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
             ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
         free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
+        approach: An offset ``(dx, dy, dz)`` (m) in the target's frame: the pre-grasp pose is the
+            target moved by it (``(-0.1, 0, 0)`` for a gripper that moves in along its +x). The
+            solve then converges only with ``Solution.approach_path``, whole-body configurations
+            from one base pose that move the tip in along the straight segment from the
+            pre-grasp pose to the target, every row collision-free with a scene: the target,
+            the pre-grasp pose and points every 5 cm between them are solved together for one
+            base pose, and each such answer is densified with the base locked. Status
+            ``"approach_blocked"`` when the target is reached but no such path was found. At
+            most 1 m long; ``(0, 0, 0)`` gives a path of one row. None for no approach.
         options: How the solver is tuned; None for ``SolverOptions()``.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)`` (m, m, rad;
+            each at most 0.5 m or pi): ``converged`` then also needs the arm alone (the base
+            locked) to reach the target, within its limits and clear of the scene, with the base
+            at each of 15 sample poses of the box ``x +- dx``, ``y +- dy`` (map frame, as nav2's
+            ``xy_goal_tolerance``), ``theta +- dtheta`` around the answer's base pose (its centre,
+            face centres and corners, ``Solution.base_tolerance_poses``); the base is chosen so
+            that they pass, else the status is ``"base_tolerance"``. None: no tolerance.
 
     Returns:
         Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 
     Raises:
-        InputError: A bad target, q0, free axis, scene or option (for this robot).
+        InputError: A bad target, q0, free axis, approach, scene or option (for this robot).
         UrdfError: A scene is given, but the robot has no collision model.
         StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
             ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
@@ -1178,6 +1317,9 @@ class BatchSolution:
     @property
     def base_pose(self) -> _Array | None:
         """Base poses ``[x, y, theta]``, (N, 3); None for a robot loaded with ``base="fixed"``."""
+    @property
+    def approach_path(self) -> list[_Array | None]:
+        """Each solution's ``Solution.approach_path``: a (K, dof) array or None."""
     @property
     def converged(self) -> npt.NDArray[np.bool_]:
         """Whether each solve passed the final check, (N,) bool."""
@@ -1241,9 +1383,11 @@ def solve_many(
     reachable_from: _ArrayLike | None = None,
     free: _Axis | Sequence[_Axis] = (),
     free_frame: _FreeFrame = "world",
+    approach: _ArrayLike | None = None,
     options: SolverOptions | None = None,
     threads: int | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
+    base_tolerance: _ArrayLike | None = None,
 ) -> BatchSolution:
     """Solves many targets in parallel in Rust with the GIL released; each result equals that of
     ``solve`` on the same target, whatever the number of threads.
@@ -1262,7 +1406,11 @@ def solve_many(
         scene: Keeps the whole body clear of these obstacles, as in ``solve``.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
+        approach: An offset ``(dx, dy, dz)`` in each target's frame, as in ``solve``; the paths
+            are ``BatchSolution.approach_path``.
         options: How the solver is tuned; None for ``SolverOptions()``.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+            every target, as in ``solve``.
         threads: The number of threads, at least 1; None for one per core.
         progress: True to print ``done/total`` to stderr, or a callable ``f(done, total)``
             called about every 0.2 s and at the end; None or False for neither.
@@ -1277,6 +1425,140 @@ def solve_many(
             error names its index (``targets[3]: ...``).
         UrdfError: A scene is given, but the robot has no collision model.
         KeyboardInterrupt: Ctrl-C while solving (the partial results are dropped).
+    """
+
+def check_base_tolerance(
+    robot: Robot,
+    q: _ArrayLike | Solution,
+    target: _ArrayLike,
+    base_tolerance: _ArrayLike,
+    *,
+    costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
+    scene: Scene | None = None,
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: _FreeFrame = "world",
+    options: SolverOptions | None = None,
+) -> tuple[_Array, _Array, list[_Status]]:
+    """Checks a base tolerance at a configuration: an arm-only solve (the base locked, with the same
+    costmap, scene and options as ``solve``) at each of the 15 sample base poses of the box
+    ``base_tolerance`` around the base pose of ``q`` (the order of
+    ``Solution.base_tolerance_poses``): at the centre from ``q``, elsewhere from the centre's
+    answer. With ``base_tolerance=(0, 0, 0)`` every sample is the base pose of ``q``: one
+    arm-only solve from ``q``.
+
+    Args:
+        robot: The robot (planar base).
+        q: A configuration (dof,), or a ``Solution`` (its ``q``).
+        target: The tip's goal, a (4, 4) pose in the map frame.
+        base_tolerance: The box ``(dx, dy, dtheta)`` (m, m, rad), as in ``solve``.
+        costmap: The (inflated) costmap the sample poses must be free on.
+        reachable_from: The robot's position (x, y), as in ``solve``. Needs ``costmap``.
+        scene: The obstacles the arm must keep clear of, as in ``solve``.
+        free: Task axes left unconstrained, as in ``solve``.
+        free_frame: ``"world"`` or ``"target"``.
+        options: How the arm-only solves are tuned; None for ``SolverOptions()``.
+
+    Returns:
+        tuple[numpy.ndarray, numpy.ndarray, list[str]]: The sample poses (15, 3), the arm-only
+            answers (15, dof) (whole-body configurations, the sample's base first) and how each
+            solve ended (``"converged"`` where the sample passed), as the ``Solution.base_tolerance_*``
+            properties of a solve.
+
+    Raises:
+        InputError: A bad q, target, tolerance, free axis, scene or option, or a robot without a
+            planar base.
+        UrdfError: A scene is given, but the robot has no collision model.
+        KeyboardInterrupt: Ctrl-C while solving.
+    """
+
+def tolerated_base_error(
+    robot: Robot,
+    q: _ArrayLike | Solution,
+    target: _ArrayLike,
+    *,
+    largest: _ArrayLike = (0.1, 0.1, 0.2),
+    resolution: float = 0.01,
+    costmap: Costmap | None = None,
+    reachable_from: _ArrayLike | None = None,
+    scene: Scene | None = None,
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: _FreeFrame = "world",
+    options: SolverOptions | None = None,
+) -> _Array | None:
+    """The largest base error a configuration tolerates: the largest box ``s * largest``
+    (``0 <= s <= 1``) whose samples all pass, for the base anywhere in ``x +- dx``, ``y +- dy``
+    (map frame) and ``theta +- dtheta`` around the base pose of ``q``.
+
+    A box passes when an arm-only solve (the base locked, with the same costmap, scene and
+    options as ``solve``) reaches the target at each of its 15 sample poses (the order of
+    ``Solution.base_tolerance_poses``): at the centre from ``q``, elsewhere from the centre's
+    answer. The scale is found by bisection: ``largest`` when it passes, otherwise the interval
+    ``[0, 1]`` is halved until it is narrower than ``resolution``, and the largest scale that
+    passed is returned (the box returned passed; the bisection assumes that a box inside a
+    passing box passes).
+
+    Args:
+        robot: The robot (planar base).
+        q: A configuration (dof,), or a ``Solution`` (its ``q``).
+        target: The tip's goal, a (4, 4) pose in the map frame.
+        largest: The largest box ``(dx, dy, dtheta)`` (m, m, rad) considered; each entry at most
+            0.5 m (dx, dy) or pi (dtheta), not all zero.
+        resolution: The bisection's resolution as a fraction of ``largest``, in (0, 1).
+        costmap: The (inflated) costmap the sample poses must be free on.
+        reachable_from: The robot's position (x, y), as in ``solve``. Needs ``costmap``.
+        scene: The obstacles the arm must keep clear of, as in ``solve``.
+        free: Task axes left unconstrained, as in ``solve``.
+        free_frame: ``"world"`` or ``"target"``.
+        options: How the arm-only solves are tuned; None for ``SolverOptions()``.
+
+    Returns:
+        numpy.ndarray | None: The box ``(dx, dy, dtheta)`` tolerated, (3,); None when ``q`` itself
+            does not pass (the arm-only solve at its own base pose fails).
+
+    Raises:
+        InputError: A bad q, target, largest, resolution, free axis, scene or option, or a robot
+            without a planar base.
+        UrdfError: A scene is given, but the robot has no collision model.
+        KeyboardInterrupt: Ctrl-C while solving.
+    """
+
+def approach_path(
+    robot: Robot,
+    q: _ArrayLike,
+    target: _ArrayLike,
+    approach: _ArrayLike,
+    *,
+    scene: Scene | None = None,
+    free: _Axis | Sequence[_Axis] = (),
+    free_frame: _FreeFrame = "world",
+    options: SolverOptions | None = None,
+) -> _Array | None:
+    """The straight approach to ``target`` from the configuration ``q`` with the base held where
+    ``q`` puts it: what tells whether an answer (of a solve without ``approach=``) can be
+    approached straight. The rows have every property of ``Solution.approach_path``.
+
+    Args:
+        robot: The robot.
+        q: The configuration at the target, (dof,) (a solve's ``Solution.q``).
+        target: The tip's goal, a (4, 4) pose.
+        approach: The offset ``(dx, dy, dz)`` (m) in the target's frame, as in ``solve``.
+        scene: Every row must be clear of these obstacles (and of the robot's own links with
+            ``SolverOptions.self_collision``), with ``SolverOptions.collision_margin``.
+        free: Task axes left unconstrained (as in ``solve``).
+        free_frame: ``"world"`` or ``"target"``.
+        options: The tolerance, the twist-swing error and the collision margins; None for
+            ``SolverOptions()``.
+
+    Returns:
+        numpy.ndarray | None: The path, (K, dof), from the pre-grasp pose (first row) to ``q``
+            (last row); None when the arm alone cannot move the tip in along the segment from
+            ``q`` (a pose out of reach, a joint jumping, a row in collision, or ``q`` not at the
+            target).
+
+    Raises:
+        InputError: A bad q, target, approach, free axis or option.
+        UrdfError: A scene is given, but the robot has no collision model.
     """
 
 def default_start(
@@ -1464,6 +1746,14 @@ class Costmap:
     def occupancy(self) -> npt.NDArray[np.int8]:
         """The occupancy, int8 of shape (height, width), row 0 the lowest y: 0..100, -1 unknown."""
     @property
+    def occupied(self) -> npt.NDArray[np.bool_]:
+        """The obstacle cells, bool (height, width): occupancy at or above map_server's threshold
+        (65, i.e. 0.65), before inflation.
+        """
+    @property
+    def unknown(self) -> npt.NDArray[np.bool_]:
+        """The unknown cells (occupancy -1), bool (height, width)."""
+    @property
     def distance_field(self) -> _Array:
         """Metres from each cell centre to the nearest obstacle cell centre, float64 (height, width)."""
     @property
@@ -1613,9 +1903,11 @@ def solve_best(
     scene: Scene | None = None,
     rank: _Rank | dict[_Rank, float] = "joint_limit_cost",
     current_base: _ArrayLike | None = None,
+    approach: _ArrayLike | None = None,
     options: SolverOptions | None = None,
     threads: int | None = None,
     early_exit: bool = False,
+    base_tolerance: _ArrayLike | None = None,
 ) -> Choice:
     """Solves several candidates (arms, grasps, objects) and chooses the best, in one call.
 
@@ -1645,6 +1937,8 @@ def solve_best(
             obstacles), or a dict of non-negative weights by those names (a weighted sum).
         current_base: Where the base stands now, (x, y) or (x, y, theta): what travel is measured
             from. Needed by a ranking with travel.
+        approach: An offset ``(dx, dy, dz)`` in each candidate's target frame, as in ``solve``:
+            every candidate must also be approached straight from its pre-grasp pose.
         options: How the solver is tuned; None for ``SolverOptions()``.
         threads: The number of threads, at least 1; None for one per core.
         early_exit: Solve in order of a lower bound on the score, as many candidates at a time as
@@ -1652,6 +1946,9 @@ def solve_best(
             candidates left are ``"skipped"``. ``best`` is then the one a full call chooses; the
             bounds (from the straight line to each target and the map's clearance near it) prune
             only rankings with travel or clearance.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+            every candidate, as in ``solve``: a candidate converges only when its arm reaches
+            from every sample pose of the box.
 
     Returns:
         Choice: Every candidate's solution, the best one and the ranking.

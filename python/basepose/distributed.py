@@ -156,12 +156,14 @@ def solve_many(
     scene: basepose.Scene | None = None,
     free: Axis | Sequence[Axis] = (),
     free_frame: Literal["world", "target"] = "world",
+    approach: Any = None,
     options: basepose.SolverOptions | None = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
     cpus_per_task: int = 1,
     max_retries: int = 3,
     address: str | None = None,
     progress: bool | Callable[[int, int], object] | None = None,
+    base_tolerance: Any = None,
 ) -> basepose.BatchSolution:
     """Solves many targets on a Ray cluster; the result equals that of :func:`basepose.solve_many`.
 
@@ -181,6 +183,8 @@ def solve_many(
         scene: Keeps the whole body clear of these obstacles, as in :func:`basepose.solve`.
         free: Task axes left unconstrained, the same for every target.
         free_frame: ``"world"`` or ``"target"``.
+        approach: An offset ``(dx, dy, dz)`` in each target's frame: a straight approach, as in
+            :func:`basepose.solve` (``BatchSolution.approach_path`` holds the paths).
         options: How the solver is tuned; None for ``SolverOptions()``.
         chunk_size: Targets per Ray task, at least 1.
         cpus_per_task: The CPUs each task asks Ray for and the threads it solves on, at least 1.
@@ -194,13 +198,15 @@ def solve_many(
             or a callable ``f(done, total)`` called with the targets solved after each chunk; None
             or False for neither. A callback that raises stops the batch (the chunks in flight are
             cancelled) and its exception is raised.
+        base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+            every target, as in :func:`basepose.solve`.
 
     Returns:
         BatchSolution: The results as arrays, one row per target, in the order of ``targets``.
 
     Raises:
         ImportError: Ray is not installed (``pip install 'basepose[ray]'``).
-        InputError: Bad targets, starts, free axes, scene, options, chunk size, CPUs, retries,
+        InputError: Bad targets, starts, free axes, approach, scene, options, chunk size, CPUs, retries,
             address or progress; a target's own error names its index in the whole batch
             (``targets[i]: ...``).
         UrdfError: A scene is given, but the robot has no collision model.
@@ -243,8 +249,10 @@ def solve_many(
         scene=scene,
         free=free,
         free_frame=free_frame,
+        approach=approach,
         options=options,
         threads=1,
+        base_tolerance=base_tolerance,
     )
     if total == 0:
         return empty
@@ -256,7 +264,9 @@ def solve_many(
         "scene": scene,
         "free": free,
         "free_frame": free_frame,
+        "approach": None if approach is None else tuple(np.asarray(approach, dtype=float)),
         "options": options,
+        "base_tolerance": None if base_tolerance is None else tuple(np.asarray(base_tolerance, dtype=float)),
     }
     shared = ray.put((robot, keywords))
     task = _remote_chunk(ray).options(

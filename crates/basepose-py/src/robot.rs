@@ -2,17 +2,15 @@
 
 use std::sync::Arc;
 
-use basepose::{Base, BaseBox, CollisionQuery};
+use basepose::{Base, BaseBox, CollisionQuery, Named};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::convert::{choice, count, dmatrix_to_py, matrix4_to_py, repr, vector, vector_to_py};
+use crate::convert::{count, dmatrix_to_py, matrix4_to_py, named, repr, vector, vector_to_py};
 use crate::errors::{guarded, input_error, Class};
-use crate::load::{folders, joint_positions, link_pairs, xml_text, LoadState};
+use crate::load::{folders, joint_settings, link_pairs, xml_text, LoadState};
 use crate::scene::PyScene;
 use crate::shapes::{PyContact, PyPosedShape, PySampledPairs};
-
-const BASES: &[(&str, Base)] = &[("planar", Base::Planar), ("fixed", Base::Fixed)];
 
 /// A robot's whole-body kinematic chain from a URDF: the planar base x, y, theta in front of the
 /// joints from the URDF's root link to the tip (unless ``base="fixed"``), with forward kinematics
@@ -115,7 +113,8 @@ impl PyRobot {
     ///
     /// What loading finds questionable (no base footprint, pairs of links that overlap on one
     /// body whatever the chain does and so are not checked, SRDF pairs naming links the URDF
-    /// lacks) is a ``BaseposeWarning`` and in ``Robot.warnings``. ``joint_positions`` that put two
+    /// lacks, a gripper at the tip left closed) is a ``BaseposeWarning`` and in
+    /// ``Robot.warnings``. ``joint_positions`` that put two
     /// links of one body into each other where the default positions do not are an
     /// ``InputError``, and an SRDF naming none of the URDF's links (another robot's) a
     /// ``UrdfError``.
@@ -134,8 +133,15 @@ impl PyRobot {
     ///         relative paths are taken from the URDF's folder.
     ///     srdf: A MoveIt SRDF (path or XML text) whose ``<disable_collisions>`` pairs are not
     ///         checked; pairs naming links the URDF lacks are ignored (``ignored_srdf_pairs``).
-    ///     joint_positions: Positions (rad or m) of joints off the chain, by name; the others
-    ///         stay at 0 clamped into their limits, mimic joints follow their masters.
+    ///     joint_positions: Positions (rad or m) of joints off the chain: a dict by name; the
+    ///         name of an SRDF ``<group_state>`` (``"open"``: every group state of that name, one
+    ///         per gripper; ``"right_gripper/open"``: that group's), whose joints take its
+    ///         positions; a ``Scene``, whose ``robot_state`` (a MoveIt robot state, which lists
+    ///         every joint) places the joints off the chain, passing over those on the chain,
+    ///         fixed and mimic joints; or a list of these, applied over the scenes' states in
+    ///         order, later positions winning. The others stay at 0 clamped into their limits,
+    ///         mimic joints follow their masters. Finger joints of a gripper at the tip left at 0,
+    ///         an end of their range (closed), are warned of.
     ///     collision: Load the collision model; False gives the kinematic chain alone (for a
     ///         robot whose meshes are not at hand).
     ///
@@ -150,8 +156,9 @@ impl PyRobot {
     ///         type needs, a duplicate name, a floating or planar joint on the chain, bad limits
     ///         or axes, a bad collision shape.
     ///     LinkNotFoundError: No link named ``tip`` (the message lists the nearest names).
-    ///     InputError: Arguments of the wrong type, or a joint position for a joint that is not
-    ///         off the chain, is not movable, or is outside its limits.
+    ///     InputError: Arguments of the wrong type, a joint position for a joint that is not off
+    ///         the chain, is not movable, or is outside its limits, or a group state the SRDF
+    ///         lacks (the message lists its group states).
     #[staticmethod]
     #[pyo3(
         signature = (path_or_xml, tip, base = "planar", soft_limits = false, *, package_dirs = None, srdf = None, joint_positions = None, collision = true),
@@ -169,7 +176,7 @@ impl PyRobot {
         joint_positions: Option<&Bound<'_, PyAny>>,
         collision: bool,
     ) -> PyResult<Self> {
-        let base = choice(base, "base", BASES)?;
+        let base = named::<Base>(base, "base")?;
         let (urdf, origin, base_dir) = xml_text(py, path_or_xml, "path_or_xml")?;
         let srdf = match srdf.filter(|s| !s.is_none()) {
             Some(s) => {
@@ -188,7 +195,7 @@ impl PyRobot {
             collision,
             package_dirs: folders(package_dirs, "package_dirs")?,
             srdf,
-            joint_positions: self::joint_positions(joint_positions)?,
+            joint_positions: joint_settings(joint_positions)?,
             disabled: Vec::new(),
             hulls: Vec::new(),
         };
@@ -222,10 +229,7 @@ impl PyRobot {
     /// ``"planar"`` or ``"fixed"``.
     #[getter]
     fn base(&self) -> &'static str {
-        match self.inner.base() {
-            Base::Planar => "planar",
-            Base::Fixed => "fixed",
-        }
+        self.inner.base().name()
     }
 
     /// The number of degrees of freedom (the length of ``q``).

@@ -75,6 +75,27 @@ fn frame_poses(frames: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, nalge
         .collect()
 }
 
+/// What a pickle carries besides the YAML text: the name and the robot state.
+type PickledState = (String, Vec<(String, f64)>);
+
+/// A format's name as Python gives it, one of `valid`.
+fn scene_format(name: &str, valid: &[&str]) -> PyResult<basepose::SceneFormat> {
+    let format = match name {
+        "planning_scene" => basepose::SceneFormat::PlanningScene,
+        "scene" => basepose::SceneFormat::SceneText,
+        "basepose" => basepose::SceneFormat::Basepose,
+        _ => basepose::SceneFormat::Basepose,
+    };
+    if !valid.contains(&name) {
+        let valid: Vec<String> = valid.iter().map(|v| format!("{v:?}")).collect();
+        return Err(input_error(format!(
+            "format must be one of {}, got {name:?}",
+            valid.join(", ")
+        )));
+    }
+    Ok(format)
+}
+
 fn resolver(package_dirs: Option<&Bound<'_, PyAny>>) -> PyResult<UriResolver> {
     Ok(UriResolver::new().with_package_dirs(folders(package_dirs, "package_dirs")?))
 }
@@ -209,9 +230,11 @@ impl PyScene {
         true
     }
 
-    /// Reads a scene file: YAML after ``moveit_msgs/CollisionObject``, so that a ROS user can write
-    /// one from a message dump. Mesh paths are relative to the file's folder; ``package://`` URIs
-    /// are looked for in ``package_dirs`` (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
+    /// Reads a scene file: MoveIt's ``.scene`` text for a path ending in ``.scene`` (see below),
+    /// otherwise YAML: basepose's own format after ``moveit_msgs/CollisionObject``, so that a ROS
+    /// user can write one from a message dump, or a ``moveit_msgs/PlanningScene``. Mesh paths are
+    /// relative to the file's folder; ``package://`` URIs are looked for in ``package_dirs``
+    /// (``<dir>/<package>/...``), then ``ROS_PACKAGE_PATH``.
     ///
     /// A file with every key of the format::
     ///
@@ -267,17 +290,35 @@ impl PyScene {
     ///   expand exponentially, and so is nesting deeper than 64 levels. An empty file is an empty
     ///   scene.
     ///
-    /// ``Scene.to_file`` writes the same format back, in the scene's frame: one object per
-    /// obstacle, primitives before meshes, cones and inline meshes as given, ``package://``
-    /// resources as they were given and other mesh paths relative to the written file's folder
-    /// when beneath it (absolute otherwise).
+    /// ``Scene.to_file(path, format="basepose")`` writes this format back, in the scene's frame:
+    /// one object per obstacle, primitives before meshes, cones and inline meshes as given,
+    /// ``package://`` resources as they were given and other mesh paths relative to the written
+    /// file's folder when beneath it (absolute otherwise).
     ///
     /// A ``moveit_msgs/PlanningScene`` as MoveIt writes it is read too (a document with ``world``,
     /// ``name``, ``robot_state``, ``fixed_frame_transforms``, ``is_diff``, ...): the
     /// ``world.collision_objects`` as above, placed in their ``header.frame_id`` through
     /// ``fixed_frame_transforms`` (``header.frame_id`` the parent, ``child_frame_id``,
-    /// ``transform: {translation, rotation}``); the robot state, the allowed collision matrix and
-    /// the octomap are not read.
+    /// ``transform: {translation, rotation}``; a frame's transform to itself, which MoveIt writes
+    /// for its planning frame, makes that frame the scene's); ``name`` is ``Scene.name``,
+    /// ``robot_state.joint_state`` is ``Scene.robot_state``; the allowed collision matrix and the
+    /// octomap are not read. ``Scene.to_file`` writes one for a ``.yaml`` path: a diff
+    /// (``is_diff: true``) of one ``ADD`` object per obstacle in the scene's frame, its parts'
+    /// poses in ``primitive_poses`` and ``mesh_poses``, meshes inline (the message has no mesh
+    /// file: a mesh file is written as its convex hull, the obstacle basepose checks); a capsule,
+    /// which the message lacks, is an ``InputError``.
+    ///
+    /// A ``.scene`` file is what RViz's Motion Planning panel exports and MoveIt's
+    /// ``PlanningScene::loadGeometryFromStream`` reads: the scene's name on the first line, then
+    /// per object ``* <id>``, its pose (``x y z`` and ``qx qy qz qw``; files of MoveIt before 1.1
+    /// have none, which is told apart as MoveIt tells it: by the line after the first ``*``), the
+    /// number of shapes and each shape's type and size (``box x y z``, ``sphere r``, ``cylinder r
+    /// length``, ``cone r length``, ``mesh`` with its vertex and triangle counts, vertices and
+    /// triangles), pose and colour ``r g b a``, then the subframes (a count, and a name and pose
+    /// each), and a last line ``.``. Colours and subframes are read and not kept; a ``plane``
+    /// (unbounded) is an ``InputError``, and so is every line that does not follow the format
+    /// (the message names the line and what it expected). Its objects are in MoveIt's planning
+    /// frame, which is the scene's (``frame_id`` ``map``; ``frames`` does not apply).
     ///
     /// ``frames`` maps a frame's name to its 4x4 pose in the map frame: objects in that frame
     /// are placed by it, and the scene is then in ``map``. An object in a frame that is neither
@@ -287,8 +328,8 @@ impl PyScene {
     /// Raises:
     ///     FileReadError: The file or a mesh is missing or unreadable.
     ///     InputError: Text that does not follow the format (the message names the file and the
-    ///         place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``), a bad
-    ///         obstacle (named), or an object in an unknown frame.
+    ///         place in it, e.g. ``objects[0] (id "table").primitives[0].dimensions``, or a
+    ///         ``.scene`` file's line), a bad obstacle (named), or an object in an unknown frame.
     #[staticmethod]
     #[pyo3(signature = (path, *, package_dirs = None, frames = None), text_signature = "(path, *, package_dirs=(), frames=None)")]
     fn from_file(
@@ -331,17 +372,95 @@ impl PyScene {
         })
     }
 
-    /// Writes the scene to ``path`` (mesh paths relative to its folder when beneath it).
+    /// A scene from the text of a MoveIt ``.scene`` file (the format of ``Scene.from_file``
+    /// for a ``.scene`` path).
+    ///
+    /// Raises:
+    ///     InputError: Text that does not follow the format (the message names the line and
+    ///         what it expected there), a plane, or a bad obstacle (named).
+    #[staticmethod]
+    fn from_scene_text(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let scene = py.detach(|| guarded(|| Scene::from_scene_str(text)))?;
+        Ok(PyScene {
+            inner: Arc::new(scene),
+        })
+    }
+
+    /// Writes the scene to ``path`` in ``format``: ``"planning_scene"`` (a
+    /// ``moveit_msgs/PlanningScene`` YAML, which MoveIt loads), ``"scene"`` (MoveIt's ``.scene``
+    /// text, which RViz's Motion Planning panel imports) or ``"basepose"`` (basepose's own YAML,
+    /// which keeps capsules, mesh files by path or ``package://`` URI, and the frame; mesh paths
+    /// relative to the file's folder when beneath it). By default the path's extension decides:
+    /// ``"scene"`` for ``.scene``, ``"planning_scene"`` otherwise. See ``Scene.from_file`` for
+    /// each format; every one reads back to the same obstacles, to the bit.
     ///
     /// Raises:
     ///     FileWriteError: The file cannot be written.
-    fn to_file(&self, path: PathBuf) -> PyResult<()> {
-        guarded(|| self.inner.to_file(&path))
+    ///     InputError: An unknown ``format``, or a capsule in a MoveIt format (which has none;
+    ///         the message names the obstacle).
+    #[pyo3(signature = (path, *, format = None))]
+    fn to_file(&self, path: PathBuf, format: Option<&str>) -> PyResult<()> {
+        let format = match format {
+            None => basepose::SceneFormat::of_path(&path),
+            Some(name) => scene_format(name, &["planning_scene", "scene", "basepose"])?,
+        };
+        guarded(|| self.inner.to_file_as(&path, format))
     }
 
-    /// The scene as YAML text (mesh paths absolute, ``package://`` URIs as given).
-    fn to_yaml(&self) -> String {
-        self.inner.to_yaml_string()
+    /// The scene as YAML text: in basepose's own format (mesh paths absolute, ``package://``
+    /// URIs as given), or with ``format="planning_scene"`` as a ``moveit_msgs/PlanningScene``.
+    ///
+    /// Raises:
+    ///     InputError: An unknown ``format``, or a capsule in a PlanningScene.
+    #[pyo3(signature = (*, format = "basepose"))]
+    fn to_yaml(&self, format: &str) -> PyResult<String> {
+        match scene_format(format, &["basepose", "planning_scene"])? {
+            basepose::SceneFormat::PlanningScene => guarded(|| self.inner.to_planning_scene_string()),
+            _ => Ok(self.inner.to_yaml_string()),
+        }
+    }
+
+    /// The scene as the text of a MoveIt ``.scene`` file.
+    ///
+    /// Raises:
+    ///     InputError: A capsule (the format has none; the message names the obstacle).
+    fn to_scene_text(&self) -> PyResult<String> {
+        guarded(|| self.inner.to_scene_string())
+    }
+
+    /// The scene's name: a PlanningScene's ``name``, a ``.scene`` file's first line (``""``
+    /// unless a file or this property set one); written back by ``to_file``.
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    #[setter]
+    fn set_name(&mut self, name: &str) {
+        Arc::make_mut(&mut self.inner).set_name(name);
+    }
+
+    /// The robot's joint positions (rad or m) by name, as a PlanningScene's
+    /// ``robot_state.joint_state`` gave them (``{}`` for other files); written back by
+    /// ``to_file`` in the PlanningScene format. A MoveIt robot state lists every joint, those
+    /// of the chain too: pass the scene itself as ``Robot.from_urdf(..., joint_positions=scene)``
+    /// to place the joints off the chain by it.
+    ///
+    /// Raises:
+    ///     InputError: (setting) not a dict of joint names to finite numbers.
+    #[getter]
+    fn robot_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let dict = pyo3::types::PyDict::new(py);
+        for (name, value) in self.inner.robot_state() {
+            dict.set_item(name, value)?;
+        }
+        Ok(dict)
+    }
+
+    #[setter]
+    fn set_robot_state(&mut self, positions: &Bound<'_, PyAny>) -> PyResult<()> {
+        let positions = crate::load::positions_named(Some(positions), "robot_state")?;
+        self.add(|scene| scene.set_robot_state(positions))
     }
 
     /// The obstacles' floor footprint between the heights of ``z_range`` as a costmap of
@@ -449,11 +568,22 @@ impl PyScene {
         names.try_iter().map(|i| i.into_any())
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,), PickledState)> {
+        let scene = &slf.borrow().inner;
         Ok((
             slf.get_type().getattr("from_yaml")?,
-            (slf.borrow().inner.to_yaml_string(),),
+            (scene.to_yaml_string(),),
+            (scene.name().to_string(), scene.robot_state().to_vec()),
         ))
+    }
+
+    /// The pickle's state: the name and robot state, which basepose's own format does not hold.
+    fn __setstate__(&mut self, state: PickledState) -> PyResult<()> {
+        let (name, positions) = state;
+        self.add(|scene| {
+            scene.set_name(&name);
+            scene.set_robot_state(positions)
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -12,14 +12,11 @@ use crate::errors::input_error;
 
 /// How `Base` is named in Python (`Robot.base`).
 fn base_name(base: Base) -> &'static str {
-    match base {
-        Base::Planar => "planar",
-        Base::Fixed => "fixed",
-    }
+    basepose::Named::name(base)
 }
 
 fn base_from_name(name: &str) -> PyResult<Base> {
-    crate::convert::choice(name, "base", &[("planar", Base::Planar), ("fixed", Base::Fixed)])
+    crate::convert::named(name, "base")
 }
 
 /// A named per-solution column: its name and how to read it from a solution.
@@ -96,7 +93,28 @@ fn to_columns<'py>(py: Python<'py>, solutions: &[Solution], dof: usize) -> PyRes
     columns.set_item("trace_error", PyArray1::from_vec(py, errors))?;
     columns.set_item("trace_joint_limit_cost", PyArray1::from_vec(py, costs))?;
     columns.set_item("trace_q", trace_q.into_pyarray(py))?;
+    columns.set_item("base_tolerance", crate::tolerance::to_column(py, solutions, dof)?)?;
+    let paths: Vec<i64> = solutions
+        .iter()
+        .map(|s| s.approach_path.as_ref().map_or(0, |p| p.len() as i64))
+        .collect();
+    columns.set_item("approach_length", PyArray1::from_vec(py, paths))?;
+    let path_rows: Vec<&DVector<f64>> = solutions
+        .iter()
+        .flat_map(|s| s.approach_path.iter().flatten())
+        .collect();
+    let path_q = Array2::from_shape_fn((path_rows.len(), dof), |(i, j)| path_rows[i][j]);
+    columns.set_item("approach_q", path_q.into_pyarray(py))?;
     Ok(columns)
+}
+
+/// An approach path as a (K, dof) array.
+pub fn path_to_py<'py>(
+    py: Python<'py>,
+    path: Option<&[DVector<f64>]>,
+    dof: usize,
+) -> Option<Bound<'py, PyArray2<f64>>> {
+    path.map(|rows| Array2::from_shape_fn((rows.len(), dof), |(i, j)| rows[i][j]).into_pyarray(py))
 }
 
 /// One column of `to_columns`' dict, an `InputError` naming it when it is missing.
@@ -271,6 +289,18 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
     let trace_error = float_column(columns, "trace_error", &[rows])?;
     let trace_cost = float_column(columns, "trace_joint_limit_cost", &[rows])?;
     let trace_q = float_column(columns, "trace_q", &[rows, dof])?;
+    let mut checks = crate::tolerance::from_column(columns, n, dof)?;
+    let path_lengths = count_column(columns, "approach_length", n)?;
+    let path_rows: usize = path_lengths.iter().sum();
+    let path_q = float_column(columns, "approach_q", &[path_rows, dof])?;
+    if let Some(k) = path_q.iter().position(|v| !v.is_finite()) {
+        return Err(input_error(format!(
+            "solution column \"approach_q\" holds {} in row {}, not a finite number",
+            path_q[k],
+            k / dof.max(1)
+        )));
+    }
+    let mut path_row = 0;
     let mut row = 0;
     let solutions = (0..n)
         .map(|i| {
@@ -283,6 +313,12 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 })
                 .collect();
             row += lengths[i];
+            let approach_path = (path_lengths[i] > 0).then(|| {
+                (path_row..path_row + path_lengths[i])
+                    .map(|r| DVector::from_column_slice(&path_q[r * dof..(r + 1) * dof]))
+                    .collect()
+            });
+            path_row += path_lengths[i];
             Solution {
                 q: DVector::from_column_slice(&q[i * dof..(i + 1) * dof]),
                 base,
@@ -303,6 +339,8 @@ fn from_columns(columns: &Bound<'_, PyAny>, dof: usize, base: Base) -> PyResult<
                 target_obstacle: inside[i].clone(),
                 collision_queries: collision_queries[i],
                 trace,
+                base_tolerance: checks[i].take(),
+                approach_path,
             }
         })
         .collect();
@@ -353,6 +391,19 @@ impl PySolution {
         self.inner.base_pose().map(|pose| vector_to_py(py, &pose))
     }
 
+    /// With ``approach=`` and converged: the whole-body configurations of the straight approach,
+    /// (K, dof), from the pre-grasp pose (first row) to the grasp (last row, equal to ``q``), the
+    /// same base pose in every row. The tip stays on the segment between the two poses (within
+    /// 1e-4 m, and the target's orientation within 1e-3 rad, free axes left free), no joint
+    /// moves more than 0.05 rad (prismatic: 0.02 m) from one row to the next, the rows are at
+    /// most 0.01 m apart along the segment, every joint is within its limits and, with a scene,
+    /// every row is clear by the verdict ``q`` passes. One row for a zero approach. None without
+    /// ``approach=`` or when the solve did not converge.
+    #[getter]
+    fn approach_path<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        path_to_py(py, self.inner.approach_path.as_deref(), self.inner.q.len())
+    }
+
     /// True only after the final check: the error meets the tolerance, every joint is within
     /// its limits, the base is free on the costmap and, with a scene, no checked pair is closer
     /// than ``SolverOptions.collision_margin`` (two links of the robot: touching).
@@ -369,6 +420,10 @@ impl PySolution {
     /// ``"base_not_free"`` or ``"in_collision"`` (the best configuration failed the final check:
     /// a joint beyond a limit, the base in an obstacle, a pair closer than the collision margin);
     /// ``"time_limit"`` (``SolverOptions.time_limit`` ran out: the best attempt so far);
+    /// ``"base_tolerance"`` (with ``base_tolerance``: the pose is reached, but the arm alone does
+    /// not reach it from every sample pose of the box, see ``base_tolerance_status``);
+    /// ``"approach_blocked"`` (with ``approach=``: the target is reached, but no straight
+    /// approach to it was found; ``q`` is the plain answer);
     /// ``"target_in_obstacle"`` (with a scene, the target's position lies inside an obstacle's
     /// solid, deeper than the collision margin: nothing was solved, ``q`` is the start, and
     /// ``target_obstacle`` names the obstacle); in a
@@ -519,6 +574,33 @@ impl PySolution {
         Ok(Some(dict))
     }
 
+    /// With ``base_tolerance`` given to the solve: the arm-only answers at the sample base poses
+    /// (``base_tolerance_poses``), one whole-body configuration per row (S, dof), its first three
+    /// entries the sample's base pose (a sample that failed holds its solve's best
+    /// configuration); None otherwise.
+    #[getter]
+    fn base_tolerance_q<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        crate::tolerance::answers(py, &self.inner)
+    }
+
+    /// With ``base_tolerance=(dx, dy, dtheta)`` given to the solve: the sample base poses
+    /// ``[x, y, theta]`` (S, 3), in this order: 0 the base pose itself; 1-6 the face centres,
+    /// offset by -dx, +dx in x, -dy, +dy in y, -dtheta, +dtheta in theta; 7-14 the corners
+    /// ``(sx dx, sy dy, st dtheta)`` with the signs counting from (-, -, -) to (+, +, +), st
+    /// fastest (x, y in the map frame, theta wrapped into (-pi, pi]); None otherwise.
+    #[getter]
+    fn base_tolerance_poses<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        crate::tolerance::sample_poses(py, &self.inner)
+    }
+
+    /// With ``base_tolerance`` given to the solve: how the arm-only solve at each sample pose
+    /// ended (``"converged"`` where it passed; ``"base_not_free"`` for a pose the costmap does
+    /// not allow); None otherwise.
+    #[getter]
+    fn base_tolerance_status(&self) -> Option<Vec<&'static str>> {
+        crate::tolerance::statuses(&self.inner)
+    }
+
     /// Rebuilds a solution from the columns it pickles as (see ``__reduce__``).
     #[staticmethod]
     fn _from_columns(dof: usize, base: &str, columns: &Bound<'_, PyAny>) -> PyResult<Self> {
@@ -627,6 +709,15 @@ impl PyBatchSolution {
     #[getter]
     fn min_distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.column(py, |s| s.min_distance.unwrap_or(f64::NAN))
+    }
+
+    /// Each solution's ``Solution.approach_path``: a (K, dof) array or None.
+    #[getter]
+    fn approach_path<'py>(&self, py: Python<'py>) -> Vec<Option<Bound<'py, PyArray2<f64>>>> {
+        self.solutions
+            .iter()
+            .map(|s| path_to_py(py, s.approach_path.as_deref(), self.dof))
+            .collect()
     }
 
     /// The pair at each ``min_distance``, one entry per target: ``(a, b)`` or None.

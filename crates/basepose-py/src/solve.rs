@@ -1,11 +1,11 @@
 //! `basepose.solve` and `basepose.solve_many`: conversion of the arguments, then the Rust solve
 //! with the GIL released.
 
-use basepose::{AxesFrame, Task, TaskAxis};
+use basepose::{AxesFrame, Named, Task, TaskAxis};
 use nalgebra::DVector;
 use pyo3::prelude::*;
 
-use crate::convert::{axis_names, choice, count, finite_vector, float_array, pose, poses, shape_text};
+use crate::convert::{axis_names, count, finite_vector, float_array, named, pose, poses, shape_text};
 use crate::errors::{guarded, input_error, row_error};
 use crate::interrupt::{run_batch, InlineProgress, Pending, Progress};
 use crate::options::PySolverOptions;
@@ -13,6 +13,7 @@ use crate::region::RegionArgs;
 use crate::robot::PyRobot;
 use crate::scene::PyScene;
 use crate::solution::{PyBatchSolution, PySolution};
+use crate::tolerance::{tolerance_argument, with_tolerance};
 
 /// Batches of at most this many tasks are solved on the calling thread: starting the worker
 /// thread and the pool would cost more than the solves.
@@ -20,8 +21,6 @@ const INLINE_BATCH: usize = 4;
 
 /// The most threads a batch may ask for.
 const MAX_THREADS: usize = 1024;
-
-const FREE_FRAMES: &[(&str, AxesFrame)] = &[("world", AxesFrame::World), ("target", AxesFrame::Target)];
 
 /// The free task axes and their frame, as Python gave them.
 #[derive(Clone, Debug)]
@@ -38,7 +37,7 @@ impl FreeAxes {
             .collect::<PyResult<Vec<_>>>()?;
         Ok(FreeAxes {
             axes,
-            frame: choice(frame, "free_frame", FREE_FRAMES)?,
+            frame: named::<AxesFrame>(frame, "free_frame")?,
         })
     }
 
@@ -52,11 +51,27 @@ impl FreeAxes {
         let mut rows: Vec<usize> = self.axes.iter().map(|a| a.row()).collect();
         rows.sort_unstable();
         rows.dedup();
-        let frame = FREE_FRAMES
-            .iter()
-            .find(|(_, f)| *f == self.frame)
-            .map_or("world", |(n, _)| n);
+        let frame = self.frame.name();
         (rows.into_iter().map(|r| TaskAxis::NAMES[r]).collect(), frame)
+    }
+}
+
+/// `approach=` as Python gave it: an offset (dx, dy, dz) in the target's frame, or None.
+pub fn approach_argument(approach: Option<&Bound<'_, PyAny>>) -> PyResult<Option<[f64; 3]>> {
+    match approach.filter(|a| !a.is_none()) {
+        None => Ok(None),
+        Some(a) => {
+            let v = finite_vector(a, "approach", 3)?;
+            Ok(Some([v[0], v[1], v[2]]))
+        }
+    }
+}
+
+/// `task` with the approach `approach`, when one is given.
+pub fn approaching(task: Task, approach: Option<[f64; 3]>) -> basepose::Result<Task> {
+    match approach {
+        Some(offset) => task.with_approach(offset),
+        None => Ok(task),
     }
 }
 
@@ -101,13 +116,29 @@ pub fn solver_for<'a>(
 ///     free: Task axes left unconstrained: names among ``"x"``, ``"y"``, ``"z"``, ``"roll"``,
 ///         ``"pitch"``, ``"yaw"`` (an upright can leaves ``"yaw"`` free).
 ///     free_frame: ``"world"`` (the axes of the map frame) or ``"target"`` (the target's own).
+///     approach: An offset ``(dx, dy, dz)`` (m) in the target's frame: the pre-grasp pose is the
+///         target moved by it (``(-0.1, 0, 0)`` for a gripper that moves in along its +x). The
+///         solve then converges only with ``Solution.approach_path``, whole-body configurations
+///         from one base pose that move the tip in along the straight segment from the
+///         pre-grasp pose to the target, every row collision-free with a scene: the target,
+///         the pre-grasp pose and points every 5 cm between them are solved together for one
+///         base pose, and each such answer is densified with the base locked. Status
+///         ``"approach_blocked"`` when the target is reached but no such path was found. At
+///         most 1 m long; ``(0, 0, 0)`` gives a path of one row. None for no approach.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
+///     base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)`` (m, m, rad;
+///         each at most 0.5 m or pi): ``converged`` then also needs the arm alone (the base
+///         locked) to reach the target, within its limits and clear of the scene, with the base
+///         at each of 15 sample poses of the box ``x +- dx``, ``y +- dy`` (map frame, as nav2's
+///         ``xy_goal_tolerance``), ``theta +- dtheta`` around the answer's base pose (its centre,
+///         face centres and corners, ``Solution.base_tolerance_poses``); the base is chosen so
+///         that they pass, else the status is ``"base_tolerance"``. None: no tolerance.
 ///
 /// Returns:
 ///     Solution: The configuration, ``converged`` and ``status``, and what the solve cost.
 ///
 /// Raises:
-///     InputError: A bad target, q0, free axis, scene or option (for this robot).
+///     InputError: A bad target, q0, free axis, approach, scene or option (for this robot).
 ///     UrdfError: A scene is given, but the robot has no collision model.
 ///     StartPoseError: q0 puts the base in an obstacle or outside the reachable region (and
 ///         ``move_out_of_obstacle`` is off), or ``reachable_from`` is not free.
@@ -118,9 +149,9 @@ pub fn solver_for<'a>(
 #[pyo3(
     signature = (
         robot, target, q0 = None, *, costmap = None, reachable_from = None, scene = None,
-        free = None, free_frame = "world", options = None
+        free = None, free_frame = "world", approach = None, options = None, base_tolerance = None
     ),
-    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None)"
+    text_signature = "(robot, target, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', approach=None, options=None, base_tolerance=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
@@ -133,13 +164,17 @@ pub fn solve(
     scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
+    approach: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
+    base_tolerance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let robot = PyRobot::argument(robot)?;
     let options = options_argument(options)?;
+    let tolerance = tolerance_argument(base_tolerance, "base_tolerance")?;
     let free = FreeAxes::parse(free, free_frame)?;
+    let approach = approach_argument(approach)?;
     let target = pose(target, "target")?;
-    let task = guarded(|| free.task(target))?;
+    let task = guarded(|| approaching(free.task(target)?, approach))?;
     let q0 = q0.map(|q0| finite_vector(q0, "q0", robot.dof())).transpose()?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
     region.warn_if_not_inflated_for(py, &robot)?;
@@ -151,6 +186,7 @@ pub fn solve(
             let reachable = region.resolve()?;
             let within = region.within(reachable.as_ref());
             let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(&ctrl_c);
+            let solver = with_tolerance(solver, tolerance)?;
             let start = match &q0 {
                 Some(q0) => DVector::from_column_slice(q0),
                 None => within.default_start(&robot, &task)?,
@@ -181,7 +217,11 @@ pub fn solve(
 ///     scene: Keeps the whole body clear of these obstacles, as in ``solve``.
 ///     free: Task axes left unconstrained, the same for every target.
 ///     free_frame: ``"world"`` or ``"target"``.
+///     approach: An offset ``(dx, dy, dz)`` in each target's frame, as in ``solve``; the paths
+///         are ``BatchSolution.approach_path``.
 ///     options: How the solver is tuned; None for ``SolverOptions()``.
+///     base_tolerance: Room for the base's navigation error ``(dx, dy, dtheta)``, the same for
+///         every target, as in ``solve``.
 ///     threads: The number of threads, at least 1; None for one per core.
 ///     progress: True to print ``done/total`` to stderr, or a callable ``f(done, total)``
 ///         called about every 0.2 s and at the end; None or False for neither.
@@ -200,9 +240,10 @@ pub fn solve(
 #[pyo3(
     signature = (
         robot, targets, q0 = None, *, costmap = None, reachable_from = None, scene = None,
-        free = None, free_frame = "world", options = None, threads = None, progress = None
+        free = None, free_frame = "world", approach = None, options = None, threads = None,
+        progress = None, base_tolerance = None
     ),
-    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', options=None, threads=None, progress=None)"
+    text_signature = "(robot, targets, q0=None, *, costmap=None, reachable_from=None, scene=None, free=(), free_frame='world', approach=None, options=None, threads=None, progress=None, base_tolerance=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_many(
@@ -215,19 +256,27 @@ pub fn solve_many(
     scene: Option<&Bound<'_, PyAny>>,
     free: Option<&Bound<'_, PyAny>>,
     free_frame: &str,
+    approach: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
+    base_tolerance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchSolution> {
     let robot = PyRobot::argument(robot)?;
+    let tolerance = tolerance_argument(base_tolerance, "base_tolerance")?;
     let progress = Progress::from_argument(progress)?;
     let threads = threads.map(|n| count(n, "threads", 1, MAX_THREADS)).transpose()?;
     let options = options_argument(options)?;
     let free = FreeAxes::parse(free, free_frame)?;
+    let approach = approach_argument(approach)?;
     let tasks = poses(targets, "targets")?
         .into_iter()
         .enumerate()
-        .map(|(i, frame)| free.task(frame).map_err(|err| in_batch(i, err)))
+        .map(|(i, frame)| {
+            free.task(frame)
+                .and_then(|task| approaching(task, approach))
+                .map_err(|err| in_batch(i, err))
+        })
         .collect::<PyResult<Vec<_>>>()?;
     let given_starts = batch_starts(&robot, q0, tasks.len())?;
     let region = RegionArgs::parse(costmap, reachable_from)?;
@@ -261,7 +310,8 @@ pub fn solve_many(
         let ctrl_c = || pending.signalled();
         let mut reporter = InlineProgress::new(progress.as_ref(), tasks.len());
         let solver =
-            guarded(|| solver_for(&robot, options, within, scene.as_deref()))?.with_interrupt(&ctrl_c);
+            guarded(|| with_tolerance(solver_for(&robot, options, within, scene.as_deref())?, tolerance))?
+                .with_interrupt(&ctrl_c);
         let mut results = Vec::with_capacity(tasks.len());
         for (i, (task, start)) in tasks.iter().zip(&starts).enumerate() {
             let result = match start {
@@ -280,6 +330,7 @@ pub fn solve_many(
             run_batch(tasks.len(), progress.as_ref(), |stop, done| {
                 guarded(|| {
                     let solver = solver_for(&robot, options, within, scene.as_deref())?.with_interrupt(stop);
+                    let solver = with_tolerance(solver, tolerance)?;
                     // The tasks with a start are solved together; the others are rows of their own.
                     let started: Vec<usize> = (0..tasks.len()).filter(|&i| starts[i].is_some()).collect();
                     let some_tasks: Vec<Task> = started.iter().map(|&i| tasks[i].clone()).collect();

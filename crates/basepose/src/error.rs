@@ -681,6 +681,31 @@ pub enum Error {
         message: String,
     },
 
+    /// A `<group_state>` name given as joint positions that the SRDF does not have (or no SRDF
+    /// was given).
+    #[error("no SRDF group_state named {name:?} ({}); give its name or group/name", if .origin.is_empty() { "no SRDF was given: pass srdf=".to_string() } else if .known.is_empty() { format!("the SRDF {} has none", .origin) } else { format!("the SRDF {} has {}", .origin, .known.join(", ")) })]
+    GroupStateNotFound {
+        /// The name asked for.
+        name: String,
+        /// The SRDF's origin (a path, or `<string>`); empty when no SRDF was given.
+        origin: String,
+        /// The SRDF's group states, as `group/name`.
+        known: Vec<String>,
+    },
+
+    /// A scene written in a file format that has no way to hold one of its obstacles' shapes
+    /// (a capsule in a MoveIt file: neither `shape_msgs/SolidPrimitive` nor the `.scene` text
+    /// format has one).
+    #[error("obstacle {obstacle:?} has a {shape}, which a {format} cannot hold; write the scene in basepose's own format (Scene::to_file_as with SceneFormat::Basepose, format=\"basepose\" in Python)")]
+    SceneFormatShape {
+        /// The obstacle's name.
+        obstacle: String,
+        /// The shape's kind.
+        shape: &'static str,
+        /// The file format.
+        format: &'static str,
+    },
+
     /// A scene without obstacles, asked for something that needs at least one.
     #[error("the scene has no obstacles, so {what} has no extent; give the extent instead")]
     EmptyScene {
@@ -762,6 +787,8 @@ impl Error {
             | Error::InvalidJointPosition { .. }
             | Error::OffChainOverlap { .. }
             | Error::SceneFrame { .. }
+            | Error::GroupStateNotFound { .. }
+            | Error::SceneFormatShape { .. }
             | Error::Shape { .. }
             | Error::NonFinite { .. }
             | Error::InvalidValue { .. }

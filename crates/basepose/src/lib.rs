@@ -145,6 +145,7 @@ mod geometry;
 mod interrupt;
 mod kinematics;
 mod map;
+mod names;
 mod robot;
 pub mod scene;
 mod solver;
@@ -154,6 +155,10 @@ mod xml;
 mod yaml;
 
 pub use nalgebra;
+/// The geometry crate whose shapes [`Shape::parry_shape`] returns.
+pub use parry3d_f64;
+/// The random-number crate whose `Rng` [`Robot::random_configuration`] takes.
+pub use rand;
 
 /// The README's Rust example, compiled by `cargo test`.
 #[cfg(doctest)]
@@ -168,8 +173,9 @@ pub use builder::RobotBuilder;
 pub use check::wrap_angle;
 pub use choice::{BestOf, Candidate, Choice, Outcome, Rank};
 pub use collision::{
-    read_srdf_file, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery, DisabledPair,
-    DisabledReason, LinkShape, Margins, PairContact, Partner, SampledPairs, SrdfPair, MAX_COLLISION_SAMPLES,
+    read_srdf_file, read_srdf_group_states, read_srdf_pairs, CollisionLink, CollisionModel, CollisionQuery,
+    DisabledPair, DisabledReason, LinkShape, Margins, PairContact, Partner, SampledPairs, SrdfGroupState,
+    SrdfPair, MAX_COLLISION_SAMPLES,
 };
 pub use error::{Error, ErrorKind, Result};
 pub use export::BASE_TRAVEL_LIMIT;
@@ -193,13 +199,19 @@ pub use map::initial::{
 pub use map::reachable::ReachableSpace;
 pub use map::region::BaseRegion;
 pub use map::travel::TravelField;
+pub use names::Named;
 pub use robot::{Base, BaseBox, Dof, DofKind, Placement, Robot, BASE_JOINT_NAMES};
-pub use scene::{Obstacle, Part, Scene, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
+pub use scene::{Obstacle, Part, Scene, SceneFormat, MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
+pub use solver::{
+    base_tolerance_offsets, BaseToleranceCheck, BASE_TOLERANCE_SAMPLES, MAX_BASE_TOLERANCE_ANGLE,
+    MAX_BASE_TOLERANCE_XY,
+};
 pub use solver::{
     JointLimitGain, SharedBase, SharedBaseSolution, Sharing, Solution, Solver, SolverOptions, Status,
-    TraceRow, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS, RECENT_ITERATIONS,
+    TraceRow, APPROACH_POSITION_TOLERANCE, APPROACH_PRISMATIC_STEP, APPROACH_REVOLUTE_STEP,
+    APPROACH_ROTATION_TOLERANCE, APPROACH_STEP, DEFAULT_JOINT_LIMIT_GAIN, MAX_ITERATIONS, RECENT_ITERATIONS,
 };
-pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_TARGET_DISTANCE};
+pub use task::{rotation_log, AxesFrame, Task, TaskAxis, MAX_APPROACH_LENGTH, MAX_TARGET_DISTANCE};
 pub use urdf::{
     read_urdf_text, BaseGeometry, BaseShape, ChainJoint, JointKind, LimitSource, Mimic, UrdfChain,
 };

@@ -12,6 +12,7 @@ use crate::check::finite;
 pub use crate::check::MAX_TARGET_DISTANCE;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
+use crate::names::Named;
 
 /// One of the six task DoFs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -41,28 +42,21 @@ impl TaskAxis {
         TaskAxis::Yaw,
     ];
 
-    /// The names accepted by [`TaskAxis::from_name`], in row order.
+    /// The names accepted by [`Named::from_name`], in row order.
     pub const NAMES: [&'static str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
 
     /// The row of this axis in the 6-vector `[vx vy vz wx wy wz]`.
     pub fn row(self) -> usize {
         self as usize
     }
+}
 
-    /// Parses `x`, `y`, `z`, `roll`, `pitch` or `yaw`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidName`] listing the valid names.
-    pub fn from_name(name: &str) -> Result<Self> {
-        Self::NAMES
-            .iter()
-            .position(|n| *n == name)
-            .map(|i| Self::ALL[i])
-            .ok_or_else(|| Error::InvalidName {
-                what: "free axis",
-                name: name.to_string(),
-                valid: Self::NAMES.iter().map(|s| s.to_string()).collect(),
-            })
+impl Named for TaskAxis {
+    const WHAT: &'static str = "free axis";
+    const VALUES: &'static [Self] = &TaskAxis::ALL;
+
+    fn name(self) -> &'static str {
+        Self::NAMES[self.row()]
     }
 }
 
@@ -74,6 +68,18 @@ pub enum AxesFrame {
     World,
     /// The target pose's own frame: `yaw` is a rotation about the target's z axis.
     Target,
+}
+
+impl Named for AxesFrame {
+    const WHAT: &'static str = "free_frame";
+    const VALUES: &'static [Self] = &[AxesFrame::World, AxesFrame::Target];
+
+    fn name(self) -> &'static str {
+        match self {
+            AxesFrame::World => "world",
+            AxesFrame::Target => "target",
+        }
+    }
 }
 
 /// A target pose for the tip and the task DoFs that are left free.
@@ -92,7 +98,11 @@ pub struct Task {
     target: Frame,
     constrained: [bool; 6],
     frame: AxesFrame,
+    approach: Option<Vector3<f64>>,
 }
+
+/// The longest approach offset [`Task::with_approach`] takes (m).
+pub const MAX_APPROACH_LENGTH: f64 = 1.0;
 
 impl Task {
     /// A task constraining all six DoFs of the tip to `target`.
@@ -121,7 +131,59 @@ impl Task {
             target,
             constrained: [true; 6],
             frame: AxesFrame::World,
+            approach: None,
         })
+    }
+
+    /// Asks for a straight approach to the target: the pre-grasp pose is
+    /// `target * translation(offset)` (`offset` in the target's frame, e.g. `[-0.1, 0, 0]` for a
+    /// gripper that moves in along its +x), and a solve converges only with a path of whole-body
+    /// configurations, one base pose for all, that moves the tip along the straight segment from
+    /// the pre-grasp pose to the target ([`Solution::approach_path`](crate::Solution::approach_path)).
+    /// A zero offset asks for a path of one row.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN or infinity; [`Error::InvalidValue`] for an offset longer
+    /// than [`MAX_APPROACH_LENGTH`].
+    pub fn with_approach(mut self, offset: [f64; 3]) -> Result<Self> {
+        finite("approach", &offset)?;
+        let offset = Vector3::from(offset);
+        let length = offset.norm();
+        if length > MAX_APPROACH_LENGTH {
+            return Err(Error::invalid(
+                "the approach's length (m)",
+                length,
+                format!("must be at most {MAX_APPROACH_LENGTH} m"),
+            ));
+        }
+        self.approach = Some(offset);
+        Ok(self)
+    }
+
+    /// The approach offset in the target's frame, when one was asked for
+    /// ([`Task::with_approach`]).
+    pub fn approach(&self) -> Option<Vector3<f64>> {
+        self.approach
+    }
+
+    /// The pre-grasp pose: the target moved by the approach offset in its own frame (the target
+    /// itself without an approach).
+    pub fn pre_grasp(&self) -> Frame {
+        let offset = self.approach.unwrap_or_else(Vector3::zeros);
+        Frame {
+            rotation: self.target.rotation,
+            translation: self.target.translation + self.target.rotation * offset,
+        }
+    }
+
+    /// This task's free axes for another target, without an approach.
+    pub(crate) fn retargeted(&self, target: Frame) -> Task {
+        Task {
+            target,
+            constrained: self.constrained,
+            frame: self.frame,
+            approach: None,
+        }
     }
 
     /// Leaves `free` axes unconstrained, named in `frame`.

@@ -10,7 +10,16 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, &[&str])] = &[
     (
         "files",
-        &["error", "check", "file", "xml", "yaml", "frame", "interrupt"],
+        &[
+            "error",
+            "check",
+            "file",
+            "xml",
+            "yaml",
+            "frame",
+            "interrupt",
+            "names",
+        ],
     ),
     ("geometry", &["geometry"]),
     ("urdf", &["urdf"]),
@@ -96,11 +105,21 @@ fn uses(code: &str, exports: &HashMap<String, String>) -> BTreeSet<String> {
         if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
             continue; // `basepose_crate::`, not a path of this crate
         }
-        let name: String = rest
-            .chars()
-            .take_while(|c| c.is_alphanumeric() || *c == '_')
-            .collect();
-        found.insert(exports.get(&name).cloned().unwrap_or(name));
+        // `crate::{a, b::c}` names several paths at once.
+        let names: Vec<String> = match rest.strip_prefix('{') {
+            Some(group) => group[..group.find('}').unwrap_or(group.len())]
+                .split(',')
+                .map(|path| path.trim().split("::").next().unwrap_or("").to_string())
+                .filter(|name| !name.is_empty())
+                .collect(),
+            None => vec![rest
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect()],
+        };
+        for name in names {
+            found.insert(exports.get(&name).cloned().unwrap_or(name));
+        }
     }
     found
 }
@@ -150,6 +169,11 @@ fn the_check_sees_an_upward_path() {
     let exports = root_exports();
     let found = uses("use crate::solver::Interrupt; let r: crate::Robot;", &exports);
     assert!(found.contains("solver") && found.contains("robot"), "{found:?}");
+    let grouped = uses("use crate::{scene::Scene, Task};", &exports);
+    assert!(
+        grouped.contains("scene") && grouped.contains("task"),
+        "{grouped:?}"
+    );
     assert!(layer_of("solver") > layer_of("geometry"));
     assert_eq!(code("let a = 1; // crate::solver"), "let a = 1; ");
 }

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import basepose
+from basepose.cli import _tolerance
 from basepose.cli._common import (
     AXES,
     UsageError,
@@ -23,7 +24,7 @@ from basepose.cli._common import (
     _view_path,
     _write_view,
 )
-from basepose.types import Axis
+from basepose.literals import Axis
 
 if TYPE_CHECKING:
     pass
@@ -115,6 +116,21 @@ def _footprint(args: argparse.Namespace, robot: basepose.Robot) -> basepose.Robo
     return robot
 
 
+def _joint_positions(values: list[str]) -> list[dict[str, float] | str]:
+    """``--joint-position`` values: ``NAME=VALUE`` a position, anything else a group state's name."""
+    positions: list[dict[str, float] | str] = []
+    for value in values:
+        name, equals, number = value.partition("=")
+        if not equals:
+            positions.append(value)
+            continue
+        try:
+            positions.append({name: float(number)})
+        except ValueError:
+            raise UsageError(f"--joint-position {value}: {number!r} is not a number") from None
+    return positions
+
+
 def _solve(args: argparse.Namespace) -> int:
     view_path = _view_path(args.view)
     targets = [_target(values) for values in args.target]
@@ -124,8 +140,12 @@ def _solve(args: argparse.Namespace) -> int:
     footprint = None if args.footprint is None else _footprint_points(args.footprint)
     package_dirs = [Path(d) for d in args.package_dir]
     srdf = None if args.srdf is None else Path(args.srdf)
+    positions = _joint_positions(args.joint_position)
     robots = [
-        basepose.Robot.from_urdf(Path(args.urdf), tip, package_dirs=package_dirs, srdf=srdf) for tip in tips
+        basepose.Robot.from_urdf(
+            Path(args.urdf), tip, package_dirs=package_dirs, srdf=srdf, joint_positions=positions
+        )
+        for tip in tips
     ]
     robot = robots[0]
     scene = (
@@ -141,8 +161,9 @@ def _solve(args: argparse.Namespace) -> int:
         raise UsageError("--rank travel needs --from X Y")
     reachable_from = None if args.start is None or costmap is None else tuple(args.start)
     free = sorted(set(args.free), key=AXES.index)
+    approach = None if args.approach is None else tuple(args.approach)
     if len(robots) * len(targets) > 1 or args.rank != "joint_limit_cost":
-        return _solve_best(args, robots, targets, costmap, scene, free, reachable_from, view_path)
+        return _solve_best(args, robots, targets, costmap, scene, free, approach, reachable_from, view_path)
     target = targets[0]
     # The view draws the base's path, which a recorded solve keeps.
     options = basepose.SolverOptions(record=view_path is not None)
@@ -154,7 +175,9 @@ def _solve(args: argparse.Namespace) -> int:
         reachable_from=reachable_from,
         scene=scene,
         free=free,
+        approach=approach,
         options=options,
+        base_tolerance=_tolerance.argument(args),
     )
     if view_path is not None:
         _write_view(
@@ -184,6 +207,10 @@ def _solve(args: argparse.Namespace) -> int:
                     "self_distance": solution.self_distance,
                     "self_pair": None if solution.self_pair is None else list(solution.self_pair),
                     "collision_queries": solution.collision_queries,
+                    **_tolerance.json_fields(solution),
+                    "approach_path": None
+                    if solution.approach_path is None
+                    else solution.approach_path.tolist(),
                     "seconds": seconds,
                 },
                 indent=2,
@@ -194,6 +221,11 @@ def _solve(args: argparse.Namespace) -> int:
         closest = _closest_text(solution, scene, options.collision_margin)
         if closest is not None:
             print(closest)
+        tolerance = _tolerance.text(solution)
+        if tolerance is not None:
+            print(tolerance)
+        if solution.approach_path is not None:
+            print(f"  approach: {len(solution.approach_path)} configurations from the pre-grasp pose in")
         if not solution.converged:
             reason = _failure_text(robot, solution, scene, options.collision_margin)
             print(f"  NOT a solution: {reason}; the closest configuration found:")
@@ -209,6 +241,7 @@ def _solve_best(
     costmap: basepose.Costmap | None,
     scene: basepose.Scene | None,
     free: list[Axis],
+    approach: tuple[float, ...] | None,
     reachable_from: tuple[float, ...] | None,
     view_path: Path | None,
 ) -> int:
@@ -224,6 +257,8 @@ def _solve_best(
         scene=scene,
         rank=args.rank,
         current_base=None if args.start is None else tuple(args.start),
+        base_tolerance=_tolerance.argument(args),
+        approach=approach,
     )
     if view_path is not None:
         _write_view(
@@ -256,6 +291,9 @@ def _solve_best(
                         "position_error": solution.position_error,
                         "rotation_error": solution.rotation_error,
                         "joint_limit_cost": solution.joint_limit_cost,
+                        "approach_path": None
+                        if solution.approach_path is None
+                        else solution.approach_path.tolist(),
                     }
                 )
             rows.append(row)

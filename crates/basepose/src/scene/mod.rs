@@ -81,13 +81,67 @@
 //! - YAML anchors and aliases (`&a`, `*a`) are refused, since they allow a small file to expand
 //!   exponentially, and so is nesting deeper than 64 levels.
 //!
-//! [`Scene::to_file`] writes the first format back, in the scene's frame: one object per obstacle,
-//! primitives before meshes, cones and inline meshes as they were given, `package://` resources
-//! as they were given and other mesh paths relative to the written file's folder when beneath it
-//! (absolute otherwise).
+//! [`Scene::to_file_as`] with [`SceneFormat::Basepose`] writes the first format back, in the
+//! scene's frame: one object per obstacle, primitives before meshes, cones and inline meshes as
+//! they were given, `package://` resources as they were given and other mesh paths relative to
+//! the written file's folder when beneath it (absolute otherwise).
+//!
+//! A PlanningScene's `name` is [`Scene::name`], and its `robot_state.joint_state` (`name`,
+//! `position`) is [`Scene::robot_state`]: the robot's joint positions, for
+//! [`crate::RobotBuilder::robot_state`]. A frame's transform to itself in
+//! `fixed_frame_transforms` (MoveIt writes its planning frame's) makes that frame the file's.
+//!
+//! # MoveIt's .scene files
+//!
+//! The text RViz's Motion Planning panel exports and `PlanningScene::loadGeometryFromStream`
+//! reads, read by [`Scene::from_file`] for a `.scene` path and [`Scene::from_scene_str`]:
+//!
+//! ```text
+//! kitchen                 the scene's name (the whole first line)
+//! * table                 an object: "*" and its id (the rest of the line)
+//! 1 0.5 0                 the object's position x y z    } MoveIt >= 1.1 only
+//! 0 0 0.707107 0.707107   and orientation qx qy qz qw    }
+//! 1                       the number of shapes
+//! box                     a shape's type: box, sphere, cylinder, cone, mesh
+//! 1.2 0.8 0.05            box: x y z; sphere: radius; cylinder and cone: radius length;
+//!                         mesh: vertex and triangle counts, then the vertices x y z and the
+//!                         triangles' vertex indices
+//! 0 0 0.725               the shape's pose in the object: x y z
+//! 0 0 0 1                 and qx qy qz qw
+//! 0.8 0.5 0.2 1           its colour r g b a (read, not kept)
+//! 0                       the number of subframes; each a name and a pose (read, not kept)
+//! .                       the end
+//! ```
+//!
+//! Numbers are read as MoveIt reads them, one whitespace-separated token after another; whether
+//! objects carry their pose and subframes (files of MoveIt before 1.1 have neither, and their
+//! shape poses are in the planning frame) is decided as MoveIt decides it: by whether the line
+//! after the first that starts with `*` holds more than one number. A `plane` (unbounded) is an
+//! error naming the object; so is every token that does not follow the format, naming its line
+//! and what was expected there, and a count larger than the rest of the text can hold (refused
+//! before anything is read for it). The objects are in MoveIt's planning frame, which is the
+//! scene's (`map`); frames cannot be given. Orientations follow the rule of the YAML formats.
+//!
+//! # Writing MoveIt's formats
+//!
+//! [`Scene::to_file`] writes a `moveit_msgs/PlanningScene` YAML for a `.yaml` path
+//! ([`Scene::to_planning_scene_string`]): the scene's name and robot state, the scene frame's
+//! transform to itself, and a diff (`is_diff: true`, so that loading it adds the objects and
+//! keeps the rest of MoveIt's scene) of one `ADD` collision object per obstacle in the scene's
+//! frame, its pose the identity and its parts' poses in `primitive_poses` (`type` 1 to 4) and
+//! `mesh_poses`. The message has no mesh files: a mesh read from a file is written inline as its
+//! convex hull (the obstacle basepose checks), an inline mesh as it was given. For a `.scene`
+//! path it writes the text format above ([`Scene::to_scene_string`]) in MoveIt's newer variant,
+//! colours `0 0 0 0` and no subframes. Numbers are written in the shortest form that reads back
+//! to the same `f64` (in YAML with a point and a signed exponent, as YAML 1.1 readers need), so
+//! that every format reads back to the same obstacles to the bit. A capsule, which neither
+//! MoveIt format has, is [`Error::SceneFormatShape`].
 
 mod costmap;
+mod planning;
 mod read;
+mod state;
+mod text;
 mod write;
 
 use std::collections::HashMap;
@@ -125,6 +179,10 @@ pub use costmap::{MAX_SCENE_COSTMAP_CELLS, SCENE_COSTMAP_MARGIN};
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
     frame_id: String,
+    /// The scene's name (a PlanningScene's `name`, a `.scene` file's first line).
+    name: String,
+    /// The robot's joint positions a PlanningScene gave (`robot_state.joint_state`), by name.
+    robot_state: Vec<(String, f64)>,
     obstacles: Vec<Obstacle>,
     /// The index in `obstacles` of each name, so that adding many obstacles takes linear time.
     index: HashMap<String, usize>,
@@ -134,6 +192,8 @@ impl Default for Scene {
     fn default() -> Self {
         Scene {
             frame_id: "map".to_string(),
+            name: String::new(),
+            robot_state: Vec::new(),
             obstacles: Vec::new(),
             index: HashMap::new(),
         }
@@ -341,8 +401,10 @@ impl Scene {
         Some(boxes.fold(first, |a, b| a.merged(&b)))
     }
 
-    /// Reads a scene file (see the module docs); relative mesh paths are taken from the file's
-    /// folder, `package://` URIs from `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`.
+    /// Reads a scene file (see the module docs): MoveIt's `.scene` text format for a path
+    /// ending in `.scene`, YAML (basepose's format or a `moveit_msgs/PlanningScene`) otherwise;
+    /// relative mesh paths are taken from the file's folder, `package://` URIs from
+    /// `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`.
     ///
     /// # Errors
     /// The errors of reading a file, [`Error::SceneFile`] for text that does not follow the
@@ -366,7 +428,8 @@ impl Scene {
     ///
     /// # Errors
     /// As [`Scene::from_file`]; [`Error::SceneFile`] for an object in a frame that is neither
-    /// the scene's nor in `frames` or the file's `fixed_frame_transforms`.
+    /// the scene's nor in `frames` or the file's `fixed_frame_transforms`, and for `frames`
+    /// given with a `.scene` file (which names no frames).
     pub fn from_file_in_frames(
         path: impl AsRef<Path>,
         resolver: UriResolver,
@@ -374,6 +437,9 @@ impl Scene {
     ) -> Result<Self> {
         let path = path.as_ref();
         let text = crate::file::read_text(path, crate::file::MAX_YAML_BYTES)?;
+        if SceneFormat::of_path(path) == SceneFormat::SceneText {
+            return text::read_in_frames(&text, &path.display().to_string(), frames);
+        }
         let folder = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
         read::read(
             &text,
@@ -404,27 +470,97 @@ impl Scene {
         read::read(text, "<string>", resolver, frames)
     }
 
-    /// The scene as YAML in the format of the module docs, mesh paths absolute (or as the
-    /// `package://` URIs they were read from).
+    /// Reads a scene in MoveIt's `.scene` text format (see "MoveIt's .scene files" in the
+    /// module docs).
+    ///
+    /// # Errors
+    /// [`Error::SceneFile`] naming the line for text that does not follow the format, and the
+    /// errors of [`Scene::add_obstacle`].
+    pub fn from_scene_str(text: &str) -> Result<Self> {
+        text::read_in_frames(text, "<string>", &[])
+    }
+
+    /// The scene as YAML in basepose's own format (the first of the module docs), mesh paths
+    /// absolute (or as the `package://` URIs they were read from).
     pub fn to_yaml_string(&self) -> String {
         write::write(self, None)
     }
 
-    /// Writes the scene to `path`, mesh paths relative to its folder when beneath it.
+    /// The scene as a `moveit_msgs/PlanningScene` YAML document (see "Writing MoveIt's
+    /// formats" in the module docs).
     ///
     /// # Errors
-    /// [`Error::Write`] when the file cannot be written.
+    /// [`Error::SceneFormatShape`] for a capsule, which the message cannot hold.
+    pub fn to_planning_scene_string(&self) -> Result<String> {
+        planning::write(self)
+    }
+
+    /// The scene in MoveIt's `.scene` text format.
+    ///
+    /// # Errors
+    /// [`Error::SceneFormatShape`] for a capsule, which the format cannot hold.
+    pub fn to_scene_string(&self) -> Result<String> {
+        text::write(self)
+    }
+
+    /// Writes the scene to `path` in the format its name asks for ([`SceneFormat::of_path`]):
+    /// MoveIt's `.scene` text for `.scene`, a `moveit_msgs/PlanningScene` YAML otherwise.
+    ///
+    /// # Errors
+    /// [`Error::Write`] when the file cannot be written; [`Error::SceneFormatShape`] for a
+    /// shape the format cannot hold.
     pub fn to_file(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
-        let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
-        let folder = match folder {
-            Some(f) => std::fs::canonicalize(f).ok(),
-            None => std::env::current_dir().ok(),
+        self.to_file_as(path, SceneFormat::of_path(path))
+    }
+
+    /// Writes the scene to `path` in `format`; in [`SceneFormat::Basepose`], mesh paths are
+    /// relative to the file's folder when beneath it.
+    ///
+    /// # Errors
+    /// As [`Scene::to_file`].
+    pub fn to_file_as(&self, path: impl AsRef<Path>, format: SceneFormat) -> Result<()> {
+        let path = path.as_ref();
+        let text = match format {
+            SceneFormat::PlanningScene => self.to_planning_scene_string()?,
+            SceneFormat::SceneText => self.to_scene_string()?,
+            SceneFormat::Basepose => {
+                let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
+                let folder = match folder {
+                    Some(f) => std::fs::canonicalize(f).ok(),
+                    None => std::env::current_dir().ok(),
+                };
+                write::write(self, folder.as_deref())
+            }
         };
-        std::fs::write(path, write::write(self, folder.as_deref())).map_err(|source| Error::Write {
+        std::fs::write(path, text).map_err(|source| Error::Write {
             path: path.to_path_buf(),
             source,
         })
+    }
+}
+
+/// The file formats a scene is written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SceneFormat {
+    /// A `moveit_msgs/PlanningScene` YAML document, which MoveIt loads.
+    PlanningScene,
+    /// MoveIt's `.scene` text format (RViz's Motion Planning panel exports and imports it).
+    SceneText,
+    /// basepose's own YAML format (the first of the module docs): it keeps capsules, mesh files
+    /// by path or `package://` URI, and the scene's frame.
+    Basepose,
+}
+
+impl SceneFormat {
+    /// The format a file name asks for: [`SceneFormat::SceneText`] for a `.scene` extension (in
+    /// any case), [`SceneFormat::PlanningScene`] otherwise.
+    pub fn of_path(path: &Path) -> SceneFormat {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("scene") => SceneFormat::SceneText,
+            _ => SceneFormat::PlanningScene,
+        }
     }
 }
 

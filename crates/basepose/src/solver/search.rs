@@ -524,6 +524,8 @@ impl<'s, 'a> Search<'s, 'a> {
             target_obstacle: None,
             collision_queries: self.collisions.as_ref().map_or(0, |c| c.queries),
             trace: self.trace,
+            base_tolerance: None,
+            approach_path: None,
         })
     }
 }

@@ -13,7 +13,7 @@
 //! configuration in collision gives way to the next start, and the final check also needs every
 //! configuration clear of the scene and of its robot's own links.
 
-mod collision;
+pub(super) mod collision;
 mod search;
 mod stacked;
 
@@ -26,6 +26,9 @@ use crate::map::region::BaseRegion;
 use crate::robot::{Base, Robot};
 use crate::scene::Scene;
 use crate::task::Task;
+
+/// Whether an attempt's union configuration is kept (see `SharedBase::accept`).
+pub(super) type Acceptance<'a> = dyn Fn(&DVector<f64>) -> Result<bool> + 'a;
 
 /// Which DoFs the targets of a [`SharedBase`] share.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -153,19 +156,28 @@ impl SharedBaseSolution {
 /// ```
 #[derive(Clone)]
 pub struct SharedBase<'a> {
-    robots: Vec<&'a Robot>,
-    tasks: Vec<Task>,
-    sharing: Sharing,
-    options: SolverOptions,
-    region: BaseRegion<'a>,
-    scene: Option<&'a Scene>,
-    interrupt: Option<&'a dyn Interrupt>,
+    pub(in crate::solver) robots: Vec<&'a Robot>,
+    pub(in crate::solver) tasks: Vec<Task>,
+    pub(in crate::solver) sharing: Sharing,
+    pub(in crate::solver) options: SolverOptions,
+    pub(in crate::solver) region: BaseRegion<'a>,
+    pub(in crate::solver) scene: Option<&'a Scene>,
+    pub(in crate::solver) interrupt: Option<&'a dyn Interrupt>,
     /// For each target, the union index of each of its robot's DoFs.
-    columns: Vec<Vec<usize>>,
-    names: Vec<String>,
-    dofs: UnionDofs,
+    pub(in crate::solver) columns: Vec<Vec<usize>>,
+    pub(in crate::solver) names: Vec<String>,
+    pub(in crate::solver) dofs: UnionDofs,
     /// The mean of the robots' planar tip offsets at mid-range (see `Robot::mid_reach`).
-    reach: Vector2<f64>,
+    pub(in crate::solver) reach: Vector2<f64>,
+    /// Per target, the offset (x, y, theta, map frame) of its base from the shared base pose
+    /// (empty: none): the sample poses of a base tolerance (`tolerance.rs`).
+    pub(in crate::solver) base_offsets: Vec<[f64; 3]>,
+    /// The free space the base is kept in when it is not the region's (the solver's own: a single
+    /// solve's costmap for a base tolerance or an approach).
+    pub(in crate::solver) free_space: Option<&'a dyn crate::map::free_space::FreeSpace>,
+    /// Asked of every attempt that reaches the targets clear of the scene: whether it is kept
+    /// (see `approach.rs`); every such attempt is kept when `None`.
+    pub(in crate::solver) accept: Option<&'a Acceptance<'a>>,
 }
 
 impl std::fmt::Debug for SharedBase<'_> {
@@ -313,6 +325,9 @@ impl<'a> SharedBase<'a> {
             names,
             dofs,
             reach,
+            base_offsets: Vec::new(),
+            free_space: None,
+            accept: None,
         })
     }
 
@@ -368,10 +383,22 @@ impl<'a> SharedBase<'a> {
 
     /// Each target's robot configuration within the union configuration `q`.
     pub fn split(&self, q: &DVector<f64>) -> Vec<DVector<f64>> {
-        self.columns
+        let mut configurations: Vec<DVector<f64>> = self
+            .columns
             .iter()
             .map(|map| DVector::from_iterator(map.len(), map.iter().map(|&u| q[u])))
-            .collect()
+            .collect();
+        for (config, offset) in configurations.iter_mut().zip(&self.base_offsets) {
+            for (value, delta) in config.iter_mut().zip(offset) {
+                *value += delta;
+            }
+        }
+        configurations
+    }
+
+    /// The free space the base is kept in.
+    pub(super) fn base_space(&self) -> Option<&'a dyn crate::map::free_space::FreeSpace> {
+        self.free_space.or(self.region.free_space())
     }
 
     /// The union configuration of one configuration per target (each in its robot's joint

@@ -14,7 +14,7 @@ use crate::solver::SolverOptions;
 
 /// The per-DoF constants of the union of the chains' DoFs, gathered from each robot's solver.
 #[derive(Clone, Debug)]
-pub(super) struct UnionDofs {
+pub(in crate::solver) struct UnionDofs {
     pub(super) lower: Vec<f64>,
     pub(super) upper: Vec<f64>,
     pub(super) inverse_weights: DVector<f64>,

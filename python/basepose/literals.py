@@ -1,6 +1,6 @@
 """The names basepose's functions accept and return, as ``Literal`` types for annotations.
 
->>> from basepose.types import Axis
+>>> from basepose.literals import Axis
 >>> free: tuple[Axis, ...] = ("yaw",)
 """
 
@@ -28,6 +28,8 @@ Status = Literal[
     "in_collision",
     "no_free_start",
     "time_limit",
+    "base_tolerance",
+    "approach_blocked",
     "target_in_obstacle",
 ]
 
@@ -51,6 +53,8 @@ CandidateStatus = Literal[
     "in_collision",
     "no_free_start",
     "time_limit",
+    "base_tolerance",
+    "approach_blocked",
     "target_in_obstacle",
     "skipped",
 ]
