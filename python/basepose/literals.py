@@ -40,23 +40,6 @@ Score = Literal["manipulability", "joint_limits"]
 Rank = Literal["joint_limit_cost", "travel", "clearance"]
 
 #: How a candidate of ``solve_best`` ended (``Choice.status``): a solve's status, or not solved.
-CandidateStatus = Literal[
-    "converged",
-    "max_iterations",
-    "out_of_reach",
-    "base_blocked",
-    "joint_limits",
-    "stalled",
-    "outside_limits",
-    "base_not_free",
-    "collision_blocked",
-    "in_collision",
-    "no_free_start",
-    "time_limit",
-    "base_tolerance",
-    "approach_blocked",
-    "target_in_obstacle",
-    "skipped",
-]
+CandidateStatus = Literal[Status, "skipped"]
 
 __all__ = ["Axis", "CandidateStatus", "FreeFrame", "Rank", "Score", "Status"]
